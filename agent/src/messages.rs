@@ -1,0 +1,77 @@
+//! What crosses the body/agent boundary on one robot (the local RTDB):
+//! sensor frames up, actuator commands down.
+
+use crate::frames::{Point2, Robot, Twist2};
+use crate::worldstate::{RobotId, TeamColour};
+use serde::{Deserialize, Serialize};
+
+/// Phase of play as the referee has called it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum RefereePhase {
+    /// Everybody stands still.
+    #[default]
+    Stop,
+    /// Take positions for the coming set piece.
+    Prepare,
+    /// The ball is in play.
+    Play,
+}
+
+/// The restart the referee is preparing or has just started.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SetPiece {
+    #[default]
+    KickOff,
+    ThrowIn,
+    DropBall,
+}
+
+/// The referee's current call, as relayed to each robot.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RefereeSignal {
+    pub phase: RefereePhase,
+    pub set_piece: SetPiece,
+    /// The team that takes the set piece; `None` for a dropped ball.
+    pub kicker: Option<TeamColour>,
+    pub score_cyan: u8,
+    pub score_magenta: u8,
+}
+
+/// One sensor frame from the body (or simulator) to the agent.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SensorFrame {
+    pub robot: RobotId,
+    pub team: TeamColour,
+    /// Body clock at capture, s.
+    pub time: f64,
+    /// Points on white lines found along the radial scanlines.
+    pub line_points: Vec<Point2<Robot>>,
+    /// Points on the near border of dark obstacles along the scanlines.
+    pub obstacle_points: Vec<Point2<Robot>>,
+    /// Ball blobs, possibly including false positives.
+    pub ball_candidates: Vec<Point2<Robot>>,
+    /// Heading sensor: angle of the robot's front from the direction of the
+    /// blue goal, rad.
+    pub heading: f64,
+    /// Wheel odometry: displacement since the previous frame, robot frame.
+    pub odometry: Twist2,
+    /// Battery charge, 0..1.
+    pub battery: f32,
+    /// The ball-in-gap barrier of the grabber.
+    pub ball_in_gap: bool,
+    pub referee: RefereeSignal,
+}
+
+/// One actuator command from the agent to the body.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ActuatorCommand {
+    pub robot: RobotId,
+    /// Time of the sensor frame this command answers, s.
+    pub frame_time: f64,
+    /// Wanted velocity in the robot frame.
+    pub velocity: Twist2,
+    /// Kick the ball with this speed, m/s; 0 for no kick.
+    pub kick_speed: f32,
+    /// Grabber rollers on.
+    pub dribbler: bool,
+}

@@ -1,0 +1,3 @@
+//! The Touchline application: the CLI and the eframe basestation.
+
+pub mod station_view;

@@ -1,0 +1,45 @@
+//! What the basestation knows at one instant: the snapshot every panel draws.
+//! It is filled by a live team-network receiver or, later, by a log player.
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+use touchline_agent::league::LeagueProfile;
+use touchline_agent::messages::RefereeSignal;
+use touchline_agent::sim::GroundTruth;
+use touchline_agent::worldstate::{RobotId, SharedState};
+
+/// One robot as the station last heard it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotEntry {
+    pub shared: SharedState,
+    /// Datagrams received from this robot.
+    pub messages: u64,
+    /// Time since its last datagram, ms.
+    pub staleness_ms: f64,
+    /// Sender timestamp to receipt of the last datagram, ms.
+    pub latency_ms: f64,
+}
+
+/// The station's whole picture of the team.
+#[derive(Clone, Debug)]
+pub struct StationView {
+    pub league: Arc<LeagueProfile>,
+    pub robots: BTreeMap<RobotId, RobotEntry>,
+    /// Datagrams decoded, all robots.
+    pub messages: u64,
+    /// Datagrams dropped as malformed.
+    pub decode_errors: u64,
+    /// Latest referee call heard from the team, if any.
+    pub referee: Option<RefereeSignal>,
+    /// The simulator's ground truth, in the team's field frame, when the
+    /// station hosts the simulator itself (embedded mode).
+    pub truth: Option<GroundTruth>,
+    /// Seconds since the source started.
+    pub time: f64,
+}
+
+impl StationView {
+    pub fn empty(league: Arc<LeagueProfile>) -> Self {
+        Self { league, robots: BTreeMap::new(), messages: 0, decode_errors: 0, referee: None, truth: None, time: 0.0 }
+    }
+}
