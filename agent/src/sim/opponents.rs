@@ -1,0 +1,124 @@
+//! The simple opposing team built into the simulator. It sees the world as
+//! it is (no perception) and plays plainly: a goalkeeper on its line, the
+//! nearest player chases the ball and shoots, the others hold a shape.
+
+use super::params::{OpponentParams, SimParams};
+use super::world::{AWAY_TEAM, SimBall, SimRobot, initial_position};
+use crate::frames::{Field, Point2, Pose2, Twist2, Vec2, wrap_angle};
+use crate::league::LeagueProfile;
+use crate::messages::{ActuatorCommand, RefereePhase, RefereeSignal};
+
+pub struct OpponentTeam {
+    params: OpponentParams,
+    pub enabled: bool,
+}
+
+/// Gain from position error to speed, 1/s, and from heading error to turn rate.
+const POSITION_GAIN: f64 = 2.0;
+const HEADING_GAIN: f64 = 3.0;
+
+impl OpponentTeam {
+    pub fn new(params: OpponentParams) -> Self {
+        Self { params, enabled: true }
+    }
+
+    /// Commands for every away robot, by robot index.
+    pub fn commands(
+        &self,
+        profile: &LeagueProfile,
+        sim: &SimParams,
+        robots: &[SimRobot],
+        ball: &SimBall,
+        signal: &RefereeSignal,
+    ) -> Vec<(usize, ActuatorCommand)> {
+        if !self.enabled {
+            return Vec::new();
+        }
+        // Work in the away team's own field frame, then map back.
+        let to_own = |p: Point2<Field>| Point2::<Field>::new(-p.x, -p.y);
+        let ball_own = to_own(ball.position);
+        let max_speed = profile.robot.max_speed * self.params.speed_fraction;
+        let chaser = robots
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.team == AWAY_TEAM && r.id != 1)
+            .min_by(|a, b| {
+                let da = to_own(a.1.pose.position).distance(ball_own);
+                let db = to_own(b.1.pose.position).distance(ball_own);
+                da.total_cmp(&db)
+            })
+            .map(|(i, _)| i);
+        let mut out = Vec::new();
+        for (i, r) in robots.iter().enumerate().filter(|(_, r)| r.team == AWAY_TEAM) {
+            let pose = r.pose.mirrored();
+            let our_set_piece = signal.kicker == Some(AWAY_TEAM);
+            let mut command = ActuatorCommand { robot: r.id, ..Default::default() };
+            match signal.phase {
+                RefereePhase::Stop => {}
+                RefereePhase::Prepare => {
+                    let mut target = initial_position(profile, r.id);
+                    if our_set_piece && Some(i) == chaser {
+                        let behind = ball_own - Vec2::new(profile.robot.radius + 0.4, 0.0);
+                        target = Pose2 { position: behind, heading: 0.0 };
+                    }
+                    command.velocity = drive(&pose, target.position, target.heading, max_speed);
+                }
+                RefereePhase::Play => {
+                    if r.id == 1 {
+                        let x = -profile.half_length() + 0.4;
+                        let y = ball_own.y.clamp(-profile.field.goal_width / 2.0, profile.field.goal_width / 2.0);
+                        command.velocity = drive(&pose, Point2::new(x, y), 0.0, max_speed);
+                    } else if Some(i) == chaser {
+                        command = self.chase(profile, sim, &pose, r, ball.held_by == Some(i), ball_own, max_speed);
+                    } else {
+                        let home = initial_position(profile, r.id).position;
+                        let shifted = Point2::new(home.x + 0.5 * ball_own.x, home.y + 0.3 * ball_own.y);
+                        let face = (ball_own - pose.position).angle();
+                        command.velocity = drive(&pose, shifted, face, max_speed);
+                    }
+                }
+            }
+            command.robot = r.id;
+            out.push((i, command));
+        }
+        out
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn chase(
+        &self,
+        profile: &LeagueProfile,
+        sim: &SimParams,
+        pose: &Pose2,
+        robot: &SimRobot,
+        holding: bool,
+        ball_own: Point2<Field>,
+        max_speed: f64,
+    ) -> ActuatorCommand {
+        let goal = profile.opponent_goal();
+        let to_goal = (goal - ball_own).normalized();
+        let mut command = ActuatorCommand { robot: robot.id, dribbler: true, ..Default::default() };
+        if holding {
+            let heading_to_goal = (goal - pose.position).angle();
+            let aligned = wrap_angle(heading_to_goal - pose.heading).abs() < 0.2;
+            if aligned && pose.position.distance(goal) < self.params.shoot_distance {
+                command.kick_speed = self.params.kick_speed.min(sim.body.max_kick_speed) as f32;
+            }
+            command.velocity = drive(pose, goal, heading_to_goal, max_speed * 0.6);
+        } else {
+            // Come at the ball from behind, facing the goal.
+            let behind = ball_own - to_goal * (profile.robot.radius + profile.ball.radius);
+            let far = pose.position.distance(behind) > 0.5;
+            let target = if far { behind - to_goal * 0.3 } else { behind + to_goal * 0.2 };
+            command.velocity = drive(pose, target, to_goal.angle(), max_speed);
+        }
+        command
+    }
+}
+
+/// A proportional drive towards `target` with final heading, as a robot-frame twist.
+fn drive(pose: &Pose2, target: Point2<Field>, heading: f64, max_speed: f64) -> Twist2 {
+    let v = ((target - pose.position) * POSITION_GAIN).clamped(max_speed);
+    let local = pose.vec_to_robot(v);
+    Twist2 { vx: local.x, vy: local.y, omega: HEADING_GAIN * wrap_angle(heading - pose.heading) }
+}

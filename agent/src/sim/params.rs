@@ -1,0 +1,113 @@
+//! Simulator parameters, loaded from `assets/sim/*.toml`.
+
+use crate::config::{ConfigError, invalid, parse_toml};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimParams {
+    /// Physics integration step, s.
+    pub physics_dt: f64,
+    /// Period of sensor frames (the omni camera's frame rate), s.
+    pub frame_period: f64,
+    pub vision: VisionParams,
+    pub heading: HeadingParams,
+    pub odometry: OdometryParams,
+    pub body: BodyParams,
+    pub referee: RefereeParams,
+    pub opponents: OpponentParams,
+}
+
+/// The omni camera as seen by the agent: metric points on radial scanlines.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VisionParams {
+    pub scanlines: usize,
+    /// Points nearer than this are the robot's own body (masked out).
+    pub min_range: f64,
+    pub line_max_range: f64,
+    pub obstacle_max_range: f64,
+    pub ball_max_range: f64,
+    /// Coefficients (a, b, c) of the distance noise σ(d) = a·d² + b·d + c, m
+    /// (thesis eq. 4.3).
+    pub noise_poly: [f64; 3],
+    pub line_detection_probability: f64,
+    pub ball_detection_probability: f64,
+    /// Chance per frame of a ball-coloured blob outside the field.
+    pub ball_false_positive_probability: f64,
+}
+
+impl VisionParams {
+    /// Standard deviation of a vision measurement at distance `d`, m.
+    pub fn sigma(&self, d: f64) -> f64 {
+        let [a, b, c] = self.noise_poly;
+        (a * d * d + b * d + c).max(0.0)
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HeadingParams {
+    pub noise_std: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OdometryParams {
+    /// Relative standard deviation of wheel slip on each displacement.
+    pub slip_std: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyParams {
+    /// With no actuator command for this long the body stops, s.
+    pub command_timeout: f64,
+    /// Half-angle of the grabber mouth, rad.
+    pub grabber_half_angle: f64,
+    /// The ball is captured when its speed relative to the robot is below this, m/s.
+    pub capture_speed: f64,
+    pub max_kick_speed: f64,
+    /// Battery drained per second of driving at full speed, fraction.
+    pub battery_drain_per_s: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefereeParams {
+    /// Time to take positions before a set piece, s.
+    pub prepare_time: f64,
+    /// Stop after a goal or out, s.
+    pub stop_time: f64,
+    /// A ball that nobody touches for this long in play is dropped, s.
+    pub stuck_time: f64,
+    /// Distance inside the line where an out ball is replaced, m.
+    pub replace_inset: f64,
+}
+
+/// The simple opposing team built into the simulator.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OpponentParams {
+    /// Fraction of the league speed limit they use.
+    pub speed_fraction: f64,
+    pub kick_speed: f64,
+    /// They shoot when this close to the goal, m.
+    pub shoot_distance: f64,
+}
+
+impl SimParams {
+    pub fn from_toml(text: &str, source_name: &str) -> Result<Self, ConfigError> {
+        let p: SimParams = parse_toml(text, source_name)?;
+        if !(p.physics_dt > 0.0 && p.frame_period >= p.physics_dt) {
+            return Err(invalid(source_name, "need 0 < physics_dt <= frame_period"));
+        }
+        if p.vision.scanlines == 0 {
+            return Err(invalid(source_name, "vision.scanlines must be at least 1"));
+        }
+        if p.body.command_timeout <= 0.0 {
+            return Err(invalid(source_name, "body.command_timeout must be positive"));
+        }
+        Ok(p)
+    }
+}

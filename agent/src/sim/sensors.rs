@@ -1,0 +1,142 @@
+//! Sensor models of the MSL robot (thesis §4.1, §4.3, §4.4): line points and
+//! obstacle border points along radial scanlines, ball candidates with false
+//! positives, the heading sensor and slipping odometry. Vision noise follows
+//! σ(d) of eq. 4.3 along the viewing ray.
+
+use super::geometry::{ray_enters_circle, ray_feature_hits};
+use super::world::Simulator;
+use crate::frames::{Point2, Robot, Vec2, wrap_angle};
+use crate::messages::SensorFrame;
+
+/// The sensor frame of robot `i`, consuming its odometry since the last one.
+pub fn sense(sim: &mut Simulator, i: usize) -> SensorFrame {
+    let odometry = sim.take_odometry(i);
+    let vision = sim.params.vision.clone();
+    let robot_radius = sim.profile.robot.radius;
+    let ball_radius = sim.profile.ball.radius;
+    let time = sim.time();
+    let referee = sim.referee_signal();
+    let others: Vec<Point2<crate::frames::Field>> =
+        sim.robots().iter().enumerate().filter(|(j, _)| *j != i).map(|(_, r)| r.pose.position).collect();
+    let ball = sim.ball().clone();
+    let held_here = ball.held_by == Some(i);
+    let (hl, hw, border) = (sim.profile.half_length(), sim.profile.half_width(), sim.profile.field.border);
+    let me = sim.robots()[i].clone();
+    let features = std::mem::take(&mut sim.features);
+    let heading_noise = sim.params.heading.noise_std;
+    let grabber_half_angle = sim.params.body.grabber_half_angle;
+    let rng = &mut sim.robot_mut(i).rng;
+
+    let origin = me.pose.position;
+    let mut line_points = Vec::new();
+    let mut obstacle_points = Vec::new();
+    let mut hits = Vec::new();
+    let step = std::f64::consts::TAU / vision.scanlines as f64;
+    for k in 0..vision.scanlines {
+        let local_angle = k as f64 * step;
+        let dir = Vec2::from_angle(me.pose.heading + local_angle);
+        let nearest_robot = others
+            .iter()
+            .filter_map(|c| ray_enters_circle(origin, dir, *c, robot_radius))
+            .fold(f64::INFINITY, f64::min);
+        let ray = Vec2::<Robot>::from_angle(local_angle);
+        if nearest_robot <= vision.obstacle_max_range {
+            let d = (nearest_robot + rng.gaussian(vision.sigma(nearest_robot))).max(vision.min_range);
+            obstacle_points.push(Point2::origin() + ray * d);
+        }
+        hits.clear();
+        let visible_to = vision.line_max_range.min(nearest_robot);
+        for feature in &features {
+            ray_feature_hits(origin, dir, feature, &mut hits);
+        }
+        for &t in &hits {
+            if t < vision.min_range || t > visible_to || !rng.chance(vision.line_detection_probability) {
+                continue;
+            }
+            let d = t + rng.gaussian(vision.sigma(t));
+            line_points.push(Point2::origin() + ray * d);
+        }
+    }
+
+    let mut ball_candidates = Vec::new();
+    let to_ball = ball.position - origin;
+    let distance = to_ball.norm();
+    if distance <= vision.ball_max_range && (held_here || distance > robot_radius) {
+        let dir = to_ball.normalized();
+        let occluded = !held_here
+            && others.iter().any(|c| ray_enters_circle(origin, dir, *c, robot_radius).is_some_and(|t| t < distance - ball_radius));
+        if !occluded && rng.chance(vision.ball_detection_probability) {
+            let sigma = vision.sigma(distance);
+            let rel = me.pose.to_robot(ball.position);
+            ball_candidates.push(Point2::new(rel.x + rng.gaussian(sigma), rel.y + rng.gaussian(sigma)));
+        }
+    }
+    if rng.chance(vision.ball_false_positive_probability) {
+        // Something ball-coloured beside the field: a shirt, a ball in the crowd.
+        let angle = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
+        let beyond = rng.range(0.3, 3.0);
+        let out = Point2::new((hl + border + beyond) * angle.cos(), (hw + border + beyond) * angle.sin());
+        ball_candidates.push(me.pose.to_robot(out));
+    }
+
+    let heading = wrap_angle(me.pose.heading + rng.gaussian(heading_noise));
+    sim.features = features;
+    let in_gap = held_here || {
+        let rel = me.pose.to_robot(ball.position);
+        let contact = robot_radius + ball_radius;
+        rel.coords().norm() <= contact + 0.02 && rel.y.atan2(rel.x).abs() <= grabber_half_angle
+    };
+    SensorFrame {
+        robot: me.id,
+        team: me.team,
+        time,
+        line_points,
+        obstacle_points,
+        ball_candidates,
+        heading,
+        odometry,
+        battery: me.battery as f32,
+        ball_in_gap: in_gap,
+        referee,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::frames::Pose2;
+    use crate::sim::world::HOME_TEAM;
+    use crate::sim::world::tests::simulator;
+
+    #[test]
+    fn line_points_lie_near_the_markings() {
+        let mut sim = simulator(5);
+        let frame = sim.sense(HOME_TEAM, 3).unwrap();
+        let i = sim.robot_index(HOME_TEAM, 3).unwrap();
+        let pose: Pose2 = sim.robots()[i].pose;
+        assert!(frame.line_points.len() > 20, "only {} line points", frame.line_points.len());
+        let features = sim.profile.line_features();
+        let mut near = 0;
+        for p in &frame.line_points {
+            let d = sim.profile.distance_to_lines(&features, pose.to_field(*p));
+            if d < 0.2 {
+                near += 1;
+            }
+        }
+        assert!(near as f64 >= 0.9 * frame.line_points.len() as f64, "{near} of {}", frame.line_points.len());
+    }
+
+    #[test]
+    fn noise_grows_with_distance() {
+        let sim = simulator(5);
+        let v = &sim.params.vision;
+        assert!((v.sigma(1.0) - (0.0038 - 0.0026 + 0.0109)).abs() < 1e-12);
+        assert!(v.sigma(5.0) > v.sigma(1.0));
+    }
+
+    #[test]
+    fn teammates_are_seen_as_obstacle_points() {
+        let mut sim = simulator(5);
+        let frame = sim.sense(HOME_TEAM, 1).unwrap();
+        assert!(!frame.obstacle_points.is_empty());
+    }
+}

@@ -1,0 +1,484 @@
+//! The simulated world: holonomic robots with velocity and acceleration
+//! limits, a ball with rolling friction, kicks and collisions, the body
+//! watchdog, and the referee. One [`Simulator::step`] is one physics step.
+
+use super::opponents::OpponentTeam;
+use super::params::SimParams;
+use super::referee::{BallEvent, Referee};
+use super::rng::SimRng;
+use super::sensors;
+use super::truth::{GroundTruth, TruthRobot};
+use crate::frames::{Field, Point2, Pose2, Twist2, Vec2, wrap_angle};
+use crate::league::{LeagueProfile, LineFeature};
+use crate::messages::{ActuatorCommand, RefereeSignal, SensorFrame};
+use crate::worldstate::{RobotId, TeamColour};
+use std::sync::Arc;
+
+/// The team whose field frame is the world frame: it defends the −x goal.
+pub const HOME_TEAM: TeamColour = TeamColour::Cyan;
+pub const AWAY_TEAM: TeamColour = TeamColour::Magenta;
+
+/// One simulated body.
+#[derive(Clone, Debug)]
+pub struct SimRobot {
+    pub team: TeamColour,
+    pub id: RobotId,
+    /// World frame.
+    pub pose: Pose2,
+    pub velocity: Vec2<Field>,
+    pub omega: f64,
+    pub command: ActuatorCommand,
+    /// Simulator time of the last command; −∞ before the first.
+    pub last_command_at: f64,
+    pub battery: f64,
+    /// True displacement since the last sensor frame, robot frame, with slip.
+    odometry: Twist2,
+    pub(crate) rng: SimRng,
+}
+
+impl SimRobot {
+    /// Whether the body's watchdog has stopped it.
+    pub fn watchdog_stopped(&self, now: f64, timeout: f64) -> bool {
+        now - self.last_command_at > timeout
+    }
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct SimBall {
+    pub position: Point2<Field>,
+    pub velocity: Vec2<Field>,
+    /// Index of the robot holding it in its grabber.
+    pub held_by: Option<usize>,
+    pub last_touch: Option<TeamColour>,
+    pub last_touch_time: f64,
+}
+
+/// The whole simulated match.
+pub struct Simulator {
+    pub profile: Arc<LeagueProfile>,
+    pub params: SimParams,
+    pub(crate) features: Vec<LineFeature>,
+    time: f64,
+    steps: u64,
+    robots: Vec<SimRobot>,
+    ball: SimBall,
+    referee: Referee,
+    opponents: OpponentTeam,
+    /// Robot pairs touching in the last step, to count new contacts only.
+    contacts: Vec<bool>,
+    collisions: u64,
+    rng: SimRng,
+}
+
+impl Simulator {
+    /// A match at kick-off. The same `seed` gives the same match.
+    pub fn new(profile: Arc<LeagueProfile>, params: SimParams, seed: u64) -> Self {
+        let mut rng = SimRng::seeded(seed);
+        let n = profile.team_size as usize;
+        let mut robots = Vec::with_capacity(2 * n);
+        for team in [HOME_TEAM, AWAY_TEAM] {
+            for i in 0..n {
+                let id = i as RobotId + 1;
+                let own = initial_position(&profile, id);
+                let pose = if team == HOME_TEAM { own } else { own.mirrored() };
+                robots.push(SimRobot {
+                    team,
+                    id,
+                    pose,
+                    velocity: Vec2::zero(),
+                    omega: 0.0,
+                    command: ActuatorCommand { robot: id, ..Default::default() },
+                    last_command_at: f64::NEG_INFINITY,
+                    battery: 1.0,
+                    odometry: Twist2::ZERO,
+                    rng: rng.fork(robots.len() as u64 + 1),
+                });
+            }
+        }
+        let features = profile.line_features();
+        let referee = Referee::new(params.referee.clone());
+        let opponents = OpponentTeam::new(params.opponents.clone());
+        let pairs = robots.len() * robots.len();
+        Simulator {
+            profile,
+            params,
+            features,
+            time: 0.0,
+            steps: 0,
+            robots,
+            ball: SimBall::default(),
+            referee,
+            opponents,
+            contacts: vec![false; pairs],
+            collisions: 0,
+            rng,
+        }
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    pub fn robots(&self) -> &[SimRobot] {
+        &self.robots
+    }
+    pub fn ball(&self) -> &SimBall {
+        &self.ball
+    }
+    pub fn referee_signal(&self) -> RefereeSignal {
+        self.referee.signal()
+    }
+    /// Switches the built-in opposing team on or off (off: its robots stand).
+    pub fn set_opponents_enabled(&mut self, enabled: bool) {
+        self.opponents.enabled = enabled;
+    }
+
+    /// New robot-robot contacts so far.
+    pub fn collisions(&self) -> u64 {
+        self.collisions
+    }
+
+    pub fn robot_index(&self, team: TeamColour, id: RobotId) -> Option<usize> {
+        self.robots.iter().position(|r| r.team == team && r.id == id)
+    }
+
+    /// Whether a sensor frame is due after the step just taken.
+    pub fn frame_due(&self) -> bool {
+        let per_frame = (self.params.frame_period / self.params.physics_dt).round().max(1.0) as u64;
+        self.steps % per_frame == 0
+    }
+
+    /// Delivers an actuator command to a body; it holds until replaced or
+    /// until the watchdog times out.
+    pub fn command(&mut self, team: TeamColour, id: RobotId, command: ActuatorCommand) {
+        if let Some(i) = self.robot_index(team, id) {
+            let cmd = sanitize(command);
+            self.robots[i].command = cmd;
+            self.robots[i].last_command_at = self.time;
+        }
+    }
+
+    /// The sensor frame of one robot now, and resets its odometry.
+    pub fn sense(&mut self, team: TeamColour, id: RobotId) -> Option<SensorFrame> {
+        let i = self.robot_index(team, id)?;
+        Some(sensors::sense(self, i))
+    }
+
+    pub(crate) fn take_odometry(&mut self, i: usize) -> Twist2 {
+        std::mem::replace(&mut self.robots[i].odometry, Twist2::ZERO)
+    }
+    pub(crate) fn robot_mut(&mut self, i: usize) -> &mut SimRobot {
+        &mut self.robots[i]
+    }
+
+    /// Everything as it really is, in the world frame.
+    pub fn truth(&self) -> GroundTruth {
+        GroundTruth {
+            time: self.time,
+            robots: self
+                .robots
+                .iter()
+                .map(|r| TruthRobot { team: r.team, id: r.id, pose: r.pose, velocity: r.velocity })
+                .collect(),
+            ball: self.ball.position,
+            ball_velocity: self.ball.velocity,
+            ball_height: 0.0,
+        }
+    }
+
+    /// Advances the world by one physics step.
+    pub fn step(&mut self) {
+        let dt = self.params.physics_dt;
+        let signal = self.referee.signal();
+        let away_commands = self.opponents.commands(&self.profile, &self.params, &self.robots, &self.ball, &signal);
+        for (i, cmd) in away_commands {
+            self.robots[i].command = cmd;
+            self.robots[i].last_command_at = self.time;
+        }
+        for i in 0..self.robots.len() {
+            self.move_robot(i, dt);
+        }
+        self.resolve_robot_collisions();
+        self.move_ball(dt);
+        self.time += dt;
+        self.steps += 1;
+        let event = self.ball_event();
+        let ball_touched = self.ball.last_touch_time;
+        self.referee.update(self.time, event, ball_touched, &self.profile, &mut self.ball);
+        if self.referee.signal().phase != crate::messages::RefereePhase::Play {
+            self.ball.held_by = None;
+        }
+        let _ = &mut self.rng;
+    }
+
+    fn move_robot(&mut self, i: usize, dt: f64) {
+        let limits = &self.profile.robot;
+        let timeout = self.params.body.command_timeout;
+        let half = Vec2::<Field>::new(
+            self.profile.half_length() + self.profile.field.border - limits.radius,
+            self.profile.half_width() + self.profile.field.border - limits.radius,
+        );
+        let now = self.time;
+        let r = &mut self.robots[i];
+        if r.watchdog_stopped(now, timeout) {
+            // No command for too long: the motors are cut and the robot stands.
+            r.velocity = Vec2::zero();
+            r.omega = 0.0;
+            return;
+        }
+        let wanted = r.pose.vec_to_field(r.command.velocity.linear()).clamped(limits.max_speed);
+        let dv = (wanted - r.velocity).clamped(limits.max_acceleration * dt);
+        r.velocity += dv;
+        let wanted_omega = r.command.velocity.omega.clamp(-limits.max_angular_speed, limits.max_angular_speed);
+        let dw = (wanted_omega - r.omega).clamp(-limits.max_angular_acceleration * dt, limits.max_angular_acceleration * dt);
+        r.omega += dw;
+        let before = r.pose;
+        let mut p = r.pose.position + r.velocity * dt;
+        p.x = p.x.clamp(-half.x, half.x);
+        p.y = p.y.clamp(-half.y, half.y);
+        r.pose = Pose2 { position: p, heading: wrap_angle(r.pose.heading + r.omega * dt) };
+        // Odometry measures the commanded wheel motion with slip noise.
+        let moved = before.vec_to_robot(r.pose.position - before.position);
+        let slip = self.params.odometry.slip_std;
+        let (ex, ey, ew) = (r.rng.gaussian(slip), r.rng.gaussian(slip), r.rng.gaussian(slip));
+        r.odometry.vx += moved.x * (1.0 + ex);
+        r.odometry.vy += moved.y * (1.0 + ey);
+        r.odometry.omega += r.omega * dt * (1.0 + ew);
+        let speed_fraction = r.velocity.norm() / limits.max_speed;
+        r.battery = (r.battery - self.params.body.battery_drain_per_s * dt * (0.2 + speed_fraction)).max(0.0);
+    }
+
+    fn resolve_robot_collisions(&mut self) {
+        let n = self.robots.len();
+        let min_dist = 2.0 * self.profile.robot.radius;
+        for i in 0..n {
+            for j in (i + 1)..n {
+                let d = self.robots[j].pose.position - self.robots[i].pose.position;
+                let dist = d.norm();
+                let touching = dist < min_dist;
+                let key = i * n + j;
+                if touching && !self.contacts[key] {
+                    self.collisions += 1;
+                }
+                self.contacts[key] = touching;
+                if !touching || dist <= 1e-9 {
+                    continue;
+                }
+                let normal = d * (1.0 / dist);
+                let push = normal * ((min_dist - dist) / 2.0);
+                self.robots[i].pose.position = self.robots[i].pose.position - push;
+                self.robots[j].pose.position += push;
+                // Remove the closing part of their relative velocity.
+                let closing = (self.robots[j].velocity - self.robots[i].velocity).dot(normal);
+                if closing < 0.0 {
+                    let dv = normal * (closing / 2.0);
+                    self.robots[i].velocity += dv;
+                    self.robots[j].velocity = self.robots[j].velocity - dv;
+                }
+            }
+        }
+    }
+
+    fn move_ball(&mut self, dt: f64) {
+        let playing = self.referee.signal().phase == crate::messages::RefereePhase::Play;
+        let robot_r = self.profile.robot.radius;
+        let ball_r = self.profile.ball.radius;
+        let contact = robot_r + ball_r;
+        if let Some(h) = self.ball.held_by {
+            let r = &self.robots[h];
+            let kick = r.command.kick_speed as f64;
+            if r.command.dribbler || kick > 0.0 {
+                let front = Vec2::from_angle(r.pose.heading);
+                self.ball.position = r.pose.position + front * contact;
+                self.ball.velocity = r.velocity;
+                if kick > 0.0 {
+                    let speed = kick.min(self.params.body.max_kick_speed);
+                    self.ball.velocity = r.velocity + front * speed;
+                    self.ball.position = self.ball.position + front * 0.02;
+                    self.ball.held_by = None;
+                    self.robots[h].command.kick_speed = 0.0;
+                }
+                return;
+            }
+            self.ball.held_by = None;
+        }
+        if !playing {
+            self.ball.velocity = Vec2::zero();
+            return;
+        }
+        let speed = self.ball.velocity.norm();
+        if speed > 0.0 {
+            let slowed = (speed - self.profile.ball.rolling_deceleration * dt).max(0.0);
+            self.ball.velocity = self.ball.velocity * (slowed / speed);
+        }
+        self.ball.position += self.ball.velocity * dt;
+        for i in 0..self.robots.len() {
+            let r = &self.robots[i];
+            let d = self.ball.position - r.pose.position;
+            let dist = d.norm();
+            if dist >= contact || dist <= 1e-9 {
+                continue;
+            }
+            let normal = d * (1.0 / dist);
+            let relative = self.ball.velocity - r.velocity;
+            let in_mouth = wrap_angle(normal.angle() - r.pose.heading).abs() <= self.params.body.grabber_half_angle;
+            self.ball.last_touch = Some(r.team);
+            self.ball.last_touch_time = self.time;
+            if in_mouth && (r.command.dribbler || r.command.kick_speed > 0.0) && relative.norm() <= self.params.body.capture_speed {
+                self.ball.held_by = Some(i);
+                self.ball.velocity = r.velocity;
+                return;
+            }
+            let closing = relative.dot(normal);
+            if closing < 0.0 {
+                self.ball.velocity = self.ball.velocity - normal * ((1.0 + self.profile.ball.restitution) * closing);
+            }
+            self.ball.position = r.pose.position + normal * contact;
+        }
+    }
+
+    fn ball_event(&self) -> Option<BallEvent> {
+        let p = self.ball.position;
+        let (hl, hw) = (self.profile.half_length(), self.profile.half_width());
+        let r = self.profile.ball.radius;
+        if p.x.abs() > hl + r {
+            if p.y.abs() < self.profile.field.goal_width / 2.0 {
+                // The −x goal is the home team's.
+                let scorer = if p.x < 0.0 { AWAY_TEAM } else { HOME_TEAM };
+                return Some(BallEvent::Goal { scorer });
+            }
+            return Some(BallEvent::Out { at: p });
+        }
+        if p.y.abs() > hw + r {
+            return Some(BallEvent::Out { at: p });
+        }
+        None
+    }
+}
+
+/// Replaces anything non-finite by a stop: a body never trusts a command blindly.
+fn sanitize(mut cmd: ActuatorCommand) -> ActuatorCommand {
+    if !cmd.velocity.is_finite() {
+        cmd.velocity = Twist2::ZERO;
+    }
+    if !cmd.kick_speed.is_finite() || cmd.kick_speed < 0.0 {
+        cmd.kick_speed = 0.0;
+    }
+    cmd
+}
+
+/// Where robot `id` stands at the start, in its own team's field frame:
+/// spread over the own half.
+pub fn initial_position(profile: &LeagueProfile, id: RobotId) -> Pose2 {
+    let hl = profile.half_length();
+    let hw = profile.half_width();
+    match id {
+        1 => Pose2::new(-hl + 0.5, 0.0, 0.0),
+        n => {
+            let k = (n - 2) as f64;
+            Pose2::new(-hl * 0.6 + k * 1.2, hw * (0.6 - 0.4 * k), 0.0)
+        }
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::league::tests::msl;
+
+    pub(crate) fn sim_params() -> SimParams {
+        SimParams::from_toml(include_str!("../../../assets/sim/msl.toml"), "msl.toml").unwrap()
+    }
+
+    pub(crate) fn simulator(seed: u64) -> Simulator {
+        Simulator::new(Arc::new(msl()), sim_params(), seed)
+    }
+
+    #[test]
+    fn watchdog_stops_a_body_without_commands() {
+        let mut sim = simulator(1);
+        let cmd = ActuatorCommand { robot: 2, velocity: Twist2 { vx: 2.0, vy: 0.0, omega: 0.5 }, ..Default::default() };
+        for _ in 0..100 {
+            sim.command(HOME_TEAM, 2, cmd);
+            sim.step();
+        }
+        let i = sim.robot_index(HOME_TEAM, 2).unwrap();
+        assert!(sim.robots()[i].velocity.norm() > 1.0, "the robot should be driving");
+        // Silence: after the timeout (0.1 s) the body must be at rest.
+        let steps = (sim.params.body.command_timeout / sim.params.physics_dt).ceil() as usize + 1;
+        for _ in 0..steps {
+            sim.step();
+        }
+        let r = &sim.robots()[i];
+        assert_eq!(r.velocity.norm(), 0.0);
+        assert_eq!(r.omega, 0.0);
+        let still = r.pose;
+        sim.step();
+        assert_eq!(sim.robots()[i].pose, still);
+    }
+
+    #[test]
+    fn velocity_and_acceleration_limits_hold() {
+        let mut sim = simulator(1);
+        let cmd = ActuatorCommand { velocity: Twist2 { vx: 50.0, vy: 0.0, omega: 0.0 }, ..Default::default() };
+        let i = sim.robot_index(HOME_TEAM, 3).unwrap();
+        let mut last = 0.0;
+        for _ in 0..300 {
+            sim.command(HOME_TEAM, 3, cmd);
+            sim.step();
+            let v = sim.robots()[i].velocity.norm();
+            assert!(v <= sim.profile.robot.max_speed + 1e-9);
+            assert!(v - last <= sim.profile.robot.max_acceleration * sim.params.physics_dt + 1e-9);
+            last = v;
+        }
+    }
+
+    #[test]
+    fn ball_rolls_to_a_stop() {
+        let mut sim = simulator(3);
+        sim.set_opponents_enabled(false);
+        while sim.referee_signal().phase != crate::messages::RefereePhase::Play {
+            sim.step();
+        }
+        sim.ball.position = Point2::new(0.0, -3.0);
+        sim.ball.velocity = Vec2::new(1.0, 0.0);
+        for _ in 0..200 {
+            sim.step();
+        }
+        let v = sim.ball().velocity.norm();
+        assert!(v < 1.0, "friction should slow the ball: {v}");
+        for _ in 0..400 {
+            sim.step();
+        }
+        assert!(sim.ball().velocity.norm() < 1e-9);
+    }
+
+    #[test]
+    fn ball_bounces_off_a_robot() {
+        let mut sim = simulator(3);
+        sim.set_opponents_enabled(false);
+        while sim.referee_signal().phase != crate::messages::RefereePhase::Play {
+            sim.step();
+        }
+        let i = sim.robot_index(HOME_TEAM, 4).unwrap();
+        let at = sim.robots()[i].pose.position;
+        sim.ball.position = at + Vec2::new(-1.0, 0.0);
+        sim.ball.velocity = Vec2::new(3.0, 0.0);
+        // Face away so the grabber cannot catch it.
+        sim.robots[i].pose.heading = 0.0;
+        for _ in 0..60 {
+            sim.step();
+        }
+        assert!(sim.ball().velocity.x < 0.0, "the ball should come back: {:?}", sim.ball().velocity);
+    }
+
+    #[test]
+    fn same_seed_same_world() {
+        let mut a = simulator(9);
+        let mut b = simulator(9);
+        for _ in 0..500 {
+            a.step();
+            b.step();
+        }
+        assert_eq!(a.truth(), b.truth());
+    }
+}

@@ -1,0 +1,469 @@
+//! The field view: the league's field with the team's robots, ball and
+//! obstacles drawn on it in switchable layers, fitted to the widget, with
+//! zoom (scroll or pinch), pan (drag) and reset (double-click).
+
+use crate::transform::{FieldToScreen, FieldViewState};
+use egui::{Align2, Color32, FontId, Pos2, Rect, Response, Sense, Shape, Stroke, StrokeKind, Ui};
+use std::f64::consts::TAU;
+use touchline_agent::frames::{Field, Point2, Pose2, Vec2};
+use touchline_agent::league::{LeagueProfile, LineFeature};
+use touchline_agent::sim::GroundTruth;
+use touchline_agent::worldstate::{BallRecord, FIRST_NON_TEAMMATE_ID, GoalColour, Role, SharedState, TeamColour};
+
+/// Which layers the field view draws. Plain fields so the app can persist them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FieldLayers {
+    pub robots: bool,
+    /// Numbers and role letters on the robots, ids on team-mate obstacles.
+    pub labels: bool,
+    pub ball: bool,
+    pub obstacles: bool,
+    /// The simulator's true robots and ball, where the source has them.
+    pub ground_truth: bool,
+}
+
+impl Default for FieldLayers {
+    fn default() -> Self {
+        Self { robots: true, labels: true, ball: true, obstacles: true, ground_truth: true }
+    }
+}
+
+/// One of the team's robots as the field view draws it.
+#[derive(Clone, Copy, Debug)]
+pub struct SceneRobot<'a> {
+    pub state: &'a SharedState,
+    /// Not heard from recently: drawn faded.
+    pub stale: bool,
+}
+
+/// Everything the field view draws in one frame, in the team's field frame.
+#[derive(Clone, Debug)]
+pub struct FieldScene<'a> {
+    pub league: &'a LeagueProfile,
+    pub robots: Vec<SceneRobot<'a>>,
+    pub truth: Option<&'a GroundTruth>,
+}
+
+impl FieldScene<'_> {
+    /// The team's marker colour and defended goal, from the robots' own
+    /// records; the defaults when no robot has been heard yet.
+    pub fn team(&self) -> (TeamColour, GoalColour) {
+        self.robots.first().map_or_else(Default::default, |r| (r.state.robot.team, r.state.robot.goal))
+    }
+}
+
+/// Colours and sizes of the field view.
+#[derive(Clone, Debug)]
+pub struct FieldStyle {
+    pub background: Color32,
+    pub carpet: Color32,
+    pub line: Color32,
+    pub yellow_goal: Color32,
+    pub blue_goal: Color32,
+    pub cyan: Color32,
+    pub magenta: Color32,
+    pub robot_outline: Color32,
+    pub robot_text: Color32,
+    pub ball: Color32,
+    pub obstacle: Color32,
+    pub obstacle_text: Color32,
+    /// Alpha factor for robots not heard from recently.
+    pub stale_fade: f32,
+    /// Lines are drawn at least this wide, points, however far one zooms out.
+    pub min_line_px: f32,
+    pub outline_px: f32,
+    pub truth_px: f32,
+    /// A marker is drawn at least this big, points, so it stays visible zoomed out.
+    pub min_marker_px: f32,
+    /// Robot number font, as a fraction of the robot's screen radius.
+    pub number_font_ratio: f32,
+    pub min_font_px: f32,
+    /// Ball velocity arrow: seconds of travel it shows.
+    pub velocity_arrow_s: f64,
+    /// Pointer distance within which a marker counts as hovered, points.
+    pub hover_slack_px: f32,
+    /// Segments per full turn when drawing arcs.
+    pub arc_segments: usize,
+}
+
+impl Default for FieldStyle {
+    fn default() -> Self {
+        Self {
+            background: Color32::from_rgb(40, 44, 40),
+            carpet: Color32::from_rgb(34, 120, 54),
+            line: Color32::from_rgb(245, 245, 240),
+            yellow_goal: Color32::from_rgb(240, 200, 40),
+            blue_goal: Color32::from_rgb(40, 90, 220),
+            cyan: Color32::from_rgb(40, 200, 220),
+            magenta: Color32::from_rgb(220, 60, 180),
+            robot_outline: Color32::from_rgb(20, 20, 20),
+            robot_text: Color32::from_rgb(10, 10, 10),
+            ball: Color32::from_rgb(255, 140, 0),
+            obstacle: Color32::from_rgba_unmultiplied(15, 15, 15, 150),
+            obstacle_text: Color32::from_rgb(230, 230, 230),
+            stale_fade: 0.35,
+            min_line_px: 1.0,
+            outline_px: 1.5,
+            truth_px: 2.0,
+            min_marker_px: 3.0,
+            number_font_ratio: 1.1,
+            min_font_px: 9.0,
+            velocity_arrow_s: 1.0,
+            hover_slack_px: 3.0,
+            arc_segments: 96,
+        }
+    }
+}
+
+impl FieldStyle {
+    pub fn team_colour(&self, team: TeamColour) -> Color32 {
+        match team {
+            TeamColour::Cyan => self.cyan,
+            TeamColour::Magenta => self.magenta,
+        }
+    }
+    pub fn goal_colour(&self, goal: GoalColour) -> Color32 {
+        match goal {
+            GoalColour::Yellow => self.yellow_goal,
+            GoalColour::Blue => self.blue_goal,
+        }
+    }
+}
+
+/// The one-letter role shown on a robot (empty for no role).
+pub fn role_abbreviation(role: Role) -> &'static str {
+    match role {
+        Role::None => "",
+        Role::Goalie => "G",
+        Role::Striker => "S",
+        Role::Midfielder => "M",
+    }
+}
+
+/// "Robot 3 · Striker · (1.20, -0.40) m · 45°".
+pub fn robot_tooltip(state: &SharedState) -> String {
+    let r = &state.robot;
+    format!("Robot {} · {} · {}", r.id, r.role.name(), pose_text(&r.pose))
+}
+
+/// "(1.20, -0.40) m · 45°".
+pub fn pose_text(pose: &Pose2) -> String {
+    format!("{} · {:.0}°", point_text(pose.position), pose.heading.to_degrees())
+}
+
+fn point_text(p: Point2<Field>) -> String {
+    format!("({:.2}, {:.2}) m", p.x, p.y)
+}
+
+/// The ball belief to show: the visible ball seen from nearest, since the
+/// ball's measurement noise grows with distance (thesis eq. 4.3).
+pub fn best_ball<'a>(robots: &[SceneRobot<'a>]) -> Option<&'a SharedState> {
+    robots
+        .iter()
+        .filter(|r| r.state.ball.visible && !r.stale)
+        .map(|r| r.state)
+        .min_by(|a, b| seen_from(&a.ball).total_cmp(&seen_from(&b.ball)))
+}
+
+fn seen_from(ball: &BallRecord) -> f64 {
+    ball.relative.coords().norm()
+}
+
+/// Something under the pointer that has a tooltip.
+struct HoverTarget {
+    centre: Pos2,
+    radius: f32,
+    text: String,
+}
+
+/// The field view widget; keep a [`FieldViewState`] between frames for zoom and pan.
+pub struct FieldView<'a> {
+    scene: &'a FieldScene<'a>,
+    layers: FieldLayers,
+    style: FieldStyle,
+}
+
+/// Accessible name of the widget, so tests can find it.
+pub const FIELD_VIEW_LABEL: &str = "Field view";
+
+impl<'a> FieldView<'a> {
+    pub fn new(scene: &'a FieldScene<'a>, layers: FieldLayers) -> Self {
+        Self { scene, layers, style: FieldStyle::default() }
+    }
+
+    pub fn style(mut self, style: FieldStyle) -> Self {
+        self.style = style;
+        self
+    }
+
+    /// Fills the available space of `ui`.
+    pub fn show(self, ui: &mut Ui, view: &mut FieldViewState) -> Response {
+        let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::click_and_drag());
+        response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, FIELD_VIEW_LABEL));
+        let rect = response.rect;
+        let league = self.scene.league;
+        let extent = (league.half_length() + league.field.border, league.half_width() + league.field.border);
+
+        self.handle_input(ui, &response, rect, extent, view);
+        let t = FieldToScreen::fit(rect, extent, view);
+
+        let mut p = Canvas { painter, t, style: &self.style, hover: Vec::new() };
+        p.painter.rect_filled(rect, 0.0, self.style.background);
+        p.field(league, self.scene.team().1);
+        if self.layers.obstacles {
+            p.obstacles(self.scene, self.layers.labels);
+        }
+        if self.layers.ground_truth
+            && let Some(truth) = self.scene.truth
+        {
+            p.truth(league, truth, self.scene.team().0);
+        }
+        if self.layers.robots {
+            p.robots(self.scene, self.layers.labels);
+        }
+        if self.layers.ball
+            && let Some(seer) = best_ball(&self.scene.robots)
+        {
+            p.ball(league, seer);
+        }
+
+        let hovered = response.hover_pos().and_then(|pos| p.target_at(pos));
+        match hovered {
+            Some(text) => response.on_hover_text_at_pointer(text),
+            None => response,
+        }
+    }
+
+    fn handle_input(&self, ui: &Ui, response: &Response, rect: Rect, extent: (f64, f64), view: &mut FieldViewState) {
+        if response.double_clicked() {
+            view.reset();
+            return;
+        }
+        if response.dragged() {
+            let t = FieldToScreen::fit(rect, extent, view);
+            view.pan_by(&t, response.drag_delta());
+        }
+        if let Some(pointer) = response.hover_pos() {
+            let (scroll, pinch) = ui.input(|i| (i.smooth_scroll_delta().y, i.zoom_delta()));
+            // A scroll of this many points doubles the zoom.
+            const SCROLL_PER_DOUBLING: f32 = 200.0;
+            let factor = pinch * (scroll / SCROLL_PER_DOUBLING).exp2();
+            if factor != 1.0 {
+                let t = FieldToScreen::fit(rect, extent, view);
+                view.zoom_about(&t, pointer, factor);
+            }
+        }
+    }
+}
+
+/// A painter, the transform and the hover targets collected while drawing.
+struct Canvas<'s> {
+    painter: egui::Painter,
+    t: FieldToScreen,
+    style: &'s FieldStyle,
+    hover: Vec<HoverTarget>,
+}
+
+impl Canvas<'_> {
+    fn px(&self, metres: f64, min: f32) -> f32 {
+        self.t.len_to_screen(metres).max(min)
+    }
+
+    fn field_rect(&self, min: (f64, f64), max: (f64, f64)) -> Rect {
+        Rect::from_two_pos(self.t.to_screen(Point2::new(min.0, min.1)), self.t.to_screen(Point2::new(max.0, max.1)))
+    }
+
+    fn field(&mut self, league: &LeagueProfile, own_goal: GoalColour) {
+        let f = &league.field;
+        let (hl, hw) = (league.half_length(), league.half_width());
+        let carpet = self.field_rect((-hl - f.border, -hw - f.border), (hl + f.border, hw + f.border));
+        self.painter.rect_filled(carpet, 0.0, self.style.carpet);
+
+        let line = Stroke::new(self.px(f.line_width, self.style.min_line_px), self.style.line);
+        // Goals sit behind the goal lines; the defended one is on −x.
+        let other_goal = match own_goal {
+            GoalColour::Yellow => GoalColour::Blue,
+            GoalColour::Blue => GoalColour::Yellow,
+        };
+        for (side, goal) in [(-1.0, own_goal), (1.0, other_goal)] {
+            let x_line = side * hl;
+            let x_back = side * (hl + f.goal_depth);
+            let r = self.field_rect((x_line, -f.goal_width / 2.0), (x_back, f.goal_width / 2.0));
+            self.painter.rect(r, 0.0, self.style.goal_colour(goal), line, StrokeKind::Middle);
+        }
+
+        for feature in league.line_features() {
+            match feature {
+                LineFeature::Segment { a, b } => {
+                    self.painter.line_segment([self.t.to_screen(a), self.t.to_screen(b)], line);
+                }
+                LineFeature::Arc { centre, radius, start, sweep } => {
+                    let n = ((sweep / TAU) * self.style.arc_segments as f64).ceil().max(2.0) as usize;
+                    let points = (0..=n)
+                        .map(|i| {
+                            let a = start + sweep * i as f64 / n as f64;
+                            self.t.to_screen(centre + Vec2::from_angle(a) * radius)
+                        })
+                        .collect();
+                    self.painter.add(Shape::line(points, line));
+                }
+            }
+        }
+        // The centre spot and the penalty marks are points, not lines.
+        let mark = (line.width * 1.5).max(self.style.min_marker_px / 2.0);
+        for x in [0.0, hl - f.penalty_mark_distance, -(hl - f.penalty_mark_distance)] {
+            self.painter.circle_filled(self.t.to_screen(Point2::new(x, 0.0)), mark, self.style.line);
+        }
+    }
+
+    fn robot_radius_px(&self, league: &LeagueProfile) -> f32 {
+        self.px(league.robot.radius, self.style.min_marker_px)
+    }
+
+    fn font(&self, size: f32) -> FontId {
+        FontId::proportional(size.max(self.style.min_font_px))
+    }
+
+    fn robots(&mut self, scene: &FieldScene<'_>, labels: bool) {
+        let radius = self.robot_radius_px(scene.league);
+        for r in &scene.robots {
+            let rec = &r.state.robot;
+            let fade = if r.stale { self.style.stale_fade } else { 1.0 };
+            let centre = self.t.to_screen(rec.pose.position);
+            let fill = self.style.team_colour(rec.team).gamma_multiply(fade);
+            let outline = Stroke::new(self.style.outline_px, self.style.robot_outline.gamma_multiply(fade));
+            self.painter.circle(centre, radius, fill, outline);
+            // The heading line runs from the centre out past the rim, so it
+            // reads even under the number.
+            let dir = self.t.vec_to_screen(Vec2::from_angle(rec.pose.heading)).normalized();
+            self.painter.line_segment([centre + dir * radius * 0.45, centre + dir * radius * 1.35], outline);
+            if labels {
+                let text = self.style.robot_text.gamma_multiply(fade);
+                self.painter.text(centre, Align2::CENTER_CENTER, rec.id, self.font(radius * self.style.number_font_ratio), text);
+                let role = role_abbreviation(rec.role);
+                if !role.is_empty() {
+                    // Role letter above-right, clear of the heading line's usual directions.
+                    let at = centre + egui::vec2(radius * 0.8, -radius * 0.8);
+                    let font = self.font(radius * 0.8);
+                    let galley = self.painter.layout_no_wrap(role.to_owned(), font, self.style.robot_text);
+                    let bg = Rect::from_min_size(at, galley.size()).expand(1.0);
+                    self.painter.rect_filled(bg, 2.0, self.style.line.gamma_multiply(0.85 * fade));
+                    self.painter.galley(at, galley, text);
+                }
+            }
+            let stale = if r.stale { " · stale" } else { "" };
+            self.hover.push(HoverTarget { centre, radius, text: format!("{}{stale}", robot_tooltip(r.state)) });
+        }
+    }
+
+    fn ball(&mut self, league: &LeagueProfile, seer: &SharedState) {
+        let ball = &seer.ball;
+        let centre = self.t.to_screen(ball.position);
+        let radius = self.px(league.ball.radius, self.style.min_marker_px);
+        self.painter.circle(centre, radius, self.style.ball, Stroke::new(1.0, self.style.robot_outline));
+        let arrow = self.t.vec_to_screen(ball.velocity * self.style.velocity_arrow_s);
+        if arrow.length() > radius {
+            self.painter.arrow(centre, arrow, Stroke::new(self.style.truth_px, self.style.ball));
+        }
+        let speed = ball.velocity.norm();
+        self.hover.push(HoverTarget {
+            centre,
+            radius,
+            text: format!("Ball · {} · {speed:.1} m/s · seen by Robot {}", point_text(ball.position), seer.robot.id),
+        });
+    }
+
+    fn obstacles(&mut self, scene: &FieldScene<'_>, labels: bool) {
+        let radius = self.robot_radius_px(scene.league);
+        // Several robots see the same team mate; label each id once.
+        let mut labelled: Vec<(u8, Pos2)> = Vec::new();
+        for r in scene.robots.iter().filter(|r| !r.stale) {
+            for o in &r.state.obstacles {
+                let centre = self.t.to_screen(o.position);
+                self.painter.circle_filled(centre, radius, self.style.obstacle);
+                let mate = o.id < FIRST_NON_TEAMMATE_ID;
+                if labels && mate && !labelled.iter().any(|&(id, at)| id == o.id && at.distance(centre) < 2.0 * radius) {
+                    labelled.push((o.id, centre));
+                    // Below-left, so it does not sit under the robot's own number.
+                    let at = centre + egui::vec2(-radius, radius);
+                    self.painter.text(at, Align2::RIGHT_TOP, o.id, self.font(radius * 0.8), self.style.obstacle_text);
+                }
+                let who = if mate { format!("team mate {}", o.id) } else { format!("id {}", o.id) };
+                let text = format!("Obstacle · {who} · {} · seen by Robot {}", point_text(o.position), r.state.robot.id);
+                self.hover.push(HoverTarget { centre, radius, text });
+            }
+        }
+    }
+
+    fn truth(&mut self, league: &LeagueProfile, truth: &GroundTruth, own: TeamColour) {
+        let radius = self.robot_radius_px(league);
+        for r in &truth.robots {
+            let centre = self.t.to_screen(r.pose.position);
+            let stroke = Stroke::new(self.style.truth_px, self.style.team_colour(r.team));
+            self.painter.circle_stroke(centre, radius, stroke);
+            let dir = self.t.vec_to_screen(Vec2::from_angle(r.pose.heading)).normalized();
+            self.painter.line_segment([centre, centre + dir * radius], stroke);
+            let team = if r.team == own { "own" } else { "opponent" };
+            let text = format!("True robot {} ({team}) · {}", r.id, pose_text(&r.pose));
+            self.hover.push(HoverTarget { centre, radius, text });
+        }
+        let centre = self.t.to_screen(truth.ball);
+        let radius = self.px(league.ball.radius, self.style.min_marker_px);
+        self.painter.circle_stroke(centre, radius, Stroke::new(self.style.truth_px, self.style.ball));
+        let text = format!("True ball · {} · {:.2} m high", point_text(truth.ball), truth.ball_height);
+        self.hover.push(HoverTarget { centre, radius, text });
+    }
+
+    /// The topmost (last drawn) target under `pos`.
+    fn target_at(&mut self, pos: Pos2) -> Option<String> {
+        let slack = self.style.hover_slack_px;
+        let i = self.hover.iter().rposition(|h| h.centre.distance(pos) <= h.radius + slack)?;
+        Some(self.hover.swap_remove(i).text)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use touchline_agent::frames::Robot;
+    use touchline_agent::worldstate::RobotRecord;
+
+    fn robot(id: u8, role: Role, pose: Pose2) -> SharedState {
+        SharedState { robot: RobotRecord { id, role, pose, ..Default::default() }, ..Default::default() }
+    }
+
+    #[test]
+    fn tooltip_names_robot_role_pose_in_degrees() {
+        let s = robot(3, Role::Striker, Pose2::new(1.2, -0.4, 45f64.to_radians()));
+        assert_eq!(robot_tooltip(&s), "Robot 3 · Striker · (1.20, -0.40) m · 45°");
+    }
+
+    #[test]
+    fn roles_have_one_letter() {
+        assert_eq!(role_abbreviation(Role::Goalie), "G");
+        assert_eq!(role_abbreviation(Role::Striker), "S");
+        assert_eq!(role_abbreviation(Role::Midfielder), "M");
+        assert_eq!(role_abbreviation(Role::None), "");
+    }
+
+    #[test]
+    fn best_ball_is_the_nearest_fresh_sighting() {
+        let mut far = robot(1, Role::Striker, Pose2::default());
+        far.ball = BallRecord { visible: true, relative: Point2::<Robot>::new(5.0, 0.0), ..Default::default() };
+        let mut near = robot(2, Role::Midfielder, Pose2::default());
+        near.ball = BallRecord { visible: true, relative: Point2::<Robot>::new(1.0, 1.0), ..Default::default() };
+        let mut blind = robot(3, Role::Goalie, Pose2::default());
+        blind.ball.visible = false;
+        let mut stale = near.clone();
+        stale.robot.id = 4;
+        stale.ball.relative = Point2::new(0.1, 0.0);
+        let rows = [
+            SceneRobot { state: &far, stale: false },
+            SceneRobot { state: &near, stale: false },
+            SceneRobot { state: &blind, stale: false },
+            SceneRobot { state: &stale, stale: true },
+        ];
+        assert_eq!(best_ball(&rows).map(|s| s.robot.id), Some(2));
+        assert!(best_ball(&rows[2..3]).is_none());
+    }
+}
