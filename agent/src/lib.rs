@@ -1,10 +1,30 @@
 //! Touchline's robot software, free of I/O: the worldstate, the agent cycle
 //! and the simulator that stands in for the robots. Time is always an input,
 //! so every run is reproducible.
+//!
+//! The cycle's stages, in thesis order (§4.2): [`proprioception`],
+//! [`perception`], [`localization`], [`own_velocity`], [`ball_filter`],
+//! [`obstacle_builder`], [`game_state`], [`strategy`], [`roles`],
+//! [`behaviours`], [`head`], [`actuation`]; [`agent`] runs them.
 
+pub mod actuation;
+pub mod agent;
+pub mod ball_filter;
+pub mod behaviours;
 pub mod config;
 pub mod frames;
+pub mod game_state;
+pub mod head;
 pub mod league;
+pub mod localization;
 pub mod messages;
-pub mod worldstate;
+pub mod obstacle_builder;
+pub mod own_velocity;
+pub mod params;
+pub mod perception;
+pub mod proprioception;
+pub mod regression;
+pub mod roles;
 pub mod sim;
+pub mod strategy;
+pub mod worldstate;

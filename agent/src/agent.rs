@@ -1,0 +1,190 @@
+//! The agent: one cycle runs every stage in thesis order (§4.2, DESIGN.md
+//! "The agent cycle") as a function of the previous state, the inputs and
+//! the time.
+
+use crate::actuation::actuate;
+use crate::ball_filter::{BallFilter, BallFilterInput};
+use crate::behaviours::{BehaviourContext, run_behaviour};
+use crate::game_state::{GameState, GameStateTracker};
+use crate::head::{HeadCommand, head_control};
+use crate::league::LeagueProfile;
+use crate::localization::{Localization, LocalizationInput};
+use crate::messages::{ActuatorCommand, SensorFrame};
+use crate::obstacle_builder::{ObstacleInput, build_obstacles};
+use crate::own_velocity::OwnVelocity;
+use crate::params::AgentParams;
+use crate::perception::perceive;
+use crate::proprioception::proprioception;
+use crate::roles::{Candidate, execute_role, select_role};
+use crate::strategy::strategic_positions;
+use crate::worldstate::{GoalColour, RobotFlags, RobotId, RobotRecord, Role, SharedState, TeamColour, TeamMate, WorldState};
+use std::sync::Arc;
+
+/// What the basestation has configured on this robot.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RobotConfig {
+    pub team: TeamColour,
+    pub goal: GoalColour,
+    pub running: bool,
+    pub forced_role: Option<Role>,
+}
+
+pub struct CycleInput<'a> {
+    /// Agent time, s (the sensor frame's clock).
+    pub time: f64,
+    pub sensors: &'a SensorFrame,
+    /// The latest shared state of each team mate, with arrival times.
+    pub team_mates: &'a [TeamMate],
+}
+
+#[derive(Clone, Debug)]
+pub struct CycleOutput {
+    pub command: ActuatorCommand,
+    /// Due for the team network this cycle.
+    pub share: Option<SharedState>,
+    pub head: HeadCommand,
+    pub game: GameState,
+}
+
+pub struct Agent {
+    id: RobotId,
+    profile: Arc<LeagueProfile>,
+    params: AgentParams,
+    config: RobotConfig,
+    localization: Localization,
+    own_velocity: OwnVelocity,
+    ball_filter: BallFilter,
+    game_state: GameStateTracker,
+    world: WorldState,
+    cycles: u32,
+    last_share: f64,
+}
+
+/// Most kick speed an agent asks for, m/s: the league's fastest legal shot.
+const MAX_KICK_SPEED: f64 = 12.0;
+
+impl Agent {
+    pub fn new(id: RobotId, profile: Arc<LeagueProfile>, params: AgentParams, config: RobotConfig) -> Self {
+        let world = WorldState {
+            me: RobotRecord {
+                id,
+                team: config.team,
+                goal: config.goal,
+                flags: RobotFlags { running: config.running, role_forced: config.forced_role.is_some(), coached: false },
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        Agent {
+            id,
+            localization: Localization::new(params.localization.clone(), &profile),
+            own_velocity: OwnVelocity::new(params.own_velocity.clone()),
+            ball_filter: BallFilter::new(params.ball.clone(), &profile),
+            game_state: GameStateTracker::new(params.game_state.clone()),
+            profile,
+            params,
+            config,
+            world,
+            cycles: 0,
+            last_share: f64::NEG_INFINITY,
+        }
+    }
+
+    pub fn id(&self) -> RobotId {
+        self.id
+    }
+    pub fn world(&self) -> &WorldState {
+        &self.world
+    }
+    pub fn config(&self) -> RobotConfig {
+        self.config
+    }
+
+    pub fn cycle(&mut self, input: CycleInput<'_>) -> CycleOutput {
+        let time = input.time;
+        // 1–2. Proprioception and perception.
+        let body = proprioception(input.sensors, self.config.goal);
+        let percepts = perceive(input.sensors, &self.params.perception);
+        // 3–4. Localization and own velocity.
+        let estimate = self.localization.cycle(LocalizationInput {
+            odometry: body.odometry,
+            heading: body.heading,
+            line_points: &percepts.line_points,
+        });
+        let pose = estimate.pose;
+        let velocity = self.own_velocity.cycle(time, pose);
+        // Team mates heard recently enough to count.
+        let timeout = self.params.team.team_mate_timeout;
+        let mates: Vec<&TeamMate> =
+            input.team_mates.iter().filter(|m| m.shared.robot.id != self.id && time - m.received_at <= timeout).collect();
+        // 5. Ball.
+        let ball = self.ball_filter.cycle(BallFilterInput { time, pose, candidates: &percepts.ball_candidates, in_gap: body.ball_in_gap });
+        // 6. Obstacles.
+        let mate_positions: Vec<(RobotId, _)> = mates.iter().map(|m| (m.shared.robot.id, m.shared.robot.pose.position)).collect();
+        let obstacles = build_obstacles(
+            ObstacleInput { pose, points: &percepts.obstacle_points, team_mates: &mate_positions, robot_radius: self.profile.robot.radius },
+            &self.params.obstacles,
+        );
+        // 7. Game state.
+        let game = self.game_state.cycle(time, &input.sensors.referee, self.config.team, ball.position);
+        // 8. Strategy.
+        let slots = strategic_positions(&self.params.strategy, &self.profile, game, ball.position);
+        // 9. Role.
+        let mut players: Vec<Candidate> = mates
+            .iter()
+            .filter(|m| m.shared.robot.flags.running)
+            .map(|m| Candidate { id: m.shared.robot.id, position: m.shared.robot.pose.position, was_striker: m.shared.robot.role == Role::Striker })
+            .collect();
+        players.push(Candidate { id: self.id, position: pose.position, was_striker: self.world.me.role == Role::Striker });
+        let (role, slot) = select_role(&self.params.roles, self.id, &players, ball.position, self.config.forced_role);
+        let request = execute_role(
+            role,
+            slot,
+            game,
+            pose,
+            &ball,
+            &slots,
+            self.params.strategy.kickoff_position(0),
+            &self.params.behaviour,
+            self.profile.own_goal(),
+        );
+        // 10. Behaviour.
+        let motion = run_behaviour(
+            request,
+            &BehaviourContext { pose, ball: &ball, obstacles: &obstacles, profile: &self.profile, params: &self.params.behaviour },
+        );
+        // 11. Head.
+        let head = head_control(&ball);
+        // 12. Actuation.
+        let command = actuate(self.id, input.sensors.time, pose, &motion, &self.profile.robot, self.config.running, MAX_KICK_SPEED);
+
+        self.cycles = self.cycles.wrapping_add(1);
+        self.world.me = RobotRecord {
+            id: self.id,
+            role,
+            behaviour: motion.behaviour,
+            team: self.config.team,
+            goal: self.config.goal,
+            pose,
+            velocity,
+            flags: RobotFlags { running: self.config.running, role_forced: self.config.forced_role.is_some(), coached: false },
+            battery: body.battery,
+            localization_quality: estimate.quality as f32,
+        };
+        self.world.ball = ball;
+        self.world.obstacles = obstacles;
+        self.world.team_mates = mates.into_iter().cloned().collect();
+
+        let share = (time - self.last_share >= self.params.team.share_period - 1e-9).then(|| {
+            self.last_share = time;
+            SharedState {
+                robot: self.world.me,
+                ball: self.world.ball,
+                obstacles: self.world.obstacles.clone(),
+                agent_time: time,
+                cycle: self.cycles,
+            }
+        });
+        CycleOutput { command, share, head, game }
+    }
+}

@@ -1,0 +1,177 @@
+//! Stage 10, behaviours (thesis §3.2.1.4, §5.1.1.2): the actions roles are
+//! built from. Each turns a request into a wanted field-frame velocity, a
+//! turn rate and the grabber and kicker commands; obstacles push the path
+//! aside on the way.
+
+use crate::frames::{Field, Point2, Pose2, Vec2, wrap_angle};
+use crate::league::LeagueProfile;
+use crate::params::BehaviourParams;
+use crate::worldstate::{BallRecord, Behaviour, ObstacleRecord};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BehaviourRequest {
+    Stop,
+    MoveToPoint { target: Point2<Field>, heading: f64 },
+    /// Go round behind the ball and take it in the grabber.
+    GetBall,
+    /// With the ball held: dribble towards the goal and shoot when aimed.
+    AttackWithBall,
+    /// The goalkeeper's stand between the ball and the goal.
+    Guard,
+    /// The goalkeeper goes out to a ball close to its goal and kicks it away.
+    ClearBall,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Motion {
+    pub behaviour: Behaviour,
+    pub velocity: Vec2<Field>,
+    pub omega: f64,
+    pub kick_speed: f64,
+    pub dribbler: bool,
+}
+
+pub struct BehaviourContext<'a> {
+    pub pose: Pose2,
+    pub ball: &'a BallRecord,
+    pub obstacles: &'a [ObstacleRecord],
+    pub profile: &'a LeagueProfile,
+    pub params: &'a BehaviourParams,
+}
+
+pub fn run_behaviour(request: BehaviourRequest, ctx: &BehaviourContext<'_>) -> Motion {
+    let p = ctx.params;
+    let max_speed = ctx.profile.robot.max_speed;
+    let goal = ctx.profile.opponent_goal();
+    match request {
+        BehaviourRequest::Stop => Motion::default(),
+        BehaviourRequest::MoveToPoint { target, heading } => Motion {
+            behaviour: Behaviour::MoveToPoint,
+            ..move_to(ctx, target, heading, max_speed, true)
+        },
+        BehaviourRequest::GetBall => {
+            let ball = ctx.ball.position;
+            let aim = (goal - ball).normalized();
+            let contact = ctx.profile.robot.radius + ctx.profile.ball.radius;
+            let behind = ball - aim * (contact + p.approach_distance);
+            let lined_up = ctx.pose.position.distance(behind) < p.approach_distance
+                || (ctx.pose.to_robot(ball).x > 0.0 && ctx.pose.position.distance(ball) < contact + p.approach_distance);
+            let target = if lined_up { ball } else { behind };
+            let heading = (ball - ctx.pose.position).angle();
+            let mut m = move_to(ctx, target, heading, max_speed, !lined_up);
+            m.behaviour = Behaviour::MoveToBall;
+            m.dribbler = true;
+            m
+        }
+        BehaviourRequest::AttackWithBall => {
+            let heading = (goal - ctx.pose.position).angle();
+            let aim_error = wrap_angle(heading - ctx.pose.heading).abs();
+            let in_range = ctx.pose.position.distance(goal) < p.kick_distance;
+            if in_range && aim_error < p.kick_alignment {
+                return Motion { behaviour: Behaviour::Kick, kick_speed: p.kick_speed, dribbler: true, ..Default::default() };
+            }
+            let mut m = move_to(ctx, goal, heading, max_speed * p.dribble_speed_fraction, true);
+            m.omega = m.omega.clamp(-p.dribble_max_turn, p.dribble_max_turn);
+            // Turning with the ball: slow down so it stays in the grabber.
+            m.velocity = m.velocity * (1.0 - (aim_error / std::f64::consts::PI)).max(0.2);
+            m.behaviour = Behaviour::Dribble;
+            m.dribbler = true;
+            m
+        }
+        BehaviourRequest::Guard => {
+            let own = ctx.profile.own_goal();
+            let half_goal = ctx.profile.field.goal_width / 2.0;
+            let ball = ctx.ball.position;
+            let x = own.x + p.goalie_line_offset;
+            // Stand where the line from the ball to the goal centre crosses the guard line.
+            let y = if ctx.ball.visible && (ball.x - own.x).abs() > 1e-3 {
+                ((ball.y - own.y) * (x - own.x) / (ball.x - own.x)).clamp(-half_goal, half_goal)
+            } else {
+                0.0
+            };
+            let heading = (ball - ctx.pose.position).angle();
+            Motion { behaviour: Behaviour::Guard, ..move_to(ctx, Point2::new(x, y), heading, max_speed, false) }
+        }
+        BehaviourRequest::ClearBall => {
+            if ctx.ball.engaged {
+                let heading = (goal - ctx.pose.position).angle();
+                if wrap_angle(heading - ctx.pose.heading).abs() < 2.0 * p.kick_alignment {
+                    return Motion { behaviour: Behaviour::Kick, kick_speed: p.kick_speed, dribbler: true, ..Default::default() };
+                }
+                let mut m = move_to(ctx, ctx.pose.position, heading, 0.0, false);
+                m.behaviour = Behaviour::Kick;
+                m.dribbler = true;
+                return m;
+            }
+            let heading = (ctx.ball.position - ctx.pose.position).angle();
+            let mut m = move_to(ctx, ctx.ball.position, heading, max_speed, false);
+            m.behaviour = Behaviour::MoveToBall;
+            m.dribbler = true;
+            m
+        }
+    }
+}
+
+/// Proportional drive to a point with a final heading, slowed near the goal
+/// point and pushed away from near obstacles.
+fn move_to(ctx: &BehaviourContext<'_>, target: Point2<Field>, heading: f64, max_speed: f64, avoid: bool) -> Motion {
+    let p = ctx.params;
+    let mut v = (target - ctx.pose.position) * p.position_gain;
+    if avoid {
+        for o in ctx.obstacles {
+            let away = ctx.pose.position - o.position;
+            let d = away.norm();
+            if d < p.avoid_distance && d > 1e-6 && o.position.distance(target) > 0.3 {
+                v += away.normalized() * (p.avoid_gain * (p.avoid_distance - d) / p.avoid_distance * max_speed);
+            }
+        }
+    }
+    Motion {
+        velocity: v.clamped(max_speed),
+        omega: p.heading_gain * wrap_angle(heading - ctx.pose.heading),
+        ..Default::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::league::tests::msl;
+    use crate::params::tests::agent_params;
+
+    #[test]
+    fn move_to_point_heads_for_the_target() {
+        let profile = msl();
+        let params = agent_params().behaviour;
+        let ball = BallRecord::default();
+        let ctx = BehaviourContext { pose: Pose2::new(0.0, 0.0, 0.0), ball: &ball, obstacles: &[], profile: &profile, params: &params };
+        let m = run_behaviour(BehaviourRequest::MoveToPoint { target: Point2::new(0.0, 3.0), heading: 1.0 }, &ctx);
+        assert!(m.velocity.y > 0.0 && m.velocity.x.abs() < 1e-9);
+        assert!(m.omega > 0.0);
+        assert_eq!(m.behaviour, Behaviour::MoveToPoint);
+    }
+
+    #[test]
+    fn aimed_striker_with_the_ball_kicks() {
+        let profile = msl();
+        let params = agent_params().behaviour;
+        let ball = BallRecord { engaged: true, visible: true, position: Point2::new(5.3, 0.0), ..Default::default() };
+        let ctx = BehaviourContext { pose: Pose2::new(5.0, 0.0, 0.0), ball: &ball, obstacles: &[], profile: &profile, params: &params };
+        let m = run_behaviour(BehaviourRequest::AttackWithBall, &ctx);
+        assert_eq!(m.behaviour, Behaviour::Kick);
+        assert!(m.kick_speed > 0.0);
+        // Far away it dribbles instead.
+        let ctx = BehaviourContext { pose: Pose2::new(-5.0, 0.0, 0.0), ..ctx };
+        assert_eq!(run_behaviour(BehaviourRequest::AttackWithBall, &ctx).behaviour, Behaviour::Dribble);
+    }
+
+    #[test]
+    fn goalie_stands_between_ball_and_goal() {
+        let profile = msl();
+        let params = agent_params().behaviour;
+        let ball = BallRecord { visible: true, position: Point2::new(0.0, 4.0), ..Default::default() };
+        let ctx = BehaviourContext { pose: Pose2::new(-8.6, 0.0, 0.0), ball: &ball, obstacles: &[], profile: &profile, params: &params };
+        let m = run_behaviour(BehaviourRequest::Guard, &ctx);
+        assert!(m.velocity.y > 0.0, "should move towards the ball side: {:?}", m.velocity);
+    }
+}

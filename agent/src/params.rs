@@ -1,0 +1,199 @@
+//! Agent parameters, loaded from `assets/agent/*.toml`: one section per
+//! stage of the cycle.
+
+use crate::config::{ConfigError, invalid, parse_toml};
+use crate::frames::{Field, Point2};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AgentParams {
+    pub team: TeamParams,
+    pub perception: PerceptionParams,
+    pub localization: LocalizationParams,
+    pub own_velocity: OwnVelocityParams,
+    pub ball: BallFilterParams,
+    pub obstacles: ObstacleParams,
+    pub game_state: GameStateParams,
+    pub strategy: StrategyParams,
+    pub roles: RoleParams,
+    pub behaviour: BehaviourParams,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TeamParams {
+    /// Shared state goes to the team and the basestation this often, s.
+    pub share_period: f64,
+    /// A team mate not heard from for this long is ignored, s.
+    pub team_mate_timeout: f64,
+    /// The virtual ON switch at start-up.
+    pub start_running: bool,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PerceptionParams {
+    /// Points beyond this are too noisy to use, m.
+    pub max_range: f64,
+    /// Points nearer than this are the robot itself, m.
+    pub min_range: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LocalizationParams {
+    /// Gauss–Newton iterations of the line-point fit per cycle.
+    pub iterations: usize,
+    /// At most this many line points are fitted, evenly subsampled.
+    pub max_points: usize,
+    /// Residuals beyond this weigh less (Huber threshold), m.
+    pub huber: f64,
+    /// Points farther than this from every line are outliers, m.
+    pub outlier_distance: f64,
+    /// Fraction of the gap to the heading sensor closed per cycle.
+    pub heading_weight: f64,
+    /// Spacing of the start-up grid of candidate positions, m.
+    pub init_grid_step: f64,
+    /// Fewer line points than this: trust odometry alone.
+    pub min_points: usize,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OwnVelocityParams {
+    /// Poses in the regression window.
+    pub window: usize,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BallFilterParams {
+    /// Candidates farther outside the field than this are discarded, m.
+    pub field_margin: f64,
+    /// Measurement noise σ(d) = a·d² + b·d + c (thesis eq. 4.3).
+    pub noise_poly: [f64; 3],
+    /// Process noise spectral densities of position and velocity.
+    pub process_noise_position: f64,
+    pub process_noise_velocity: f64,
+    /// Candidates farther than this from the prediction are ignored, m.
+    pub gate: f64,
+    /// Unseen this long, the ball is no longer visible, s.
+    pub lost_after: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleParams {
+    /// Neighbouring border points closer than this belong to one obstacle, m.
+    pub cluster_gap: f64,
+    pub min_points: usize,
+    /// An obstacle this close to a team mate's shared position is that team mate, m.
+    pub teammate_match_distance: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GameStateParams {
+    /// A set piece is taken once the ball moved this far, m.
+    pub ball_moved_distance: f64,
+    /// The opponents' set piece becomes free play after this long anyway, s.
+    pub set_piece_timeout: f64,
+}
+
+/// One formation slot: a base position in the own field frame and how much
+/// it follows the ball.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FormationSlot {
+    pub base: [f64; 2],
+    pub ball_follow: [f64; 2],
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StrategyParams {
+    /// Field players' slots in free play, in order of preference.
+    pub formation: Vec<FormationSlot>,
+    /// Field players' kick-off positions (own half).
+    pub kickoff: Vec<[f64; 2]>,
+    /// Distance kept from the ball at the opponents' set pieces, m.
+    pub keep_out: f64,
+    /// Margin from the lines for strategic positions, m.
+    pub field_margin: f64,
+}
+
+impl StrategyParams {
+    pub fn kickoff_position(&self, slot: usize) -> Point2<Field> {
+        let p = self.kickoff.get(slot).or(self.kickoff.last()).copied().unwrap_or([-1.0, 0.0]);
+        Point2::new(p[0], p[1])
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoleParams {
+    pub goalie_id: u8,
+    /// The current striker counts as this much nearer the ball, m, so that
+    /// the role does not flicker between two robots.
+    pub striker_hysteresis: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BehaviourParams {
+    /// Speed per metre of position error, 1/s.
+    pub position_gain: f64,
+    /// Turn rate per radian of heading error, 1/s.
+    pub heading_gain: f64,
+    /// Fraction of the league speed limit used when dribbling.
+    pub dribble_speed_fraction: f64,
+    /// Turn rate limit while holding the ball, rad/s.
+    pub dribble_max_turn: f64,
+    /// The approach point lies this far behind the ball, m.
+    pub approach_distance: f64,
+    /// Shoot when this near the opponent goal, m.
+    pub kick_distance: f64,
+    pub kick_speed: f64,
+    /// Shoot only when aimed within this of the goal, rad.
+    pub kick_alignment: f64,
+    /// Obstacles nearer than this push the path aside, m.
+    pub avoid_distance: f64,
+    pub avoid_gain: f64,
+    /// The goalkeeper stands this far in front of its goal line, m.
+    pub goalie_line_offset: f64,
+    /// The goalkeeper clears a ball this deep in its penalty area, m.
+    pub goalie_clear_distance: f64,
+}
+
+impl AgentParams {
+    pub fn from_toml(text: &str, source_name: &str) -> Result<Self, ConfigError> {
+        let p: AgentParams = parse_toml(text, source_name)?;
+        if p.strategy.formation.is_empty() || p.strategy.kickoff.is_empty() {
+            return Err(invalid(source_name, "strategy.formation and strategy.kickoff need at least one slot"));
+        }
+        if p.localization.iterations == 0 || p.localization.init_grid_step <= 0.0 {
+            return Err(invalid(source_name, "localization needs iterations >= 1 and a positive init_grid_step"));
+        }
+        if p.team.share_period <= 0.0 {
+            return Err(invalid(source_name, "team.share_period must be positive"));
+        }
+        Ok(p)
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    pub(crate) fn agent_params() -> AgentParams {
+        AgentParams::from_toml(include_str!("../../assets/agent/msl.toml"), "msl.toml").unwrap()
+    }
+
+    #[test]
+    fn shipped_agent_config_loads() {
+        let p = agent_params();
+        assert_eq!(p.roles.goalie_id, 1);
+        assert!(!p.strategy.formation.is_empty());
+    }
+}
