@@ -60,6 +60,20 @@ pub struct Agent {
     last_share: f64,
 }
 
+/// The freshest ball a team mate saw, as this robot's belief.
+fn team_ball(mates: &[&TeamMate], pose: crate::frames::Pose2) -> Option<crate::worldstate::BallRecord> {
+    mates
+        .iter()
+        .filter(|m| m.shared.ball.visible)
+        .max_by(|a, b| a.shared.agent_time.total_cmp(&b.shared.agent_time))
+        .map(|m| crate::worldstate::BallRecord {
+            relative: pose.to_robot(m.shared.ball.position),
+            visible: false,
+            engaged: false,
+            ..m.shared.ball
+        })
+}
+
 /// Most kick speed an agent asks for, m/s: the league's fastest legal shot.
 const MAX_KICK_SPEED: f64 = 12.0;
 
@@ -119,6 +133,8 @@ impl Agent {
             input.team_mates.iter().filter(|m| m.shared.robot.id != self.id && time - m.received_at <= timeout).collect();
         // 5. Ball.
         let ball = self.ball_filter.cycle(BallFilterInput { time, pose, candidates: &percepts.ball_candidates, in_gap: body.ball_in_gap });
+        // Without a sighting of its own, the robot plays the team's ball.
+        let ball = if ball.visible { ball } else { team_ball(&mates, pose).unwrap_or(ball) };
         // 6. Obstacles.
         let mate_positions: Vec<(RobotId, _)> = mates.iter().map(|m| (m.shared.robot.id, m.shared.robot.pose.position)).collect();
         let obstacles = build_obstacles(

@@ -14,3 +14,4 @@ pub mod world;
 pub use params::SimParams;
 pub use truth::{GroundTruth, TruthRobot};
 pub use world::{AWAY_TEAM, HOME_TEAM, Simulator};
+pub mod team_match;

@@ -73,9 +73,13 @@ pub fn sense(sim: &mut Simulator, i: usize) -> SensorFrame {
     }
     if rng.chance(vision.ball_false_positive_probability) {
         // Something ball-coloured beside the field: a shirt, a ball in the crowd.
-        let angle = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
-        let beyond = rng.range(0.3, 3.0);
-        let out = Point2::new((hl + border + beyond) * angle.cos(), (hw + border + beyond) * angle.sin());
+        let beyond = border + rng.range(0.3, 3.0);
+        let side = if rng.chance(0.5) { 1.0 } else { -1.0 };
+        let out = if rng.chance(0.5) {
+            Point2::new(rng.range(-hl, hl), side * (hw + beyond))
+        } else {
+            Point2::new(side * (hl + beyond), rng.range(-hw, hw))
+        };
         ball_candidates.push(me.pose.to_robot(out));
     }
 

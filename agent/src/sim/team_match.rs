@@ -1,0 +1,144 @@
+//! A whole match in one process: the simulator, the home team's agents and
+//! their team network as direct calls, stepped as fast as the caller likes.
+//! Shared states reach team mates one frame later, as over a real network.
+
+use super::params::SimParams;
+use super::world::{HOME_TEAM, Simulator};
+use crate::agent::{Agent, CycleInput, RobotConfig};
+use crate::frames::wrap_angle;
+use crate::league::LeagueProfile;
+use crate::params::AgentParams;
+use crate::worldstate::{GoalColour, SharedState, TeamMate};
+use std::sync::Arc;
+
+/// Wraps each agent cycle, so a caller with a clock can time it; the agent
+/// crate itself has no clock.
+pub trait CycleTimer {
+    fn time_cycle<R>(&mut self, cycle: impl FnOnce() -> R) -> R;
+}
+
+/// Runs cycles untimed.
+pub struct Untimed;
+impl CycleTimer for Untimed {
+    fn time_cycle<R>(&mut self, cycle: impl FnOnce() -> R) -> R {
+        cycle()
+    }
+}
+
+/// Belief against truth, gathered every agent cycle.
+#[derive(Clone, Debug, Default)]
+pub struct AccuracyLog {
+    pub loc_err_m: Vec<f64>,
+    pub loc_err_rad: Vec<f64>,
+    /// Only cycles where the agent said it saw the ball.
+    pub ball_err_m: Vec<f64>,
+}
+
+pub struct TeamMatch {
+    pub sim: Simulator,
+    agents: Vec<Agent>,
+    inbox: Vec<TeamMate>,
+    pub accuracy: AccuracyLog,
+    /// Latest shared state of each home robot.
+    pub shared: Vec<SharedState>,
+}
+
+impl TeamMatch {
+    pub fn new(profile: Arc<LeagueProfile>, sim_params: SimParams, agent_params: AgentParams, seed: u64) -> Self {
+        let sim = Simulator::new(profile.clone(), sim_params, seed);
+        let config = RobotConfig { team: HOME_TEAM, goal: GoalColour::Yellow, running: agent_params.team.start_running, forced_role: None };
+        let agents = (1..=profile.team_size).map(|id| Agent::new(id, profile.clone(), agent_params.clone(), config)).collect();
+        TeamMatch { sim, agents, inbox: Vec::new(), accuracy: AccuracyLog::default(), shared: Vec::new() }
+    }
+
+    pub fn agents(&self) -> &[Agent] {
+        &self.agents
+    }
+
+    /// One physics step, and an agent cycle for every home robot when a frame is due.
+    pub fn step(&mut self, timer: &mut impl CycleTimer) {
+        self.sim.step();
+        if !self.sim.frame_due() {
+            return;
+        }
+        let mut outgoing = Vec::new();
+        for agent in &mut self.agents {
+            let Some(frame) = self.sim.sense(HOME_TEAM, agent.id()) else { continue };
+            let mates = &self.inbox;
+            let out = timer.time_cycle(|| agent.cycle(CycleInput { time: frame.time, sensors: &frame, team_mates: mates }));
+            self.sim.command(HOME_TEAM, agent.id(), out.command);
+            if let Some(truth) = self.sim.truth().robot(HOME_TEAM, agent.id()) {
+                let me = agent.world().me.pose;
+                self.accuracy.loc_err_m.push(me.position.distance(truth.pose.position));
+                self.accuracy.loc_err_rad.push(wrap_angle(me.heading - truth.pose.heading).abs());
+                let ball = agent.world().ball;
+                if ball.visible {
+                    self.accuracy.ball_err_m.push(ball.position.distance(self.sim.ball().position));
+                }
+            }
+            if let Some(share) = out.share {
+                outgoing.push(share);
+            }
+        }
+        let now = self.sim.time();
+        for share in outgoing {
+            let id = share.robot.id;
+            self.inbox.retain(|m| m.shared.robot.id != id);
+            self.inbox.push(TeamMate { shared: share.clone(), received_at: now });
+            self.shared.retain(|s| s.robot.id != id);
+            self.shared.push(share);
+        }
+        self.shared.sort_by_key(|s| s.robot.id);
+    }
+}
+
+/// The median of `xs`, or `None` when empty.
+pub fn median(xs: &[f64]) -> Option<f64> {
+    if xs.is_empty() {
+        return None;
+    }
+    let mut v = xs.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 { v[n / 2] } else { (v[n / 2 - 1] + v[n / 2]) / 2.0 })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::league::tests::msl;
+    use crate::params::tests::agent_params;
+    use crate::sim::world::tests::sim_params;
+
+    fn run(seed: u64, seconds: f64) -> TeamMatch {
+        let mut m = TeamMatch::new(Arc::new(msl()), sim_params(), agent_params(), seed);
+        while m.sim.time() < seconds {
+            m.step(&mut Untimed);
+        }
+        m
+    }
+
+    #[test]
+    fn agents_know_where_they_are() {
+        let m = run(2, 20.0);
+        let err = median(&m.accuracy.loc_err_m).unwrap();
+        assert!(err < 0.25, "median localization error {err} m");
+        assert!(!m.shared.is_empty());
+    }
+
+    #[test]
+    fn the_team_moves_and_the_ball_is_played() {
+        let m = run(3, 30.0);
+        let moved = m.sim.robots().iter().filter(|r| r.team == HOME_TEAM).any(|r| r.velocity.norm() > 0.1 || r.pose.position.x > -3.0);
+        assert!(moved);
+        assert!(m.sim.ball().position.distance(crate::frames::Point2::origin()) > 0.5 || m.sim.referee_signal().score_cyan > 0);
+    }
+
+    #[test]
+    fn same_seed_same_match() {
+        let a = run(11, 10.0);
+        let b = run(11, 10.0);
+        assert_eq!(a.sim.truth(), b.sim.truth());
+        assert_eq!(a.shared, b.shared);
+    }
+}
