@@ -1,0 +1,1341 @@
+//! The one wire format of Touchline: a compact, little-endian binary codec
+//! inside a versioned, length-checked envelope.
+//!
+//! Every datagram, whether it crosses the team network (UDP) or the local
+//! RTDB (iceoryx2), is
+//!
+//! ```text
+//! offset  size  field
+//!      0     4  magic "TLNT"
+//!      4     1  version (= VERSION)
+//!      5     1  kind (Kind code)
+//!      6     2  payload length in bytes, u16
+//!      8     8  sender wall clock, µs since the UNIX epoch, u64
+//!     16     n  payload
+//! ```
+//!
+//! Positions, velocities and angles travel as `f32` (sub-millimetre at field
+//! scale, and half the bytes); times stay `f64` so that long runs keep their
+//! microseconds. The decoder trusts nothing: it checks the envelope, that
+//! the payload is consumed exactly, every enum code, every float's
+//! finiteness and every list's count, and it never panics.
+
+use touchline_agent::frames::{Point2, Pose2, Robot, Twist2, Vec2};
+use touchline_agent::messages::{
+    ActuatorCommand, RefereePhase, RefereeSignal, SensorFrame, SetPiece,
+};
+use touchline_agent::worldstate::{
+    BallRecord, Behaviour, FieldVelocity, GoalColour, ObstacleRecord, RobotFlags, RobotRecord,
+    Role, SharedState, TeamColour,
+};
+
+/// First four bytes of every datagram.
+pub const MAGIC: [u8; 4] = *b"TLNT";
+/// The format version this build writes and reads.
+pub const VERSION: u8 = 1;
+/// Bytes before the payload.
+pub const HEADER_LEN: usize = 16;
+/// The largest datagram either side accepts: below a 1500-byte Ethernet MTU
+/// after IP and UDP headers, so a datagram is never fragmented.
+pub const MAX_DATAGRAM: usize = 1400;
+
+/// At most this many obstacles travel in a shared state.
+pub const MAX_SHARED_OBSTACLES: usize = 16;
+/// At most this many line points travel in a sensor frame.
+pub const MAX_LINE_POINTS: usize = 120;
+/// At most this many obstacle border points travel in a sensor frame.
+pub const MAX_OBSTACLE_POINTS: usize = 32;
+/// At most this many ball candidates travel in a sensor frame.
+pub const MAX_BALL_CANDIDATES: usize = 12;
+
+const MAGIC_RANGE: std::ops::Range<usize> = 0..4;
+const VERSION_OFFSET: usize = 4;
+const KIND_OFFSET: usize = 5;
+const LENGTH_RANGE: std::ops::Range<usize> = 6..8;
+const TIMESTAMP_RANGE: std::ops::Range<usize> = 8..16;
+
+const F32: usize = 4;
+const F64: usize = 8;
+const U8: usize = 1;
+const U32: usize = 4;
+const POINT_F32: usize = 2 * F32;
+
+/// id, role, behaviour, team, goal, flags; pose (3), velocity (3), battery, quality.
+const ROBOT_RECORD_LEN: usize = 6 * U8 + 8 * F32;
+/// flags; position, relative, velocity.
+const BALL_RECORD_LEN: usize = U8 + 3 * POINT_F32;
+const OBSTACLE_LEN: usize = U8 + POINT_F32;
+/// robot, ball, agent time, cycle, obstacle count, obstacles.
+const MAX_SHARED_STATE_PAYLOAD: usize =
+    ROBOT_RECORD_LEN + BALL_RECORD_LEN + F64 + U32 + U8 + MAX_SHARED_OBSTACLES * OBSTACLE_LEN;
+/// phase, set piece, kicker, two scores.
+const REFEREE_LEN: usize = 5 * U8;
+/// robot, team, time, heading, odometry (3), battery, flags, referee, three counts.
+const SENSOR_FIXED_LEN: usize = 2 * U8 + F64 + F32 + 3 * F32 + F32 + U8 + REFEREE_LEN + 3 * U8;
+const MAX_SENSOR_FRAME_PAYLOAD: usize =
+    SENSOR_FIXED_LEN + (MAX_LINE_POINTS + MAX_OBSTACLE_POINTS + MAX_BALL_CANDIDATES) * POINT_F32;
+/// robot, frame time, velocity (3), kick speed, flags.
+const ACTUATOR_COMMAND_PAYLOAD: usize = U8 + F64 + 3 * F32 + F32 + U8;
+
+// The caps are chosen so that the largest message of each kind fits one
+// datagram; these fail to compile if a field or cap change breaks that, and
+// they also guarantee that list counts fit their u8 count fields.
+const _: () = assert!(HEADER_LEN + MAX_SHARED_STATE_PAYLOAD <= MAX_DATAGRAM);
+const _: () = assert!(HEADER_LEN + MAX_SENSOR_FRAME_PAYLOAD <= MAX_DATAGRAM);
+const _: () = assert!(HEADER_LEN + ACTUATOR_COMMAND_PAYLOAD <= MAX_DATAGRAM);
+const _: () = assert!(MAX_DATAGRAM <= u16::MAX as usize);
+const MAX_COUNT: usize = u8::MAX as usize;
+const _: () = assert!(MAX_LINE_POINTS <= MAX_COUNT);
+const _: () = assert!(MAX_OBSTACLE_POINTS <= MAX_COUNT);
+const _: () = assert!(MAX_BALL_CANDIDATES <= MAX_COUNT);
+const _: () = assert!(MAX_SHARED_OBSTACLES <= MAX_COUNT);
+
+const ROBOT_FLAG_RUNNING: u8 = 1 << 0;
+const ROBOT_FLAG_ROLE_FORCED: u8 = 1 << 1;
+const ROBOT_FLAG_COACHED: u8 = 1 << 2;
+const ROBOT_FLAGS_KNOWN: u8 = ROBOT_FLAG_RUNNING | ROBOT_FLAG_ROLE_FORCED | ROBOT_FLAG_COACHED;
+const BALL_FLAG_VISIBLE: u8 = 1 << 0;
+const BALL_FLAG_ENGAGED: u8 = 1 << 1;
+const BALL_FLAGS_KNOWN: u8 = BALL_FLAG_VISIBLE | BALL_FLAG_ENGAGED;
+const SENSOR_FLAG_BALL_IN_GAP: u8 = 1 << 0;
+const SENSOR_FLAGS_KNOWN: u8 = SENSOR_FLAG_BALL_IN_GAP;
+const COMMAND_FLAG_DRIBBLER: u8 = 1 << 0;
+const COMMAND_FLAGS_KNOWN: u8 = COMMAND_FLAG_DRIBBLER;
+/// Kicker code for "no team" (a dropped ball).
+const KICKER_NONE: u8 = 0;
+
+/// What a datagram carries.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum Kind {
+    /// A robot's [`SharedState`], on the team network. Code 0 is left unused
+    /// so that a zeroed buffer is never a valid kind.
+    SharedState = 1,
+    /// Body to agent, on the local RTDB.
+    SensorFrame = 2,
+    /// Agent to body, on the local RTDB.
+    ActuatorCommand = 3,
+}
+
+impl Kind {
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+    pub fn from_code(code: u8) -> Option<Kind> {
+        match code {
+            1 => Some(Kind::SharedState),
+            2 => Some(Kind::SensorFrame),
+            3 => Some(Kind::ActuatorCommand),
+            _ => None,
+        }
+    }
+}
+
+/// Why a datagram was rejected.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum DecodeError {
+    #[error("datagram of {len} bytes exceeds the maximum of {MAX_DATAGRAM}")]
+    Oversized { len: usize },
+    #[error("datagram of {len} bytes is shorter than the {HEADER_LEN}-byte header")]
+    TooShort { len: usize },
+    #[error("bad magic: not a Touchline datagram")]
+    BadMagic,
+    #[error("unsupported format version {got} (this build reads {VERSION})")]
+    UnsupportedVersion { got: u8 },
+    #[error("unknown datagram kind {got}")]
+    UnknownKind { got: u8 },
+    #[error("header declares a {declared}-byte payload but {actual} bytes follow")]
+    LengthMismatch { declared: usize, actual: usize },
+    #[error("payload ends inside field {0}")]
+    PayloadTooShort(&'static str),
+    #[error("{extra} unread bytes after the payload")]
+    TrailingBytes { extra: usize },
+    #[error("{field}: {count} entries exceed the maximum of {max}")]
+    TooMany {
+        field: &'static str,
+        count: usize,
+        max: usize,
+    },
+    #[error("invalid value in field {0}")]
+    InvalidField(&'static str),
+}
+
+/// The message a datagram carries.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Body {
+    SharedState(SharedState),
+    SensorFrame(SensorFrame),
+    ActuatorCommand(ActuatorCommand),
+}
+
+impl Body {
+    pub fn kind(&self) -> Kind {
+        match self {
+            Body::SharedState(_) => Kind::SharedState,
+            Body::SensorFrame(_) => Kind::SensorFrame,
+            Body::ActuatorCommand(_) => Kind::ActuatorCommand,
+        }
+    }
+}
+
+/// A decoded datagram.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Datagram {
+    /// The sender's wall clock when it encoded the datagram, µs since the UNIX epoch.
+    pub sent_unix_us: u64,
+    pub body: Body,
+}
+
+/// Encodes a shared state; obstacles beyond [`MAX_SHARED_OBSTACLES`] are
+/// dropped (the first ones are kept: the agent lists the nearest first).
+/// Non-finite values are written as they are and the receiver rejects them.
+pub fn encode_shared_state(s: &SharedState, sent_unix_us: u64) -> Vec<u8> {
+    let mut w = Writer::new(Kind::SharedState, sent_unix_us);
+    let r = &s.robot;
+    w.u8(r.id);
+    w.u8(r.role.code());
+    w.u8(r.behaviour.code());
+    w.u8(team_code(r.team));
+    w.u8(goal_code(r.goal));
+    w.u8(robot_flags_code(r.flags));
+    w.f32(r.pose.position.x);
+    w.f32(r.pose.position.y);
+    w.f32(r.pose.heading);
+    w.f32(r.velocity.linear.x);
+    w.f32(r.velocity.linear.y);
+    w.f32(r.velocity.angular);
+    w.f32_raw(r.battery);
+    w.f32_raw(r.localization_quality);
+
+    let b = &s.ball;
+    w.u8(bit(b.visible, BALL_FLAG_VISIBLE) | bit(b.engaged, BALL_FLAG_ENGAGED));
+    w.point(b.position.x, b.position.y);
+    w.point(b.relative.x, b.relative.y);
+    w.point(b.velocity.x, b.velocity.y);
+
+    w.f64(s.agent_time);
+    w.u32(s.cycle);
+    let obstacles = &s.obstacles[..s.obstacles.len().min(MAX_SHARED_OBSTACLES)];
+    w.count(obstacles.len());
+    for o in obstacles {
+        w.u8(o.id);
+        w.point(o.position.x, o.position.y);
+    }
+    w.finish()
+}
+
+/// Encodes a sensor frame. Point lists longer than their cap are thinned by
+/// taking evenly spaced points, so that a radial scan keeps its whole angular
+/// coverage rather than losing one sector.
+pub fn encode_sensor_frame(f: &SensorFrame, sent_unix_us: u64) -> Vec<u8> {
+    let mut w = Writer::new(Kind::SensorFrame, sent_unix_us);
+    w.u8(f.robot);
+    w.u8(team_code(f.team));
+    w.f64(f.time);
+    w.f32(f.heading);
+    w.f32(f.odometry.vx);
+    w.f32(f.odometry.vy);
+    w.f32(f.odometry.omega);
+    w.f32_raw(f.battery);
+    w.u8(bit(f.ball_in_gap, SENSOR_FLAG_BALL_IN_GAP));
+    let r = &f.referee;
+    w.u8(phase_code(r.phase));
+    w.u8(set_piece_code(r.set_piece));
+    w.u8(r.kicker.map_or(KICKER_NONE, kicker_code));
+    w.u8(r.score_cyan);
+    w.u8(r.score_magenta);
+
+    let lists: [(&[Point2<Robot>], usize); 3] = [
+        (&f.line_points, MAX_LINE_POINTS),
+        (&f.obstacle_points, MAX_OBSTACLE_POINTS),
+        (&f.ball_candidates, MAX_BALL_CANDIDATES),
+    ];
+    // All counts first, then all points, so a reader can bound the whole
+    // frame before touching any point.
+    for (points, cap) in lists {
+        w.count(points.len().min(cap));
+    }
+    for (points, cap) in lists {
+        for p in evenly_spaced(points, cap) {
+            w.point(p.x, p.y);
+        }
+    }
+    w.finish()
+}
+
+/// Encodes an actuator command.
+pub fn encode_actuator_command(c: &ActuatorCommand, sent_unix_us: u64) -> Vec<u8> {
+    let mut w = Writer::new(Kind::ActuatorCommand, sent_unix_us);
+    w.u8(c.robot);
+    w.f64(c.frame_time);
+    w.f32(c.velocity.vx);
+    w.f32(c.velocity.vy);
+    w.f32(c.velocity.omega);
+    w.f32_raw(c.kick_speed);
+    w.u8(bit(c.dribbler, COMMAND_FLAG_DRIBBLER));
+    w.finish()
+}
+
+/// Encodes any body.
+pub fn encode(body: &Body, sent_unix_us: u64) -> Vec<u8> {
+    match body {
+        Body::SharedState(s) => encode_shared_state(s, sent_unix_us),
+        Body::SensorFrame(f) => encode_sensor_frame(f, sent_unix_us),
+        Body::ActuatorCommand(c) => encode_actuator_command(c, sent_unix_us),
+    }
+}
+
+/// Decodes one datagram, checking everything; never panics.
+pub fn decode(bytes: &[u8]) -> Result<Datagram, DecodeError> {
+    let len = bytes.len();
+    if len > MAX_DATAGRAM {
+        return Err(DecodeError::Oversized { len });
+    }
+    let Some((header, payload)) = bytes.split_first_chunk::<HEADER_LEN>() else {
+        return Err(DecodeError::TooShort { len });
+    };
+    if header[MAGIC_RANGE] != MAGIC {
+        return Err(DecodeError::BadMagic);
+    }
+    let version = header[VERSION_OFFSET];
+    if version != VERSION {
+        return Err(DecodeError::UnsupportedVersion { got: version });
+    }
+    let kind_code = header[KIND_OFFSET];
+    let kind = Kind::from_code(kind_code).ok_or(DecodeError::UnknownKind { got: kind_code })?;
+    // The ranges are constants within the fixed-size header array.
+    let declared = usize::from(u16::from_le_bytes([
+        header[LENGTH_RANGE.start],
+        header[LENGTH_RANGE.start + 1],
+    ]));
+    if declared != payload.len() {
+        return Err(DecodeError::LengthMismatch {
+            declared,
+            actual: payload.len(),
+        });
+    }
+    let mut stamp = [0u8; F64];
+    stamp.copy_from_slice(&header[TIMESTAMP_RANGE]);
+    let sent_unix_us = u64::from_le_bytes(stamp);
+
+    let mut r = Reader { rest: payload };
+    let body = match kind {
+        Kind::SharedState => Body::SharedState(read_shared_state(&mut r)?),
+        Kind::SensorFrame => Body::SensorFrame(read_sensor_frame(&mut r)?),
+        Kind::ActuatorCommand => Body::ActuatorCommand(read_actuator_command(&mut r)?),
+    };
+    if !r.rest.is_empty() {
+        return Err(DecodeError::TrailingBytes {
+            extra: r.rest.len(),
+        });
+    }
+    Ok(Datagram { sent_unix_us, body })
+}
+
+fn read_shared_state(r: &mut Reader<'_>) -> Result<SharedState, DecodeError> {
+    let id = r.u8("robot.id")?;
+    let role =
+        Role::from_code(r.u8("robot.role")?).ok_or(DecodeError::InvalidField("robot.role"))?;
+    let behaviour = Behaviour::from_code(r.u8("robot.behaviour")?)
+        .ok_or(DecodeError::InvalidField("robot.behaviour"))?;
+    let team =
+        team_from_code(r.u8("robot.team")?).ok_or(DecodeError::InvalidField("robot.team"))?;
+    let goal =
+        goal_from_code(r.u8("robot.goal")?).ok_or(DecodeError::InvalidField("robot.goal"))?;
+    let flags = r.flags("robot.flags", ROBOT_FLAGS_KNOWN)?;
+    let x = r.f32("robot.pose")?;
+    let y = r.f32("robot.pose")?;
+    let heading = r.f32("robot.pose")?;
+    let vx = r.f32("robot.velocity")?;
+    let vy = r.f32("robot.velocity")?;
+    let angular = r.f32("robot.velocity")?;
+    let battery = r.f32_raw("robot.battery")?;
+    let localization_quality = r.f32_raw("robot.localization_quality")?;
+    let robot = RobotRecord {
+        id,
+        role,
+        behaviour,
+        team,
+        goal,
+        // Not Pose2::new: the sender already wrapped the heading, and
+        // re-wrapping could move a value at exactly ±π.
+        pose: Pose2 {
+            position: Point2::new(x, y),
+            heading,
+        },
+        velocity: FieldVelocity {
+            linear: Vec2::new(vx, vy),
+            angular,
+        },
+        flags: RobotFlags {
+            running: flags & ROBOT_FLAG_RUNNING != 0,
+            role_forced: flags & ROBOT_FLAG_ROLE_FORCED != 0,
+            coached: flags & ROBOT_FLAG_COACHED != 0,
+        },
+        battery,
+        localization_quality,
+    };
+
+    let ball_flags = r.flags("ball.flags", BALL_FLAGS_KNOWN)?;
+    let (px, py) = r.point("ball.position")?;
+    let (rx, ry) = r.point("ball.relative")?;
+    let (vx, vy) = r.point("ball.velocity")?;
+    let ball = BallRecord {
+        position: Point2::new(px, py),
+        relative: Point2::new(rx, ry),
+        velocity: Vec2::new(vx, vy),
+        visible: ball_flags & BALL_FLAG_VISIBLE != 0,
+        engaged: ball_flags & BALL_FLAG_ENGAGED != 0,
+    };
+
+    let agent_time = r.f64("agent_time")?;
+    let cycle = r.u32("cycle")?;
+    let count = r.count("obstacles", MAX_SHARED_OBSTACLES)?;
+    let mut obstacles = Vec::with_capacity(count);
+    for _ in 0..count {
+        let id = r.u8("obstacles")?;
+        let (x, y) = r.point("obstacles")?;
+        obstacles.push(ObstacleRecord {
+            position: Point2::new(x, y),
+            id,
+        });
+    }
+    Ok(SharedState {
+        robot,
+        ball,
+        obstacles,
+        agent_time,
+        cycle,
+    })
+}
+
+fn read_sensor_frame(r: &mut Reader<'_>) -> Result<SensorFrame, DecodeError> {
+    let robot = r.u8("robot")?;
+    let team = team_from_code(r.u8("team")?).ok_or(DecodeError::InvalidField("team"))?;
+    let time = r.f64("time")?;
+    let heading = r.f32("heading")?;
+    let odometry = Twist2 {
+        vx: r.f32("odometry")?,
+        vy: r.f32("odometry")?,
+        omega: r.f32("odometry")?,
+    };
+    let battery = r.f32_raw("battery")?;
+    let flags = r.flags("flags", SENSOR_FLAGS_KNOWN)?;
+    let phase = phase_from_code(r.u8("referee.phase")?)
+        .ok_or(DecodeError::InvalidField("referee.phase"))?;
+    let set_piece = set_piece_from_code(r.u8("referee.set_piece")?)
+        .ok_or(DecodeError::InvalidField("referee.set_piece"))?;
+    let kicker = match r.u8("referee.kicker")? {
+        KICKER_NONE => None,
+        code => Some(kicker_from_code(code).ok_or(DecodeError::InvalidField("referee.kicker"))?),
+    };
+    let referee = RefereeSignal {
+        phase,
+        set_piece,
+        kicker,
+        score_cyan: r.u8("referee.score")?,
+        score_magenta: r.u8("referee.score")?,
+    };
+
+    let lines = r.count("line_points", MAX_LINE_POINTS)?;
+    let obstacles = r.count("obstacle_points", MAX_OBSTACLE_POINTS)?;
+    let balls = r.count("ball_candidates", MAX_BALL_CANDIDATES)?;
+    let line_points = r.points("line_points", lines)?;
+    let obstacle_points = r.points("obstacle_points", obstacles)?;
+    let ball_candidates = r.points("ball_candidates", balls)?;
+    Ok(SensorFrame {
+        robot,
+        team,
+        time,
+        line_points,
+        obstacle_points,
+        ball_candidates,
+        heading,
+        odometry,
+        battery,
+        ball_in_gap: flags & SENSOR_FLAG_BALL_IN_GAP != 0,
+        referee,
+    })
+}
+
+fn read_actuator_command(r: &mut Reader<'_>) -> Result<ActuatorCommand, DecodeError> {
+    let robot = r.u8("robot")?;
+    let frame_time = r.f64("frame_time")?;
+    let velocity = Twist2 {
+        vx: r.f32("velocity")?,
+        vy: r.f32("velocity")?,
+        omega: r.f32("velocity")?,
+    };
+    let kick_speed = r.f32_raw("kick_speed")?;
+    let flags = r.flags("flags", COMMAND_FLAGS_KNOWN)?;
+    Ok(ActuatorCommand {
+        robot,
+        frame_time,
+        velocity,
+        kick_speed,
+        dribbler: flags & COMMAND_FLAG_DRIBBLER != 0,
+    })
+}
+
+/// `cap` evenly spaced elements of `items` (all of them when there are few enough).
+fn evenly_spaced<T>(items: &[T], cap: usize) -> impl Iterator<Item = &T> {
+    let len = items.len();
+    let n = len.min(cap);
+    // k·len/n is strictly increasing in k and below len, so no element repeats.
+    (0..n).filter_map(move |k| items.get(k * len / n))
+}
+
+fn bit(on: bool, mask: u8) -> u8 {
+    if on { mask } else { 0 }
+}
+
+fn robot_flags_code(f: RobotFlags) -> u8 {
+    bit(f.running, ROBOT_FLAG_RUNNING)
+        | bit(f.role_forced, ROBOT_FLAG_ROLE_FORCED)
+        | bit(f.coached, ROBOT_FLAG_COACHED)
+}
+
+// Enum codes are spelled out rather than taken from declaration order, so
+// that reordering an agent enum cannot silently change the wire format.
+fn team_code(t: TeamColour) -> u8 {
+    match t {
+        TeamColour::Cyan => 0,
+        TeamColour::Magenta => 1,
+    }
+}
+fn team_from_code(c: u8) -> Option<TeamColour> {
+    match c {
+        0 => Some(TeamColour::Cyan),
+        1 => Some(TeamColour::Magenta),
+        _ => None,
+    }
+}
+/// Kicker codes are the team codes shifted by one, leaving 0 for "none".
+fn kicker_code(t: TeamColour) -> u8 {
+    team_code(t) + 1
+}
+fn kicker_from_code(c: u8) -> Option<TeamColour> {
+    c.checked_sub(1).and_then(team_from_code)
+}
+fn goal_code(g: GoalColour) -> u8 {
+    match g {
+        GoalColour::Yellow => 0,
+        GoalColour::Blue => 1,
+    }
+}
+fn goal_from_code(c: u8) -> Option<GoalColour> {
+    match c {
+        0 => Some(GoalColour::Yellow),
+        1 => Some(GoalColour::Blue),
+        _ => None,
+    }
+}
+fn phase_code(p: RefereePhase) -> u8 {
+    match p {
+        RefereePhase::Stop => 0,
+        RefereePhase::Prepare => 1,
+        RefereePhase::Play => 2,
+    }
+}
+fn phase_from_code(c: u8) -> Option<RefereePhase> {
+    match c {
+        0 => Some(RefereePhase::Stop),
+        1 => Some(RefereePhase::Prepare),
+        2 => Some(RefereePhase::Play),
+        _ => None,
+    }
+}
+fn set_piece_code(s: SetPiece) -> u8 {
+    match s {
+        SetPiece::KickOff => 0,
+        SetPiece::ThrowIn => 1,
+        SetPiece::DropBall => 2,
+    }
+}
+fn set_piece_from_code(c: u8) -> Option<SetPiece> {
+    match c {
+        0 => Some(SetPiece::KickOff),
+        1 => Some(SetPiece::ThrowIn),
+        2 => Some(SetPiece::DropBall),
+        _ => None,
+    }
+}
+
+struct Writer {
+    buf: Vec<u8>,
+}
+
+impl Writer {
+    fn new(kind: Kind, sent_unix_us: u64) -> Self {
+        let mut buf = Vec::with_capacity(MAX_DATAGRAM);
+        buf.extend_from_slice(&MAGIC);
+        buf.push(VERSION);
+        buf.push(kind.code());
+        buf.extend_from_slice(&[0, 0]); // payload length, patched by finish()
+        buf.extend_from_slice(&sent_unix_us.to_le_bytes());
+        Self { buf }
+    }
+    fn u8(&mut self, v: u8) {
+        self.buf.push(v);
+    }
+    fn u32(&mut self, v: u32) {
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
+    /// A metric value narrowed to f32 for compactness.
+    fn f32(&mut self, v: f64) {
+        self.f32_raw(v as f32);
+    }
+    fn f32_raw(&mut self, v: f32) {
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
+    fn f64(&mut self, v: f64) {
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
+    fn point(&mut self, x: f64, y: f64) {
+        self.f32(x);
+        self.f32(y);
+    }
+    /// A list count; callers have already capped it below 256 (asserted at compile time).
+    fn count(&mut self, n: usize) {
+        self.u8(u8::try_from(n).unwrap_or(u8::MAX));
+    }
+    fn finish(mut self) -> Vec<u8> {
+        // The compile-time size assertions keep every payload within u16.
+        let payload = u16::try_from(self.buf.len() - HEADER_LEN).unwrap_or(u16::MAX);
+        self.buf[LENGTH_RANGE].copy_from_slice(&payload.to_le_bytes());
+        self.buf
+    }
+}
+
+/// A cursor over untrusted payload bytes; every read is checked.
+struct Reader<'a> {
+    rest: &'a [u8],
+}
+
+impl<'a> Reader<'a> {
+    fn take<const N: usize>(&mut self, field: &'static str) -> Result<[u8; N], DecodeError> {
+        let (head, tail) = self
+            .rest
+            .split_first_chunk::<N>()
+            .ok_or(DecodeError::PayloadTooShort(field))?;
+        self.rest = tail;
+        Ok(*head)
+    }
+    fn u8(&mut self, field: &'static str) -> Result<u8, DecodeError> {
+        Ok(self.take::<1>(field)?[0])
+    }
+    fn u32(&mut self, field: &'static str) -> Result<u32, DecodeError> {
+        Ok(u32::from_le_bytes(self.take(field)?))
+    }
+    fn f32_raw(&mut self, field: &'static str) -> Result<f32, DecodeError> {
+        let v = f32::from_le_bytes(self.take(field)?);
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(DecodeError::InvalidField(field))
+        }
+    }
+    fn f32(&mut self, field: &'static str) -> Result<f64, DecodeError> {
+        self.f32_raw(field).map(f64::from)
+    }
+    fn f64(&mut self, field: &'static str) -> Result<f64, DecodeError> {
+        let v = f64::from_le_bytes(self.take(field)?);
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(DecodeError::InvalidField(field))
+        }
+    }
+    fn point(&mut self, field: &'static str) -> Result<(f64, f64), DecodeError> {
+        Ok((self.f32(field)?, self.f32(field)?))
+    }
+    fn points(&mut self, field: &'static str, n: usize) -> Result<Vec<Point2<Robot>>, DecodeError> {
+        // Check the bytes are there before allocating for them.
+        if self.rest.len() < n * POINT_F32 {
+            return Err(DecodeError::PayloadTooShort(field));
+        }
+        (0..n)
+            .map(|_| self.point(field).map(|(x, y)| Point2::new(x, y)))
+            .collect()
+    }
+    fn count(&mut self, field: &'static str, max: usize) -> Result<usize, DecodeError> {
+        let count = usize::from(self.u8(field)?);
+        if count > max {
+            Err(DecodeError::TooMany { field, count, max })
+        } else {
+            Ok(count)
+        }
+    }
+    /// A bit set in which unknown bits are an error, so that a newer sender's
+    /// meaning is never silently dropped.
+    fn flags(&mut self, field: &'static str, known: u8) -> Result<u8, DecodeError> {
+        let v = self.u8(field)?;
+        if v & !known != 0 {
+            Err(DecodeError::InvalidField(field))
+        } else {
+            Ok(v)
+        }
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    const STAMP: u64 = 1_700_000_000_123_456;
+
+    /// A shared state with every field away from its default.
+    pub(crate) fn sample_shared_state() -> SharedState {
+        SharedState {
+            robot: RobotRecord {
+                id: 3,
+                role: Role::Striker,
+                behaviour: Behaviour::Dribble,
+                team: TeamColour::Magenta,
+                goal: GoalColour::Blue,
+                pose: Pose2::new(1.25, -2.5, 0.75),
+                velocity: FieldVelocity {
+                    linear: Vec2::new(0.5, -0.25),
+                    angular: 1.5,
+                },
+                flags: RobotFlags {
+                    running: true,
+                    role_forced: false,
+                    coached: true,
+                },
+                battery: 0.8,
+                localization_quality: 0.95,
+            },
+            ball: BallRecord {
+                position: Point2::new(3.1, 0.4),
+                relative: Point2::new(1.9, 2.9),
+                velocity: Vec2::new(-1.0, 0.1),
+                visible: true,
+                engaged: false,
+            },
+            obstacles: (0..5)
+                .map(|i| ObstacleRecord {
+                    position: Point2::new(f64::from(i) * 0.7, -1.3),
+                    id: 100 + i as u8,
+                })
+                .collect(),
+            agent_time: 12_345.678_901,
+            cycle: 424_242,
+        }
+    }
+
+    pub(crate) fn sample_sensor_frame() -> SensorFrame {
+        SensorFrame {
+            robot: 2,
+            team: TeamColour::Cyan,
+            time: 98_765.432_1,
+            line_points: (0..40)
+                .map(|i| Point2::new(f64::from(i) * 0.1, -f64::from(i) * 0.05))
+                .collect(),
+            obstacle_points: vec![Point2::new(1.0, 1.0), Point2::new(1.1, 0.9)],
+            ball_candidates: vec![Point2::new(2.5, -0.3), Point2::new(-7.0, 9.0)],
+            heading: -2.1,
+            odometry: Twist2 {
+                vx: 0.02,
+                vy: -0.01,
+                omega: 0.003,
+            },
+            battery: 0.66,
+            ball_in_gap: true,
+            referee: RefereeSignal {
+                phase: RefereePhase::Prepare,
+                set_piece: SetPiece::ThrowIn,
+                kicker: Some(TeamColour::Magenta),
+                score_cyan: 2,
+                score_magenta: 1,
+            },
+        }
+    }
+
+    pub(crate) fn sample_actuator_command() -> ActuatorCommand {
+        ActuatorCommand {
+            robot: 2,
+            frame_time: 98_765.432_1,
+            velocity: Twist2 {
+                vx: 1.5,
+                vy: -0.5,
+                omega: 2.0,
+            },
+            kick_speed: 6.5,
+            dribbler: true,
+        }
+    }
+
+    /// Equal within the f32 the value travelled as.
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= f64::from(f32::EPSILON) * a.abs().max(1.0)
+    }
+    fn close_pt<F: touchline_agent::frames::Frame>(a: Point2<F>, b: Point2<F>) -> bool {
+        close(a.x, b.x) && close(a.y, b.y)
+    }
+    fn close_twist(a: Twist2, b: Twist2) -> bool {
+        close(a.vx, b.vx) && close(a.vy, b.vy) && close(a.omega, b.omega)
+    }
+
+    fn assert_shared_close(got: &SharedState, want: &SharedState) {
+        let (g, w) = (&got.robot, &want.robot);
+        assert_eq!(
+            (g.id, g.role, g.behaviour, g.team, g.goal, g.flags),
+            (w.id, w.role, w.behaviour, w.team, w.goal, w.flags)
+        );
+        assert!(
+            close_pt(g.pose.position, w.pose.position) && close(g.pose.heading, w.pose.heading),
+            "{g:?} vs {w:?}"
+        );
+        assert!(
+            close(g.velocity.linear.x, w.velocity.linear.x)
+                && close(g.velocity.linear.y, w.velocity.linear.y)
+        );
+        assert!(close(g.velocity.angular, w.velocity.angular));
+        assert_eq!(
+            (g.battery, g.localization_quality),
+            (w.battery, w.localization_quality)
+        );
+        let (gb, wb) = (&got.ball, &want.ball);
+        assert!(close_pt(gb.position, wb.position) && close_pt(gb.relative, wb.relative));
+        assert!(close(gb.velocity.x, wb.velocity.x) && close(gb.velocity.y, wb.velocity.y));
+        assert_eq!((gb.visible, gb.engaged), (wb.visible, wb.engaged));
+        // Times are f64 on the wire, so they come back exactly.
+        assert_eq!((got.agent_time, got.cycle), (want.agent_time, want.cycle));
+        assert_eq!(got.obstacles.len(), want.obstacles.len());
+        for (g, w) in got.obstacles.iter().zip(&want.obstacles) {
+            assert_eq!(g.id, w.id);
+            assert!(close_pt(g.position, w.position));
+        }
+    }
+
+    fn assert_points_close(got: &[Point2<Robot>], want: &[Point2<Robot>]) {
+        assert_eq!(got.len(), want.len());
+        assert!(
+            got.iter().zip(want).all(|(g, w)| close_pt(*g, *w)),
+            "{got:?} vs {want:?}"
+        );
+    }
+
+    fn assert_sensor_close(got: &SensorFrame, want: &SensorFrame) {
+        assert_eq!(
+            (got.robot, got.team, got.time),
+            (want.robot, want.team, want.time)
+        );
+        assert_points_close(&got.line_points, &want.line_points);
+        assert_points_close(&got.obstacle_points, &want.obstacle_points);
+        assert_points_close(&got.ball_candidates, &want.ball_candidates);
+        assert!(close(got.heading, want.heading) && close_twist(got.odometry, want.odometry));
+        assert_eq!(
+            (got.battery, got.ball_in_gap, got.referee),
+            (want.battery, want.ball_in_gap, want.referee)
+        );
+    }
+
+    #[test]
+    fn shared_state_round_trips() {
+        let s = sample_shared_state();
+        let bytes = encode_shared_state(&s, STAMP);
+        let d = decode(&bytes).unwrap();
+        assert_eq!(d.sent_unix_us, STAMP);
+        let Body::SharedState(got) = d.body else {
+            panic!("wrong kind {:?}", d.body.kind())
+        };
+        assert_shared_close(&got, &s);
+    }
+
+    #[test]
+    fn sensor_frame_round_trips() {
+        let f = sample_sensor_frame();
+        let d = decode(&encode_sensor_frame(&f, STAMP)).unwrap();
+        assert_eq!(d.sent_unix_us, STAMP);
+        let Body::SensorFrame(got) = d.body else {
+            panic!("wrong kind")
+        };
+        assert_sensor_close(&got, &f);
+    }
+
+    #[test]
+    fn actuator_command_round_trips() {
+        let c = sample_actuator_command();
+        let d = decode(&encode_actuator_command(&c, STAMP)).unwrap();
+        assert_eq!(d.sent_unix_us, STAMP);
+        let Body::ActuatorCommand(got) = d.body else {
+            panic!("wrong kind")
+        };
+        assert_eq!(
+            (got.robot, got.frame_time, got.kick_speed, got.dribbler),
+            (c.robot, c.frame_time, c.kick_speed, c.dribbler)
+        );
+        assert!(close_twist(got.velocity, c.velocity));
+    }
+
+    #[test]
+    fn defaults_round_trip_exactly() {
+        let bodies = [
+            Body::SharedState(SharedState::default()),
+            Body::SensorFrame(SensorFrame::default()),
+            Body::ActuatorCommand(ActuatorCommand::default()),
+        ];
+        for body in bodies {
+            assert_eq!(decode(&encode(&body, 0)).unwrap().body, body);
+        }
+    }
+
+    #[test]
+    fn every_enum_value_round_trips() {
+        let round_trips = |s: SharedState| {
+            assert_eq!(
+                decode(&encode_shared_state(&s, 0)).unwrap().body,
+                Body::SharedState(s)
+            );
+        };
+        for role in Role::ALL {
+            for behaviour in Behaviour::ALL {
+                let mut s = SharedState::default();
+                s.robot.role = role;
+                s.robot.behaviour = behaviour;
+                round_trips(s);
+            }
+        }
+        for team in [TeamColour::Cyan, TeamColour::Magenta] {
+            for goal in [GoalColour::Yellow, GoalColour::Blue] {
+                let mut s = SharedState::default();
+                s.robot.team = team;
+                s.robot.goal = goal;
+                round_trips(s);
+            }
+        }
+        for phase in [
+            RefereePhase::Stop,
+            RefereePhase::Prepare,
+            RefereePhase::Play,
+        ] {
+            for set_piece in [SetPiece::KickOff, SetPiece::ThrowIn, SetPiece::DropBall] {
+                for kicker in [None, Some(TeamColour::Cyan), Some(TeamColour::Magenta)] {
+                    let f = SensorFrame {
+                        referee: RefereeSignal {
+                            phase,
+                            set_piece,
+                            kicker,
+                            ..Default::default()
+                        },
+                        ..Default::default()
+                    };
+                    assert_eq!(
+                        decode(&encode_sensor_frame(&f, 0)).unwrap().body,
+                        Body::SensorFrame(f)
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn largest_messages_fit_one_datagram() {
+        let mut s = sample_shared_state();
+        s.obstacles = vec![ObstacleRecord::default(); MAX_SHARED_OBSTACLES + 10];
+        let bytes = encode_shared_state(&s, 0);
+        assert!(bytes.len() <= MAX_DATAGRAM);
+        let Body::SharedState(got) = decode(&bytes).unwrap().body else {
+            panic!()
+        };
+        assert_eq!(got.obstacles.len(), MAX_SHARED_OBSTACLES);
+
+        let mut f = sample_sensor_frame();
+        f.line_points = vec![Point2::new(1.0, 2.0); 1000];
+        f.obstacle_points = vec![Point2::new(1.0, 2.0); 1000];
+        f.ball_candidates = vec![Point2::new(1.0, 2.0); 1000];
+        let bytes = encode_sensor_frame(&f, 0);
+        assert!(bytes.len() <= MAX_DATAGRAM, "{}", bytes.len());
+        let Body::SensorFrame(got) = decode(&bytes).unwrap().body else {
+            panic!()
+        };
+        assert_eq!(
+            (
+                got.line_points.len(),
+                got.obstacle_points.len(),
+                got.ball_candidates.len()
+            ),
+            (MAX_LINE_POINTS, MAX_OBSTACLE_POINTS, MAX_BALL_CANDIDATES)
+        );
+    }
+
+    #[test]
+    fn thinning_keeps_the_whole_scan_evenly() {
+        let n = 3 * MAX_LINE_POINTS;
+        let f = SensorFrame {
+            line_points: (0..n).map(|i| Point2::new(i as f64, 0.0)).collect(),
+            ..Default::default()
+        };
+        let Body::SensorFrame(got) = decode(&encode_sensor_frame(&f, 0)).unwrap().body else {
+            panic!()
+        };
+        let xs: Vec<f64> = got.line_points.iter().map(|p| p.x).collect();
+        let want: Vec<f64> = (0..MAX_LINE_POINTS).map(|k| (3 * k) as f64).collect();
+        assert_eq!(xs, want);
+    }
+
+    /// Rewrites the payload-length field to match the current length.
+    fn fix_length(bytes: &mut [u8]) {
+        let len = u16::try_from(bytes.len() - HEADER_LEN).unwrap();
+        bytes[LENGTH_RANGE].copy_from_slice(&len.to_le_bytes());
+    }
+
+    #[test]
+    fn header_checks_name_the_fault() {
+        let good = encode_actuator_command(&sample_actuator_command(), STAMP);
+        assert_eq!(
+            decode(&good[..HEADER_LEN - 1]),
+            Err(DecodeError::TooShort {
+                len: HEADER_LEN - 1
+            })
+        );
+        assert_eq!(decode(&[]), Err(DecodeError::TooShort { len: 0 }));
+
+        let mut b = good.clone();
+        b[0] = b'X';
+        assert_eq!(decode(&b), Err(DecodeError::BadMagic));
+
+        let mut b = good.clone();
+        b[VERSION_OFFSET] = VERSION + 1;
+        assert_eq!(
+            decode(&b),
+            Err(DecodeError::UnsupportedVersion { got: VERSION + 1 })
+        );
+
+        for bad_kind in [0u8, 4, 255] {
+            let mut b = good.clone();
+            b[KIND_OFFSET] = bad_kind;
+            assert_eq!(decode(&b), Err(DecodeError::UnknownKind { got: bad_kind }));
+        }
+
+        let mut b = good.clone();
+        b.push(0);
+        let actual = good.len() - HEADER_LEN + 1;
+        assert_eq!(
+            decode(&b),
+            Err(DecodeError::LengthMismatch {
+                declared: actual - 1,
+                actual
+            })
+        );
+
+        let mut b = good.clone();
+        b.resize(MAX_DATAGRAM + 1, 0);
+        assert_eq!(
+            decode(&b),
+            Err(DecodeError::Oversized {
+                len: MAX_DATAGRAM + 1
+            })
+        );
+    }
+
+    #[test]
+    fn wrong_kind_for_payload_is_rejected() {
+        // A command's bytes relabelled as a shared state do not parse as one.
+        let mut b = encode_actuator_command(&sample_actuator_command(), 0);
+        b[KIND_OFFSET] = Kind::SharedState.code();
+        assert!(decode(&b).is_err());
+        // And a shared state relabelled as a command has bytes left over.
+        let mut b = encode_shared_state(&SharedState::default(), 0);
+        b[KIND_OFFSET] = Kind::ActuatorCommand.code();
+        assert!(decode(&b).is_err());
+    }
+
+    #[test]
+    fn trailing_bytes_are_rejected() {
+        let mut b = encode_actuator_command(&sample_actuator_command(), 0);
+        b.extend_from_slice(&[0, 0, 0]);
+        fix_length(&mut b);
+        assert_eq!(decode(&b), Err(DecodeError::TrailingBytes { extra: 3 }));
+    }
+
+    #[test]
+    fn payload_field_checks_name_the_fault() {
+        // Byte offsets of fields in a shared-state payload.
+        const ROLE: usize = HEADER_LEN + 1;
+        const FLAGS: usize = HEADER_LEN + 5;
+        const POSE_X: usize = HEADER_LEN + 6;
+        const OBSTACLE_COUNT: usize = HEADER_LEN + ROBOT_RECORD_LEN + BALL_RECORD_LEN + F64 + U32;
+        let good = encode_shared_state(&sample_shared_state(), 0);
+
+        let mut b = good.clone();
+        b[ROLE] = 200;
+        assert_eq!(decode(&b), Err(DecodeError::InvalidField("robot.role")));
+
+        let mut b = good.clone();
+        b[FLAGS] = 0x80;
+        assert_eq!(decode(&b), Err(DecodeError::InvalidField("robot.flags")));
+
+        for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+            let mut b = good.clone();
+            b[POSE_X..POSE_X + F32].copy_from_slice(&bad.to_le_bytes());
+            assert_eq!(decode(&b), Err(DecodeError::InvalidField("robot.pose")));
+        }
+
+        let mut b = good.clone();
+        b[OBSTACLE_COUNT] = (MAX_SHARED_OBSTACLES + 1) as u8;
+        assert_eq!(
+            decode(&b),
+            Err(DecodeError::TooMany {
+                field: "obstacles",
+                count: MAX_SHARED_OBSTACLES + 1,
+                max: MAX_SHARED_OBSTACLES
+            })
+        );
+
+        // An f64 time that is not finite.
+        let mut s = sample_shared_state();
+        s.agent_time = f64::NAN;
+        assert_eq!(
+            decode(&encode_shared_state(&s, 0)),
+            Err(DecodeError::InvalidField("agent_time"))
+        );
+        // A value too large for f32 becomes infinite and is rejected, not wrapped.
+        let mut f = sample_sensor_frame();
+        f.line_points[0].x = 1e300;
+        assert_eq!(
+            decode(&encode_sensor_frame(&f, 0)),
+            Err(DecodeError::InvalidField("line_points"))
+        );
+        let mut f = sample_sensor_frame();
+        f.referee.kicker = None;
+        let mut b = encode_sensor_frame(&f, 0);
+        const KICKER: usize = HEADER_LEN + 2 * U8 + F64 + 5 * F32 + U8 + 2 * U8;
+        b[KICKER] = 3;
+        assert_eq!(decode(&b), Err(DecodeError::InvalidField("referee.kicker")));
+    }
+
+    #[test]
+    fn over_limit_point_counts_are_rejected() {
+        const LINE_COUNT: usize = HEADER_LEN + SENSOR_FIXED_LEN - 3 * U8;
+        let mut b = encode_sensor_frame(&sample_sensor_frame(), 0);
+        b[LINE_COUNT] = (MAX_LINE_POINTS + 1) as u8;
+        assert!(matches!(
+            decode(&b),
+            Err(DecodeError::TooMany {
+                field: "line_points",
+                ..
+            })
+        ));
+        b[LINE_COUNT] = u8::MAX;
+        assert!(matches!(
+            decode(&b),
+            Err(DecodeError::TooMany {
+                field: "line_points",
+                ..
+            })
+        ));
+    }
+
+    fn arb_f64() -> impl Strategy<Value = f64> {
+        -1000.0f64..1000.0
+    }
+    fn arb_point<F: touchline_agent::frames::Frame>() -> impl Strategy<Value = Point2<F>> {
+        (arb_f64(), arb_f64()).prop_map(|(x, y)| Point2::new(x, y))
+    }
+    fn arb_team() -> impl Strategy<Value = TeamColour> {
+        prop_oneof![Just(TeamColour::Cyan), Just(TeamColour::Magenta)]
+    }
+
+    fn arb_shared_state() -> impl Strategy<Value = SharedState> {
+        (
+            any::<u8>(),
+            0..Role::ALL.len(),
+            0..Behaviour::ALL.len(),
+            arb_team(),
+            (arb_f64(), arb_f64(), -3.0f64..3.0),
+            any::<[bool; 5]>(),
+            (arb_point(), arb_point()),
+            proptest::collection::vec((arb_point(), any::<u8>()), 0..MAX_SHARED_OBSTACLES),
+            (0.0f64..1e7, any::<u32>()),
+        )
+            .prop_map(
+                |(
+                    id,
+                    role,
+                    behaviour,
+                    team,
+                    (x, y, h),
+                    flags,
+                    (ball, rel),
+                    obstacles,
+                    (t, cycle),
+                )| {
+                    let mut s = SharedState::default();
+                    s.robot.id = id;
+                    s.robot.role = Role::ALL[role];
+                    s.robot.behaviour = Behaviour::ALL[behaviour];
+                    s.robot.team = team;
+                    s.robot.goal = if flags[4] {
+                        GoalColour::Blue
+                    } else {
+                        GoalColour::Yellow
+                    };
+                    s.robot.pose = Pose2::new(x, y, h);
+                    s.robot.flags = RobotFlags {
+                        running: flags[0],
+                        role_forced: flags[1],
+                        coached: flags[2],
+                    };
+                    s.ball.position = ball;
+                    s.ball.relative = rel;
+                    s.ball.visible = flags[3];
+                    s.obstacles = obstacles
+                        .into_iter()
+                        .map(|(position, id)| ObstacleRecord { position, id })
+                        .collect();
+                    s.agent_time = t;
+                    s.cycle = cycle;
+                    s
+                },
+            )
+    }
+
+    fn arb_sensor_frame() -> impl Strategy<Value = SensorFrame> {
+        (
+            any::<u8>(),
+            arb_team(),
+            0.0f64..1e7,
+            proptest::collection::vec(arb_point(), 0..MAX_LINE_POINTS),
+            proptest::collection::vec(arb_point(), 0..MAX_OBSTACLE_POINTS),
+            proptest::collection::vec(arb_point(), 0..MAX_BALL_CANDIDATES),
+            any::<bool>(),
+        )
+            .prop_map(
+                |(
+                    robot,
+                    team,
+                    time,
+                    line_points,
+                    obstacle_points,
+                    ball_candidates,
+                    ball_in_gap,
+                )| SensorFrame {
+                    robot,
+                    team,
+                    time,
+                    line_points,
+                    obstacle_points,
+                    ball_candidates,
+                    ball_in_gap,
+                    ..Default::default()
+                },
+            )
+    }
+
+    /// A valid datagram of any kind.
+    fn arb_datagram() -> impl Strategy<Value = Vec<u8>> {
+        prop_oneof![
+            arb_shared_state().prop_map(|s| encode_shared_state(&s, STAMP)),
+            arb_sensor_frame().prop_map(|f| encode_sensor_frame(&f, STAMP)),
+            (arb_f64(), any::<bool>()).prop_map(|(v, dribbler)| encode_actuator_command(
+                &ActuatorCommand {
+                    velocity: Twist2 {
+                        vx: v,
+                        vy: -v,
+                        omega: v
+                    },
+                    dribbler,
+                    ..Default::default()
+                },
+                STAMP
+            )),
+        ]
+    }
+
+    proptest! {
+        #[test]
+        fn random_shared_states_round_trip(s in arb_shared_state()) {
+            let Body::SharedState(got) = decode(&encode_shared_state(&s, STAMP)).unwrap().body else {
+                panic!("wrong kind")
+            };
+            assert_shared_close(&got, &s);
+        }
+
+        #[test]
+        fn random_sensor_frames_round_trip(f in arb_sensor_frame()) {
+            let Body::SensorFrame(got) = decode(&encode_sensor_frame(&f, STAMP)).unwrap().body else {
+                panic!("wrong kind")
+            };
+            assert_sensor_close(&got, &f);
+        }
+
+        #[test]
+        fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..2 * MAX_DATAGRAM)) {
+            let result = decode(&bytes);
+            if !bytes.starts_with(&MAGIC) {
+                prop_assert!(result.is_err());
+            }
+        }
+
+        #[test]
+        fn random_payload_behind_a_valid_header_never_panics(
+            kind in 0u8..5,
+            payload in proptest::collection::vec(any::<u8>(), 0..MAX_DATAGRAM - HEADER_LEN),
+        ) {
+            let mut b = encode_actuator_command(&ActuatorCommand::default(), 0);
+            b.truncate(HEADER_LEN);
+            b[KIND_OFFSET] = kind;
+            b.extend_from_slice(&payload);
+            fix_length(&mut b);
+            let _ = decode(&b);
+        }
+
+        #[test]
+        fn every_strict_prefix_is_rejected(b in arb_datagram()) {
+            prop_assert!(decode(&b).is_ok());
+            for len in 0..b.len() {
+                prop_assert!(decode(&b[..len]).is_err(), "prefix of {} bytes accepted", len);
+            }
+        }
+
+        #[test]
+        fn wrong_version_is_rejected(b in arb_datagram(), version in any::<u8>()) {
+            prop_assume!(version != VERSION);
+            let mut b = b;
+            b[VERSION_OFFSET] = version;
+            prop_assert_eq!(decode(&b), Err(DecodeError::UnsupportedVersion { got: version }));
+        }
+
+        #[test]
+        fn flipped_magic_is_rejected(b in arb_datagram(), bit in 0usize..32) {
+            let mut b = b;
+            b[bit / 8] ^= 1 << (bit % 8);
+            prop_assert_eq!(decode(&b), Err(DecodeError::BadMagic));
+        }
+
+        #[test]
+        fn oversized_is_rejected(b in arb_datagram(), extra in 1usize..1000) {
+            let mut b = b;
+            b.resize(MAX_DATAGRAM + extra, 0);
+            prop_assert_eq!(decode(&b), Err(DecodeError::Oversized { len: MAX_DATAGRAM + extra }));
+        }
+
+        #[test]
+        fn length_field_mismatch_is_rejected(b in arb_datagram(), declared in any::<u16>()) {
+            let actual = b.len() - HEADER_LEN;
+            prop_assume!(usize::from(declared) != actual);
+            let mut b = b;
+            b[LENGTH_RANGE].copy_from_slice(&declared.to_le_bytes());
+            prop_assert_eq!(decode(&b), Err(DecodeError::LengthMismatch { declared: usize::from(declared), actual }));
+        }
+
+        #[test]
+        fn appended_bytes_are_rejected(b in arb_datagram(), extra in proptest::collection::vec(any::<u8>(), 1..64)) {
+            let mut b = b;
+            b.extend_from_slice(&extra);
+            prop_assert!(decode(&b).is_err());
+        }
+
+        #[test]
+        fn any_single_byte_corruption_never_panics(b in arb_datagram(), at in any::<prop::sample::Index>(), v in any::<u8>()) {
+            let mut b = b;
+            let i = at.index(b.len());
+            b[i] = v;
+            let _ = decode(&b);
+        }
+    }
+}

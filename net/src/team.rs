@@ -1,0 +1,294 @@
+//! The team network: each robot's [`SharedState`] as one UDP datagram to
+//! every peer (team mates and the basestation), in the codec's envelope.
+//!
+//! Peers are plain socket addresses. Tests and defaults only ever use
+//! 127.0.0.0/8 unicast addresses.
+
+use std::io;
+use std::net::{SocketAddr, UdpSocket};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use touchline_agent::worldstate::SharedState;
+
+use crate::codec::{self, Body, MAX_DATAGRAM};
+
+/// Room for one byte more than any valid datagram, so that an oversized one
+/// is seen as oversized rather than silently cut to a valid-looking length.
+const RECV_BUFFER_LEN: usize = MAX_DATAGRAM + 1;
+
+/// The wall clock in µs since the UNIX epoch (0 if the clock is before it).
+pub fn unix_now_us() -> u64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| u64::try_from(d.as_micros()).unwrap_or(u64::MAX))
+}
+
+/// Counters of what a [`TeamSocket`] has done.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TeamStats {
+    /// Valid shared states received and returned.
+    pub received: u64,
+    /// Datagrams dropped because they did not decode, or decoded to a kind
+    /// that does not belong on the team network.
+    pub decode_errors: u64,
+    /// Datagrams sent, one per peer.
+    pub sent: u64,
+    /// Socket errors on send or receive (other than timeouts).
+    pub io_errors: u64,
+}
+
+/// A shared state as it arrived.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Received {
+    pub from: SocketAddr,
+    pub state: SharedState,
+    /// The sender's wall clock when it sent, µs since the UNIX epoch.
+    pub sent_unix_us: u64,
+    /// Our wall clock when it arrived, µs since the UNIX epoch.
+    pub received_unix_us: u64,
+}
+
+impl Received {
+    /// One-way latency, µs, if the two clocks agree; negative when the
+    /// sender's clock is ahead of ours.
+    pub fn latency_us(&self) -> i64 {
+        let diff = i128::from(self.received_unix_us) - i128::from(self.sent_unix_us);
+        i64::try_from(diff).unwrap_or(if diff < 0 { i64::MIN } else { i64::MAX })
+    }
+}
+
+/// One robot's or the station's socket on the team network.
+pub struct TeamSocket {
+    socket: UdpSocket,
+    buf: Box<[u8; RECV_BUFFER_LEN]>,
+    stats: TeamStats,
+}
+
+impl TeamSocket {
+    /// Binds a UDP socket; port 0 picks a free port (see [`Self::local_addr`]).
+    pub fn bind(addr: SocketAddr) -> io::Result<Self> {
+        let socket = UdpSocket::bind(addr)?;
+        Ok(Self {
+            socket,
+            buf: Box::new([0; RECV_BUFFER_LEN]),
+            stats: TeamStats::default(),
+        })
+    }
+
+    pub fn local_addr(&self) -> io::Result<SocketAddr> {
+        self.socket.local_addr()
+    }
+
+    pub fn stats(&self) -> TeamStats {
+        self.stats
+    }
+
+    /// Sends `state`, stamped with the wall clock, to every peer. A peer that
+    /// fails does not stop the others; the first error is returned.
+    pub fn send_shared(&mut self, state: &SharedState, peers: &[SocketAddr]) -> io::Result<()> {
+        let bytes = codec::encode_shared_state(state, unix_now_us());
+        let mut first_error = None;
+        for peer in peers {
+            match self.socket.send_to(&bytes, peer) {
+                Ok(_) => self.stats.sent += 1,
+                Err(e) => {
+                    self.stats.io_errors += 1;
+                    first_error.get_or_insert(e);
+                }
+            }
+        }
+        first_error.map_or(Ok(()), Err)
+    }
+
+    /// Sends raw bytes to one peer, bypassing the codec: for tests and tools
+    /// that probe how peers handle bad input.
+    pub fn send_raw(&mut self, bytes: &[u8], peer: SocketAddr) -> io::Result<()> {
+        self.socket.send_to(bytes, peer).map(|_| ())
+    }
+
+    /// Waits up to `timeout` for the next valid shared state. Malformed
+    /// datagrams are counted in [`TeamStats::decode_errors`] and skipped
+    /// while the wait goes on. A zero timeout only drains what has already
+    /// arrived.
+    pub fn recv(&mut self, timeout: Duration) -> Option<Received> {
+        let deadline = Instant::now() + timeout;
+        loop {
+            let remaining = deadline.saturating_duration_since(Instant::now());
+            // std refuses a zero read timeout, so a spent wait polls instead.
+            let armed = if remaining.is_zero() {
+                self.socket.set_nonblocking(true)
+            } else {
+                self.socket
+                    .set_nonblocking(false)
+                    .and_then(|()| self.socket.set_read_timeout(Some(remaining)))
+            };
+            if armed.is_err() {
+                self.stats.io_errors += 1;
+                return None;
+            }
+            let (len, from) = match self.socket.recv_from(&mut self.buf[..]) {
+                Ok(got) => got,
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+                    ) =>
+                {
+                    return None;
+                }
+                Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+                Err(_) => {
+                    // e.g. an ICMP error reported for an earlier send; the
+                    // socket stays usable, so count it and keep waiting.
+                    self.stats.io_errors += 1;
+                    if remaining.is_zero() {
+                        return None;
+                    }
+                    continue;
+                }
+            };
+            let received_unix_us = unix_now_us();
+            match self.buf.get(..len).map(codec::decode) {
+                Some(Ok(codec::Datagram {
+                    sent_unix_us,
+                    body: Body::SharedState(state),
+                })) => {
+                    self.stats.received += 1;
+                    return Some(Received {
+                        from,
+                        state,
+                        sent_unix_us,
+                        received_unix_us,
+                    });
+                }
+                _ => self.stats.decode_errors += 1,
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::codec::tests::{sample_actuator_command, sample_shared_state};
+    use crate::codec::{HEADER_LEN, encode_actuator_command, encode_shared_state};
+    use std::net::{Ipv4Addr, SocketAddrV4};
+
+    /// Long enough for loopback delivery on a loaded machine; tests only
+    /// wait this long when something is wrong.
+    const WAIT: Duration = Duration::from_secs(5);
+
+    fn loopback_socket() -> TeamSocket {
+        TeamSocket::bind(SocketAddr::V4(SocketAddrV4::new(Ipv4Addr::LOCALHOST, 0))).unwrap()
+    }
+
+    #[test]
+    fn shared_state_crosses_loopback() {
+        let mut robot = loopback_socket();
+        let mut station = loopback_socket();
+        let station_addr = station.local_addr().unwrap();
+        assert!(station_addr.ip().is_loopback());
+        let state = sample_shared_state();
+        let before = unix_now_us();
+        robot.send_shared(&state, &[station_addr]).unwrap();
+
+        let got = station.recv(WAIT).expect("nothing received");
+        assert_eq!(got.from, robot.local_addr().unwrap());
+        assert_eq!(got.state.robot.id, state.robot.id);
+        assert_eq!(got.state.obstacles.len(), state.obstacles.len());
+        assert_eq!(got.state.cycle, state.cycle);
+        assert!(got.sent_unix_us >= before && got.received_unix_us >= got.sent_unix_us);
+        assert!(got.latency_us() >= 0);
+        assert_eq!(
+            robot.stats(),
+            TeamStats {
+                sent: 1,
+                ..Default::default()
+            }
+        );
+        assert_eq!(
+            station.stats(),
+            TeamStats {
+                received: 1,
+                ..Default::default()
+            }
+        );
+    }
+
+    #[test]
+    fn one_send_reaches_every_peer() {
+        let mut robot = loopback_socket();
+        let mut peers = [loopback_socket(), loopback_socket(), loopback_socket()];
+        let addrs: Vec<SocketAddr> = peers.iter().map(|p| p.local_addr().unwrap()).collect();
+        robot.send_shared(&sample_shared_state(), &addrs).unwrap();
+        assert_eq!(robot.stats().sent, 3);
+        for p in &mut peers {
+            assert!(p.recv(WAIT).is_some());
+        }
+    }
+
+    #[test]
+    fn malformed_datagrams_are_counted_and_dropped() {
+        let mut sender = loopback_socket();
+        let mut station = loopback_socket();
+        let to = station.local_addr().unwrap();
+        let good = encode_shared_state(&sample_shared_state(), unix_now_us());
+
+        let mut wrong_version = good.clone();
+        wrong_version[4] ^= 0xff;
+        let mut oversized = good.clone();
+        oversized.resize(MAX_DATAGRAM + 100, 0);
+        let bad: Vec<Vec<u8>> = vec![
+            b"hello, not a datagram".to_vec(),
+            Vec::new(),
+            good[..HEADER_LEN].to_vec(),
+            good[..good.len() - 1].to_vec(),
+            wrong_version,
+            oversized,
+            // Valid, but an RTDB message has no business on the team network.
+            encode_actuator_command(&sample_actuator_command(), 0),
+        ];
+        for b in &bad {
+            sender.send_raw(b, to).unwrap();
+        }
+        // Loopback keeps order, so once the good one arrives every bad one
+        // before it has been seen and dropped.
+        sender.send_raw(&good, to).unwrap();
+
+        let got = station
+            .recv(WAIT)
+            .expect("the valid datagram was not returned");
+        assert_eq!(got.state.cycle, sample_shared_state().cycle);
+        assert_eq!(station.stats().decode_errors, bad.len() as u64);
+        assert_eq!(station.stats().received, 1);
+        assert!(station.recv(Duration::ZERO).is_none());
+    }
+
+    #[test]
+    fn only_garbage_returns_nothing() {
+        let mut sender = loopback_socket();
+        let mut station = loopback_socket();
+        let to = station.local_addr().unwrap();
+        sender.send_raw(&[0xAB; 64], to).unwrap();
+        // Wait for it to be delivered and dropped, then time out empty.
+        assert!(station.recv(Duration::from_millis(300)).is_none());
+        assert_eq!(
+            station.stats(),
+            TeamStats {
+                decode_errors: 1,
+                ..Default::default()
+            }
+        );
+    }
+
+    #[test]
+    fn recv_times_out_when_silent() {
+        let mut station = loopback_socket();
+        let start = Instant::now();
+        let timeout = Duration::from_millis(50);
+        assert!(station.recv(timeout).is_none());
+        assert!(start.elapsed() >= timeout);
+        assert!(station.recv(Duration::ZERO).is_none());
+        assert_eq!(station.stats(), TeamStats::default());
+    }
+}
