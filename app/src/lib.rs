@@ -1,3 +1,4 @@
 //! The Touchline application: the CLI and the eframe basestation.
 
+pub mod gui;
 pub mod station_view;

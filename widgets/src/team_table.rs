@@ -27,7 +27,16 @@ pub fn robot_label(id: u8) -> String {
     format!("Robot {id}")
 }
 
-const HEADERS: [&str; 8] = ["Robot", "Role", "Behaviour", "x m", "y m", "Heading °", "Battery", "Age ms"];
+const HEADERS: [&str; 8] = [
+    "Robot",
+    "Role",
+    "Behaviour",
+    "x m",
+    "y m",
+    "Heading °",
+    "Battery",
+    "Age ms",
+];
 
 /// Colours of the table.
 #[derive(Clone, Debug)]
@@ -40,7 +49,11 @@ pub struct TeamTableStyle {
 
 impl Default for TeamTableStyle {
     fn default() -> Self {
-        Self { stale: Color32::from_rgb(230, 50, 50), low_battery_below: 0.2, low_battery: Color32::from_rgb(230, 150, 30) }
+        Self {
+            stale: Color32::from_rgb(230, 50, 50),
+            low_battery_below: 0.2,
+            low_battery: Color32::from_rgb(230, 150, 30),
+        }
     }
 }
 
@@ -52,7 +65,10 @@ pub struct TeamTable<'a> {
 
 impl<'a> TeamTable<'a> {
     pub fn new(rows: &'a [TeamRow<'a>]) -> Self {
-        Self { rows, style: TeamTableStyle::default() }
+        Self {
+            rows,
+            style: TeamTableStyle::default(),
+        }
     }
 
     pub fn style(mut self, style: TeamTableStyle) -> Self {
@@ -65,16 +81,19 @@ impl<'a> TeamTable<'a> {
             ui.label("No robots heard yet.");
             return;
         }
-        egui::Grid::new("team_table").striped(true).num_columns(HEADERS.len()).show(ui, |ui| {
-            for h in HEADERS {
-                ui.strong(h);
-            }
-            ui.end_row();
-            for row in self.rows {
-                self.row(ui, row);
+        egui::Grid::new("team_table")
+            .striped(true)
+            .num_columns(HEADERS.len())
+            .show(ui, |ui| {
+                for h in HEADERS {
+                    ui.strong(h);
+                }
                 ui.end_row();
-            }
-        });
+                for row in self.rows {
+                    self.row(ui, row);
+                    ui.end_row();
+                }
+            });
     }
 
     fn row(&self, ui: &mut Ui, row: &TeamRow<'_>) {
@@ -86,9 +105,17 @@ impl<'a> TeamTable<'a> {
         ui.monospace(format!("{:6.2}", r.pose.position.y));
         ui.monospace(format!("{:4.0}", r.pose.heading.to_degrees()));
         let battery = RichText::new(format!("{:3.0} %", r.battery * 100.0)).monospace();
-        ui.label(if r.battery < self.style.low_battery_below { battery.color(self.style.low_battery) } else { battery });
+        ui.label(if r.battery < self.style.low_battery_below {
+            battery.color(self.style.low_battery)
+        } else {
+            battery
+        });
         let age = RichText::new(format!("{:5.0}", row.staleness_ms)).monospace();
-        ui.label(if row.is_stale() { age.color(self.style.stale).strong() } else { age });
+        ui.label(if row.is_stale() {
+            age.color(self.style.stale).strong()
+        } else {
+            age
+        });
     }
 }
 
@@ -99,8 +126,20 @@ mod tests {
     #[test]
     fn stale_after_half_a_second() {
         let s = SharedState::default();
-        assert!(!TeamRow { state: &s, staleness_ms: STALE_AFTER_MS }.is_stale());
-        assert!(TeamRow { state: &s, staleness_ms: STALE_AFTER_MS + 1.0 }.is_stale());
+        assert!(
+            !TeamRow {
+                state: &s,
+                staleness_ms: STALE_AFTER_MS
+            }
+            .is_stale()
+        );
+        assert!(
+            TeamRow {
+                state: &s,
+                staleness_ms: STALE_AFTER_MS + 1.0
+            }
+            .is_stale()
+        );
     }
 
     #[test]

@@ -1,0 +1,99 @@
+//! The eframe basestation: panels that draw a [`StationView`], composed into
+//! one window, fed by a [`ViewSource`] (live network, embedded simulated
+//! match or log player).
+
+mod field_panel;
+mod render;
+mod team_panel;
+mod top_bar;
+
+pub use field_panel::FieldPanel;
+pub use render::{basestation_harness, render_basestation_png};
+pub use team_panel::TeamTablePanel;
+// The widget types the panels expose, so users of the app need not name the widgets crate.
+pub use touchline_widgets::{FIELD_VIEW_LABEL, FieldLayers, FieldViewState};
+
+use crate::station_view::StationView;
+
+/// Where the basestation gets what it draws; asked once per frame.
+pub trait ViewSource: Send {
+    fn snapshot(&mut self) -> StationView;
+}
+
+/// One panel of the basestation: it draws the current view into its ui.
+pub trait Panel {
+    fn title(&self) -> &str;
+    fn ui(&mut self, ui: &mut egui::Ui, view: &StationView);
+}
+
+/// Height the team table starts with: a header and a full MSL team.
+const TEAM_PANEL_DEFAULT_HEIGHT: f32 = 180.0;
+const WINDOW_SIZE: [f32; 2] = [1280.0, 800.0];
+const APP_NAME: &str = "Touchline";
+
+/// The basestation's panels and layout, without a source: the eframe app and
+/// the offscreen renderer both drive it.
+#[derive(Default)]
+pub struct Basestation {
+    pub field: FieldPanel,
+    pub team: TeamTablePanel,
+}
+
+impl Basestation {
+    /// Top bar, team table at the bottom, field view in the rest.
+    pub fn show(&mut self, ui: &mut egui::Ui, view: &StationView) {
+        egui::Panel::top("basestation_top_bar")
+            .show(ui, |ui| top_bar::show(ui, &mut self.field.layers, view));
+        egui::Panel::bottom("basestation_team")
+            .resizable(true)
+            .default_size(TEAM_PANEL_DEFAULT_HEIGHT)
+            .show(ui, |ui| panel_with_title(ui, &mut self.team, view));
+        egui::CentralPanel::default_margins().show(ui, |ui| self.field.ui(ui, view));
+    }
+}
+
+fn panel_with_title(ui: &mut egui::Ui, panel: &mut dyn Panel, view: &StationView) {
+    ui.heading(panel.title());
+    panel.ui(ui, view);
+}
+
+/// The basestation window: asks its source for a view every frame.
+pub struct BasestationApp {
+    source: Box<dyn ViewSource>,
+    station: Basestation,
+}
+
+impl BasestationApp {
+    pub fn new(source: Box<dyn ViewSource>) -> Self {
+        Self {
+            source,
+            station: Basestation::default(),
+        }
+    }
+}
+
+impl eframe::App for BasestationApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let view = self.source.snapshot();
+        self.station.show(ui, &view);
+        // A live view: the data changes whether or not the user does anything.
+        ui.ctx().request_repaint();
+    }
+}
+
+/// Opens the basestation window (wgpu renderer) and runs until it is closed.
+pub fn run_gui(source: Box<dyn ViewSource>) -> anyhow::Result<()> {
+    let options = eframe::NativeOptions {
+        renderer: eframe::Renderer::Wgpu,
+        viewport: egui::ViewportBuilder::default()
+            .with_title(APP_NAME)
+            .with_inner_size(WINDOW_SIZE),
+        ..Default::default()
+    };
+    eframe::run_native(
+        APP_NAME,
+        options,
+        Box::new(|_cc| Ok(Box::new(BasestationApp::new(source)))),
+    )
+    .map_err(|e| anyhow::anyhow!("the basestation window failed: {e}"))
+}

@@ -1,0 +1,66 @@
+//! The top bar: layer switches, the referee's call and score, and the
+//! team network's counters.
+
+use crate::station_view::StationView;
+use touchline_agent::messages::RefereeSignal;
+use touchline_widgets::FieldLayers;
+
+pub(super) fn show(ui: &mut egui::Ui, layers: &mut FieldLayers, view: &StationView) {
+    ui.horizontal(|ui| {
+        ui.strong("Layers:");
+        ui.checkbox(&mut layers.robots, "Robots");
+        ui.checkbox(&mut layers.labels, "Labels");
+        ui.checkbox(&mut layers.ball, "Ball");
+        ui.checkbox(&mut layers.obstacles, "Obstacles");
+        ui.add_enabled(
+            view.truth.is_some(),
+            egui::Checkbox::new(&mut layers.ground_truth, "Ground truth"),
+        );
+        ui.separator();
+        match &view.referee {
+            Some(signal) => ui.label(referee_text(signal)),
+            None => ui.weak("No referee"),
+        };
+        ui.separator();
+        ui.label(format!("Messages: {}", view.messages));
+        let errors = format!("Decode errors: {}", view.decode_errors);
+        if view.decode_errors > 0 {
+            ui.colored_label(ui.visuals().warn_fg_color, errors)
+        } else {
+            ui.label(errors)
+        };
+        ui.separator();
+        ui.monospace(format!("t = {:.1} s", view.time));
+    });
+}
+
+/// "Cyan 1 : 0 Magenta · Play · KickOff (Cyan)".
+pub(super) fn referee_text(s: &RefereeSignal) -> String {
+    let kicker = s.kicker.map_or_else(String::new, |k| format!(" ({k:?})"));
+    format!(
+        "Cyan {} : {} Magenta · {:?} · {:?}{kicker}",
+        s.score_cyan, s.score_magenta, s.phase, s.set_piece
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use touchline_agent::messages::{RefereePhase, SetPiece};
+    use touchline_agent::worldstate::TeamColour;
+
+    #[test]
+    fn referee_text_shows_score_phase_and_kicker() {
+        let s = RefereeSignal {
+            phase: RefereePhase::Play,
+            set_piece: SetPiece::KickOff,
+            kicker: Some(TeamColour::Cyan),
+            score_cyan: 1,
+            score_magenta: 0,
+        };
+        assert_eq!(
+            referee_text(&s),
+            "Cyan 1 : 0 Magenta · Play · KickOff (Cyan)"
+        );
+    }
+}

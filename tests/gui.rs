@@ -1,0 +1,222 @@
+//! The basestation GUI driven by egui_kittest: widgets found by label, and
+//! a rendered snapshot kept under tests/snapshots/.
+
+use egui_kittest::SnapshotOptions;
+use egui_kittest::kittest::Queryable;
+use std::sync::Arc;
+use touchline_agent::frames::{Point2, Pose2, Vec2};
+use touchline_agent::league::LeagueProfile;
+use touchline_agent::messages::{RefereePhase, RefereeSignal, SetPiece};
+use touchline_agent::sim::{GroundTruth, TruthRobot};
+use touchline_agent::worldstate::{
+    BallRecord, Behaviour, GoalColour, ObstacleRecord, RobotRecord, Role, SharedState, TeamColour,
+};
+use touchline_app::gui::{
+    FIELD_VIEW_LABEL, ViewSource, basestation_harness, render_basestation_png,
+};
+use touchline_app::station_view::{RobotEntry, StationView};
+
+const SIZE: (u32, u32) = (1280, 800);
+
+/// Per-pixel colour tolerance: Mesa's llvmpipe and GPU drivers differ in
+/// anti-aliasing, so allow a little more than the default 0.6.
+const SNAPSHOT_THRESHOLD: f32 = 2.0;
+/// Pixels allowed over the threshold, for edge pixels of thin lines.
+const SNAPSHOT_MAX_FAILED_PIXELS: usize = 50;
+
+/// A hand-made, fixed view: five cyan robots, a ball, obstacles, a referee
+/// call and the simulator's ground truth (opponents included).
+struct DemoSource {
+    view: StationView,
+}
+
+impl DemoSource {
+    fn new() -> Self {
+        let league =
+            LeagueProfile::from_toml(include_str!("../assets/leagues/msl.toml"), "msl.toml")
+                .unwrap();
+        let mut view = StationView::empty(Arc::new(league));
+        let ball = Point2::new(2.4, -1.1);
+        let ball_velocity = Vec2::new(1.5, 0.8);
+        let team = [
+            (
+                1,
+                Role::Goalie,
+                Behaviour::Guard,
+                Pose2::new(-8.3, 0.2, 0.0),
+                0.92,
+                80.0,
+            ),
+            (
+                2,
+                Role::Midfielder,
+                Behaviour::MoveToPoint,
+                Pose2::new(-3.5, 3.0, -0.6),
+                0.71,
+                120.0,
+            ),
+            (
+                3,
+                Role::Striker,
+                Behaviour::MoveToBall,
+                Pose2::new(1.2, -0.4, 45f64.to_radians()),
+                0.64,
+                40.0,
+            ),
+            (
+                4,
+                Role::Midfielder,
+                Behaviour::MoveToPoint,
+                Pose2::new(-2.0, -3.8, 1.2),
+                0.15,
+                95.0,
+            ),
+            (
+                5,
+                Role::Striker,
+                Behaviour::Stop,
+                Pose2::new(4.5, 2.5, 3.0),
+                0.55,
+                1800.0,
+            ),
+        ];
+        let opponents = [
+            (1, 8.4, 0.0, 3.1),
+            (2, 4.0, -2.0, 2.5),
+            (3, 3.0, 1.5, -2.8),
+            (4, 0.8, 3.6, -1.4),
+            (5, 6.0, 4.0, 3.0),
+        ];
+        let mut truth = GroundTruth {
+            time: 12.5,
+            ball,
+            ball_velocity,
+            ball_height: 0.0,
+            robots: Vec::new(),
+        };
+        for (id, role, behaviour, pose, battery, staleness_ms) in team {
+            // The belief is a few centimetres off the truth, as it would be.
+            let true_pose = Pose2::new(
+                pose.position.x + 0.12,
+                pose.position.y - 0.08,
+                pose.heading + 0.1,
+            );
+            truth.robots.push(TruthRobot {
+                team: TeamColour::Cyan,
+                id,
+                pose: true_pose,
+                velocity: Vec2::zero(),
+            });
+            let relative = pose.to_robot(ball);
+            let obstacles = opponents
+                .iter()
+                .map(|&(oid, x, y, _)| ObstacleRecord {
+                    position: Point2::new(x - 0.05, y + 0.04),
+                    id: 100 + oid,
+                })
+                .chain(team.iter().filter(|m| m.0 != id).map(|m| ObstacleRecord {
+                    position: m.3.position,
+                    id: m.0,
+                }))
+                .collect();
+            let shared = SharedState {
+                robot: RobotRecord {
+                    id,
+                    role,
+                    behaviour,
+                    team: TeamColour::Cyan,
+                    goal: GoalColour::Yellow,
+                    pose,
+                    battery,
+                    localization_quality: 0.9,
+                    ..Default::default()
+                },
+                ball: BallRecord {
+                    position: ball,
+                    relative,
+                    velocity: ball_velocity,
+                    visible: true,
+                    engaged: false,
+                },
+                obstacles,
+                agent_time: 12.4,
+                cycle: 310,
+            };
+            view.robots.insert(
+                id,
+                RobotEntry {
+                    shared,
+                    messages: 125,
+                    staleness_ms,
+                    latency_ms: 3.0,
+                },
+            );
+        }
+        for (id, x, y, heading) in opponents {
+            truth.robots.push(TruthRobot {
+                team: TeamColour::Magenta,
+                id,
+                pose: Pose2::new(x, y, heading),
+                velocity: Vec2::zero(),
+            });
+        }
+        view.messages = view.robots.values().map(|r| r.messages).sum();
+        view.decode_errors = 2;
+        view.referee = Some(RefereeSignal {
+            phase: RefereePhase::Play,
+            set_piece: SetPiece::KickOff,
+            kicker: Some(TeamColour::Cyan),
+            score_cyan: 1,
+            score_magenta: 0,
+        });
+        view.truth = Some(truth);
+        view.time = 12.5;
+        Self { view }
+    }
+}
+
+impl ViewSource for DemoSource {
+    fn snapshot(&mut self) -> StationView {
+        self.view.clone()
+    }
+}
+
+/// Checks the basestation drawn from `source`: every robot has a row, the
+/// field view is there, and the picture matches `snapshot_name`. Takes any
+/// source, so the embedded match can be checked the same way.
+fn check_basestation(source: &mut dyn ViewSource, robots: &[u8], snapshot_name: &str) {
+    let mut harness = basestation_harness(source, SIZE);
+    for id in robots {
+        harness.get_by_label(&format!("Robot {id}"));
+    }
+    harness.get_by_label(FIELD_VIEW_LABEL);
+    harness.get_by_label("Ground truth");
+    let options = SnapshotOptions::new()
+        .threshold(SNAPSHOT_THRESHOLD)
+        .max_failed_pixels(SNAPSHOT_MAX_FAILED_PIXELS);
+    harness.snapshot_options(snapshot_name, &options);
+}
+
+#[test]
+fn basestation_shows_every_robot_and_matches_snapshot() {
+    check_basestation(&mut DemoSource::new(), &[1, 2, 3, 4, 5], "basestation");
+}
+
+#[test]
+fn layer_toggle_hides_the_ground_truth() {
+    let mut source = DemoSource::new();
+    let mut harness = basestation_harness(&mut source, SIZE);
+    assert!(harness.state().field.layers.ground_truth);
+    harness.get_by_label("Ground truth").click();
+    harness.run_steps(2);
+    assert!(!harness.state().field.layers.ground_truth);
+}
+
+#[test]
+fn render_writes_a_png() {
+    let out = std::env::temp_dir().join(format!("touchline-gui-test-{}.png", std::process::id()));
+    render_basestation_png(&mut DemoSource::new(), SIZE, &out).unwrap();
+    let bytes = std::fs::read(&out).unwrap();
+    std::fs::remove_file(&out).ok();
+    assert_eq!(&bytes[1..4], b"PNG");
+}
