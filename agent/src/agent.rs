@@ -57,7 +57,8 @@ pub struct Agent {
     game_state: GameStateTracker,
     world: WorldState,
     cycles: u32,
-    last_share: f64,
+    /// Agent time when the next shared state is due.
+    next_share: f64,
 }
 
 /// The freshest ball a team mate saw, as this robot's belief.
@@ -100,7 +101,7 @@ impl Agent {
             config,
             world,
             cycles: 0,
-            last_share: f64::NEG_INFINITY,
+            next_share: f64::NEG_INFINITY,
         }
     }
 
@@ -191,8 +192,10 @@ impl Agent {
         self.world.obstacles = obstacles;
         self.world.team_mates = mates.into_iter().cloned().collect();
 
-        let share = (time - self.last_share >= self.params.team.share_period - 1e-9).then(|| {
-            self.last_share = time;
+        // Keep the share rate on average even when it is not a whole number of cycles.
+        let share = (time >= self.next_share - 1e-9).then(|| {
+            let period = self.params.team.share_period;
+            self.next_share = if self.next_share + period > time { self.next_share + period } else { time + period };
             SharedState {
                 robot: self.world.me,
                 ball: self.world.ball,

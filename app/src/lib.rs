@@ -1,4 +1,11 @@
-//! The Touchline application: the CLI and the eframe basestation.
+//! The Touchline application: the CLI, the eframe basestation, and the
+//! real-time loops of the headless station, agent and simulator.
 
+pub mod cli;
+pub mod embedded;
 pub mod gui;
+pub mod match_run;
+pub mod runtime;
+pub mod setup;
+pub mod station;
 pub mod station_view;

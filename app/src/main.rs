@@ -1,1 +1,6 @@
-fn main() { }
+//! `touchline`: the basestation GUI, or a headless agent, simulator, station
+//! or match (see `touchline --help`).
+
+fn main() -> std::process::ExitCode {
+    touchline_app::cli::main()
+}

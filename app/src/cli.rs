@@ -1,0 +1,235 @@
+//! The command line: the GUI by default, and the headless station, agent,
+//! simulator, match and render commands (DESIGN.md "CLI contract").
+
+use crate::embedded::{EmbeddedMatch, LiveStation};
+use crate::gui::{ViewSource, render_basestation_png, run_gui};
+use crate::match_run::run_match;
+use crate::runtime::{StopWhen, TeamLinks, run_agent, run_sim};
+use crate::setup::{Setup, SetupError};
+use crate::station::{Station, run_headless};
+use clap::{Parser, Subcommand, ValueEnum};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+use touchline_agent::agent::{Agent, RobotConfig};
+use touchline_agent::sim::Simulator;
+use touchline_net::team::TeamSocket;
+
+#[derive(Parser, Debug)]
+#[command(name = "touchline", version, about = "Robot-soccer basestation, robot agent and simulator in one binary")]
+pub struct Cli {
+    /// Team set-up file (TOML); the built-in demo team otherwise.
+    #[arg(long, global = true)]
+    config: Option<PathBuf>,
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// The basestation: the GUI on the team network, or headless figures.
+    Station {
+        #[arg(long)]
+        headless: bool,
+        /// Listen this long, then exit (headless).
+        #[arg(long)]
+        seconds: Option<f64>,
+        /// Print one JSON object when done (headless).
+        #[arg(long)]
+        json: bool,
+    },
+    /// A headless robot agent between its body and the team network.
+    Agent {
+        #[arg(long)]
+        robot: u8,
+        #[arg(long)]
+        seconds: Option<f64>,
+        #[arg(long)]
+        json: bool,
+    },
+    /// The simulator, serving the configured robots' bodies in real time.
+    Sim {
+        #[arg(long)]
+        seconds: Option<f64>,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Simulator and team in one process, as fast as it runs.
+    Match {
+        #[arg(long, value_enum, default_value_t = LeagueArg::Msl)]
+        league: LeagueArg,
+        #[arg(long, default_value_t = 60.0)]
+        seconds: f64,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Offscreen render of a panel of a running embedded match.
+    Render {
+        #[arg(long, value_enum)]
+        panel: PanelArg,
+        #[arg(long)]
+        out: PathBuf,
+        /// Let the embedded match play this long first, s.
+        #[arg(long, default_value_t = 4.0)]
+        warmup: f64,
+        #[arg(long, default_value_t = 1280)]
+        width: u32,
+        #[arg(long, default_value_t = 800)]
+        height: u32,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum LeagueArg {
+    Msl,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum PanelArg {
+    Basestation,
+}
+
+/// How long the GUI listens for real robots before it hosts a match itself.
+const PROBE_FOR_ROBOTS: Duration = Duration::from_millis(1500);
+
+/// Exit statuses of DESIGN.md: 2 for bad usage or configuration, 1 for a runtime failure.
+enum Failure {
+    Usage(String),
+    Runtime(anyhow::Error),
+}
+
+impl From<SetupError> for Failure {
+    fn from(e: SetupError) -> Self {
+        Failure::Usage(e.to_string())
+    }
+}
+impl From<anyhow::Error> for Failure {
+    fn from(e: anyhow::Error) -> Self {
+        Failure::Runtime(e)
+    }
+}
+impl From<touchline_net::rtdb::RtdbError> for Failure {
+    fn from(e: touchline_net::rtdb::RtdbError) -> Self {
+        Failure::Runtime(e.into())
+    }
+}
+impl From<std::io::Error> for Failure {
+    fn from(e: std::io::Error) -> Self {
+        Failure::Runtime(e.into())
+    }
+}
+
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Usage(msg)) => {
+            eprintln!("touchline: {msg}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Runtime(e)) => {
+            eprintln!("touchline: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn seconds(s: Option<f64>) -> Result<Option<Duration>, Failure> {
+    match s {
+        None => Ok(None),
+        Some(v) if v.is_finite() && v >= 0.0 => Ok(Some(Duration::from_secs_f64(v))),
+        Some(v) => Err(Failure::Usage(format!("--seconds must be a non-negative number, got {v}"))),
+    }
+}
+
+fn print_json<T: Serialize>(value: &T) -> Result<(), Failure> {
+    println!("{}", serde_json::to_string(value).map_err(anyhow::Error::from)?);
+    Ok(())
+}
+
+fn run(cli: Cli) -> Result<(), Failure> {
+    let setup = Setup::load(cli.config.as_deref())?;
+    match cli.command {
+        None => {
+            // Robots already talking on the team port: be their station.
+            let live = Station::bind(setup.team.network.station, setup.profile.clone())
+                .ok()
+                .and_then(|mut station| station.poll(PROBE_FOR_ROBOTS).then_some(station));
+            let source: Box<dyn ViewSource> = match live {
+                Some(station) => Box::new(LiveStation { station }),
+                None => Box::new(EmbeddedMatch::start(&setup, 1)?),
+            };
+            run_gui(source)?;
+        }
+        Some(Command::Station { headless, seconds: s, json }) => {
+            let mut station = Station::bind(setup.team.network.station, setup.profile.clone())
+                .map_err(|e| anyhow::anyhow!("cannot listen on {}: {e}", setup.team.network.station))?;
+            if headless {
+                let limit = seconds(s)?.map_or(f64::INFINITY, |d| d.as_secs_f64());
+                let report = run_headless(&mut station, limit);
+                if json {
+                    print_json(&report)?;
+                } else {
+                    println!("heard robots {:?}: {} messages, {} decode errors", report.robots_heard, report.messages, report.decode_errors);
+                }
+            } else {
+                run_gui(Box::new(LiveStation { station }))?;
+            }
+        }
+        Some(Command::Agent { robot, seconds: s, json }) => {
+            if !setup.team.robots.contains(&robot) {
+                return Err(Failure::Usage(format!("robot {robot} is not in the team's robots {:?}", setup.team.robots)));
+            }
+            let socket = TeamSocket::bind(setup.team.robot_addr(robot))
+                .map_err(|e| anyhow::anyhow!("cannot listen on {}: {e}", setup.team.robot_addr(robot)))?;
+            let mut peers = vec![setup.team.network.station];
+            peers.extend(setup.team.robots.iter().filter(|&&r| r != robot).map(|&r| setup.team.robot_addr(r)));
+            let config = RobotConfig { team: setup.team.team, goal: setup.team.goal, running: setup.agent.team.start_running, forced_role: None };
+            let agent = Agent::new(robot, setup.profile.clone(), setup.agent.clone(), config);
+            let report = run_agent(agent, &setup.team.domain, TeamLinks { socket, peers }, StopWhen { after: seconds(s)?, flag: None })?;
+            if json {
+                print_json(&report)?;
+            }
+        }
+        Some(Command::Sim { seconds: s, seed, json }) => {
+            let sim = Simulator::new(setup.profile.clone(), setup.sim.clone(), seed);
+            let report = run_sim(sim, &setup.team.domain, &setup.team.robots, StopWhen { after: seconds(s)?, flag: None }, None)?;
+            if json {
+                print_json(&report)?;
+            }
+        }
+        Some(Command::Match { league: LeagueArg::Msl, seconds: s, seed, json }) => {
+            let limit = seconds(Some(s))?.map_or(0.0, |d| d.as_secs_f64());
+            let summary = run_match(&setup, limit, seed);
+            if json {
+                print_json(&summary)?;
+            } else {
+                println!(
+                    "{} s simulated in {:.2} s: cyan {} - {} magenta; agent cycle p50 {:.1} µs, p99 {:.1} µs",
+                    summary.sim_seconds, summary.wall_seconds, summary.score.cyan, summary.score.magenta, summary.agent_cycle_us_p50, summary.agent_cycle_us_p99
+                );
+            }
+        }
+        Some(Command::Render { panel: PanelArg::Basestation, out, warmup, width, height, seed }) => {
+            let wait = seconds(Some(warmup))?.unwrap_or_default();
+            let mut source = EmbeddedMatch::start(&setup, seed)?;
+            std::thread::sleep(wait);
+            render_basestation_png(&mut source, (width, height), &out)?;
+            eprintln!("rendered {}", out.display());
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,105 @@
+//! Embedded mode: when no robot is reachable, the basestation hosts the
+//! simulator and the home team's agents itself, on threads, over the same
+//! transports as separate processes (local RTDB and loopback UDP), so a
+//! first run shows a live match.
+
+use crate::gui::ViewSource;
+use crate::runtime::{StopWhen, TeamLinks, run_agent, run_sim};
+use crate::setup::Setup;
+use crate::station::Station;
+use crate::station_view::StationView;
+use std::net::SocketAddr;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use touchline_agent::agent::{Agent, RobotConfig};
+use touchline_agent::sim::{GroundTruth, Simulator};
+use touchline_net::team::TeamSocket;
+
+pub struct EmbeddedMatch {
+    station: Station,
+    truth: Arc<Mutex<GroundTruth>>,
+    stop: Arc<AtomicBool>,
+    threads: Vec<JoinHandle<()>>,
+    domain: String,
+}
+
+/// Any free loopback port.
+const EPHEMERAL: &str = "127.0.0.1:0";
+
+impl EmbeddedMatch {
+    /// Starts the simulator and one agent per configured robot. Every socket
+    /// is bound to a free loopback port first, so nothing clashes with a real
+    /// team on the league ports.
+    pub fn start(setup: &Setup, seed: u64) -> anyhow::Result<Self> {
+        let any: SocketAddr = EPHEMERAL.parse()?;
+        let station = Station::bind(any, setup.profile.clone())?;
+        let station_addr = station.local_addr()?;
+        let mut sockets = Vec::new();
+        for &id in &setup.team.robots {
+            let s = TeamSocket::bind(any)?;
+            let addr = s.local_addr()?;
+            sockets.push((id, s, addr));
+        }
+        let domain = format!("embedded-{}-{}", std::process::id(), seed);
+        let stop = Arc::new(AtomicBool::new(false));
+        let truth = Arc::new(Mutex::new(GroundTruth::default()));
+        let mut threads = Vec::new();
+        let when = StopWhen { after: None, flag: Some(stop.clone()) };
+        {
+            let sim = Simulator::new(setup.profile.clone(), setup.sim.clone(), seed);
+            let (domain, robots, when, truth) = (domain.clone(), setup.team.robots.clone(), when.clone(), truth.clone());
+            threads.push(std::thread::Builder::new().name("sim".into()).spawn(move || {
+                if let Err(e) = run_sim(sim, &domain, &robots, when, Some(truth)) {
+                    eprintln!("embedded simulator stopped: {e}");
+                }
+            })?);
+        }
+        let addrs: Vec<SocketAddr> = sockets.iter().map(|(_, _, a)| *a).collect();
+        for (id, socket, own) in sockets {
+            let mut peers = vec![station_addr];
+            peers.extend(addrs.iter().copied().filter(|a| *a != own));
+            let config = RobotConfig { team: setup.team.team, goal: setup.team.goal, running: setup.agent.team.start_running, forced_role: None };
+            let agent = Agent::new(id, setup.profile.clone(), setup.agent.clone(), config);
+            let (domain, when) = (domain.clone(), when.clone());
+            threads.push(std::thread::Builder::new().name(format!("agent-{id}")).spawn(move || {
+                if let Err(e) = run_agent(agent, &domain, TeamLinks { socket, peers }, when) {
+                    eprintln!("embedded agent {id} stopped: {e}");
+                }
+            })?);
+        }
+        Ok(EmbeddedMatch { station, truth, stop, threads, domain })
+    }
+}
+
+impl ViewSource for EmbeddedMatch {
+    fn snapshot(&mut self) -> StationView {
+        self.station.drain();
+        let truth = self.truth.lock().ok().map(|t| t.clone()).filter(|t| t.time > 0.0);
+        self.station.view_mut().truth = truth;
+        self.station.view().clone()
+    }
+}
+
+impl Drop for EmbeddedMatch {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        for t in self.threads.drain(..) {
+            let _ = t.join();
+        }
+        // Every node of the domain is gone now; iceoryx2 keeps one counter file on purpose.
+        let _ = touchline_net::rtdb::remove_domain_files(&self.domain);
+    }
+}
+
+/// A station fed by real robots on the team network.
+pub struct LiveStation {
+    pub station: Station,
+}
+
+impl ViewSource for LiveStation {
+    fn snapshot(&mut self) -> StationView {
+        self.station.drain();
+        self.station.view().clone()
+    }
+}

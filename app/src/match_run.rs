@@ -1,0 +1,131 @@
+//! `touchline match`: the simulator and the home team in one process, as
+//! fast as it runs, summarised as one JSON object.
+
+use crate::setup::Setup;
+use serde::Serialize;
+use std::time::Instant;
+use touchline_agent::sim::team_match::{CycleTimer, TeamMatch, median};
+
+/// Measures each agent cycle with the wall clock.
+#[derive(Default)]
+pub struct WallTimer {
+    pub cycle_us: Vec<f64>,
+}
+
+impl CycleTimer for WallTimer {
+    fn time_cycle<R>(&mut self, cycle: impl FnOnce() -> R) -> R {
+        let start = Instant::now();
+        let out = cycle();
+        self.cycle_us.push(start.elapsed().as_secs_f64() * 1e6);
+        out
+    }
+}
+
+#[derive(Debug, Serialize, PartialEq)]
+pub struct Score {
+    pub cyan: u8,
+    pub magenta: u8,
+}
+
+#[derive(Debug, Serialize, PartialEq)]
+pub struct RobotSummary {
+    pub id: u8,
+    pub role: String,
+    pub behaviour: String,
+    pub x: f64,
+    pub y: f64,
+    pub localization_quality: f32,
+}
+
+/// The summary `match --json` prints.
+#[derive(Debug, Serialize)]
+pub struct MatchSummary {
+    pub league: String,
+    pub seed: u64,
+    pub sim_seconds: f64,
+    pub wall_seconds: f64,
+    pub score: Score,
+    pub agent_cycles: usize,
+    pub agent_cycle_us_p50: f64,
+    pub agent_cycle_us_p99: f64,
+    pub loc_err_m_median: Option<f64>,
+    pub loc_err_deg_median: Option<f64>,
+    pub ball_err_m_median: Option<f64>,
+    pub collisions: u64,
+    pub robots: Vec<RobotSummary>,
+}
+
+/// The value at quantile `q` (0..1) of `xs`, by nearest rank.
+pub fn quantile(xs: &[f64], q: f64) -> f64 {
+    if xs.is_empty() {
+        return 0.0;
+    }
+    let mut v = xs.to_vec();
+    v.sort_by(f64::total_cmp);
+    let rank = ((q * v.len() as f64).ceil() as usize).clamp(1, v.len());
+    v[rank - 1]
+}
+
+pub fn run_match(setup: &Setup, seconds: f64, seed: u64) -> MatchSummary {
+    let mut m = TeamMatch::new(setup.profile.clone(), setup.sim.clone(), setup.agent.clone(), seed);
+    let mut timer = WallTimer::default();
+    let start = Instant::now();
+    while m.sim.time() < seconds - 1e-9 {
+        m.step(&mut timer);
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let signal = m.sim.referee_signal();
+    let robots = m
+        .agents()
+        .iter()
+        .map(|a| {
+            let me = a.world().me;
+            RobotSummary {
+                id: me.id,
+                role: me.role.name().to_string(),
+                behaviour: me.behaviour.name().to_string(),
+                x: me.pose.position.x,
+                y: me.pose.position.y,
+                localization_quality: me.localization_quality,
+            }
+        })
+        .collect();
+    MatchSummary {
+        league: setup.profile.league.name().to_string(),
+        seed,
+        sim_seconds: m.sim.time(),
+        wall_seconds: wall,
+        score: Score { cyan: signal.score_cyan, magenta: signal.score_magenta },
+        agent_cycles: timer.cycle_us.len(),
+        agent_cycle_us_p50: quantile(&timer.cycle_us, 0.5),
+        agent_cycle_us_p99: quantile(&timer.cycle_us, 0.99),
+        loc_err_m_median: median(&m.accuracy.loc_err_m),
+        loc_err_deg_median: median(&m.accuracy.loc_err_rad).map(f64::to_degrees),
+        ball_err_m_median: median(&m.accuracy.ball_err_m),
+        collisions: m.sim.collisions(),
+        robots,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantiles_by_nearest_rank() {
+        let xs: Vec<f64> = (1..=100).map(f64::from).collect();
+        assert_eq!(quantile(&xs, 0.5), 50.0);
+        assert_eq!(quantile(&xs, 0.99), 99.0);
+        assert_eq!(quantile(&[], 0.5), 0.0);
+    }
+
+    #[test]
+    fn short_match_reports_accuracy() {
+        let setup = Setup::load(None).unwrap();
+        let s = run_match(&setup, 5.0, 1);
+        assert_eq!(s.league, "msl");
+        assert!(s.agent_cycles >= 5 * 120);
+        assert!(s.loc_err_m_median.unwrap() < 0.3);
+        assert_eq!(s.robots.len(), 5);
+    }
+}

@@ -1,0 +1,183 @@
+//! The real-time loops of the robot-side processes: the simulator serving
+//! bodies over the local RTDB, and an agent between its body and the team
+//! network. `touchline sim` and `touchline agent` run one each; embedded
+//! mode runs them on threads over the same transports.
+
+use crate::match_run::quantile;
+use serde::Serialize;
+use std::net::SocketAddr;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+use touchline_agent::agent::{Agent, CycleInput};
+use touchline_agent::sim::{GroundTruth, HOME_TEAM, Simulator};
+use touchline_agent::worldstate::{RobotId, TeamMate};
+use touchline_net::rtdb::{AgentLink, BodyLink, RtdbError};
+use touchline_net::team::TeamSocket;
+
+/// When a loop ends: after a wall-clock duration, when asked to, or on
+/// SIGINT/SIGTERM (seen through the RTDB's wait).
+#[derive(Clone, Default)]
+pub struct StopWhen {
+    pub after: Option<Duration>,
+    pub flag: Option<Arc<AtomicBool>>,
+}
+
+impl StopWhen {
+    fn due(&self, started: Instant) -> bool {
+        self.after.is_some_and(|d| started.elapsed() >= d) || self.flag.as_ref().is_some_and(|f| f.load(Ordering::Relaxed))
+    }
+}
+
+#[derive(Debug, Serialize)]
+pub struct SimReport {
+    pub sim_seconds: f64,
+    pub wall_seconds: f64,
+    pub frames_published: u64,
+    pub commands_received: u64,
+    pub score: [u8; 2],
+    /// Ended by a signal rather than by its duration.
+    pub interrupted: bool,
+}
+
+/// Runs the simulator in real time, serving the bodies of `robots` of the
+/// home team. `truth`, when given, is refreshed every frame for a viewer.
+pub fn run_sim(
+    mut sim: Simulator,
+    domain: &str,
+    robots: &[RobotId],
+    stop: StopWhen,
+    truth: Option<Arc<Mutex<GroundTruth>>>,
+) -> Result<SimReport, RtdbError> {
+    let mut links = Vec::new();
+    for &id in robots {
+        links.push((id, BodyLink::open(domain, HOME_TEAM, id)?));
+    }
+    let dt = Duration::from_secs_f64(sim.params.physics_dt);
+    let started = Instant::now();
+    let mut next = started;
+    let (mut frames, mut commands) = (0u64, 0u64);
+    let mut interrupted = false;
+    'run: while !stop.due(started) {
+        for (id, link) in &mut links {
+            for cmd in link.take_commands()? {
+                commands += 1;
+                sim.command(HOME_TEAM, *id, cmd);
+            }
+        }
+        sim.step();
+        if sim.frame_due() {
+            for (id, link) in &links {
+                if let Some(frame) = sim.sense(HOME_TEAM, *id) {
+                    link.publish_sensors(&frame)?;
+                    frames += 1;
+                }
+            }
+            if let Some(t) = &truth
+                && let Ok(mut slot) = t.lock()
+            {
+                *slot = sim.truth();
+            }
+        }
+        next += dt;
+        let wait = next.saturating_duration_since(Instant::now());
+        if let Some((_, link)) = links.first() {
+            if link.wait(wait).is_err() {
+                interrupted = true;
+                break 'run;
+            }
+        } else {
+            std::thread::sleep(wait);
+        }
+    }
+    let signal = sim.referee_signal();
+    Ok(SimReport {
+        sim_seconds: sim.time(),
+        wall_seconds: started.elapsed().as_secs_f64(),
+        frames_published: frames,
+        commands_received: commands,
+        score: [signal.score_cyan, signal.score_magenta],
+        interrupted,
+    })
+}
+
+/// Where an agent's shared state goes.
+pub struct TeamLinks {
+    pub socket: TeamSocket,
+    /// The station and the team mates.
+    pub peers: Vec<SocketAddr>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct AgentReport {
+    pub robot: RobotId,
+    pub cycles: u64,
+    /// Shared states sent to the station (one per share period).
+    pub shared_sent: u64,
+    pub team_messages_received: u64,
+    pub team_decode_errors: u64,
+    pub agent_cycle_us_p50: f64,
+    pub agent_cycle_us_p99: f64,
+    /// No sensor frame arrived for longer than this many ms at some point.
+    pub longest_without_body_ms: f64,
+    pub interrupted: bool,
+}
+
+/// How often the agent looks for a new sensor frame.
+const AGENT_POLL: Duration = Duration::from_millis(1);
+
+/// Runs one agent: each sensor frame from the body is one cycle; the command
+/// goes back to the body and, every share period, the shared state to the team.
+pub fn run_agent(mut agent: Agent, domain: &str, mut team: TeamLinks, stop: StopWhen) -> Result<AgentReport, RtdbError> {
+    let id = agent.id();
+    let mut link = AgentLink::open(domain, agent.config().team, id)?;
+    let started = Instant::now();
+    let mut inbox: Vec<TeamMate> = Vec::new();
+    let mut cycle_us = Vec::new();
+    let mut shared_sent = 0;
+    let mut agent_time = 0.0;
+    let mut last_frame = Instant::now();
+    let mut longest_without_body = Duration::ZERO;
+    let mut interrupted = false;
+    while !stop.due(started) {
+        while let Some(r) = team.socket.recv(Duration::ZERO) {
+            let mate = r.state.robot.id;
+            if mate == id {
+                continue;
+            }
+            inbox.retain(|m| m.shared.robot.id != mate);
+            inbox.push(TeamMate { shared: r.state, received_at: agent_time });
+        }
+        if let Some(frame) = link.latest_sensors()? {
+            let now = Instant::now();
+            longest_without_body = longest_without_body.max(now - last_frame);
+            last_frame = now;
+            agent_time = frame.time;
+            let t0 = Instant::now();
+            let out = agent.cycle(CycleInput { time: frame.time, sensors: &frame, team_mates: &inbox });
+            cycle_us.push(t0.elapsed().as_secs_f64() * 1e6);
+            link.publish_command(&out.command)?;
+            if let Some(share) = out.share {
+                // A lost datagram is the network's business, not a reason to stop.
+                let _ = team.socket.send_shared(&share, &team.peers);
+                shared_sent += 1;
+            }
+        }
+        if link.wait(AGENT_POLL).is_err() {
+            interrupted = true;
+            break;
+        }
+    }
+    let stats = team.socket.stats();
+    Ok(AgentReport {
+        robot: id,
+        cycles: cycle_us.len() as u64,
+        shared_sent,
+        team_messages_received: stats.received,
+        team_decode_errors: stats.decode_errors,
+        agent_cycle_us_p50: quantile(&cycle_us, 0.5),
+        agent_cycle_us_p99: quantile(&cycle_us, 0.99),
+        longest_without_body_ms: longest_without_body.max(last_frame.elapsed()).as_secs_f64() * 1000.0,
+        interrupted,
+    })
+}

@@ -1,0 +1,148 @@
+//! Loading the configuration: the team set-up file and the league, agent and
+//! simulator files it names (the built-in MSL files when it names none).
+
+use serde::Deserialize;
+use std::net::{IpAddr, SocketAddr};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use touchline_agent::config::{ConfigError, invalid, parse_toml};
+use touchline_agent::league::LeagueProfile;
+use touchline_agent::params::AgentParams;
+use touchline_agent::sim::SimParams;
+use touchline_agent::worldstate::{GoalColour, RobotId, TeamColour};
+
+pub const BUILTIN_TEAM: &str = include_str!("../../assets/team/demo.toml");
+pub const BUILTIN_LEAGUE: &str = include_str!("../../assets/leagues/msl.toml");
+pub const BUILTIN_AGENT: &str = include_str!("../../assets/agent/msl.toml");
+pub const BUILTIN_SIM: &str = include_str!("../../assets/sim/msl.toml");
+
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct NetworkConfig {
+    pub station: SocketAddr,
+    pub robot_port_base: u16,
+    pub robot_host: IpAddr,
+}
+
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TeamConfig {
+    pub team_number: u8,
+    #[serde(with = "team_colour")]
+    pub team: TeamColour,
+    #[serde(with = "goal_colour")]
+    pub goal: GoalColour,
+    pub robots: Vec<RobotId>,
+    pub domain: String,
+    pub network: NetworkConfig,
+    pub league: Option<PathBuf>,
+    pub agent: Option<PathBuf>,
+    pub sim: Option<PathBuf>,
+}
+
+impl TeamConfig {
+    /// Where robot `id` listens for its team mates and the station.
+    pub fn robot_addr(&self, id: RobotId) -> SocketAddr {
+        SocketAddr::new(self.network.robot_host, self.network.robot_port_base.saturating_add(id as u16))
+    }
+}
+
+/// Everything a process needs to know, loaded and checked.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    pub team: TeamConfig,
+    pub profile: Arc<LeagueProfile>,
+    pub agent: AgentParams,
+    pub sim: SimParams,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum SetupError {
+    #[error("cannot read {path}: {source}")]
+    Read { path: PathBuf, source: std::io::Error },
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+}
+
+impl Setup {
+    /// The team file at `path`, or the built-in demo team.
+    pub fn load(path: Option<&Path>) -> Result<Setup, SetupError> {
+        let (text, name, base) = match path {
+            Some(p) => (read(p)?, p.display().to_string(), p.parent().map(Path::to_path_buf).unwrap_or_default()),
+            None => (BUILTIN_TEAM.to_string(), "built-in assets/team/demo.toml".to_string(), PathBuf::new()),
+        };
+        let team: TeamConfig = parse_toml(&text, &name)?;
+        if team.robots.is_empty() || team.robots.iter().any(|&r| r == 0) {
+            return Err(invalid(&name, "robots must list robot numbers from 1").into());
+        }
+        let file = |p: &Option<PathBuf>, builtin: &'static str, what: &str| -> Result<(String, String), SetupError> {
+            match p {
+                Some(rel) => {
+                    let full = base.join(rel);
+                    Ok((read(&full)?, full.display().to_string()))
+                }
+                None => Ok((builtin.to_string(), format!("built-in {what}"))),
+            }
+        };
+        let (league_text, league_name) = file(&team.league, BUILTIN_LEAGUE, "assets/leagues/msl.toml")?;
+        let (agent_text, agent_name) = file(&team.agent, BUILTIN_AGENT, "assets/agent/msl.toml")?;
+        let (sim_text, sim_name) = file(&team.sim, BUILTIN_SIM, "assets/sim/msl.toml")?;
+        let profile = Arc::new(LeagueProfile::from_toml(&league_text, &league_name)?);
+        if let Some(&bad) = team.robots.iter().find(|&&r| r > profile.team_size) {
+            return Err(invalid(&name, format!("robot {bad} is beyond the league's team size {}", profile.team_size)).into());
+        }
+        Ok(Setup {
+            team,
+            profile,
+            agent: AgentParams::from_toml(&agent_text, &agent_name)?,
+            sim: SimParams::from_toml(&sim_text, &sim_name)?,
+        })
+    }
+}
+
+fn read(path: &Path) -> Result<String, SetupError> {
+    std::fs::read_to_string(path).map_err(|source| SetupError::Read { path: path.to_path_buf(), source })
+}
+
+macro_rules! lowercase_enum {
+    ($module:ident, $ty:ty, $($name:literal => $value:expr),+) => {
+        mod $module {
+            use super::*;
+            pub fn deserialize<'de, D: serde::Deserializer<'de>>(d: D) -> Result<$ty, D::Error> {
+                let s = String::deserialize(d)?;
+                match s.as_str() {
+                    $($name => Ok($value),)+
+                    other => Err(serde::de::Error::custom(format!(
+                        "unknown value {other:?}, expected one of: {}", [$($name),+].join(", ")))),
+                }
+            }
+        }
+    };
+}
+lowercase_enum!(team_colour, TeamColour, "cyan" => TeamColour::Cyan, "magenta" => TeamColour::Magenta);
+lowercase_enum!(goal_colour, GoalColour, "yellow" => GoalColour::Yellow, "blue" => GoalColour::Blue);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtin_setup_loads_on_loopback() {
+        let s = Setup::load(None).unwrap();
+        assert_eq!(s.team.robots, vec![1, 2, 3, 4, 5]);
+        assert!(s.team.network.station.ip().is_loopback());
+        assert!(s.team.robot_addr(3).ip().is_loopback());
+        assert_eq!(s.team.robot_addr(3).port(), 10013);
+    }
+
+    #[test]
+    fn bad_team_file_names_file_and_line() {
+        let dir = std::env::temp_dir().join(format!("touchline-setup-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("team.toml");
+        std::fs::write(&path, BUILTIN_TEAM.replace("team = \"cyan\"", "team = \"green\"")).unwrap();
+        let err = Setup::load(Some(&path)).unwrap_err().to_string();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert!(err.contains("team.toml:") && err.contains("green"), "{err}");
+    }
+}

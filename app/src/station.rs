@@ -1,0 +1,195 @@
+//! The basestation's receiving end of the team network: it keeps the
+//! [`StationView`] up to date and the figures `station --headless` reports.
+
+use crate::match_run::quantile;
+use crate::station_view::{RobotEntry, StationView};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use touchline_agent::league::LeagueProfile;
+use touchline_agent::worldstate::RobotId;
+use touchline_net::team::{Received, TeamSocket};
+
+/// Per robot: when it was last heard, and the worst silence so far.
+#[derive(Clone, Copy, Debug)]
+struct Heard {
+    last: Instant,
+    worst_gap: Duration,
+}
+
+pub struct Station {
+    socket: TeamSocket,
+    view: StationView,
+    started: Instant,
+    heard: BTreeMap<RobotId, Heard>,
+    latencies_ms: Vec<f64>,
+    first_pose: BTreeMap<RobotId, touchline_agent::frames::Pose2>,
+}
+
+impl Station {
+    pub fn new(socket: TeamSocket, league: Arc<LeagueProfile>) -> Self {
+        Station { socket, view: StationView::empty(league), started: Instant::now(), heard: BTreeMap::new(), latencies_ms: Vec::new(), first_pose: BTreeMap::new() }
+    }
+
+    pub fn bind(addr: SocketAddr, league: Arc<LeagueProfile>) -> std::io::Result<Self> {
+        Ok(Self::new(TeamSocket::bind(addr)?, league))
+    }
+
+    pub fn local_addr(&self) -> std::io::Result<SocketAddr> {
+        self.socket.local_addr()
+    }
+
+    /// Waits up to `timeout` for one datagram and takes it in; `false` if none came.
+    pub fn poll(&mut self, timeout: Duration) -> bool {
+        match self.socket.recv(timeout) {
+            Some(r) => {
+                self.take(r);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Takes in everything already waiting, without blocking.
+    pub fn drain(&mut self) {
+        while self.poll(Duration::ZERO) {}
+    }
+
+    fn take(&mut self, r: Received) {
+        let now = Instant::now();
+        let latency_ms = r.latency_us() as f64 / 1000.0;
+        self.latencies_ms.push(latency_ms);
+        let id = r.state.robot.id;
+        self.first_pose.entry(id).or_insert(r.state.robot.pose);
+        let heard = self.heard.entry(id).or_insert(Heard { last: now, worst_gap: Duration::ZERO });
+        heard.worst_gap = heard.worst_gap.max(now - heard.last);
+        heard.last = now;
+        let entry = self.view.robots.entry(id).or_insert_with(|| RobotEntry {
+            shared: r.state.clone(),
+            messages: 0,
+            staleness_ms: 0.0,
+            latency_ms,
+        });
+        entry.shared = r.state;
+        entry.messages += 1;
+        entry.latency_ms = latency_ms;
+        entry.staleness_ms = 0.0;
+    }
+
+    /// The current picture, with staleness brought up to now.
+    pub fn view(&mut self) -> &StationView {
+        let now = Instant::now();
+        for (id, entry) in self.view.robots.iter_mut() {
+            if let Some(h) = self.heard.get(id) {
+                entry.staleness_ms = (now - h.last).as_secs_f64() * 1000.0;
+            }
+        }
+        let stats = self.socket.stats();
+        self.view.messages = stats.received;
+        self.view.decode_errors = stats.decode_errors;
+        self.view.time = (now - self.started).as_secs_f64();
+        &self.view
+    }
+
+    pub fn view_mut(&mut self) -> &mut StationView {
+        &mut self.view
+    }
+
+    /// The figures of `station --headless --json`.
+    pub fn report(&mut self) -> StationReport {
+        let now = Instant::now();
+        let view = self.view().clone();
+        let max_staleness = self
+            .heard
+            .values()
+            .map(|h| h.worst_gap.max(now - h.last))
+            .max()
+            .map_or(0.0, |d| d.as_secs_f64() * 1000.0);
+        StationReport {
+            seconds: view.time,
+            robots_heard: view.robots.keys().copied().collect(),
+            messages: view.messages,
+            decode_errors: view.decode_errors,
+            auth_rejects: 0,
+            max_staleness_ms: max_staleness,
+            latency_ms_p50: quantile(&self.latencies_ms, 0.5),
+            latency_ms_p99: quantile(&self.latencies_ms, 0.99),
+            per_robot: view
+                .robots
+                .iter()
+                .map(|(id, e)| {
+                    let pose = |p: &touchline_agent::frames::Pose2| [p.position.x, p.position.y, p.heading];
+                    let first = self.first_pose.get(id).map_or([0.0; 3], pose);
+                    (id.to_string(), RobotReport { messages: e.messages, last_cycle: e.shared.cycle, first_pose: first, last_pose: pose(&e.shared.robot.pose) })
+                })
+                .collect(),
+        }
+    }
+}
+
+#[derive(Debug, Serialize)]
+pub struct RobotReport {
+    pub messages: u64,
+    /// The robot's own cycle counter in its last message.
+    pub last_cycle: u32,
+    /// Pose (x m, y m, heading rad) in its first and last message.
+    pub first_pose: [f64; 3],
+    pub last_pose: [f64; 3],
+}
+
+#[derive(Debug, Serialize)]
+pub struct StationReport {
+    pub seconds: f64,
+    pub robots_heard: Vec<RobotId>,
+    pub messages: u64,
+    pub decode_errors: u64,
+    /// Commands are not authenticated yet; nothing can be rejected.
+    pub auth_rejects: u64,
+    /// Longest silence of any heard robot, up to the end of listening, ms.
+    pub max_staleness_ms: f64,
+    pub latency_ms_p50: f64,
+    pub latency_ms_p99: f64,
+    pub per_robot: BTreeMap<String, RobotReport>,
+}
+
+/// Listens for `seconds` and reports.
+pub fn run_headless(station: &mut Station, seconds: f64) -> StationReport {
+    let end = Instant::now() + Duration::from_secs_f64(seconds.max(0.0));
+    while let Some(left) = end.checked_duration_since(Instant::now()) {
+        if left.is_zero() {
+            break;
+        }
+        station.poll(left.min(POLL));
+    }
+    station.report()
+}
+
+/// Longest a headless station blocks in one receive.
+const POLL: Duration = Duration::from_millis(50);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use touchline_agent::worldstate::SharedState;
+
+    #[test]
+    fn counts_robots_messages_and_garbage() {
+        let league = Arc::new(crate::setup::Setup::load(None).unwrap().profile.as_ref().clone());
+        let mut station = Station::bind("127.0.0.1:0".parse().unwrap(), league).unwrap();
+        let to = station.local_addr().unwrap();
+        let mut robot = TeamSocket::bind("127.0.0.1:0".parse().unwrap()).unwrap();
+        for id in [2u8, 3] {
+            let mut s = SharedState::default();
+            s.robot.id = id;
+            robot.send_shared(&s, &[to]).unwrap();
+        }
+        robot.send_raw(b"not a datagram", to).unwrap();
+        let report = run_headless(&mut station, 0.3);
+        assert_eq!(report.robots_heard, vec![2, 3]);
+        assert_eq!(report.messages, 2);
+        assert_eq!(report.decode_errors, 1);
+        assert!(report.latency_ms_p99 >= 0.0);
+    }
+}

@@ -1,0 +1,40 @@
+//! `touchline match --json`: the summary contract and determinism.
+
+use serde_json::Value;
+use std::process::Command;
+
+fn run_match(seed: &str, seconds: &str) -> Value {
+    let out = Command::new(env!("CARGO_BIN_EXE_touchline")).args(["match", "--seconds", seconds, "--seed", seed, "--json"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    serde_json::from_str(stdout.lines().last().unwrap()).unwrap()
+}
+
+/// Everything but what the wall clock measures.
+fn without_timings(mut v: Value) -> Value {
+    let obj = v.as_object_mut().unwrap();
+    for key in ["wall_seconds", "agent_cycle_us_p50", "agent_cycle_us_p99"] {
+        assert!(obj.remove(key).is_some(), "summary lacks {key}");
+    }
+    v
+}
+
+#[test]
+fn summary_has_the_contract_fields() {
+    let s = run_match("1", "10");
+    for key in ["league", "sim_seconds", "wall_seconds", "score", "agent_cycle_us_p50", "agent_cycle_us_p99", "robots", "loc_err_m_median", "collisions"] {
+        assert!(s.get(key).is_some(), "missing {key}: {s}");
+    }
+    assert_eq!(s["league"], "msl");
+    assert!((s["sim_seconds"].as_f64().unwrap() - 10.0).abs() < 0.02);
+    assert_eq!(s["robots"].as_array().unwrap().len(), 5);
+}
+
+#[test]
+fn same_seed_same_summary() {
+    let a = without_timings(run_match("7", "15"));
+    let b = without_timings(run_match("7", "15"));
+    assert_eq!(a, b);
+    let c = without_timings(run_match("8", "15"));
+    assert_ne!(a, c, "a different seed should play a different match");
+}

@@ -1,0 +1,116 @@
+//! End to end: `touchline sim`, two `touchline agent`s and a headless
+//! `touchline station` as separate processes on loopback.
+
+use serde_json::Value;
+use std::path::PathBuf;
+use std::process::{Child, Command, Output, Stdio};
+use std::time::Duration;
+
+const BIN: &str = env!("CARGO_BIN_EXE_touchline");
+
+/// A scratch directory with a team file whose ports and RTDB domain belong
+/// to this test run alone.
+struct Scratch {
+    dir: PathBuf,
+    domain: String,
+}
+
+impl Scratch {
+    fn new(name: &str, port_base: u16) -> Scratch {
+        let pid = std::process::id();
+        let dir = std::env::temp_dir().join(format!("touchline-{name}-{pid}"));
+        std::fs::create_dir_all(&dir).unwrap();
+        let domain = format!("{name}-{pid}");
+        // Ports spread by pid so parallel runs on one machine do not meet.
+        let base = port_base + (pid % 500) as u16 * 20;
+        let team = format!(
+            "team_number = 1\nteam = \"cyan\"\ngoal = \"yellow\"\nrobots = [1, 2]\ndomain = \"{domain}\"\n\n\
+             [network]\nstation = \"127.0.0.1:{}\"\nrobot_port_base = {}\nrobot_host = \"127.0.0.1\"\n",
+            base,
+            base + 1
+        );
+        std::fs::write(dir.join("team.toml"), team).unwrap();
+        Scratch { dir, domain }
+    }
+
+    fn spawn(&self, args: &[&str]) -> Child {
+        Command::new(BIN)
+            .arg("--config")
+            .arg(self.dir.join("team.toml"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start touchline")
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = touchline_net::rtdb::remove_domain_files(&self.domain);
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+fn finish(child: Child, what: &str) -> Value {
+    let Output { status, stdout, stderr } = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&stderr);
+    assert!(status.success(), "{what} exited with {status}: {stderr}");
+    let stdout = String::from_utf8(stdout).unwrap();
+    let last = stdout.lines().last().unwrap_or_else(|| panic!("{what} printed nothing; stderr: {stderr}"));
+    serde_json::from_str(last).unwrap_or_else(|e| panic!("{what} printed no JSON ({e}): {last}"))
+}
+
+#[test]
+fn sim_agents_and_station_as_processes() {
+    let scratch = Scratch::new("e2e", 21000);
+    let listen = 5.0;
+    let sim = scratch.spawn(&["sim", "--seconds", "10", "--json"]);
+    let agents: Vec<Child> = ["1", "2"].iter().map(|r| scratch.spawn(&["agent", "--robot", r, "--seconds", "9.5", "--json"])).collect();
+    // The station listens while everyone is up and running.
+    std::thread::sleep(Duration::from_millis(2000));
+    let station = scratch.spawn(&["station", "--headless", "--seconds", &listen.to_string(), "--json"]);
+
+    let report = finish(station, "station");
+    let agent_reports: Vec<Value> = agents.into_iter().enumerate().map(|(i, a)| finish(a, &format!("agent {}", i + 1))).collect();
+    let sim_report = finish(sim, "sim");
+
+    assert_eq!(report["robots_heard"], serde_json::json!([1, 2]), "{report}");
+    assert_eq!(report["decode_errors"], 0, "{report}");
+    let share_rate = 10.0;
+    let expected = listen * share_rate;
+    for id in ["1", "2"] {
+        let robot = &report["per_robot"][id];
+        let heard = robot["messages"].as_f64().unwrap();
+        assert!(heard >= 0.9 * expected, "robot {id}: {heard} of {expected} expected messages: {report}");
+        let first = robot["first_pose"].as_array().unwrap();
+        let last = robot["last_pose"].as_array().unwrap();
+        let moved = (0..3).map(|k| (first[k].as_f64().unwrap() - last[k].as_f64().unwrap()).abs()).fold(0.0, f64::max);
+        assert!(moved > 0.05, "robot {id} did not move: {first:?} -> {last:?}");
+    }
+    for a in &agent_reports {
+        assert!(a["cycles"].as_u64().unwrap() > 100, "{a}");
+        assert_eq!(a["team_decode_errors"], 0, "{a}");
+    }
+    assert!(sim_report["commands_received"].as_u64().unwrap() > 100, "{sim_report}");
+    let leftovers = touchline_net::rtdb::leftover_service_files(&scratch.domain);
+    assert!(leftovers.is_empty(), "iceoryx2 files left behind: {leftovers:?}");
+}
+
+#[test]
+fn bad_config_exits_with_status_2_and_names_the_file() {
+    let scratch = Scratch::new("badcfg", 23000);
+    let path = scratch.dir.join("team.toml");
+    let text = std::fs::read_to_string(&path).unwrap().replace("robots = [1, 2]", "robots = \"all\"");
+    std::fs::write(&path, text).unwrap();
+    let out = scratch.spawn(&["sim", "--seconds", "1"]).wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("team.toml:4:"), "{stderr}");
+}
+
+#[test]
+fn unknown_subcommand_is_a_usage_error() {
+    let out = Command::new(BIN).arg("frobnicate").output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
