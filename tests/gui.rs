@@ -3,6 +3,7 @@
 
 use egui_kittest::SnapshotOptions;
 use egui_kittest::kittest::Queryable;
+use std::path::PathBuf;
 use std::sync::Arc;
 use touchline_agent::frames::{Point2, Pose2, Vec2};
 use touchline_agent::league::LeagueProfile;
@@ -11,9 +12,7 @@ use touchline_agent::sim::{GroundTruth, TruthRobot};
 use touchline_agent::worldstate::{
     BallRecord, Behaviour, GoalColour, ObstacleRecord, RobotRecord, Role, SharedState, TeamColour,
 };
-use touchline_app::gui::{
-    FIELD_VIEW_LABEL, ViewSource, basestation_harness, render_basestation_png,
-};
+use touchline_app::gui::{FIELD_VIEW_LABEL, ViewSource, basestation_harness, render_basestation_png};
 use touchline_app::station_view::{RobotEntry, StationView};
 
 const SIZE: (u32, u32) = (1280, 800);
@@ -32,92 +31,29 @@ struct DemoSource {
 
 impl DemoSource {
     fn new() -> Self {
-        let league =
-            LeagueProfile::from_toml(include_str!("../assets/leagues/msl.toml"), "msl.toml")
-                .unwrap();
+        let league = LeagueProfile::from_toml(include_str!("../assets/leagues/msl.toml"), "msl.toml").unwrap();
         let mut view = StationView::empty(Arc::new(league));
         let ball = Point2::new(2.4, -1.1);
         let ball_velocity = Vec2::new(1.5, 0.8);
         let team = [
-            (
-                1,
-                Role::Goalie,
-                Behaviour::Guard,
-                Pose2::new(-8.3, 0.2, 0.0),
-                0.92,
-                80.0,
-            ),
-            (
-                2,
-                Role::Midfielder,
-                Behaviour::MoveToPoint,
-                Pose2::new(-3.5, 3.0, -0.6),
-                0.71,
-                120.0,
-            ),
-            (
-                3,
-                Role::Striker,
-                Behaviour::MoveToBall,
-                Pose2::new(1.2, -0.4, 45f64.to_radians()),
-                0.64,
-                40.0,
-            ),
-            (
-                4,
-                Role::Midfielder,
-                Behaviour::MoveToPoint,
-                Pose2::new(-2.0, -3.8, 1.2),
-                0.15,
-                95.0,
-            ),
-            (
-                5,
-                Role::Striker,
-                Behaviour::Stop,
-                Pose2::new(4.5, 2.5, 3.0),
-                0.55,
-                1800.0,
-            ),
+            (1, Role::Goalie, Behaviour::Guard, Pose2::new(-8.3, 0.2, 0.0), 0.92, 80.0),
+            (2, Role::Midfielder, Behaviour::MoveToPoint, Pose2::new(-3.5, 3.0, -0.6), 0.71, 120.0),
+            (3, Role::Striker, Behaviour::MoveToBall, Pose2::new(1.2, -0.4, 45f64.to_radians()), 0.64, 40.0),
+            (4, Role::Midfielder, Behaviour::MoveToPoint, Pose2::new(-2.0, -3.8, 1.2), 0.15, 95.0),
+            (5, Role::Striker, Behaviour::Stop, Pose2::new(4.5, 2.5, 3.0), 0.55, 1800.0),
         ];
-        let opponents = [
-            (1, 8.4, 0.0, 3.1),
-            (2, 4.0, -2.0, 2.5),
-            (3, 3.0, 1.5, -2.8),
-            (4, 0.8, 3.6, -1.4),
-            (5, 6.0, 4.0, 3.0),
-        ];
-        let mut truth = GroundTruth {
-            time: 12.5,
-            ball,
-            ball_velocity,
-            ball_height: 0.0,
-            robots: Vec::new(),
-        };
+        let opponents =
+            [(1, 8.4, 0.0, 3.1), (2, 4.0, -2.0, 2.5), (3, 3.0, 1.5, -2.8), (4, 0.8, 3.6, -1.4), (5, 6.0, 4.0, 3.0)];
+        let mut truth = GroundTruth { time: 12.5, ball, ball_velocity, ball_height: 0.0, robots: Vec::new() };
         for (id, role, behaviour, pose, battery, staleness_ms) in team {
             // The belief is a few centimetres off the truth, as it would be.
-            let true_pose = Pose2::new(
-                pose.position.x + 0.12,
-                pose.position.y - 0.08,
-                pose.heading + 0.1,
-            );
-            truth.robots.push(TruthRobot {
-                team: TeamColour::Cyan,
-                id,
-                pose: true_pose,
-                velocity: Vec2::zero(),
-            });
+            let true_pose = Pose2::new(pose.position.x + 0.12, pose.position.y - 0.08, pose.heading + 0.1);
+            truth.robots.push(TruthRobot { team: TeamColour::Cyan, id, pose: true_pose, velocity: Vec2::zero() });
             let relative = pose.to_robot(ball);
             let obstacles = opponents
                 .iter()
-                .map(|&(oid, x, y, _)| ObstacleRecord {
-                    position: Point2::new(x - 0.05, y + 0.04),
-                    id: 100 + oid,
-                })
-                .chain(team.iter().filter(|m| m.0 != id).map(|m| ObstacleRecord {
-                    position: m.3.position,
-                    id: m.0,
-                }))
+                .map(|&(oid, x, y, _)| ObstacleRecord { position: Point2::new(x - 0.05, y + 0.04), id: 100 + oid })
+                .chain(team.iter().filter(|m| m.0 != id).map(|m| ObstacleRecord { position: m.3.position, id: m.0 }))
                 .collect();
             let shared = SharedState {
                 robot: RobotRecord {
@@ -131,26 +67,12 @@ impl DemoSource {
                     localization_quality: 0.9,
                     ..Default::default()
                 },
-                ball: BallRecord {
-                    position: ball,
-                    relative,
-                    velocity: ball_velocity,
-                    visible: true,
-                    engaged: false,
-                },
+                ball: BallRecord { position: ball, relative, velocity: ball_velocity, visible: true, engaged: false },
                 obstacles,
                 agent_time: 12.4,
                 cycle: 310,
             };
-            view.robots.insert(
-                id,
-                RobotEntry {
-                    shared,
-                    messages: 125,
-                    staleness_ms,
-                    latency_ms: 3.0,
-                },
-            );
+            view.robots.insert(id, RobotEntry { shared, messages: 125, staleness_ms, latency_ms: 3.0 });
         }
         for (id, x, y, heading) in opponents {
             truth.robots.push(TruthRobot {
@@ -191,9 +113,7 @@ fn check_basestation(source: &mut dyn ViewSource, robots: &[u8], snapshot_name: 
     }
     harness.get_by_label(FIELD_VIEW_LABEL);
     harness.get_by_label("Ground truth");
-    let options = SnapshotOptions::new()
-        .threshold(SNAPSHOT_THRESHOLD)
-        .max_failed_pixels(SNAPSHOT_MAX_FAILED_PIXELS);
+    let options = SnapshotOptions::new().threshold(SNAPSHOT_THRESHOLD).max_failed_pixels(SNAPSHOT_MAX_FAILED_PIXELS);
     harness.snapshot_options(snapshot_name, &options);
 }
 
@@ -219,4 +139,30 @@ fn render_writes_a_png() {
     let bytes = std::fs::read(&out).unwrap();
     std::fs::remove_file(&out).ok();
     assert_eq!(&bytes[1..4], b"PNG");
+}
+
+/// The basestation of a live embedded match (simulator and agents on
+/// threads, over the RTDB and loopback UDP): all five robots have a row and
+/// are drawn on the field. A live match never looks the same twice, so its
+/// picture is kept for people to look at rather than compared.
+#[test]
+fn embedded_match_shows_its_five_robots() {
+    let setup = touchline_app::setup::Setup::load(None).unwrap();
+    let mut source = touchline_app::embedded::EmbeddedMatch::start(&setup, 5).unwrap();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    while source.snapshot().robots.len() < 5 {
+        assert!(std::time::Instant::now() < deadline, "the embedded team never showed up");
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    let mut harness = basestation_harness(&mut source, SIZE);
+    for id in 1..=5 {
+        harness.get_by_label(&format!("Robot {id}"));
+    }
+    let image = harness.render().unwrap();
+    // Cyan robot discs on the green field: there must be plenty of them.
+    let cyan = image.pixels().filter(|p| p.0[0] < 60 && p.0[1] > 150 && p.0[2] > 150).count();
+    assert!(cyan > 500, "only {cyan} cyan pixels: are the robots drawn?");
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("embedded_basestation.png");
+    image.save(&out).unwrap();
+    drop(harness);
 }

@@ -4,7 +4,10 @@ use serde_json::Value;
 use std::process::Command;
 
 fn run_match(seed: &str, seconds: &str) -> Value {
-    let out = Command::new(env!("CARGO_BIN_EXE_touchline")).args(["match", "--seconds", seconds, "--seed", seed, "--json"]).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_touchline"))
+        .args(["match", "--seconds", seconds, "--seed", seed, "--json"])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let stdout = String::from_utf8(out.stdout).unwrap();
     serde_json::from_str(stdout.lines().last().unwrap()).unwrap()
@@ -22,7 +25,17 @@ fn without_timings(mut v: Value) -> Value {
 #[test]
 fn summary_has_the_contract_fields() {
     let s = run_match("1", "10");
-    for key in ["league", "sim_seconds", "wall_seconds", "score", "agent_cycle_us_p50", "agent_cycle_us_p99", "robots", "loc_err_m_median", "collisions"] {
+    for key in [
+        "league",
+        "sim_seconds",
+        "wall_seconds",
+        "score",
+        "agent_cycle_us_p50",
+        "agent_cycle_us_p99",
+        "robots",
+        "loc_err_m_median",
+        "collisions",
+    ] {
         assert!(s.get(key).is_some(), "missing {key}: {s}");
     }
     assert_eq!(s["league"], "msl");

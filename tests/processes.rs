@@ -66,13 +66,15 @@ fn sim_agents_and_station_as_processes() {
     let scratch = Scratch::new("e2e", 21000);
     let listen = 5.0;
     let sim = scratch.spawn(&["sim", "--seconds", "10", "--json"]);
-    let agents: Vec<Child> = ["1", "2"].iter().map(|r| scratch.spawn(&["agent", "--robot", r, "--seconds", "9.5", "--json"])).collect();
+    let agents: Vec<Child> =
+        ["1", "2"].iter().map(|r| scratch.spawn(&["agent", "--robot", r, "--seconds", "9.5", "--json"])).collect();
     // The station listens while everyone is up and running.
     std::thread::sleep(Duration::from_millis(2000));
     let station = scratch.spawn(&["station", "--headless", "--seconds", &listen.to_string(), "--json"]);
 
     let report = finish(station, "station");
-    let agent_reports: Vec<Value> = agents.into_iter().enumerate().map(|(i, a)| finish(a, &format!("agent {}", i + 1))).collect();
+    let agent_reports: Vec<Value> =
+        agents.into_iter().enumerate().map(|(i, a)| finish(a, &format!("agent {}", i + 1))).collect();
     let sim_report = finish(sim, "sim");
 
     assert_eq!(report["robots_heard"], serde_json::json!([1, 2]), "{report}");

@@ -8,7 +8,15 @@ use crate::league::RobotLimits;
 use crate::messages::ActuatorCommand;
 use crate::worldstate::RobotId;
 
-pub fn actuate(robot: RobotId, frame_time: f64, pose: Pose2, motion: &Motion, limits: &RobotLimits, running: bool, kick_limit: f64) -> ActuatorCommand {
+pub fn actuate(
+    robot: RobotId,
+    frame_time: f64,
+    pose: Pose2,
+    motion: &Motion,
+    limits: &RobotLimits,
+    running: bool,
+    kick_limit: f64,
+) -> ActuatorCommand {
     if !running {
         return ActuatorCommand { robot, frame_time, ..Default::default() };
     }
@@ -16,7 +24,11 @@ pub fn actuate(robot: RobotId, frame_time: f64, pose: Pose2, motion: &Motion, li
     ActuatorCommand {
         robot,
         frame_time,
-        velocity: Twist2 { vx: v.x, vy: v.y, omega: motion.omega.clamp(-limits.max_angular_speed, limits.max_angular_speed) },
+        velocity: Twist2 {
+            vx: v.x,
+            vy: v.y,
+            omega: motion.omega.clamp(-limits.max_angular_speed, limits.max_angular_speed),
+        },
         kick_speed: motion.kick_speed.clamp(0.0, kick_limit) as f32,
         dribbler: motion.dribbler,
     }

@@ -17,7 +17,9 @@ use crate::perception::perceive;
 use crate::proprioception::proprioception;
 use crate::roles::{Candidate, execute_role, select_role};
 use crate::strategy::strategic_positions;
-use crate::worldstate::{GoalColour, RobotFlags, RobotId, RobotRecord, Role, SharedState, TeamColour, TeamMate, WorldState};
+use crate::worldstate::{
+    GoalColour, RobotFlags, RobotId, RobotRecord, Role, SharedState, TeamColour, TeamMate, WorldState,
+};
 use std::sync::Arc;
 
 /// What the basestation has configured on this robot.
@@ -85,7 +87,11 @@ impl Agent {
                 id,
                 team: config.team,
                 goal: config.goal,
-                flags: RobotFlags { running: config.running, role_forced: config.forced_role.is_some(), coached: false },
+                flags: RobotFlags {
+                    running: config.running,
+                    role_forced: config.forced_role.is_some(),
+                    coached: false,
+                },
                 ..Default::default()
             },
             ..Default::default()
@@ -130,16 +136,30 @@ impl Agent {
         let velocity = self.own_velocity.cycle(time, pose);
         // Team mates heard recently enough to count.
         let timeout = self.params.team.team_mate_timeout;
-        let mates: Vec<&TeamMate> =
-            input.team_mates.iter().filter(|m| m.shared.robot.id != self.id && time - m.received_at <= timeout).collect();
+        let mates: Vec<&TeamMate> = input
+            .team_mates
+            .iter()
+            .filter(|m| m.shared.robot.id != self.id && time - m.received_at <= timeout)
+            .collect();
         // 5. Ball.
-        let ball = self.ball_filter.cycle(BallFilterInput { time, pose, candidates: &percepts.ball_candidates, in_gap: body.ball_in_gap });
+        let ball = self.ball_filter.cycle(BallFilterInput {
+            time,
+            pose,
+            candidates: &percepts.ball_candidates,
+            in_gap: body.ball_in_gap,
+        });
         // Without a sighting of its own, the robot plays the team's ball.
         let ball = if ball.visible { ball } else { team_ball(&mates, pose).unwrap_or(ball) };
         // 6. Obstacles.
-        let mate_positions: Vec<(RobotId, _)> = mates.iter().map(|m| (m.shared.robot.id, m.shared.robot.pose.position)).collect();
+        let mate_positions: Vec<(RobotId, _)> =
+            mates.iter().map(|m| (m.shared.robot.id, m.shared.robot.pose.position)).collect();
         let obstacles = build_obstacles(
-            ObstacleInput { pose, points: &percepts.obstacle_points, team_mates: &mate_positions, robot_radius: self.profile.robot.radius },
+            ObstacleInput {
+                pose,
+                points: &percepts.obstacle_points,
+                team_mates: &mate_positions,
+                robot_radius: self.profile.robot.radius,
+            },
             &self.params.obstacles,
         );
         // 7. Game state.
@@ -150,9 +170,17 @@ impl Agent {
         let mut players: Vec<Candidate> = mates
             .iter()
             .filter(|m| m.shared.robot.flags.running)
-            .map(|m| Candidate { id: m.shared.robot.id, position: m.shared.robot.pose.position, was_striker: m.shared.robot.role == Role::Striker })
+            .map(|m| Candidate {
+                id: m.shared.robot.id,
+                position: m.shared.robot.pose.position,
+                was_striker: m.shared.robot.role == Role::Striker,
+            })
             .collect();
-        players.push(Candidate { id: self.id, position: pose.position, was_striker: self.world.me.role == Role::Striker });
+        players.push(Candidate {
+            id: self.id,
+            position: pose.position,
+            was_striker: self.world.me.role == Role::Striker,
+        });
         let (role, slot) = select_role(&self.params.roles, self.id, &players, ball.position, self.config.forced_role);
         let request = execute_role(
             role,
@@ -168,12 +196,26 @@ impl Agent {
         // 10. Behaviour.
         let motion = run_behaviour(
             request,
-            &BehaviourContext { pose, ball: &ball, obstacles: &obstacles, profile: &self.profile, params: &self.params.behaviour },
+            &BehaviourContext {
+                pose,
+                ball: &ball,
+                obstacles: &obstacles,
+                profile: &self.profile,
+                params: &self.params.behaviour,
+            },
         );
         // 11. Head.
         let head = head_control(&ball);
         // 12. Actuation.
-        let command = actuate(self.id, input.sensors.time, pose, &motion, &self.profile.robot, self.config.running, MAX_KICK_SPEED);
+        let command = actuate(
+            self.id,
+            input.sensors.time,
+            pose,
+            &motion,
+            &self.profile.robot,
+            self.config.running,
+            MAX_KICK_SPEED,
+        );
 
         self.cycles = self.cycles.wrapping_add(1);
         self.world.me = RobotRecord {
@@ -184,7 +226,11 @@ impl Agent {
             goal: self.config.goal,
             pose,
             velocity,
-            flags: RobotFlags { running: self.config.running, role_forced: self.config.forced_role.is_some(), coached: false },
+            flags: RobotFlags {
+                running: self.config.running,
+                role_forced: self.config.forced_role.is_some(),
+                coached: false,
+            },
             battery: body.battery,
             localization_quality: estimate.quality as f32,
         };

@@ -168,7 +168,12 @@ mod tests {
         let pose = Pose2::new(8.0, 0.0, 0.0);
         let out = f.cycle(BallFilterInput { time: 0.0, pose, candidates: &[Point2::new(3.0, 0.0)], in_gap: false });
         assert!(!out.visible);
-        let out = f.cycle(BallFilterInput { time: 0.04, pose, candidates: &[Point2::new(3.0, 0.0), Point2::new(-2.0, 1.0)], in_gap: false });
+        let out = f.cycle(BallFilterInput {
+            time: 0.04,
+            pose,
+            candidates: &[Point2::new(3.0, 0.0), Point2::new(-2.0, 1.0)],
+            in_gap: false,
+        });
         assert!(out.visible);
         assert!((out.position.x - 6.0).abs() < 1e-6);
     }
@@ -181,7 +186,12 @@ mod tests {
         let mut out = BallRecord::default();
         for k in 0..100 {
             let t = k as f64 * 0.04;
-            out = f.cycle(BallFilterInput { time: t, pose, candidates: &[Point2::new(1.0 + 2.0 * t, 0.5)], in_gap: false });
+            out = f.cycle(BallFilterInput {
+                time: t,
+                pose,
+                candidates: &[Point2::new(1.0 + 2.0 * t, 0.5)],
+                in_gap: false,
+            });
         }
         assert!((out.velocity.x - 2.0).abs() < 0.05, "{:?}", out.velocity);
     }

@@ -11,7 +11,10 @@ use crate::worldstate::{BallRecord, Behaviour, ObstacleRecord};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum BehaviourRequest {
     Stop,
-    MoveToPoint { target: Point2<Field>, heading: f64 },
+    MoveToPoint {
+        target: Point2<Field>,
+        heading: f64,
+    },
     /// Go round behind the ball and take it in the grabber.
     GetBall,
     /// With the ball held: dribble towards the goal and shoot when aimed.
@@ -45,17 +48,17 @@ pub fn run_behaviour(request: BehaviourRequest, ctx: &BehaviourContext<'_>) -> M
     let goal = ctx.profile.opponent_goal();
     match request {
         BehaviourRequest::Stop => Motion::default(),
-        BehaviourRequest::MoveToPoint { target, heading } => Motion {
-            behaviour: Behaviour::MoveToPoint,
-            ..move_to(ctx, target, heading, max_speed, true)
-        },
+        BehaviourRequest::MoveToPoint { target, heading } => {
+            Motion { behaviour: Behaviour::MoveToPoint, ..move_to(ctx, target, heading, max_speed, true) }
+        }
         BehaviourRequest::GetBall => {
             let ball = ctx.ball.position;
             let aim = (goal - ball).normalized();
             let contact = ctx.profile.robot.radius + ctx.profile.ball.radius;
             let behind = ball - aim * (contact + p.approach_distance);
             let lined_up = ctx.pose.position.distance(behind) < p.approach_distance
-                || (ctx.pose.to_robot(ball).x > 0.0 && ctx.pose.position.distance(ball) < contact + p.approach_distance);
+                || (ctx.pose.to_robot(ball).x > 0.0
+                    && ctx.pose.position.distance(ball) < contact + p.approach_distance);
             let target = if lined_up { ball } else { behind };
             let heading = (ball - ctx.pose.position).angle();
             let mut m = move_to(ctx, target, heading, max_speed, !lined_up);
@@ -68,7 +71,12 @@ pub fn run_behaviour(request: BehaviourRequest, ctx: &BehaviourContext<'_>) -> M
             let aim_error = wrap_angle(heading - ctx.pose.heading).abs();
             let in_range = ctx.pose.position.distance(goal) < p.kick_distance;
             if in_range && aim_error < p.kick_alignment {
-                return Motion { behaviour: Behaviour::Kick, kick_speed: p.kick_speed, dribbler: true, ..Default::default() };
+                return Motion {
+                    behaviour: Behaviour::Kick,
+                    kick_speed: p.kick_speed,
+                    dribbler: true,
+                    ..Default::default()
+                };
             }
             let mut m = move_to(ctx, goal, heading, max_speed * p.dribble_speed_fraction, true);
             m.omega = m.omega.clamp(-p.dribble_max_turn, p.dribble_max_turn);
@@ -96,7 +104,12 @@ pub fn run_behaviour(request: BehaviourRequest, ctx: &BehaviourContext<'_>) -> M
             if ctx.ball.engaged {
                 let heading = (goal - ctx.pose.position).angle();
                 if wrap_angle(heading - ctx.pose.heading).abs() < 2.0 * p.kick_alignment {
-                    return Motion { behaviour: Behaviour::Kick, kick_speed: p.kick_speed, dribbler: true, ..Default::default() };
+                    return Motion {
+                        behaviour: Behaviour::Kick,
+                        kick_speed: p.kick_speed,
+                        dribbler: true,
+                        ..Default::default()
+                    };
                 }
                 let mut m = move_to(ctx, ctx.pose.position, heading, 0.0, false);
                 m.behaviour = Behaviour::Kick;
@@ -144,7 +157,13 @@ mod tests {
         let profile = msl();
         let params = agent_params().behaviour;
         let ball = BallRecord::default();
-        let ctx = BehaviourContext { pose: Pose2::new(0.0, 0.0, 0.0), ball: &ball, obstacles: &[], profile: &profile, params: &params };
+        let ctx = BehaviourContext {
+            pose: Pose2::new(0.0, 0.0, 0.0),
+            ball: &ball,
+            obstacles: &[],
+            profile: &profile,
+            params: &params,
+        };
         let m = run_behaviour(BehaviourRequest::MoveToPoint { target: Point2::new(0.0, 3.0), heading: 1.0 }, &ctx);
         assert!(m.velocity.y > 0.0 && m.velocity.x.abs() < 1e-9);
         assert!(m.omega > 0.0);
@@ -156,7 +175,13 @@ mod tests {
         let profile = msl();
         let params = agent_params().behaviour;
         let ball = BallRecord { engaged: true, visible: true, position: Point2::new(5.3, 0.0), ..Default::default() };
-        let ctx = BehaviourContext { pose: Pose2::new(5.0, 0.0, 0.0), ball: &ball, obstacles: &[], profile: &profile, params: &params };
+        let ctx = BehaviourContext {
+            pose: Pose2::new(5.0, 0.0, 0.0),
+            ball: &ball,
+            obstacles: &[],
+            profile: &profile,
+            params: &params,
+        };
         let m = run_behaviour(BehaviourRequest::AttackWithBall, &ctx);
         assert_eq!(m.behaviour, Behaviour::Kick);
         assert!(m.kick_speed > 0.0);
@@ -170,7 +195,13 @@ mod tests {
         let profile = msl();
         let params = agent_params().behaviour;
         let ball = BallRecord { visible: true, position: Point2::new(0.0, 4.0), ..Default::default() };
-        let ctx = BehaviourContext { pose: Pose2::new(-8.6, 0.0, 0.0), ball: &ball, obstacles: &[], profile: &profile, params: &params };
+        let ctx = BehaviourContext {
+            pose: Pose2::new(-8.6, 0.0, 0.0),
+            ball: &ball,
+            obstacles: &[],
+            profile: &profile,
+            params: &params,
+        };
         let m = run_behaviour(BehaviourRequest::Guard, &ctx);
         assert!(m.velocity.y > 0.0, "should move towards the ball side: {:?}", m.velocity);
     }

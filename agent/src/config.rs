@@ -20,12 +20,7 @@ pub struct ConfigError {
 pub fn parse_toml<T: DeserializeOwned>(text: &str, source_name: &str) -> Result<T, ConfigError> {
     toml::from_str(text).map_err(|e| {
         let (line, column) = e.span().map(|s| line_column(text, s.start)).unwrap_or((0, 0));
-        ConfigError {
-            source_name: source_name.to_string(),
-            line,
-            column,
-            message: e.message().trim().to_string(),
-        }
+        ConfigError { source_name: source_name.to_string(), line, column, message: e.message().trim().to_string() }
     })
 }
 

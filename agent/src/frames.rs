@@ -231,10 +231,7 @@ impl Pose2 {
         // Integrate along the arc's mid heading: exact for small steps.
         let mid = self.heading + delta.omega * 0.5;
         let d = Vec2::<Robot>::new(delta.vx, delta.vy).rotated(mid);
-        Pose2 {
-            position: self.position + Vec2::new(d.x, d.y),
-            heading: wrap_angle(self.heading + delta.omega),
-        }
+        Pose2 { position: self.position + Vec2::new(d.x, d.y), heading: wrap_angle(self.heading + delta.omega) }
     }
     /// The same pose seen from the other half's field frame (180° rotation).
     pub fn mirrored(&self) -> Pose2 {

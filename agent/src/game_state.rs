@@ -12,9 +12,15 @@ pub enum GameState {
     #[default]
     Stopped,
     /// Taking positions for a set piece; `ours` says who takes it.
-    Prepare { set_piece: SetPiece, ours: Option<bool> },
+    Prepare {
+        set_piece: SetPiece,
+        ours: Option<bool>,
+    },
     /// The set piece is on and the ball has not moved yet.
-    SetPiece { set_piece: SetPiece, ours: bool },
+    SetPiece {
+        set_piece: SetPiece,
+        ours: bool,
+    },
     FreePlay,
 }
 
@@ -48,7 +54,11 @@ impl GameStateTracker {
                     (_, Some(ours)) => {
                         let moved = ball.distance(at) > self.params.ball_moved_distance;
                         let expired = time - since > self.params.set_piece_timeout;
-                        if moved || expired { GameState::FreePlay } else { GameState::SetPiece { set_piece: referee.set_piece, ours } }
+                        if moved || expired {
+                            GameState::FreePlay
+                        } else {
+                            GameState::SetPiece { set_piece: referee.set_piece, ours }
+                        }
                     }
                 }
             }
@@ -73,8 +83,14 @@ mod tests {
     fn their_set_piece_becomes_free_play_when_the_ball_moves() {
         let mut g = tracker();
         let them = signal(RefereePhase::Play, Some(TeamColour::Magenta));
-        assert_eq!(g.cycle(0.0, &them, TeamColour::Cyan, Point2::origin()), GameState::SetPiece { set_piece: SetPiece::KickOff, ours: false });
-        assert_eq!(g.cycle(1.0, &them, TeamColour::Cyan, Point2::new(0.1, 0.0)), GameState::SetPiece { set_piece: SetPiece::KickOff, ours: false });
+        assert_eq!(
+            g.cycle(0.0, &them, TeamColour::Cyan, Point2::origin()),
+            GameState::SetPiece { set_piece: SetPiece::KickOff, ours: false }
+        );
+        assert_eq!(
+            g.cycle(1.0, &them, TeamColour::Cyan, Point2::new(0.1, 0.0)),
+            GameState::SetPiece { set_piece: SetPiece::KickOff, ours: false }
+        );
         assert_eq!(g.cycle(1.1, &them, TeamColour::Cyan, Point2::new(0.6, 0.0)), GameState::FreePlay);
         assert_eq!(g.cycle(1.2, &them, TeamColour::Cyan, Point2::new(0.0, 0.0)), GameState::FreePlay);
     }
@@ -90,7 +106,8 @@ mod tests {
     #[test]
     fn prepare_says_whose_set_piece_it_is() {
         let mut g = tracker();
-        let s = g.cycle(0.0, &signal(RefereePhase::Prepare, Some(TeamColour::Cyan)), TeamColour::Magenta, Point2::origin());
+        let s =
+            g.cycle(0.0, &signal(RefereePhase::Prepare, Some(TeamColour::Cyan)), TeamColour::Magenta, Point2::origin());
         assert_eq!(s, GameState::Prepare { set_piece: SetPiece::KickOff, ours: Some(false) });
     }
 }

@@ -77,9 +77,17 @@ pub struct LeagueProfile {
 /// One painted field marking, in the field frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LineFeature {
-    Segment { a: Point2<Field>, b: Point2<Field> },
+    Segment {
+        a: Point2<Field>,
+        b: Point2<Field>,
+    },
     /// Counter-clockwise from `start` to `start + sweep` radians.
-    Arc { centre: Point2<Field>, radius: f64, start: f64, sweep: f64 },
+    Arc {
+        centre: Point2<Field>,
+        radius: f64,
+        start: f64,
+        sweep: f64,
+    },
 }
 
 impl LineFeature {
@@ -167,17 +175,26 @@ impl LeagueProfile {
     pub fn line_features(&self) -> Vec<LineFeature> {
         let f = &self.field;
         let (hl, hw) = (self.half_length(), self.half_width());
-        let seg = |ax: f64, ay: f64, bx: f64, by: f64| LineFeature::Segment { a: Point2::new(ax, ay), b: Point2::new(bx, by) };
+        let seg = |ax: f64, ay: f64, bx: f64, by: f64| LineFeature::Segment {
+            a: Point2::new(ax, ay),
+            b: Point2::new(bx, by),
+        };
         let mut lines = vec![
             seg(-hl, -hw, hl, -hw),
             seg(-hl, hw, hl, hw),
             seg(-hl, -hw, -hl, hw),
             seg(hl, -hw, hl, hw),
             seg(0.0, -hw, 0.0, hw),
-            LineFeature::Arc { centre: Point2::origin(), radius: f.centre_circle_radius, start: 0.0, sweep: std::f64::consts::TAU },
+            LineFeature::Arc {
+                centre: Point2::origin(),
+                radius: f.centre_circle_radius,
+                start: 0.0,
+                sweep: std::f64::consts::TAU,
+            },
         ];
         for side in [-1.0, 1.0] {
-            for (depth, width) in [(f.goal_area_depth, f.goal_area_width), (f.penalty_area_depth, f.penalty_area_width)] {
+            for (depth, width) in [(f.goal_area_depth, f.goal_area_width), (f.penalty_area_depth, f.penalty_area_width)]
+            {
                 let x_line = side * hl;
                 let x_in = side * (hl - depth);
                 let w = width / 2.0;
@@ -188,7 +205,12 @@ impl LeagueProfile {
         }
         if f.corner_arc_radius > 0.0 {
             for (cx, cy, start) in [(hl, hw, PI), (-hl, hw, -FRAC_PI_2), (-hl, -hw, 0.0), (hl, -hw, FRAC_PI_2)] {
-                lines.push(LineFeature::Arc { centre: Point2::new(cx, cy), radius: f.corner_arc_radius, start, sweep: FRAC_PI_2 });
+                lines.push(LineFeature::Arc {
+                    centre: Point2::new(cx, cy),
+                    radius: f.corner_arc_radius,
+                    start,
+                    sweep: FRAC_PI_2,
+                });
             }
         }
         lines

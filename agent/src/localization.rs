@@ -20,7 +20,7 @@ pub struct LocalizationInput<'a> {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PoseEstimate {
     pub pose: Pose2,
-    /// 0 (no support from the lines) .. 1 (every point on a line).
+    /// Fraction of line points that fit a marking well: 0 (lost) .. 1.
     pub quality: f64,
     pub inliers: usize,
 }
@@ -30,11 +30,19 @@ pub struct Localization {
     features: Vec<LineFeature>,
     field_half: (f64, f64),
     estimate: Option<PoseEstimate>,
+    /// Consecutive cycles with a poor fit.
+    poor_cycles: usize,
 }
 
 impl Localization {
     pub fn new(params: LocalizationParams, profile: &LeagueProfile) -> Self {
-        Self { params, features: profile.line_features(), field_half: (profile.half_length(), profile.half_width()), estimate: None }
+        Self {
+            params,
+            features: profile.line_features(),
+            field_half: (profile.half_length(), profile.half_width()),
+            estimate: None,
+            poor_cycles: 0,
+        }
     }
 
     pub fn estimate(&self) -> Option<PoseEstimate> {
@@ -58,9 +66,13 @@ impl Localization {
         }
         let blend = self.params.heading_weight;
         pose.heading = wrap_angle(pose.heading + blend * wrap_angle(input.heading - pose.heading));
-        let quality = if points.is_empty() { 0.0 } else { fit.inliers as f64 / points.len() as f64 };
+        let quality = if points.is_empty() { 0.0 } else { fit.close as f64 / points.len() as f64 };
         let estimate = PoseEstimate { pose, quality, inliers: fit.inliers };
-        self.estimate = Some(estimate);
+        let enough_points = points.len() >= self.params.min_points;
+        self.poor_cycles =
+            if enough_points && quality < self.params.relocalize_below_quality { self.poor_cycles + 1 } else { 0 };
+        // A fit that stays poor has lost the pose: search the whole field again.
+        self.estimate = if self.poor_cycles >= self.params.relocalize_after_cycles { None } else { Some(estimate) };
         estimate
     }
 
@@ -89,6 +101,7 @@ impl Localization {
         let mut h = [[0.0f64; 3]; 3];
         let mut g = [0.0f64; 3];
         let mut inliers = 0;
+        let mut close = 0;
         for &p in points {
             let q = pose.to_field(p);
             let c = self.nearest_on_lines(q);
@@ -98,6 +111,9 @@ impl Localization {
                 continue;
             }
             inliers += 1;
+            if d <= self.params.good_fit_distance {
+                close += 1;
+            }
             let w = if d <= self.params.huber { 1.0 } else { self.params.huber / d };
             let arm = (q - pose.position).perp();
             let jx = [1.0, 0.0, arm.x];
@@ -116,10 +132,11 @@ impl Localization {
                 row[a] += 1e-3 * (inliers as f64);
             }
             if let Some([dx, dy, dt]) = solve3(h, g) {
-                pose_out = Pose2 { position: pose.position + Vec2::new(dx, dy), heading: wrap_angle(pose.heading + dt) };
+                pose_out =
+                    Pose2 { position: pose.position + Vec2::new(dx, dy), heading: wrap_angle(pose.heading + dt) };
             }
         }
-        Fit { pose: pose_out, inliers }
+        Fit { pose: pose_out, inliers, close }
     }
 
     /// Mean robust error of a pose: 1 − c²/(c² + d²) per point.
@@ -136,33 +153,50 @@ impl Localization {
         sum / points.len().max(1) as f64
     }
 
-    /// Best pose of a coarse grid over the field, at the sensor's heading.
+    /// Best pose of a coarse grid over the field at the sensor's heading:
+    /// the grid is scored on a few points, and its best candidates are
+    /// refined by the fit and judged on all of them.
     fn grid_search(&self, points: &[Point2<Robot>], heading: f64) -> Pose2 {
         let step = self.params.init_grid_step;
         let (hl, hw) = self.field_half;
-        let sparse = subsample(points, 16);
-        let mut best = (f64::INFINITY, Pose2::new(0.0, 0.0, heading));
+        let sparse = subsample(points, GRID_SCORE_POINTS);
+        let mut scored = Vec::new();
         let mut x = -hl;
         while x <= hl {
             let mut y = -hw;
             while y <= hw {
                 let pose = Pose2::new(x, y, heading);
-                let e = self.error(&sparse, pose);
-                if e < best.0 {
-                    best = (e, pose);
-                }
+                scored.push((self.error(&sparse, pose), pose));
                 y += step;
             }
             x += step;
         }
-        best.1
+        scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+        scored
+            .iter()
+            .take(GRID_REFINED_CANDIDATES)
+            .map(|&(_, start)| {
+                let mut pose = start;
+                for _ in 0..self.params.iterations * 2 {
+                    pose = self.fit_step(points, pose).pose;
+                }
+                (self.error(points, pose), pose)
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map_or(Pose2::new(0.0, 0.0, heading), |(_, pose)| pose)
     }
 }
+
+/// Line points that score each grid pose, and grid poses refined further.
+const GRID_SCORE_POINTS: usize = 24;
+const GRID_REFINED_CANDIDATES: usize = 8;
 
 #[derive(Default)]
 struct Fit {
     pose: Pose2,
     inliers: usize,
+    /// Points within the good-fit distance of a line.
+    close: usize,
 }
 
 /// Every k-th point so that at most `max` remain, spread over the whole scan.
@@ -246,11 +280,30 @@ mod tests {
     }
 
     #[test]
+    fn a_persistently_poor_fit_starts_a_new_search() {
+        let profile = msl();
+        let truth = Pose2::new(-4.2, 1.2, 0.0);
+        let points = seen_from(&profile, truth);
+        let mut loc = Localization::new(agent_params().localization, &profile);
+        // Tracking from a pose far off, where the seen lines do not fit.
+        loc.estimate = Some(PoseEstimate { pose: Pose2::new(2.5, -3.0, 0.0), quality: 1.0, inliers: 0 });
+        let mut e = PoseEstimate::default();
+        for _ in 0..agent_params().localization.relocalize_after_cycles + 2 {
+            e = loc.cycle(LocalizationInput { odometry: Twist2::ZERO, heading: truth.heading, line_points: &points });
+        }
+        assert!(e.pose.position.distance(truth.position) < 0.1, "{:?}", e.pose);
+    }
+
+    #[test]
     fn without_lines_odometry_carries_the_pose() {
         let profile = msl();
         let mut loc = Localization::new(agent_params().localization, &profile);
         loc.estimate = Some(PoseEstimate { pose: Pose2::new(0.0, 0.0, 0.0), quality: 1.0, inliers: 0 });
-        let e = loc.cycle(LocalizationInput { odometry: Twist2 { vx: 0.5, vy: 0.0, omega: 0.0 }, heading: 0.0, line_points: &[] });
+        let e = loc.cycle(LocalizationInput {
+            odometry: Twist2 { vx: 0.5, vy: 0.0, omega: 0.0 },
+            heading: 0.0,
+            line_points: &[],
+        });
         assert!((e.pose.position.x - 0.5).abs() < 1e-9);
         assert_eq!(e.quality, 0.0);
     }

@@ -76,10 +76,12 @@ mod tests {
     fn arc_points(c: Point2<Robot>, r: f64) -> Vec<Point2<Robot>> {
         let d = c.coords().norm();
         let a = c.coords().angle();
-        (-2..=2).map(|k| {
-            let t = a + k as f64 * 0.03;
-            Point2::origin() + crate::frames::Vec2::from_angle(t) * (d - r)
-        }).collect()
+        (-2..=2)
+            .map(|k| {
+                let t = a + k as f64 * 0.03;
+                Point2::origin() + crate::frames::Vec2::from_angle(t) * (d - r)
+            })
+            .collect()
     }
 
     #[test]
@@ -87,7 +89,10 @@ mod tests {
         let mut points = arc_points(Point2::new(2.0, 0.0), 0.25);
         points.extend(arc_points(Point2::new(0.0, 3.0), 0.25));
         let mates = [(4u8, Point2::<Field>::new(2.05, 0.0))];
-        let obs = build_obstacles(ObstacleInput { pose: Pose2::default(), points: &points, team_mates: &mates, robot_radius: 0.25 }, &params());
+        let obs = build_obstacles(
+            ObstacleInput { pose: Pose2::default(), points: &points, team_mates: &mates, robot_radius: 0.25 },
+            &params(),
+        );
         assert_eq!(obs.len(), 2);
         assert_eq!(obs[0].id, 4);
         assert!(obs[0].position.distance(Point2::new(2.0, 0.0)) < 0.05);
@@ -97,7 +102,10 @@ mod tests {
     #[test]
     fn lonely_points_are_noise() {
         let points = [Point2::new(1.0, 0.0), Point2::new(0.0, 2.0)];
-        let obs = build_obstacles(ObstacleInput { pose: Pose2::default(), points: &points, team_mates: &[], robot_radius: 0.25 }, &params());
+        let obs = build_obstacles(
+            ObstacleInput { pose: Pose2::default(), points: &points, team_mates: &[], robot_radius: 0.25 },
+            &params(),
+        );
         assert!(obs.is_empty());
     }
 }

@@ -57,6 +57,12 @@ pub struct LocalizationParams {
     pub init_grid_step: f64,
     /// Fewer line points than this: trust odometry alone.
     pub min_points: usize,
+    /// A point this close to a marking counts as fitting well, m.
+    pub good_fit_distance: f64,
+    /// A fit this poor (fraction of points fitting well) ...
+    pub relocalize_below_quality: f64,
+    /// ... for this many cycles in a row means lost: search the field again.
+    pub relocalize_after_cycles: usize,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

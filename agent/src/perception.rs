@@ -23,7 +23,8 @@ pub fn perceive(frame: &SensorFrame, params: &PerceptionParams) -> Percepts {
     let line_points = frame.line_points.iter().filter(usable).copied().collect();
     let obstacle_points = frame.obstacle_points.iter().filter(usable).copied().collect();
     // The ball may sit in the grabber, inside min_range, and may be far.
-    let mut ball_candidates: Vec<Point2<Robot>> = frame.ball_candidates.iter().filter(|p| p.is_finite()).copied().collect();
+    let mut ball_candidates: Vec<Point2<Robot>> =
+        frame.ball_candidates.iter().filter(|p| p.is_finite()).copied().collect();
     ball_candidates.sort_by(|a, b| a.coords().norm().total_cmp(&b.coords().norm()));
     Percepts { line_points, obstacle_points, ball_candidates }
 }
@@ -36,7 +37,12 @@ mod tests {
     fn drops_own_body_far_and_non_finite_points() {
         let params = PerceptionParams { max_range: 5.0, min_range: 0.3 };
         let frame = SensorFrame {
-            line_points: vec![Point2::new(0.1, 0.0), Point2::new(2.0, 0.0), Point2::new(9.0, 0.0), Point2::new(f64::NAN, 1.0)],
+            line_points: vec![
+                Point2::new(0.1, 0.0),
+                Point2::new(2.0, 0.0),
+                Point2::new(9.0, 0.0),
+                Point2::new(f64::NAN, 1.0),
+            ],
             ball_candidates: vec![Point2::new(4.0, 0.0), Point2::new(1.0, 0.0)],
             ..Default::default()
         };

@@ -26,7 +26,12 @@ pub fn proprioception(frame: &SensorFrame, goal: GoalColour) -> Proprioception {
         GoalColour::Blue => wrap_angle(frame.heading + std::f64::consts::PI),
     };
     let odometry = if frame.odometry.is_finite() { frame.odometry } else { Twist2::ZERO };
-    Proprioception { odometry, heading: if heading.is_finite() { heading } else { 0.0 }, battery: frame.battery, ball_in_gap: frame.ball_in_gap }
+    Proprioception {
+        odometry,
+        heading: if heading.is_finite() { heading } else { 0.0 },
+        battery: frame.battery,
+        ball_in_gap: frame.ball_in_gap,
+    }
 }
 
 #[cfg(test)]

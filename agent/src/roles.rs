@@ -8,7 +8,7 @@ use crate::frames::{Field, Point2, Pose2};
 use crate::game_state::GameState;
 use crate::messages::SetPiece;
 use crate::params::{BehaviourParams, RoleParams};
-use crate::worldstate::{BallRecord, Role, RobotId};
+use crate::worldstate::{BallRecord, RobotId, Role};
 
 /// A field player as role selection sees it.
 #[derive(Clone, Copy, Debug)]
@@ -75,7 +75,10 @@ pub fn execute_role(
         },
         GameState::SetPiece { ours: false, .. } => match role {
             Role::Goalie => BehaviourRequest::Guard,
-            _ => BehaviourRequest::MoveToPoint { target: slot_at(slots, slot.min(slots.len().saturating_sub(1))), heading: face_ball },
+            _ => BehaviourRequest::MoveToPoint {
+                target: slot_at(slots, slot.min(slots.len().saturating_sub(1))),
+                heading: face_ball,
+            },
         },
         GameState::SetPiece { ours: true, .. } | GameState::FreePlay => match role {
             Role::Goalie => {

@@ -9,7 +9,12 @@ use crate::league::LeagueProfile;
 use crate::params::StrategyParams;
 
 /// Strategic positions of the field-player slots, own field frame.
-pub fn strategic_positions(params: &StrategyParams, profile: &LeagueProfile, game: GameState, ball: Point2<Field>) -> Vec<Point2<Field>> {
+pub fn strategic_positions(
+    params: &StrategyParams,
+    profile: &LeagueProfile,
+    game: GameState,
+    ball: Point2<Field>,
+) -> Vec<Point2<Field>> {
     let hl = profile.half_length() - params.field_margin;
     let hw = profile.half_width() - params.field_margin;
     let clamp = |p: Point2<Field>| Point2::new(p.x.clamp(-hl, hl), p.y.clamp(-hw, hw));
@@ -22,7 +27,8 @@ pub fn strategic_positions(params: &StrategyParams, profile: &LeagueProfile, gam
             .map(|s| clamp(Point2::new(s.base[0] + s.ball_follow[0] * ball.x, s.base[1] + s.ball_follow[1] * ball.y)))
             .collect(),
     };
-    let keep_out = matches!(game, GameState::SetPiece { ours: false, .. } | GameState::Prepare { ours: Some(false), .. });
+    let keep_out =
+        matches!(game, GameState::SetPiece { ours: false, .. } | GameState::Prepare { ours: Some(false), .. });
     if keep_out {
         for p in &mut out {
             let away = *p - ball;
@@ -54,7 +60,12 @@ mod tests {
     fn slots_keep_out_at_their_set_piece() {
         let params = agent_params().strategy;
         let ball = Point2::new(-1.5, 2.5);
-        let ps = strategic_positions(&params, &msl(), GameState::SetPiece { set_piece: SetPiece::ThrowIn, ours: false }, ball);
+        let ps = strategic_positions(
+            &params,
+            &msl(),
+            GameState::SetPiece { set_piece: SetPiece::ThrowIn, ours: false },
+            ball,
+        );
         for p in ps {
             assert!(p.distance(ball) >= params.keep_out - 1e-9);
         }

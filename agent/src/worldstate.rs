@@ -48,8 +48,14 @@ pub enum Behaviour {
 }
 
 impl Behaviour {
-    pub const ALL: [Behaviour; 6] =
-        [Behaviour::Stop, Behaviour::MoveToPoint, Behaviour::MoveToBall, Behaviour::Dribble, Behaviour::Kick, Behaviour::Guard];
+    pub const ALL: [Behaviour; 6] = [
+        Behaviour::Stop,
+        Behaviour::MoveToPoint,
+        Behaviour::MoveToBall,
+        Behaviour::Dribble,
+        Behaviour::Kick,
+        Behaviour::Guard,
+    ];
     pub fn name(self) -> &'static str {
         match self {
             Behaviour::Stop => "Stop",

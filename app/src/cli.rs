@@ -99,6 +99,9 @@ enum PanelArg {
 /// How long the GUI listens for real robots before it hosts a match itself.
 const PROBE_FOR_ROBOTS: Duration = Duration::from_millis(1500);
 
+/// How often `render` takes in the team's datagrams while it waits.
+const RENDER_WARMUP_POLL: Duration = Duration::from_millis(50);
+
 /// Exit statuses of DESIGN.md: 2 for bad usage or configuration, 1 for a runtime failure.
 enum Failure {
     Usage(String),
@@ -183,7 +186,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 if json {
                     print_json(&report)?;
                 } else {
-                    println!("heard robots {:?}: {} messages, {} decode errors", report.robots_heard, report.messages, report.decode_errors);
+                    println!(
+                        "heard robots {:?}: {} messages, {} decode errors",
+                        report.robots_heard, report.messages, report.decode_errors
+                    );
                 }
             } else {
                 run_gui(Box::new(LiveStation { station }))?;
@@ -191,22 +197,41 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         Some(Command::Agent { robot, seconds: s, json }) => {
             if !setup.team.robots.contains(&robot) {
-                return Err(Failure::Usage(format!("robot {robot} is not in the team's robots {:?}", setup.team.robots)));
+                return Err(Failure::Usage(format!(
+                    "robot {robot} is not in the team's robots {:?}",
+                    setup.team.robots
+                )));
             }
             let socket = TeamSocket::bind(setup.team.robot_addr(robot))
                 .map_err(|e| anyhow::anyhow!("cannot listen on {}: {e}", setup.team.robot_addr(robot)))?;
             let mut peers = vec![setup.team.network.station];
             peers.extend(setup.team.robots.iter().filter(|&&r| r != robot).map(|&r| setup.team.robot_addr(r)));
-            let config = RobotConfig { team: setup.team.team, goal: setup.team.goal, running: setup.agent.team.start_running, forced_role: None };
+            let config = RobotConfig {
+                team: setup.team.team,
+                goal: setup.team.goal,
+                running: setup.agent.team.start_running,
+                forced_role: None,
+            };
             let agent = Agent::new(robot, setup.profile.clone(), setup.agent.clone(), config);
-            let report = run_agent(agent, &setup.team.domain, TeamLinks { socket, peers }, StopWhen { after: seconds(s)?, flag: None })?;
+            let report = run_agent(
+                agent,
+                &setup.team.domain,
+                TeamLinks { socket, peers },
+                StopWhen { after: seconds(s)?, flag: None },
+            )?;
             if json {
                 print_json(&report)?;
             }
         }
         Some(Command::Sim { seconds: s, seed, json }) => {
             let sim = Simulator::new(setup.profile.clone(), setup.sim.clone(), seed);
-            let report = run_sim(sim, &setup.team.domain, &setup.team.robots, StopWhen { after: seconds(s)?, flag: None }, None)?;
+            let report = run_sim(
+                sim,
+                &setup.team.domain,
+                &setup.team.robots,
+                StopWhen { after: seconds(s)?, flag: None },
+                None,
+            )?;
             if json {
                 print_json(&report)?;
             }
@@ -219,14 +244,25 @@ fn run(cli: Cli) -> Result<(), Failure> {
             } else {
                 println!(
                     "{} s simulated in {:.2} s: cyan {} - {} magenta; agent cycle p50 {:.1} µs, p99 {:.1} µs",
-                    summary.sim_seconds, summary.wall_seconds, summary.score.cyan, summary.score.magenta, summary.agent_cycle_us_p50, summary.agent_cycle_us_p99
+                    summary.sim_seconds,
+                    summary.wall_seconds,
+                    summary.score.cyan,
+                    summary.score.magenta,
+                    summary.agent_cycle_us_p50,
+                    summary.agent_cycle_us_p99
                 );
             }
         }
         Some(Command::Render { panel: PanelArg::Basestation, out, warmup, width, height, seed }) => {
             let wait = seconds(Some(warmup))?.unwrap_or_default();
             let mut source = EmbeddedMatch::start(&setup, seed)?;
-            std::thread::sleep(wait);
+            // Keep taking the team's datagrams while the match warms up, as the
+            // GUI does every frame; a full socket buffer would keep only old ones.
+            let end = std::time::Instant::now() + wait;
+            while std::time::Instant::now() < end {
+                source.snapshot();
+                std::thread::sleep(RENDER_WARMUP_POLL);
+            }
             render_basestation_png(&mut source, (width, height), &out)?;
             eprintln!("rendered {}", out.display());
         }

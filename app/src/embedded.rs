@@ -4,7 +4,7 @@
 //! first run shows a live match.
 
 use crate::gui::ViewSource;
-use crate::runtime::{StopWhen, TeamLinks, run_agent, run_sim};
+use crate::runtime::{SimWatch, StopWhen, TeamLinks, run_agent, run_sim};
 use crate::setup::Setup;
 use crate::station::Station;
 use crate::station_view::StationView;
@@ -13,12 +13,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use touchline_agent::agent::{Agent, RobotConfig};
-use touchline_agent::sim::{GroundTruth, Simulator};
+use touchline_agent::sim::Simulator;
 use touchline_net::team::TeamSocket;
 
 pub struct EmbeddedMatch {
     station: Station,
-    truth: Arc<Mutex<GroundTruth>>,
+    watch: Arc<Mutex<SimWatch>>,
     stop: Arc<AtomicBool>,
     threads: Vec<JoinHandle<()>>,
     domain: String,
@@ -43,14 +43,15 @@ impl EmbeddedMatch {
         }
         let domain = format!("embedded-{}-{}", std::process::id(), seed);
         let stop = Arc::new(AtomicBool::new(false));
-        let truth = Arc::new(Mutex::new(GroundTruth::default()));
+        let watch = Arc::new(Mutex::new(SimWatch::default()));
         let mut threads = Vec::new();
         let when = StopWhen { after: None, flag: Some(stop.clone()) };
         {
             let sim = Simulator::new(setup.profile.clone(), setup.sim.clone(), seed);
-            let (domain, robots, when, truth) = (domain.clone(), setup.team.robots.clone(), when.clone(), truth.clone());
+            let (domain, robots, when, watch) =
+                (domain.clone(), setup.team.robots.clone(), when.clone(), watch.clone());
             threads.push(std::thread::Builder::new().name("sim".into()).spawn(move || {
-                if let Err(e) = run_sim(sim, &domain, &robots, when, Some(truth)) {
+                if let Err(e) = run_sim(sim, &domain, &robots, when, Some(watch)) {
                     eprintln!("embedded simulator stopped: {e}");
                 }
             })?);
@@ -59,7 +60,12 @@ impl EmbeddedMatch {
         for (id, socket, own) in sockets {
             let mut peers = vec![station_addr];
             peers.extend(addrs.iter().copied().filter(|a| *a != own));
-            let config = RobotConfig { team: setup.team.team, goal: setup.team.goal, running: setup.agent.team.start_running, forced_role: None };
+            let config = RobotConfig {
+                team: setup.team.team,
+                goal: setup.team.goal,
+                running: setup.agent.team.start_running,
+                forced_role: None,
+            };
             let agent = Agent::new(id, setup.profile.clone(), setup.agent.clone(), config);
             let (domain, when) = (domain.clone(), when.clone());
             threads.push(std::thread::Builder::new().name(format!("agent-{id}")).spawn(move || {
@@ -68,15 +74,21 @@ impl EmbeddedMatch {
                 }
             })?);
         }
-        Ok(EmbeddedMatch { station, truth, stop, threads, domain })
+        Ok(EmbeddedMatch { station, watch, stop, threads, domain })
     }
 }
 
 impl ViewSource for EmbeddedMatch {
     fn snapshot(&mut self) -> StationView {
         self.station.drain();
-        let truth = self.truth.lock().ok().map(|t| t.clone()).filter(|t| t.time > 0.0);
-        self.station.view_mut().truth = truth;
+        // The simulator's view of the world, which a real station never has.
+        if let Ok(w) = self.watch.lock()
+            && w.truth.time > 0.0
+        {
+            let view = self.station.view_mut();
+            view.truth = Some(w.truth.clone());
+            view.referee = Some(w.referee);
+        }
         self.station.view().clone()
     }
 }

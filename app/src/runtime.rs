@@ -25,7 +25,8 @@ pub struct StopWhen {
 
 impl StopWhen {
     fn due(&self, started: Instant) -> bool {
-        self.after.is_some_and(|d| started.elapsed() >= d) || self.flag.as_ref().is_some_and(|f| f.load(Ordering::Relaxed))
+        self.after.is_some_and(|d| started.elapsed() >= d)
+            || self.flag.as_ref().is_some_and(|f| f.load(Ordering::Relaxed))
     }
 }
 
@@ -40,14 +41,21 @@ pub struct SimReport {
     pub interrupted: bool,
 }
 
+/// What a viewer hosting the simulator may see of it (embedded mode).
+#[derive(Clone, Debug, Default)]
+pub struct SimWatch {
+    pub truth: GroundTruth,
+    pub referee: touchline_agent::messages::RefereeSignal,
+}
+
 /// Runs the simulator in real time, serving the bodies of `robots` of the
-/// home team. `truth`, when given, is refreshed every frame for a viewer.
+/// home team. `watch`, when given, is refreshed every frame for a viewer.
 pub fn run_sim(
     mut sim: Simulator,
     domain: &str,
     robots: &[RobotId],
     stop: StopWhen,
-    truth: Option<Arc<Mutex<GroundTruth>>>,
+    watch: Option<Arc<Mutex<SimWatch>>>,
 ) -> Result<SimReport, RtdbError> {
     let mut links = Vec::new();
     for &id in robots {
@@ -73,10 +81,10 @@ pub fn run_sim(
                     frames += 1;
                 }
             }
-            if let Some(t) = &truth
-                && let Ok(mut slot) = t.lock()
+            if let Some(w) = &watch
+                && let Ok(mut slot) = w.lock()
             {
-                *slot = sim.truth();
+                *slot = SimWatch { truth: sim.truth(), referee: sim.referee_signal() };
             }
         }
         next += dt;
@@ -128,7 +136,12 @@ const AGENT_POLL: Duration = Duration::from_millis(1);
 
 /// Runs one agent: each sensor frame from the body is one cycle; the command
 /// goes back to the body and, every share period, the shared state to the team.
-pub fn run_agent(mut agent: Agent, domain: &str, mut team: TeamLinks, stop: StopWhen) -> Result<AgentReport, RtdbError> {
+pub fn run_agent(
+    mut agent: Agent,
+    domain: &str,
+    mut team: TeamLinks,
+    stop: StopWhen,
+) -> Result<AgentReport, RtdbError> {
     let id = agent.id();
     let mut link = AgentLink::open(domain, agent.config().team, id)?;
     let started = Instant::now();

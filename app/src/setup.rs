@@ -72,7 +72,7 @@ impl Setup {
             None => (BUILTIN_TEAM.to_string(), "built-in assets/team/demo.toml".to_string(), PathBuf::new()),
         };
         let team: TeamConfig = parse_toml(&text, &name)?;
-        if team.robots.is_empty() || team.robots.iter().any(|&r| r == 0) {
+        if team.robots.is_empty() || team.robots.contains(&0) {
             return Err(invalid(&name, "robots must list robot numbers from 1").into());
         }
         let file = |p: &Option<PathBuf>, builtin: &'static str, what: &str| -> Result<(String, String), SetupError> {
@@ -89,7 +89,9 @@ impl Setup {
         let (sim_text, sim_name) = file(&team.sim, BUILTIN_SIM, "assets/sim/msl.toml")?;
         let profile = Arc::new(LeagueProfile::from_toml(&league_text, &league_name)?);
         if let Some(&bad) = team.robots.iter().find(|&&r| r > profile.team_size) {
-            return Err(invalid(&name, format!("robot {bad} is beyond the league's team size {}", profile.team_size)).into());
+            return Err(
+                invalid(&name, format!("robot {bad} is beyond the league's team size {}", profile.team_size)).into()
+            );
         }
         Ok(Setup {
             team,

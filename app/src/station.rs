@@ -30,7 +30,14 @@ pub struct Station {
 
 impl Station {
     pub fn new(socket: TeamSocket, league: Arc<LeagueProfile>) -> Self {
-        Station { socket, view: StationView::empty(league), started: Instant::now(), heard: BTreeMap::new(), latencies_ms: Vec::new(), first_pose: BTreeMap::new() }
+        Station {
+            socket,
+            view: StationView::empty(league),
+            started: Instant::now(),
+            heard: BTreeMap::new(),
+            latencies_ms: Vec::new(),
+            first_pose: BTreeMap::new(),
+        }
     }
 
     pub fn bind(addr: SocketAddr, league: Arc<LeagueProfile>) -> std::io::Result<Self> {
@@ -101,12 +108,8 @@ impl Station {
     pub fn report(&mut self) -> StationReport {
         let now = Instant::now();
         let view = self.view().clone();
-        let max_staleness = self
-            .heard
-            .values()
-            .map(|h| h.worst_gap.max(now - h.last))
-            .max()
-            .map_or(0.0, |d| d.as_secs_f64() * 1000.0);
+        let max_staleness =
+            self.heard.values().map(|h| h.worst_gap.max(now - h.last)).max().map_or(0.0, |d| d.as_secs_f64() * 1000.0);
         StationReport {
             seconds: view.time,
             robots_heard: view.robots.keys().copied().collect(),
@@ -122,7 +125,15 @@ impl Station {
                 .map(|(id, e)| {
                     let pose = |p: &touchline_agent::frames::Pose2| [p.position.x, p.position.y, p.heading];
                     let first = self.first_pose.get(id).map_or([0.0; 3], pose);
-                    (id.to_string(), RobotReport { messages: e.messages, last_cycle: e.shared.cycle, first_pose: first, last_pose: pose(&e.shared.robot.pose) })
+                    (
+                        id.to_string(),
+                        RobotReport {
+                            messages: e.messages,
+                            last_cycle: e.shared.cycle,
+                            first_pose: first,
+                            last_pose: pose(&e.shared.robot.pose),
+                        },
+                    )
                 })
                 .collect(),
         }

@@ -21,12 +21,10 @@
 //! finiteness and every list's count, and it never panics.
 
 use touchline_agent::frames::{Point2, Pose2, Robot, Twist2, Vec2};
-use touchline_agent::messages::{
-    ActuatorCommand, RefereePhase, RefereeSignal, SensorFrame, SetPiece,
-};
+use touchline_agent::messages::{ActuatorCommand, RefereePhase, RefereeSignal, SensorFrame, SetPiece};
 use touchline_agent::worldstate::{
-    BallRecord, Behaviour, FieldVelocity, GoalColour, ObstacleRecord, RobotFlags, RobotRecord,
-    Role, SharedState, TeamColour,
+    BallRecord, Behaviour, FieldVelocity, GoalColour, ObstacleRecord, RobotFlags, RobotRecord, Role, SharedState,
+    TeamColour,
 };
 
 /// First four bytes of every datagram.
@@ -151,11 +149,7 @@ pub enum DecodeError {
     #[error("{extra} unread bytes after the payload")]
     TrailingBytes { extra: usize },
     #[error("{field}: {count} entries exceed the maximum of {max}")]
-    TooMany {
-        field: &'static str,
-        count: usize,
-        max: usize,
-    },
+    TooMany { field: &'static str, count: usize, max: usize },
     #[error("invalid value in field {0}")]
     InvalidField(&'static str),
 }
@@ -304,15 +298,9 @@ pub fn decode(bytes: &[u8]) -> Result<Datagram, DecodeError> {
     let kind_code = header[KIND_OFFSET];
     let kind = Kind::from_code(kind_code).ok_or(DecodeError::UnknownKind { got: kind_code })?;
     // The ranges are constants within the fixed-size header array.
-    let declared = usize::from(u16::from_le_bytes([
-        header[LENGTH_RANGE.start],
-        header[LENGTH_RANGE.start + 1],
-    ]));
+    let declared = usize::from(u16::from_le_bytes([header[LENGTH_RANGE.start], header[LENGTH_RANGE.start + 1]]));
     if declared != payload.len() {
-        return Err(DecodeError::LengthMismatch {
-            declared,
-            actual: payload.len(),
-        });
+        return Err(DecodeError::LengthMismatch { declared, actual: payload.len() });
     }
     let mut stamp = [0u8; F64];
     stamp.copy_from_slice(&header[TIMESTAMP_RANGE]);
@@ -325,23 +313,18 @@ pub fn decode(bytes: &[u8]) -> Result<Datagram, DecodeError> {
         Kind::ActuatorCommand => Body::ActuatorCommand(read_actuator_command(&mut r)?),
     };
     if !r.rest.is_empty() {
-        return Err(DecodeError::TrailingBytes {
-            extra: r.rest.len(),
-        });
+        return Err(DecodeError::TrailingBytes { extra: r.rest.len() });
     }
     Ok(Datagram { sent_unix_us, body })
 }
 
 fn read_shared_state(r: &mut Reader<'_>) -> Result<SharedState, DecodeError> {
     let id = r.u8("robot.id")?;
-    let role =
-        Role::from_code(r.u8("robot.role")?).ok_or(DecodeError::InvalidField("robot.role"))?;
-    let behaviour = Behaviour::from_code(r.u8("robot.behaviour")?)
-        .ok_or(DecodeError::InvalidField("robot.behaviour"))?;
-    let team =
-        team_from_code(r.u8("robot.team")?).ok_or(DecodeError::InvalidField("robot.team"))?;
-    let goal =
-        goal_from_code(r.u8("robot.goal")?).ok_or(DecodeError::InvalidField("robot.goal"))?;
+    let role = Role::from_code(r.u8("robot.role")?).ok_or(DecodeError::InvalidField("robot.role"))?;
+    let behaviour =
+        Behaviour::from_code(r.u8("robot.behaviour")?).ok_or(DecodeError::InvalidField("robot.behaviour"))?;
+    let team = team_from_code(r.u8("robot.team")?).ok_or(DecodeError::InvalidField("robot.team"))?;
+    let goal = goal_from_code(r.u8("robot.goal")?).ok_or(DecodeError::InvalidField("robot.goal"))?;
     let flags = r.flags("robot.flags", ROBOT_FLAGS_KNOWN)?;
     let x = r.f32("robot.pose")?;
     let y = r.f32("robot.pose")?;
@@ -359,14 +342,8 @@ fn read_shared_state(r: &mut Reader<'_>) -> Result<SharedState, DecodeError> {
         goal,
         // Not Pose2::new: the sender already wrapped the heading, and
         // re-wrapping could move a value at exactly ±π.
-        pose: Pose2 {
-            position: Point2::new(x, y),
-            heading,
-        },
-        velocity: FieldVelocity {
-            linear: Vec2::new(vx, vy),
-            angular,
-        },
+        pose: Pose2 { position: Point2::new(x, y), heading },
+        velocity: FieldVelocity { linear: Vec2::new(vx, vy), angular },
         flags: RobotFlags {
             running: flags & ROBOT_FLAG_RUNNING != 0,
             role_forced: flags & ROBOT_FLAG_ROLE_FORCED != 0,
@@ -395,18 +372,9 @@ fn read_shared_state(r: &mut Reader<'_>) -> Result<SharedState, DecodeError> {
     for _ in 0..count {
         let id = r.u8("obstacles")?;
         let (x, y) = r.point("obstacles")?;
-        obstacles.push(ObstacleRecord {
-            position: Point2::new(x, y),
-            id,
-        });
+        obstacles.push(ObstacleRecord { position: Point2::new(x, y), id });
     }
-    Ok(SharedState {
-        robot,
-        ball,
-        obstacles,
-        agent_time,
-        cycle,
-    })
+    Ok(SharedState { robot, ball, obstacles, agent_time, cycle })
 }
 
 fn read_sensor_frame(r: &mut Reader<'_>) -> Result<SensorFrame, DecodeError> {
@@ -414,17 +382,12 @@ fn read_sensor_frame(r: &mut Reader<'_>) -> Result<SensorFrame, DecodeError> {
     let team = team_from_code(r.u8("team")?).ok_or(DecodeError::InvalidField("team"))?;
     let time = r.f64("time")?;
     let heading = r.f32("heading")?;
-    let odometry = Twist2 {
-        vx: r.f32("odometry")?,
-        vy: r.f32("odometry")?,
-        omega: r.f32("odometry")?,
-    };
+    let odometry = Twist2 { vx: r.f32("odometry")?, vy: r.f32("odometry")?, omega: r.f32("odometry")? };
     let battery = r.f32_raw("battery")?;
     let flags = r.flags("flags", SENSOR_FLAGS_KNOWN)?;
-    let phase = phase_from_code(r.u8("referee.phase")?)
-        .ok_or(DecodeError::InvalidField("referee.phase"))?;
-    let set_piece = set_piece_from_code(r.u8("referee.set_piece")?)
-        .ok_or(DecodeError::InvalidField("referee.set_piece"))?;
+    let phase = phase_from_code(r.u8("referee.phase")?).ok_or(DecodeError::InvalidField("referee.phase"))?;
+    let set_piece =
+        set_piece_from_code(r.u8("referee.set_piece")?).ok_or(DecodeError::InvalidField("referee.set_piece"))?;
     let kicker = match r.u8("referee.kicker")? {
         KICKER_NONE => None,
         code => Some(kicker_from_code(code).ok_or(DecodeError::InvalidField("referee.kicker"))?),
@@ -461,20 +424,10 @@ fn read_sensor_frame(r: &mut Reader<'_>) -> Result<SensorFrame, DecodeError> {
 fn read_actuator_command(r: &mut Reader<'_>) -> Result<ActuatorCommand, DecodeError> {
     let robot = r.u8("robot")?;
     let frame_time = r.f64("frame_time")?;
-    let velocity = Twist2 {
-        vx: r.f32("velocity")?,
-        vy: r.f32("velocity")?,
-        omega: r.f32("velocity")?,
-    };
+    let velocity = Twist2 { vx: r.f32("velocity")?, vy: r.f32("velocity")?, omega: r.f32("velocity")? };
     let kick_speed = r.f32_raw("kick_speed")?;
     let flags = r.flags("flags", COMMAND_FLAGS_KNOWN)?;
-    Ok(ActuatorCommand {
-        robot,
-        frame_time,
-        velocity,
-        kick_speed,
-        dribbler: flags & COMMAND_FLAG_DRIBBLER != 0,
-    })
+    Ok(ActuatorCommand { robot, frame_time, velocity, kick_speed, dribbler: flags & COMMAND_FLAG_DRIBBLER != 0 })
 }
 
 /// `cap` evenly spaced elements of `items` (all of them when there are few enough).
@@ -490,9 +443,7 @@ fn bit(on: bool, mask: u8) -> u8 {
 }
 
 fn robot_flags_code(f: RobotFlags) -> u8 {
-    bit(f.running, ROBOT_FLAG_RUNNING)
-        | bit(f.role_forced, ROBOT_FLAG_ROLE_FORCED)
-        | bit(f.coached, ROBOT_FLAG_COACHED)
+    bit(f.running, ROBOT_FLAG_RUNNING) | bit(f.role_forced, ROBOT_FLAG_ROLE_FORCED) | bit(f.coached, ROBOT_FLAG_COACHED)
 }
 
 // Enum codes are spelled out rather than taken from declaration order, so
@@ -614,10 +565,7 @@ struct Reader<'a> {
 
 impl<'a> Reader<'a> {
     fn take<const N: usize>(&mut self, field: &'static str) -> Result<[u8; N], DecodeError> {
-        let (head, tail) = self
-            .rest
-            .split_first_chunk::<N>()
-            .ok_or(DecodeError::PayloadTooShort(field))?;
+        let (head, tail) = self.rest.split_first_chunk::<N>().ok_or(DecodeError::PayloadTooShort(field))?;
         self.rest = tail;
         Ok(*head)
     }
@@ -629,22 +577,14 @@ impl<'a> Reader<'a> {
     }
     fn f32_raw(&mut self, field: &'static str) -> Result<f32, DecodeError> {
         let v = f32::from_le_bytes(self.take(field)?);
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(DecodeError::InvalidField(field))
-        }
+        if v.is_finite() { Ok(v) } else { Err(DecodeError::InvalidField(field)) }
     }
     fn f32(&mut self, field: &'static str) -> Result<f64, DecodeError> {
         self.f32_raw(field).map(f64::from)
     }
     fn f64(&mut self, field: &'static str) -> Result<f64, DecodeError> {
         let v = f64::from_le_bytes(self.take(field)?);
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(DecodeError::InvalidField(field))
-        }
+        if v.is_finite() { Ok(v) } else { Err(DecodeError::InvalidField(field)) }
     }
     fn point(&mut self, field: &'static str) -> Result<(f64, f64), DecodeError> {
         Ok((self.f32(field)?, self.f32(field)?))
@@ -654,27 +594,17 @@ impl<'a> Reader<'a> {
         if self.rest.len() < n * POINT_F32 {
             return Err(DecodeError::PayloadTooShort(field));
         }
-        (0..n)
-            .map(|_| self.point(field).map(|(x, y)| Point2::new(x, y)))
-            .collect()
+        (0..n).map(|_| self.point(field).map(|(x, y)| Point2::new(x, y))).collect()
     }
     fn count(&mut self, field: &'static str, max: usize) -> Result<usize, DecodeError> {
         let count = usize::from(self.u8(field)?);
-        if count > max {
-            Err(DecodeError::TooMany { field, count, max })
-        } else {
-            Ok(count)
-        }
+        if count > max { Err(DecodeError::TooMany { field, count, max }) } else { Ok(count) }
     }
     /// A bit set in which unknown bits are an error, so that a newer sender's
     /// meaning is never silently dropped.
     fn flags(&mut self, field: &'static str, known: u8) -> Result<u8, DecodeError> {
         let v = self.u8(field)?;
-        if v & !known != 0 {
-            Err(DecodeError::InvalidField(field))
-        } else {
-            Ok(v)
-        }
+        if v & !known != 0 { Err(DecodeError::InvalidField(field)) } else { Ok(v) }
     }
 }
 
@@ -695,15 +625,8 @@ pub(crate) mod tests {
                 team: TeamColour::Magenta,
                 goal: GoalColour::Blue,
                 pose: Pose2::new(1.25, -2.5, 0.75),
-                velocity: FieldVelocity {
-                    linear: Vec2::new(0.5, -0.25),
-                    angular: 1.5,
-                },
-                flags: RobotFlags {
-                    running: true,
-                    role_forced: false,
-                    coached: true,
-                },
+                velocity: FieldVelocity { linear: Vec2::new(0.5, -0.25), angular: 1.5 },
+                flags: RobotFlags { running: true, role_forced: false, coached: true },
                 battery: 0.8,
                 localization_quality: 0.95,
             },
@@ -715,10 +638,7 @@ pub(crate) mod tests {
                 engaged: false,
             },
             obstacles: (0..5)
-                .map(|i| ObstacleRecord {
-                    position: Point2::new(f64::from(i) * 0.7, -1.3),
-                    id: 100 + i as u8,
-                })
+                .map(|i| ObstacleRecord { position: Point2::new(f64::from(i) * 0.7, -1.3), id: 100 + i as u8 })
                 .collect(),
             agent_time: 12_345.678_901,
             cycle: 424_242,
@@ -730,17 +650,11 @@ pub(crate) mod tests {
             robot: 2,
             team: TeamColour::Cyan,
             time: 98_765.432_1,
-            line_points: (0..40)
-                .map(|i| Point2::new(f64::from(i) * 0.1, -f64::from(i) * 0.05))
-                .collect(),
+            line_points: (0..40).map(|i| Point2::new(f64::from(i) * 0.1, -f64::from(i) * 0.05)).collect(),
             obstacle_points: vec![Point2::new(1.0, 1.0), Point2::new(1.1, 0.9)],
             ball_candidates: vec![Point2::new(2.5, -0.3), Point2::new(-7.0, 9.0)],
             heading: -2.1,
-            odometry: Twist2 {
-                vx: 0.02,
-                vy: -0.01,
-                omega: 0.003,
-            },
+            odometry: Twist2 { vx: 0.02, vy: -0.01, omega: 0.003 },
             battery: 0.66,
             ball_in_gap: true,
             referee: RefereeSignal {
@@ -757,11 +671,7 @@ pub(crate) mod tests {
         ActuatorCommand {
             robot: 2,
             frame_time: 98_765.432_1,
-            velocity: Twist2 {
-                vx: 1.5,
-                vy: -0.5,
-                omega: 2.0,
-            },
+            velocity: Twist2 { vx: 1.5, vy: -0.5, omega: 2.0 },
             kick_speed: 6.5,
             dribbler: true,
         }
@@ -784,19 +694,10 @@ pub(crate) mod tests {
             (g.id, g.role, g.behaviour, g.team, g.goal, g.flags),
             (w.id, w.role, w.behaviour, w.team, w.goal, w.flags)
         );
-        assert!(
-            close_pt(g.pose.position, w.pose.position) && close(g.pose.heading, w.pose.heading),
-            "{g:?} vs {w:?}"
-        );
-        assert!(
-            close(g.velocity.linear.x, w.velocity.linear.x)
-                && close(g.velocity.linear.y, w.velocity.linear.y)
-        );
+        assert!(close_pt(g.pose.position, w.pose.position) && close(g.pose.heading, w.pose.heading), "{g:?} vs {w:?}");
+        assert!(close(g.velocity.linear.x, w.velocity.linear.x) && close(g.velocity.linear.y, w.velocity.linear.y));
         assert!(close(g.velocity.angular, w.velocity.angular));
-        assert_eq!(
-            (g.battery, g.localization_quality),
-            (w.battery, w.localization_quality)
-        );
+        assert_eq!((g.battery, g.localization_quality), (w.battery, w.localization_quality));
         let (gb, wb) = (&got.ball, &want.ball);
         assert!(close_pt(gb.position, wb.position) && close_pt(gb.relative, wb.relative));
         assert!(close(gb.velocity.x, wb.velocity.x) && close(gb.velocity.y, wb.velocity.y));
@@ -812,25 +713,16 @@ pub(crate) mod tests {
 
     fn assert_points_close(got: &[Point2<Robot>], want: &[Point2<Robot>]) {
         assert_eq!(got.len(), want.len());
-        assert!(
-            got.iter().zip(want).all(|(g, w)| close_pt(*g, *w)),
-            "{got:?} vs {want:?}"
-        );
+        assert!(got.iter().zip(want).all(|(g, w)| close_pt(*g, *w)), "{got:?} vs {want:?}");
     }
 
     fn assert_sensor_close(got: &SensorFrame, want: &SensorFrame) {
-        assert_eq!(
-            (got.robot, got.team, got.time),
-            (want.robot, want.team, want.time)
-        );
+        assert_eq!((got.robot, got.team, got.time), (want.robot, want.team, want.time));
         assert_points_close(&got.line_points, &want.line_points);
         assert_points_close(&got.obstacle_points, &want.obstacle_points);
         assert_points_close(&got.ball_candidates, &want.ball_candidates);
         assert!(close(got.heading, want.heading) && close_twist(got.odometry, want.odometry));
-        assert_eq!(
-            (got.battery, got.ball_in_gap, got.referee),
-            (want.battery, want.ball_in_gap, want.referee)
-        );
+        assert_eq!((got.battery, got.ball_in_gap, got.referee), (want.battery, want.ball_in_gap, want.referee));
     }
 
     #[test]
@@ -839,9 +731,7 @@ pub(crate) mod tests {
         let bytes = encode_shared_state(&s, STAMP);
         let d = decode(&bytes).unwrap();
         assert_eq!(d.sent_unix_us, STAMP);
-        let Body::SharedState(got) = d.body else {
-            panic!("wrong kind {:?}", d.body.kind())
-        };
+        let Body::SharedState(got) = d.body else { panic!("wrong kind {:?}", d.body.kind()) };
         assert_shared_close(&got, &s);
     }
 
@@ -850,9 +740,7 @@ pub(crate) mod tests {
         let f = sample_sensor_frame();
         let d = decode(&encode_sensor_frame(&f, STAMP)).unwrap();
         assert_eq!(d.sent_unix_us, STAMP);
-        let Body::SensorFrame(got) = d.body else {
-            panic!("wrong kind")
-        };
+        let Body::SensorFrame(got) = d.body else { panic!("wrong kind") };
         assert_sensor_close(&got, &f);
     }
 
@@ -861,9 +749,7 @@ pub(crate) mod tests {
         let c = sample_actuator_command();
         let d = decode(&encode_actuator_command(&c, STAMP)).unwrap();
         assert_eq!(d.sent_unix_us, STAMP);
-        let Body::ActuatorCommand(got) = d.body else {
-            panic!("wrong kind")
-        };
+        let Body::ActuatorCommand(got) = d.body else { panic!("wrong kind") };
         assert_eq!(
             (got.robot, got.frame_time, got.kick_speed, got.dribbler),
             (c.robot, c.frame_time, c.kick_speed, c.dribbler)
@@ -886,10 +772,7 @@ pub(crate) mod tests {
     #[test]
     fn every_enum_value_round_trips() {
         let round_trips = |s: SharedState| {
-            assert_eq!(
-                decode(&encode_shared_state(&s, 0)).unwrap().body,
-                Body::SharedState(s)
-            );
+            assert_eq!(decode(&encode_shared_state(&s, 0)).unwrap().body, Body::SharedState(s));
         };
         for role in Role::ALL {
             for behaviour in Behaviour::ALL {
@@ -907,26 +790,14 @@ pub(crate) mod tests {
                 round_trips(s);
             }
         }
-        for phase in [
-            RefereePhase::Stop,
-            RefereePhase::Prepare,
-            RefereePhase::Play,
-        ] {
+        for phase in [RefereePhase::Stop, RefereePhase::Prepare, RefereePhase::Play] {
             for set_piece in [SetPiece::KickOff, SetPiece::ThrowIn, SetPiece::DropBall] {
                 for kicker in [None, Some(TeamColour::Cyan), Some(TeamColour::Magenta)] {
                     let f = SensorFrame {
-                        referee: RefereeSignal {
-                            phase,
-                            set_piece,
-                            kicker,
-                            ..Default::default()
-                        },
+                        referee: RefereeSignal { phase, set_piece, kicker, ..Default::default() },
                         ..Default::default()
                     };
-                    assert_eq!(
-                        decode(&encode_sensor_frame(&f, 0)).unwrap().body,
-                        Body::SensorFrame(f)
-                    );
+                    assert_eq!(decode(&encode_sensor_frame(&f, 0)).unwrap().body, Body::SensorFrame(f));
                 }
             }
         }
@@ -938,9 +809,7 @@ pub(crate) mod tests {
         s.obstacles = vec![ObstacleRecord::default(); MAX_SHARED_OBSTACLES + 10];
         let bytes = encode_shared_state(&s, 0);
         assert!(bytes.len() <= MAX_DATAGRAM);
-        let Body::SharedState(got) = decode(&bytes).unwrap().body else {
-            panic!()
-        };
+        let Body::SharedState(got) = decode(&bytes).unwrap().body else { panic!() };
         assert_eq!(got.obstacles.len(), MAX_SHARED_OBSTACLES);
 
         let mut f = sample_sensor_frame();
@@ -949,15 +818,9 @@ pub(crate) mod tests {
         f.ball_candidates = vec![Point2::new(1.0, 2.0); 1000];
         let bytes = encode_sensor_frame(&f, 0);
         assert!(bytes.len() <= MAX_DATAGRAM, "{}", bytes.len());
-        let Body::SensorFrame(got) = decode(&bytes).unwrap().body else {
-            panic!()
-        };
+        let Body::SensorFrame(got) = decode(&bytes).unwrap().body else { panic!() };
         assert_eq!(
-            (
-                got.line_points.len(),
-                got.obstacle_points.len(),
-                got.ball_candidates.len()
-            ),
+            (got.line_points.len(), got.obstacle_points.len(), got.ball_candidates.len()),
             (MAX_LINE_POINTS, MAX_OBSTACLE_POINTS, MAX_BALL_CANDIDATES)
         );
     }
@@ -965,13 +828,8 @@ pub(crate) mod tests {
     #[test]
     fn thinning_keeps_the_whole_scan_evenly() {
         let n = 3 * MAX_LINE_POINTS;
-        let f = SensorFrame {
-            line_points: (0..n).map(|i| Point2::new(i as f64, 0.0)).collect(),
-            ..Default::default()
-        };
-        let Body::SensorFrame(got) = decode(&encode_sensor_frame(&f, 0)).unwrap().body else {
-            panic!()
-        };
+        let f = SensorFrame { line_points: (0..n).map(|i| Point2::new(i as f64, 0.0)).collect(), ..Default::default() };
+        let Body::SensorFrame(got) = decode(&encode_sensor_frame(&f, 0)).unwrap().body else { panic!() };
         let xs: Vec<f64> = got.line_points.iter().map(|p| p.x).collect();
         let want: Vec<f64> = (0..MAX_LINE_POINTS).map(|k| (3 * k) as f64).collect();
         assert_eq!(xs, want);
@@ -986,12 +844,7 @@ pub(crate) mod tests {
     #[test]
     fn header_checks_name_the_fault() {
         let good = encode_actuator_command(&sample_actuator_command(), STAMP);
-        assert_eq!(
-            decode(&good[..HEADER_LEN - 1]),
-            Err(DecodeError::TooShort {
-                len: HEADER_LEN - 1
-            })
-        );
+        assert_eq!(decode(&good[..HEADER_LEN - 1]), Err(DecodeError::TooShort { len: HEADER_LEN - 1 }));
         assert_eq!(decode(&[]), Err(DecodeError::TooShort { len: 0 }));
 
         let mut b = good.clone();
@@ -1000,10 +853,7 @@ pub(crate) mod tests {
 
         let mut b = good.clone();
         b[VERSION_OFFSET] = VERSION + 1;
-        assert_eq!(
-            decode(&b),
-            Err(DecodeError::UnsupportedVersion { got: VERSION + 1 })
-        );
+        assert_eq!(decode(&b), Err(DecodeError::UnsupportedVersion { got: VERSION + 1 }));
 
         for bad_kind in [0u8, 4, 255] {
             let mut b = good.clone();
@@ -1014,22 +864,11 @@ pub(crate) mod tests {
         let mut b = good.clone();
         b.push(0);
         let actual = good.len() - HEADER_LEN + 1;
-        assert_eq!(
-            decode(&b),
-            Err(DecodeError::LengthMismatch {
-                declared: actual - 1,
-                actual
-            })
-        );
+        assert_eq!(decode(&b), Err(DecodeError::LengthMismatch { declared: actual - 1, actual }));
 
         let mut b = good.clone();
         b.resize(MAX_DATAGRAM + 1, 0);
-        assert_eq!(
-            decode(&b),
-            Err(DecodeError::Oversized {
-                len: MAX_DATAGRAM + 1
-            })
-        );
+        assert_eq!(decode(&b), Err(DecodeError::Oversized { len: MAX_DATAGRAM + 1 }));
     }
 
     #[test]
@@ -1089,17 +928,11 @@ pub(crate) mod tests {
         // An f64 time that is not finite.
         let mut s = sample_shared_state();
         s.agent_time = f64::NAN;
-        assert_eq!(
-            decode(&encode_shared_state(&s, 0)),
-            Err(DecodeError::InvalidField("agent_time"))
-        );
+        assert_eq!(decode(&encode_shared_state(&s, 0)), Err(DecodeError::InvalidField("agent_time")));
         // A value too large for f32 becomes infinite and is rejected, not wrapped.
         let mut f = sample_sensor_frame();
         f.line_points[0].x = 1e300;
-        assert_eq!(
-            decode(&encode_sensor_frame(&f, 0)),
-            Err(DecodeError::InvalidField("line_points"))
-        );
+        assert_eq!(decode(&encode_sensor_frame(&f, 0)), Err(DecodeError::InvalidField("line_points")));
         let mut f = sample_sensor_frame();
         f.referee.kicker = None;
         let mut b = encode_sensor_frame(&f, 0);
@@ -1113,21 +946,9 @@ pub(crate) mod tests {
         const LINE_COUNT: usize = HEADER_LEN + SENSOR_FIXED_LEN - 3 * U8;
         let mut b = encode_sensor_frame(&sample_sensor_frame(), 0);
         b[LINE_COUNT] = (MAX_LINE_POINTS + 1) as u8;
-        assert!(matches!(
-            decode(&b),
-            Err(DecodeError::TooMany {
-                field: "line_points",
-                ..
-            })
-        ));
+        assert!(matches!(decode(&b), Err(DecodeError::TooMany { field: "line_points", .. })));
         b[LINE_COUNT] = u8::MAX;
-        assert!(matches!(
-            decode(&b),
-            Err(DecodeError::TooMany {
-                field: "line_points",
-                ..
-            })
-        ));
+        assert!(matches!(decode(&b), Err(DecodeError::TooMany { field: "line_points", .. })));
     }
 
     fn arb_f64() -> impl Strategy<Value = f64> {
@@ -1152,46 +973,23 @@ pub(crate) mod tests {
             proptest::collection::vec((arb_point(), any::<u8>()), 0..MAX_SHARED_OBSTACLES),
             (0.0f64..1e7, any::<u32>()),
         )
-            .prop_map(
-                |(
-                    id,
-                    role,
-                    behaviour,
-                    team,
-                    (x, y, h),
-                    flags,
-                    (ball, rel),
-                    obstacles,
-                    (t, cycle),
-                )| {
-                    let mut s = SharedState::default();
-                    s.robot.id = id;
-                    s.robot.role = Role::ALL[role];
-                    s.robot.behaviour = Behaviour::ALL[behaviour];
-                    s.robot.team = team;
-                    s.robot.goal = if flags[4] {
-                        GoalColour::Blue
-                    } else {
-                        GoalColour::Yellow
-                    };
-                    s.robot.pose = Pose2::new(x, y, h);
-                    s.robot.flags = RobotFlags {
-                        running: flags[0],
-                        role_forced: flags[1],
-                        coached: flags[2],
-                    };
-                    s.ball.position = ball;
-                    s.ball.relative = rel;
-                    s.ball.visible = flags[3];
-                    s.obstacles = obstacles
-                        .into_iter()
-                        .map(|(position, id)| ObstacleRecord { position, id })
-                        .collect();
-                    s.agent_time = t;
-                    s.cycle = cycle;
-                    s
-                },
-            )
+            .prop_map(|(id, role, behaviour, team, (x, y, h), flags, (ball, rel), obstacles, (t, cycle))| {
+                let mut s = SharedState::default();
+                s.robot.id = id;
+                s.robot.role = Role::ALL[role];
+                s.robot.behaviour = Behaviour::ALL[behaviour];
+                s.robot.team = team;
+                s.robot.goal = if flags[4] { GoalColour::Blue } else { GoalColour::Yellow };
+                s.robot.pose = Pose2::new(x, y, h);
+                s.robot.flags = RobotFlags { running: flags[0], role_forced: flags[1], coached: flags[2] };
+                s.ball.position = ball;
+                s.ball.relative = rel;
+                s.ball.visible = flags[3];
+                s.obstacles = obstacles.into_iter().map(|(position, id)| ObstacleRecord { position, id }).collect();
+                s.agent_time = t;
+                s.cycle = cycle;
+                s
+            })
     }
 
     fn arb_sensor_frame() -> impl Strategy<Value = SensorFrame> {
@@ -1204,16 +1002,8 @@ pub(crate) mod tests {
             proptest::collection::vec(arb_point(), 0..MAX_BALL_CANDIDATES),
             any::<bool>(),
         )
-            .prop_map(
-                |(
-                    robot,
-                    team,
-                    time,
-                    line_points,
-                    obstacle_points,
-                    ball_candidates,
-                    ball_in_gap,
-                )| SensorFrame {
+            .prop_map(|(robot, team, time, line_points, obstacle_points, ball_candidates, ball_in_gap)| {
+                SensorFrame {
                     robot,
                     team,
                     time,
@@ -1222,8 +1012,8 @@ pub(crate) mod tests {
                     ball_candidates,
                     ball_in_gap,
                     ..Default::default()
-                },
-            )
+                }
+            })
     }
 
     /// A valid datagram of any kind.
@@ -1232,15 +1022,7 @@ pub(crate) mod tests {
             arb_shared_state().prop_map(|s| encode_shared_state(&s, STAMP)),
             arb_sensor_frame().prop_map(|f| encode_sensor_frame(&f, STAMP)),
             (arb_f64(), any::<bool>()).prop_map(|(v, dribbler)| encode_actuator_command(
-                &ActuatorCommand {
-                    velocity: Twist2 {
-                        vx: v,
-                        vy: -v,
-                        omega: v
-                    },
-                    dribbler,
-                    ..Default::default()
-                },
+                &ActuatorCommand { velocity: Twist2 { vx: v, vy: -v, omega: v }, dribbler, ..Default::default() },
                 STAMP
             )),
         ]

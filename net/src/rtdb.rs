@@ -77,18 +77,12 @@ pub enum RtdbError {
     #[error("invalid RTDB domain {0:?}: use 1 to {MAX_DOMAIN_LEN} ASCII letters, digits or '-'")]
     InvalidDomain(String),
     #[error("iceoryx2 could not {action}: {detail}")]
-    Ipc {
-        action: &'static str,
-        detail: String,
-    },
+    Ipc { action: &'static str, detail: String },
 }
 
 /// Maps an iceoryx2 error to [`RtdbError::Ipc`], naming what we were doing.
 fn ipc_error<E: std::fmt::Debug>(action: &'static str) -> impl FnOnce(E) -> RtdbError {
-    move |e| RtdbError::Ipc {
-        action,
-        detail: format!("{e:?}"),
-    }
+    move |e| RtdbError::Ipc { action, detail: format!("{e:?}") }
 }
 
 /// A SIGINT or SIGTERM was received: the process should shut down.
@@ -110,9 +104,7 @@ type ByteSubscriber = Subscriber<ipc::Service, [u8], ()>;
 fn domain_prefix(domain: &str) -> Result<String, RtdbError> {
     let valid = !domain.is_empty()
         && domain.len() <= MAX_DOMAIN_LEN
-        && domain
-            .bytes()
-            .all(|b| b.is_ascii_alphanumeric() || b == b'-');
+        && domain.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'-');
     if valid {
         Ok(format!("{PREFIX_HEAD}{domain}{PREFIX_END}"))
     } else {
@@ -149,14 +141,8 @@ struct Channel {
     buffer: usize,
 }
 
-const SENSORS: Channel = Channel {
-    name: "sensors",
-    buffer: SENSOR_BUFFER,
-};
-const ACTUATORS: Channel = Channel {
-    name: "actuators",
-    buffer: COMMAND_BUFFER,
-};
+const SENSORS: Channel = Channel { name: "sensors", buffer: SENSOR_BUFFER };
+const ACTUATORS: Channel = Channel { name: "actuators", buffer: COMMAND_BUFFER };
 
 /// The iceoryx2 node and both services of one robot; shared by both ends.
 struct Endpoint {
@@ -180,58 +166,32 @@ impl Endpoint {
         subscribe_to: Channel,
     ) -> Result<Self, RtdbError> {
         let config = domain_config(domain)?;
-        let node_name = NodeName::new(&format!("touchline-{role}-{}-{id}", team_name(team)))
-            .map_err(ipc_error("name the node"))?;
+        let node_name =
+            NodeName::new(&format!("touchline-{role}-{}-{id}", team_name(team))).map_err(ipc_error("name the node"))?;
         let node = NodeBuilder::new()
             .name(&node_name)
             .config(&config)
             .create::<ipc::Service>()
             .map_err(ipc_error("create a node"))?;
-        let published = open_service(
-            &node,
-            &service_name(domain, team, id, publish_to.name),
-            publish_to.buffer,
-        )?;
-        let subscribed = open_service(
-            &node,
-            &service_name(domain, team, id, subscribe_to.name),
-            subscribe_to.buffer,
-        )?;
+        let published = open_service(&node, &service_name(domain, team, id, publish_to.name), publish_to.buffer)?;
+        let subscribed = open_service(&node, &service_name(domain, team, id, subscribe_to.name), subscribe_to.buffer)?;
         let publisher = published
             .publisher_builder()
             .initial_max_slice_len(MAX_DATAGRAM)
             .create()
-            .map_err(ipc_error(
-                "create a publisher (is another process already this robot?)",
-            ))?;
-        let subscriber = subscribed
-            .subscriber_builder()
-            .create()
-            .map_err(ipc_error("create a subscriber"))?;
+            .map_err(ipc_error("create a publisher (is another process already this robot?)"))?;
+        let subscriber = subscribed.subscriber_builder().create().map_err(ipc_error("create a subscriber"))?;
         // iceoryx2 installs its SIGINT/SIGTERM handlers on the first wait;
         // do it now, so a signal before the first cycle is not fatal.
         if node.wait(Duration::ZERO).is_err() {
             SHUTDOWN.store(true, Ordering::Relaxed);
         }
-        Ok(Self {
-            publisher,
-            subscriber,
-            _published: published,
-            _subscribed: subscribed,
-            node,
-            rejected: 0,
-        })
+        Ok(Self { publisher, subscriber, _published: published, _subscribed: subscribed, node, rejected: 0 })
     }
 
     fn publish(&self, bytes: &[u8]) -> Result<(), RtdbError> {
-        let sample = self
-            .publisher
-            .loan_slice_uninit(bytes.len())
-            .map_err(ipc_error("loan a sample"))?;
-        sample
-            .write_from_slice(bytes)
-            .send()
-            .map_err(ipc_error("send a sample"))?;
+        let sample = self.publisher.loan_slice_uninit(bytes.len()).map_err(ipc_error("loan a sample"))?;
+        sample.write_from_slice(bytes).send().map_err(ipc_error("send a sample"))?;
         Ok(())
     }
 
@@ -239,15 +199,8 @@ impl Endpoint {
     /// the rest as rejected.
     fn drain<T>(&mut self, pick: impl Fn(Body) -> Option<T>) -> Result<Vec<T>, RtdbError> {
         let mut out = Vec::new();
-        while let Some(sample) = self
-            .subscriber
-            .receive()
-            .map_err(ipc_error("receive a sample"))?
-        {
-            match codec::decode(sample.payload())
-                .ok()
-                .and_then(|d| pick(d.body))
-            {
+        while let Some(sample) = self.subscriber.receive().map_err(ipc_error("receive a sample"))? {
+            match codec::decode(sample.payload()).ok().and_then(|d| pick(d.body)) {
                 Some(v) => out.push(v),
                 None => self.rejected += 1,
             }
@@ -268,11 +221,7 @@ impl Endpoint {
     }
 }
 
-fn open_service(
-    node: &Node<ipc::Service>,
-    name: &str,
-    buffer: usize,
-) -> Result<ByteService, RtdbError> {
+fn open_service(node: &Node<ipc::Service>, name: &str, buffer: usize) -> Result<ByteService, RtdbError> {
     let name = ServiceName::new(name).map_err(ipc_error("name a service"))?;
     // Both ends ask for identical settings, so whichever comes first creates
     // the service and the other opens it.
@@ -295,16 +244,13 @@ pub struct BodyLink {
 impl BodyLink {
     /// Opens robot `id` of `team` in `domain`, whether or not its agent is up.
     pub fn open(domain: &str, team: TeamColour, id: RobotId) -> Result<Self, RtdbError> {
-        Ok(Self {
-            endpoint: Endpoint::open(domain, team, id, "body", SENSORS, ACTUATORS)?,
-        })
+        Ok(Self { endpoint: Endpoint::open(domain, team, id, "body", SENSORS, ACTUATORS)? })
     }
 
     /// Publishes a frame, stamped with the wall clock. Point lists beyond the
     /// codec's caps are thinned (see [`codec::encode_sensor_frame`]).
     pub fn publish_sensors(&self, frame: &SensorFrame) -> Result<(), RtdbError> {
-        self.endpoint
-            .publish(&codec::encode_sensor_frame(frame, unix_now_us()))
+        self.endpoint.publish(&codec::encode_sensor_frame(frame, unix_now_us()))
     }
 
     /// All commands that arrived since the last call, oldest first, without
@@ -340,14 +286,11 @@ pub struct AgentLink {
 impl AgentLink {
     /// Opens robot `id` of `team` in `domain`, whether or not its body is up.
     pub fn open(domain: &str, team: TeamColour, id: RobotId) -> Result<Self, RtdbError> {
-        Ok(Self {
-            endpoint: Endpoint::open(domain, team, id, "agent", ACTUATORS, SENSORS)?,
-        })
+        Ok(Self { endpoint: Endpoint::open(domain, team, id, "agent", ACTUATORS, SENSORS)? })
     }
 
     pub fn publish_command(&self, command: &ActuatorCommand) -> Result<(), RtdbError> {
-        self.endpoint
-            .publish(&codec::encode_actuator_command(command, unix_now_us()))
+        self.endpoint.publish(&codec::encode_actuator_command(command, unix_now_us()))
     }
 
     /// All frames that arrived since the last call (at most the newest
@@ -385,12 +328,7 @@ fn domain_files(domain: &str) -> Vec<PathBuf> {
         return Vec::new(); // an invalid domain can never have had files
     };
     let mut found = Vec::new();
-    collect_prefixed(
-        &std_path(config.global.root_path()),
-        &prefix,
-        ROOT_SCAN_DEPTH,
-        &mut found,
-    );
+    collect_prefixed(&std_path(config.global.root_path()), &prefix, ROOT_SCAN_DEPTH, &mut found);
     collect_prefixed(StdPath::new(SHM_DIR), &prefix, 1, &mut found);
     found.sort();
     found
@@ -441,11 +379,7 @@ mod tests {
 
     /// A domain no other test (or earlier run) uses.
     fn unique_domain(test: &str) -> String {
-        format!(
-            "t{}-{test}-{}",
-            std::process::id(),
-            unix_now_us() % 1_000_000
-        )
+        format!("t{}-{test}-{}", std::process::id(), unix_now_us() % 1_000_000)
     }
 
     #[test]
@@ -465,17 +399,9 @@ mod tests {
 
             let command = sample_actuator_command();
             agent.publish_command(&command).unwrap();
-            agent
-                .publish_command(&ActuatorCommand {
-                    frame_time: 1.0,
-                    ..command
-                })
-                .unwrap();
+            agent.publish_command(&ActuatorCommand { frame_time: 1.0, ..command }).unwrap();
             let got = body.take_commands().unwrap();
-            assert_eq!(
-                got.iter().map(|c| c.frame_time).collect::<Vec<_>>(),
-                vec![command.frame_time, 1.0]
-            );
+            assert_eq!(got.iter().map(|c| c.frame_time).collect::<Vec<_>>(), vec![command.frame_time, 1.0]);
             assert_eq!(got[0].kick_speed, command.kick_speed);
             assert_eq!((body.rejected(), agent.rejected()), (0, 0));
         }
@@ -488,11 +414,7 @@ mod tests {
         {
             let mut agent = AgentLink::open(&domain, TeamColour::Magenta, 1).unwrap();
             let body = BodyLink::open(&domain, TeamColour::Magenta, 1).unwrap();
-            body.publish_sensors(&SensorFrame {
-                time: 7.0,
-                ..Default::default()
-            })
-            .unwrap();
+            body.publish_sensors(&SensorFrame { time: 7.0, ..Default::default() }).unwrap();
             assert_eq!(agent.latest_sensors().unwrap().map(|f| f.time), Some(7.0));
         }
         remove_domain_files(&domain).unwrap();
@@ -526,32 +448,16 @@ mod tests {
             let mut agent = AgentLink::open(&domain, TeamColour::Cyan, 4).unwrap();
             let frames = 3 * SENSOR_BUFFER;
             for t in 0..frames {
-                body.publish_sensors(&SensorFrame {
-                    time: t as f64,
-                    ..Default::default()
-                })
-                .unwrap();
+                body.publish_sensors(&SensorFrame { time: t as f64, ..Default::default() }).unwrap();
             }
-            let times: Vec<f64> = agent
-                .take_sensors()
-                .unwrap()
-                .iter()
-                .map(|f| f.time)
-                .collect();
+            let times: Vec<f64> = agent.take_sensors().unwrap().iter().map(|f| f.time).collect();
             let want: Vec<f64> = (frames - SENSOR_BUFFER..frames).map(|t| t as f64).collect();
             assert_eq!(times, want);
 
             for t in 0..frames {
-                body.publish_sensors(&SensorFrame {
-                    time: t as f64,
-                    ..Default::default()
-                })
-                .unwrap();
+                body.publish_sensors(&SensorFrame { time: t as f64, ..Default::default() }).unwrap();
             }
-            assert_eq!(
-                agent.latest_sensors().unwrap().map(|f| f.time),
-                Some((frames - 1) as f64)
-            );
+            assert_eq!(agent.latest_sensors().unwrap().map(|f| f.time), Some((frames - 1) as f64));
             assert_eq!(agent.latest_sensors().unwrap(), None);
         }
         remove_domain_files(&domain).unwrap();
@@ -562,10 +468,7 @@ mod tests {
         let domain = unique_domain("twice");
         {
             let _first = AgentLink::open(&domain, TeamColour::Cyan, 5).unwrap();
-            assert!(matches!(
-                AgentLink::open(&domain, TeamColour::Cyan, 5),
-                Err(RtdbError::Ipc { .. })
-            ));
+            assert!(matches!(AgentLink::open(&domain, TeamColour::Cyan, 5), Err(RtdbError::Ipc { .. })));
         }
         remove_domain_files(&domain).unwrap();
     }
@@ -578,17 +481,9 @@ mod tests {
             let mut agent = AgentLink::open(&domain, TeamColour::Cyan, 6).unwrap();
             body.endpoint.publish(b"garbage").unwrap();
             // Well-formed, but a command has no business on the sensor channel.
-            body.endpoint
-                .publish(&codec::encode_actuator_command(
-                    &sample_actuator_command(),
-                    0,
-                ))
+            body.endpoint.publish(&codec::encode_actuator_command(&sample_actuator_command(), 0)).unwrap();
+            body.publish_sensors(&SensorFrame { ball_candidates: vec![Point2::new(1.0, 2.0)], ..Default::default() })
                 .unwrap();
-            body.publish_sensors(&SensorFrame {
-                ball_candidates: vec![Point2::new(1.0, 2.0)],
-                ..Default::default()
-            })
-            .unwrap();
             let got = agent.take_sensors().unwrap();
             assert_eq!(got.len(), 1);
             assert_eq!(got[0].ball_candidates.len(), 1);
@@ -606,22 +501,11 @@ mod tests {
         agent.publish_command(&sample_actuator_command()).unwrap();
         // The check must be able to see the files, or an empty answer below proves nothing.
         let open_files = leftover_service_files(&domain);
-        assert!(
-            open_files
-                .iter()
-                .any(|p| p.to_string_lossy().ends_with(".service")),
-            "{open_files:?}"
-        );
-        assert!(
-            open_files.iter().any(|p| p.starts_with(SHM_DIR)),
-            "{open_files:?}"
-        );
+        assert!(open_files.iter().any(|p| p.to_string_lossy().ends_with(".service")), "{open_files:?}");
+        assert!(open_files.iter().any(|p| p.starts_with(SHM_DIR)), "{open_files:?}");
 
         drop(agent);
-        assert!(
-            !leftover_service_files(&domain).is_empty(),
-            "the body still holds the services"
-        );
+        assert!(!leftover_service_files(&domain).is_empty(), "the body still holds the services");
         drop(body);
         assert_eq!(leftover_service_files(&domain), Vec::<PathBuf>::new());
         // Only the node counter remains, and teardown removes it.
@@ -631,21 +515,8 @@ mod tests {
 
     #[test]
     fn bad_domains_are_refused() {
-        for bad in [
-            "",
-            "has space",
-            "under_score",
-            "slash/y",
-            "dot.ted",
-            &"x".repeat(MAX_DOMAIN_LEN + 1),
-        ] {
-            assert!(
-                matches!(
-                    BodyLink::open(bad, TeamColour::Cyan, 1),
-                    Err(RtdbError::InvalidDomain(_))
-                ),
-                "{bad:?}"
-            );
+        for bad in ["", "has space", "under_score", "slash/y", "dot.ted", &"x".repeat(MAX_DOMAIN_LEN + 1)] {
+            assert!(matches!(BodyLink::open(bad, TeamColour::Cyan, 1), Err(RtdbError::InvalidDomain(_))), "{bad:?}");
             assert!(leftover_service_files(bad).is_empty());
         }
         assert!(domain_prefix(&"x".repeat(MAX_DOMAIN_LEN)).is_ok());
@@ -694,13 +565,7 @@ mod tests {
         use std::process::{Command, Stdio};
         let domain = unique_domain("sigterm");
         let mut child = Command::new(std::env::current_exe().unwrap())
-            .args([
-                "--exact",
-                "rtdb::tests::signal_child",
-                "--ignored",
-                "--nocapture",
-                "--test-threads=1",
-            ])
+            .args(["--exact", "rtdb::tests::signal_child", "--ignored", "--nocapture", "--test-threads=1"])
             .env(CHILD_DOMAIN_ENV, &domain)
             .stdout(Stdio::piped())
             .spawn()
@@ -709,16 +574,10 @@ mod tests {
         let mut line = String::new();
         while !line.contains(CHILD_READY) {
             line.clear();
-            assert!(
-                stdout.read_line(&mut line).unwrap() > 0,
-                "child exited before it was ready"
-            );
+            assert!(stdout.read_line(&mut line).unwrap() > 0, "child exited before it was ready");
         }
         assert!(!leftover_service_files(&domain).is_empty());
-        let killed = Command::new("kill")
-            .args(["-TERM", &child.id().to_string()])
-            .status()
-            .unwrap();
+        let killed = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
         assert!(killed.success());
         // Keep reading, so the child never writes into a closed pipe.
         std::io::copy(&mut stdout, &mut std::io::sink()).unwrap();

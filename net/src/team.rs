@@ -18,9 +18,7 @@ const RECV_BUFFER_LEN: usize = MAX_DATAGRAM + 1;
 
 /// The wall clock in µs since the UNIX epoch (0 if the clock is before it).
 pub fn unix_now_us() -> u64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0, |d| u64::try_from(d.as_micros()).unwrap_or(u64::MAX))
+    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| u64::try_from(d.as_micros()).unwrap_or(u64::MAX))
 }
 
 /// Counters of what a [`TeamSocket`] has done.
@@ -68,11 +66,7 @@ impl TeamSocket {
     /// Binds a UDP socket; port 0 picks a free port (see [`Self::local_addr`]).
     pub fn bind(addr: SocketAddr) -> io::Result<Self> {
         let socket = UdpSocket::bind(addr)?;
-        Ok(Self {
-            socket,
-            buf: Box::new([0; RECV_BUFFER_LEN]),
-            stats: TeamStats::default(),
-        })
+        Ok(Self { socket, buf: Box::new([0; RECV_BUFFER_LEN]), stats: TeamStats::default() })
     }
 
     pub fn local_addr(&self) -> io::Result<SocketAddr> {
@@ -118,9 +112,7 @@ impl TeamSocket {
             let armed = if remaining.is_zero() {
                 self.socket.set_nonblocking(true)
             } else {
-                self.socket
-                    .set_nonblocking(false)
-                    .and_then(|()| self.socket.set_read_timeout(Some(remaining)))
+                self.socket.set_nonblocking(false).and_then(|()| self.socket.set_read_timeout(Some(remaining)))
             };
             if armed.is_err() {
                 self.stats.io_errors += 1;
@@ -128,12 +120,7 @@ impl TeamSocket {
             }
             let (len, from) = match self.socket.recv_from(&mut self.buf[..]) {
                 Ok(got) => got,
-                Err(e)
-                    if matches!(
-                        e.kind(),
-                        io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
-                    ) =>
-                {
+                Err(e) if matches!(e.kind(), io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut) => {
                     return None;
                 }
                 Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
@@ -149,17 +136,9 @@ impl TeamSocket {
             };
             let received_unix_us = unix_now_us();
             match self.buf.get(..len).map(codec::decode) {
-                Some(Ok(codec::Datagram {
-                    sent_unix_us,
-                    body: Body::SharedState(state),
-                })) => {
+                Some(Ok(codec::Datagram { sent_unix_us, body: Body::SharedState(state) })) => {
                     self.stats.received += 1;
-                    return Some(Received {
-                        from,
-                        state,
-                        sent_unix_us,
-                        received_unix_us,
-                    });
+                    return Some(Received { from, state, sent_unix_us, received_unix_us });
                 }
                 _ => self.stats.decode_errors += 1,
             }
@@ -199,20 +178,8 @@ mod tests {
         assert_eq!(got.state.cycle, state.cycle);
         assert!(got.sent_unix_us >= before && got.received_unix_us >= got.sent_unix_us);
         assert!(got.latency_us() >= 0);
-        assert_eq!(
-            robot.stats(),
-            TeamStats {
-                sent: 1,
-                ..Default::default()
-            }
-        );
-        assert_eq!(
-            station.stats(),
-            TeamStats {
-                received: 1,
-                ..Default::default()
-            }
-        );
+        assert_eq!(robot.stats(), TeamStats { sent: 1, ..Default::default() });
+        assert_eq!(station.stats(), TeamStats { received: 1, ..Default::default() });
     }
 
     #[test]
@@ -255,9 +222,7 @@ mod tests {
         // before it has been seen and dropped.
         sender.send_raw(&good, to).unwrap();
 
-        let got = station
-            .recv(WAIT)
-            .expect("the valid datagram was not returned");
+        let got = station.recv(WAIT).expect("the valid datagram was not returned");
         assert_eq!(got.state.cycle, sample_shared_state().cycle);
         assert_eq!(station.stats().decode_errors, bad.len() as u64);
         assert_eq!(station.stats().received, 1);
@@ -272,13 +237,7 @@ mod tests {
         sender.send_raw(&[0xAB; 64], to).unwrap();
         // Wait for it to be delivered and dropped, then time out empty.
         assert!(station.recv(Duration::from_millis(300)).is_none());
-        assert_eq!(
-            station.stats(),
-            TeamStats {
-                decode_errors: 1,
-                ..Default::default()
-            }
-        );
+        assert_eq!(station.stats(), TeamStats { decode_errors: 1, ..Default::default() });
     }
 
     #[test]

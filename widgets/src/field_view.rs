@@ -8,9 +8,7 @@ use std::f64::consts::TAU;
 use touchline_agent::frames::{Field, Point2, Pose2, Vec2};
 use touchline_agent::league::{LeagueProfile, LineFeature};
 use touchline_agent::sim::GroundTruth;
-use touchline_agent::worldstate::{
-    BallRecord, FIRST_NON_TEAMMATE_ID, GoalColour, Role, SharedState, TeamColour,
-};
+use touchline_agent::worldstate::{BallRecord, FIRST_NON_TEAMMATE_ID, GoalColour, Role, SharedState, TeamColour};
 
 /// Which layers the field view draws. Plain fields so the app can persist them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -26,13 +24,7 @@ pub struct FieldLayers {
 
 impl Default for FieldLayers {
     fn default() -> Self {
-        Self {
-            robots: true,
-            labels: true,
-            ball: true,
-            obstacles: true,
-            ground_truth: true,
-        }
+        Self { robots: true, labels: true, ball: true, obstacles: true, ground_truth: true }
     }
 }
 
@@ -56,9 +48,7 @@ impl FieldScene<'_> {
     /// The team's marker colour and defended goal, from the robots' own
     /// records; the defaults when no robot has been heard yet.
     pub fn team(&self) -> (TeamColour, GoalColour) {
-        self.robots.first().map_or_else(Default::default, |r| {
-            (r.state.robot.team, r.state.robot.goal)
-        })
+        self.robots.first().map_or_else(Default::default, |r| (r.state.robot.team, r.state.robot.goal))
     }
 }
 
@@ -165,21 +155,12 @@ pub fn role_abbreviation(role: Role) -> &'static str {
 /// "Robot 3 · Striker · (1.20, -0.40) m · 45°".
 pub fn robot_tooltip(state: &SharedState) -> String {
     let r = &state.robot;
-    format!(
-        "Robot {} · {} · {}",
-        r.id,
-        r.role.name(),
-        pose_text(&r.pose)
-    )
+    format!("Robot {} · {} · {}", r.id, r.role.name(), pose_text(&r.pose))
 }
 
 /// "(1.20, -0.40) m · 45°".
 pub fn pose_text(pose: &Pose2) -> String {
-    format!(
-        "{} · {:.0}°",
-        point_text(pose.position),
-        pose.heading.to_degrees()
-    )
+    format!("{} · {:.0}°", point_text(pose.position), pose.heading.to_degrees())
 }
 
 fn point_text(p: Point2<Field>) -> String {
@@ -227,11 +208,7 @@ pub const FIELD_VIEW_LABEL: &str = "Field view";
 
 impl<'a> FieldView<'a> {
     pub fn new(scene: &'a FieldScene<'a>, layers: FieldLayers) -> Self {
-        Self {
-            scene,
-            layers,
-            style: FieldStyle::default(),
-        }
+        Self { scene, layers, style: FieldStyle::default() }
     }
 
     pub fn style(mut self, style: FieldStyle) -> Self {
@@ -242,24 +219,15 @@ impl<'a> FieldView<'a> {
     /// Fills the available space of `ui`.
     pub fn show(self, ui: &mut Ui, view: &mut FieldViewState) -> Response {
         let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::click_and_drag());
-        response
-            .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, FIELD_VIEW_LABEL));
+        response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, FIELD_VIEW_LABEL));
         let rect = response.rect;
         let league = self.scene.league;
-        let extent = (
-            league.half_length() + league.field.border,
-            league.half_width() + league.field.border,
-        );
+        let extent = (league.half_length() + league.field.border, league.half_width() + league.field.border);
 
         self.handle_input(ui, &response, rect, extent, view);
         let t = FieldToScreen::fit(rect, extent, view);
 
-        let mut p = Canvas {
-            painter,
-            t,
-            style: &self.style,
-            hover: Vec::new(),
-        };
+        let mut p = Canvas { painter, t, style: &self.style, hover: Vec::new() };
         p.painter.rect_filled(rect, 0.0, self.style.background);
         p.field(league, self.scene.team().1);
         if self.layers.obstacles {
@@ -286,14 +254,7 @@ impl<'a> FieldView<'a> {
         }
     }
 
-    fn handle_input(
-        &self,
-        ui: &Ui,
-        response: &Response,
-        rect: Rect,
-        extent: (f64, f64),
-        view: &mut FieldViewState,
-    ) {
+    fn handle_input(&self, ui: &Ui, response: &Response, rect: Rect, extent: (f64, f64), view: &mut FieldViewState) {
         if response.double_clicked() {
             view.reset();
             return;
@@ -327,25 +288,16 @@ impl Canvas<'_> {
     }
 
     fn field_rect(&self, min: (f64, f64), max: (f64, f64)) -> Rect {
-        Rect::from_two_pos(
-            self.t.to_screen(Point2::new(min.0, min.1)),
-            self.t.to_screen(Point2::new(max.0, max.1)),
-        )
+        Rect::from_two_pos(self.t.to_screen(Point2::new(min.0, min.1)), self.t.to_screen(Point2::new(max.0, max.1)))
     }
 
     fn field(&mut self, league: &LeagueProfile, own_goal: GoalColour) {
         let f = &league.field;
         let (hl, hw) = (league.half_length(), league.half_width());
-        let carpet = self.field_rect(
-            (-hl - f.border, -hw - f.border),
-            (hl + f.border, hw + f.border),
-        );
+        let carpet = self.field_rect((-hl - f.border, -hw - f.border), (hl + f.border, hw + f.border));
         self.painter.rect_filled(carpet, 0.0, self.style.carpet);
 
-        let line = Stroke::new(
-            self.px(f.line_width, self.style.min_line_px),
-            self.style.line,
-        );
+        let line = Stroke::new(self.px(f.line_width, self.style.min_line_px), self.style.line);
         // Goals sit behind the goal lines; the defended one is on −x.
         let other_goal = match own_goal {
             GoalColour::Yellow => GoalColour::Blue,
@@ -355,30 +307,16 @@ impl Canvas<'_> {
             let x_line = side * hl;
             let x_back = side * (hl + f.goal_depth);
             let r = self.field_rect((x_line, -f.goal_width / 2.0), (x_back, f.goal_width / 2.0));
-            self.painter.rect(
-                r,
-                0.0,
-                self.style.goal_colour(goal),
-                line,
-                StrokeKind::Middle,
-            );
+            self.painter.rect(r, 0.0, self.style.goal_colour(goal), line, StrokeKind::Middle);
         }
 
         for feature in league.line_features() {
             match feature {
                 LineFeature::Segment { a, b } => {
-                    self.painter
-                        .line_segment([self.t.to_screen(a), self.t.to_screen(b)], line);
+                    self.painter.line_segment([self.t.to_screen(a), self.t.to_screen(b)], line);
                 }
-                LineFeature::Arc {
-                    centre,
-                    radius,
-                    start,
-                    sweep,
-                } => {
-                    let n = ((sweep / TAU) * self.style.arc_segments as f64)
-                        .ceil()
-                        .max(2.0) as usize;
+                LineFeature::Arc { centre, radius, start, sweep } => {
+                    let n = ((sweep / TAU) * self.style.arc_segments as f64).ceil().max(2.0) as usize;
                     let points = (0..=n)
                         .map(|i| {
                             let a = start + sweep * i as f64 / n as f64;
@@ -391,16 +329,8 @@ impl Canvas<'_> {
         }
         // The centre spot and the penalty marks are points, not lines.
         let mark = (line.width * MARK_RADIUS_IN_LINES).max(self.style.min_marker_px / 2.0);
-        for x in [
-            0.0,
-            hl - f.penalty_mark_distance,
-            -(hl - f.penalty_mark_distance),
-        ] {
-            self.painter.circle_filled(
-                self.t.to_screen(Point2::new(x, 0.0)),
-                mark,
-                self.style.line,
-            );
+        for x in [0.0, hl - f.penalty_mark_distance, -(hl - f.penalty_mark_distance)] {
+            self.painter.circle_filled(self.t.to_screen(Point2::new(x, 0.0)), mark, self.style.line);
         }
     }
 
@@ -409,9 +339,7 @@ impl Canvas<'_> {
     }
 
     fn number_font(&self, radius: f32) -> FontId {
-        FontId::proportional(
-            (radius * self.style.number_font_ratio).max(self.style.min_number_font_px),
-        )
+        FontId::proportional((radius * self.style.number_font_ratio).max(self.style.min_number_font_px))
     }
 
     fn small_font(&self, radius: f32) -> FontId {
@@ -423,58 +351,30 @@ impl Canvas<'_> {
         for r in &scene.robots {
             let rec = &r.state.robot;
             let centre = self.t.to_screen(rec.pose.position);
-            let fill = if r.stale {
-                self.style.stale_fill
-            } else {
-                self.style.team_colour(rec.team)
-            };
+            let fill = if r.stale { self.style.stale_fill } else { self.style.team_colour(rec.team) };
             let outline = Stroke::new(self.style.outline_px, self.style.robot_outline);
             self.painter.circle(centre, radius, fill, outline);
             // The heading line runs from the centre out past the rim, so it
             // reads even under the number.
-            let dir = self
-                .t
-                .vec_to_screen(Vec2::from_angle(rec.pose.heading))
-                .normalized();
+            let dir = self.t.vec_to_screen(Vec2::from_angle(rec.pose.heading)).normalized();
             let (inner, outer) = self.style.heading_line;
-            self.painter.line_segment(
-                [centre + dir * radius * inner, centre + dir * radius * outer],
-                outline,
-            );
+            self.painter.line_segment([centre + dir * radius * inner, centre + dir * radius * outer], outline);
             if labels {
                 let text = self.style.robot_text;
-                self.painter.text(
-                    centre,
-                    Align2::CENTER_CENTER,
-                    rec.id,
-                    self.number_font(radius),
-                    text,
-                );
+                self.painter.text(centre, Align2::CENTER_CENTER, rec.id, self.number_font(radius), text);
                 let role = role_abbreviation(rec.role);
                 if !role.is_empty() {
                     // Role letter on a light backing at the upper right, on the rim.
                     let at = centre + egui::vec2(radius, -radius) * std::f32::consts::FRAC_1_SQRT_2;
-                    let galley =
-                        self.painter
-                            .layout_no_wrap(role.to_owned(), self.small_font(radius), text);
-                    let bg = Align2::LEFT_BOTTOM
-                        .anchor_size(at, galley.size())
-                        .expand(LABEL_PAD);
-                    let backing = self
-                        .style
-                        .line
-                        .gamma_multiply(self.style.role_backing_alpha);
+                    let galley = self.painter.layout_no_wrap(role.to_owned(), self.small_font(radius), text);
+                    let bg = Align2::LEFT_BOTTOM.anchor_size(at, galley.size()).expand(LABEL_PAD);
+                    let backing = self.style.line.gamma_multiply(self.style.role_backing_alpha);
                     self.painter.rect_filled(bg, LABEL_CORNER, backing);
-                    self.painter
-                        .galley(bg.min + egui::Vec2::splat(LABEL_PAD), galley, text);
+                    self.painter.galley(bg.min + egui::Vec2::splat(LABEL_PAD), galley, text);
                 }
             }
             let stale = if r.stale { " · stale" } else { "" };
-            self.hover.push(HoverTarget {
-                centre,
-                radius,
-                text: format!("{}{stale}", robot_tooltip(r.state)),
-            });
+            self.hover.push(HoverTarget { centre, radius, text: format!("{}{stale}", robot_tooltip(r.state)) });
         }
     }
 
@@ -488,25 +388,15 @@ impl Canvas<'_> {
             self.style.ball,
             Stroke::new(self.style.min_line_px, self.style.robot_outline),
         );
-        let arrow = self
-            .t
-            .vec_to_screen(ball.velocity * self.style.velocity_arrow_s);
+        let arrow = self.t.vec_to_screen(ball.velocity * self.style.velocity_arrow_s);
         if arrow.length() > radius {
-            self.painter.arrow(
-                centre,
-                arrow,
-                Stroke::new(self.style.truth_px, self.style.ball),
-            );
+            self.painter.arrow(centre, arrow, Stroke::new(self.style.truth_px, self.style.ball));
         }
         let speed = ball.velocity.norm();
         self.hover.push(HoverTarget {
             centre,
             radius,
-            text: format!(
-                "Ball · {} · {speed:.1} m/s · seen by Robot {}",
-                point_text(ball.position),
-                seer.robot.id
-            ),
+            text: format!("Ball · {} · {speed:.1} m/s · seen by Robot {}", point_text(ball.position), seer.robot.id),
         });
     }
 
@@ -516,16 +406,7 @@ impl Canvas<'_> {
         // with its number, and several robots see the same team mate: label
         // each id once per place.
         let mut labelled: Vec<(u8, Pos2)> = if robots_drawn {
-            scene
-                .robots
-                .iter()
-                .map(|r| {
-                    (
-                        r.state.robot.id,
-                        self.t.to_screen(r.state.robot.pose.position),
-                    )
-                })
-                .collect()
+            scene.robots.iter().map(|r| (r.state.robot.id, self.t.to_screen(r.state.robot.pose.position))).collect()
         } else {
             Vec::new()
         };
@@ -533,15 +414,9 @@ impl Canvas<'_> {
         for r in scene.robots.iter().filter(|r| !r.stale) {
             for o in &r.state.obstacles {
                 let centre = self.t.to_screen(o.position);
-                self.painter
-                    .circle_filled(centre, radius, self.style.obstacle);
+                self.painter.circle_filled(centre, radius, self.style.obstacle);
                 let mate = o.id < FIRST_NON_TEAMMATE_ID;
-                if labels
-                    && mate
-                    && !labelled
-                        .iter()
-                        .any(|&(id, at)| id == o.id && at.distance(centre) < near)
-                {
+                if labels && mate && !labelled.iter().any(|&(id, at)| id == o.id && at.distance(centre) < near) {
                     labelled.push((o.id, centre));
                     self.painter.text(
                         centre,
@@ -551,21 +426,10 @@ impl Canvas<'_> {
                         self.style.obstacle_text,
                     );
                 }
-                let who = if mate {
-                    format!("team mate {}", o.id)
-                } else {
-                    format!("id {}", o.id)
-                };
-                let text = format!(
-                    "Obstacle · {who} · {} · seen by Robot {}",
-                    point_text(o.position),
-                    r.state.robot.id
-                );
-                self.hover.push(HoverTarget {
-                    centre,
-                    radius,
-                    text,
-                });
+                let who = if mate { format!("team mate {}", o.id) } else { format!("id {}", o.id) };
+                let text =
+                    format!("Obstacle · {who} · {} · seen by Robot {}", point_text(o.position), r.state.robot.id);
+                self.hover.push(HoverTarget { centre, radius, text });
             }
         }
     }
@@ -576,46 +440,23 @@ impl Canvas<'_> {
             let centre = self.t.to_screen(r.pose.position);
             let stroke = Stroke::new(self.style.truth_px, self.style.team_colour(r.team));
             self.painter.circle_stroke(centre, radius, stroke);
-            let dir = self
-                .t
-                .vec_to_screen(Vec2::from_angle(r.pose.heading))
-                .normalized();
-            self.painter
-                .line_segment([centre, centre + dir * radius], stroke);
+            let dir = self.t.vec_to_screen(Vec2::from_angle(r.pose.heading)).normalized();
+            self.painter.line_segment([centre, centre + dir * radius], stroke);
             let team = if r.team == own { "own" } else { "opponent" };
             let text = format!("True robot {} ({team}) · {}", r.id, pose_text(&r.pose));
-            self.hover.push(HoverTarget {
-                centre,
-                radius,
-                text,
-            });
+            self.hover.push(HoverTarget { centre, radius, text });
         }
         let centre = self.t.to_screen(truth.ball);
         let radius = self.px(league.ball.radius, self.style.min_marker_px);
-        self.painter.circle_stroke(
-            centre,
-            radius,
-            Stroke::new(self.style.truth_px, self.style.ball),
-        );
-        let text = format!(
-            "True ball · {} · {:.2} m high",
-            point_text(truth.ball),
-            truth.ball_height
-        );
-        self.hover.push(HoverTarget {
-            centre,
-            radius,
-            text,
-        });
+        self.painter.circle_stroke(centre, radius, Stroke::new(self.style.truth_px, self.style.ball));
+        let text = format!("True ball · {} · {:.2} m high", point_text(truth.ball), truth.ball_height);
+        self.hover.push(HoverTarget { centre, radius, text });
     }
 
     /// The topmost (last drawn) target under `pos`.
     fn target_at(&mut self, pos: Pos2) -> Option<String> {
         let slack = self.style.hover_slack_px;
-        let i = self
-            .hover
-            .iter()
-            .rposition(|h| h.centre.distance(pos) <= h.radius + slack)?;
+        let i = self.hover.iter().rposition(|h| h.centre.distance(pos) <= h.radius + slack)?;
         Some(self.hover.swap_remove(i).text)
     }
 }
@@ -629,24 +470,13 @@ mod tests {
     use touchline_agent::worldstate::RobotRecord;
 
     fn robot(id: u8, role: Role, pose: Pose2) -> SharedState {
-        SharedState {
-            robot: RobotRecord {
-                id,
-                role,
-                pose,
-                ..Default::default()
-            },
-            ..Default::default()
-        }
+        SharedState { robot: RobotRecord { id, role, pose, ..Default::default() }, ..Default::default() }
     }
 
     #[test]
     fn tooltip_names_robot_role_pose_in_degrees() {
         let s = robot(3, Role::Striker, Pose2::new(1.2, -0.4, 45f64.to_radians()));
-        assert_eq!(
-            robot_tooltip(&s),
-            "Robot 3 · Striker · (1.20, -0.40) m · 45°"
-        );
+        assert_eq!(robot_tooltip(&s), "Robot 3 · Striker · (1.20, -0.40) m · 45°");
     }
 
     #[test]
@@ -663,36 +493,20 @@ mod tests {
 
     /// A harness showing one striker on the MSL field, `step_dt` seconds a
     /// frame; its state is the view.
-    fn harness<'a>(
-        league: &'a LeagueProfile,
-        striker: &'a SharedState,
-        step_dt: f32,
-    ) -> Harness<'a, FieldViewState> {
-        Harness::builder()
-            .with_size(egui::vec2(800.0, 600.0))
-            .with_step_dt(step_dt)
-            .build_ui_state(
-                move |ui, view: &mut FieldViewState| {
-                    let scene = FieldScene {
-                        league,
-                        robots: vec![SceneRobot {
-                            state: striker,
-                            stale: false,
-                        }],
-                        truth: None,
-                    };
-                    FieldView::new(&scene, FieldLayers::default()).show(ui, view);
-                },
-                FieldViewState::default(),
-            )
+    fn harness<'a>(league: &'a LeagueProfile, striker: &'a SharedState, step_dt: f32) -> Harness<'a, FieldViewState> {
+        Harness::builder().with_size(egui::vec2(800.0, 600.0)).with_step_dt(step_dt).build_ui_state(
+            move |ui, view: &mut FieldViewState| {
+                let scene =
+                    FieldScene { league, robots: vec![SceneRobot { state: striker, stale: false }], truth: None };
+                FieldView::new(&scene, FieldLayers::default()).show(ui, view);
+            },
+            FieldViewState::default(),
+        )
     }
 
     fn transform(h: &Harness<'_, FieldViewState>, league: &LeagueProfile) -> FieldToScreen {
         let rect = h.get_by_label(FIELD_VIEW_LABEL).rect();
-        let extent = (
-            league.half_length() + league.field.border,
-            league.half_width() + league.field.border,
-        );
+        let extent = (league.half_length() + league.field.border, league.half_width() + league.field.border);
         FieldToScreen::fit(rect, extent, h.state())
     }
 
@@ -728,11 +542,7 @@ mod tests {
         let after = transform(&h, &league);
         // Part of the first movement goes to egui's drag threshold; the field
         // follows the pointer from then on.
-        assert!(
-            h.state().centre.x < 0.0 && h.state().centre.y < 0.0,
-            "{:?}",
-            h.state()
-        );
+        assert!(h.state().centre.x < 0.0 && h.state().centre.y < 0.0, "{:?}", h.state());
         assert!((after.to_screen(Point2::new(-4.0, 2.0)) - (start + delta)).length() < 10.0);
 
         let centre = h.get_by_label(FIELD_VIEW_LABEL).rect().center();
@@ -752,39 +562,19 @@ mod tests {
     #[test]
     fn best_ball_is_the_nearest_fresh_sighting() {
         let mut far = robot(1, Role::Striker, Pose2::default());
-        far.ball = BallRecord {
-            visible: true,
-            relative: Point2::<Robot>::new(5.0, 0.0),
-            ..Default::default()
-        };
+        far.ball = BallRecord { visible: true, relative: Point2::<Robot>::new(5.0, 0.0), ..Default::default() };
         let mut near = robot(2, Role::Midfielder, Pose2::default());
-        near.ball = BallRecord {
-            visible: true,
-            relative: Point2::<Robot>::new(1.0, 1.0),
-            ..Default::default()
-        };
+        near.ball = BallRecord { visible: true, relative: Point2::<Robot>::new(1.0, 1.0), ..Default::default() };
         let mut blind = robot(3, Role::Goalie, Pose2::default());
         blind.ball.visible = false;
         let mut stale = near.clone();
         stale.robot.id = 4;
         stale.ball.relative = Point2::new(0.1, 0.0);
         let rows = [
-            SceneRobot {
-                state: &far,
-                stale: false,
-            },
-            SceneRobot {
-                state: &near,
-                stale: false,
-            },
-            SceneRobot {
-                state: &blind,
-                stale: false,
-            },
-            SceneRobot {
-                state: &stale,
-                stale: true,
-            },
+            SceneRobot { state: &far, stale: false },
+            SceneRobot { state: &near, stale: false },
+            SceneRobot { state: &blind, stale: false },
+            SceneRobot { state: &stale, stale: true },
         ];
         assert_eq!(best_ball(&rows).map(|s| s.robot.id), Some(2));
         assert!(best_ball(&rows[2..3]).is_none());

@@ -5,8 +5,6 @@ pub mod field_view;
 pub mod team_table;
 pub mod transform;
 
-pub use field_view::{
-    FIELD_VIEW_LABEL, FieldLayers, FieldScene, FieldStyle, FieldView, SceneRobot,
-};
+pub use field_view::{FIELD_VIEW_LABEL, FieldLayers, FieldScene, FieldStyle, FieldView, SceneRobot};
 pub use team_table::{STALE_AFTER_MS, TeamRow, TeamTable, TeamTableStyle, robot_label};
 pub use transform::{FieldToScreen, FieldViewState};

@@ -27,16 +27,7 @@ pub fn robot_label(id: u8) -> String {
     format!("Robot {id}")
 }
 
-const HEADERS: [&str; 8] = [
-    "Robot",
-    "Role",
-    "Behaviour",
-    "x m",
-    "y m",
-    "Heading °",
-    "Battery",
-    "Age ms",
-];
+const HEADERS: [&str; 8] = ["Robot", "Role", "Behaviour", "x m", "y m", "Heading °", "Battery", "Age ms"];
 
 /// Colours of the table.
 #[derive(Clone, Debug)]
@@ -65,10 +56,7 @@ pub struct TeamTable<'a> {
 
 impl<'a> TeamTable<'a> {
     pub fn new(rows: &'a [TeamRow<'a>]) -> Self {
-        Self {
-            rows,
-            style: TeamTableStyle::default(),
-        }
+        Self { rows, style: TeamTableStyle::default() }
     }
 
     pub fn style(mut self, style: TeamTableStyle) -> Self {
@@ -81,19 +69,16 @@ impl<'a> TeamTable<'a> {
             ui.label("No robots heard yet.");
             return;
         }
-        egui::Grid::new("team_table")
-            .striped(true)
-            .num_columns(HEADERS.len())
-            .show(ui, |ui| {
-                for h in HEADERS {
-                    ui.strong(h);
-                }
+        egui::Grid::new("team_table").striped(true).num_columns(HEADERS.len()).show(ui, |ui| {
+            for h in HEADERS {
+                ui.strong(h);
+            }
+            ui.end_row();
+            for row in self.rows {
+                self.row(ui, row);
                 ui.end_row();
-                for row in self.rows {
-                    self.row(ui, row);
-                    ui.end_row();
-                }
-            });
+            }
+        });
     }
 
     fn row(&self, ui: &mut Ui, row: &TeamRow<'_>) {
@@ -111,11 +96,7 @@ impl<'a> TeamTable<'a> {
             battery
         });
         let age = RichText::new(format!("{:5.0}", row.staleness_ms)).monospace();
-        ui.label(if row.is_stale() {
-            age.color(self.style.stale).strong()
-        } else {
-            age
-        });
+        ui.label(if row.is_stale() { age.color(self.style.stale).strong() } else { age });
     }
 }
 
@@ -126,20 +107,8 @@ mod tests {
     #[test]
     fn stale_after_half_a_second() {
         let s = SharedState::default();
-        assert!(
-            !TeamRow {
-                state: &s,
-                staleness_ms: STALE_AFTER_MS
-            }
-            .is_stale()
-        );
-        assert!(
-            TeamRow {
-                state: &s,
-                staleness_ms: STALE_AFTER_MS + 1.0
-            }
-            .is_stale()
-        );
+        assert!(!TeamRow { state: &s, staleness_ms: STALE_AFTER_MS }.is_stale());
+        assert!(TeamRow { state: &s, staleness_ms: STALE_AFTER_MS + 1.0 }.is_stale());
     }
 
     #[test]

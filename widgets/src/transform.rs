@@ -19,11 +19,7 @@ pub struct FieldToScreen {
 
 impl FieldToScreen {
     pub fn new(screen_centre: Pos2, centre: Point2<Field>, scale: f32) -> Self {
-        Self {
-            screen_centre,
-            centre,
-            scale,
-        }
+        Self { screen_centre, centre, scale }
     }
 
     /// Fits a field area of `half_extent` (half length, half width, metres)
@@ -71,10 +67,7 @@ pub struct FieldViewState {
 
 impl Default for FieldViewState {
     fn default() -> Self {
-        Self {
-            zoom: 1.0,
-            centre: Point2::origin(),
-        }
+        Self { zoom: 1.0, centre: Point2::origin() }
     }
 }
 
@@ -98,11 +91,7 @@ impl FieldViewState {
     /// Moves the view so that the field follows a drag of `screen_delta`.
     pub fn pan_by(&mut self, current: &FieldToScreen, screen_delta: egui::Vec2) {
         let scale = current.scale;
-        self.centre = self.centre
-            - Vec2::new(
-                f64::from(screen_delta.x / scale),
-                f64::from(-screen_delta.y / scale),
-            );
+        self.centre = self.centre - Vec2::new(f64::from(screen_delta.x / scale), f64::from(-screen_delta.y / scale));
     }
 }
 
@@ -129,10 +118,7 @@ mod tests {
     fn field_y_up_is_screen_y_down() {
         let t = FieldToScreen::new(pos2(100.0, 100.0), Point2::origin(), 10.0);
         assert!(close(t.to_screen(Point2::new(0.0, 1.0)), pos2(100.0, 90.0)));
-        assert!(close(
-            t.to_screen(Point2::new(1.0, 0.0)),
-            pos2(110.0, 100.0)
-        ));
+        assert!(close(t.to_screen(Point2::new(1.0, 0.0)), pos2(110.0, 100.0)));
         assert_eq!(t.vec_to_screen(Vec2::new(0.0, 2.0)), egui::vec2(0.0, -20.0));
     }
 
@@ -143,10 +129,7 @@ mod tests {
         // Length is the limiting side: 20 m across 400 points.
         assert_eq!(t.scale(), 20.0);
         assert!(close(t.to_screen(Point2::origin()), rect.center()));
-        assert!(close(
-            t.to_screen(Point2::new(-10.0, 0.0)),
-            pos2(rect.left(), rect.center().y)
-        ));
+        assert!(close(t.to_screen(Point2::new(-10.0, 0.0)), pos2(rect.left(), rect.center().y)));
         assert!(rect.contains(t.to_screen(Point2::new(10.0, 7.0))));
     }
 

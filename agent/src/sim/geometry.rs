@@ -75,7 +75,8 @@ mod tests {
 
     #[test]
     fn ray_from_centre_crosses_circle_once_ahead() {
-        let circle = LineFeature::Arc { centre: Point2::origin(), radius: 2.0, start: 0.0, sweep: std::f64::consts::TAU };
+        let circle =
+            LineFeature::Arc { centre: Point2::origin(), radius: 2.0, start: 0.0, sweep: std::f64::consts::TAU };
         let mut hits = vec![];
         ray_feature_hits(Point2::origin(), Vec2::from_angle(1.0), &circle, &mut hits);
         assert_eq!(hits.len(), 1);
@@ -84,7 +85,8 @@ mod tests {
 
     #[test]
     fn quarter_arc_only_hit_within_sweep() {
-        let arc = LineFeature::Arc { centre: Point2::origin(), radius: 1.0, start: 0.0, sweep: std::f64::consts::FRAC_PI_2 };
+        let arc =
+            LineFeature::Arc { centre: Point2::origin(), radius: 1.0, start: 0.0, sweep: std::f64::consts::FRAC_PI_2 };
         let mut hits = vec![];
         ray_feature_hits(Point2::origin(), Vec2::from_angle(2.0), &arc, &mut hits);
         assert!(hits.is_empty());

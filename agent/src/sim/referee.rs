@@ -42,7 +42,12 @@ impl Referee {
     /// A referee about to call the opening kick-off for the home team.
     pub fn new(params: RefereeParams) -> Self {
         let restart = Restart { set_piece: SetPiece::KickOff, kicker: Some(HOME_TEAM), ball_at: Point2::origin() };
-        Referee { state: State::Prepare { until: params.prepare_time, restart }, params, score_cyan: 0, score_magenta: 0 }
+        Referee {
+            state: State::Prepare { until: params.prepare_time, restart },
+            params,
+            score_cyan: 0,
+            score_magenta: 0,
+        }
     }
 
     pub fn signal(&self) -> RefereeSignal {
@@ -61,7 +66,14 @@ impl Referee {
     }
 
     /// Judges one step. `last_touch_time` is when any robot last touched the ball.
-    pub fn update(&mut self, now: f64, event: Option<BallEvent>, last_touch_time: f64, profile: &LeagueProfile, ball: &mut SimBall) {
+    pub fn update(
+        &mut self,
+        now: f64,
+        event: Option<BallEvent>,
+        last_touch_time: f64,
+        profile: &LeagueProfile,
+        ball: &mut SimBall,
+    ) {
         match self.state {
             State::Stop { until, next } => {
                 if now >= until {
@@ -118,7 +130,11 @@ impl Referee {
                 let hl = profile.half_length() - inset;
                 let hw = profile.half_width() - inset;
                 let ball_at = Point2::new(at.x.clamp(-hl, hl), at.y.clamp(-hw, hw));
-                Restart { set_piece: if kicker.is_some() { SetPiece::ThrowIn } else { SetPiece::DropBall }, kicker, ball_at }
+                Restart {
+                    set_piece: if kicker.is_some() { SetPiece::ThrowIn } else { SetPiece::DropBall },
+                    kicker,
+                    ball_at,
+                }
             }
         }
     }

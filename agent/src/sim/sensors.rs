@@ -64,7 +64,9 @@ pub fn sense(sim: &mut Simulator, i: usize) -> SensorFrame {
     if distance <= vision.ball_max_range && (held_here || distance > robot_radius) {
         let dir = to_ball.normalized();
         let occluded = !held_here
-            && others.iter().any(|c| ray_enters_circle(origin, dir, *c, robot_radius).is_some_and(|t| t < distance - ball_radius));
+            && others
+                .iter()
+                .any(|c| ray_enters_circle(origin, dir, *c, robot_radius).is_some_and(|t| t < distance - ball_radius));
         if !occluded && rng.chance(vision.ball_detection_probability) {
             let sigma = vision.sigma(distance);
             let rel = me.pose.to_robot(ball.position);

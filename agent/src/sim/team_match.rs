@@ -46,8 +46,14 @@ pub struct TeamMatch {
 impl TeamMatch {
     pub fn new(profile: Arc<LeagueProfile>, sim_params: SimParams, agent_params: AgentParams, seed: u64) -> Self {
         let sim = Simulator::new(profile.clone(), sim_params, seed);
-        let config = RobotConfig { team: HOME_TEAM, goal: GoalColour::Yellow, running: agent_params.team.start_running, forced_role: None };
-        let agents = (1..=profile.team_size).map(|id| Agent::new(id, profile.clone(), agent_params.clone(), config)).collect();
+        let config = RobotConfig {
+            team: HOME_TEAM,
+            goal: GoalColour::Yellow,
+            running: agent_params.team.start_running,
+            forced_role: None,
+        };
+        let agents =
+            (1..=profile.team_size).map(|id| Agent::new(id, profile.clone(), agent_params.clone(), config)).collect();
         TeamMatch { sim, agents, inbox: Vec::new(), accuracy: AccuracyLog::default(), shared: Vec::new() }
     }
 
@@ -65,7 +71,8 @@ impl TeamMatch {
         for agent in &mut self.agents {
             let Some(frame) = self.sim.sense(HOME_TEAM, agent.id()) else { continue };
             let mates = &self.inbox;
-            let out = timer.time_cycle(|| agent.cycle(CycleInput { time: frame.time, sensors: &frame, team_mates: mates }));
+            let out =
+                timer.time_cycle(|| agent.cycle(CycleInput { time: frame.time, sensors: &frame, team_mates: mates }));
             self.sim.command(HOME_TEAM, agent.id(), out.command);
             if let Some(truth) = self.sim.truth().robot(HOME_TEAM, agent.id()) {
                 let me = agent.world().me.pose;
@@ -129,9 +136,17 @@ mod tests {
     #[test]
     fn the_team_moves_and_the_ball_is_played() {
         let m = run(3, 30.0);
-        let moved = m.sim.robots().iter().filter(|r| r.team == HOME_TEAM).any(|r| r.velocity.norm() > 0.1 || r.pose.position.x > -3.0);
+        let moved = m
+            .sim
+            .robots()
+            .iter()
+            .filter(|r| r.team == HOME_TEAM)
+            .any(|r| r.velocity.norm() > 0.1 || r.pose.position.x > -3.0);
         assert!(moved);
-        assert!(m.sim.ball().position.distance(crate::frames::Point2::origin()) > 0.5 || m.sim.referee_signal().score_cyan > 0);
+        assert!(
+            m.sim.ball().position.distance(crate::frames::Point2::origin()) > 0.5
+                || m.sim.referee_signal().score_cyan > 0
+        );
     }
 
     #[test]

@@ -14,6 +14,9 @@ use crate::messages::{ActuatorCommand, RefereeSignal, SensorFrame};
 use crate::worldstate::{RobotId, TeamColour};
 use std::sync::Arc;
 
+/// A kicked ball starts this far clear of the grabber, m, so it is not caught again.
+const KICK_CLEARANCE: f64 = 0.02;
+
 /// The team whose field frame is the world frame: it defends the −x goal.
 pub const HOME_TEAM: TeamColour = TeamColour::Cyan;
 pub const AWAY_TEAM: TeamColour = TeamColour::Magenta;
@@ -67,7 +70,6 @@ pub struct Simulator {
     /// Robot pairs touching in the last step, to count new contacts only.
     contacts: Vec<bool>,
     collisions: u64,
-    rng: SimRng,
 }
 
 impl Simulator {
@@ -111,7 +113,6 @@ impl Simulator {
             opponents,
             contacts: vec![false; pairs],
             collisions: 0,
-            rng,
         }
     }
 
@@ -144,7 +145,7 @@ impl Simulator {
     /// Whether a sensor frame is due after the step just taken.
     pub fn frame_due(&self) -> bool {
         let per_frame = (self.params.frame_period / self.params.physics_dt).round().max(1.0) as u64;
-        self.steps % per_frame == 0
+        self.steps.is_multiple_of(per_frame)
     }
 
     /// Delivers an actuator command to a body; it holds until replaced or
@@ -207,7 +208,6 @@ impl Simulator {
         if self.referee.signal().phase != crate::messages::RefereePhase::Play {
             self.ball.held_by = None;
         }
-        let _ = &mut self.rng;
     }
 
     fn move_robot(&mut self, i: usize, dt: f64) {
@@ -229,7 +229,8 @@ impl Simulator {
         let dv = (wanted - r.velocity).clamped(limits.max_acceleration * dt);
         r.velocity += dv;
         let wanted_omega = r.command.velocity.omega.clamp(-limits.max_angular_speed, limits.max_angular_speed);
-        let dw = (wanted_omega - r.omega).clamp(-limits.max_angular_acceleration * dt, limits.max_angular_acceleration * dt);
+        let dw =
+            (wanted_omega - r.omega).clamp(-limits.max_angular_acceleration * dt, limits.max_angular_acceleration * dt);
         r.omega += dw;
         let before = r.pose;
         let mut p = r.pose.position + r.velocity * dt;
@@ -293,7 +294,7 @@ impl Simulator {
                 if kick > 0.0 {
                     let speed = kick.min(self.params.body.max_kick_speed);
                     self.ball.velocity = r.velocity + front * speed;
-                    self.ball.position = self.ball.position + front * 0.02;
+                    self.ball.position += front * KICK_CLEARANCE;
                     self.ball.held_by = None;
                     self.robots[h].command.kick_speed = 0.0;
                 }
@@ -323,7 +324,10 @@ impl Simulator {
             let in_mouth = wrap_angle(normal.angle() - r.pose.heading).abs() <= self.params.body.grabber_half_angle;
             self.ball.last_touch = Some(r.team);
             self.ball.last_touch_time = self.time;
-            if in_mouth && (r.command.dribbler || r.command.kick_speed > 0.0) && relative.norm() <= self.params.body.capture_speed {
+            if in_mouth
+                && (r.command.dribbler || r.command.kick_speed > 0.0)
+                && relative.norm() <= self.params.body.capture_speed
+            {
                 self.ball.held_by = Some(i);
                 self.ball.velocity = r.velocity;
                 return;

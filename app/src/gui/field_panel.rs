@@ -23,18 +23,10 @@ impl Panel for FieldPanel {
             .values()
             .map(|e| SceneRobot {
                 state: &e.shared,
-                stale: TeamRow {
-                    state: &e.shared,
-                    staleness_ms: e.staleness_ms,
-                }
-                .is_stale(),
+                stale: TeamRow { state: &e.shared, staleness_ms: e.staleness_ms }.is_stale(),
             })
             .collect();
-        let scene = FieldScene {
-            league: &view.league,
-            robots,
-            truth: view.truth.as_ref(),
-        };
+        let scene = FieldScene { league: &view.league, robots, truth: view.truth.as_ref() };
         FieldView::new(&scene, self.layers).show(ui, &mut self.view);
     }
 }

@@ -42,8 +42,7 @@ pub struct Basestation {
 impl Basestation {
     /// Top bar, team table at the bottom, field view in the rest.
     pub fn show(&mut self, ui: &mut egui::Ui, view: &StationView) {
-        egui::Panel::top("basestation_top_bar")
-            .show(ui, |ui| top_bar::show(ui, &mut self.field.layers, view));
+        egui::Panel::top("basestation_top_bar").show(ui, |ui| top_bar::show(ui, &mut self.field.layers, view));
         egui::Panel::bottom("basestation_team")
             .resizable(true)
             .default_size(TEAM_PANEL_DEFAULT_HEIGHT)
@@ -65,10 +64,7 @@ pub struct BasestationApp {
 
 impl BasestationApp {
     pub fn new(source: Box<dyn ViewSource>) -> Self {
-        Self {
-            source,
-            station: Basestation::default(),
-        }
+        Self { source, station: Basestation::default() }
     }
 }
 
@@ -85,15 +81,9 @@ impl eframe::App for BasestationApp {
 pub fn run_gui(source: Box<dyn ViewSource>) -> anyhow::Result<()> {
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
-        viewport: egui::ViewportBuilder::default()
-            .with_title(APP_NAME)
-            .with_inner_size(WINDOW_SIZE),
+        viewport: egui::ViewportBuilder::default().with_title(APP_NAME).with_inner_size(WINDOW_SIZE),
         ..Default::default()
     };
-    eframe::run_native(
-        APP_NAME,
-        options,
-        Box::new(|_cc| Ok(Box::new(BasestationApp::new(source)))),
-    )
-    .map_err(|e| anyhow::anyhow!("the basestation window failed: {e}"))
+    eframe::run_native(APP_NAME, options, Box::new(|_cc| Ok(Box::new(BasestationApp::new(source)))))
+        .map_err(|e| anyhow::anyhow!("the basestation window failed: {e}"))
 }

@@ -13,14 +13,8 @@ impl Panel for TeamTablePanel {
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, view: &StationView) {
-        let rows: Vec<TeamRow<'_>> = view
-            .robots
-            .values()
-            .map(|e| TeamRow {
-                state: &e.shared,
-                staleness_ms: e.staleness_ms,
-            })
-            .collect();
+        let rows: Vec<TeamRow<'_>> =
+            view.robots.values().map(|e| TeamRow { state: &e.shared, staleness_ms: e.staleness_ms }).collect();
         egui::ScrollArea::vertical().show(ui, |ui| TeamTable::new(&rows).show(ui));
     }
 }

@@ -12,10 +12,7 @@ pub(super) fn show(ui: &mut egui::Ui, layers: &mut FieldLayers, view: &StationVi
         ui.checkbox(&mut layers.labels, "Labels");
         ui.checkbox(&mut layers.ball, "Ball");
         ui.checkbox(&mut layers.obstacles, "Obstacles");
-        ui.add_enabled(
-            view.truth.is_some(),
-            egui::Checkbox::new(&mut layers.ground_truth, "Ground truth"),
-        );
+        ui.add_enabled(view.truth.is_some(), egui::Checkbox::new(&mut layers.ground_truth, "Ground truth"));
         ui.separator();
         match &view.referee {
             Some(signal) => ui.label(referee_text(signal)),
@@ -37,10 +34,7 @@ pub(super) fn show(ui: &mut egui::Ui, layers: &mut FieldLayers, view: &StationVi
 /// "Cyan 1 : 0 Magenta · Play · KickOff (Cyan)".
 pub(super) fn referee_text(s: &RefereeSignal) -> String {
     let kicker = s.kicker.map_or_else(String::new, |k| format!(" ({k:?})"));
-    format!(
-        "Cyan {} : {} Magenta · {:?} · {:?}{kicker}",
-        s.score_cyan, s.score_magenta, s.phase, s.set_piece
-    )
+    format!("Cyan {} : {} Magenta · {:?} · {:?}{kicker}", s.score_cyan, s.score_magenta, s.phase, s.set_piece)
 }
 
 #[cfg(test)]
@@ -58,9 +52,6 @@ mod tests {
             score_cyan: 1,
             score_magenta: 0,
         };
-        assert_eq!(
-            referee_text(&s),
-            "Cyan 1 : 0 Magenta · Play · KickOff (Cyan)"
-        );
+        assert_eq!(referee_text(&s), "Cyan 1 : 0 Magenta · Play · KickOff (Cyan)");
     }
 }
