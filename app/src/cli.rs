@@ -12,7 +12,7 @@ use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
-use touchline_agent::agent::{Agent, RobotConfig};
+use touchline_agent::agent::Agent;
 use touchline_agent::sim::Simulator;
 use touchline_net::team::TeamSocket;
 
@@ -173,7 +173,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 .and_then(|mut station| station.poll(PROBE_FOR_ROBOTS).then_some(station));
             let source: Box<dyn ViewSource> = match live {
                 Some(station) => Box::new(LiveStation { station }),
-                None => Box::new(EmbeddedMatch::start(&setup, 1)?),
+                None => {
+                    setup.check_simulated_team()?;
+                    Box::new(EmbeddedMatch::start(&setup, 1)?)
+                }
             };
             run_gui(source)?;
         }
@@ -206,13 +209,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 .map_err(|e| anyhow::anyhow!("cannot listen on {}: {e}", setup.team.robot_addr(robot)))?;
             let mut peers = vec![setup.team.network.station];
             peers.extend(setup.team.robots.iter().filter(|&&r| r != robot).map(|&r| setup.team.robot_addr(r)));
-            let config = RobotConfig {
-                team: setup.team.team,
-                goal: setup.team.goal,
-                running: setup.agent.team.start_running,
-                forced_role: None,
-            };
-            let agent = Agent::new(robot, setup.profile.clone(), setup.agent.clone(), config);
+            let agent = Agent::new(robot, setup.profile.clone(), setup.agent.clone(), setup.robot_config());
             let report = run_agent(
                 agent,
                 &setup.team.domain,
@@ -224,6 +221,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
         }
         Some(Command::Sim { seconds: s, seed, json }) => {
+            setup.check_simulated_team()?;
             let sim = Simulator::new(setup.profile.clone(), setup.sim.clone(), seed);
             let report = run_sim(
                 sim,
@@ -255,6 +253,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         Some(Command::Render { panel: PanelArg::Basestation, out, warmup, width, height, seed }) => {
             let wait = seconds(Some(warmup))?.unwrap_or_default();
+            setup.check_simulated_team()?;
             let mut source = EmbeddedMatch::start(&setup, seed)?;
             // Keep taking the team's datagrams while the match warms up, as the
             // GUI does every frame; a full socket buffer would keep only old ones.

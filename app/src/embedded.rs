@@ -12,7 +12,7 @@ use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
-use touchline_agent::agent::{Agent, RobotConfig};
+use touchline_agent::agent::Agent;
 use touchline_agent::sim::Simulator;
 use touchline_net::team::TeamSocket;
 
@@ -60,13 +60,7 @@ impl EmbeddedMatch {
         for (id, socket, own) in sockets {
             let mut peers = vec![station_addr];
             peers.extend(addrs.iter().copied().filter(|a| *a != own));
-            let config = RobotConfig {
-                team: setup.team.team,
-                goal: setup.team.goal,
-                running: setup.agent.team.start_running,
-                forced_role: None,
-            };
-            let agent = Agent::new(id, setup.profile.clone(), setup.agent.clone(), config);
+            let agent = Agent::new(id, setup.profile.clone(), setup.agent.clone(), setup.robot_config());
             let (domain, when) = (domain.clone(), when.clone());
             threads.push(std::thread::Builder::new().name(format!("agent-{id}")).spawn(move || {
                 if let Err(e) = run_agent(agent, &domain, TeamLinks { socket, peers }, when) {

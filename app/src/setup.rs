@@ -5,6 +5,7 @@ use serde::Deserialize;
 use std::net::{IpAddr, SocketAddr};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+use touchline_agent::agent::RobotConfig;
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
 use touchline_agent::league::LeagueProfile;
 use touchline_agent::params::AgentParams;
@@ -99,6 +100,28 @@ impl Setup {
             agent: AgentParams::from_toml(&agent_text, &agent_name)?,
             sim: SimParams::from_toml(&sim_text, &sim_name)?,
         })
+    }
+}
+
+impl Setup {
+    /// The simulator's world frame is the field frame of the cyan team that
+    /// defends the yellow goal; a simulated team must be that team.
+    pub fn check_simulated_team(&self) -> Result<(), SetupError> {
+        if self.team.team != TeamColour::Cyan || self.team.goal != GoalColour::Yellow {
+            return Err(invalid("team set-up", "the simulator hosts the cyan team defending the yellow goal; set team = \"cyan\" and goal = \"yellow\"").into());
+        }
+        Ok(())
+    }
+
+    /// How an agent of this team starts: the team's colours, and switched on
+    /// as the agent file says.
+    pub fn robot_config(&self) -> RobotConfig {
+        RobotConfig {
+            team: self.team.team,
+            goal: self.team.goal,
+            running: self.agent.team.start_running,
+            forced_role: None,
+        }
     }
 }
 
