@@ -116,3 +116,25 @@ fn unknown_subcommand_is_a_usage_error() {
     let out = Command::new(BIN).arg("frobnicate").output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// A robot's processes run until they are told to stop: SIGTERM (what
+/// `kill` and process supervisors send) ends them cleanly, with their
+/// shared-memory services removed.
+#[test]
+fn sigterm_stops_sim_and_agent_cleanly() {
+    let scratch = Scratch::new("sigterm", 25000);
+    let sim = scratch.spawn(&["sim", "--json"]);
+    let agent = scratch.spawn(&["agent", "--robot", "1", "--json"]);
+    std::thread::sleep(Duration::from_millis(1500));
+    for child in [&sim, &agent] {
+        let status = Command::new("kill").arg("-TERM").arg(child.id().to_string()).status().unwrap();
+        assert!(status.success());
+    }
+    let agent_report = finish(agent, "agent");
+    let sim_report = finish(sim, "sim");
+    assert_eq!(agent_report["interrupted"], true, "{agent_report}");
+    assert_eq!(sim_report["interrupted"], true, "{sim_report}");
+    assert!(agent_report["cycles"].as_u64().unwrap() > 0, "{agent_report}");
+    let leftovers = touchline_net::rtdb::leftover_service_files(&scratch.domain);
+    assert!(leftovers.is_empty(), "iceoryx2 files left behind: {leftovers:?}");
+}

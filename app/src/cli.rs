@@ -168,9 +168,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         None => {
             // Robots already talking on the team port: be their station.
-            let live = Station::bind(setup.team.network.station, setup.profile.clone())
-                .ok()
-                .and_then(|mut station| station.poll(PROBE_FOR_ROBOTS).then_some(station));
+            let live = Station::listen_for_team(setup.team.network.station, setup.profile.clone(), PROBE_FOR_ROBOTS);
             let source: Box<dyn ViewSource> = match live {
                 Some(station) => Box::new(LiveStation { station }),
                 None => {

@@ -44,6 +44,14 @@ impl Station {
         Ok(Self::new(TeamSocket::bind(addr)?, league))
     }
 
+    /// A station on `addr` if some robot talks to it within `wait`: how the
+    /// GUI decides between a live team and its own embedded match. `None`
+    /// when nobody talks, or the port is taken.
+    pub fn listen_for_team(addr: SocketAddr, league: Arc<LeagueProfile>, wait: Duration) -> Option<Station> {
+        let mut station = Station::bind(addr, league).ok()?;
+        station.poll(wait).then_some(station)
+    }
+
     pub fn local_addr(&self) -> std::io::Result<SocketAddr> {
         self.socket.local_addr()
     }
@@ -185,10 +193,43 @@ mod tests {
     use super::*;
     use touchline_agent::worldstate::SharedState;
 
+    fn league() -> Arc<LeagueProfile> {
+        crate::setup::Setup::load(None).unwrap().profile
+    }
+
+    /// A loopback address nobody listens on right now.
+    fn free_addr() -> SocketAddr {
+        TeamSocket::bind("127.0.0.1:0".parse().unwrap()).unwrap().local_addr().unwrap()
+    }
+
+    #[test]
+    fn a_talking_robot_makes_the_station_live() {
+        let addr = free_addr();
+        let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let robot = {
+            let stop = stop.clone();
+            std::thread::spawn(move || {
+                let mut socket = TeamSocket::bind("127.0.0.1:0".parse().unwrap()).unwrap();
+                while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    socket.send_shared(&SharedState::default(), &[addr]).unwrap();
+                    std::thread::sleep(Duration::from_millis(20));
+                }
+            })
+        };
+        let live = Station::listen_for_team(addr, league(), Duration::from_secs(2));
+        stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        robot.join().unwrap();
+        assert!(live.is_some());
+    }
+
+    #[test]
+    fn silence_means_no_live_team() {
+        assert!(Station::listen_for_team(free_addr(), league(), Duration::from_millis(200)).is_none());
+    }
+
     #[test]
     fn counts_robots_messages_and_garbage() {
-        let league = Arc::new(crate::setup::Setup::load(None).unwrap().profile.as_ref().clone());
-        let mut station = Station::bind("127.0.0.1:0".parse().unwrap(), league).unwrap();
+        let mut station = Station::bind("127.0.0.1:0".parse().unwrap(), league()).unwrap();
         let to = station.local_addr().unwrap();
         let mut robot = TeamSocket::bind("127.0.0.1:0".parse().unwrap()).unwrap();
         for id in [2u8, 3] {
