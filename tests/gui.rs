@@ -64,7 +64,7 @@ impl DemoSource {
                     goal: GoalColour::Yellow,
                     pose,
                     battery,
-                    localization_quality: 0.9,
+                    localization_quality: if id == 4 { 0.3 } else { 0.9 },
                     ..Default::default()
                 },
                 ball: BallRecord { position: ball, relative, velocity: ball_velocity, visible: true, engaged: false },

@@ -1,5 +1,6 @@
-//! The team table: one row per robot with its role, behaviour, pose, battery
-//! and how long ago the station last heard from it.
+//! The team table: one row per robot with its role, behaviour, pose, how
+//! well its pose fits the field lines, battery and how long ago the station
+//! last heard from it.
 
 use egui::{Color32, RichText, Ui};
 use touchline_agent::worldstate::SharedState;
@@ -27,7 +28,7 @@ pub fn robot_label(id: u8) -> String {
     format!("Robot {id}")
 }
 
-const HEADERS: [&str; 8] = ["Robot", "Role", "Behaviour", "x m", "y m", "Heading °", "Battery", "Age ms"];
+const HEADERS: [&str; 9] = ["Robot", "Role", "Behaviour", "x m", "y m", "Heading °", "Loc fit", "Battery", "Age ms"];
 
 /// Colours of the table.
 #[derive(Clone, Debug)]
@@ -36,6 +37,9 @@ pub struct TeamTableStyle {
     /// Battery below this fraction is shown in `low_battery`.
     pub low_battery_below: f32,
     pub low_battery: Color32,
+    /// Localization fit below this fraction is shown in `poor_localization`.
+    pub poor_localization_below: f32,
+    pub poor_localization: Color32,
 }
 
 impl Default for TeamTableStyle {
@@ -44,6 +48,8 @@ impl Default for TeamTableStyle {
             stale: Color32::from_rgb(230, 50, 50),
             low_battery_below: 0.2,
             low_battery: Color32::from_rgb(230, 150, 30),
+            poor_localization_below: 0.5,
+            poor_localization: Color32::from_rgb(230, 150, 30),
         }
     }
 }
@@ -89,6 +95,12 @@ impl<'a> TeamTable<'a> {
         ui.monospace(format!("{:6.2}", r.pose.position.x));
         ui.monospace(format!("{:6.2}", r.pose.position.y));
         ui.monospace(format!("{:4.0}", r.pose.heading.to_degrees()));
+        let fit = RichText::new(format!("{:3.0} %", r.localization_quality * 100.0)).monospace();
+        ui.label(if r.localization_quality < self.style.poor_localization_below {
+            fit.color(self.style.poor_localization)
+        } else {
+            fit
+        });
         let battery = RichText::new(format!("{:3.0} %", r.battery * 100.0)).monospace();
         ui.label(if r.battery < self.style.low_battery_below {
             battery.color(self.style.low_battery)
