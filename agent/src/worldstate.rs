@@ -163,6 +163,13 @@ pub struct TeamMate {
     pub received_at: f64,
 }
 
+/// Keeps only the newest shared state of each team mate in `inbox`.
+pub fn record_team_mate(inbox: &mut Vec<TeamMate>, shared: SharedState, received_at: f64) {
+    let id = shared.robot.id;
+    inbox.retain(|m| m.shared.robot.id != id);
+    inbox.push(TeamMate { shared, received_at });
+}
+
 /// What one robot shares with its team and the basestation each period.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SharedState {

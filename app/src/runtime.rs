@@ -11,7 +11,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use touchline_agent::agent::{Agent, CycleInput};
 use touchline_agent::sim::{GroundTruth, HOME_TEAM, Simulator};
-use touchline_agent::worldstate::{RobotId, TeamMate};
+use touchline_agent::worldstate::{RobotId, TeamMate, record_team_mate};
 use touchline_net::rtdb::{AgentLink, BodyLink, RtdbError};
 use touchline_net::team::TeamSocket;
 
@@ -158,8 +158,7 @@ pub fn run_agent(
             if mate == id {
                 continue;
             }
-            inbox.retain(|m| m.shared.robot.id != mate);
-            inbox.push(TeamMate { shared: r.state, received_at: agent_time });
+            record_team_mate(&mut inbox, r.state, agent_time);
         }
         if let Some(frame) = link.latest_sensors()? {
             let now = Instant::now();

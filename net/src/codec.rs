@@ -447,69 +447,34 @@ fn robot_flags_code(f: RobotFlags) -> u8 {
 }
 
 // Enum codes are spelled out rather than taken from declaration order, so
-// that reordering an agent enum cannot silently change the wire format.
-fn team_code(t: TeamColour) -> u8 {
-    match t {
-        TeamColour::Cyan => 0,
-        TeamColour::Magenta => 1,
-    }
+// that reordering an agent enum cannot silently change the wire format. One
+// table per enum gives both directions.
+macro_rules! wire_codes {
+    ($ty:ident, $to:ident, $from:ident, { $($variant:ident = $code:literal),+ $(,)? }) => {
+        fn $to(v: $ty) -> u8 {
+            match v {
+                $($ty::$variant => $code,)+
+            }
+        }
+        fn $from(c: u8) -> Option<$ty> {
+            match c {
+                $($code => Some($ty::$variant),)+
+                _ => None,
+            }
+        }
+    };
 }
-fn team_from_code(c: u8) -> Option<TeamColour> {
-    match c {
-        0 => Some(TeamColour::Cyan),
-        1 => Some(TeamColour::Magenta),
-        _ => None,
-    }
-}
+wire_codes!(TeamColour, team_code, team_from_code, { Cyan = 0, Magenta = 1 });
+wire_codes!(GoalColour, goal_code, goal_from_code, { Yellow = 0, Blue = 1 });
+wire_codes!(RefereePhase, phase_code, phase_from_code, { Stop = 0, Prepare = 1, Play = 2 });
+wire_codes!(SetPiece, set_piece_code, set_piece_from_code, { KickOff = 0, ThrowIn = 1, DropBall = 2 });
+
 /// Kicker codes are the team codes shifted by one, leaving 0 for "none".
 fn kicker_code(t: TeamColour) -> u8 {
     team_code(t) + 1
 }
 fn kicker_from_code(c: u8) -> Option<TeamColour> {
     c.checked_sub(1).and_then(team_from_code)
-}
-fn goal_code(g: GoalColour) -> u8 {
-    match g {
-        GoalColour::Yellow => 0,
-        GoalColour::Blue => 1,
-    }
-}
-fn goal_from_code(c: u8) -> Option<GoalColour> {
-    match c {
-        0 => Some(GoalColour::Yellow),
-        1 => Some(GoalColour::Blue),
-        _ => None,
-    }
-}
-fn phase_code(p: RefereePhase) -> u8 {
-    match p {
-        RefereePhase::Stop => 0,
-        RefereePhase::Prepare => 1,
-        RefereePhase::Play => 2,
-    }
-}
-fn phase_from_code(c: u8) -> Option<RefereePhase> {
-    match c {
-        0 => Some(RefereePhase::Stop),
-        1 => Some(RefereePhase::Prepare),
-        2 => Some(RefereePhase::Play),
-        _ => None,
-    }
-}
-fn set_piece_code(s: SetPiece) -> u8 {
-    match s {
-        SetPiece::KickOff => 0,
-        SetPiece::ThrowIn => 1,
-        SetPiece::DropBall => 2,
-    }
-}
-fn set_piece_from_code(c: u8) -> Option<SetPiece> {
-    match c {
-        0 => Some(SetPiece::KickOff),
-        1 => Some(SetPiece::ThrowIn),
-        2 => Some(SetPiece::DropBall),
-        _ => None,
-    }
 }
 
 struct Writer {

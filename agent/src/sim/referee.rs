@@ -89,24 +89,17 @@ impl Referee {
                     self.state = State::Play { restart, since: now };
                 }
             }
-            State::Play { .. } => {
+            State::Play { since, .. } => {
                 if let Some(event) = event {
                     let next = self.judge(event, profile, ball.last_touch);
                     ball.velocity = Vec2::zero();
                     self.state = State::Stop { until: now + self.params.stop_time, next };
-                } else if now - last_touch_time.max(self.play_since()) > self.params.stuck_time {
+                } else if now - last_touch_time.max(since) > self.params.stuck_time {
                     let at = ball.position;
                     let next = Restart { set_piece: SetPiece::DropBall, kicker: None, ball_at: at };
                     self.state = State::Stop { until: now + self.params.stop_time, next };
                 }
             }
-        }
-    }
-
-    fn play_since(&self) -> f64 {
-        match self.state {
-            State::Play { since, .. } => since,
-            _ => f64::NEG_INFINITY,
         }
     }
 

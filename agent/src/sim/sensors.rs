@@ -8,6 +8,9 @@ use super::world::Simulator;
 use crate::frames::{Point2, Robot, Vec2, wrap_angle};
 use crate::messages::SensorFrame;
 
+/// The barrier sees a ball this close beyond touching, m.
+const GAP_TOLERANCE: f64 = 0.02;
+
 /// The sensor frame of robot `i`, consuming its odometry since the last one.
 pub fn sense(sim: &mut Simulator, i: usize) -> SensorFrame {
     let odometry = sim.take_odometry(i);
@@ -90,7 +93,7 @@ pub fn sense(sim: &mut Simulator, i: usize) -> SensorFrame {
     let in_gap = held_here || {
         let rel = me.pose.to_robot(ball.position);
         let contact = robot_radius + ball_radius;
-        rel.coords().norm() <= contact + 0.02 && rel.y.atan2(rel.x).abs() <= grabber_half_angle
+        rel.coords().norm() <= contact + GAP_TOLERANCE && rel.y.atan2(rel.x).abs() <= grabber_half_angle
     };
     SensorFrame {
         robot: me.id,

@@ -8,7 +8,7 @@ use crate::agent::{Agent, CycleInput, RobotConfig};
 use crate::frames::wrap_angle;
 use crate::league::LeagueProfile;
 use crate::params::AgentParams;
-use crate::worldstate::{GoalColour, SharedState, TeamMate};
+use crate::worldstate::{GoalColour, SharedState, TeamMate, record_team_mate};
 use std::sync::Arc;
 
 /// Wraps each agent cycle, so a caller with a clock can time it; the agent
@@ -39,8 +39,6 @@ pub struct TeamMatch {
     agents: Vec<Agent>,
     inbox: Vec<TeamMate>,
     pub accuracy: AccuracyLog,
-    /// Latest shared state of each home robot.
-    pub shared: Vec<SharedState>,
 }
 
 impl TeamMatch {
@@ -54,7 +52,7 @@ impl TeamMatch {
         };
         let agents =
             (1..=profile.team_size).map(|id| Agent::new(id, profile.clone(), agent_params.clone(), config)).collect();
-        TeamMatch { sim, agents, inbox: Vec::new(), accuracy: AccuracyLog::default(), shared: Vec::new() }
+        TeamMatch { sim, agents, inbox: Vec::new(), accuracy: AccuracyLog::default() }
     }
 
     pub fn agents(&self) -> &[Agent] {
@@ -89,13 +87,15 @@ impl TeamMatch {
         }
         let now = self.sim.time();
         for share in outgoing {
-            let id = share.robot.id;
-            self.inbox.retain(|m| m.shared.robot.id != id);
-            self.inbox.push(TeamMate { shared: share.clone(), received_at: now });
-            self.shared.retain(|s| s.robot.id != id);
-            self.shared.push(share);
+            record_team_mate(&mut self.inbox, share, now);
         }
-        self.shared.sort_by_key(|s| s.robot.id);
+    }
+
+    /// The latest shared state of each home robot, by number.
+    pub fn shared(&self) -> Vec<SharedState> {
+        let mut all: Vec<SharedState> = self.inbox.iter().map(|m| m.shared.clone()).collect();
+        all.sort_by_key(|s| s.robot.id);
+        all
     }
 }
 
@@ -130,7 +130,7 @@ mod tests {
         let m = run(2, 20.0);
         let err = median(&m.accuracy.loc_err_m).unwrap();
         assert!(err < 0.25, "median localization error {err} m");
-        assert!(!m.shared.is_empty());
+        assert!(!m.shared().is_empty());
     }
 
     #[test]
@@ -154,6 +154,6 @@ mod tests {
         let a = run(11, 10.0);
         let b = run(11, 10.0);
         assert_eq!(a.sim.truth(), b.sim.truth());
-        assert_eq!(a.shared, b.shared);
+        assert_eq!(a.shared(), b.shared());
     }
 }
