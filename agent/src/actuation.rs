@@ -31,6 +31,7 @@ pub fn actuate(
         },
         kick_speed: motion.kick_speed.clamp(0.0, kick_limit) as f32,
         dribbler: motion.dribbler,
+        ..Default::default()
     }
 }
 

@@ -185,6 +185,49 @@ impl<F: Frame> Neg for Vec2<F> {
         Self::new(-self.x, -self.y)
     }
 }
+/// A position in frame `F` with a height above the ground, in metres: a
+/// flying ball (§4.3.3).
+#[derive(Clone, Copy, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub struct Point3<F: Frame> {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    #[serde(skip)]
+    frame: PhantomData<F>,
+}
+
+impl<F: Frame> Point3<F> {
+    pub const fn new(x: f64, y: f64, z: f64) -> Self {
+        Self { x, y, z, frame: PhantomData }
+    }
+    /// The point straight below, on the ground.
+    pub fn ground(self) -> Point2<F> {
+        Point2::new(self.x, self.y)
+    }
+    pub fn distance(self, other: Self) -> f64 {
+        ((self.x - other.x).powi(2) + (self.y - other.y).powi(2) + (self.z - other.z).powi(2)).sqrt()
+    }
+    pub fn is_finite(self) -> bool {
+        self.x.is_finite() && self.y.is_finite() && self.z.is_finite()
+    }
+}
+
+impl<F: Frame> fmt::Debug for Point3<F> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Point3({}, {}, {})", self.x, self.y, self.z)
+    }
+}
+impl<F: Frame> PartialEq for Point3<F> {
+    fn eq(&self, o: &Self) -> bool {
+        self.x == o.x && self.y == o.y && self.z == o.z
+    }
+}
+impl<F: Frame> Default for Point3<F> {
+    fn default() -> Self {
+        Self::new(0.0, 0.0, 0.0)
+    }
+}
 
 /// Wraps an angle to (−π, π].
 pub fn wrap_angle(a: f64) -> f64 {
@@ -225,6 +268,16 @@ impl Pose2 {
     pub fn vec_to_robot(&self, v: Vec2<Field>) -> Vec2<Robot> {
         let r = v.rotated(-self.heading);
         Vec2::new(r.x, r.y)
+    }
+    /// A robot-relative 3D point in the field frame (heights are shared).
+    pub fn to_field3(&self, p: Point3<Robot>) -> Point3<Field> {
+        let g = self.to_field(p.ground());
+        Point3::new(g.x, g.y, p.z)
+    }
+    /// A field 3D point relative to this robot.
+    pub fn to_robot3(&self, p: Point3<Field>) -> Point3<Robot> {
+        let g = self.to_robot(p.ground());
+        Point3::new(g.x, g.y, p.z)
     }
     /// Applies a displacement measured in the robot frame (odometry).
     pub fn moved_by(&self, delta: Twist2) -> Pose2 {

@@ -1,7 +1,7 @@
 //! What crosses the body/agent boundary on one robot (the local RTDB):
 //! sensor frames up, actuator commands down.
 
-use crate::frames::{Point2, Robot, Twist2};
+use crate::frames::{Point2, Point3, Robot, Twist2};
 use crate::worldstate::{RobotId, TeamColour};
 use serde::{Deserialize, Serialize};
 
@@ -37,6 +37,17 @@ pub struct RefereeSignal {
     pub score_magenta: u8,
 }
 
+/// A ball blob in the goalkeeper's frontal perspective camera (§4.3.3.2):
+/// its centre and width in pixels.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FrontalBlob {
+    /// Column of the blob centre, pixels from the image's left edge.
+    pub u: f32,
+    /// Row of the blob centre, pixels from the image's top edge.
+    pub v: f32,
+    pub width: f32,
+}
+
 /// One sensor frame from the body (or simulator) to the agent.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SensorFrame {
@@ -50,9 +61,12 @@ pub struct SensorFrame {
     pub obstacle_points: Vec<Point2<Robot>>,
     /// Ball blobs, possibly including false positives.
     pub ball_candidates: Vec<Point2<Robot>>,
-    /// Heading sensor: angle of the robot's front from the direction of the
-    /// blue goal, rad.
+    /// Heading sensor (IMU yaw, calibrated against the compass): angle of
+    /// the robot's front from the direction of the blue goal, rad.
     pub heading: f64,
+    /// Raw electronic compass, same reference; disturbed by magnetic fields
+    /// around the field (§4.4.1).
+    pub compass: f64,
     /// Wheel odometry: displacement since the previous frame, robot frame.
     pub odometry: Twist2,
     /// Battery charge, 0..1.
@@ -60,6 +74,10 @@ pub struct SensorFrame {
     /// The ball-in-gap barrier of the grabber.
     pub ball_in_gap: bool,
     pub referee: RefereeSignal,
+    /// Goalkeeper only: ball blobs in the frontal camera image.
+    pub frontal_blobs: Vec<FrontalBlob>,
+    /// Goalkeeper only: flying balls found by the depth sensor, robot frame.
+    pub depth_balls: Vec<Point3<Robot>>,
 }
 
 /// One actuator command from the agent to the body.
@@ -74,4 +92,9 @@ pub struct ActuatorCommand {
     pub kick_speed: f32,
     /// Grabber rollers on.
     pub dribbler: bool,
+    /// Elevation of the kick, rad: 0 kicks along the ground, more lobs.
+    pub kick_elevation: f32,
+    /// The heading the localization believes, fed back to the IMU so it can
+    /// recalibrate (§4.4.1); `None` signals a discrepancy.
+    pub localization_heading: Option<f64>,
 }

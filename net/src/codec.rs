@@ -20,8 +20,8 @@
 //! the payload is consumed exactly, every enum code, every float's
 //! finiteness and every list's count, and it never panics.
 
-use touchline_agent::frames::{Point2, Pose2, Robot, Twist2, Vec2};
-use touchline_agent::messages::{ActuatorCommand, RefereePhase, RefereeSignal, SensorFrame, SetPiece};
+use touchline_agent::frames::{Point2, Point3, Pose2, Robot, Twist2, Vec2};
+use touchline_agent::messages::{ActuatorCommand, FrontalBlob, RefereePhase, RefereeSignal, SensorFrame, SetPiece};
 use touchline_agent::worldstate::{
     BallRecord, Behaviour, FieldVelocity, GoalColour, ObstacleRecord, RobotFlags, RobotRecord, Role, SharedState,
     TeamColour,
@@ -30,7 +30,7 @@ use touchline_agent::worldstate::{
 /// First four bytes of every datagram.
 pub const MAGIC: [u8; 4] = *b"TLNT";
 /// The format version this build writes and reads.
-pub const VERSION: u8 = 1;
+pub const VERSION: u8 = 2;
 /// Bytes before the payload.
 pub const HEADER_LEN: usize = 16;
 /// The largest datagram either side accepts: below a 1500-byte Ethernet MTU
@@ -40,11 +40,15 @@ pub const MAX_DATAGRAM: usize = 1400;
 /// At most this many obstacles travel in a shared state.
 pub const MAX_SHARED_OBSTACLES: usize = 16;
 /// At most this many line points travel in a sensor frame.
-pub const MAX_LINE_POINTS: usize = 120;
+pub const MAX_LINE_POINTS: usize = 104;
 /// At most this many obstacle border points travel in a sensor frame.
 pub const MAX_OBSTACLE_POINTS: usize = 32;
 /// At most this many ball candidates travel in a sensor frame.
 pub const MAX_BALL_CANDIDATES: usize = 12;
+/// At most this many frontal-camera ball blobs travel in a sensor frame.
+pub const MAX_FRONTAL_BLOBS: usize = 4;
+/// At most this many depth-sensor balls travel in a sensor frame.
+pub const MAX_DEPTH_BALLS: usize = 4;
 
 const MAGIC_RANGE: std::ops::Range<usize> = 0..4;
 const VERSION_OFFSET: usize = 4;
@@ -68,12 +72,13 @@ const MAX_SHARED_STATE_PAYLOAD: usize =
     ROBOT_RECORD_LEN + BALL_RECORD_LEN + F64 + U32 + U8 + MAX_SHARED_OBSTACLES * OBSTACLE_LEN;
 /// phase, set piece, kicker, two scores.
 const REFEREE_LEN: usize = 5 * U8;
-/// robot, team, time, heading, odometry (3), battery, flags, referee, three counts.
-const SENSOR_FIXED_LEN: usize = 2 * U8 + F64 + F32 + 3 * F32 + F32 + U8 + REFEREE_LEN + 3 * U8;
-const MAX_SENSOR_FRAME_PAYLOAD: usize =
-    SENSOR_FIXED_LEN + (MAX_LINE_POINTS + MAX_OBSTACLE_POINTS + MAX_BALL_CANDIDATES) * POINT_F32;
-/// robot, frame time, velocity (3), kick speed, flags.
-const ACTUATOR_COMMAND_PAYLOAD: usize = U8 + F64 + 3 * F32 + F32 + U8;
+/// robot, team, time, heading, compass, odometry (3), battery, flags, referee, five counts.
+const SENSOR_FIXED_LEN: usize = 2 * U8 + F64 + 2 * F32 + 3 * F32 + F32 + U8 + REFEREE_LEN + 5 * U8;
+const MAX_SENSOR_FRAME_PAYLOAD: usize = SENSOR_FIXED_LEN
+    + (MAX_LINE_POINTS + MAX_OBSTACLE_POINTS + MAX_BALL_CANDIDATES) * POINT_F32
+    + (MAX_FRONTAL_BLOBS + MAX_DEPTH_BALLS) * 3 * F32;
+/// robot, frame time, velocity (3), kick speed, kick elevation, flags, localization heading.
+const ACTUATOR_COMMAND_PAYLOAD: usize = U8 + F64 + 3 * F32 + 2 * F32 + U8 + F32;
 
 // The caps are chosen so that the largest message of each kind fits one
 // datagram; these fail to compile if a field or cap change breaks that, and
@@ -86,6 +91,8 @@ const MAX_COUNT: usize = u8::MAX as usize;
 const _: () = assert!(MAX_LINE_POINTS <= MAX_COUNT);
 const _: () = assert!(MAX_OBSTACLE_POINTS <= MAX_COUNT);
 const _: () = assert!(MAX_BALL_CANDIDATES <= MAX_COUNT);
+const _: () = assert!(MAX_FRONTAL_BLOBS <= MAX_COUNT);
+const _: () = assert!(MAX_DEPTH_BALLS <= MAX_COUNT);
 const _: () = assert!(MAX_SHARED_OBSTACLES <= MAX_COUNT);
 
 const ROBOT_FLAG_RUNNING: u8 = 1 << 0;
@@ -98,7 +105,9 @@ const BALL_FLAGS_KNOWN: u8 = BALL_FLAG_VISIBLE | BALL_FLAG_ENGAGED;
 const SENSOR_FLAG_BALL_IN_GAP: u8 = 1 << 0;
 const SENSOR_FLAGS_KNOWN: u8 = SENSOR_FLAG_BALL_IN_GAP;
 const COMMAND_FLAG_DRIBBLER: u8 = 1 << 0;
-const COMMAND_FLAGS_KNOWN: u8 = COMMAND_FLAG_DRIBBLER;
+/// The command carries the localization heading for the IMU.
+const COMMAND_FLAG_LOCALIZATION_HEADING: u8 = 1 << 1;
+const COMMAND_FLAGS_KNOWN: u8 = COMMAND_FLAG_DRIBBLER | COMMAND_FLAG_LOCALIZATION_HEADING;
 /// Kicker code for "no team" (a dropped ball).
 const KICKER_NONE: u8 = 0;
 
@@ -227,6 +236,7 @@ pub fn encode_sensor_frame(f: &SensorFrame, sent_unix_us: u64) -> Vec<u8> {
     w.u8(team_code(f.team));
     w.f64(f.time);
     w.f32(f.heading);
+    w.f32(f.compass);
     w.f32(f.odometry.vx);
     w.f32(f.odometry.vy);
     w.f32(f.odometry.omega);
@@ -249,10 +259,22 @@ pub fn encode_sensor_frame(f: &SensorFrame, sent_unix_us: u64) -> Vec<u8> {
     for (points, cap) in lists {
         w.count(points.len().min(cap));
     }
+    w.count(f.frontal_blobs.len().min(MAX_FRONTAL_BLOBS));
+    w.count(f.depth_balls.len().min(MAX_DEPTH_BALLS));
     for (points, cap) in lists {
         for p in evenly_spaced(points, cap) {
             w.point(p.x, p.y);
         }
+    }
+    for b in f.frontal_blobs.iter().take(MAX_FRONTAL_BLOBS) {
+        w.f32_raw(b.u);
+        w.f32_raw(b.v);
+        w.f32_raw(b.width);
+    }
+    for p in f.depth_balls.iter().take(MAX_DEPTH_BALLS) {
+        w.f32(p.x);
+        w.f32(p.y);
+        w.f32(p.z);
     }
     w.finish()
 }
@@ -266,7 +288,10 @@ pub fn encode_actuator_command(c: &ActuatorCommand, sent_unix_us: u64) -> Vec<u8
     w.f32(c.velocity.vy);
     w.f32(c.velocity.omega);
     w.f32_raw(c.kick_speed);
-    w.u8(bit(c.dribbler, COMMAND_FLAG_DRIBBLER));
+    w.f32_raw(c.kick_elevation);
+    w.u8(bit(c.dribbler, COMMAND_FLAG_DRIBBLER)
+        | bit(c.localization_heading.is_some(), COMMAND_FLAG_LOCALIZATION_HEADING));
+    w.f32(c.localization_heading.unwrap_or(0.0));
     w.finish()
 }
 
@@ -382,6 +407,7 @@ fn read_sensor_frame(r: &mut Reader<'_>) -> Result<SensorFrame, DecodeError> {
     let team = team_from_code(r.u8("team")?).ok_or(DecodeError::InvalidField("team"))?;
     let time = r.f64("time")?;
     let heading = r.f32("heading")?;
+    let compass = r.f32("compass")?;
     let odometry = Twist2 { vx: r.f32("odometry")?, vy: r.f32("odometry")?, omega: r.f32("odometry")? };
     let battery = r.f32_raw("battery")?;
     let flags = r.flags("flags", SENSOR_FLAGS_KNOWN)?;
@@ -403,9 +429,24 @@ fn read_sensor_frame(r: &mut Reader<'_>) -> Result<SensorFrame, DecodeError> {
     let lines = r.count("line_points", MAX_LINE_POINTS)?;
     let obstacles = r.count("obstacle_points", MAX_OBSTACLE_POINTS)?;
     let balls = r.count("ball_candidates", MAX_BALL_CANDIDATES)?;
+    let blobs = r.count("frontal_blobs", MAX_FRONTAL_BLOBS)?;
+    let depths = r.count("depth_balls", MAX_DEPTH_BALLS)?;
     let line_points = r.points("line_points", lines)?;
     let obstacle_points = r.points("obstacle_points", obstacles)?;
     let ball_candidates = r.points("ball_candidates", balls)?;
+    let mut frontal_blobs = Vec::with_capacity(blobs);
+    for _ in 0..blobs {
+        let (u, v, width) = (r.f32_raw("frontal_blobs")?, r.f32_raw("frontal_blobs")?, r.f32_raw("frontal_blobs")?);
+        if !(u.is_finite() && v.is_finite() && width.is_finite() && width > 0.0) {
+            return Err(DecodeError::InvalidField("frontal_blobs"));
+        }
+        frontal_blobs.push(FrontalBlob { u, v, width });
+    }
+    let mut depth_balls = Vec::with_capacity(depths);
+    for _ in 0..depths {
+        let (x, y, z) = (r.f32("depth_balls")?, r.f32("depth_balls")?, r.f32("depth_balls")?);
+        depth_balls.push(Point3::new(x, y, z));
+    }
     Ok(SensorFrame {
         robot,
         team,
@@ -414,10 +455,13 @@ fn read_sensor_frame(r: &mut Reader<'_>) -> Result<SensorFrame, DecodeError> {
         obstacle_points,
         ball_candidates,
         heading,
+        compass,
         odometry,
         battery,
         ball_in_gap: flags & SENSOR_FLAG_BALL_IN_GAP != 0,
         referee,
+        frontal_blobs,
+        depth_balls,
     })
 }
 
@@ -426,8 +470,18 @@ fn read_actuator_command(r: &mut Reader<'_>) -> Result<ActuatorCommand, DecodeEr
     let frame_time = r.f64("frame_time")?;
     let velocity = Twist2 { vx: r.f32("velocity")?, vy: r.f32("velocity")?, omega: r.f32("velocity")? };
     let kick_speed = r.f32_raw("kick_speed")?;
+    let kick_elevation = r.f32_raw("kick_elevation")?;
     let flags = r.flags("flags", COMMAND_FLAGS_KNOWN)?;
-    Ok(ActuatorCommand { robot, frame_time, velocity, kick_speed, dribbler: flags & COMMAND_FLAG_DRIBBLER != 0 })
+    let heading = r.f32("localization_heading")?;
+    Ok(ActuatorCommand {
+        robot,
+        frame_time,
+        velocity,
+        kick_speed,
+        dribbler: flags & COMMAND_FLAG_DRIBBLER != 0,
+        kick_elevation,
+        localization_heading: (flags & COMMAND_FLAG_LOCALIZATION_HEADING != 0).then_some(heading),
+    })
 }
 
 /// `cap` evenly spaced elements of `items` (all of them when there are few enough).
@@ -619,6 +673,7 @@ pub(crate) mod tests {
             obstacle_points: vec![Point2::new(1.0, 1.0), Point2::new(1.1, 0.9)],
             ball_candidates: vec![Point2::new(2.5, -0.3), Point2::new(-7.0, 9.0)],
             heading: -2.1,
+            compass: -1.9,
             odometry: Twist2 { vx: 0.02, vy: -0.01, omega: 0.003 },
             battery: 0.66,
             ball_in_gap: true,
@@ -629,6 +684,8 @@ pub(crate) mod tests {
                 score_cyan: 2,
                 score_magenta: 1,
             },
+            frontal_blobs: vec![FrontalBlob { u: 320.5, v: 200.0, width: 42.0 }],
+            depth_balls: vec![Point3::new(3.0, 0.5, 1.2), Point3::new(2.5, 0.4, 1.0)],
         }
     }
 
@@ -639,6 +696,8 @@ pub(crate) mod tests {
             velocity: Twist2 { vx: 1.5, vy: -0.5, omega: 2.0 },
             kick_speed: 6.5,
             dribbler: true,
+            kick_elevation: 0.4,
+            localization_heading: Some(1.25),
         }
     }
 
@@ -687,6 +746,12 @@ pub(crate) mod tests {
         assert_points_close(&got.obstacle_points, &want.obstacle_points);
         assert_points_close(&got.ball_candidates, &want.ball_candidates);
         assert!(close(got.heading, want.heading) && close_twist(got.odometry, want.odometry));
+        assert!(close(got.compass, want.compass));
+        assert_eq!(got.frontal_blobs, want.frontal_blobs);
+        assert_eq!(got.depth_balls.len(), want.depth_balls.len());
+        for (g, w) in got.depth_balls.iter().zip(&want.depth_balls) {
+            assert!(close(g.x, w.x) && close(g.y, w.y) && close(g.z, w.z));
+        }
         assert_eq!((got.battery, got.ball_in_gap, got.referee), (want.battery, want.ball_in_gap, want.referee));
     }
 
@@ -720,6 +785,11 @@ pub(crate) mod tests {
             (c.robot, c.frame_time, c.kick_speed, c.dribbler)
         );
         assert!(close_twist(got.velocity, c.velocity));
+        assert_eq!(got.kick_elevation, c.kick_elevation);
+        assert!(close(got.localization_heading.unwrap(), c.localization_heading.unwrap()));
+        let none = ActuatorCommand { localization_heading: None, ..c };
+        let Body::ActuatorCommand(got) = decode(&encode_actuator_command(&none, STAMP)).unwrap().body else { panic!() };
+        assert_eq!(got.localization_heading, None);
     }
 
     #[test]
@@ -901,14 +971,14 @@ pub(crate) mod tests {
         let mut f = sample_sensor_frame();
         f.referee.kicker = None;
         let mut b = encode_sensor_frame(&f, 0);
-        const KICKER: usize = HEADER_LEN + 2 * U8 + F64 + 5 * F32 + U8 + 2 * U8;
+        const KICKER: usize = HEADER_LEN + 2 * U8 + F64 + 6 * F32 + U8 + 2 * U8;
         b[KICKER] = 3;
         assert_eq!(decode(&b), Err(DecodeError::InvalidField("referee.kicker")));
     }
 
     #[test]
     fn over_limit_point_counts_are_rejected() {
-        const LINE_COUNT: usize = HEADER_LEN + SENSOR_FIXED_LEN - 3 * U8;
+        const LINE_COUNT: usize = HEADER_LEN + SENSOR_FIXED_LEN - 5 * U8;
         let mut b = encode_sensor_frame(&sample_sensor_frame(), 0);
         b[LINE_COUNT] = (MAX_LINE_POINTS + 1) as u8;
         assert!(matches!(decode(&b), Err(DecodeError::TooMany { field: "line_points", .. })));

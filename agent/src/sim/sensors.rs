@@ -103,10 +103,13 @@ pub fn sense(sim: &mut Simulator, i: usize) -> SensorFrame {
         obstacle_points,
         ball_candidates,
         heading,
+        compass: heading,
         odometry,
         battery: me.battery as f32,
         ball_in_gap: in_gap,
         referee,
+        frontal_blobs: Vec::new(),
+        depth_balls: Vec::new(),
     }
 }
 
