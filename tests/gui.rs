@@ -5,14 +5,15 @@ use egui_kittest::SnapshotOptions;
 use egui_kittest::kittest::Queryable;
 use std::path::PathBuf;
 use std::sync::Arc;
-use touchline_agent::frames::{Point2, Pose2, Vec2};
-use touchline_agent::league::LeagueProfile;
+use touchline_agent::detail::{ObstacleOutline, WorldModelDetail};
+use touchline_agent::frames::{Field, Point2, Point3, Pose2, Robot, Vec2};
+use touchline_agent::league::{LeagueProfile, LineFeature};
 use touchline_agent::messages::{RefereePhase, RefereeSignal, SetPiece};
 use touchline_agent::sim::{GroundTruth, TruthRobot};
 use touchline_agent::worldstate::{
     BallRecord, Behaviour, GoalColour, ObstacleRecord, RobotRecord, Role, SharedState, TeamColour,
 };
-use touchline_app::gui::{FIELD_VIEW_LABEL, ViewSource, basestation_harness, render_basestation_png};
+use touchline_app::gui::{FIELD_VIEW_LABEL, FieldLayers, ViewSource, basestation_harness, render_basestation_png};
 use touchline_app::station_view::{RobotEntry, StationView};
 
 const SIZE: (u32, u32) = (1280, 800);
@@ -23,8 +24,68 @@ const SNAPSHOT_THRESHOLD: f32 = 2.0;
 /// Pixels allowed over the threshold, for edge pixels of thin lines.
 const SNAPSHOT_MAX_FAILED_PIXELS: usize = 50;
 
+/// Points every `step` metres along the field markings within `range` of `from`.
+fn marking_points(league: &LeagueProfile, from: Point2<Field>, range: f64, step: f64) -> Vec<Point2<Field>> {
+    let mut out = Vec::new();
+    for feature in league.line_features() {
+        let (length, at): (f64, Box<dyn Fn(f64) -> Point2<Field>>) = match feature {
+            LineFeature::Segment { a, b } => (a.distance(b), Box::new(move |t| a.lerp(b, t))),
+            LineFeature::Arc { centre, radius, start, sweep } => {
+                (radius * sweep.abs(), Box::new(move |t| centre + Vec2::from_angle(start + sweep * t) * radius))
+            }
+        };
+        let n = (length / step).ceil().max(1.0) as usize;
+        out.extend((0..=n).map(|i| at(i as f64 / n as f64)).filter(|p| p.distance(from) <= range));
+    }
+    out
+}
+
+/// What robot `id` would report about its world model: the line points it
+/// saw from its true pose (so the station's projection through the belief
+/// shows the localization error), its ball measurement, the outlines of the
+/// opponents near it and, for the goalkeeper, a lob on its way in.
+fn demo_detail(
+    league: &LeagueProfile,
+    id: u8,
+    true_pose: Pose2,
+    ball: Point2<Field>,
+    opponents: &[(u16, Point2<Field>)],
+) -> WorldModelDetail {
+    let line_points: Vec<Point2<Robot>> =
+        marking_points(league, true_pose.position, 4.0, 0.35).into_iter().map(|p| true_pose.to_robot(p)).collect();
+    let measured = Point2::new(ball.x + 0.06, ball.y - 0.04);
+    let obstacles = opponents
+        .iter()
+        .filter(|(_, at)| at.distance(true_pose.position) < 5.0)
+        .map(|&(track, at)| {
+            // The visible border: a chord across the robot, square to the view.
+            let side = (at - true_pose.position).normalized().perp() * 0.22;
+            ObstacleOutline { left: at + side, right: at - side, id: track }
+        })
+        .collect();
+    let (trajectory, crossing) = if id == 1 {
+        // A lob from (-3, 1.5) into the goal mouth a second later, sampled each 0.1 s.
+        let samples = (0..=10)
+            .map(|k| f64::from(k) * 0.1)
+            .map(|t| Point3::new(-3.0 - 6.0 * t, 1.5 - 1.44 * t, 0.2 + 5.0 * t - 4.9 * t * t));
+        (samples.collect(), Some(Point2::new(-9.0, 0.06)))
+    } else {
+        (Vec::new(), None)
+    };
+    WorldModelDetail {
+        robot: id,
+        agent_time: 12.4,
+        line_points,
+        ball_measurements: vec![true_pose.to_robot(measured)],
+        obstacles,
+        trajectory,
+        crossing,
+    }
+}
+
 /// A hand-made, fixed view: five cyan robots, a ball, obstacles, a referee
-/// call and the simulator's ground truth (opponents included).
+/// call and the simulator's ground truth (opponents included), with each
+/// robot's world-model detail.
 struct DemoSource {
     view: StationView,
 }
@@ -72,7 +133,10 @@ impl DemoSource {
                 agent_time: 12.4,
                 cycle: 310,
             };
-            view.robots.insert(id, RobotEntry { shared, messages: 125, staleness_ms, latency_ms: 3.0 });
+            let tracks: Vec<(u16, Point2<Field>)> =
+                opponents.iter().map(|&(oid, x, y, _)| (140 + u16::from(oid), Point2::new(x, y))).collect();
+            let detail = Some(demo_detail(&view.league, id, true_pose, ball, &tracks));
+            view.robots.insert(id, RobotEntry { shared, messages: 125, staleness_ms, latency_ms: 3.0, detail });
         }
         for (id, x, y, heading) in opponents {
             truth.robots.push(TruthRobot {
@@ -83,6 +147,7 @@ impl DemoSource {
             });
         }
         view.messages = view.robots.values().map(|r| r.messages).sum();
+        view.details = view.messages;
         view.decode_errors = 2;
         view.referee = Some(RefereeSignal {
             phase: RefereePhase::Play,
@@ -120,6 +185,35 @@ fn check_basestation(source: &mut dyn ViewSource, robots: &[u8], snapshot_name: 
 #[test]
 fn basestation_shows_every_robot_and_matches_snapshot() {
     check_basestation(&mut DemoSource::new(), &[1, 2, 3, 4, 5], "basestation");
+}
+
+/// Every world-model layer on (line points, raw ball measurements, obstacle
+/// limits with track ids, the airborne trajectory) for the whole team.
+#[test]
+fn world_model_layers_match_snapshot() {
+    let mut source = DemoSource::new();
+    let mut harness = basestation_harness(&mut source, SIZE);
+    for label in ["Line points", "Ball measurements", "Obstacle limits", "Airborne trajectory"] {
+        harness.get_by_label(label);
+    }
+    harness.state_mut().field.layers = FieldLayers::all();
+    harness.run_steps(2);
+    let options = SnapshotOptions::new().threshold(SNAPSHOT_THRESHOLD).max_failed_pixels(SNAPSHOT_MAX_FAILED_PIXELS);
+    harness.snapshot_options("world_model_layers", &options);
+}
+
+#[test]
+fn world_model_layer_toggles_switch_their_layers() {
+    let mut source = DemoSource::new();
+    let mut harness = basestation_harness(&mut source, SIZE);
+    assert!(!harness.state().field.layers.line_points);
+    harness.get_by_label("Line points").click();
+    harness.run_steps(2);
+    assert!(harness.state().field.layers.line_points);
+    assert!(harness.state().field.layers.trajectory);
+    harness.get_by_label("Airborne trajectory").click();
+    harness.run_steps(2);
+    assert!(!harness.state().field.layers.trajectory);
 }
 
 #[test]

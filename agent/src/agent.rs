@@ -5,6 +5,7 @@
 use crate::actuation::actuate;
 use crate::ball_filter::{BallFilter, BallFilterInput};
 use crate::behaviours::{BehaviourContext, run_behaviour};
+use crate::detail::WorldModelDetail;
 use crate::game_state::{GameState, GameStateTracker};
 use crate::head::{HeadCommand, head_control};
 use crate::league::LeagueProfile;
@@ -44,6 +45,8 @@ pub struct CycleOutput {
     pub command: ActuatorCommand,
     /// Due for the team network this cycle.
     pub share: Option<SharedState>,
+    /// Due for the basestation with the share: how this cycle's beliefs were built.
+    pub detail: Option<WorldModelDetail>,
     pub head: HeadCommand,
     pub game: GameState,
 }
@@ -250,6 +253,13 @@ impl Agent {
                 cycle: self.cycles,
             }
         });
-        CycleOutput { command, share, head, game }
+        let detail = share.as_ref().map(|_| WorldModelDetail {
+            robot: self.id,
+            agent_time: time,
+            line_points: percepts.line_points.clone(),
+            ball_measurements: percepts.ball_candidates.clone(),
+            ..Default::default()
+        });
+        CycleOutput { command, share, detail, head, game }
     }
 }

@@ -12,6 +12,7 @@ pub mod agent;
 pub mod ball_filter;
 pub mod behaviours;
 pub mod config;
+pub mod detail;
 pub mod frames;
 pub mod game_state;
 pub mod head;

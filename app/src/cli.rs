@@ -211,7 +211,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let report = run_agent(
                 agent,
                 &setup.team.domain,
-                TeamLinks { socket, peers },
+                TeamLinks { socket, peers, station: setup.team.network.station },
                 StopWhen { after: seconds(s)?, flag: None },
             )?;
             if json {

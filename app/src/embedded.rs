@@ -63,7 +63,7 @@ impl EmbeddedMatch {
             let agent = Agent::new(id, setup.profile.clone(), setup.agent.clone(), setup.robot_config());
             let (domain, when) = (domain.clone(), when.clone());
             threads.push(std::thread::Builder::new().name(format!("agent-{id}")).spawn(move || {
-                if let Err(e) = run_agent(agent, &domain, TeamLinks { socket, peers }, when) {
+                if let Err(e) = run_agent(agent, &domain, TeamLinks { socket, peers, station: station_addr }, when) {
                     eprintln!("embedded agent {id} stopped: {e}");
                 }
             })?);

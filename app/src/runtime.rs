@@ -114,6 +114,8 @@ pub struct TeamLinks {
     pub socket: TeamSocket,
     /// The station and the team mates.
     pub peers: Vec<SocketAddr>,
+    /// The basestation, which also gets the world-model details.
+    pub station: SocketAddr,
 }
 
 #[derive(Debug, Serialize)]
@@ -173,6 +175,9 @@ pub fn run_agent(
                 // A lost datagram is the network's business, not a reason to stop.
                 let _ = team.socket.send_shared(&share, &team.peers);
                 shared_sent += 1;
+            }
+            if let Some(detail) = out.detail {
+                let _ = team.socket.send_detail(&detail, &[team.station]);
             }
         }
         if link.wait(AGENT_POLL).is_err() {

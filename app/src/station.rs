@@ -10,7 +10,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 use touchline_agent::league::LeagueProfile;
 use touchline_agent::worldstate::RobotId;
-use touchline_net::team::{Received, TeamSocket};
+use touchline_net::team::{ReceivedMessage, TeamMessage, TeamSocket};
 
 /// Per robot: when it was last heard, and the worst silence so far.
 #[derive(Clone, Copy, Debug)]
@@ -58,7 +58,7 @@ impl Station {
 
     /// Waits up to `timeout` for one datagram and takes it in; `false` if none came.
     pub fn poll(&mut self, timeout: Duration) -> bool {
-        match self.socket.recv(timeout) {
+        match self.socket.recv_message(timeout) {
             Some(r) => {
                 self.take(r);
                 true
@@ -72,25 +72,38 @@ impl Station {
         while self.poll(Duration::ZERO) {}
     }
 
-    fn take(&mut self, r: Received) {
-        let now = Instant::now();
+    fn take(&mut self, r: ReceivedMessage) {
         let latency_ms = r.latency_us() as f64 / 1000.0;
+        let state = match r.message {
+            TeamMessage::Shared(state) => state,
+            TeamMessage::Detail(detail) => {
+                // A detail only adds layers to a robot already heard from.
+                if let Some(entry) = self.view.robots.get_mut(&detail.robot) {
+                    entry.detail = Some(detail);
+                }
+                self.view.details += 1;
+                return;
+            }
+        };
+        let now = Instant::now();
         self.latencies_ms.push(latency_ms);
-        let id = r.state.robot.id;
-        self.first_pose.entry(id).or_insert(r.state.robot.pose);
+        let id = state.robot.id;
+        self.first_pose.entry(id).or_insert(state.robot.pose);
         let heard = self.heard.entry(id).or_insert(Heard { last: now, worst_gap: Duration::ZERO });
         heard.worst_gap = heard.worst_gap.max(now - heard.last);
         heard.last = now;
         let entry = self.view.robots.entry(id).or_insert_with(|| RobotEntry {
-            shared: r.state.clone(),
+            shared: state.clone(),
             messages: 0,
             staleness_ms: 0.0,
             latency_ms,
+            detail: None,
         });
-        entry.shared = r.state;
+        entry.shared = state;
         entry.messages += 1;
         entry.latency_ms = latency_ms;
         entry.staleness_ms = 0.0;
+        self.view.messages += 1;
     }
 
     /// The current picture, with staleness brought up to now.
@@ -102,7 +115,6 @@ impl Station {
             }
         }
         let stats = self.socket.stats();
-        self.view.messages = stats.received;
         self.view.decode_errors = stats.decode_errors;
         self.view.time = (now - self.started).as_secs_f64();
         &self.view

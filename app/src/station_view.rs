@@ -3,6 +3,7 @@
 
 use std::collections::BTreeMap;
 use std::sync::Arc;
+use touchline_agent::detail::WorldModelDetail;
 use touchline_agent::league::LeagueProfile;
 use touchline_agent::messages::RefereeSignal;
 use touchline_agent::sim::GroundTruth;
@@ -18,6 +19,8 @@ pub struct RobotEntry {
     pub staleness_ms: f64,
     /// Sender timestamp to receipt of the last datagram, ms.
     pub latency_ms: f64,
+    /// How it built its latest world model, when it sent one.
+    pub detail: Option<WorldModelDetail>,
 }
 
 /// The station's whole picture of the team.
@@ -25,8 +28,10 @@ pub struct RobotEntry {
 pub struct StationView {
     pub league: Arc<LeagueProfile>,
     pub robots: BTreeMap<RobotId, RobotEntry>,
-    /// Datagrams decoded, all robots.
+    /// Shared states received, all robots.
     pub messages: u64,
+    /// World-model details received, all robots.
+    pub details: u64,
     /// Datagrams dropped as malformed.
     pub decode_errors: u64,
     /// Latest referee call heard from the team, if any.
@@ -40,6 +45,15 @@ pub struct StationView {
 
 impl StationView {
     pub fn empty(league: Arc<LeagueProfile>) -> Self {
-        Self { league, robots: BTreeMap::new(), messages: 0, decode_errors: 0, referee: None, truth: None, time: 0.0 }
+        Self {
+            league,
+            robots: BTreeMap::new(),
+            messages: 0,
+            details: 0,
+            decode_errors: 0,
+            referee: None,
+            truth: None,
+            time: 0.0,
+        }
     }
 }

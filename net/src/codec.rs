@@ -20,6 +20,7 @@
 //! the payload is consumed exactly, every enum code, every float's
 //! finiteness and every list's count, and it never panics.
 
+use touchline_agent::detail::{ObstacleOutline, WorldModelDetail};
 use touchline_agent::frames::{Point2, Point3, Pose2, Robot, Twist2, Vec2};
 use touchline_agent::messages::{ActuatorCommand, FrontalBlob, RefereePhase, RefereeSignal, SensorFrame, SetPiece};
 use touchline_agent::worldstate::{
@@ -45,6 +46,14 @@ pub const MAX_LINE_POINTS: usize = 104;
 pub const MAX_OBSTACLE_POINTS: usize = 32;
 /// At most this many ball candidates travel in a sensor frame.
 pub const MAX_BALL_CANDIDATES: usize = 12;
+/// At most this many line points travel in a world-model detail.
+pub const MAX_DETAIL_LINE_POINTS: usize = 64;
+/// At most this many raw ball measurements travel in a world-model detail.
+pub const MAX_DETAIL_BALLS: usize = 8;
+/// At most this many obstacle outlines travel in a world-model detail.
+pub const MAX_DETAIL_OBSTACLES: usize = 16;
+/// At most this many trajectory samples travel in a world-model detail.
+pub const MAX_DETAIL_TRAJECTORY: usize = 16;
 /// At most this many frontal-camera ball blobs travel in a sensor frame.
 pub const MAX_FRONTAL_BLOBS: usize = 4;
 /// At most this many depth-sensor balls travel in a sensor frame.
@@ -80,12 +89,24 @@ const MAX_SENSOR_FRAME_PAYLOAD: usize = SENSOR_FIXED_LEN
 /// robot, frame time, velocity (3), kick speed, kick elevation, flags, localization heading.
 const ACTUATOR_COMMAND_PAYLOAD: usize = U8 + F64 + 3 * F32 + 2 * F32 + U8 + F32;
 
+/// left, right, id.
+const OUTLINE_LEN: usize = 2 * POINT_F32 + 2 * U8;
+/// robot, agent time, four counts, crossing flag, lists, crossing point.
+const MAX_DETAIL_PAYLOAD: usize = U8
+    + F64
+    + 5 * U8
+    + (MAX_DETAIL_LINE_POINTS + MAX_DETAIL_BALLS) * POINT_F32
+    + MAX_DETAIL_OBSTACLES * OUTLINE_LEN
+    + MAX_DETAIL_TRAJECTORY * 3 * F32
+    + POINT_F32;
+
 // The caps are chosen so that the largest message of each kind fits one
 // datagram; these fail to compile if a field or cap change breaks that, and
 // they also guarantee that list counts fit their u8 count fields.
 const _: () = assert!(HEADER_LEN + MAX_SHARED_STATE_PAYLOAD <= MAX_DATAGRAM);
 const _: () = assert!(HEADER_LEN + MAX_SENSOR_FRAME_PAYLOAD <= MAX_DATAGRAM);
 const _: () = assert!(HEADER_LEN + ACTUATOR_COMMAND_PAYLOAD <= MAX_DATAGRAM);
+const _: () = assert!(HEADER_LEN + MAX_DETAIL_PAYLOAD <= MAX_DATAGRAM);
 const _: () = assert!(MAX_DATAGRAM <= u16::MAX as usize);
 const MAX_COUNT: usize = u8::MAX as usize;
 const _: () = assert!(MAX_LINE_POINTS <= MAX_COUNT);
@@ -122,6 +143,8 @@ pub enum Kind {
     SensorFrame = 2,
     /// Agent to body, on the local RTDB.
     ActuatorCommand = 3,
+    /// A robot's [`WorldModelDetail`], to the basestation.
+    Detail = 4,
 }
 
 impl Kind {
@@ -133,6 +156,7 @@ impl Kind {
             1 => Some(Kind::SharedState),
             2 => Some(Kind::SensorFrame),
             3 => Some(Kind::ActuatorCommand),
+            4 => Some(Kind::Detail),
             _ => None,
         }
     }
@@ -169,6 +193,7 @@ pub enum Body {
     SharedState(SharedState),
     SensorFrame(SensorFrame),
     ActuatorCommand(ActuatorCommand),
+    Detail(WorldModelDetail),
 }
 
 impl Body {
@@ -177,6 +202,7 @@ impl Body {
             Body::SharedState(_) => Kind::SharedState,
             Body::SensorFrame(_) => Kind::SensorFrame,
             Body::ActuatorCommand(_) => Kind::ActuatorCommand,
+            Body::Detail(_) => Kind::Detail,
         }
     }
 }
@@ -295,12 +321,45 @@ pub fn encode_actuator_command(c: &ActuatorCommand, sent_unix_us: u64) -> Vec<u8
     w.finish()
 }
 
+/// Encodes a world-model detail; lists beyond their caps are thinned evenly.
+pub fn encode_detail(d: &WorldModelDetail, sent_unix_us: u64) -> Vec<u8> {
+    let mut w = Writer::new(Kind::Detail, sent_unix_us);
+    w.u8(d.robot);
+    w.f64(d.agent_time);
+    w.count(d.line_points.len().min(MAX_DETAIL_LINE_POINTS));
+    w.count(d.ball_measurements.len().min(MAX_DETAIL_BALLS));
+    w.count(d.obstacles.len().min(MAX_DETAIL_OBSTACLES));
+    w.count(d.trajectory.len().min(MAX_DETAIL_TRAJECTORY));
+    w.u8(u8::from(d.crossing.is_some()));
+    for p in evenly_spaced(&d.line_points, MAX_DETAIL_LINE_POINTS) {
+        w.point(p.x, p.y);
+    }
+    for p in evenly_spaced(&d.ball_measurements, MAX_DETAIL_BALLS) {
+        w.point(p.x, p.y);
+    }
+    for o in d.obstacles.iter().take(MAX_DETAIL_OBSTACLES) {
+        w.point(o.left.x, o.left.y);
+        w.point(o.right.x, o.right.y);
+        w.u16(o.id);
+    }
+    for p in evenly_spaced(&d.trajectory, MAX_DETAIL_TRAJECTORY) {
+        w.f32(p.x);
+        w.f32(p.y);
+        w.f32(p.z);
+    }
+    if let Some(c) = d.crossing {
+        w.point(c.x, c.y);
+    }
+    w.finish()
+}
+
 /// Encodes any body.
 pub fn encode(body: &Body, sent_unix_us: u64) -> Vec<u8> {
     match body {
         Body::SharedState(s) => encode_shared_state(s, sent_unix_us),
         Body::SensorFrame(f) => encode_sensor_frame(f, sent_unix_us),
         Body::ActuatorCommand(c) => encode_actuator_command(c, sent_unix_us),
+        Body::Detail(d) => encode_detail(d, sent_unix_us),
     }
 }
 
@@ -336,6 +395,7 @@ pub fn decode(bytes: &[u8]) -> Result<Datagram, DecodeError> {
         Kind::SharedState => Body::SharedState(read_shared_state(&mut r)?),
         Kind::SensorFrame => Body::SensorFrame(read_sensor_frame(&mut r)?),
         Kind::ActuatorCommand => Body::ActuatorCommand(read_actuator_command(&mut r)?),
+        Kind::Detail => Body::Detail(read_detail(&mut r)?),
     };
     if !r.rest.is_empty() {
         return Err(DecodeError::TrailingBytes { extra: r.rest.len() });
@@ -484,6 +544,48 @@ fn read_actuator_command(r: &mut Reader<'_>) -> Result<ActuatorCommand, DecodeEr
     })
 }
 
+fn read_detail(r: &mut Reader<'_>) -> Result<WorldModelDetail, DecodeError> {
+    let robot = r.u8("robot")?;
+    let agent_time = r.f64("agent_time")?;
+    let lines = r.count("line_points", MAX_DETAIL_LINE_POINTS)?;
+    let balls = r.count("ball_measurements", MAX_DETAIL_BALLS)?;
+    let obstacles = r.count("obstacles", MAX_DETAIL_OBSTACLES)?;
+    let samples = r.count("trajectory", MAX_DETAIL_TRAJECTORY)?;
+    let has_crossing = match r.u8("crossing")? {
+        0 => false,
+        1 => true,
+        _ => return Err(DecodeError::InvalidField("crossing")),
+    };
+    let line_points = r.points("line_points", lines)?;
+    let ball_measurements = r.points("ball_measurements", balls)?;
+    let mut outlines = Vec::with_capacity(obstacles);
+    for _ in 0..obstacles {
+        let (lx, ly) = r.point("obstacles")?;
+        let (rx, ry) = r.point("obstacles")?;
+        let id = r.u16("obstacles")?;
+        outlines.push(ObstacleOutline { left: Point2::new(lx, ly), right: Point2::new(rx, ry), id });
+    }
+    let mut trajectory = Vec::with_capacity(samples);
+    for _ in 0..samples {
+        trajectory.push(Point3::new(r.f32("trajectory")?, r.f32("trajectory")?, r.f32("trajectory")?));
+    }
+    let crossing = if has_crossing {
+        let (x, y) = r.point("crossing")?;
+        Some(Point2::new(x, y))
+    } else {
+        None
+    };
+    Ok(WorldModelDetail {
+        robot,
+        agent_time,
+        line_points,
+        ball_measurements,
+        obstacles: outlines,
+        trajectory,
+        crossing,
+    })
+}
+
 /// `cap` evenly spaced elements of `items` (all of them when there are few enough).
 fn evenly_spaced<T>(items: &[T], cap: usize) -> impl Iterator<Item = &T> {
     let len = items.len();
@@ -548,6 +650,9 @@ impl Writer {
     fn u8(&mut self, v: u8) {
         self.buf.push(v);
     }
+    fn u16(&mut self, v: u16) {
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
     fn u32(&mut self, v: u32) {
         self.buf.extend_from_slice(&v.to_le_bytes());
     }
@@ -590,6 +695,9 @@ impl<'a> Reader<'a> {
     }
     fn u8(&mut self, field: &'static str) -> Result<u8, DecodeError> {
         Ok(self.take::<1>(field)?[0])
+    }
+    fn u16(&mut self, field: &'static str) -> Result<u16, DecodeError> {
+        Ok(u16::from_le_bytes(self.take(field)?))
     }
     fn u32(&mut self, field: &'static str) -> Result<u32, DecodeError> {
         Ok(u32::from_le_bytes(self.take(field)?))
@@ -774,6 +882,41 @@ pub(crate) mod tests {
         assert_sensor_close(&got, &f);
     }
 
+    pub(crate) fn sample_detail() -> WorldModelDetail {
+        WorldModelDetail {
+            robot: 4,
+            agent_time: 321.5,
+            line_points: (0..100).map(|i| Point2::new(f64::from(i) * 0.05, 1.0)).collect(),
+            ball_measurements: vec![Point2::new(2.0, 0.5)],
+            obstacles: vec![ObstacleOutline { left: Point2::new(1.0, 1.2), right: Point2::new(1.1, 0.8), id: 4321 }],
+            trajectory: (0..40).map(|i| Point3::new(f64::from(i) * 0.1, 0.0, 0.5)).collect(),
+            crossing: Some(Point2::new(-9.0, 0.4)),
+        }
+    }
+
+    #[test]
+    fn detail_round_trips_with_lists_thinned_to_their_caps() {
+        let d = sample_detail();
+        let bytes = encode_detail(&d, STAMP);
+        assert!(bytes.len() <= MAX_DATAGRAM);
+        let Body::Detail(got) = decode(&bytes).unwrap().body else { panic!("wrong kind") };
+        assert_eq!((got.robot, got.agent_time), (d.robot, d.agent_time));
+        assert_eq!(got.line_points.len(), MAX_DETAIL_LINE_POINTS);
+        assert_eq!(got.trajectory.len(), MAX_DETAIL_TRAJECTORY);
+        assert!(close(got.trajectory[1].x, 0.2) && close(got.trajectory[1].z, 0.5));
+        assert_eq!(got.obstacles[0].id, 4321);
+        assert!(close_pt(got.obstacles[0].right, d.obstacles[0].right));
+        assert!(close_pt(got.ball_measurements[0], d.ball_measurements[0]));
+        assert!(close_pt(got.crossing.unwrap(), d.crossing.unwrap()));
+        let none = WorldModelDetail { crossing: None, ..d };
+        let Body::Detail(got) = decode(&encode_detail(&none, 0)).unwrap().body else { panic!() };
+        assert_eq!(got.crossing, None);
+        // The crossing flag is a bool: anything else is refused.
+        let mut bad = encode_detail(&none, 0);
+        bad[HEADER_LEN + U8 + F64 + 4 * U8] = 2;
+        assert_eq!(decode(&bad), Err(DecodeError::InvalidField("crossing")));
+    }
+
     #[test]
     fn actuator_command_round_trips() {
         let c = sample_actuator_command();
@@ -798,6 +941,7 @@ pub(crate) mod tests {
             Body::SharedState(SharedState::default()),
             Body::SensorFrame(SensorFrame::default()),
             Body::ActuatorCommand(ActuatorCommand::default()),
+            Body::Detail(WorldModelDetail::default()),
         ];
         for body in bodies {
             assert_eq!(decode(&encode(&body, 0)).unwrap().body, body);
@@ -890,7 +1034,7 @@ pub(crate) mod tests {
         b[VERSION_OFFSET] = VERSION + 1;
         assert_eq!(decode(&b), Err(DecodeError::UnsupportedVersion { got: VERSION + 1 }));
 
-        for bad_kind in [0u8, 4, 255] {
+        for bad_kind in [0u8, 5, 255] {
             let mut b = good.clone();
             b[KIND_OFFSET] = bad_kind;
             assert_eq!(decode(&b), Err(DecodeError::UnknownKind { got: bad_kind }));

@@ -8,6 +8,7 @@ use std::io;
 use std::net::{SocketAddr, UdpSocket};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
+use touchline_agent::detail::WorldModelDetail;
 use touchline_agent::worldstate::SharedState;
 
 use crate::codec::{self, Body, MAX_DATAGRAM};
@@ -46,13 +47,41 @@ pub struct Received {
     pub received_unix_us: u64,
 }
 
+/// What a robot sends on the team network.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TeamMessage {
+    /// Its shared state, to team mates and the basestation.
+    Shared(SharedState),
+    /// How it built its world model, to the basestation only.
+    Detail(WorldModelDetail),
+}
+
+/// A team message as received, with its timing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReceivedMessage {
+    pub from: SocketAddr,
+    pub message: TeamMessage,
+    pub sent_unix_us: u64,
+    pub received_unix_us: u64,
+}
+
 impl Received {
-    /// One-way latency, µs, if the two clocks agree; negative when the
-    /// sender's clock is ahead of ours.
+    /// Sender stamp to receipt, µs; negative when the clocks disagree.
     pub fn latency_us(&self) -> i64 {
-        let diff = i128::from(self.received_unix_us) - i128::from(self.sent_unix_us);
-        i64::try_from(diff).unwrap_or(if diff < 0 { i64::MIN } else { i64::MAX })
+        latency_us(self.sent_unix_us, self.received_unix_us)
     }
+}
+
+impl ReceivedMessage {
+    /// Sender stamp to receipt, µs; negative when the clocks disagree.
+    pub fn latency_us(&self) -> i64 {
+        latency_us(self.sent_unix_us, self.received_unix_us)
+    }
+}
+
+fn latency_us(sent_unix_us: u64, received_unix_us: u64) -> i64 {
+    let diff = i128::from(received_unix_us) - i128::from(sent_unix_us);
+    i64::try_from(diff).unwrap_or(if diff < 0 { i64::MIN } else { i64::MAX })
 }
 
 /// One robot's or the station's socket on the team network.
@@ -80,10 +109,18 @@ impl TeamSocket {
     /// Sends `state`, stamped with the wall clock, to every peer. A peer that
     /// fails does not stop the others; the first error is returned.
     pub fn send_shared(&mut self, state: &SharedState, peers: &[SocketAddr]) -> io::Result<()> {
-        let bytes = codec::encode_shared_state(state, unix_now_us());
+        self.send_bytes(&codec::encode_shared_state(state, unix_now_us()), peers)
+    }
+
+    /// Sends a world-model detail to every peer (normally the basestation only).
+    pub fn send_detail(&mut self, detail: &WorldModelDetail, peers: &[SocketAddr]) -> io::Result<()> {
+        self.send_bytes(&codec::encode_detail(detail, unix_now_us()), peers)
+    }
+
+    fn send_bytes(&mut self, bytes: &[u8], peers: &[SocketAddr]) -> io::Result<()> {
         let mut first_error = None;
         for peer in peers {
-            match self.socket.send_to(&bytes, peer) {
+            match self.socket.send_to(bytes, peer) {
                 Ok(_) => self.stats.sent += 1,
                 Err(e) => {
                     self.stats.io_errors += 1;
@@ -100,11 +137,28 @@ impl TeamSocket {
         self.socket.send_to(bytes, peer).map(|_| ())
     }
 
-    /// Waits up to `timeout` for the next valid shared state. Malformed
-    /// datagrams are counted in [`TeamStats::decode_errors`] and skipped
-    /// while the wait goes on. A zero timeout only drains what has already
-    /// arrived.
+    /// Waits up to `timeout` for the next valid shared state, skipping
+    /// world-model details (which only the basestation reads).
     pub fn recv(&mut self, timeout: Duration) -> Option<Received> {
+        let deadline = Instant::now() + timeout;
+        loop {
+            let m = self.recv_message(deadline.saturating_duration_since(Instant::now()))?;
+            if let TeamMessage::Shared(state) = m.message {
+                return Some(Received {
+                    from: m.from,
+                    state,
+                    sent_unix_us: m.sent_unix_us,
+                    received_unix_us: m.received_unix_us,
+                });
+            }
+        }
+    }
+
+    /// Waits up to `timeout` for the next valid team message. Malformed
+    /// datagrams, and kinds that do not belong on the team network, are
+    /// counted in [`TeamStats::decode_errors`] and skipped while the wait
+    /// goes on. A zero timeout only drains what has already arrived.
+    pub fn recv_message(&mut self, timeout: Duration) -> Option<ReceivedMessage> {
         let deadline = Instant::now() + timeout;
         loop {
             let remaining = deadline.saturating_duration_since(Instant::now());
@@ -136,9 +190,17 @@ impl TeamSocket {
             };
             let received_unix_us = unix_now_us();
             match self.buf.get(..len).map(codec::decode) {
-                Some(Ok(codec::Datagram { sent_unix_us, body: Body::SharedState(state) })) => {
+                Some(Ok(codec::Datagram { sent_unix_us, body })) => {
+                    let message = match body {
+                        Body::SharedState(state) => TeamMessage::Shared(state),
+                        Body::Detail(detail) => TeamMessage::Detail(detail),
+                        Body::SensorFrame(_) | Body::ActuatorCommand(_) => {
+                            self.stats.decode_errors += 1;
+                            continue;
+                        }
+                    };
                     self.stats.received += 1;
-                    return Some(Received { from, state, sent_unix_us, received_unix_us });
+                    return Some(ReceivedMessage { from, message, sent_unix_us, received_unix_us });
                 }
                 _ => self.stats.decode_errors += 1,
             }
@@ -180,6 +242,25 @@ mod tests {
         assert!(got.latency_us() >= 0);
         assert_eq!(robot.stats(), TeamStats { sent: 1, ..Default::default() });
         assert_eq!(station.stats(), TeamStats { received: 1, ..Default::default() });
+    }
+
+    #[test]
+    fn details_reach_the_station_and_peers_reading_shared_states_skip_them() {
+        let mut robot = loopback_socket();
+        let mut station = loopback_socket();
+        let addr = station.local_addr().unwrap();
+        let detail = crate::codec::tests::sample_detail();
+        robot.send_detail(&detail, &[addr]).unwrap();
+        robot.send_shared(&sample_shared_state(), &[addr]).unwrap();
+        let got = station.recv_message(WAIT).expect("nothing received");
+        let TeamMessage::Detail(d) = got.message else { panic!("expected the detail first") };
+        assert_eq!(d.robot, detail.robot);
+        robot.send_detail(&detail, &[addr]).unwrap();
+        // `recv` passes over the second detail and returns the shared state.
+        let shared = station.recv(WAIT).expect("shared state lost");
+        assert_eq!(shared.state.robot.id, sample_shared_state().robot.id);
+        assert!(station.recv(Duration::ZERO).is_none());
+        assert_eq!(station.stats().decode_errors, 0);
     }
 
     #[test]

@@ -5,10 +5,13 @@
 use crate::transform::{FieldToScreen, FieldViewState};
 use egui::{Align2, Color32, FontId, Pos2, Rect, Response, Sense, Shape, Stroke, StrokeKind, Ui};
 use std::f64::consts::TAU;
+use touchline_agent::detail::WorldModelDetail;
 use touchline_agent::frames::{Field, Point2, Pose2, Vec2};
 use touchline_agent::league::{LeagueProfile, LineFeature};
 use touchline_agent::sim::GroundTruth;
-use touchline_agent::worldstate::{BallRecord, FIRST_NON_TEAMMATE_ID, GoalColour, Role, SharedState, TeamColour};
+use touchline_agent::worldstate::{
+    BallRecord, FIRST_NON_TEAMMATE_ID, GoalColour, RobotId, Role, SharedState, TeamColour,
+};
 
 /// Which layers the field view draws. Plain fields so the app can persist them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -20,11 +23,46 @@ pub struct FieldLayers {
     pub obstacles: bool,
     /// The simulator's true robots and ball, where the source has them.
     pub ground_truth: bool,
+    /// Localization: the line points each robot used, through its pose.
+    pub line_points: bool,
+    /// Ball: each robot's raw measurements of this cycle.
+    pub ball_measurements: bool,
+    /// Obstacles: the limits each robot built them from, with track ids.
+    pub obstacle_limits: bool,
+    /// The airborne ball's predicted trajectory and goal-line crossing.
+    pub trajectory: bool,
 }
 
 impl Default for FieldLayers {
     fn default() -> Self {
-        Self { robots: true, labels: true, ball: true, obstacles: true, ground_truth: true }
+        Self {
+            robots: true,
+            labels: true,
+            ball: true,
+            obstacles: true,
+            ground_truth: true,
+            line_points: false,
+            ball_measurements: false,
+            obstacle_limits: false,
+            trajectory: true,
+        }
+    }
+}
+
+impl FieldLayers {
+    /// Every layer on.
+    pub fn all() -> Self {
+        Self {
+            robots: true,
+            labels: true,
+            ball: true,
+            obstacles: true,
+            ground_truth: true,
+            line_points: true,
+            ball_measurements: true,
+            obstacle_limits: true,
+            trajectory: true,
+        }
     }
 }
 
@@ -34,6 +72,8 @@ pub struct SceneRobot<'a> {
     pub state: &'a SharedState,
     /// Not heard from recently: drawn grey, and its ball and obstacles are not drawn.
     pub stale: bool,
+    /// How it built its latest world model, for the per-stage layers.
+    pub detail: Option<&'a WorldModelDetail>,
 }
 
 /// Everything the field view draws in one frame, in the team's field frame.
@@ -42,9 +82,19 @@ pub struct FieldScene<'a> {
     pub league: &'a LeagueProfile,
     pub robots: Vec<SceneRobot<'a>>,
     pub truth: Option<&'a GroundTruth>,
+    /// Draw the per-stage layers of this robot only; `None` for all robots.
+    pub focus: Option<RobotId>,
 }
 
-impl FieldScene<'_> {
+impl<'a> FieldScene<'a> {
+    /// The fresh robots whose per-stage layers are drawn, with their details.
+    pub fn detailed(&self) -> impl Iterator<Item = (&'a SharedState, &'a WorldModelDetail)> + '_ {
+        self.robots
+            .iter()
+            .filter(|r| !r.stale && self.focus.is_none_or(|id| id == r.state.robot.id))
+            .filter_map(|r| r.detail.map(|d| (r.state, d)))
+    }
+
     /// The team's marker colour and defended goal, from the robots' own
     /// records; the defaults when no robot has been heard yet.
     pub fn team(&self) -> (TeamColour, GoalColour) {
@@ -86,6 +136,14 @@ pub struct FieldStyle {
     pub heading_line: (f32, f32),
     /// Opacity of the role letter's backing.
     pub role_backing_alpha: f32,
+    /// Line points a robot used, and its raw ball measurements.
+    pub line_point: Color32,
+    pub ball_measurement: Color32,
+    pub obstacle_limit: Color32,
+    pub trajectory: Color32,
+    pub crossing: Color32,
+    /// Radius of a line-point or measurement dot, points.
+    pub point_px: f32,
     /// Ball velocity arrow: seconds of travel it shows.
     pub velocity_arrow_s: f64,
     /// Pointer distance within which a marker counts as hovered, points.
@@ -110,6 +168,13 @@ impl Default for FieldStyle {
             obstacle: Color32::from_rgba_unmultiplied(15, 15, 15, 150),
             obstacle_text: Color32::from_rgb(230, 230, 230),
             stale_fill: Color32::from_rgb(150, 160, 160),
+            // Magenta dots on the lines, as the thesis' vision shows them (Fig. 4.30).
+            line_point: Color32::from_rgb(255, 40, 220),
+            ball_measurement: Color32::from_rgb(255, 230, 60),
+            obstacle_limit: Color32::from_rgb(250, 250, 120),
+            trajectory: Color32::from_rgb(120, 220, 255),
+            crossing: Color32::from_rgb(255, 60, 60),
+            point_px: 1.6,
             min_line_px: 1.0,
             outline_px: 1.5,
             truth_px: 2.0,
@@ -233,6 +298,12 @@ impl<'a> FieldView<'a> {
         if self.layers.obstacles {
             p.obstacles(self.scene, self.layers.labels, self.layers.robots);
         }
+        if self.layers.obstacle_limits {
+            p.obstacle_limits(self.scene, self.layers.labels);
+        }
+        if self.layers.line_points {
+            p.line_points(self.scene);
+        }
         if self.layers.ground_truth
             && let Some(truth) = self.scene.truth
         {
@@ -245,6 +316,12 @@ impl<'a> FieldView<'a> {
             && let Some(seer) = best_ball(&self.scene.robots)
         {
             p.ball(league, seer);
+        }
+        if self.layers.ball_measurements {
+            p.ball_measurements(self.scene);
+        }
+        if self.layers.trajectory {
+            p.trajectory(self.scene);
         }
 
         let hovered = response.hover_pos().and_then(|pos| p.target_at(pos));
@@ -434,6 +511,96 @@ impl Canvas<'_> {
         }
     }
 
+    fn dot(&mut self, at: Pos2, colour: Color32, text: String) {
+        let radius = self.style.point_px;
+        self.painter.circle_filled(at, radius, colour);
+        self.hover.push(HoverTarget { centre: at, radius, text });
+    }
+
+    fn line_points(&mut self, scene: &FieldScene<'_>) {
+        for (state, detail) in scene.detailed() {
+            let pose = state.robot.pose;
+            for p in &detail.line_points {
+                let at = pose.to_field(*p);
+                let text = format!("Line point · {} · used by Robot {}", point_text(at), state.robot.id);
+                self.dot(self.t.to_screen(at), self.style.line_point, text);
+            }
+        }
+    }
+
+    fn ball_measurements(&mut self, scene: &FieldScene<'_>) {
+        for (state, detail) in scene.detailed() {
+            for m in &detail.ball_measurements {
+                let at = state.robot.pose.to_field(*m);
+                let centre = self.t.to_screen(at);
+                // A cross, so a measurement reads apart from the filtered ball.
+                let k = self.style.point_px * 2.0;
+                let stroke = Stroke::new(self.style.min_line_px, self.style.ball_measurement);
+                self.painter.line_segment([centre - egui::vec2(k, k), centre + egui::vec2(k, k)], stroke);
+                self.painter.line_segment([centre - egui::vec2(k, -k), centre + egui::vec2(k, -k)], stroke);
+                let text = format!("Raw ball measurement · {} · by Robot {}", point_text(at), state.robot.id);
+                self.hover.push(HoverTarget { centre, radius: k, text });
+            }
+        }
+    }
+
+    fn obstacle_limits(&mut self, scene: &FieldScene<'_>, labels: bool) {
+        let radius = self.robot_radius_px(scene.league);
+        for (state, detail) in scene.detailed() {
+            for o in &detail.obstacles {
+                let (l, r) = (self.t.to_screen(o.left), self.t.to_screen(o.right));
+                let stroke = Stroke::new(self.style.truth_px, self.style.obstacle_limit);
+                self.painter.line_segment([l, r], stroke);
+                for end in [l, r] {
+                    self.painter.circle_filled(end, self.style.point_px * 1.5, self.style.obstacle_limit);
+                }
+                let mid = l + (r - l) * 0.5;
+                let mate = o.id < u16::from(FIRST_NON_TEAMMATE_ID);
+                if labels && !mate {
+                    let at = mid + egui::vec2(0.0, -radius);
+                    let font = self.small_font(radius);
+                    self.painter.text(at, Align2::CENTER_BOTTOM, o.id, font, self.style.obstacle_limit);
+                }
+                let who = if mate { format!("team mate {}", o.id) } else { format!("track {}", o.id) };
+                let width = o.left.distance(o.right);
+                let text = format!("Obstacle limits · {who} · {width:.2} m wide · built by Robot {}", state.robot.id);
+                self.hover.push(HoverTarget { centre: mid, radius: (r - l).length() / 2.0, text });
+            }
+        }
+    }
+
+    fn trajectory(&mut self, scene: &FieldScene<'_>) {
+        for (state, detail) in scene.detailed() {
+            if detail.trajectory.len() >= 2 {
+                let points: Vec<Pos2> = detail.trajectory.iter().map(|p| self.t.to_screen(p.ground())).collect();
+                self.painter.add(Shape::dashed_line(
+                    &points,
+                    Stroke::new(self.style.truth_px, self.style.trajectory),
+                    6.0,
+                    4.0,
+                ));
+                for p in &detail.trajectory {
+                    let text = format!(
+                        "Airborne ball · {} · {:.2} m high · predicted by Robot {}",
+                        point_text(p.ground()),
+                        p.z,
+                        state.robot.id
+                    );
+                    self.dot(self.t.to_screen(p.ground()), self.style.trajectory, text);
+                }
+            }
+            if let Some(c) = detail.crossing {
+                let centre = self.t.to_screen(c);
+                let k = self.px(scene.league.ball.radius, self.style.min_marker_px) * 1.5;
+                let stroke = Stroke::new(self.style.truth_px, self.style.crossing);
+                self.painter.line_segment([centre - egui::vec2(k, k), centre + egui::vec2(k, k)], stroke);
+                self.painter.line_segment([centre - egui::vec2(k, -k), centre + egui::vec2(k, -k)], stroke);
+                let text = format!("Predicted goal-line crossing · {} · by Robot {}", point_text(c), state.robot.id);
+                self.hover.push(HoverTarget { centre, radius: k, text });
+            }
+        }
+    }
+
     fn truth(&mut self, league: &LeagueProfile, truth: &GroundTruth, own: TeamColour) {
         let radius = self.robot_radius_px(league);
         for r in &truth.robots {
@@ -496,8 +663,12 @@ mod tests {
     fn harness<'a>(league: &'a LeagueProfile, striker: &'a SharedState, step_dt: f32) -> Harness<'a, FieldViewState> {
         Harness::builder().with_size(egui::vec2(800.0, 600.0)).with_step_dt(step_dt).build_ui_state(
             move |ui, view: &mut FieldViewState| {
-                let scene =
-                    FieldScene { league, robots: vec![SceneRobot { state: striker, stale: false }], truth: None };
+                let scene = FieldScene {
+                    league,
+                    robots: vec![SceneRobot { state: striker, stale: false, detail: None }],
+                    truth: None,
+                    focus: None,
+                };
                 FieldView::new(&scene, FieldLayers::default()).show(ui, view);
             },
             FieldViewState::default(),
@@ -571,10 +742,10 @@ mod tests {
         stale.robot.id = 4;
         stale.ball.relative = Point2::new(0.1, 0.0);
         let rows = [
-            SceneRobot { state: &far, stale: false },
-            SceneRobot { state: &near, stale: false },
-            SceneRobot { state: &blind, stale: false },
-            SceneRobot { state: &stale, stale: true },
+            SceneRobot { state: &far, stale: false, detail: None },
+            SceneRobot { state: &near, stale: false, detail: None },
+            SceneRobot { state: &blind, stale: false, detail: None },
+            SceneRobot { state: &stale, stale: true, detail: None },
         ];
         assert_eq!(best_ball(&rows).map(|s| s.robot.id), Some(2));
         assert!(best_ball(&rows[2..3]).is_none());

@@ -3,6 +3,7 @@
 
 use super::Panel;
 use crate::station_view::StationView;
+use touchline_agent::worldstate::RobotId;
 use touchline_widgets::{FieldLayers, FieldScene, FieldView, FieldViewState, SceneRobot, TeamRow};
 
 /// Keeps the layer switches and the user's zoom and pan between frames.
@@ -10,6 +11,8 @@ use touchline_widgets::{FieldLayers, FieldScene, FieldView, FieldViewState, Scen
 pub struct FieldPanel {
     pub layers: FieldLayers,
     pub view: FieldViewState,
+    /// Whose world-model layers are drawn; `None` for the whole team.
+    pub focus: Option<RobotId>,
 }
 
 impl Panel for FieldPanel {
@@ -24,9 +27,10 @@ impl Panel for FieldPanel {
             .map(|e| SceneRobot {
                 state: &e.shared,
                 stale: TeamRow { state: &e.shared, staleness_ms: e.staleness_ms }.is_stale(),
+                detail: e.detail.as_ref(),
             })
             .collect();
-        let scene = FieldScene { league: &view.league, robots, truth: view.truth.as_ref() };
+        let scene = FieldScene { league: &view.league, robots, truth: view.truth.as_ref(), focus: self.focus };
         FieldView::new(&scene, self.layers).show(ui, &mut self.view);
     }
 }

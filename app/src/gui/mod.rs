@@ -42,7 +42,8 @@ pub struct Basestation {
 impl Basestation {
     /// Top bar, team table at the bottom, field view in the rest.
     pub fn show(&mut self, ui: &mut egui::Ui, view: &StationView) {
-        egui::Panel::top("basestation_top_bar").show(ui, |ui| top_bar::show(ui, &mut self.field.layers, view));
+        egui::Panel::top("basestation_top_bar")
+            .show(ui, |ui| top_bar::show(ui, &mut self.field.layers, &mut self.field.focus, view));
         egui::Panel::bottom("basestation_team")
             .resizable(true)
             .default_size(TEAM_PANEL_DEFAULT_HEIGHT)

@@ -3,9 +3,10 @@
 
 use crate::station_view::StationView;
 use touchline_agent::messages::RefereeSignal;
+use touchline_agent::worldstate::RobotId;
 use touchline_widgets::FieldLayers;
 
-pub(super) fn show(ui: &mut egui::Ui, layers: &mut FieldLayers, view: &StationView) {
+pub(super) fn show(ui: &mut egui::Ui, layers: &mut FieldLayers, focus: &mut Option<RobotId>, view: &StationView) {
     ui.horizontal(|ui| {
         ui.strong("Layers:");
         ui.checkbox(&mut layers.robots, "Robots");
@@ -29,6 +30,27 @@ pub(super) fn show(ui: &mut egui::Ui, layers: &mut FieldLayers, view: &StationVi
         ui.separator();
         ui.monospace(format!("t = {:.1} s", view.time));
     });
+    ui.horizontal(|ui| {
+        ui.strong("World model:");
+        ui.checkbox(&mut layers.line_points, "Line points");
+        ui.checkbox(&mut layers.ball_measurements, "Ball measurements");
+        ui.checkbox(&mut layers.obstacle_limits, "Obstacle limits");
+        ui.checkbox(&mut layers.trajectory, "Airborne trajectory");
+        ui.separator();
+        egui::ComboBox::from_label("shown").selected_text(focus_text(*focus)).show_ui(ui, |ui| {
+            ui.selectable_value(focus, None, focus_text(None));
+            for id in view.robots.keys() {
+                ui.selectable_value(focus, Some(*id), focus_text(Some(*id)));
+            }
+        });
+        ui.separator();
+        ui.label(format!("Details: {}", view.details));
+    });
+}
+
+/// "All robots" or "Robot 3".
+fn focus_text(focus: Option<RobotId>) -> String {
+    focus.map_or_else(|| "All robots".to_string(), |id| format!("Robot {id}"))
 }
 
 /// "Cyan 1 : 0 Magenta · Play · KickOff (Cyan)".
