@@ -79,17 +79,23 @@ fn sim_agents_and_station_as_processes() {
 
     assert_eq!(report["robots_heard"], serde_json::json!([1, 2]), "{report}");
     assert_eq!(report["decode_errors"], 0, "{report}");
+    // Each robot also sends its world-model detail with every share.
+    assert!(report["details"].as_f64().unwrap() >= 0.9 * report["messages"].as_f64().unwrap(), "{report}");
     let share_rate = 10.0;
     let expected = listen * share_rate;
+    let mut most_moved: f64 = 0.0;
     for id in ["1", "2"] {
         let robot = &report["per_robot"][id];
         let heard = robot["messages"].as_f64().unwrap();
         assert!(heard >= 0.9 * expected, "robot {id}: {heard} of {expected} expected messages: {report}");
+        assert!(robot["last_cycle"].as_u64().unwrap() > 100, "robot {id} is not cycling: {report}");
         let first = robot["first_pose"].as_array().unwrap();
         let last = robot["last_pose"].as_array().unwrap();
-        let moved = (0..3).map(|k| (first[k].as_f64().unwrap() - last[k].as_f64().unwrap()).abs()).fold(0.0, f64::max);
-        assert!(moved > 0.05, "robot {id} did not move: {first:?} -> {last:?}");
+        let moved = (0..2).map(|k| (first[k].as_f64().unwrap() - last[k].as_f64().unwrap()).abs()).fold(0.0, f64::max);
+        most_moved = most_moved.max(moved);
     }
+    // The goalkeeper may rightly stand on its line; the field player plays.
+    assert!(most_moved > 0.3, "no robot moved: {report}");
     for a in &agent_reports {
         assert!(a["cycles"].as_u64().unwrap() > 100, "{a}");
         assert_eq!(a["team_decode_errors"], 0, "{a}");

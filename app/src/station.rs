@@ -134,6 +134,7 @@ impl Station {
             seconds: view.time,
             robots_heard: view.robots.keys().copied().collect(),
             messages: view.messages,
+            details: view.details,
             decode_errors: view.decode_errors,
             auth_rejects: 0,
             max_staleness_ms: max_staleness,
@@ -174,7 +175,10 @@ pub struct RobotReport {
 pub struct StationReport {
     pub seconds: f64,
     pub robots_heard: Vec<RobotId>,
+    /// Shared states received.
     pub messages: u64,
+    /// World-model details received (the robots' per-stage layers).
+    pub details: u64,
     pub decode_errors: u64,
     /// Commands are not authenticated yet; nothing can be rejected.
     pub auth_rejects: u64,
