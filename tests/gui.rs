@@ -229,7 +229,7 @@ fn layer_toggle_hides_the_ground_truth() {
 #[test]
 fn render_writes_a_png() {
     let out = std::env::temp_dir().join(format!("touchline-gui-test-{}.png", std::process::id()));
-    render_basestation_png(&mut DemoSource::new(), SIZE, &out).unwrap();
+    render_basestation_png(&mut DemoSource::new(), SIZE, FieldLayers::all(), &out).unwrap();
     let bytes = std::fs::read(&out).unwrap();
     std::fs::remove_file(&out).ok();
     assert_eq!(&bytes[1..4], b"PNG");

@@ -2,7 +2,7 @@
 //! simulator, match and render commands (DESIGN.md "CLI contract").
 
 use crate::embedded::{EmbeddedMatch, LiveStation};
-use crate::gui::{ViewSource, render_basestation_png, run_gui};
+use crate::gui::{FieldLayers, ViewSource, render_basestation_png, run_gui};
 use crate::match_run::run_match;
 use crate::runtime::{StopWhen, TeamLinks, run_agent, run_sim};
 use crate::setup::{Setup, SetupError};
@@ -93,7 +93,10 @@ enum LeagueArg {
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum PanelArg {
+    /// The basestation with its default layers.
     Basestation,
+    /// The basestation with every world-model layer on.
+    WorldModel,
 }
 
 /// How long the GUI listens for real robots before it hosts a match itself.
@@ -249,7 +252,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 );
             }
         }
-        Some(Command::Render { panel: PanelArg::Basestation, out, warmup, width, height, seed }) => {
+        Some(Command::Render { panel, out, warmup, width, height, seed }) => {
             let wait = seconds(Some(warmup))?.unwrap_or_default();
             setup.check_simulated_team()?;
             let mut source = EmbeddedMatch::start(&setup, seed)?;
@@ -260,7 +263,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 source.snapshot();
                 std::thread::sleep(RENDER_WARMUP_POLL);
             }
-            render_basestation_png(&mut source, (width, height), &out)?;
+            let layers = match panel {
+                PanelArg::Basestation => FieldLayers::default(),
+                PanelArg::WorldModel => FieldLayers::all(),
+            };
+            render_basestation_png(&mut source, (width, height), layers, &out)?;
             eprintln!("rendered {}", out.display());
         }
     }

@@ -1,7 +1,7 @@
 //! Offscreen rendering of the basestation through egui_kittest's wgpu
 //! renderer: `touchline render`, docs and GUI tests.
 
-use super::{Basestation, ViewSource};
+use super::{Basestation, FieldLayers, ViewSource};
 use egui_kittest::Harness;
 use std::path::Path;
 
@@ -23,9 +23,17 @@ pub fn basestation_harness(source: &mut dyn ViewSource, size: (u32, u32)) -> Har
     harness
 }
 
-/// Renders the basestation offscreen and writes it to `out` as PNG.
-pub fn render_basestation_png(source: &mut dyn ViewSource, size: (u32, u32), out: &Path) -> anyhow::Result<()> {
+/// Renders the basestation offscreen with the field `layers` on and writes
+/// it to `out` as PNG.
+pub fn render_basestation_png(
+    source: &mut dyn ViewSource,
+    size: (u32, u32),
+    layers: FieldLayers,
+    out: &Path,
+) -> anyhow::Result<()> {
     let mut harness = basestation_harness(source, size);
+    harness.state_mut().field.layers = layers;
+    harness.run_steps(SETTLE_FRAMES);
     let image = harness.render().map_err(|e| anyhow::anyhow!("offscreen render failed: {e}"))?;
     image.save(out).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))
 }
