@@ -3,6 +3,7 @@
 //! the time.
 
 use crate::actuation::actuate;
+use crate::airborne_ball::{AirborneBall, AirborneInput, omni_sighting};
 use crate::ball_filter::{BallFilter, BallFilterInput};
 use crate::behaviours::{BehaviourContext, run_behaviour};
 use crate::game_state::{GameState, GameStateTracker};
@@ -56,6 +57,7 @@ pub struct Agent {
     localization: Localization,
     own_velocity: OwnVelocity,
     ball_filter: BallFilter,
+    airborne: AirborneBall,
     game_state: GameStateTracker,
     world: WorldState,
     cycles: u32,
@@ -101,6 +103,7 @@ impl Agent {
             localization: Localization::new(params.localization.clone(), &profile),
             own_velocity: OwnVelocity::new(params.own_velocity.clone()),
             ball_filter: BallFilter::new(params.ball.clone(), &profile),
+            airborne: AirborneBall::new(params.airborne.clone(), &profile),
             game_state: GameStateTracker::new(params.game_state.clone()),
             profile,
             params,
@@ -149,7 +152,21 @@ impl Agent {
             in_gap: body.ball_in_gap,
         });
         // Without a sighting of its own, the robot plays the team's ball.
-        let ball = if ball.visible { ball } else { team_ball(&mates, pose).unwrap_or(ball) };
+        let omni_ball = ball;
+        let team = if omni_ball.visible { None } else { team_ball(&mates, pose) };
+        let ground_ball_known = omni_ball.visible || team.is_some();
+        let ball = team.unwrap_or(omni_ball);
+        // 5b. Airborne ball: the frontal sensors come after the omni camera and the team.
+        let margin = self.params.airborne.omni_field_margin;
+        let airborne = self.airborne.cycle(AirborneInput {
+            time,
+            pose,
+            omni: omni_sighting(pose, &percepts.ball_candidates, &omni_ball, &self.profile, margin),
+            ground_ball_known,
+            frontal_blobs: &input.sensors.frontal_blobs,
+            depth_balls: &input.sensors.depth_balls,
+        });
+        let ball = airborne.integrate(ball, ground_ball_known, pose);
         // 6. Obstacles.
         let mate_positions: Vec<(RobotId, _)> =
             mates.iter().map(|m| (m.shared.robot.id, m.shared.robot.pose.position)).collect();
@@ -192,6 +209,7 @@ impl Agent {
             self.params.strategy.kickoff_position(0),
             &self.params.behaviour,
             self.profile.own_goal(),
+            &airborne,
         );
         // 10. Behaviour.
         let motion = run_behaviour(
@@ -235,6 +253,7 @@ impl Agent {
             localization_quality: estimate.quality as f32,
         };
         self.world.ball = ball;
+        self.world.airborne = airborne;
         self.world.obstacles = obstacles;
         self.world.team_mates = mates.into_iter().cloned().collect();
 

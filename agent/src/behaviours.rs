@@ -23,6 +23,11 @@ pub enum BehaviourRequest {
     Guard,
     /// The goalkeeper goes out to a ball close to its goal and kicks it away.
     ClearBall,
+    /// The goalkeeper runs to where a lob will cross its line (§4.3.3).
+    Intercept {
+        target: Point2<Field>,
+        heading: f64,
+    },
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -99,6 +104,11 @@ pub fn run_behaviour(request: BehaviourRequest, ctx: &BehaviourContext<'_>) -> M
             };
             let heading = (ball - ctx.pose.position).angle();
             Motion { behaviour: Behaviour::Guard, ..move_to(ctx, Point2::new(x, y), heading, max_speed, false) }
+        }
+        BehaviourRequest::Intercept { target, heading } => {
+            let urgent = BehaviourParams { position_gain: p.goalie_intercept_gain, ..p.clone() };
+            let ctx = BehaviourContext { params: &urgent, ..*ctx };
+            Motion { behaviour: Behaviour::Guard, ..move_to(&ctx, target, heading, max_speed, false) }
         }
         BehaviourRequest::ClearBall => {
             if ctx.ball.engaged {

@@ -37,6 +37,8 @@ pub struct FieldGeometry {
     pub penalty_mark_distance: f64,
     pub goal_width: f64,
     pub goal_depth: f64,
+    /// Underside of the crossbar above the ground: a goal counts only below it.
+    pub goal_height: f64,
     pub line_width: f64,
     /// Green carpet beyond the outer lines.
     pub border: f64,
@@ -47,6 +49,8 @@ pub struct FieldGeometry {
 #[serde(deny_unknown_fields)]
 pub struct RobotLimits {
     pub radius: f64,
+    /// Top of the body above the ground: a flying ball higher than this passes over.
+    pub height: f64,
     pub max_speed: f64,
     pub max_acceleration: f64,
     pub max_angular_speed: f64,
@@ -130,8 +134,10 @@ impl LeagueProfile {
             ("field.length", f.length),
             ("field.width", f.width),
             ("field.goal_width", f.goal_width),
+            ("field.goal_height", f.goal_height),
             ("field.line_width", f.line_width),
             ("robot.radius", self.robot.radius),
+            ("robot.height", self.robot.height),
             ("robot.max_speed", self.robot.max_speed),
             ("robot.max_acceleration", self.robot.max_acceleration),
             ("ball.radius", self.ball.radius),

@@ -3,16 +3,19 @@
 //! so every run is reproducible.
 //!
 //! The cycle's stages, in thesis order (§4.2): [`proprioception`],
-//! [`perception`], [`localization`], [`own_velocity`], [`ball_filter`],
-//! [`obstacle_builder`], [`game_state`], [`strategy`], [`roles`],
+//! [`perception`], [`localization`], [`own_velocity`], [`ball_filter`] and
+//! [`airborne_ball`], [`obstacle_builder`], [`game_state`], [`strategy`], [`roles`],
 //! [`behaviours`], [`head`], [`actuation`]; [`agent`] runs them.
 
 pub mod actuation;
 pub mod agent;
+pub mod airborne_ball;
 pub mod ball_filter;
+pub mod ball_trajectory;
 pub mod behaviours;
 pub mod config;
 pub mod frames;
+pub mod frontal_ball_distance;
 pub mod game_state;
 pub mod head;
 pub mod league;
@@ -22,6 +25,7 @@ pub mod obstacle_builder;
 pub mod own_velocity;
 pub mod params;
 pub mod perception;
+pub mod polynomial_fit;
 pub mod proprioception;
 pub mod regression;
 pub mod roles;

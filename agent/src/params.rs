@@ -13,6 +13,7 @@ pub struct AgentParams {
     pub localization: LocalizationParams,
     pub own_velocity: OwnVelocityParams,
     pub ball: BallFilterParams,
+    pub airborne: crate::airborne_ball::AirborneParams,
     pub obstacles: ObstacleParams,
     pub game_state: GameStateParams,
     pub strategy: StrategyParams,
@@ -170,6 +171,8 @@ pub struct BehaviourParams {
     pub goalie_line_offset: f64,
     /// The goalkeeper clears a ball this deep in its penalty area, m.
     pub goalie_clear_distance: f64,
+    /// Speed per metre of error when the goalkeeper runs to a lob's crossing, 1/s.
+    pub goalie_intercept_gain: f64,
 }
 
 impl AgentParams {

@@ -1,8 +1,11 @@
 //! Stage 9, role selection and execution (thesis §3.2.1.4, §5.1.1): the
 //! goalkeeper is fixed by number; among the field players the one nearest
 //! the ball becomes the Striker (with hysteresis), the others Midfielders
-//! on the strategic slots. Each role then picks a behaviour.
+//! on the strategic slots. Each role then picks a behaviour. The
+//! goalkeeper answers a lob at its goal by standing where the airborne
+//! stage predicts it to cross (§4.3.3).
 
+use crate::airborne_ball::AirborneEstimate;
 use crate::behaviours::BehaviourRequest;
 use crate::frames::{Field, Point2, Pose2};
 use crate::game_state::GameState;
@@ -59,8 +62,16 @@ pub fn execute_role(
     kickoff_spot: Point2<Field>,
     params: &BehaviourParams,
     own_goal: Point2<Field>,
+    airborne: &AirborneEstimate,
 ) -> BehaviourRequest {
     let face_ball = (ball.position - pose.position).angle();
+    let in_play = matches!(game, GameState::FreePlay | GameState::SetPiece { .. });
+    if role == Role::Goalie
+        && in_play
+        && let Some(request) = airborne_intercept(airborne, pose, params, own_goal)
+    {
+        return request;
+    }
     match game {
         GameState::Stopped => BehaviourRequest::Stop,
         GameState::Prepare { set_piece, ours } => match role {
@@ -90,6 +101,26 @@ pub fn execute_role(
             _ => BehaviourRequest::MoveToPoint { target: slot_at(slots, slot), heading: face_ball },
         },
     }
+}
+
+/// Where a lob at the goal crosses the goalkeeper's guard line.
+fn airborne_intercept(
+    airborne: &AirborneEstimate,
+    pose: Pose2,
+    params: &BehaviourParams,
+    own_goal: Point2<Field>,
+) -> Option<BehaviourRequest> {
+    let crossing = airborne.goal_crossing?;
+    let path = airborne.trajectory?;
+    let guard_x = own_goal.x + params.goalie_line_offset;
+    // The ground track is straight: where it meets the guard line, or the goal line when it is parallel.
+    let y = if path.velocity.x.abs() > 1e-9 {
+        path.at(path.t0 + (guard_x - path.origin.x) / path.velocity.x).y
+    } else {
+        crossing.point.y
+    };
+    let heading = airborne.position.map_or(pose.heading, |p| (p.ground() - pose.position).angle());
+    Some(BehaviourRequest::Intercept { target: Point2::new(guard_x, y), heading })
 }
 
 fn slot_at(slots: &[Point2<Field>], k: usize) -> Point2<Field> {
@@ -130,6 +161,53 @@ mod tests {
         ps[1].was_striker = true;
         let (role, _) = select_role(&params(), 2, &ps, ball, None);
         assert_eq!(role, Role::Striker);
+    }
+
+    #[test]
+    fn the_goalie_goes_where_a_lob_crosses_its_line() {
+        use crate::ball_trajectory::{Ballistic, Crossing};
+        use crate::frames::{Point3, Vec2};
+        let behaviour = crate::params::tests::agent_params().behaviour;
+        let own_goal = Point2::new(-9.0, 0.0);
+        let path = Ballistic {
+            t0: 0.0,
+            origin: Point3::new(-5.0, 0.0, 1.0),
+            velocity: Vec2::new(-4.0, 2.0),
+            vertical_speed: 0.0,
+        };
+        let airborne = AirborneEstimate {
+            tracking: true,
+            position: Some(path.origin),
+            trajectory: Some(path),
+            goal_crossing: Some(Crossing { time: 1.0, point: Point3::new(-9.0, 2.0, 0.3), after_touchdown: false }),
+            ..Default::default()
+        };
+        let ball = BallRecord { visible: true, position: Point2::new(-5.0, 0.0), ..Default::default() };
+        let request = |airborne: &AirborneEstimate| {
+            execute_role(
+                Role::Goalie,
+                0,
+                GameState::FreePlay,
+                Pose2::new(-8.6, 0.0, 0.0),
+                &ball,
+                &[],
+                Point2::origin(),
+                &behaviour,
+                own_goal,
+                airborne,
+            )
+        };
+        let guard_x = own_goal.x + behaviour.goalie_line_offset;
+        match request(&airborne) {
+            BehaviourRequest::Intercept { target, .. } => {
+                assert!((target.x - guard_x).abs() < 1e-9);
+                assert!((target.y - 0.5 * (guard_x + 5.0).abs()).abs() < 1e-9, "{target:?}");
+            }
+            other => panic!("expected an interception, got {other:?}"),
+        }
+        // No predicted crossing: the usual guard.
+        let calm = AirborneEstimate { goal_crossing: None, ..airborne };
+        assert_eq!(request(&calm), BehaviourRequest::Guard);
     }
 
     #[test]

@@ -190,6 +190,8 @@ pub struct WorldState {
     pub obstacles: Vec<ObstacleRecord>,
     pub team_mates: Vec<TeamMate>,
     pub coach: Coach,
+    /// The goalkeeper's flying ball and its trajectory (§4.3.3).
+    pub airborne: crate::airborne_ball::AirborneEstimate,
 }
 
 #[cfg(test)]

@@ -2,7 +2,11 @@
 //! world and its physics, the referee, the sensor models and a simple
 //! opposing team, with ground truth beside every belief.
 
+pub mod ball_flight;
+pub mod frontal_camera_fit;
 pub mod geometry;
+pub mod goalkeeper_sensors;
+pub mod lob_scenario;
 pub mod opponents;
 pub mod params;
 pub mod referee;

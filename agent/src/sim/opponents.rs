@@ -1,8 +1,11 @@
 //! The simple opposing team built into the simulator. It sees the world as
 //! it is (no perception) and plays plainly: a goalkeeper on its line, the
 //! nearest player chases the ball and shoots, the others hold a shape.
+//! Some shots are lobs (thesis §4.3.3), aimed to dip under the crossbar.
 
+use super::ball_flight::lob_speed;
 use super::params::{OpponentParams, SimParams};
+use super::rng::SimRng;
 use super::world::{AWAY_TEAM, SimBall, SimRobot, initial_position};
 use crate::frames::{Field, Point2, Pose2, Twist2, Vec2, wrap_angle};
 use crate::league::LeagueProfile;
@@ -11,6 +14,8 @@ use crate::messages::{ActuatorCommand, RefereePhase, RefereeSignal};
 pub struct OpponentTeam {
     params: OpponentParams,
     pub enabled: bool,
+    /// Chooses which shots are lobs and how high they come in.
+    rng: SimRng,
 }
 
 /// Gain from position error to speed, 1/s, and from heading error to turn rate.
@@ -18,13 +23,13 @@ const POSITION_GAIN: f64 = 2.0;
 const HEADING_GAIN: f64 = 3.0;
 
 impl OpponentTeam {
-    pub fn new(params: OpponentParams) -> Self {
-        Self { params, enabled: true }
+    pub fn new(params: OpponentParams, rng: SimRng) -> Self {
+        Self { params, enabled: true, rng }
     }
 
     /// Commands for every away robot, by robot index.
     pub fn commands(
-        &self,
+        &mut self,
         profile: &LeagueProfile,
         sim: &SimParams,
         robots: &[SimRobot],
@@ -86,7 +91,7 @@ impl OpponentTeam {
 
     #[allow(clippy::too_many_arguments)]
     fn chase(
-        &self,
+        &mut self,
         profile: &LeagueProfile,
         sim: &SimParams,
         pose: &Pose2,
@@ -103,6 +108,16 @@ impl OpponentTeam {
             let aligned = wrap_angle(heading_to_goal - pose.heading).abs() < 0.2;
             if aligned && pose.position.distance(goal) < self.params.shoot_distance {
                 command.kick_speed = self.params.kick_speed.min(sim.body.max_kick_speed) as f32;
+                if self.rng.chance(self.params.lob_fraction) {
+                    // Over the ground distance to the goal line along the shot.
+                    let distance = (goal.x - pose.position.x) / pose.heading.cos().max(0.1);
+                    let [low, high] = self.params.lob_height;
+                    let height = self.rng.range(low, high);
+                    if let Some(speed) = lob_speed(distance, self.params.lob_elevation, height) {
+                        command.kick_speed = speed.min(sim.body.max_kick_speed) as f32;
+                        command.kick_elevation = self.params.lob_elevation as f32;
+                    }
+                }
             }
             command.velocity = drive(pose, goal, heading_to_goal, max_speed * 0.6);
         } else {

@@ -16,6 +16,9 @@ pub struct SimParams {
     pub body: BodyParams,
     pub referee: RefereeParams,
     pub opponents: OpponentParams,
+    pub ball_flight: super::ball_flight::BallFlightParams,
+    pub goalkeeper_sensors: super::goalkeeper_sensors::GoalkeeperSensorParams,
+    pub lob_scenario: super::lob_scenario::LobScenarioParams,
 }
 
 /// The omni camera as seen by the agent: metric points on radial scanlines.
@@ -35,6 +38,11 @@ pub struct VisionParams {
     pub ball_detection_probability: f64,
     /// Chance per frame of a ball-coloured blob outside the field.
     pub ball_false_positive_probability: f64,
+    /// Height of the mirror's viewpoint: an elevated ball projects onto the
+    /// ground beyond where it is (thesis §4.3.3.4), m.
+    pub camera_height: f64,
+    /// The mirror does not see a ball whose bottom is higher than this, m.
+    pub ball_max_height: f64,
 }
 
 impl VisionParams {
@@ -94,6 +102,12 @@ pub struct OpponentParams {
     pub kick_speed: f64,
     /// They shoot when this close to the goal, m.
     pub shoot_distance: f64,
+    /// Fraction of their shots that are lobs.
+    pub lob_fraction: f64,
+    /// Elevation of a lob, rad.
+    pub lob_elevation: f64,
+    /// A lob is aimed to cross the goal line with its bottom between these heights, m.
+    pub lob_height: [f64; 2],
 }
 
 impl SimParams {

@@ -1,7 +1,8 @@
 //! Sensor models of the MSL robot (thesis §4.1, §4.3, §4.4): line points and
 //! obstacle border points along radial scanlines, ball candidates with false
 //! positives, the heading sensor and slipping odometry. Vision noise follows
-//! σ(d) of eq. 4.3 along the viewing ray.
+//! σ(d) of eq. 4.3 along the viewing ray. A flying ball leaves the mirror
+//! above a height and, below it, projects beyond where it is (§4.3.3.4).
 
 use super::geometry::{ray_enters_circle, ray_feature_hits};
 use super::world::Simulator;
@@ -64,15 +65,18 @@ pub fn sense(sim: &mut Simulator, i: usize) -> SensorFrame {
     let mut ball_candidates = Vec::new();
     let to_ball = ball.position - origin;
     let distance = to_ball.norm();
-    if distance <= vision.ball_max_range && (held_here || distance > robot_radius) {
+    let height = ball.vertical.height;
+    let in_mirror = height <= vision.ball_max_height;
+    if in_mirror && distance <= vision.ball_max_range && (held_here || distance > robot_radius) {
         let dir = to_ball.normalized();
         let occluded = !held_here
             && others
                 .iter()
                 .any(|c| ray_enters_circle(origin, dir, *c, robot_radius).is_some_and(|t| t < distance - ball_radius));
-        if !occluded && rng.chance(vision.ball_detection_probability) {
-            let sigma = vision.sigma(distance);
-            let rel = me.pose.to_robot(ball.position);
+        let seen_at = distance * ground_projection_scale(height, ball_radius, vision.camera_height);
+        if !occluded && seen_at <= vision.ball_max_range && rng.chance(vision.ball_detection_probability) {
+            let sigma = vision.sigma(seen_at);
+            let rel = me.pose.to_robot(ball.position).coords() * (seen_at / distance.max(1e-9));
             ball_candidates.push(Point2::new(rel.x + rng.gaussian(sigma), rel.y + rng.gaussian(sigma)));
         }
     }
@@ -90,6 +94,7 @@ pub fn sense(sim: &mut Simulator, i: usize) -> SensorFrame {
 
     let heading = wrap_angle(me.pose.heading + rng.gaussian(heading_noise));
     sim.features = features;
+    let (frontal_blobs, depth_balls) = super::goalkeeper_sensors::sense(sim, i);
     let in_gap = held_here || {
         let rel = me.pose.to_robot(ball.position);
         let contact = robot_radius + ball_radius;
@@ -108,13 +113,24 @@ pub fn sense(sim: &mut Simulator, i: usize) -> SensorFrame {
         battery: me.battery as f32,
         ball_in_gap: in_gap,
         referee,
-        frontal_blobs: Vec::new(),
-        depth_balls: Vec::new(),
+        frontal_blobs,
+        depth_balls,
     }
+}
+
+/// How much farther than it is a ball `height` above the ground seems to the
+/// omni camera, whose distance map assumes every ball lies on the ground:
+/// the ray from the viewpoint through the ball's centre meets the
+/// ground-ball plane beyond it (similar triangles).
+pub fn ground_projection_scale(height: f64, ball_radius: f64, camera_height: f64) -> f64 {
+    let above_centre_plane = camera_height - ball_radius;
+    let above_ball = (camera_height - ball_radius - height).max(1e-6);
+    above_centre_plane / above_ball
 }
 
 #[cfg(test)]
 mod tests {
+    use super::ground_projection_scale;
     use crate::frames::Pose2;
     use crate::sim::world::HOME_TEAM;
     use crate::sim::world::tests::simulator;
@@ -143,6 +159,36 @@ mod tests {
         let v = &sim.params.vision;
         assert!((v.sigma(1.0) - (0.0038 - 0.0026 + 0.0109)).abs() < 1e-12);
         assert!(v.sigma(5.0) > v.sigma(1.0));
+    }
+
+    #[test]
+    fn the_mirror_loses_a_high_ball_and_projects_a_low_one_farther() {
+        let mut sim = simulator(5);
+        let i = sim.robot_index(HOME_TEAM, 3).unwrap();
+        let me = sim.robots()[i].pose;
+        let ball_at = me.position + crate::frames::Vec2::new(3.0, 0.0);
+        let seen = |sim: &mut crate::sim::Simulator, height: f64| {
+            let mut got = Vec::new();
+            for _ in 0..40 {
+                sim.place_ball(ball_at);
+                sim.ball_mut().vertical.height = height;
+                let frame = sim.sense(HOME_TEAM, 3).unwrap();
+                got.extend(frame.ball_candidates.iter().map(|c| me.to_field(*c)).filter(|c| c.distance(ball_at) < 4.0));
+            }
+            got
+        };
+        let ground = seen(&mut sim, 0.0);
+        assert!(ground.len() > 30);
+        let mean = |v: &[crate::frames::Point2<crate::frames::Field>]| {
+            v.iter().map(|c| c.distance(me.position)).sum::<f64>() / v.len() as f64
+        };
+        assert!((mean(&ground) - 3.0).abs() < 0.1, "{}", mean(&ground));
+        let limit = sim.params.vision.ball_max_height;
+        let low = seen(&mut sim, 0.5 * limit);
+        let scale = ground_projection_scale(0.5 * limit, sim.profile.ball.radius, sim.params.vision.camera_height);
+        assert!(scale > 1.2, "{scale}");
+        assert!((mean(&low) - 3.0 * scale).abs() < 0.2, "{} vs {}", mean(&low), 3.0 * scale);
+        assert!(seen(&mut sim, limit + 0.05).is_empty(), "above the mirror's limit the ball is unseen");
     }
 
     #[test]

@@ -1,7 +1,10 @@
 //! The simulated world: holonomic robots with velocity and acceleration
-//! limits, a ball with rolling friction, kicks and collisions, the body
-//! watchdog, and the referee. One [`Simulator::step`] is one physics step.
+//! limits, a ball with rolling friction, kicks (lobs fly in 3D, see
+//! [`super::ball_flight`]) and collisions, the body watchdog, and the
+//! referee. One [`Simulator::step`] is one physics step.
 
+use super::ball_flight::{self, FlightStep, Vertical};
+use super::goalkeeper_sensors::GoalkeeperSensors;
 use super::opponents::OpponentTeam;
 use super::params::SimParams;
 use super::referee::{BallEvent, Referee};
@@ -16,6 +19,9 @@ use std::sync::Arc;
 
 /// A kicked ball starts this far clear of the grabber, m, so it is not caught again.
 const KICK_CLEARANCE: f64 = 0.02;
+/// Salts of the random streams beside the robots' own.
+const OPPONENT_STREAM: u64 = 0x0bb0;
+const GOALKEEPER_STREAM: u64 = 0x6001;
 
 /// The team whose field frame is the world frame: it defends the −x goal.
 pub const HOME_TEAM: TeamColour = TeamColour::Cyan;
@@ -54,6 +60,8 @@ pub struct SimBall {
     pub held_by: Option<usize>,
     pub last_touch: Option<TeamColour>,
     pub last_touch_time: f64,
+    /// Height and vertical speed: zero while it rolls.
+    pub vertical: Vertical,
 }
 
 /// The whole simulated match.
@@ -67,6 +75,7 @@ pub struct Simulator {
     ball: SimBall,
     referee: Referee,
     opponents: OpponentTeam,
+    pub(crate) goalkeeper: GoalkeeperSensors,
     /// Robot pairs touching in the last step, to count new contacts only.
     contacts: Vec<bool>,
     collisions: u64,
@@ -99,7 +108,8 @@ impl Simulator {
         }
         let features = profile.line_features();
         let referee = Referee::new(params.referee.clone());
-        let opponents = OpponentTeam::new(params.opponents.clone());
+        let opponents = OpponentTeam::new(params.opponents.clone(), rng.fork(OPPONENT_STREAM));
+        let goalkeeper = GoalkeeperSensors::new(params.goalkeeper_sensors.clone(), rng.fork(GOALKEEPER_STREAM));
         let pairs = robots.len() * robots.len();
         Simulator {
             profile,
@@ -111,6 +121,7 @@ impl Simulator {
             ball: SimBall::default(),
             referee,
             opponents,
+            goalkeeper,
             contacts: vec![false; pairs],
             collisions: 0,
         }
@@ -170,6 +181,29 @@ impl Simulator {
     pub(crate) fn robot_mut(&mut self, i: usize) -> &mut SimRobot {
         &mut self.robots[i]
     }
+    #[cfg(test)]
+    pub(crate) fn ball_mut(&mut self) -> &mut SimBall {
+        &mut self.ball
+    }
+    #[cfg(test)]
+    pub(crate) fn set_time_for_tests(&mut self, time: f64) {
+        self.time = time;
+    }
+
+    /// Puts the ball at rest on the ground at `position` (scenarios, tests).
+    pub fn place_ball(&mut self, position: Point2<Field>) {
+        self.ball = SimBall { position, last_touch_time: self.time, ..SimBall::default() };
+    }
+
+    /// Sends the ball off from where it lies as a kick by `team` would: a
+    /// ground velocity and an upward speed (scenarios, tests).
+    pub fn launch_ball(&mut self, velocity: Vec2<Field>, vertical_speed: f64, team: TeamColour) {
+        self.ball.held_by = None;
+        self.ball.velocity = velocity;
+        self.ball.vertical = Vertical { height: 0.0, speed: vertical_speed.max(0.0) };
+        self.ball.last_touch = Some(team);
+        self.ball.last_touch_time = self.time;
+    }
 
     /// Everything as it really is, in the world frame.
     pub fn truth(&self) -> GroundTruth {
@@ -182,7 +216,7 @@ impl Simulator {
                 .collect(),
             ball: self.ball.position,
             ball_velocity: self.ball.velocity,
-            ball_height: 0.0,
+            ball_height: self.ball.vertical.height,
         }
     }
 
@@ -291,9 +325,13 @@ impl Simulator {
                 let front = Vec2::from_angle(r.pose.heading);
                 self.ball.position = r.pose.position + front * contact;
                 self.ball.velocity = r.velocity;
+                self.ball.vertical = Vertical::default();
                 if kick > 0.0 {
                     let speed = kick.min(self.params.body.max_kick_speed);
-                    self.ball.velocity = r.velocity + front * speed;
+                    let elevation =
+                        (r.command.kick_elevation as f64).clamp(0.0, self.params.ball_flight.max_kick_elevation);
+                    self.ball.velocity = r.velocity + front * (speed * elevation.cos());
+                    self.ball.vertical = Vertical { height: 0.0, speed: speed * elevation.sin() };
                     self.ball.position += front * KICK_CLEARANCE;
                     self.ball.held_by = None;
                     self.robots[h].command.kick_speed = 0.0;
@@ -304,14 +342,27 @@ impl Simulator {
         }
         if !playing {
             self.ball.velocity = Vec2::zero();
+            self.ball.vertical = Vertical::default();
             return;
         }
-        let speed = self.ball.velocity.norm();
-        if speed > 0.0 {
-            let slowed = (speed - self.profile.ball.rolling_deceleration * dt).max(0.0);
-            self.ball.velocity = self.ball.velocity * (slowed / speed);
+        match ball_flight::step(&mut self.ball.vertical, dt, &self.params.ball_flight) {
+            FlightStep::Rolling => {
+                let speed = self.ball.velocity.norm();
+                if speed > 0.0 {
+                    let slowed = (speed - self.profile.ball.rolling_deceleration * dt).max(0.0);
+                    self.ball.velocity = self.ball.velocity * (slowed / speed);
+                }
+            }
+            FlightStep::Flying => {}
+            FlightStep::Bounced => {
+                self.ball.velocity = self.ball.velocity * self.params.ball_flight.bounce_horizontal_keep
+            }
         }
         self.ball.position += self.ball.velocity * dt;
+        let height = self.ball.vertical.height;
+        if height >= self.profile.robot.height {
+            return; // flying over every body
+        }
         for i in 0..self.robots.len() {
             let r = &self.robots[i];
             let d = self.ball.position - r.pose.position;
@@ -325,6 +376,7 @@ impl Simulator {
             self.ball.last_touch = Some(r.team);
             self.ball.last_touch_time = self.time;
             if in_mouth
+                && height <= self.params.ball_flight.capture_max_height
                 && (r.command.dribbler || r.command.kick_speed > 0.0)
                 && relative.norm() <= self.params.body.capture_speed
             {
@@ -345,7 +397,8 @@ impl Simulator {
         let (hl, hw) = (self.profile.half_length(), self.profile.half_width());
         let r = self.profile.ball.radius;
         if p.x.abs() > hl + r {
-            if p.y.abs() < self.profile.field.goal_width / 2.0 {
+            let under_bar = self.ball.vertical.height + 2.0 * r <= self.profile.field.goal_height;
+            if p.y.abs() < self.profile.field.goal_width / 2.0 && under_bar {
                 // The −x goal is the home team's.
                 let scorer = if p.x < 0.0 { AWAY_TEAM } else { HOME_TEAM };
                 return Some(BallEvent::Goal { scorer });
@@ -366,6 +419,9 @@ fn sanitize(mut cmd: ActuatorCommand) -> ActuatorCommand {
     }
     if !cmd.kick_speed.is_finite() || cmd.kick_speed < 0.0 {
         cmd.kick_speed = 0.0;
+    }
+    if !cmd.kick_elevation.is_finite() || cmd.kick_elevation < 0.0 {
+        cmd.kick_elevation = 0.0;
     }
     cmd
 }
@@ -473,6 +529,89 @@ pub(crate) mod tests {
             sim.step();
         }
         assert!(sim.ball().velocity.x < 0.0, "the ball should come back: {:?}", sim.ball().velocity);
+    }
+
+    fn in_play(seed: u64) -> Simulator {
+        let mut sim = simulator(seed);
+        sim.set_opponents_enabled(false);
+        while sim.referee_signal().phase != crate::messages::RefereePhase::Play {
+            sim.step();
+        }
+        sim
+    }
+
+    #[test]
+    fn a_lob_flies_over_a_robot_and_comes_down_to_roll() {
+        let mut sim = in_play(4);
+        let i = sim.robot_index(HOME_TEAM, 4).unwrap();
+        let body = sim.robots()[i].pose.position;
+        // From 3 m before the robot, high enough to clear it on the way.
+        sim.place_ball(body + Vec2::new(-3.0, 0.0));
+        sim.launch_ball(Vec2::new(4.0, 0.0), 5.0, AWAY_TEAM);
+        let mut apex: f64 = 0.0;
+        let mut landed_beyond = false;
+        for _ in 0..300 {
+            sim.step();
+            apex = apex.max(sim.ball().vertical.height);
+            if sim.ball().vertical.grounded() && sim.ball().position.x > body.x + 1.0 {
+                landed_beyond = true;
+            }
+        }
+        assert!((apex - 25.0 / (2.0 * ball_flight::GRAVITY)).abs() < 0.05, "apex {apex}");
+        assert!(landed_beyond, "the ball should pass over the robot: {:?}", sim.ball().position);
+        assert_eq!(sim.truth().ball_height, 0.0);
+        // The same ball along the ground bounces off the robot instead.
+        let mut sim = in_play(4);
+        sim.place_ball(body + Vec2::new(-3.0, 0.0));
+        sim.launch_ball(Vec2::new(4.0, 0.0), 0.0, AWAY_TEAM);
+        for _ in 0..150 {
+            sim.step();
+        }
+        assert!(sim.ball().position.x < body.x, "a rolling ball is blocked: {:?}", sim.ball().position);
+    }
+
+    #[test]
+    fn a_kick_with_elevation_is_a_lob() {
+        let mut sim = in_play(6);
+        let i = sim.robot_index(HOME_TEAM, 3).unwrap();
+        let front = sim.robots()[i].pose;
+        sim.ball.position = front.position + Vec2::from_angle(front.heading) * 0.4;
+        sim.ball.held_by = Some(i);
+        let lob =
+            ActuatorCommand { robot: 3, kick_speed: 6.0, kick_elevation: 0.6, dribbler: true, ..Default::default() };
+        sim.command(HOME_TEAM, 3, lob);
+        sim.step();
+        let v = sim.ball().vertical;
+        assert!(sim.ball().held_by.is_none());
+        assert!((v.speed - 6.0 * 0.6_f64.sin()).abs() < 1e-6, "{v:?}");
+        let ground = sim.ball().velocity - sim.robots()[i].velocity;
+        assert!((ground.norm() - 6.0 * 0.6_f64.cos()).abs() < 1e-6, "{ground:?}");
+        sim.step();
+        assert!(sim.truth().ball_height > 0.0);
+    }
+
+    #[test]
+    fn a_goal_counts_only_under_the_crossbar() {
+        let score = |vertical_speed: f64| {
+            let mut sim = in_play(8);
+            let goal_line = -sim.profile.half_length();
+            // The home goalkeeper steps aside.
+            let keeper = sim.robot_index(HOME_TEAM, 1).unwrap();
+            sim.robots[keeper].pose.position = Point2::new(goal_line + 0.5, 4.0);
+            sim.place_ball(Point2::new(goal_line + 3.0, 0.0));
+            sim.launch_ball(Vec2::new(-6.0, 0.0), vertical_speed, AWAY_TEAM);
+            for _ in 0..100 {
+                sim.step();
+            }
+            let s = sim.referee_signal();
+            (s.score_magenta, s.phase)
+        };
+        // 3 m at 6 m/s takes 0.5 s: 2 m/s up is 0 m high again there, 5 m/s is 1.27 m up.
+        assert_eq!(score(0.0).0, 1);
+        assert_eq!(score(2.0).0, 1);
+        let (goals, phase) = score(5.0);
+        assert_eq!(goals, 0, "over the crossbar is no goal");
+        assert_ne!(phase, crate::messages::RefereePhase::Play, "but the ball is out");
     }
 
     #[test]

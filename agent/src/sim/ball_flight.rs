@@ -1,0 +1,127 @@
+//! The simulated ball's vertical motion (thesis §4.3.3): a lob flies a
+//! ballistic arc under gravity (air resistance neglected, as the thesis
+//! assumes), bounces on the carpet losing speed, and rolls once it has
+//! settled. Heights are the ball's bottom above the ground.
+
+use serde::{Deserialize, Serialize};
+
+/// Standard gravity, m/s².
+pub const GRAVITY: f64 = 9.81;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BallFlightParams {
+    /// Fraction of the vertical speed kept by a bounce on the carpet.
+    pub ground_restitution: f64,
+    /// Fraction of the horizontal speed kept by a bounce (carpet friction).
+    pub bounce_horizontal_keep: f64,
+    /// A bounce slower than this upwards ends the flight: the ball rolls, m/s.
+    pub settle_speed: f64,
+    /// Steepest kick the kicker can give, rad.
+    pub max_kick_elevation: f64,
+    /// The grabber only catches a ball this low, m.
+    pub capture_max_height: f64,
+}
+
+/// Vertical state of the ball.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Vertical {
+    /// Bottom of the ball above the ground, m.
+    pub height: f64,
+    /// Upwards, m/s.
+    pub speed: f64,
+}
+
+impl Vertical {
+    /// On the ground and not rising: the ball rolls.
+    pub fn grounded(&self) -> bool {
+        self.height <= 0.0 && self.speed <= 0.0
+    }
+}
+
+/// What one step of flight did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FlightStep {
+    /// On the ground all step: rolling friction applies.
+    Rolling,
+    Flying,
+    /// Hit the ground this step: the caller applies the horizontal loss.
+    Bounced,
+}
+
+/// Advances the vertical state by `dt`. The arc is integrated exactly
+/// (constant gravity), so a simulated lob follows the ballistic formula.
+pub fn step(v: &mut Vertical, dt: f64, params: &BallFlightParams) -> FlightStep {
+    if v.grounded() {
+        *v = Vertical::default();
+        return FlightStep::Rolling;
+    }
+    let height = v.height + v.speed * dt - 0.5 * GRAVITY * dt * dt;
+    let speed = v.speed - GRAVITY * dt;
+    if height > 0.0 {
+        *v = Vertical { height, speed };
+        return FlightStep::Flying;
+    }
+    // Touched down within the step: reflect what is left of it.
+    let up = -speed * params.ground_restitution;
+    *v = if up < params.settle_speed {
+        Vertical::default()
+    } else {
+        Vertical { height: -height * params.ground_restitution, speed: up }
+    };
+    FlightStep::Bounced
+}
+
+/// Kick speed that sends a ball kicked at `elevation` from the ground over a
+/// horizontal distance `distance` to arrive there at `height` (bottom, m);
+/// `None` when the arc cannot reach that height there.
+pub fn lob_speed(distance: f64, elevation: f64, height: f64) -> Option<f64> {
+    let (s, c) = elevation.sin_cos();
+    let rise = distance * s / c - height;
+    if distance <= 0.0 || c <= 0.0 || rise <= 0.0 {
+        return None;
+    }
+    Some((GRAVITY * distance * distance / (2.0 * c * c * rise)).sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::world::tests::sim_params;
+
+    #[test]
+    fn a_lob_follows_the_ballistic_arc_and_settles() {
+        let params = sim_params().ball_flight;
+        let mut v = Vertical { height: 0.0, speed: 4.0 };
+        let dt = 0.01;
+        let mut t = 0.0;
+        let mut apex: f64 = 0.0;
+        while step(&mut v, dt, &params) == FlightStep::Flying {
+            t += dt;
+            apex = apex.max(v.height);
+            let exact = 4.0 * t - 0.5 * GRAVITY * t * t;
+            assert!((v.height - exact).abs() < 1e-9, "{} vs {exact}", v.height);
+        }
+        assert!((apex - 16.0 / (2.0 * GRAVITY)).abs() < 0.01, "apex {apex}");
+        assert!((t - 8.0 / GRAVITY).abs() < 0.02, "flight {t}");
+        // The bounce keeps a fraction of the speed, and the ball comes to roll.
+        assert!(v.speed > 0.0 && v.speed < 4.0 * params.ground_restitution + 0.1);
+        let mut bounces = 1;
+        for _ in 0..1000 {
+            if step(&mut v, dt, &params) == FlightStep::Bounced {
+                bounces += 1;
+            }
+        }
+        assert!(v.grounded() && bounces >= 2, "{v:?} after {bounces} bounces");
+    }
+
+    #[test]
+    fn lob_speed_reaches_the_asked_height() {
+        let (d, e, h) = (5.0, 0.7, 0.4);
+        let s = lob_speed(d, e, h).unwrap();
+        let (vx, vz) = (s * e.cos(), s * e.sin());
+        let t = d / vx;
+        assert!((vz * t - 0.5 * GRAVITY * t * t - h).abs() < 1e-9);
+        assert_eq!(lob_speed(5.0, 0.01, 1.0), None);
+    }
+}

@@ -1,0 +1,4 @@
+//! stub
+use serde::{Deserialize, Serialize};
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LobScenarioParams {}
