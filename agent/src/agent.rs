@@ -162,7 +162,7 @@ impl Agent {
             time,
             pose,
             omni: omni_sighting(pose, &percepts.ball_candidates, &omni_ball, &self.profile, margin),
-            ground_ball_known,
+            ground_ball: ground_ball_known.then_some(ball.position),
             frontal_blobs: &input.sensors.frontal_blobs,
             depth_balls: &input.sensors.depth_balls,
         });

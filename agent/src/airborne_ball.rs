@@ -5,10 +5,13 @@
 //! Sources by priority: the omni camera, then the team mates' ball, then
 //! the frontal sensors (the depth sensor before the camera, as the thesis
 //! trusts it more, Fig. 4.29). A frontal candidate must lie inside the
-//! field. On first acceptance it must also lie within a few degrees of the
-//! bearing of the last omni-camera ball, since the omni camera's distance
-//! to a rising ball is wrong (it projects beyond) but its direction is
-//! not; from then on the same ball is followed by distance. A candidate
+//! field and off the ground. On first acceptance it must also lie within a
+//! few degrees of the bearing of the last omni-camera ball, since the omni
+//! camera's distance to a rising ball is wrong (it projects beyond) but its
+//! direction is not; a camera candidate is first accepted only once the
+//! omni camera is losing the ball (the depth sensor, which sees only
+//! flying objects, needs no such check, as the thesis simplifies it for
+//! the Kinect). From then on the same ball is followed by distance. A candidate
 //! seen for longer than a flight lasts (2 s) is discarded: a false
 //! positive, or the referee holding the ball. Accepted detections feed the
 //! ballistic trajectory ([`crate::ball_trajectory`]), from which follow the
@@ -31,6 +34,9 @@ pub struct AirborneParams {
     pub field_margin: f64,
     /// Omni-camera candidates farther outside than this are not the ball, m.
     pub omni_field_margin: f64,
+    /// A frontal candidate whose bottom is lower than this is on the ground,
+    /// where the omni camera sees it better, m.
+    pub min_height: f64,
     /// First acceptance: at most this far in bearing from the last omni ball, rad.
     pub max_bearing_difference: f64,
     /// The last omni ball's bearing is trusted for this long, s.
@@ -41,6 +47,9 @@ pub struct AirborneParams {
     pub lost_after: f64,
     /// A ball seen continuously for longer than this is discarded, s.
     pub max_visible_time: f64,
+    /// The trajectory is reported once this many detections of the followed
+    /// ball agree: a lone false positive makes none.
+    pub min_detections: usize,
     /// A crossing this far outside a post still threatens the goal, m.
     pub post_margin: f64,
     /// Points of the drawn trajectory, and how far ahead it is drawn at most, s.
@@ -80,9 +89,10 @@ pub struct AirborneInput<'a> {
     pub pose: Pose2,
     /// This cycle's own omni-camera ball, if it saw one ([`omni_sighting`]).
     pub omni: Option<Point2<Field>>,
-    /// The ground ball is known from the omni camera or a team mate: they
-    /// come first for the worldstate ball.
-    pub ground_ball_known: bool,
+    /// The ground ball when the omni camera (its filter) or a team mate
+    /// knows it: they come first for the worldstate ball, and their bearing
+    /// serves when the own omni camera is blind (a robot in the way).
+    pub ground_ball: Option<Point2<Field>>,
     pub frontal_blobs: &'a [FrontalBlob],
     pub depth_balls: &'a [Point3<Robot>],
 }
@@ -94,6 +104,8 @@ enum Follow {
         since: f64,
         last_seen: f64,
         last: Point3<Field>,
+        /// Detections of it so far.
+        detections: usize,
     },
     /// Seen too long: its detections are ignored until it goes away.
     Discarded {
@@ -161,7 +173,7 @@ impl AirborneBall {
         }
         let time = input.time;
         let here = input.pose.position;
-        if let Some(p) = input.omni {
+        if let Some(p) = input.omni.or(input.ground_ball) {
             self.omni_bearing = Some((time, (p - here).angle()));
         }
         let candidates = self.candidates(&input);
@@ -176,21 +188,21 @@ impl AirborneBall {
         };
         let mut accepted = None;
         self.follow = match self.follow {
-            Follow::Idle => match self.first_acceptance(time, here, &candidates) {
+            Follow::Idle => match self.first_acceptance(&input, &candidates) {
                 Some(c) => {
                     accepted = Some(c);
-                    Follow::Tracking { since: time, last_seen: time, last: c.1 }
+                    Follow::Tracking { since: time, last_seen: time, last: c.1, detections: 1 }
                 }
                 None => Follow::Idle,
             },
-            Follow::Tracking { since, last_seen, last } => match nearest(expected(last)) {
+            Follow::Tracking { since, last_seen, last, detections } => match nearest(expected(last)) {
                 Some(_) if time - since > self.params.max_visible_time => Follow::Discarded { last_seen: time, last },
                 Some(c) => {
                     accepted = Some(c);
-                    Follow::Tracking { since, last_seen: time, last: c.1 }
+                    Follow::Tracking { since, last_seen: time, last: c.1, detections: detections + 1 }
                 }
                 None if time - last_seen > self.params.lost_after => Follow::Idle,
-                None => Follow::Tracking { since, last_seen, last },
+                None => Follow::Tracking { since, last_seen, last, detections },
             },
             Follow::Discarded { last_seen, last } => match nearest(last) {
                 Some(c) => Follow::Discarded { last_seen: time, last: c.1 },
@@ -219,7 +231,7 @@ impl AirborneBall {
             .chain(camera)
             .filter(|(_, p)| p.is_finite())
             .map(|(s, p)| (s, input.pose.to_field3(p)))
-            .filter(|(_, p)| self.inside(*p))
+            .filter(|(_, p)| self.inside(*p) && p.z - self.ball_radius >= self.params.min_height)
             .collect()
     }
 
@@ -227,17 +239,19 @@ impl AirborneBall {
     /// source then by bearing.
     fn first_acceptance(
         &self,
-        time: f64,
-        here: Point2<Field>,
+        input: &AirborneInput<'_>,
         candidates: &[(AirborneSource, Point3<Field>)],
     ) -> Option<(AirborneSource, Point3<Field>)> {
         let (seen_at, bearing) = self.omni_bearing?;
-        if time - seen_at > self.params.omni_bearing_max_age {
+        if input.time - seen_at > self.params.omni_bearing_max_age {
             return None;
         }
+        let here = input.pose.position;
         let off = |p: &Point3<Field>| wrap_angle((p.ground() - here).angle() - bearing).abs();
+        let omni_losing_it = input.omni.is_none();
         candidates
             .iter()
+            .filter(|(source, _)| *source == AirborneSource::DepthSensor || omni_losing_it)
             .filter(|(_, p)| off(p) <= self.params.max_bearing_difference)
             .min_by(|a, b| (a.0 as u8, off(&a.1)).partial_cmp(&(b.0 as u8, off(&b.1))).unwrap())
             .copied()
@@ -245,7 +259,9 @@ impl AirborneBall {
 
     fn estimate(&self, time: f64, accepted: Option<(AirborneSource, Point3<Field>)>) -> AirborneEstimate {
         let tracking_ball = matches!(self.follow, Follow::Tracking { .. });
-        let trajectory = if tracking_ball { self.trajectory.trajectory() } else { None };
+        let established =
+            matches!(self.follow, Follow::Tracking { detections, .. } if detections >= self.params.min_detections);
+        let trajectory = if established { self.trajectory.trajectory() } else { None };
         let Some(path) = trajectory else {
             return AirborneEstimate {
                 position: accepted.map(|c| c.1).filter(|_| tracking_ball),
@@ -274,9 +290,9 @@ impl AirborneBall {
 }
 
 impl AirborneEstimate {
-    /// The worldstate ball after the priority rules: the ground ball when the
-    /// omni camera or a team mate knows it, otherwise the airborne ball's
-    /// ground projection.
+    /// The worldstate ball after the priority rules: `ground` when the omni
+    /// camera or a team mate knows it, otherwise the airborne ball's ground
+    /// projection.
     pub fn integrate(&self, ground: BallRecord, ground_ball_known: bool, pose: Pose2) -> BallRecord {
         match (ground_ball_known, self.tracking, self.position, self.trajectory) {
             (false, true, Some(p), Some(path)) => BallRecord {
@@ -320,7 +336,7 @@ mod tests {
     }
 
     fn input<'a>(time: f64, omni: Option<Point2<Field>>, depth: &'a [Point3<Robot>]) -> AirborneInput<'a> {
-        AirborneInput { time, pose: keeper(), omni, ground_ball_known: false, frontal_blobs: &[], depth_balls: depth }
+        AirborneInput { time, pose: keeper(), omni, ground_ball: None, frontal_blobs: &[], depth_balls: depth }
     }
 
     /// Runs the lob: the omni camera sees it at the kick, the depth sensor then.
@@ -364,8 +380,12 @@ mod tests {
         assert!(!out.tracking && out.position.is_none());
         // Nor without any omni ball at all.
         let mut blind = stage();
-        let seen = [keeper().to_robot3(lob().at(DT))];
+        let seen = [keeper().to_robot3(lob().at(3.0 * DT))];
         assert!(blind.cycle(input(DT, None, &seen)).position.is_none());
+        // A team mate's ball gives the bearing when the own camera is blind.
+        let team = AirborneInput { ground_ball: Some(lob().origin.ground()), ..input(2.0 * DT, None, &[]) };
+        blind.cycle(team);
+        assert!(blind.cycle(input(3.0 * DT, None, &seen)).position.is_some());
     }
 
     #[test]
@@ -405,6 +425,48 @@ mod tests {
         assert!(out.position.is_none());
         let inside = [keeper().to_robot3(Point3::new(-8.8, 0.0, 1.0))];
         assert!(s.cycle(input(2.0 * DT, None, &inside)).position.is_some(), "the same bearing inside is accepted");
+    }
+
+    #[test]
+    fn a_camera_ball_waits_until_the_omni_camera_loses_it_and_ground_balls_are_left_to_it() {
+        let p = agent_params().airborne.frontal_camera;
+        let width = 30.0;
+        let depth = crate::frontal_ball_distance::distance_from_width(&p, width).unwrap();
+        let pixel_size = 2.0 * depth * (p.horizontal_fov / 2.0).tan() / p.image_width_px;
+        // A blob straight ahead, 1 m above the camera.
+        let blob = FrontalBlob {
+            u: (p.image_width_px / 2.0) as f32,
+            v: (p.image_height_px / 2.0 - 1.0 / pixel_size) as f32,
+            width: width as f32,
+        };
+        let ahead = keeper().to_field(Point2::new(depth, 0.0));
+        let mut s = stage();
+        let with_blob =
+            |time, omni| AirborneInput { frontal_blobs: std::slice::from_ref(&blob), ..input(time, omni, &[]) };
+        assert!(s.cycle(with_blob(0.0, Some(ahead))).position.is_none(), "the omni camera still sees it");
+        let out = s.cycle(with_blob(DT, None));
+        assert_eq!(out.source, Some(AirborneSource::FrontalCamera));
+        assert!((out.position.unwrap().z - (p.mount_height + 1.0)).abs() < 1e-6);
+        // A depth ball on the ground is the omni camera's.
+        let mut s = stage();
+        let rolling = [keeper().to_robot3(Point3::new(ahead.x, ahead.y, msl().ball.radius))];
+        s.cycle(input(0.0, Some(ahead), &[]));
+        assert!(s.cycle(input(DT, None, &rolling)).position.is_none());
+    }
+
+    #[test]
+    fn a_trajectory_needs_a_few_agreeing_detections() {
+        let needed = agent_params().airborne.min_detections;
+        let mut s = stage();
+        let path = lob();
+        s.cycle(input(0.0, Some(path.origin.ground()), &[]));
+        for k in 1..=needed {
+            let t = (k + 2) as f64 * DT;
+            let seen = [keeper().to_robot3(path.at(t))];
+            let out = s.cycle(input(t, None, &seen));
+            assert_eq!(out.tracking, k >= needed, "after {k} detections");
+            assert!(out.position.is_some());
+        }
     }
 
     #[test]

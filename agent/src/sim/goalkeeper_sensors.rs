@@ -39,6 +39,7 @@ pub struct GoalkeeperSensorParams {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FrontalCameraModel {
+    pub enabled: bool,
     /// Time between captures, s. A capture is taken at a sensor frame once
     /// this has passed, so the camera never runs faster than the frames.
     pub frame_period: f64,
@@ -72,6 +73,7 @@ pub struct FrontalCameraModel {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DepthSensorModel {
+    pub enabled: bool,
     pub frame_period: f64,
     pub horizontal_fov: f64,
     pub vertical_fov: f64,
@@ -261,7 +263,7 @@ pub fn sense(sim: &mut Simulator, i: usize) -> (Vec<FrontalBlob>, Vec<Point3<Rob
     let mut balls = Vec::new();
 
     let cam = &gk.params.frontal_camera;
-    if due(&mut gk.next_frontal, now, cam.frame_period) {
+    if cam.enabled && due(&mut gk.next_frontal, now, cam.frame_period) {
         let at = pose.to_field(Point2::new(cam.forward_offset, 0.0));
         let seen =
             !held && !occluded(at, cam.mount_height, ball.position, centre_height, &others, body_radius, body_height);
@@ -279,7 +281,7 @@ pub fn sense(sim: &mut Simulator, i: usize) -> (Vec<FrontalBlob>, Vec<Point3<Rob
     }
 
     let depth = &gk.params.depth_sensor;
-    if due(&mut gk.next_depth, now, depth.frame_period) {
+    if depth.enabled && due(&mut gk.next_depth, now, depth.frame_period) {
         let at = pose.to_field(Point2::new(depth.forward_offset, 0.0));
         let p = SensorPoint::from_robot(ball_here, depth.forward_offset, depth.mount_height);
         let range = (p.depth * p.depth + p.left * p.left + p.up * p.up).sqrt();
