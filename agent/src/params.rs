@@ -187,6 +187,10 @@ impl AgentParams {
         if p.team.share_period <= 0.0 {
             return Err(invalid(source_name, "team.share_period must be positive"));
         }
+        let t = &p.airborne.trajectory;
+        if t.history < 2 || t.init_points < 2 || t.init_points > t.history {
+            return Err(invalid(source_name, "airborne.trajectory needs 2 <= init_points <= history"));
+        }
         Ok(p)
     }
 }

@@ -109,8 +109,8 @@ impl OpponentTeam {
             if aligned && pose.position.distance(goal) < self.params.shoot_distance {
                 command.kick_speed = self.params.kick_speed.min(sim.body.max_kick_speed) as f32;
                 if self.rng.chance(self.params.lob_fraction) {
-                    // Over the ground distance to the goal line along the shot.
-                    let distance = (goal.x - pose.position.x) / pose.heading.cos().max(0.1);
+                    // The ball's ground distance to the goal line along the shot.
+                    let distance = (goal.x - ball_own.x) / pose.heading.cos().max(0.1);
                     let [low, high] = self.params.lob_height;
                     let height = self.rng.range(low, high);
                     if let Some(speed) = lob_speed(distance, self.params.lob_elevation, height) {

@@ -122,6 +122,13 @@ impl SimParams {
         if p.body.command_timeout <= 0.0 {
             return Err(invalid(source_name, "body.command_timeout must be positive"));
         }
+        if p.vision.ball_max_height >= p.vision.camera_height {
+            return Err(invalid(source_name, "vision.ball_max_height must be below vision.camera_height"));
+        }
+        let gk = &p.goalkeeper_sensors;
+        if gk.frontal_camera.frame_period <= 0.0 || gk.depth_sensor.frame_period <= 0.0 {
+            return Err(invalid(source_name, "goalkeeper_sensors frame periods must be positive"));
+        }
         Ok(p)
     }
 }
