@@ -277,6 +277,8 @@ impl Agent {
             agent_time: time,
             line_points: percepts.line_points.clone(),
             ball_measurements: percepts.ball_candidates.clone(),
+            trajectory: self.world.airborne.drawn.clone(),
+            crossing: self.world.airborne.goal_crossing.map(|c| c.point.ground()),
             ..Default::default()
         });
         CycleOutput { command, share, detail, head, game }

@@ -3,7 +3,7 @@
 
 use crate::embedded::{EmbeddedMatch, LiveStation};
 use crate::gui::{FieldLayers, ViewSource, render_basestation_png, run_gui};
-use crate::match_run::run_match;
+use crate::match_run::{run_lob, run_match};
 use crate::runtime::{StopWhen, TeamLinks, run_agent, run_sim};
 use crate::setup::{Setup, SetupError};
 use crate::station::{Station, run_headless};
@@ -65,6 +65,9 @@ enum Command {
         seconds: f64,
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// A scripted test of one world-model capability instead of a plain match.
+        #[arg(long, value_enum, default_value_t = ScenarioArg::Match)]
+        scenario: ScenarioArg,
         #[arg(long)]
         json: bool,
     },
@@ -89,6 +92,14 @@ enum Command {
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum LeagueArg {
     Msl,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum ScenarioArg {
+    /// A plain match with the world-model accuracy figures.
+    Match,
+    /// Repeated lob shots at the home goal, with and without airborne detection.
+    Lob,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -235,7 +246,22 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 print_json(&report)?;
             }
         }
-        Some(Command::Match { league: LeagueArg::Msl, seconds: s, seed, json }) => {
+        Some(Command::Match { league: LeagueArg::Msl, seed, scenario: ScenarioArg::Lob, json, .. }) => {
+            let summary = run_lob(&setup, seed);
+            if json {
+                print_json(&summary)?;
+            } else {
+                let f = &summary.figures;
+                println!(
+                    "{} lobs: crossing error median {:.3} m; saves {:.0} % with airborne detection, {:.0} % without",
+                    f.lobs,
+                    f.crossing_err_m_median.unwrap_or(f64::NAN),
+                    100.0 * f.save_rate_with_airborne,
+                    100.0 * f.save_rate_without_airborne
+                );
+            }
+        }
+        Some(Command::Match { league: LeagueArg::Msl, seconds: s, seed, scenario: ScenarioArg::Match, json }) => {
             let limit = seconds(Some(s))?.map_or(0.0, |d| d.as_secs_f64());
             let summary = run_match(&setup, limit, seed);
             if json {

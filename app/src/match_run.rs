@@ -4,6 +4,7 @@
 use crate::setup::Setup;
 use serde::Serialize;
 use std::time::Instant;
+use touchline_agent::sim::lob_scenario::{LobFigures, run_lob_scenario};
 use touchline_agent::sim::team_match::{CycleTimer, TeamMatch, median};
 
 /// Measures each agent cycle with the wall clock.
@@ -104,6 +105,30 @@ pub fn run_match(setup: &Setup, seconds: f64, seed: u64) -> MatchSummary {
         ball_err_m_median: median(&m.accuracy.ball_err_m),
         collisions: m.sim.collisions(),
         robots,
+    }
+}
+
+/// The summary `match --scenario lob --json` prints.
+#[derive(Debug, Serialize)]
+pub struct LobSummary {
+    pub league: String,
+    pub scenario: &'static str,
+    pub seed: u64,
+    pub wall_seconds: f64,
+    #[serde(flatten)]
+    pub figures: LobFigures,
+}
+
+/// Lobs at the home goal, each played with and without airborne detection.
+pub fn run_lob(setup: &Setup, seed: u64) -> LobSummary {
+    let start = Instant::now();
+    let figures = run_lob_scenario(setup.profile.clone(), &setup.sim, &setup.agent, seed);
+    LobSummary {
+        league: setup.profile.league.name().to_string(),
+        scenario: "lob",
+        seed,
+        wall_seconds: start.elapsed().as_secs_f64(),
+        figures,
     }
 }
 
