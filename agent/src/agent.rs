@@ -14,7 +14,7 @@ use crate::obstacle_builder::{ObstacleInput, build_obstacles};
 use crate::own_velocity::OwnVelocity;
 use crate::params::AgentParams;
 use crate::perception::perceive;
-use crate::proprioception::proprioception;
+use crate::proprioception::{heading_to_sensor, proprioception};
 use crate::roles::{Candidate, execute_role, select_role};
 use crate::strategy::strategic_positions;
 use crate::worldstate::{
@@ -98,7 +98,7 @@ impl Agent {
         };
         Agent {
             id,
-            localization: Localization::new(params.localization.clone(), &profile),
+            localization: Localization::new(&params.localization, &profile, id as u64),
             own_velocity: OwnVelocity::new(params.own_velocity.clone()),
             ball_filter: BallFilter::new(params.ball.clone(), &profile),
             game_state: GameStateTracker::new(params.game_state.clone()),
@@ -119,6 +119,10 @@ impl Agent {
     }
     pub fn config(&self) -> RobotConfig {
         self.config
+    }
+    /// Stage 3's state: its estimate and the line points it used.
+    pub fn localization(&self) -> &Localization {
+        &self.localization
     }
 
     pub fn cycle(&mut self, input: CycleInput<'_>) -> CycleOutput {
@@ -207,7 +211,7 @@ impl Agent {
         // 11. Head.
         let head = head_control(&ball);
         // 12. Actuation.
-        let command = actuate(
+        let mut command = actuate(
             self.id,
             input.sensors.time,
             pose,
@@ -216,6 +220,8 @@ impl Agent {
             self.config.running,
             MAX_KICK_SPEED,
         );
+        // The IMU recalibrates against the localization's heading (§4.4.1).
+        command.localization_heading = estimate.heading_feedback.map(|h| heading_to_sensor(h, self.config.goal));
 
         self.cycles = self.cycles.wrapping_add(1);
         self.world.me = RobotRecord {

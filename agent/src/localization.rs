@@ -1,16 +1,50 @@
-//! Stage 3, localization: odometry prediction followed by a robust fit of
-//! the seen line points to the known field markings (after thesis §4.4 and
-//! the tribots idea of §2.2.1.4: pose estimation as error minimisation over
-//! line points). This is the foundation's simple version: Gauss–Newton with
-//! Huber weights from the predicted pose, the heading sensor blended in, and
-//! a coarse grid search for the first pose. The world-model work replaces it
-//! with the distance look-up table, RPROP and lost detection.
+//! Stage 3, localization (thesis §4.4): the robot's pose from the seen line
+//! points, odometry and the heading sensor. This module is the thin
+//! dispatcher the agent calls; the configured method does the work:
+//! [`crate::tribots_localization`] (CAMBADA's, after Lauer et al.) or the
+//! Monte Carlo baseline [`crate::particle_filter`] (§2.1.3). Both read the
+//! same [`DistanceMap`] of the field lines.
 
-use crate::frames::{Field, Point2, Pose2, Robot, Twist2, Vec2, wrap_angle};
-use crate::league::{LeagueProfile, LineFeature};
+use crate::config::{ConfigError, invalid};
+use crate::distance_map::DistanceMap;
+use crate::frames::{Field, Point2, Pose2, Robot, Twist2};
+use crate::league::LeagueProfile;
 use crate::params::LocalizationParams;
+use crate::particle_filter::ParticleFilter;
+use crate::tribots_localization::TribotsLocalization;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// Which localization algorithm drives the pose.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LocalizationMethod {
+    #[default]
+    Tribots,
+    ParticleFilter,
+}
+
+impl LocalizationMethod {
+    pub const ALL: [LocalizationMethod; 2] = [LocalizationMethod::Tribots, LocalizationMethod::ParticleFilter];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            LocalizationMethod::Tribots => "tribots",
+            LocalizationMethod::ParticleFilter => "particle_filter",
+        }
+    }
+
+    /// The other method, for a side-by-side comparison.
+    pub fn other(self) -> LocalizationMethod {
+        match self {
+            LocalizationMethod::Tribots => LocalizationMethod::ParticleFilter,
+            LocalizationMethod::ParticleFilter => LocalizationMethod::Tribots,
+        }
+    }
+}
 
 pub struct LocalizationInput<'a> {
+    /// Displacement since the last cycle, robot frame.
     pub odometry: Twist2,
     /// Heading sensor, field frame.
     pub heading: f64,
@@ -20,222 +54,140 @@ pub struct LocalizationInput<'a> {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PoseEstimate {
     pub pose: Pose2,
-    /// Fraction of line points that fit a marking well: 0 (lost) .. 1.
+    /// How well the pose fits the seen lines: 1 − the mean robust point
+    /// error, 0 (nothing fits, or no points) .. 1 (every point on a line).
     pub quality: f64,
-    pub inliers: usize,
+    /// Line points the fit used.
+    pub points: usize,
+    /// The localization found itself lost this cycle, or has no pose yet.
+    pub lost: bool,
+    /// Global localization placed the pose this cycle.
+    pub relocalized: bool,
+    /// The pose was replaced by its mirror image on the heading sensor's word.
+    pub mirrored: bool,
+    /// The heading to feed back to the IMU, field frame; `None` on a
+    /// discrepancy with the heading sensor (§4.4.1).
+    pub heading_feedback: Option<f64>,
+}
+
+enum Method {
+    Tribots(Box<TribotsLocalization>),
+    ParticleFilter(Box<ParticleFilter>),
 }
 
 pub struct Localization {
-    params: LocalizationParams,
-    features: Vec<LineFeature>,
-    field_half: (f64, f64),
+    method: Method,
     estimate: Option<PoseEstimate>,
-    /// Consecutive cycles with a poor fit.
-    poor_cycles: usize,
 }
 
 impl Localization {
-    pub fn new(params: LocalizationParams, profile: &LeagueProfile) -> Self {
-        Self {
-            params,
-            features: profile.line_features(),
-            field_half: (profile.half_length(), profile.half_width()),
-            estimate: None,
-            poor_cycles: 0,
+    /// The configured method; `seed` (the robot number, say) seeds any randomness.
+    pub fn new(params: &LocalizationParams, profile: &LeagueProfile, seed: u64) -> Self {
+        let map = Arc::new(DistanceMap::new(profile, &params.map));
+        Self::with_method(params, params.method, map, profile, seed)
+    }
+
+    /// A given method over a shared distance map.
+    pub fn with_method(
+        params: &LocalizationParams,
+        method: LocalizationMethod,
+        map: Arc<DistanceMap>,
+        profile: &LeagueProfile,
+        seed: u64,
+    ) -> Self {
+        let method = match method {
+            LocalizationMethod::Tribots => Method::Tribots(Box::new(TribotsLocalization::new(
+                params.tribots.clone(),
+                params.heading.clone(),
+                map,
+                profile,
+                params.min_points,
+                params.max_points,
+            ))),
+            LocalizationMethod::ParticleFilter => Method::ParticleFilter(Box::new(ParticleFilter::new(
+                params.particle_filter.clone(),
+                params.heading.clone(),
+                map,
+                profile,
+                params.min_points,
+                seed,
+            ))),
+        };
+        Self { method, estimate: None }
+    }
+
+    pub fn method(&self) -> LocalizationMethod {
+        match self.method {
+            Method::Tribots(_) => LocalizationMethod::Tribots,
+            Method::ParticleFilter(_) => LocalizationMethod::ParticleFilter,
         }
     }
 
+    /// The last cycle's estimate; `None` before the first.
     pub fn estimate(&self) -> Option<PoseEstimate> {
         self.estimate
     }
 
-    pub fn cycle(&mut self, input: LocalizationInput<'_>) -> PoseEstimate {
-        let points = subsample(input.line_points, self.params.max_points);
-        let predicted = match self.estimate {
-            Some(e) => e.pose.moved_by(input.odometry),
-            None if points.len() >= self.params.min_points => self.grid_search(&points, input.heading),
-            None => Pose2::new(0.0, 0.0, input.heading),
-        };
-        let mut pose = predicted;
-        let mut fit = Fit::default();
-        if points.len() >= self.params.min_points {
-            for _ in 0..self.params.iterations {
-                fit = self.fit_step(&points, pose);
-                pose = fit.pose;
-            }
+    /// The line points of the last cycle in the field frame, placed by the
+    /// estimated pose (the GUI's localization layer).
+    pub fn used_points(&self) -> &[Point2<Field>] {
+        match &self.method {
+            Method::Tribots(t) => t.used_points(),
+            Method::ParticleFilter(p) => p.used_points(),
         }
-        let blend = self.params.heading_weight;
-        pose.heading = wrap_angle(pose.heading + blend * wrap_angle(input.heading - pose.heading));
-        let quality = if points.is_empty() { 0.0 } else { fit.close as f64 / points.len() as f64 };
-        let estimate = PoseEstimate { pose, quality, inliers: fit.inliers };
-        let enough_points = points.len() >= self.params.min_points;
-        self.poor_cycles =
-            if enough_points && quality < self.params.relocalize_below_quality { self.poor_cycles + 1 } else { 0 };
-        // A fit that stays poor has lost the pose: search the whole field again.
-        self.estimate = if self.poor_cycles >= self.params.relocalize_after_cycles { None } else { Some(estimate) };
+    }
+
+    pub fn cycle(&mut self, input: LocalizationInput<'_>) -> PoseEstimate {
+        let estimate = match &mut self.method {
+            Method::Tribots(t) => t.cycle(&input),
+            Method::ParticleFilter(p) => p.cycle(&input),
+        };
+        self.estimate = Some(estimate);
         estimate
     }
+}
 
-    /// Nearest point on any marking, with a cheap lower bound to skip arcs.
-    fn nearest_on_lines(&self, p: Point2<Field>) -> Point2<Field> {
-        let mut best = Point2::new(f64::INFINITY, f64::INFINITY);
-        let mut best_d = f64::INFINITY;
-        for f in &self.features {
-            if let LineFeature::Arc { centre, radius, .. } = *f
-                && (p.distance(centre) - radius).abs() >= best_d
-            {
-                continue;
-            }
-            let c = f.closest_point(p);
-            let d = c.distance(p);
-            if d < best_d {
-                best_d = d;
-                best = c;
-            }
+impl LocalizationParams {
+    /// Checks what the types cannot.
+    pub fn validate(&self, source_name: &str) -> Result<(), ConfigError> {
+        let r = self.map.resolution;
+        if !(r > 0.0 && r <= DistanceMap::MAX_RESOLUTION) {
+            return Err(invalid(
+                source_name,
+                format!("localization.map.resolution must be in (0, {}] m, got {r}", DistanceMap::MAX_RESOLUTION),
+            ));
         }
-        best
-    }
-
-    /// One weighted Gauss–Newton step of point-to-line matching.
-    fn fit_step(&self, points: &[Point2<Robot>], pose: Pose2) -> Fit {
-        let mut h = [[0.0f64; 3]; 3];
-        let mut g = [0.0f64; 3];
-        let mut inliers = 0;
-        let mut close = 0;
-        for &p in points {
-            let q = pose.to_field(p);
-            let c = self.nearest_on_lines(q);
-            let r = c - q;
-            let d = r.norm();
-            if d > self.params.outlier_distance {
-                continue;
-            }
-            inliers += 1;
-            if d <= self.params.good_fit_distance {
-                close += 1;
-            }
-            let w = if d <= self.params.huber { 1.0 } else { self.params.huber / d };
-            let arm = (q - pose.position).perp();
-            let jx = [1.0, 0.0, arm.x];
-            let jy = [0.0, 1.0, arm.y];
-            for a in 0..3 {
-                g[a] += w * (jx[a] * r.x + jy[a] * r.y);
-                for b in 0..3 {
-                    h[a][b] += w * (jx[a] * jx[b] + jy[a] * jy[b]);
-                }
-            }
+        let g = &self.tribots.global;
+        if !(g.grid_step > 0.0 && g.heading_step > 0.0) || g.candidates == 0 {
+            return Err(invalid(source_name, "localization.tribots.global needs positive steps and candidates >= 1"));
         }
-        let mut pose_out = pose;
-        if inliers >= 3 {
-            // A little damping keeps the step sane along a single line.
-            for (a, row) in h.iter_mut().enumerate() {
-                row[a] += 1e-3 * (inliers as f64);
-            }
-            if let Some([dx, dy, dt]) = solve3(h, g) {
-                pose_out =
-                    Pose2 { position: pose.position + Vec2::new(dx, dy), heading: wrap_angle(pose.heading + dt) };
-            }
+        if self.particle_filter.particles == 0 || self.max_points == 0 {
+            return Err(invalid(source_name, "localization needs max_points >= 1 and particle_filter.particles >= 1"));
         }
-        Fit { pose: pose_out, inliers, close }
-    }
-
-    /// Mean robust error of a pose: 1 − c²/(c² + d²) per point.
-    fn error(&self, points: &[Point2<Robot>], pose: Pose2) -> f64 {
-        let c2 = self.params.huber * self.params.huber * 4.0;
-        let sum: f64 = points
-            .iter()
-            .map(|&p| {
-                let q = pose.to_field(p);
-                let d2 = (self.nearest_on_lines(q) - q).norm_squared();
-                1.0 - c2 / (c2 + d2)
-            })
-            .sum();
-        sum / points.len().max(1) as f64
-    }
-
-    /// Best pose of a coarse grid over the field at the sensor's heading:
-    /// the grid is scored on a few points, and its best candidates are
-    /// refined by the fit and judged on all of them.
-    fn grid_search(&self, points: &[Point2<Robot>], heading: f64) -> Pose2 {
-        let step = self.params.init_grid_step;
-        let (hl, hw) = self.field_half;
-        let sparse = subsample(points, GRID_SCORE_POINTS);
-        let mut scored = Vec::new();
-        let mut x = -hl;
-        while x <= hl {
-            let mut y = -hw;
-            while y <= hw {
-                let pose = Pose2::new(x, y, heading);
-                scored.push((self.error(&sparse, pose), pose));
-                y += step;
-            }
-            x += step;
-        }
-        scored.sort_by(|a, b| a.0.total_cmp(&b.0));
-        scored
-            .iter()
-            .take(GRID_REFINED_CANDIDATES)
-            .map(|&(_, start)| {
-                let mut pose = start;
-                for _ in 0..self.params.iterations * 2 {
-                    pose = self.fit_step(points, pose).pose;
-                }
-                (self.error(points, pose), pose)
-            })
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-            .map_or(Pose2::new(0.0, 0.0, heading), |(_, pose)| pose)
+        Ok(())
     }
 }
 
-/// Line points that score each grid pose, and grid poses refined further.
-const GRID_SCORE_POINTS: usize = 24;
-const GRID_REFINED_CANDIDATES: usize = 8;
-
-#[derive(Default)]
-struct Fit {
-    pose: Pose2,
-    inliers: usize,
-    /// Points within the good-fit distance of a line.
-    close: usize,
-}
-
-/// Every k-th point so that at most `max` remain, spread over the whole scan.
-fn subsample(points: &[Point2<Robot>], max: usize) -> Vec<Point2<Robot>> {
-    if points.len() <= max || max == 0 {
-        return points.to_vec();
+/// Every k-th point into `out` so that at most `max` remain, spread over
+/// the whole scan (the points come in scanline order).
+pub fn subsample(points: &[Point2<Robot>], max: usize, out: &mut Vec<Point2<Robot>>) {
+    out.clear();
+    if points.len() <= max {
+        out.extend_from_slice(points);
+    } else {
+        out.extend((0..max).map(|k| points[k * points.len() / max]));
     }
-    (0..max).map(|k| points[k * points.len() / max]).collect()
-}
-
-/// Solves the 3×3 system `h·x = g` by Cramer's rule.
-fn solve3(h: [[f64; 3]; 3], g: [f64; 3]) -> Option<[f64; 3]> {
-    let det = |m: [[f64; 3]; 3]| {
-        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
-    };
-    let d = det(h);
-    if d.abs() < 1e-12 {
-        return None;
-    }
-    let mut out = [0.0; 3];
-    for (k, slot) in out.iter_mut().enumerate() {
-        let mut m = h;
-        for row in 0..3 {
-            m[row][k] = g[row];
-        }
-        *slot = det(m) / d;
-    }
-    out.iter().all(|v| v.is_finite()).then_some(out)
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+    use crate::frames::{Vec2, wrap_angle};
     use crate::league::tests::msl;
     use crate::params::tests::agent_params;
 
     /// Exact line points seen from `pose`: every marking crossing 72 rays.
-    fn seen_from(profile: &LeagueProfile, pose: Pose2) -> Vec<Point2<Robot>> {
+    pub(crate) fn seen_from(profile: &LeagueProfile, pose: Pose2) -> Vec<Point2<Robot>> {
         let features = profile.line_features();
         let mut out = vec![];
         let mut hits = vec![];
@@ -254,57 +206,61 @@ mod tests {
     }
 
     #[test]
-    fn fit_pulls_a_wrong_prediction_onto_the_truth() {
-        let profile = msl();
-        let truth = Pose2::new(-3.0, 1.5, 0.4);
-        let points = seen_from(&profile, truth);
-        let mut loc = Localization::new(agent_params().localization, &profile);
-        loc.estimate = Some(PoseEstimate { pose: Pose2::new(-2.8, 1.35, 0.45), quality: 1.0, inliers: 0 });
-        let mut e = PoseEstimate::default();
-        for _ in 0..5 {
-            e = loc.cycle(LocalizationInput { odometry: Twist2::ZERO, heading: truth.heading, line_points: &points });
-        }
-        assert!(e.pose.position.distance(truth.position) < 0.03, "{:?}", e.pose);
-        assert!(wrap_angle(e.pose.heading - truth.heading).abs() < 0.01);
-        assert!(e.quality > 0.9);
+    fn shipped_config_drives_with_tribots_and_validates() {
+        let p = agent_params().localization;
+        assert_eq!(p.method, LocalizationMethod::Tribots);
+        p.validate("msl.toml").unwrap();
+        let mut coarse = p.clone();
+        coarse.map.resolution = 0.1;
+        assert!(coarse.validate("x.toml").unwrap_err().message.contains("resolution"));
     }
 
     #[test]
-    fn first_pose_comes_from_the_grid_search() {
+    fn method_names_match_the_config_spelling() {
+        for m in LocalizationMethod::ALL {
+            let text = format!("m = \"{}\"", m.name());
+            #[derive(serde::Deserialize)]
+            struct T {
+                m: LocalizationMethod,
+            }
+            assert_eq!(toml::from_str::<T>(&text).unwrap().m, m);
+            assert_eq!(m.other().other(), m);
+        }
+    }
+
+    #[test]
+    fn both_methods_find_a_robot_from_scratch() {
         let profile = msl();
         let truth = Pose2::new(4.2, -2.1, -1.0);
         let points = seen_from(&profile, truth);
-        let mut loc = Localization::new(agent_params().localization, &profile);
-        let e = loc.cycle(LocalizationInput { odometry: Twist2::ZERO, heading: truth.heading, line_points: &points });
-        assert!(e.pose.position.distance(truth.position) < 0.1, "{:?}", e.pose);
-    }
-
-    #[test]
-    fn a_persistently_poor_fit_starts_a_new_search() {
-        let profile = msl();
-        let truth = Pose2::new(-4.2, 1.2, 0.0);
-        let points = seen_from(&profile, truth);
-        let mut loc = Localization::new(agent_params().localization, &profile);
-        // Tracking from a pose far off, where the seen lines do not fit.
-        loc.estimate = Some(PoseEstimate { pose: Pose2::new(2.5, -3.0, 0.0), quality: 1.0, inliers: 0 });
-        let mut e = PoseEstimate::default();
-        for _ in 0..agent_params().localization.relocalize_after_cycles + 2 {
-            e = loc.cycle(LocalizationInput { odometry: Twist2::ZERO, heading: truth.heading, line_points: &points });
+        for method in LocalizationMethod::ALL {
+            let mut params = agent_params().localization;
+            params.method = method;
+            let mut loc = Localization::new(&params, &profile, 3);
+            let mut e = PoseEstimate::default();
+            for _ in 0..60 {
+                e = loc.cycle(LocalizationInput {
+                    odometry: Twist2::ZERO,
+                    heading: truth.heading,
+                    line_points: &points,
+                });
+            }
+            assert_eq!(loc.method(), method);
+            assert!(e.pose.position.distance(truth.position) < 0.1, "{method:?}: {:?}", e.pose);
+            assert!(wrap_angle(e.pose.heading - truth.heading).abs() < 0.05, "{method:?}: {:?}", e.pose);
+            assert_eq!(e.heading_feedback, Some(e.pose.heading));
+            assert_eq!(loc.used_points().len(), e.points);
+            assert!(loc.used_points().iter().all(|p| profile.distance_to_lines(&profile.line_features(), *p) < 0.1));
         }
-        assert!(e.pose.position.distance(truth.position) < 0.1, "{:?}", e.pose);
     }
 
     #[test]
-    fn without_lines_odometry_carries_the_pose() {
-        let profile = msl();
-        let mut loc = Localization::new(agent_params().localization, &profile);
-        loc.estimate = Some(PoseEstimate { pose: Pose2::new(0.0, 0.0, 0.0), quality: 1.0, inliers: 0 });
-        let e = loc.cycle(LocalizationInput {
-            odometry: Twist2 { vx: 0.5, vy: 0.0, omega: 0.0 },
-            heading: 0.0,
-            line_points: &[],
-        });
-        assert!((e.pose.position.x - 0.5).abs() < 1e-9);
-        assert_eq!(e.quality, 0.0);
+    fn subsample_spreads_over_the_scan() {
+        let points: Vec<Point2<Robot>> = (0..10).map(|k| Point2::new(k as f64, 0.0)).collect();
+        let mut out = vec![];
+        subsample(&points, 5, &mut out);
+        assert_eq!(out.iter().map(|p| p.x).collect::<Vec<_>>(), vec![0.0, 2.0, 4.0, 6.0, 8.0]);
+        subsample(&points, 20, &mut out);
+        assert_eq!(out.len(), 10);
     }
 }

@@ -1,5 +1,8 @@
 //! Stage 4, own velocity: ego-motion from the pose history (thesis §4.2,
-//! after Lauer), by a least-squares line through the recent poses.
+//! after Lauer), by a least-squares line through the recent poses against
+//! time, per axis (§4.3.1.2's regression). A jump of the pose that no robot
+//! could drive (a relocalization, a mirrored pose) restarts the history, so
+//! it does not show up as a burst of speed.
 
 use crate::frames::{Pose2, Vec2, wrap_angle};
 use crate::params::OwnVelocityParams;
@@ -18,6 +21,13 @@ impl OwnVelocity {
     }
 
     pub fn cycle(&mut self, time: f64, pose: Pose2) -> FieldVelocity {
+        if let Some(&(t, last)) = self.history.back() {
+            let dt = time - t;
+            let jumped = pose.position.distance(last.position) > self.params.restart_above_speed * dt.max(0.0);
+            if dt <= 0.0 || jumped {
+                self.history.clear();
+            }
+        }
         self.history.push_back((time, pose));
         while self.history.len() > self.params.window.max(2) {
             self.history.pop_front();
@@ -48,16 +58,57 @@ impl OwnVelocity {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::params::tests::agent_params;
+    use crate::sim::rng::SimRng;
+
+    const DT: f64 = 0.04;
+
+    fn estimator() -> OwnVelocity {
+        OwnVelocity::new(agent_params().own_velocity)
+    }
 
     #[test]
     fn constant_motion_gives_its_velocity() {
-        let mut v = OwnVelocity::new(OwnVelocityParams { window: 5 });
+        let mut v = estimator();
         let mut out = FieldVelocity::default();
         for k in 0..10 {
-            let t = k as f64 * 0.04;
+            let t = k as f64 * DT;
             out = v.cycle(t, Pose2::new(1.0 * t, -0.5 * t, 3.0 + 0.5 * t));
         }
         assert!((out.linear.x - 1.0).abs() < 1e-9 && (out.linear.y + 0.5).abs() < 1e-9);
+        // The heading crosses ±π on the way: the unwrapped slope stays.
         assert!((out.angular - 0.5).abs() < 1e-9, "{}", out.angular);
+    }
+
+    #[test]
+    fn regression_beats_the_last_difference_on_noisy_poses() {
+        let mut v = estimator();
+        let mut rng = SimRng::seeded(3);
+        let (mut regression_err, mut difference_err) = (0.0, 0.0);
+        let mut last: Option<Pose2> = None;
+        for k in 0..500 {
+            let t = k as f64 * DT;
+            let noisy = Pose2::new(1.5 * t + rng.gaussian(0.02), 2.0 + rng.gaussian(0.02), 0.0);
+            let out = v.cycle(t, noisy);
+            if let Some(prev) = last.filter(|_| k > 10) {
+                regression_err += (out.linear.x - 1.5).abs();
+                difference_err += ((noisy.position.x - prev.position.x) / DT - 1.5).abs();
+            }
+            last = Some(noisy);
+        }
+        assert!(regression_err < 0.3 * difference_err, "{regression_err} vs {difference_err}");
+    }
+
+    #[test]
+    fn a_relocalization_jump_is_not_speed() {
+        let mut v = estimator();
+        for k in 0..10 {
+            v.cycle(k as f64 * DT, Pose2::new(0.5 * k as f64 * DT, 0.0, 0.0));
+        }
+        // Global localization moves the belief 4 m in one cycle.
+        let out = v.cycle(10.0 * DT, Pose2::new(4.0, 0.0, 0.0));
+        assert_eq!(out, FieldVelocity::default());
+        let out = v.cycle(11.0 * DT, Pose2::new(4.0 + 0.5 * DT, 0.0, 0.0));
+        assert!((out.linear.x - 0.5).abs() < 1e-9, "{out:?}");
     }
 }

@@ -40,29 +40,20 @@ pub struct PerceptionParams {
     pub min_range: f64,
 }
 
+/// Stage 3; each method's own parameters live beside it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LocalizationParams {
-    /// Gauss–Newton iterations of the line-point fit per cycle.
-    pub iterations: usize,
+    /// The method that drives the pose.
+    pub method: crate::localization::LocalizationMethod,
+    /// Fewer line points than this: odometry alone carries the pose.
+    pub min_points: usize,
     /// At most this many line points are fitted, evenly subsampled.
     pub max_points: usize,
-    /// Residuals beyond this weigh less (Huber threshold), m.
-    pub huber: f64,
-    /// Points farther than this from every line are outliers, m.
-    pub outlier_distance: f64,
-    /// Fraction of the gap to the heading sensor closed per cycle.
-    pub heading_weight: f64,
-    /// Spacing of the start-up grid of candidate positions, m.
-    pub init_grid_step: f64,
-    /// Fewer line points than this: trust odometry alone.
-    pub min_points: usize,
-    /// A point this close to a marking counts as fitting well, m.
-    pub good_fit_distance: f64,
-    /// A fit this poor (fraction of points fitting well) ...
-    pub relocalize_below_quality: f64,
-    /// ... for this many cycles in a row means lost: search the field again.
-    pub relocalize_after_cycles: usize,
+    pub map: crate::distance_map::DistanceMapParams,
+    pub heading: crate::heading_check::HeadingCheckParams,
+    pub tribots: crate::tribots_localization::TribotsParams,
+    pub particle_filter: crate::particle_filter::ParticleFilterParams,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -70,6 +61,9 @@ pub struct LocalizationParams {
 pub struct OwnVelocityParams {
     /// Poses in the regression window.
     pub window: usize,
+    /// A step between two poses faster than this is a relocalization jump,
+    /// not motion: the history restarts there, m/s.
+    pub restart_above_speed: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -178,9 +172,7 @@ impl AgentParams {
         if p.strategy.formation.is_empty() || p.strategy.kickoff.is_empty() {
             return Err(invalid(source_name, "strategy.formation and strategy.kickoff need at least one slot"));
         }
-        if p.localization.iterations == 0 || p.localization.init_grid_step <= 0.0 {
-            return Err(invalid(source_name, "localization needs iterations >= 1 and a positive init_grid_step"));
-        }
+        p.localization.validate(source_name)?;
         if p.team.share_period <= 0.0 {
             return Err(invalid(source_name, "team.share_period must be positive"));
         }

@@ -34,6 +34,15 @@ pub fn proprioception(frame: &SensorFrame, goal: GoalColour) -> Proprioception {
     }
 }
 
+/// A field-frame heading in the heading sensor's reference (the inverse of
+/// the turn [`proprioception`] applies), for feedback to the IMU.
+pub fn heading_to_sensor(field_heading: f64, goal: GoalColour) -> f64 {
+    match goal {
+        GoalColour::Yellow => wrap_angle(field_heading),
+        GoalColour::Blue => wrap_angle(field_heading + std::f64::consts::PI),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -44,5 +53,9 @@ mod tests {
         assert_eq!(proprioception(&frame, GoalColour::Yellow).heading, 0.25);
         let blue = proprioception(&frame, GoalColour::Blue).heading;
         assert!((blue - wrap_angle(0.25 + std::f64::consts::PI)).abs() < 1e-12);
+        for goal in [GoalColour::Yellow, GoalColour::Blue] {
+            let field = proprioception(&frame, goal).heading;
+            assert!((heading_to_sensor(field, goal) - 0.25).abs() < 1e-12);
+        }
     }
 }

@@ -3,6 +3,9 @@
 //! opposing team, with ground truth beside every belief.
 
 pub mod geometry;
+pub mod heading_sensor;
+pub mod kidnap;
+pub mod localization_comparison;
 pub mod opponents;
 pub mod params;
 pub mod referee;

@@ -11,11 +11,12 @@ pub struct SimParams {
     /// Period of sensor frames (the omni camera's frame rate), s.
     pub frame_period: f64,
     pub vision: VisionParams,
-    pub heading: HeadingParams,
+    pub heading: super::heading_sensor::HeadingSensorParams,
     pub odometry: OdometryParams,
     pub body: BodyParams,
     pub referee: RefereeParams,
     pub opponents: OpponentParams,
+    pub kidnap: super::kidnap::KidnapParams,
 }
 
 /// The omni camera as seen by the agent: metric points on radial scanlines.
@@ -43,12 +44,6 @@ impl VisionParams {
         let [a, b, c] = self.noise_poly;
         (a * d * d + b * d + c).max(0.0)
     }
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct HeadingParams {
-    pub noise_std: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

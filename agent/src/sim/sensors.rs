@@ -5,7 +5,7 @@
 
 use super::geometry::{ray_enters_circle, ray_feature_hits};
 use super::world::Simulator;
-use crate::frames::{Point2, Robot, Vec2, wrap_angle};
+use crate::frames::{Point2, Robot, Vec2};
 use crate::messages::SensorFrame;
 
 /// The barrier sees a ball this close beyond touching, m.
@@ -26,7 +26,6 @@ pub fn sense(sim: &mut Simulator, i: usize) -> SensorFrame {
     let (hl, hw, border) = (sim.profile.half_length(), sim.profile.half_width(), sim.profile.field.border);
     let me = sim.robots()[i].clone();
     let features = std::mem::take(&mut sim.features);
-    let heading_noise = sim.params.heading.noise_std;
     let grabber_half_angle = sim.params.body.grabber_half_angle;
     let rng = &mut sim.robot_mut(i).rng;
 
@@ -88,8 +87,8 @@ pub fn sense(sim: &mut Simulator, i: usize) -> SensorFrame {
         ball_candidates.push(me.pose.to_robot(out));
     }
 
-    let heading = wrap_angle(me.pose.heading + rng.gaussian(heading_noise));
     sim.features = features;
+    let heading = sim.read_heading(i);
     let in_gap = held_here || {
         let rel = me.pose.to_robot(ball.position);
         let contact = robot_radius + ball_radius;
@@ -102,8 +101,8 @@ pub fn sense(sim: &mut Simulator, i: usize) -> SensorFrame {
         line_points,
         obstacle_points,
         ball_candidates,
-        heading,
-        compass: heading,
+        heading: heading.imu,
+        compass: heading.compass,
         odometry,
         battery: me.battery as f32,
         ball_in_gap: in_gap,

@@ -2,11 +2,13 @@
 //! their team network as direct calls, stepped as fast as the caller likes.
 //! Shared states reach team mates one frame later, as over a real network.
 
+use super::localization_comparison::{LocalizationComparison, LocalizationFigures};
 use super::params::SimParams;
 use super::world::{HOME_TEAM, Simulator};
 use crate::agent::{Agent, CycleInput, RobotConfig};
 use crate::frames::wrap_angle;
 use crate::league::LeagueProfile;
+use crate::localization::LocalizationMethod;
 use crate::params::AgentParams;
 use crate::worldstate::{GoalColour, SharedState, TeamMate, record_team_mate};
 use std::sync::Arc;
@@ -15,6 +17,11 @@ use std::sync::Arc;
 /// crate itself has no clock.
 pub trait CycleTimer {
     fn time_cycle<R>(&mut self, cycle: impl FnOnce() -> R) -> R;
+    /// Wraps one localization step of `method` (the comparison's twins).
+    fn time_localizer<R>(&mut self, method: LocalizationMethod, step: impl FnOnce() -> R) -> R {
+        let _ = method;
+        step()
+    }
 }
 
 /// Runs cycles untimed.
@@ -39,6 +46,8 @@ pub struct TeamMatch {
     agents: Vec<Agent>,
     inbox: Vec<TeamMate>,
     pub accuracy: AccuracyLog,
+    /// Both localization methods on every home robot's inputs.
+    pub localization: LocalizationComparison,
 }
 
 impl TeamMatch {
@@ -50,9 +59,10 @@ impl TeamMatch {
             running: agent_params.team.start_running,
             forced_role: None,
         };
+        let localization = LocalizationComparison::new(profile.clone(), &agent_params, config.goal);
         let agents =
             (1..=profile.team_size).map(|id| Agent::new(id, profile.clone(), agent_params.clone(), config)).collect();
-        TeamMatch { sim, agents, inbox: Vec::new(), accuracy: AccuracyLog::default() }
+        TeamMatch { sim, agents, inbox: Vec::new(), accuracy: AccuracyLog::default(), localization }
     }
 
     pub fn agents(&self) -> &[Agent] {
@@ -80,6 +90,7 @@ impl TeamMatch {
                 if ball.visible {
                     self.accuracy.ball_err_m.push(ball.position.distance(self.sim.ball().position));
                 }
+                self.localization.cycle(agent.id(), &frame, truth.pose, timer);
             }
             if let Some(share) = out.share {
                 outgoing.push(share);
@@ -89,6 +100,11 @@ impl TeamMatch {
         for share in outgoing {
             record_team_mate(&mut self.inbox, share, now);
         }
+    }
+
+    /// Localization accuracy so far: the agents' and each method's.
+    pub fn localization_figures(&self) -> LocalizationFigures {
+        self.localization.figures(&self.accuracy)
     }
 
     /// The latest shared state of each home robot, by number.
@@ -147,6 +163,19 @@ mod tests {
             m.sim.ball().position.distance(crate::frames::Point2::origin()) > 0.5
                 || m.sim.referee_signal().score_cyan > 0
         );
+    }
+
+    #[test]
+    fn the_localization_heading_goes_back_to_the_imu() {
+        let m = run(5, 15.0);
+        let truth = m.sim.truth();
+        for r in m.sim.robots().iter().filter(|r| r.team == HOME_TEAM) {
+            let fed_back = r.command.localization_heading.expect("localization and heading sensor agree");
+            let true_heading = truth.robot(HOME_TEAM, r.id).unwrap().pose.heading;
+            assert!(wrap_angle(fed_back - true_heading).abs() < 0.05, "robot {}", r.id);
+        }
+        // Some robot stood where the compass is good long enough to recalibrate its IMU.
+        assert!(m.sim.robots().iter().any(|r| r.imu.recalibrations() > 0));
     }
 
     #[test]

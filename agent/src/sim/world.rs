@@ -2,6 +2,7 @@
 //! limits, a ball with rolling friction, kicks and collisions, the body
 //! watchdog, and the referee. One [`Simulator::step`] is one physics step.
 
+use super::heading_sensor::{HeadingReading, ImuState, MagneticField};
 use super::opponents::OpponentTeam;
 use super::params::SimParams;
 use super::referee::{BallEvent, Referee};
@@ -13,6 +14,9 @@ use crate::league::{LeagueProfile, LineFeature};
 use crate::messages::{ActuatorCommand, RefereeSignal, SensorFrame};
 use crate::worldstate::{RobotId, TeamColour};
 use std::sync::Arc;
+
+/// Salt of the random stream that places the magnetic disturbances.
+const MAGNETIC_FIELD_SALT: u64 = 0x4D41_474E;
 
 /// A kicked ball starts this far clear of the grabber, m, so it is not caught again.
 const KICK_CLEARANCE: f64 = 0.02;
@@ -36,6 +40,7 @@ pub struct SimRobot {
     pub battery: f64,
     /// True displacement since the last sensor frame, robot frame, with slip.
     odometry: Twist2,
+    pub(crate) imu: ImuState,
     pub(crate) rng: SimRng,
 }
 
@@ -70,6 +75,7 @@ pub struct Simulator {
     /// Robot pairs touching in the last step, to count new contacts only.
     contacts: Vec<bool>,
     collisions: u64,
+    magnetic: MagneticField,
 }
 
 impl Simulator {
@@ -93,11 +99,13 @@ impl Simulator {
                     last_command_at: f64::NEG_INFINITY,
                     battery: 1.0,
                     odometry: Twist2::ZERO,
+                    imu: ImuState::default(),
                     rng: rng.fork(robots.len() as u64 + 1),
                 });
             }
         }
         let features = profile.line_features();
+        let magnetic = MagneticField::new(&params.heading, &profile, &mut rng.fork(MAGNETIC_FIELD_SALT));
         let referee = Referee::new(params.referee.clone());
         let opponents = OpponentTeam::new(params.opponents.clone());
         let pairs = robots.len() * robots.len();
@@ -113,6 +121,7 @@ impl Simulator {
             opponents,
             contacts: vec![false; pairs],
             collisions: 0,
+            magnetic,
         }
     }
 
@@ -162,6 +171,34 @@ impl Simulator {
     pub fn sense(&mut self, team: TeamColour, id: RobotId) -> Option<SensorFrame> {
         let i = self.robot_index(team, id)?;
         Some(sensors::sense(self, i))
+    }
+
+    /// The compass's disturbance over the field.
+    pub fn magnetic_field(&self) -> &MagneticField {
+        &self.magnetic
+    }
+
+    /// Robot `i`'s IMU and compass now, given its latest heading feedback.
+    pub(crate) fn read_heading(&mut self, i: usize) -> HeadingReading {
+        let (time, timeout) = (self.time, self.params.body.command_timeout);
+        let r = &mut self.robots[i];
+        let feedback = if r.watchdog_stopped(time, timeout) { None } else { r.command.localization_heading };
+        r.imu.read(&self.params.heading, &self.magnetic, r.pose, time, feedback, &mut r.rng)
+    }
+
+    /// Picks a robot up and puts it down at `pose` (world frame), at rest.
+    /// The wheels record nothing of the jump; the IMU's gyro feels the turn,
+    /// so its error stays as it was. Returns whether the robot exists.
+    pub fn teleport(&mut self, team: TeamColour, id: RobotId, pose: Pose2) -> bool {
+        let Some(i) = self.robot_index(team, id) else { return false };
+        if self.ball.held_by == Some(i) {
+            self.ball.held_by = None;
+        }
+        let r = &mut self.robots[i];
+        r.pose = pose;
+        r.velocity = Vec2::zero();
+        r.omega = 0.0;
+        true
     }
 
     pub(crate) fn take_odometry(&mut self, i: usize) -> Twist2 {
@@ -473,6 +510,32 @@ pub(crate) mod tests {
             sim.step();
         }
         assert!(sim.ball().velocity.x < 0.0, "the ball should come back: {:?}", sim.ball().velocity);
+    }
+
+    #[test]
+    fn teleport_leaves_no_odometry_and_keeps_the_imu_error() {
+        let mut sim = simulator(2);
+        sim.set_opponents_enabled(false);
+        sim.sense(HOME_TEAM, 3).unwrap();
+        let i = sim.robot_index(HOME_TEAM, 3).unwrap();
+        let imu_error = sim.robots()[i].imu.offset();
+        let to = Pose2::new(2.0, -4.5, 2.0);
+        assert!(sim.teleport(HOME_TEAM, 3, to));
+        assert!(!sim.teleport(HOME_TEAM, 99, to));
+        sim.step();
+        let frame = sim.sense(HOME_TEAM, 3).unwrap();
+        assert_eq!(sim.robots()[i].pose, to, "nothing drives it");
+        assert_eq!(frame.odometry, Twist2::ZERO, "the wheels saw no jump");
+        // The gyro followed the turn: the IMU reads the new heading, off by its old error.
+        assert!(
+            wrap_angle(frame.heading - (to.heading + imu_error)).abs() < 0.03,
+            "{} vs {}",
+            frame.heading,
+            to.heading
+        );
+        // The compass is bent by the field where it now stands.
+        let bent = to.heading + sim.magnetic_field().disturbance(to.position);
+        assert!(wrap_angle(frame.compass - bent).abs() < 4.0 * sim.params.heading.compass_noise_std);
     }
 
     #[test]
