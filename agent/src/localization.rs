@@ -61,7 +61,8 @@ pub struct PoseEstimate {
     pub points: usize,
     /// The localization found itself lost this cycle, or has no pose yet.
     pub lost: bool,
-    /// Global localization placed the pose this cycle.
+    /// Global localization ran this cycle: tribots placed the pose; the
+    /// particle filter spread its set over the field again.
     pub relocalized: bool,
     /// The pose was replaced by its mirror image on the heading sensor's word.
     pub mirrored: bool,

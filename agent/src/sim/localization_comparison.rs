@@ -251,7 +251,13 @@ mod tests {
         }
     }
 
-    /// The figures: 10-minute matches, thesis noise on.
+    #[derive(serde::Deserialize)]
+    struct Method {
+        m: LocalizationMethod,
+    }
+
+    /// The figures: 10-minute matches, thesis noise on (seeds in
+    /// `SEEDS`, length in `SECONDS`, driving method in `METHOD`).
     /// `cargo test -p touchline-agent --release -- --ignored --nocapture localization_figures`
     #[test]
     #[ignore]
@@ -261,8 +267,12 @@ mod tests {
         let seconds: f64 = std::env::var("SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(600.0);
         let mut pooled = AccuracyLog::default();
         let mut pooled_methods = vec![MethodLog::default(); 2];
+        let mut params = agent_params();
+        if let Ok(method) = std::env::var("METHOD") {
+            params.localization.method = toml::from_str::<Method>(&format!("m = \"{method}\"")).unwrap().m;
+        }
         for &seed in &seeds {
-            let mut m = TeamMatch::new(Arc::new(msl()), sim_params(), agent_params(), seed);
+            let mut m = TeamMatch::new(Arc::new(msl()), sim_params(), params.clone(), seed);
             let mut clock = StepClock::default();
             let start = std::time::Instant::now();
             while m.sim.time() < seconds - 1e-9 {
