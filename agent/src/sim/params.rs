@@ -11,7 +11,7 @@ pub struct SimParams {
     /// Period of sensor frames (the omni camera's frame rate), s.
     pub frame_period: f64,
     pub vision: VisionParams,
-    pub heading: HeadingParams,
+    pub heading: super::heading_sensor::HeadingSensorParams,
     pub odometry: OdometryParams,
     pub body: BodyParams,
     pub referee: RefereeParams,
@@ -19,6 +19,7 @@ pub struct SimParams {
     pub ball_flight: super::ball_flight::BallFlightParams,
     pub goalkeeper_sensors: super::goalkeeper_sensors::GoalkeeperSensorParams,
     pub lob_scenario: super::lob_scenario::LobScenarioParams,
+    pub kidnap: super::kidnap::KidnapParams,
 }
 
 /// The omni camera as seen by the agent: metric points on radial scanlines.
@@ -51,12 +52,6 @@ impl VisionParams {
         let [a, b, c] = self.noise_poly;
         (a * d * d + b * d + c).max(0.0)
     }
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct HeadingParams {
-    pub noise_std: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
