@@ -19,6 +19,12 @@ fn without_timings(mut v: Value) -> Value {
     for key in ["wall_seconds", "agent_cycle_us_p50", "agent_cycle_us_p99"] {
         assert!(obj.remove(key).is_some(), "summary lacks {key}");
     }
+    // Each localization method's CPU time per step.
+    let cpu: Vec<String> = obj.keys().filter(|k| k.contains("_cpu_us_")).cloned().collect();
+    assert_eq!(cpu.len(), 4, "{cpu:?}");
+    for key in cpu {
+        obj.remove(&key);
+    }
     v
 }
 
@@ -34,6 +40,12 @@ fn summary_has_the_contract_fields() {
         "agent_cycle_us_p99",
         "robots",
         "loc_err_m_median",
+        "loc_err_m_p95",
+        "loc_err_deg_median",
+        "tribots",
+        "particle_filter",
+        "tribots_cpu_us_p50",
+        "particle_filter_cpu_us_p50",
         "collisions",
     ] {
         assert!(s.get(key).is_some(), "missing {key}: {s}");

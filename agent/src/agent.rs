@@ -281,7 +281,7 @@ impl Agent {
         let detail = share.as_ref().map(|_| WorldModelDetail {
             robot: self.id,
             agent_time: time,
-            line_points: percepts.line_points.clone(),
+            line_points: self.localization.used_points().iter().map(|p| pose.to_robot(*p)).collect(),
             ball_measurements: percepts.ball_candidates.clone(),
             trajectory: self.world.airborne.drawn.clone(),
             crossing: self.world.airborne.goal_crossing.map(|c| c.point.ground()),

@@ -3,7 +3,7 @@
 
 use crate::embedded::{EmbeddedMatch, LiveStation};
 use crate::gui::{FieldLayers, ViewSource, render_basestation_png, run_gui};
-use crate::match_run::{run_lob, run_match};
+use crate::match_run::{run_kidnap_match, run_lob, run_match};
 use crate::runtime::{StopWhen, TeamLinks, run_agent, run_sim};
 use crate::setup::{Setup, SetupError};
 use crate::station::{Station, run_headless};
@@ -98,6 +98,8 @@ enum LeagueArg {
 enum ScenarioArg {
     /// A plain match with the world-model accuracy figures.
     Match,
+    /// Home robots teleported mid-game, unknown to them, 50 times.
+    Kidnap,
     /// Repeated lob shots at the home goal, with and without airborne detection.
     Lob,
 }
@@ -258,6 +260,22 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     f.crossing_err_m_median.unwrap_or(f64::NAN),
                     100.0 * f.save_rate_with_airborne,
                     100.0 * f.save_rate_without_airborne
+                );
+            }
+        }
+        Some(Command::Match { league: LeagueArg::Msl, seconds: s, seed, scenario: ScenarioArg::Kidnap, json }) => {
+            let limit = seconds(Some(s))?.map_or(0.0, |d| d.as_secs_f64());
+            let summary = run_kidnap_match(&setup, limit, seed);
+            if json {
+                print_json(&summary)?;
+            } else {
+                let f = &summary.figures;
+                println!(
+                    "{} kidnaps in {} s: {:.0} % recovered, p95 {:.2} s",
+                    f.kidnaps,
+                    summary.sim_seconds,
+                    100.0 * f.kidnap_recovered_fraction,
+                    f.kidnap_recovery_s_p95.unwrap_or(f64::NAN)
                 );
             }
         }

@@ -4,21 +4,58 @@
 use crate::setup::Setup;
 use serde::Serialize;
 use std::time::Instant;
+use touchline_agent::localization::LocalizationMethod;
+use touchline_agent::sim::kidnap::{KidnapFigures, run_kidnap};
 use touchline_agent::sim::lob_scenario::{LobFigures, run_lob_scenario};
-use touchline_agent::sim::team_match::{CycleTimer, TeamMatch, median};
+use touchline_agent::sim::localization_comparison::LocalizationFigures;
+use touchline_agent::sim::team_match::{CycleTimer, TeamMatch, Untimed, median};
 
-/// Measures each agent cycle with the wall clock.
+/// Measures each agent cycle, and each localizer step of the comparison,
+/// with the wall clock.
 #[derive(Default)]
 pub struct WallTimer {
     pub cycle_us: Vec<f64>,
+    pub tribots_us: Vec<f64>,
+    pub particle_filter_us: Vec<f64>,
+}
+
+fn timed<R>(samples: &mut Vec<f64>, f: impl FnOnce() -> R) -> R {
+    let start = Instant::now();
+    let out = f();
+    samples.push(start.elapsed().as_secs_f64() * 1e6);
+    out
 }
 
 impl CycleTimer for WallTimer {
     fn time_cycle<R>(&mut self, cycle: impl FnOnce() -> R) -> R {
-        let start = Instant::now();
-        let out = cycle();
-        self.cycle_us.push(start.elapsed().as_secs_f64() * 1e6);
-        out
+        timed(&mut self.cycle_us, cycle)
+    }
+    fn time_localizer<R>(&mut self, method: LocalizationMethod, step: impl FnOnce() -> R) -> R {
+        match method {
+            LocalizationMethod::Tribots => timed(&mut self.tribots_us, step),
+            LocalizationMethod::ParticleFilter => timed(&mut self.particle_filter_us, step),
+        }
+    }
+}
+
+/// CPU time of one localization step of each method, fed identical inputs
+/// in the same match, µs.
+#[derive(Debug, Serialize)]
+pub struct LocalizerCpu {
+    pub tribots_cpu_us_p50: f64,
+    pub tribots_cpu_us_p99: f64,
+    pub particle_filter_cpu_us_p50: f64,
+    pub particle_filter_cpu_us_p99: f64,
+}
+
+impl LocalizerCpu {
+    fn from(timer: &WallTimer) -> Self {
+        LocalizerCpu {
+            tribots_cpu_us_p50: quantile(&timer.tribots_us, 0.5),
+            tribots_cpu_us_p99: quantile(&timer.tribots_us, 0.99),
+            particle_filter_cpu_us_p50: quantile(&timer.particle_filter_us, 0.5),
+            particle_filter_cpu_us_p99: quantile(&timer.particle_filter_us, 0.99),
+        }
     }
 }
 
@@ -49,8 +86,11 @@ pub struct MatchSummary {
     pub agent_cycles: usize,
     pub agent_cycle_us_p50: f64,
     pub agent_cycle_us_p99: f64,
-    pub loc_err_m_median: Option<f64>,
-    pub loc_err_deg_median: Option<f64>,
+    /// The driving method's errors, then each method's in the same run.
+    #[serde(flatten)]
+    pub localization: LocalizationFigures,
+    #[serde(flatten)]
+    pub localizer_cpu: LocalizerCpu,
     pub ball_err_m_median: Option<f64>,
     pub collisions: u64,
     pub robots: Vec<RobotSummary>,
@@ -100,11 +140,38 @@ pub fn run_match(setup: &Setup, seconds: f64, seed: u64) -> MatchSummary {
         agent_cycles: timer.cycle_us.len(),
         agent_cycle_us_p50: quantile(&timer.cycle_us, 0.5),
         agent_cycle_us_p99: quantile(&timer.cycle_us, 0.99),
-        loc_err_m_median: median(&m.accuracy.loc_err_m),
-        loc_err_deg_median: median(&m.accuracy.loc_err_rad).map(f64::to_degrees),
+        localization: m.localization_figures(),
+        localizer_cpu: LocalizerCpu::from(&timer),
         ball_err_m_median: median(&m.accuracy.ball_err_m),
         collisions: m.sim.collisions(),
         robots,
+    }
+}
+
+/// The summary `match --scenario kidnap --json` prints.
+#[derive(Debug, Serialize)]
+pub struct KidnapSummary {
+    pub league: String,
+    pub scenario: &'static str,
+    pub seed: u64,
+    pub sim_seconds: f64,
+    pub wall_seconds: f64,
+    #[serde(flatten)]
+    pub figures: KidnapFigures,
+}
+
+/// A match in which home robots are teleported, unknown to them, again and again.
+pub fn run_kidnap_match(setup: &Setup, seconds: f64, seed: u64) -> KidnapSummary {
+    let start = Instant::now();
+    let figures =
+        run_kidnap(setup.profile.clone(), setup.sim.clone(), setup.agent.clone(), seed, seconds, &mut Untimed);
+    KidnapSummary {
+        league: setup.profile.league.name().to_string(),
+        scenario: "kidnap",
+        seed,
+        sim_seconds: seconds,
+        wall_seconds: start.elapsed().as_secs_f64(),
+        figures,
     }
 }
 
@@ -150,7 +217,8 @@ mod tests {
         let s = run_match(&setup, 5.0, 1);
         assert_eq!(s.league, "msl");
         assert!(s.agent_cycles >= 5 * 120);
-        assert!(s.loc_err_m_median.unwrap() < 0.3);
+        assert!(s.localization.loc_err_m_median.unwrap() < 0.3);
+        assert!(s.localizer_cpu.tribots_cpu_us_p50 > 0.0 && s.localizer_cpu.particle_filter_cpu_us_p50 > 0.0);
         assert_eq!(s.robots.len(), 5);
     }
 }
