@@ -36,6 +36,10 @@ pub struct VisionParams {
     /// (thesis eq. 4.3).
     pub noise_poly: [f64; 3],
     pub line_detection_probability: f64,
+    /// Angular error of a line point's ray, rad.
+    pub line_angle_noise_std: f64,
+    /// Chance per scanline of a white point that lies on no line.
+    pub line_false_positive_probability: f64,
     pub ball_detection_probability: f64,
     /// Chance per frame of a ball-coloured blob outside the field.
     pub ball_false_positive_probability: f64,

@@ -57,6 +57,13 @@ pub fn sense(sim: &mut Simulator, i: usize) -> SensorFrame {
                 continue;
             }
             let d = t + rng.gaussian(vision.sigma(t));
+            // The mirror and a shaking body bend the ray a little too.
+            let bent = ray.rotated(rng.gaussian(vision.line_angle_noise_std));
+            line_points.push(Point2::origin() + bent * d);
+        }
+        // White that is no line: robot markings, reflections, a shirt at the border.
+        if rng.chance(vision.line_false_positive_probability) && visible_to > vision.min_range {
+            let d = rng.range(vision.min_range, visible_to.min(vision.line_max_range));
             line_points.push(Point2::origin() + ray * d);
         }
     }
