@@ -3,14 +3,14 @@
 //! the time.
 
 use crate::actuation::actuate;
-use crate::ball_filter::{BallFilter, BallFilterInput};
+use crate::ball_filter::{BallEstimate, BallFilter, BallFilterInput};
 use crate::behaviours::{BehaviourContext, run_behaviour};
 use crate::game_state::{GameState, GameStateTracker};
 use crate::head::{HeadCommand, head_control};
 use crate::league::LeagueProfile;
 use crate::localization::{Localization, LocalizationInput};
 use crate::messages::{ActuatorCommand, SensorFrame};
-use crate::obstacle_builder::{ObstacleInput, build_obstacles};
+use crate::obstacles::{ObstacleStage, ObstacleStageInput, SeenObstacle};
 use crate::own_velocity::OwnVelocity;
 use crate::params::AgentParams;
 use crate::perception::perceive;
@@ -56,6 +56,11 @@ pub struct Agent {
     localization: Localization,
     own_velocity: OwnVelocity,
     ball_filter: BallFilter,
+    obstacle_stage: ObstacleStage,
+    /// This cycle's ball stage, for the GUI and the figures.
+    ball_estimate: BallEstimate,
+    /// This cycle's own obstacles with their limits, for the GUI and the figures.
+    seen_obstacles: Vec<SeenObstacle>,
     game_state: GameStateTracker,
     world: WorldState,
     cycles: u32,
@@ -63,17 +68,23 @@ pub struct Agent {
     next_share: f64,
 }
 
-/// The freshest ball a team mate saw, as this robot's belief.
-fn team_ball(mates: &[&TeamMate], pose: crate::frames::Pose2) -> Option<crate::worldstate::BallRecord> {
+/// The freshest ball a team mate saw, as this robot's belief, moved on by
+/// its velocity since it arrived.
+fn team_ball(mates: &[&TeamMate], pose: crate::frames::Pose2, time: f64) -> Option<crate::worldstate::BallRecord> {
     mates
         .iter()
         .filter(|m| m.shared.ball.visible)
         .max_by(|a, b| a.shared.agent_time.total_cmp(&b.shared.agent_time))
-        .map(|m| crate::worldstate::BallRecord {
-            relative: pose.to_robot(m.shared.ball.position),
-            visible: false,
-            engaged: false,
-            ..m.shared.ball
+        .map(|m| {
+            let ball = m.shared.ball;
+            let position = ball.position + ball.velocity * (time - m.received_at).max(0.0);
+            crate::worldstate::BallRecord {
+                position,
+                relative: pose.to_robot(position),
+                visible: false,
+                engaged: false,
+                ..ball
+            }
         })
 }
 
@@ -101,6 +112,9 @@ impl Agent {
             localization: Localization::new(params.localization.clone(), &profile),
             own_velocity: OwnVelocity::new(params.own_velocity.clone()),
             ball_filter: BallFilter::new(params.ball.clone(), &profile),
+            obstacle_stage: ObstacleStage::new(params.obstacles.clone()),
+            ball_estimate: BallEstimate::default(),
+            seen_obstacles: Vec::new(),
             game_state: GameStateTracker::new(params.game_state.clone()),
             profile,
             params,
@@ -119,6 +133,14 @@ impl Agent {
     }
     pub fn config(&self) -> RobotConfig {
         self.config
+    }
+    /// This cycle's ball stage: the raw measurement, the Kalman velocity.
+    pub fn ball_estimate(&self) -> &BallEstimate {
+        &self.ball_estimate
+    }
+    /// The obstacles this robot saw this cycle, with their limits.
+    pub fn seen_obstacles(&self) -> &[SeenObstacle] {
+        &self.seen_obstacles
     }
 
     pub fn cycle(&mut self, input: CycleInput<'_>) -> CycleOutput {
@@ -142,26 +164,25 @@ impl Agent {
             .filter(|m| m.shared.robot.id != self.id && time - m.received_at <= timeout)
             .collect();
         // 5. Ball.
-        let ball = self.ball_filter.cycle(BallFilterInput {
+        let ball_estimate = self.ball_filter.cycle(BallFilterInput {
             time,
             pose,
             candidates: &percepts.ball_candidates,
             in_gap: body.ball_in_gap,
         });
-        // Without a sighting of its own, the robot plays the team's ball.
-        let ball = if ball.visible { ball } else { team_ball(&mates, pose).unwrap_or(ball) };
+        let ball = ball_estimate.record;
+        // Without a sighting of its own (and nothing in its grabber), the robot plays the team's ball.
+        let ball = if ball.visible || ball.engaged { ball } else { team_ball(&mates, pose, time).unwrap_or(ball) };
         // 6. Obstacles.
-        let mate_positions: Vec<(RobotId, _)> =
-            mates.iter().map(|m| (m.shared.robot.id, m.shared.robot.pose.position)).collect();
-        let obstacles = build_obstacles(
-            ObstacleInput {
-                pose,
-                points: &percepts.obstacle_points,
-                team_mates: &mate_positions,
-                robot_radius: self.profile.robot.radius,
-            },
-            &self.params.obstacles,
-        );
+        let obstacle_stage = self.obstacle_stage.cycle(ObstacleStageInput {
+            time,
+            pose,
+            points: &percepts.obstacle_points,
+            me: self.id,
+            mates: &mates,
+            profile: &self.profile,
+        });
+        let obstacles = obstacle_stage.obstacles;
         // 7. Game state.
         let game = self.game_state.cycle(time, &input.sensors.referee, self.config.team, ball.position);
         // 8. Strategy.
@@ -236,6 +257,8 @@ impl Agent {
         };
         self.world.ball = ball;
         self.world.obstacles = obstacles;
+        self.ball_estimate = ball_estimate;
+        self.seen_obstacles = obstacle_stage.seen;
         self.world.team_mates = mates.into_iter().cloned().collect();
 
         // Keep the share rate on average even when it is not a whole number of cycles.

@@ -1,13 +1,26 @@
-//! Stage 5, the ball (thesis §4.3.1): candidates outside the field are
-//! discarded, and a Kalman filter per axis with a constant-velocity model
-//! smooths the chosen one. Measurement noise follows σ(d) of eq. 4.3 and the
-//! process noise grows with it, as the thesis makes it depend on distance.
-//! (Hard-deviation detection, regression velocity and the team's shared ball
-//! come with the world-model work.)
+//! Stage 5, the ground ball (thesis §4.3.1).
+//!
+//! - Candidates outside the field plus a margin are discarded (§4.3); of the
+//!   rest, the one nearest the prediction (or, with no track, the nearest to
+//!   the robot) is measured.
+//! - A Kalman filter per axis with the constant-velocity model ([`crate::kalman`])
+//!   smooths the position. The measurement noise is σ(d) of eq. 4.3
+//!   ([`crate::vision_noise`]); the process noise is made proportional to
+//!   σ(d)², as the thesis makes its empirical values depend on the measurement
+//!   noise so that a far ball is not over-smoothed.
+//! - The a-priori estimate is compared with the measurement to detect hard
+//!   deviations ([`crate::hard_deviation`]).
+//! - The ball velocity is the linear regression over the last filtered
+//!   positions, reset on a hard deviation ([`crate::velocity_regression`]);
+//!   the filter's internal velocity is kept beside it for comparison
+//!   (Fig. 4.12).
 
 use crate::frames::{Field, Point2, Pose2, Robot, Vec2};
+use crate::hard_deviation::HardDeviationDetector;
+use crate::kalman::Kalman2;
 use crate::league::LeagueProfile;
 use crate::params::BallFilterParams;
+use crate::velocity_regression::VelocityRegression;
 use crate::worldstate::BallRecord;
 
 pub struct BallFilterInput<'a> {
@@ -15,48 +28,31 @@ pub struct BallFilterInput<'a> {
     pub pose: Pose2,
     /// Nearest first.
     pub candidates: &'a [Point2<Robot>],
+    /// The barrier sees the ball in the grabber gap.
     pub in_gap: bool,
 }
 
-/// One axis of the constant-velocity Kalman filter.
-#[derive(Clone, Copy, Debug, Default)]
-struct Axis {
-    pos: f64,
-    vel: f64,
-    /// Covariance [[pp, pv], [pv, vv]].
-    p: [[f64; 2]; 2],
-}
-
-impl Axis {
-    fn start(pos: f64, var: f64) -> Self {
-        Axis { pos, vel: 0.0, p: [[var, 0.0], [0.0, 1.0]] }
-    }
-
-    fn predict(&mut self, dt: f64, q_pos: f64, q_vel: f64) {
-        self.pos += self.vel * dt;
-        let [[a, b], [_, d]] = self.p;
-        let pp = a + 2.0 * dt * b + dt * dt * d + q_pos * dt;
-        let pv = b + dt * d;
-        let vv = d + q_vel * dt;
-        self.p = [[pp, pv], [pv, vv]];
-    }
-
-    fn update(&mut self, z: f64, r: f64) {
-        let [[a, b], [_, d]] = self.p;
-        let s = a + r;
-        let (k0, k1) = (a / s, b / s);
-        let innovation = z - self.pos;
-        self.pos += k0 * innovation;
-        self.vel += k1 * innovation;
-        self.p = [[(1.0 - k0) * a, (1.0 - k0) * b], [(1.0 - k0) * b, d - k1 * b]];
-    }
+/// What the ball stage knows this cycle: the belief, and the intermediate
+/// values the GUI layers and the figures show.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BallEstimate {
+    /// The belief; its velocity is the regression velocity.
+    pub record: BallRecord,
+    /// The Kalman filter's internal velocity.
+    pub kalman_velocity: Vec2<Field>,
+    /// The measurement used this cycle, through the believed pose; `None`
+    /// when the robot did not see the ball itself.
+    pub measurement: Option<Point2<Field>>,
+    /// A hard deviation was detected this cycle.
+    pub hard_deviation: bool,
 }
 
 pub struct BallFilter {
     params: BallFilterParams,
     half: (f64, f64),
-    x: Axis,
-    y: Axis,
+    kalman: Kalman2,
+    deviation: HardDeviationDetector,
+    regression: VelocityRegression,
     last_time: Option<f64>,
     last_seen: f64,
     tracking: bool,
@@ -65,19 +61,15 @@ pub struct BallFilter {
 impl BallFilter {
     pub fn new(params: BallFilterParams, profile: &LeagueProfile) -> Self {
         Self {
+            deviation: HardDeviationDetector::new(params.hard_deviation.clone()),
+            regression: VelocityRegression::new(params.regression.clone()),
             params,
             half: (profile.half_length(), profile.half_width()),
-            x: Axis::default(),
-            y: Axis::default(),
+            kalman: Kalman2::default(),
             last_time: None,
             last_seen: f64::NEG_INFINITY,
             tracking: false,
         }
-    }
-
-    fn sigma(&self, d: f64) -> f64 {
-        let [a, b, c] = self.params.noise_poly;
-        (a * d * d + b * d + c).max(1e-3)
     }
 
     fn inside(&self, p: Point2<Field>) -> bool {
@@ -85,10 +77,23 @@ impl BallFilter {
         p.x.abs() <= self.half.0 + m && p.y.abs() <= self.half.1 + m
     }
 
-    pub fn cycle(&mut self, input: BallFilterInput<'_>) -> BallRecord {
+    /// Process noise over `dt` for a ball whose measurements have σ = `sigma`.
+    fn process_noise(&self, sigma: f64, dt: f64) -> (f64, f64) {
+        let r = sigma * sigma;
+        (self.params.process_noise_position * r * dt, self.params.process_noise_velocity * r * dt)
+    }
+
+    pub fn cycle(&mut self, input: BallFilterInput<'_>) -> BallEstimate {
         let dt = self.last_time.map_or(0.0, |t| (input.time - t).max(0.0));
         self.last_time = Some(input.time);
-        let prediction = Point2::<Field>::new(self.x.pos + self.x.vel * dt, self.y.pos + self.y.vel * dt);
+        let noise = self.params.noise_poly;
+        if self.tracking {
+            let predicted = self.kalman.position();
+            let sigma = noise.sigma(input.pose.to_robot(predicted + self.kalman.velocity() * dt).coords().norm());
+            let (q_position, q_velocity) = self.process_noise(sigma, dt);
+            self.kalman.predict(dt, q_position, q_velocity);
+        }
+        let prediction = self.kalman.position();
         let chosen = input
             .candidates
             .iter()
@@ -99,35 +104,44 @@ impl BallFilter {
                 let key = |f: &Point2<Field>| if self.tracking { f.distance(prediction) } else { 0.0 };
                 key(&a.1).total_cmp(&key(&b.1)).then(a.0.total_cmp(&b.0))
             });
-        if self.tracking {
-            let sigma = self.sigma(input.pose.to_robot(prediction).coords().norm());
-            let scale = sigma / self.sigma(0.0);
-            self.x.predict(dt, self.params.process_noise_position * scale, self.params.process_noise_velocity * scale);
-            self.y.predict(dt, self.params.process_noise_position * scale, self.params.process_noise_velocity * scale);
-        }
-        let visible = chosen.is_some();
+        let mut hard_deviation = false;
         if let Some((distance, z)) = chosen {
-            let r = self.sigma(distance).powi(2);
+            let sigma = noise.sigma(distance);
             if self.tracking {
-                self.x.update(z.x, r);
-                self.y.update(z.y, r);
+                // The residual's spread: the prediction's uncertainty and the measurement's.
+                let innovation_std = (self.kalman.x.position_variance() + sigma * sigma).sqrt();
+                hard_deviation = self.deviation.observe(z.distance(prediction), innovation_std);
+                self.kalman.update(z, sigma * sigma);
             } else {
-                self.x = Axis::start(z.x, r);
-                self.y = Axis::start(z.y, r);
+                let v0 = self.params.initial_velocity_std;
+                self.kalman = Kalman2::start(z, sigma * sigma, v0 * v0);
+                self.deviation.reset();
+                self.regression.clear();
                 self.tracking = true;
             }
+            if hard_deviation {
+                self.regression.reset();
+            }
+            self.regression.push(input.time, self.kalman.position());
             self.last_seen = input.time;
         } else if input.time - self.last_seen > self.params.lost_after {
             // Gone long enough that the next sighting starts afresh.
             self.tracking = false;
         }
-        let position = Point2::new(self.x.pos, self.y.pos);
-        BallRecord {
-            position,
-            relative: input.pose.to_robot(position),
-            velocity: if self.tracking { Vec2::new(self.x.vel, self.y.vel) } else { Vec2::zero() },
-            visible: visible || (self.tracking && input.time - self.last_seen <= self.params.lost_after),
-            engaged: input.in_gap,
+        let position = self.kalman.position();
+        let kalman_velocity = if self.tracking { self.kalman.velocity() } else { Vec2::zero() };
+        let velocity = if self.tracking { self.regression.velocity().unwrap_or(kalman_velocity) } else { Vec2::zero() };
+        BallEstimate {
+            record: BallRecord {
+                position,
+                relative: input.pose.to_robot(position),
+                velocity,
+                visible: chosen.is_some() || (self.tracking && input.time - self.last_seen <= self.params.lost_after),
+                engaged: input.in_gap,
+            },
+            kalman_velocity,
+            measurement: chosen.map(|(_, z)| z),
+            hard_deviation,
         }
     }
 }
@@ -139,26 +153,32 @@ mod tests {
     use crate::params::tests::agent_params;
     use crate::sim::rng::SimRng;
 
+    fn cycle(f: &mut BallFilter, time: f64, pose: Pose2, candidates: &[Point2<Robot>]) -> BallEstimate {
+        f.cycle(BallFilterInput { time, pose, candidates, in_gap: false })
+    }
+
     #[test]
     fn filter_reduces_noise_of_a_moving_ball() {
         let profile = msl();
-        let mut f = BallFilter::new(agent_params().ball, &profile);
+        let params = agent_params().ball;
+        let noise = params.noise_poly;
+        let mut f = BallFilter::new(params, &profile);
         let mut rng = SimRng::seeded(4);
         let pose = Pose2::new(0.0, 0.0, 0.0);
-        let (mut raw_err, mut filt_err, mut n) = (0.0, 0.0, 0);
+        let (mut raw_err, mut filt_err) = (0.0, 0.0);
         for k in 0..200 {
             let t = k as f64 * 0.04;
             let truth = Point2::<Robot>::new(3.0 + 0.5 * t.min(4.0), -1.0);
-            let sigma = f.sigma(truth.coords().norm());
+            let sigma = noise.sigma(truth.coords().norm());
             let z = Point2::new(truth.x + rng.gaussian(sigma), truth.y + rng.gaussian(sigma));
-            let out = f.cycle(BallFilterInput { time: t, pose, candidates: &[z], in_gap: false });
+            let out = cycle(&mut f, t, pose, &[z]);
             if k > 20 {
                 raw_err += z.distance(truth);
-                filt_err += out.relative.distance(truth);
-                n += 1;
+                filt_err += out.record.relative.distance(truth);
+                assert_eq!(out.measurement, Some(pose.to_field(z)));
             }
         }
-        assert!(filt_err / (n as f64) < 0.8 * raw_err / (n as f64), "filtered {filt_err} raw {raw_err}");
+        assert!(filt_err < 0.7 * raw_err, "filtered {filt_err} raw {raw_err}");
     }
 
     #[test]
@@ -166,16 +186,12 @@ mod tests {
         let profile = msl();
         let mut f = BallFilter::new(agent_params().ball, &profile);
         let pose = Pose2::new(8.0, 0.0, 0.0);
-        let out = f.cycle(BallFilterInput { time: 0.0, pose, candidates: &[Point2::new(3.0, 0.0)], in_gap: false });
-        assert!(!out.visible);
-        let out = f.cycle(BallFilterInput {
-            time: 0.04,
-            pose,
-            candidates: &[Point2::new(3.0, 0.0), Point2::new(-2.0, 1.0)],
-            in_gap: false,
-        });
-        assert!(out.visible);
-        assert!((out.position.x - 6.0).abs() < 1e-6);
+        let out = cycle(&mut f, 0.0, pose, &[Point2::new(3.0, 0.0)]);
+        assert!(!out.record.visible);
+        assert_eq!(out.measurement, None);
+        let out = cycle(&mut f, 0.04, pose, &[Point2::new(3.0, 0.0), Point2::new(-2.0, 1.0)]);
+        assert!(out.record.visible);
+        assert!((out.record.position.x - 6.0).abs() < 1e-6);
     }
 
     #[test]
@@ -183,16 +199,53 @@ mod tests {
         let profile = msl();
         let mut f = BallFilter::new(agent_params().ball, &profile);
         let pose = Pose2::new(0.0, 0.0, 0.0);
-        let mut out = BallRecord::default();
+        let mut out = BallEstimate::default();
         for k in 0..100 {
             let t = k as f64 * 0.04;
-            out = f.cycle(BallFilterInput {
-                time: t,
-                pose,
-                candidates: &[Point2::new(1.0 + 2.0 * t, 0.5)],
-                in_gap: false,
-            });
+            out = cycle(&mut f, t, pose, &[Point2::new(1.0 + 2.0 * t, 0.5)]);
         }
-        assert!((out.velocity.x - 2.0).abs() < 0.05, "{:?}", out.velocity);
+        assert!((out.record.velocity.x - 2.0).abs() < 0.05, "{:?}", out.record.velocity);
+        assert!((out.kalman_velocity.x - 2.0).abs() < 0.05, "{:?}", out.kalman_velocity);
+    }
+
+    #[test]
+    fn a_deflection_is_a_hard_deviation_after_the_configured_cycles() {
+        let profile = msl();
+        let params = agent_params().ball;
+        let cycles = params.hard_deviation.cycles;
+        let mut f = BallFilter::new(params, &profile);
+        let pose = Pose2::new(0.0, 0.0, 0.0);
+        // Passing 1 m beside the robot.
+        let mut x = -2.0;
+        for k in 0..50 {
+            x += 2.0 * 0.04;
+            let out = cycle(&mut f, k as f64 * 0.04, pose, &[Point2::new(x, 1.0)]);
+            assert!(!out.hard_deviation, "steady motion at cycle {k}");
+        }
+        // Bounced straight back: every residual is large.
+        let mut detected_at = None;
+        for k in 50..60 {
+            x -= 2.0 * 0.04;
+            let out = cycle(&mut f, k as f64 * 0.04, pose, &[Point2::new(x, 1.0)]);
+            if out.hard_deviation && detected_at.is_none() {
+                detected_at = Some(k - 49);
+            }
+        }
+        assert_eq!(detected_at, Some(cycles));
+    }
+
+    #[test]
+    fn unseen_ball_fades_and_the_engaged_flag_follows_the_gap() {
+        let profile = msl();
+        let params = agent_params().ball;
+        let lost_after = params.lost_after;
+        let mut f = BallFilter::new(params, &profile);
+        let pose = Pose2::new(0.0, 0.0, 0.0);
+        let out = f.cycle(BallFilterInput { time: 0.0, pose, candidates: &[Point2::new(0.37, 0.0)], in_gap: true });
+        assert!(out.record.visible && out.record.engaged);
+        let out = cycle(&mut f, 0.04, pose, &[]);
+        assert!(out.record.visible && !out.record.engaged && out.measurement.is_none());
+        let out = cycle(&mut f, lost_after + 0.1, pose, &[]);
+        assert!(!out.record.visible);
     }
 }

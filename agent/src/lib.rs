@@ -4,7 +4,7 @@
 //!
 //! The cycle's stages, in thesis order (§4.2): [`proprioception`],
 //! [`perception`], [`localization`], [`own_velocity`], [`ball_filter`],
-//! [`obstacle_builder`], [`game_state`], [`strategy`], [`roles`],
+//! [`obstacles`], [`game_state`], [`strategy`], [`roles`],
 //! [`behaviours`], [`head`], [`actuation`]; [`agent`] runs them.
 
 pub mod actuation;
@@ -14,17 +14,26 @@ pub mod behaviours;
 pub mod config;
 pub mod frames;
 pub mod game_state;
+pub mod hard_deviation;
 pub mod head;
+pub mod kalman;
 pub mod league;
 pub mod localization;
 pub mod messages;
 pub mod obstacle_builder;
+pub mod obstacle_selection;
+pub mod obstacle_tracker;
+pub mod obstacles;
 pub mod own_velocity;
 pub mod params;
 pub mod perception;
 pub mod proprioception;
 pub mod regression;
 pub mod roles;
+pub mod shared_obstacles;
 pub mod sim;
 pub mod strategy;
+pub mod teammate_identification;
+pub mod velocity_regression;
+pub mod vision_noise;
 pub mod worldstate;

@@ -3,6 +3,14 @@
 
 use crate::config::{ConfigError, invalid, parse_toml};
 use crate::frames::{Field, Point2};
+use crate::hard_deviation::HardDeviationParams;
+use crate::obstacle_builder::ObstacleBuilderParams;
+use crate::obstacle_selection::ObstacleSelectionParams;
+use crate::obstacle_tracker::ObstacleTrackerParams;
+use crate::shared_obstacles::SharedObstacleParams;
+use crate::teammate_identification::TeammateIdentificationParams;
+use crate::velocity_regression::VelocityRegressionParams;
+use crate::vision_noise::NoiseModel;
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -78,24 +86,32 @@ pub struct BallFilterParams {
     /// Candidates farther outside the field than this are discarded, m.
     pub field_margin: f64,
     /// Measurement noise σ(d) = a·d² + b·d + c (thesis eq. 4.3).
-    pub noise_poly: [f64; 3],
-    /// Process noise spectral densities of position and velocity.
+    pub noise_poly: NoiseModel,
+    /// Process noise of position and velocity per second, as multiples of
+    /// the measurement variance σ(d)² (thesis §4.3.1.1), 1/s and 1/s³.
     pub process_noise_position: f64,
     pub process_noise_velocity: f64,
+    /// Velocity standard deviation of a fresh track, m/s.
+    pub initial_velocity_std: f64,
     /// Candidates farther than this from the prediction are ignored, m.
     pub gate: f64,
     /// Unseen this long, the ball is no longer visible, s.
     pub lost_after: f64,
+    pub hard_deviation: HardDeviationParams,
+    pub regression: VelocityRegressionParams,
 }
 
+/// Stage 6, obstacles (thesis §4.5): one section per algorithm.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObstacleParams {
-    /// Neighbouring border points closer than this belong to one obstacle, m.
-    pub cluster_gap: f64,
-    pub min_points: usize,
-    /// An obstacle this close to a team mate's shared position is that team mate, m.
-    pub teammate_match_distance: f64,
+    /// Measurement noise σ(d) of the border points (thesis eq. 4.3).
+    pub noise_poly: NoiseModel,
+    pub builder: ObstacleBuilderParams,
+    pub selection: ObstacleSelectionParams,
+    pub identification: TeammateIdentificationParams,
+    pub tracking: ObstacleTrackerParams,
+    pub shared: SharedObstacleParams,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -137,14 +137,22 @@ pub struct BallRecord {
     pub engaged: bool,
 }
 
-/// Obstacle ids at or above this value are not team mates.
-pub const FIRST_NON_TEAMMATE_ID: u8 = 100;
+/// Obstacle ids at or above this value are tracks, not team mates (whose
+/// numbers are 1..=team size).
+pub const FIRST_NON_TEAMMATE_ID: u16 = 100;
 
+/// One obstacle in a robot's world model (thesis §4.5).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ObstacleRecord {
     pub position: Point2<Field>,
-    /// A team mate's number if identified as one, otherwise ≥ [`FIRST_NON_TEAMMATE_ID`].
-    pub id: u8,
+    /// A team mate's number if identified as one, otherwise the track id,
+    /// ≥ [`FIRST_NON_TEAMMATE_ID`] and unique over the game on the robot that
+    /// tracks it.
+    pub id: u16,
+    /// Half the visible width, m.
+    pub radius: f64,
+    /// Seen by this robot itself; false when it comes from a team mate.
+    pub seen: bool,
 }
 
 /// Information from the coach agent, which has no sensors of its own.
