@@ -113,8 +113,18 @@ impl DemoSource {
             let relative = pose.to_robot(ball);
             let obstacles = opponents
                 .iter()
-                .map(|&(oid, x, y, _)| ObstacleRecord { position: Point2::new(x - 0.05, y + 0.04), id: 100 + oid })
-                .chain(team.iter().filter(|m| m.0 != id).map(|m| ObstacleRecord { position: m.3.position, id: m.0 }))
+                .map(|&(oid, x, y, _)| ObstacleRecord {
+                    position: Point2::new(x - 0.05, y + 0.04),
+                    id: 140 + u16::from(oid),
+                    radius: 0.25,
+                    seen: true,
+                })
+                .chain(team.iter().filter(|m| m.0 != id).map(|m| ObstacleRecord {
+                    position: m.3.position,
+                    id: u16::from(m.0),
+                    radius: 0.25,
+                    seen: true,
+                }))
                 .collect();
             let shared = SharedState {
                 robot: RobotRecord {

@@ -4,15 +4,15 @@
 
 use crate::actuation::actuate;
 use crate::airborne_ball::{AirborneBall, AirborneInput, omni_sighting};
-use crate::ball_filter::{BallFilter, BallFilterInput};
+use crate::ball_filter::{BallEstimate, BallFilter, BallFilterInput};
 use crate::behaviours::{BehaviourContext, run_behaviour};
-use crate::detail::WorldModelDetail;
+use crate::detail::{ObstacleOutline, WorldModelDetail};
 use crate::game_state::{GameState, GameStateTracker};
 use crate::head::{HeadCommand, head_control};
 use crate::league::LeagueProfile;
 use crate::localization::{Localization, LocalizationInput};
 use crate::messages::{ActuatorCommand, SensorFrame};
-use crate::obstacle_builder::{ObstacleInput, build_obstacles};
+use crate::obstacles::{ObstacleStage, ObstacleStageInput, SeenObstacle};
 use crate::own_velocity::OwnVelocity;
 use crate::params::AgentParams;
 use crate::perception::perceive;
@@ -61,6 +61,11 @@ pub struct Agent {
     own_velocity: OwnVelocity,
     ball_filter: BallFilter,
     airborne: AirborneBall,
+    obstacle_stage: ObstacleStage,
+    /// This cycle's ball stage, for the GUI and the figures.
+    ball_estimate: BallEstimate,
+    /// This cycle's own obstacles with their limits, for the GUI and the figures.
+    seen_obstacles: Vec<SeenObstacle>,
     game_state: GameStateTracker,
     world: WorldState,
     cycles: u32,
@@ -68,17 +73,23 @@ pub struct Agent {
     next_share: f64,
 }
 
-/// The freshest ball a team mate saw, as this robot's belief.
-fn team_ball(mates: &[&TeamMate], pose: crate::frames::Pose2) -> Option<crate::worldstate::BallRecord> {
+/// The freshest ball a team mate saw, as this robot's belief, moved on by
+/// its velocity since it arrived.
+fn team_ball(mates: &[&TeamMate], pose: crate::frames::Pose2, time: f64) -> Option<crate::worldstate::BallRecord> {
     mates
         .iter()
         .filter(|m| m.shared.ball.visible)
         .max_by(|a, b| a.shared.agent_time.total_cmp(&b.shared.agent_time))
-        .map(|m| crate::worldstate::BallRecord {
-            relative: pose.to_robot(m.shared.ball.position),
-            visible: false,
-            engaged: false,
-            ..m.shared.ball
+        .map(|m| {
+            let ball = m.shared.ball;
+            let position = ball.position + ball.velocity * (time - m.received_at).max(0.0);
+            crate::worldstate::BallRecord {
+                position,
+                relative: pose.to_robot(position),
+                visible: false,
+                engaged: false,
+                ..ball
+            }
         })
 }
 
@@ -107,6 +118,9 @@ impl Agent {
             own_velocity: OwnVelocity::new(params.own_velocity.clone()),
             ball_filter: BallFilter::new(params.ball.clone(), &profile),
             airborne: AirborneBall::new(params.airborne.clone(), &profile),
+            obstacle_stage: ObstacleStage::new(params.obstacles.clone()),
+            ball_estimate: BallEstimate::default(),
+            seen_obstacles: Vec::new(),
             game_state: GameStateTracker::new(params.game_state.clone()),
             profile,
             params,
@@ -130,6 +144,14 @@ impl Agent {
     pub fn localization(&self) -> &Localization {
         &self.localization
     }
+    /// This cycle's ball stage: the raw measurement, the Kalman velocity.
+    pub fn ball_estimate(&self) -> &BallEstimate {
+        &self.ball_estimate
+    }
+    /// The obstacles this robot saw this cycle, with their limits.
+    pub fn seen_obstacles(&self) -> &[SeenObstacle] {
+        &self.seen_obstacles
+    }
 
     pub fn cycle(&mut self, input: CycleInput<'_>) -> CycleOutput {
         let time = input.time;
@@ -152,16 +174,17 @@ impl Agent {
             .filter(|m| m.shared.robot.id != self.id && time - m.received_at <= timeout)
             .collect();
         // 5. Ball.
-        let ball = self.ball_filter.cycle(BallFilterInput {
+        let ball_estimate = self.ball_filter.cycle(BallFilterInput {
             time,
             pose,
             candidates: &percepts.ball_candidates,
             in_gap: body.ball_in_gap,
         });
-        // Without a sighting of its own, the robot plays the team's ball.
-        let omni_ball = ball;
-        let team = if omni_ball.visible { None } else { team_ball(&mates, pose) };
-        let ground_ball_known = omni_ball.visible || team.is_some();
+        let omni_ball = ball_estimate.record;
+        // Without a sighting of its own (and nothing in its grabber), the robot plays the team's ball.
+        let own = omni_ball.visible || omni_ball.engaged;
+        let team = if own { None } else { team_ball(&mates, pose, time) };
+        let ground_ball_known = own || team.is_some();
         let ball = team.unwrap_or(omni_ball);
         // 5b. Airborne ball: the frontal sensors come after the omni camera and the team.
         let margin = self.params.airborne.omni_field_margin;
@@ -175,17 +198,15 @@ impl Agent {
         });
         let ball = airborne.integrate(ball, ground_ball_known, pose);
         // 6. Obstacles.
-        let mate_positions: Vec<(RobotId, _)> =
-            mates.iter().map(|m| (m.shared.robot.id, m.shared.robot.pose.position)).collect();
-        let obstacles = build_obstacles(
-            ObstacleInput {
-                pose,
-                points: &percepts.obstacle_points,
-                team_mates: &mate_positions,
-                robot_radius: self.profile.robot.radius,
-            },
-            &self.params.obstacles,
-        );
+        let obstacle_stage = self.obstacle_stage.cycle(ObstacleStageInput {
+            time,
+            pose,
+            points: &percepts.obstacle_points,
+            me: self.id,
+            mates: &mates,
+            profile: &self.profile,
+        });
+        let obstacles = obstacle_stage.obstacles;
         // 7. Game state.
         let game = self.game_state.cycle(time, &input.sensors.referee, self.config.team, ball.position);
         // 8. Strategy.
@@ -264,6 +285,8 @@ impl Agent {
         self.world.ball = ball;
         self.world.airborne = airborne;
         self.world.obstacles = obstacles;
+        self.ball_estimate = ball_estimate;
+        self.seen_obstacles = obstacle_stage.seen;
         self.world.team_mates = mates.into_iter().cloned().collect();
 
         // Keep the share rate on average even when it is not a whole number of cycles.
@@ -283,9 +306,13 @@ impl Agent {
             agent_time: time,
             line_points: self.localization.used_points().iter().map(|p| pose.to_robot(*p)).collect(),
             ball_measurements: percepts.ball_candidates.clone(),
+            obstacles: self
+                .seen_obstacles
+                .iter()
+                .map(|o| ObstacleOutline { left: o.left, right: o.right, id: o.id })
+                .collect(),
             trajectory: self.world.airborne.drawn.clone(),
             crossing: self.world.airborne.goal_crossing.map(|c| c.point.ground()),
-            ..Default::default()
         });
         CycleOutput { command, share, detail, head, game }
     }

@@ -4,7 +4,7 @@
 //!
 //! The cycle's stages, in thesis order (§4.2): [`proprioception`],
 //! [`perception`], [`localization`], [`own_velocity`], [`ball_filter`] and
-//! [`airborne_ball`], [`obstacle_builder`], [`game_state`], [`strategy`], [`roles`],
+//! [`airborne_ball`], [`obstacles`], [`game_state`], [`strategy`], [`roles`],
 //! [`behaviours`], [`head`], [`actuation`]; [`agent`] runs them.
 
 pub mod actuation;
@@ -19,12 +19,17 @@ pub mod distance_map;
 pub mod frames;
 pub mod frontal_ball_distance;
 pub mod game_state;
+pub mod hard_deviation;
 pub mod head;
 pub mod heading_check;
+pub mod kalman;
 pub mod league;
 pub mod localization;
 pub mod messages;
 pub mod obstacle_builder;
+pub mod obstacle_selection;
+pub mod obstacle_tracker;
+pub mod obstacles;
 pub mod own_velocity;
 pub mod params;
 pub mod particle_filter;
@@ -33,7 +38,11 @@ pub mod polynomial_fit;
 pub mod proprioception;
 pub mod regression;
 pub mod roles;
+pub mod shared_obstacles;
 pub mod sim;
 pub mod strategy;
+pub mod teammate_identification;
 pub mod tribots_localization;
+pub mod velocity_regression;
+pub mod vision_noise;
 pub mod worldstate;

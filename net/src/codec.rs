@@ -75,7 +75,8 @@ const POINT_F32: usize = 2 * F32;
 const ROBOT_RECORD_LEN: usize = 6 * U8 + 8 * F32;
 /// flags; position, relative, velocity.
 const BALL_RECORD_LEN: usize = U8 + 3 * POINT_F32;
-const OBSTACLE_LEN: usize = U8 + POINT_F32;
+/// id (u16), flags, position, radius.
+const OBSTACLE_LEN: usize = 2 * U8 + U8 + POINT_F32 + F32;
 /// robot, ball, agent time, cycle, obstacle count, obstacles.
 const MAX_SHARED_STATE_PAYLOAD: usize =
     ROBOT_RECORD_LEN + BALL_RECORD_LEN + F64 + U32 + U8 + MAX_SHARED_OBSTACLES * OBSTACLE_LEN;
@@ -123,6 +124,9 @@ const ROBOT_FLAGS_KNOWN: u8 = ROBOT_FLAG_RUNNING | ROBOT_FLAG_ROLE_FORCED | ROBO
 const BALL_FLAG_VISIBLE: u8 = 1 << 0;
 const BALL_FLAG_ENGAGED: u8 = 1 << 1;
 const BALL_FLAGS_KNOWN: u8 = BALL_FLAG_VISIBLE | BALL_FLAG_ENGAGED;
+/// The robot saw the obstacle itself (not only a team mate).
+const OBSTACLE_FLAG_SEEN: u8 = 1 << 0;
+const OBSTACLE_FLAGS_KNOWN: u8 = OBSTACLE_FLAG_SEEN;
 const SENSOR_FLAG_BALL_IN_GAP: u8 = 1 << 0;
 const SENSOR_FLAGS_KNOWN: u8 = SENSOR_FLAG_BALL_IN_GAP;
 const COMMAND_FLAG_DRIBBLER: u8 = 1 << 0;
@@ -247,8 +251,10 @@ pub fn encode_shared_state(s: &SharedState, sent_unix_us: u64) -> Vec<u8> {
     let obstacles = &s.obstacles[..s.obstacles.len().min(MAX_SHARED_OBSTACLES)];
     w.count(obstacles.len());
     for o in obstacles {
-        w.u8(o.id);
+        w.u16(o.id);
+        w.u8(bit(o.seen, OBSTACLE_FLAG_SEEN));
         w.point(o.position.x, o.position.y);
+        w.f32(o.radius);
     }
     w.finish()
 }
@@ -455,9 +461,19 @@ fn read_shared_state(r: &mut Reader<'_>) -> Result<SharedState, DecodeError> {
     let count = r.count("obstacles", MAX_SHARED_OBSTACLES)?;
     let mut obstacles = Vec::with_capacity(count);
     for _ in 0..count {
-        let id = r.u8("obstacles")?;
+        let id = r.u16("obstacles")?;
+        let flags = r.flags("obstacles", OBSTACLE_FLAGS_KNOWN)?;
         let (x, y) = r.point("obstacles")?;
-        obstacles.push(ObstacleRecord { position: Point2::new(x, y), id });
+        let radius = r.f32("obstacles")?;
+        if radius < 0.0 {
+            return Err(DecodeError::InvalidField("obstacles"));
+        }
+        obstacles.push(ObstacleRecord {
+            position: Point2::new(x, y),
+            id,
+            radius,
+            seen: flags & OBSTACLE_FLAG_SEEN != 0,
+        });
     }
     Ok(SharedState { robot, ball, obstacles, agent_time, cycle })
 }
@@ -765,7 +781,12 @@ pub(crate) mod tests {
                 engaged: false,
             },
             obstacles: (0..5)
-                .map(|i| ObstacleRecord { position: Point2::new(f64::from(i) * 0.7, -1.3), id: 100 + i as u8 })
+                .map(|i| ObstacleRecord {
+                    position: Point2::new(f64::from(i) * 0.7, -1.3),
+                    id: 1000 + i as u16,
+                    radius: 0.2 + f64::from(i) * 0.01,
+                    seen: i % 3 != 0,
+                })
                 .collect(),
             agent_time: 12_345.678_901,
             cycle: 424_242,
@@ -838,8 +859,8 @@ pub(crate) mod tests {
         assert_eq!((got.agent_time, got.cycle), (want.agent_time, want.cycle));
         assert_eq!(got.obstacles.len(), want.obstacles.len());
         for (g, w) in got.obstacles.iter().zip(&want.obstacles) {
-            assert_eq!(g.id, w.id);
-            assert!(close_pt(g.position, w.position));
+            assert_eq!((g.id, g.seen), (w.id, w.seen));
+            assert!(close_pt(g.position, w.position) && close(g.radius, w.radius));
         }
     }
 
@@ -1149,7 +1170,7 @@ pub(crate) mod tests {
             (arb_f64(), arb_f64(), -3.0f64..3.0),
             any::<[bool; 5]>(),
             (arb_point(), arb_point()),
-            proptest::collection::vec((arb_point(), any::<u8>()), 0..MAX_SHARED_OBSTACLES),
+            proptest::collection::vec((arb_point(), any::<u16>()), 0..MAX_SHARED_OBSTACLES),
             (0.0f64..1e7, any::<u32>()),
         )
             .prop_map(|(id, role, behaviour, team, (x, y, h), flags, (ball, rel), obstacles, (t, cycle))| {
@@ -1164,7 +1185,10 @@ pub(crate) mod tests {
                 s.ball.position = ball;
                 s.ball.relative = rel;
                 s.ball.visible = flags[3];
-                s.obstacles = obstacles.into_iter().map(|(position, id)| ObstacleRecord { position, id }).collect();
+                s.obstacles = obstacles
+                    .into_iter()
+                    .map(|(position, id)| ObstacleRecord { position, id, radius: 0.25, seen: id % 2 == 0 })
+                    .collect();
                 s.agent_time = t;
                 s.cycle = cycle;
                 s

@@ -482,8 +482,12 @@ impl Canvas<'_> {
         // A team-mate id needs no label where that team mate is itself drawn
         // with its number, and several robots see the same team mate: label
         // each id once per place.
-        let mut labelled: Vec<(u8, Pos2)> = if robots_drawn {
-            scene.robots.iter().map(|r| (r.state.robot.id, self.t.to_screen(r.state.robot.pose.position))).collect()
+        let mut labelled: Vec<(u16, Pos2)> = if robots_drawn {
+            scene
+                .robots
+                .iter()
+                .map(|r| (u16::from(r.state.robot.id), self.t.to_screen(r.state.robot.pose.position)))
+                .collect()
         } else {
             Vec::new()
         };
@@ -491,7 +495,9 @@ impl Canvas<'_> {
         for r in scene.robots.iter().filter(|r| !r.stale) {
             for o in &r.state.obstacles {
                 let centre = self.t.to_screen(o.position);
-                self.painter.circle_filled(centre, radius, self.style.obstacle);
+                // What a team mate shared but this robot did not see itself is fainter.
+                let fill = if o.seen { self.style.obstacle } else { self.style.obstacle.gamma_multiply(0.5) };
+                self.painter.circle_filled(centre, radius, fill);
                 let mate = o.id < FIRST_NON_TEAMMATE_ID;
                 if labels && mate && !labelled.iter().any(|&(id, at)| id == o.id && at.distance(centre) < near) {
                     labelled.push((o.id, centre));
@@ -504,8 +510,8 @@ impl Canvas<'_> {
                     );
                 }
                 let who = if mate { format!("team mate {}", o.id) } else { format!("id {}", o.id) };
-                let text =
-                    format!("Obstacle · {who} · {} · seen by Robot {}", point_text(o.position), r.state.robot.id);
+                let how = if o.seen { "seen by" } else { "shared with" };
+                let text = format!("Obstacle · {who} · {} · {how} Robot {}", point_text(o.position), r.state.robot.id);
                 self.hover.push(HoverTarget { centre, radius, text });
             }
         }
@@ -555,7 +561,7 @@ impl Canvas<'_> {
                     self.painter.circle_filled(end, self.style.point_px * 1.5, self.style.obstacle_limit);
                 }
                 let mid = l + (r - l) * 0.5;
-                let mate = o.id < u16::from(FIRST_NON_TEAMMATE_ID);
+                let mate = o.id < FIRST_NON_TEAMMATE_ID;
                 if labels && !mate {
                     let at = mid + egui::vec2(0.0, -radius);
                     let font = self.small_font(radius);
