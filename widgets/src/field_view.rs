@@ -552,6 +552,9 @@ impl Canvas<'_> {
 
     fn obstacle_limits(&mut self, scene: &FieldScene<'_>, labels: bool) {
         let radius = self.robot_radius_px(scene.league);
+        // Several robots track the same opponent, each with its own ids:
+        // stack their labels instead of printing them over each other.
+        let mut placed: Vec<Pos2> = Vec::new();
         for (state, detail) in scene.detailed() {
             for o in &detail.obstacles {
                 let (l, r) = (self.t.to_screen(o.left), self.t.to_screen(o.right));
@@ -563,9 +566,15 @@ impl Canvas<'_> {
                 let mid = l + (r - l) * 0.5;
                 let mate = o.id < FIRST_NON_TEAMMATE_ID;
                 if labels && !mate {
-                    let at = mid + egui::vec2(0.0, -radius);
                     let font = self.small_font(radius);
-                    self.painter.text(at, Align2::CENTER_BOTTOM, o.id, font, self.style.obstacle_limit);
+                    let line = font.size;
+                    let mut at = mid + egui::vec2(0.0, -radius);
+                    while placed.iter().any(|p| (p.x - at.x).abs() < 2.0 * line && (p.y - at.y).abs() < line) {
+                        at.y -= line;
+                    }
+                    placed.push(at);
+                    let text = format!("{}:{}", state.robot.id, o.id);
+                    self.painter.text(at, Align2::CENTER_BOTTOM, text, font, self.style.obstacle_limit);
                 }
                 let who = if mate { format!("team mate {}", o.id) } else { format!("track {}", o.id) };
                 let width = o.left.distance(o.right);
