@@ -5,15 +5,22 @@
 //!   the robot) is measured.
 //! - A Kalman filter per axis with the constant-velocity model ([`crate::kalman`])
 //!   smooths the position. The measurement noise is σ(d) of eq. 4.3
-//!   ([`crate::vision_noise`]); the process noise is made proportional to
-//!   σ(d)², as the thesis makes its empirical values depend on the measurement
-//!   noise so that a far ball is not over-smoothed.
+//!   ([`crate::vision_noise`]); the process noise is proportional to σ(d)²,
+//!   as the thesis makes its empirical values depend on the measurement noise
+//!   so that a far ball is not over-smoothed, plus a small floor for the
+//!   velocity, since a near ball accelerates too.
 //! - The a-priori estimate is compared with the measurement to detect hard
 //!   deviations ([`crate::hard_deviation`]).
 //! - The ball velocity is the linear regression over the last filtered
 //!   positions, reset on a hard deviation ([`crate::velocity_regression`]);
 //!   the filter's internal velocity is kept beside it for comparison
-//!   (Fig. 4.12).
+//!   (Fig. 4.12, [`crate::sim::velocity_step`]).
+//!
+//! Beyond the thesis, a hard deviation also reopens the filter's position
+//! variance (the estimate catches up with the new path), and a kick, a hard
+//! deviation with a large residual, its velocity variance: the thesis' slow
+//! filter would otherwise trail a kicked ball by metres. Milder deviations,
+//! such as Fig. 4.12's 2 → 1 m/s, leave the velocity to the slow filter.
 
 use crate::frames::{Field, Point2, Pose2, Robot, Vec2};
 use crate::hard_deviation::HardDeviationDetector;
@@ -80,7 +87,8 @@ impl BallFilter {
     /// Process noise over `dt` for a ball whose measurements have σ = `sigma`.
     fn process_noise(&self, sigma: f64, dt: f64) -> (f64, f64) {
         let r = sigma * sigma;
-        (self.params.process_noise_position * r * dt, self.params.process_noise_velocity * r * dt)
+        let p = &self.params;
+        (p.process_noise_position * r * dt, (p.process_noise_velocity * r + p.process_noise_velocity_floor) * dt)
     }
 
     pub fn cycle(&mut self, input: BallFilterInput<'_>) -> BallEstimate {
@@ -110,7 +118,17 @@ impl BallFilter {
             if self.tracking {
                 // The residual's spread: the prediction's uncertainty and the measurement's.
                 let innovation_std = (self.kalman.x.position_variance() + sigma * sigma).sqrt();
-                hard_deviation = self.deviation.observe(z.distance(prediction), innovation_std);
+                let residual = z.distance(prediction);
+                hard_deviation = self.deviation.observe(residual, innovation_std);
+                if hard_deviation {
+                    // The old path is over: the position catches up with the new
+                    // one at once, and after a kick the velocity is learnt anew.
+                    let p = &self.params;
+                    let kicked = p.deviation_velocity_std > 0.0 && residual >= p.deviation_reopen_residual;
+                    let velocity_variance = if kicked { p.deviation_velocity_std.powi(2) } else { 0.0 };
+                    self.kalman.reopen(p.deviation_position_variance * sigma * sigma, velocity_variance);
+                    self.regression.reset();
+                }
                 self.kalman.update(z, sigma * sigma);
             } else {
                 let v0 = self.params.initial_velocity_std;
@@ -118,9 +136,6 @@ impl BallFilter {
                 self.deviation.reset();
                 self.regression.clear();
                 self.tracking = true;
-            }
-            if hard_deviation {
-                self.regression.reset();
             }
             self.regression.push(input.time, self.kalman.position());
             self.last_seen = input.time;
@@ -232,6 +247,30 @@ mod tests {
             }
         }
         assert_eq!(detected_at, Some(cycles));
+    }
+
+    #[test]
+    fn a_kick_reopens_the_filter_so_the_position_does_not_lag() {
+        let profile = msl();
+        let mut params = agent_params().ball;
+        let run = |params: &BallFilterParams| {
+            let mut f = BallFilter::new(params.clone(), &profile);
+            let pose = Pose2::new(0.0, 0.0, 0.0);
+            for k in 0..30 {
+                cycle(&mut f, k as f64 * 0.04, pose, &[Point2::new(1.5, 1.0)]);
+            }
+            // Kicked at 5 m/s; 15 frames later, how far behind is the estimate?
+            let mut out = BallEstimate::default();
+            for k in 1..=15 {
+                out = cycle(&mut f, (29 + k) as f64 * 0.04, pose, &[Point2::new(1.5 + 5.0 * 0.04 * k as f64, 1.0)]);
+            }
+            (1.5 + 5.0 * 0.04 * 15.0 - out.record.position.x, out.kalman_velocity.x)
+        };
+        let (lag, kalman_velocity) = run(&params);
+        params.deviation_velocity_std = 0.0;
+        let (thesis_lag, _) = run(&params);
+        assert!(lag < 0.5 * thesis_lag, "lag {lag} m against {thesis_lag} m without reopening");
+        assert!((kalman_velocity - 5.0).abs() < 1.0, "{kalman_velocity}");
     }
 
     #[test]

@@ -1,10 +1,10 @@
 //! Hard-deviation detection of the ball path (thesis §4.3.1.1, Fig. 4.9):
 //! the a-priori estimate of the Kalman filter is compared with the measured
 //! position, and when they differ by more than a threshold for a few cycles
-//! in a row (3 in the thesis) the ball has been deflected. The threshold
-//! scales with the residual's expected spread, so a far (noisier) ball or a
-//! fresh track does not raise false alarms. The regression
-//! velocity uses it to forget the old path (§4.3.1.2).
+//! in a row (3 in the thesis) the ball has been deflected. The regression
+//! velocity uses it to forget the old path (§4.3.1.2). The threshold scales
+//! with the residual's expected spread, so that a far (noisier) ball or a
+//! fresh track raises no false alarm.
 
 use serde::{Deserialize, Serialize};
 

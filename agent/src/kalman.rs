@@ -44,6 +44,14 @@ impl KalmanAxis {
             [[(1.0 - k_position) * a, (1.0 - k_position) * b], [(1.0 - k_position) * b, d - k_velocity * b]];
     }
 
+    /// Forgets what the filter knew: the variances grow to at least these
+    /// (a zero leaves one as it is), and the correlation between position
+    /// and velocity is dropped.
+    pub fn reopen(&mut self, position_variance: f64, velocity_variance: f64) {
+        let [[pp, _], [_, vv]] = self.covariance;
+        self.covariance = [[pp.max(position_variance), 0.0], [0.0, vv.max(velocity_variance)]];
+    }
+
     pub fn position_variance(&self) -> f64 {
         self.covariance[0][0]
     }
@@ -71,6 +79,10 @@ impl Kalman2 {
         self.x.update(z.x, r);
         self.y.update(z.y, r);
     }
+    pub fn reopen(&mut self, position_variance: f64, velocity_variance: f64) {
+        self.x.reopen(position_variance, velocity_variance);
+        self.y.reopen(position_variance, velocity_variance);
+    }
     pub fn position(&self) -> Point2<Field> {
         Point2::new(self.x.position, self.y.position)
     }
@@ -93,6 +105,26 @@ mod tests {
         assert!((k.position - 2.0).abs() < 0.01, "{k:?}");
         assert!(k.velocity.abs() < 0.1, "{k:?}");
         assert!(k.position_variance() < 0.01);
+    }
+
+    #[test]
+    fn a_reopened_filter_learns_a_new_velocity_faster() {
+        let run = |reopen: bool| {
+            let mut k = KalmanAxis::start(0.0, 1e-4, 1e-4);
+            let mut x = 0.0;
+            for n in 0..10 {
+                k.predict(0.04, 0.0, 1e-4);
+                x += 0.2;
+                if n == 0 && reopen {
+                    k.reopen(1e-4, 25.0);
+                }
+                k.update(x, 1e-4);
+            }
+            k.velocity
+        };
+        // A ball kicked from rest to 5 m/s.
+        let (slow, fast) = (run(false), run(true));
+        assert!((fast - 5.0).abs() < 0.5 && (slow - 5.0).abs() > 1.0, "reopened {fast}, not {slow}");
     }
 
     #[test]

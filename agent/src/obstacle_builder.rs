@@ -34,6 +34,9 @@ pub struct ObstacleBuilderParams {
     /// The neighbourhood of a growing obstacle is this times the mean distance
     /// between its consecutive points.
     pub neighbourhood_factor: f64,
+    /// ... but never less than this, m: the points of a robot right beside
+    /// this one are dense in the middle and sparse at its grazing edges.
+    pub min_separation: f64,
     /// Points farther outside the field than this are ignored, m.
     pub field_margin: f64,
 }
@@ -70,7 +73,11 @@ struct Growing {
 impl Growing {
     fn neighbourhood(&self, params: &ObstacleBuilderParams) -> f64 {
         let gaps = self.points.len().saturating_sub(1);
-        if gaps == 0 { params.default_separation } else { params.neighbourhood_factor * self.spacing_sum / gaps as f64 }
+        if gaps == 0 {
+            params.default_separation
+        } else {
+            (params.neighbourhood_factor * self.spacing_sum / gaps as f64).max(params.min_separation)
+        }
     }
 }
 
@@ -122,7 +129,12 @@ pub(crate) mod tests {
     use crate::league::tests::msl;
 
     pub(crate) fn params() -> ObstacleBuilderParams {
-        ObstacleBuilderParams { default_separation: 0.5, neighbourhood_factor: 1.6, field_margin: 0.5 }
+        ObstacleBuilderParams {
+            default_separation: 0.5,
+            neighbourhood_factor: 1.6,
+            min_separation: 0.15,
+            field_margin: 0.5,
+        }
     }
 
     /// The 5° scanline directions that enter a robot of radius `r` at `centre`,

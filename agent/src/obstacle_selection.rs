@@ -26,6 +26,9 @@ pub struct ObstacleSelectionParams {
     pub min_width: f64,
     /// Angle between neighbouring radial scanlines of the vision, rad.
     pub scanline_spacing: f64,
+    /// An obstacle holds one robot more once its extent passes a whole
+    /// number of robots by this fraction of one.
+    pub split_tolerance: f64,
 }
 
 /// A robot-sized obstacle as seen this cycle, in the robot frame.
@@ -83,14 +86,17 @@ fn candidate(points: &[Point2<Robot>], angles: &[f64], robot_radius: f64, spacin
     }
 }
 
-/// How many robots an obstacle holds: its angular extent, with half a
-/// scanline (the limits lie up to a whole one inside the true edges), over
-/// the angle one robot covers at the obstacle's distance.
-fn robots_in(points: &[Point2<Robot>], angles: &[f64], robot_radius: f64, spacing: f64) -> usize {
-    let extent = angles[angles.len() - 1] - angles[0] + spacing / 2.0;
-    let near_side = points.iter().map(|p| p.coords().norm()).sum::<f64>() / points.len() as f64;
-    let one_robot = 2.0 * (robot_radius / (near_side + robot_radius)).min(1.0).asin();
-    ((extent / one_robot).round() as usize).clamp(1, points.len())
+/// How many robots an obstacle holds: its angular extent between the limit
+/// points over the angle one robot covers at the obstacle's distance. The
+/// limits lie inside the true edges, so one robot never measures more than
+/// one robot's angle, while several measure more (less up to a scanline at
+/// each edge); the count is rounded up past a tolerance.
+fn robots_in(points: &[Point2<Robot>], angles: &[f64], robot_radius: f64, tolerance: f64) -> usize {
+    let extent = angles[angles.len() - 1] - angles[0];
+    // The nearest point is the nearest face: a robot's centre lies a radius behind it.
+    let nearest = points.iter().map(|p| p.coords().norm()).fold(f64::INFINITY, f64::min);
+    let one_robot = 2.0 * (robot_radius / (nearest + robot_radius)).min(1.0).asin();
+    ((extent / one_robot - tolerance).ceil().max(1.0) as usize).min(points.len())
 }
 
 /// Drops the small obstacles and divides the large ones into robots.
@@ -106,7 +112,7 @@ pub fn select_obstacles(
             continue;
         }
         let angles = unwrapped_angles(&o.points);
-        let robots = robots_in(&o.points, &angles, robot_radius, params.scanline_spacing);
+        let robots = robots_in(&o.points, &angles, robot_radius, params.split_tolerance);
         if robots == 1 {
             out.push(candidate(&o.points, &angles, robot_radius, params.scanline_spacing));
             continue;
@@ -138,7 +144,7 @@ mod tests {
     const RADIUS: f64 = 0.26;
 
     fn params() -> ObstacleSelectionParams {
-        ObstacleSelectionParams { min_width: 0.1, scanline_spacing: 5f64.to_radians() }
+        ObstacleSelectionParams { min_width: 0.1, scanline_spacing: 5f64.to_radians(), split_tolerance: 0.15 }
     }
 
     fn one(points: Vec<Point2<Robot>>) -> Vec<ObstacleCandidate> {

@@ -12,12 +12,17 @@
 //!    updated with it, its measurement noise set from the distance (σ(d) of
 //!    eq. 4.3). Pairs are taken nearest first, one observation per track;
 //! 3. an observation that matches no track starts a new one, with an
-//!    identifier from a game-wide counter, so that identifiers are unique.
+//!    identifier from a game-wide counter, so that identifiers are unique;
+//! 4. two tracks nearer than two robots can stand are one obstacle seen
+//!    twice (a blob split differently from one cycle to the next): the
+//!    younger hypothesis is pruned.
 //!
 //! `estimateID` of the pseudo-code is read as re-identification: a new track
-//! close to where a recently erased one was predicted takes its identifier,
-//! so an opponent hidden for a moment keeps its number. No two live tracks
-//! ever share one. A zero window turns it off.
+//! within reach of where a recently erased one was lost (a distance growing
+//! with the time since, at a robot's plausible speed) takes its identifier,
+//! so an opponent hidden for a moment, behind another robot or beyond the
+//! camera's range, keeps its number. No two live tracks ever share one. A
+//! zero window turns it off.
 
 use crate::frames::{Field, Point2, Vec2};
 use crate::kalman::Kalman2;
@@ -41,12 +46,16 @@ pub struct ObstacleTrackerParams {
     /// The measured centre's standard deviation is this times σ(d): the centre
     /// comes from a few border points and the believed pose.
     pub measurement_noise_factor: f64,
+    /// Two tracks closer than this are one obstacle seen twice, m.
+    pub merge_distance: f64,
     /// Velocity standard deviation of a new track, m/s.
     pub initial_velocity_std: f64,
     /// An erased track's identifier may be taken up again for this long, s ...
     pub reidentify_window: f64,
-    /// ... by a new track this near its prediction, m.
+    /// ... by a new track within this of where it was lost, m, ...
     pub reidentify_distance: f64,
+    /// ... growing at this speed while it stays lost, m/s.
+    pub reidentify_speed: f64,
 }
 
 /// One detected opponent this cycle.
@@ -88,7 +97,6 @@ impl Track {
 struct LostTrack {
     id: ObstacleId,
     position: Point2<Field>,
-    velocity: Vec2<Field>,
     lost_at: f64,
 }
 
@@ -126,15 +134,21 @@ impl ObstacleTracker {
         id
     }
 
-    /// estimateID: the identifier of the nearest recently erased track that
-    /// this observation continues, else a fresh one.
+    /// estimateID: the identifier of the recently erased track that this
+    /// observation most plausibly continues (it is within where that
+    /// opponent could have got to since), else a fresh one.
     fn estimate_id(&mut self, at: Point2<Field>, now: f64) -> ObstacleId {
+        let p = &self.params;
         let best = self
             .lost
             .iter()
             .enumerate()
-            .map(|(k, l)| (k, (l.position + l.velocity * (now - l.lost_at)).distance(at)))
-            .filter(|(_, d)| *d <= self.params.reidentify_distance)
+            .map(|(k, l)| {
+                let elapsed = now - l.lost_at;
+                let reach = p.reidentify_distance + p.reidentify_speed * elapsed;
+                (k, l.position.distance(at) / reach)
+            })
+            .filter(|(_, d)| *d <= 1.0)
             .min_by(|a, b| a.1.total_cmp(&b.1));
         match best {
             Some((k, _)) => self.lost.swap_remove(k).id,
@@ -155,7 +169,7 @@ impl ObstacleTracker {
             t.filter.predict(dt, q_position, q_velocity);
         }
         for t in self.tracks.iter().filter(|t| t.only_prediction(now) > limit) {
-            self.lost.push(LostTrack { id: t.id, position: t.position(), velocity: t.velocity(), lost_at: now });
+            self.lost.push(LostTrack { id: t.id, position: t.position(), lost_at: now });
         }
         self.tracks.retain(|t| t.only_prediction(now) <= limit);
         self.lost.retain(|l| now - l.lost_at <= window);
@@ -208,6 +222,29 @@ impl ObstacleTracker {
             };
             out.push(id);
         }
+
+        // 4. Two hypotheses closer than two robots can stand are one: the
+        // older keeps its identifier, and the younger's observations map to it.
+        let merge = self.params.merge_distance;
+        let mut k = 0;
+        while k < self.tracks.len() {
+            let duplicate_of = (0..self.tracks.len()).find(|&j| {
+                j != k
+                    && self.tracks[j].position().distance(self.tracks[k].position()) < merge
+                    && (self.tracks[j].born, self.tracks[j].id) < (self.tracks[k].born, self.tracks[k].id)
+            });
+            match duplicate_of {
+                Some(j) => {
+                    let (young, old) = (self.tracks[k].id, self.tracks[j].id);
+                    if self.tracks[k].last_update > self.tracks[j].last_update {
+                        self.tracks[j].last_update = self.tracks[k].last_update;
+                    }
+                    self.tracks.remove(k);
+                    out.iter_mut().filter(|id| **id == young).for_each(|id| *id = old);
+                }
+                None => k += 1,
+            }
+        }
         out
     }
 }
@@ -226,9 +263,11 @@ mod tests {
             process_noise_position: 0.01,
             process_noise_velocity: 4.0,
             measurement_noise_factor: 2.0,
+            merge_distance: 0.3,
             initial_velocity_std: 1.0,
             reidentify_window: 0.0,
             reidentify_distance: 0.0,
+            reidentify_speed: 0.0,
         }
     }
 
@@ -293,15 +332,44 @@ mod tests {
     }
 
     #[test]
+    fn a_duplicate_hypothesis_is_pruned_and_the_older_identifier_stays() {
+        let mut tracker = ObstacleTracker::new(params(), NOISE, 100);
+        tracker.cycle(0.0, &[obs(1.0, 1.0)]);
+        // The same robot seen as two pieces: the second piece starts another track ...
+        let ids = tracker.cycle(DT, &[obs(1.0, 1.0), obs(1.05, 1.0)]);
+        // ... pruned at once in favour of the older.
+        assert_eq!(ids, vec![100, 100]);
+        assert_eq!(tracker.tracks().len(), 1);
+        // A robot beside it (two radii away) is another.
+        let ids = tracker.cycle(2.0 * DT, &[obs(1.0, 1.0), obs(1.55, 1.0)]);
+        assert_eq!(ids, vec![100, 102]);
+    }
+
+    #[test]
     fn a_briefly_hidden_opponent_takes_its_identifier_back() {
-        let p = ObstacleTrackerParams { reidentify_window: 1.0, reidentify_distance: 0.5, ..params() };
+        let p = ObstacleTrackerParams {
+            reidentify_window: 1.0,
+            reidentify_distance: 0.3,
+            reidentify_speed: 1.0,
+            ..params()
+        };
         let mut tracker = ObstacleTracker::new(p, NOISE, 100);
         for k in 0..20 {
             tracker.cycle(k as f64 * DT, &[obs(1.0 + 0.04 * k as f64, 0.0)]);
         }
-        // Hidden for 0.4 s, then seen on its path; another one appears elsewhere.
+        // Hidden for 0.8 s, then seen on its path; another one appears elsewhere.
+        for k in 20..40 {
+            tracker.cycle(k as f64 * DT, &[]);
+        }
+        assert!(tracker.tracks().is_empty());
         let back = 40;
         let ids = tracker.cycle(back as f64 * DT, &[obs(1.0 + 0.04 * back as f64, 0.0), obs(-2.0, 3.0)]);
         assert_eq!(ids, vec![100, 101]);
+        // Out of reach of where it was lost: a new identifier.
+        for k in 41..45 {
+            tracker.cycle(k as f64 * DT, &[]);
+        }
+        let ids = tracker.cycle(45.0 * DT, &[obs(4.0, 0.0)]);
+        assert_eq!(ids, vec![102]);
     }
 }

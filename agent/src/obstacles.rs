@@ -78,7 +78,8 @@ impl ObstacleStage {
             .collect();
         let circles: Vec<ObstacleCircle> = candidates
             .iter()
-            .map(|c| ObstacleCircle { centre: pose.to_field(c.centre), radius: c.width / 2.0 })
+            // The visible area between the limits.
+            .map(|c| ObstacleCircle { centre: pose.to_field(c.centre), radius: c.right.distance(c.left) / 2.0 })
             .collect();
         let identities = identify_teammates(&circles, pose.position, &mates, &p.noise_poly, &p.identification);
 
@@ -90,7 +91,7 @@ impl ObstacleStage {
                 opponents.push(TrackObservation {
                     position: circle.centre,
                     distance: c.centre.coords().norm(),
-                    radius: circle.radius,
+                    radius: c.width / 2.0,
                 });
             }
         }
@@ -104,7 +105,7 @@ impl ObstacleStage {
                     obstacles.push(ObstacleRecord {
                         position: circles[k].centre,
                         id: ObstacleId::from(mate),
-                        radius: circles[k].radius,
+                        radius: c.width / 2.0,
                         seen: true,
                     });
                     ObstacleId::from(mate)

@@ -91,6 +91,9 @@ pub struct BallFilterParams {
     /// the measurement variance σ(d)² (thesis §4.3.1.1), 1/s and 1/s³.
     pub process_noise_position: f64,
     pub process_noise_velocity: f64,
+    /// Velocity process noise whatever the distance, m²/s³: a near ball (in a
+    /// team mate's grabber, say) accelerates as much as a far one.
+    pub process_noise_velocity_floor: f64,
     /// Velocity standard deviation of a fresh track, m/s.
     pub initial_velocity_std: f64,
     /// Candidates farther than this from the prediction are ignored, m.
@@ -98,6 +101,17 @@ pub struct BallFilterParams {
     /// Unseen this long, the ball is no longer visible, s.
     pub lost_after: f64,
     pub hard_deviation: HardDeviationParams,
+    /// On a hard deviation the position variance reopens to
+    /// `deviation_position_variance` σ(d)², so the estimate catches up with
+    /// the new path at once instead of overshooting along the old one. On a
+    /// kick, a hard deviation whose residual is at least
+    /// `deviation_reopen_residual` (m), the velocity uncertainty reopens too,
+    /// to `deviation_velocity_std` (m/s), so the filter learns the new
+    /// velocity instead of lagging behind the ball. Milder deviations leave
+    /// the velocity to the thesis' slow filter; zeros turn either off.
+    pub deviation_velocity_std: f64,
+    pub deviation_reopen_residual: f64,
+    pub deviation_position_variance: f64,
     pub regression: VelocityRegressionParams,
 }
 

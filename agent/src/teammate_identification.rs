@@ -4,7 +4,8 @@
 //! vision being imprecise farther away. Around each team mate's shared
 //! position lies a circle of the robot radius (22 cm in the thesis) plus a
 //! margin of the visual noise σ(d) of eq. 4.3 at the team mate's distance;
-//! around each obstacle's centre a circle of half its visible width. An
+//! around each obstacle's centre a circle over its visible area (the caller
+//! gives half the distance between its limit points). An
 //! obstacle is the team mate when the two circles intercept, or when the
 //! obstacle's centre lies inside the team mate's circle (a small obstacle
 //! circle can lie wholly inside, without interception points).

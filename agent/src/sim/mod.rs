@@ -5,6 +5,7 @@
 pub mod geometry;
 pub mod opponents;
 pub mod params;
+pub mod perception_figures;
 pub mod referee;
 pub mod rng;
 pub mod sensors;
@@ -15,3 +16,4 @@ pub use params::SimParams;
 pub use truth::{GroundTruth, TruthRobot};
 pub use world::{AWAY_TEAM, HOME_TEAM, Simulator};
 pub mod team_match;
+pub mod velocity_step;

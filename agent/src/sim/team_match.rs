@@ -3,6 +3,7 @@
 //! Shared states reach team mates one frame later, as over a real network.
 
 use super::params::SimParams;
+use super::perception_figures::{PerceptionFigures, PerceptionLog};
 use super::world::{HOME_TEAM, Simulator};
 use crate::agent::{Agent, CycleInput, RobotConfig};
 use crate::frames::wrap_angle;
@@ -39,10 +40,14 @@ pub struct TeamMatch {
     agents: Vec<Agent>,
     inbox: Vec<TeamMate>,
     pub accuracy: AccuracyLog,
+    /// Ball and obstacle perception against truth.
+    pub perception: PerceptionLog,
 }
 
 impl TeamMatch {
     pub fn new(profile: Arc<LeagueProfile>, sim_params: SimParams, agent_params: AgentParams, seed: u64) -> Self {
+        let perception =
+            PerceptionLog::new(sim_params.frame_period, agent_params.obstacles.identification.max_distance);
         let sim = Simulator::new(profile.clone(), sim_params, seed);
         let config = RobotConfig {
             team: HOME_TEAM,
@@ -52,7 +57,7 @@ impl TeamMatch {
         };
         let agents =
             (1..=profile.team_size).map(|id| Agent::new(id, profile.clone(), agent_params.clone(), config)).collect();
-        TeamMatch { sim, agents, inbox: Vec::new(), accuracy: AccuracyLog::default() }
+        TeamMatch { sim, agents, inbox: Vec::new(), accuracy: AccuracyLog::default(), perception }
     }
 
     pub fn agents(&self) -> &[Agent] {
@@ -66,6 +71,7 @@ impl TeamMatch {
             return;
         }
         let mut outgoing = Vec::new();
+        let truth = self.sim.truth();
         for agent in &mut self.agents {
             let Some(frame) = self.sim.sense(HOME_TEAM, agent.id()) else { continue };
             let mates = &self.inbox;
@@ -81,6 +87,7 @@ impl TeamMatch {
                     self.accuracy.ball_err_m.push(ball.position.distance(self.sim.ball().position));
                 }
             }
+            self.perception.record(agent, &truth);
             if let Some(share) = out.share {
                 outgoing.push(share);
             }
@@ -89,6 +96,10 @@ impl TeamMatch {
         for share in outgoing {
             record_team_mate(&mut self.inbox, share, now);
         }
+    }
+
+    pub fn perception_figures(&self) -> PerceptionFigures {
+        self.perception.figures()
     }
 
     /// The latest shared state of each home robot, by number.
