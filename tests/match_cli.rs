@@ -46,6 +46,11 @@ fn summary_has_the_contract_fields() {
         "particle_filter",
         "tribots_cpu_us_p50",
         "particle_filter_cpu_us_p50",
+        "ball_err_m_median",
+        "ball_raw_err_m_median",
+        "teammate_id_precision",
+        "teammate_id_recall",
+        "track_id_switches_per_min",
         "collisions",
     ] {
         assert!(s.get(key).is_some(), "missing {key}: {s}");

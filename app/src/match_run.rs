@@ -8,7 +8,8 @@ use touchline_agent::localization::LocalizationMethod;
 use touchline_agent::sim::kidnap::{KidnapFigures, run_kidnap};
 use touchline_agent::sim::lob_scenario::{LobFigures, run_lob_scenario};
 use touchline_agent::sim::localization_comparison::LocalizationFigures;
-use touchline_agent::sim::team_match::{CycleTimer, TeamMatch, Untimed, median};
+use touchline_agent::sim::perception_figures::PerceptionFigures;
+use touchline_agent::sim::team_match::{CycleTimer, TeamMatch, Untimed};
 
 /// Measures each agent cycle, and each localizer step of the comparison,
 /// with the wall clock.
@@ -91,7 +92,9 @@ pub struct MatchSummary {
     pub localization: LocalizationFigures,
     #[serde(flatten)]
     pub localizer_cpu: LocalizerCpu,
-    pub ball_err_m_median: Option<f64>,
+    /// Ball and obstacle perception against the truth.
+    #[serde(flatten)]
+    pub perception: PerceptionFigures,
     pub collisions: u64,
     pub robots: Vec<RobotSummary>,
 }
@@ -142,7 +145,7 @@ pub fn run_match(setup: &Setup, seconds: f64, seed: u64) -> MatchSummary {
         agent_cycle_us_p99: quantile(&timer.cycle_us, 0.99),
         localization: m.localization_figures(),
         localizer_cpu: LocalizerCpu::from(&timer),
-        ball_err_m_median: median(&m.accuracy.ball_err_m),
+        perception: m.perception_figures(),
         collisions: m.sim.collisions(),
         robots,
     }

@@ -4,6 +4,7 @@
 
 use super::localization_comparison::{LocalizationComparison, LocalizationFigures};
 use super::params::SimParams;
+use super::perception_figures::{PerceptionFigures, PerceptionLog};
 use super::world::{HOME_TEAM, Simulator};
 use crate::agent::{Agent, CycleInput, RobotConfig};
 use crate::frames::wrap_angle;
@@ -37,8 +38,6 @@ impl CycleTimer for Untimed {
 pub struct AccuracyLog {
     pub loc_err_m: Vec<f64>,
     pub loc_err_rad: Vec<f64>,
-    /// Only cycles where the agent said it saw the ball.
-    pub ball_err_m: Vec<f64>,
 }
 
 pub struct TeamMatch {
@@ -48,10 +47,14 @@ pub struct TeamMatch {
     pub accuracy: AccuracyLog,
     /// Both localization methods on every home robot's inputs.
     pub localization: LocalizationComparison,
+    /// Ball and obstacle perception against truth.
+    pub perception: PerceptionLog,
 }
 
 impl TeamMatch {
     pub fn new(profile: Arc<LeagueProfile>, sim_params: SimParams, agent_params: AgentParams, seed: u64) -> Self {
+        let perception =
+            PerceptionLog::new(sim_params.frame_period, agent_params.obstacles.identification.max_distance);
         let sim = Simulator::new(profile.clone(), sim_params, seed);
         let config = RobotConfig {
             team: HOME_TEAM,
@@ -62,7 +65,7 @@ impl TeamMatch {
         let localization = LocalizationComparison::new(profile.clone(), &agent_params, config.goal);
         let agents =
             (1..=profile.team_size).map(|id| Agent::new(id, profile.clone(), agent_params.clone(), config)).collect();
-        TeamMatch { sim, agents, inbox: Vec::new(), accuracy: AccuracyLog::default(), localization }
+        TeamMatch { sim, agents, inbox: Vec::new(), accuracy: AccuracyLog::default(), localization, perception }
     }
 
     pub fn agents(&self) -> &[Agent] {
@@ -76,6 +79,7 @@ impl TeamMatch {
             return;
         }
         let mut outgoing = Vec::new();
+        let truth = self.sim.truth();
         for agent in &mut self.agents {
             let Some(frame) = self.sim.sense(HOME_TEAM, agent.id()) else { continue };
             let mates = &self.inbox;
@@ -86,12 +90,9 @@ impl TeamMatch {
                 let me = agent.world().me.pose;
                 self.accuracy.loc_err_m.push(me.position.distance(truth.pose.position));
                 self.accuracy.loc_err_rad.push(wrap_angle(me.heading - truth.pose.heading).abs());
-                let ball = agent.world().ball;
-                if ball.visible {
-                    self.accuracy.ball_err_m.push(ball.position.distance(self.sim.ball().position));
-                }
                 self.localization.cycle(agent.id(), &frame, truth.pose, timer);
             }
+            self.perception.record(agent, &truth);
             if let Some(share) = out.share {
                 outgoing.push(share);
             }
@@ -105,6 +106,11 @@ impl TeamMatch {
     /// Localization accuracy so far: the agents' and each method's.
     pub fn localization_figures(&self) -> LocalizationFigures {
         self.localization.figures(&self.accuracy)
+    }
+
+    /// Ball and obstacle perception so far.
+    pub fn perception_figures(&self) -> PerceptionFigures {
+        self.perception.figures()
     }
 
     /// The latest shared state of each home robot, by number.
