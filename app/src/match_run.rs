@@ -9,6 +9,7 @@ use touchline_agent::sim::kidnap::{KidnapFigures, run_kidnap};
 use touchline_agent::sim::lob_scenario::{LobFigures, run_lob_scenario};
 use touchline_agent::sim::localization_comparison::LocalizationFigures;
 use touchline_agent::sim::perception_figures::PerceptionFigures;
+use touchline_agent::sim::statistics;
 use touchline_agent::sim::team_match::{CycleTimer, TeamMatch, Untimed};
 
 /// Measures each agent cycle, and each localizer step of the comparison,
@@ -99,15 +100,9 @@ pub struct MatchSummary {
     pub robots: Vec<RobotSummary>,
 }
 
-/// The value at quantile `q` (0..1) of `xs`, by nearest rank.
+/// The value at quantile `q` (0..1) of `xs`, by nearest rank; 0 when empty.
 pub fn quantile(xs: &[f64], q: f64) -> f64 {
-    if xs.is_empty() {
-        return 0.0;
-    }
-    let mut v = xs.to_vec();
-    v.sort_by(f64::total_cmp);
-    let rank = ((q * v.len() as f64).ceil() as usize).clamp(1, v.len());
-    v[rank - 1]
+    statistics::quantile(xs, q).unwrap_or(0.0)
 }
 
 pub fn run_match(setup: &Setup, seconds: f64, seed: u64) -> MatchSummary {

@@ -34,18 +34,9 @@ pub struct FieldLayers {
 }
 
 impl Default for FieldLayers {
+    /// The match view: the detailed world-model layers start off.
     fn default() -> Self {
-        Self {
-            robots: true,
-            labels: true,
-            ball: true,
-            obstacles: true,
-            ground_truth: true,
-            line_points: false,
-            ball_measurements: false,
-            obstacle_limits: false,
-            trajectory: true,
-        }
+        Self { line_points: false, ball_measurements: false, obstacle_limits: false, ..Self::all() }
     }
 }
 

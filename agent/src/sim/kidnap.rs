@@ -14,7 +14,8 @@
 
 use super::params::SimParams;
 use super::rng::SimRng;
-use super::team_match::{CycleTimer, TeamMatch, median};
+use super::statistics::{median, quantile};
+use super::team_match::{CycleTimer, TeamMatch};
 use super::world::HOME_TEAM;
 use crate::frames::{Pose2, wrap_angle};
 use crate::league::LeagueProfile;
@@ -218,7 +219,7 @@ impl KidnapScenario {
             recovered: recovered.len(),
             kidnap_recovered_fraction: if done.is_empty() { 0.0 } else { recovered.len() as f64 / done.len() as f64 },
             kidnap_recovery_s_median: median(&recovered),
-            kidnap_recovery_s_p95: super::localization_comparison::quantile(&censored, 0.95),
+            kidnap_recovery_s_p95: quantile(&censored, 0.95),
             kidnap_recovery_s_max: recovered.iter().copied().reduce(f64::max),
         }
     }

@@ -16,7 +16,7 @@
 use super::ball_flight::lob_speed;
 use super::params::SimParams;
 use super::rng::SimRng;
-use super::team_match::median;
+use super::statistics::{median, quantile};
 use super::world::{AWAY_TEAM, HOME_TEAM, Simulator};
 use crate::agent::{Agent, CycleInput, RobotConfig};
 use crate::ball_trajectory::Crossing;
@@ -240,14 +240,6 @@ pub fn run_lob_scenario(
         save_rate_with_airborne: rate(saved_with),
         save_rate_without_airborne: rate(saved_without),
     }
-}
-
-/// The value at quantile `q` by nearest rank, or `None` when empty.
-fn quantile(xs: &[f64], q: f64) -> Option<f64> {
-    let mut v = xs.to_vec();
-    v.sort_by(f64::total_cmp);
-    let rank = ((q * v.len() as f64).ceil() as usize).clamp(1, v.len().max(1));
-    v.get(rank - 1).copied()
 }
 
 #[cfg(test)]

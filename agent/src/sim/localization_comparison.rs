@@ -9,7 +9,8 @@
 //! it exists so that a [`CycleTimer`] can time each method's step on its
 //! own, apart from the rest of the agent cycle.
 
-use super::team_match::{AccuracyLog, CycleTimer, median};
+use super::statistics::{median, quantile};
+use super::team_match::{AccuracyLog, CycleTimer};
 use crate::distance_map::DistanceMap;
 use crate::frames::{Pose2, wrap_angle};
 use crate::league::LeagueProfile;
@@ -157,17 +158,6 @@ impl LocalizationComparison {
     }
 }
 
-/// The value at quantile `q` (0..1) of `xs` by nearest rank; `None` when empty.
-pub fn quantile(xs: &[f64], q: f64) -> Option<f64> {
-    if xs.is_empty() {
-        return None;
-    }
-    let mut v = xs.to_vec();
-    v.sort_by(f64::total_cmp);
-    let rank = ((q * v.len() as f64).ceil() as usize).clamp(1, v.len());
-    Some(v[rank - 1])
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -191,14 +181,6 @@ mod tests {
             self.steps[method as usize] += 1;
             step()
         }
-    }
-
-    #[test]
-    fn quantile_by_nearest_rank() {
-        let xs: Vec<f64> = (1..=100).map(f64::from).collect();
-        assert_eq!(quantile(&xs, 0.95), Some(95.0));
-        assert_eq!(quantile(&xs, 0.0), Some(1.0));
-        assert_eq!(quantile(&[], 0.5), None);
     }
 
     #[test]

@@ -121,16 +121,7 @@ impl TeamMatch {
     }
 }
 
-/// The median of `xs`, or `None` when empty.
-pub fn median(xs: &[f64]) -> Option<f64> {
-    if xs.is_empty() {
-        return None;
-    }
-    let mut v = xs.to_vec();
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    Some(if n % 2 == 1 { v[n / 2] } else { (v[n / 2 - 1] + v[n / 2]) / 2.0 })
-}
+pub use super::statistics::median;
 
 #[cfg(test)]
 mod tests {
