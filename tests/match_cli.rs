@@ -4,13 +4,36 @@ use serde_json::Value;
 use std::process::Command;
 
 fn run_match(seed: &str, seconds: &str) -> Value {
-    let out = Command::new(env!("CARGO_BIN_EXE_touchline"))
-        .args(["match", "--seconds", seconds, "--seed", seed, "--json"])
-        .output()
-        .unwrap();
+    touchline(&["match", "--seconds", seconds, "--seed", seed, "--json"])
+}
+
+/// The JSON summary `touchline ARGS` prints as its last line.
+fn touchline(args: &[&str]) -> Value {
+    let out = Command::new(env!("CARGO_BIN_EXE_touchline")).args(args).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let stdout = String::from_utf8(out.stdout).unwrap();
     serde_json::from_str(stdout.lines().last().unwrap()).unwrap()
+}
+
+/// Loose regression bounds only: the figures themselves come from release runs.
+#[test]
+fn kidnapped_robots_find_themselves_again() {
+    let s = touchline(&["match", "--scenario", "kidnap", "--seconds", "60", "--json"]);
+    assert_eq!(s["scenario"], "kidnap");
+    assert!(s["kidnaps"].as_u64().unwrap() >= 3, "{s}");
+    assert!(s["kidnap_recovered_fraction"].as_f64().unwrap() >= 0.75, "{s}");
+    assert!(s["kidnap_recovery_s_p95"].as_f64().unwrap() <= 5.0, "{s}");
+}
+
+#[test]
+fn airborne_detection_saves_lobs() {
+    let s = touchline(&["match", "--scenario", "lob", "--json"]);
+    assert_eq!(s["scenario"], "lob");
+    assert!(s["lobs"].as_u64().unwrap() >= 20, "{s}");
+    assert!(s["crossing_err_m_median"].as_f64().unwrap() <= 0.5, "{s}");
+    let with = s["save_rate_with_airborne"].as_f64().unwrap();
+    let without = s["save_rate_without_airborne"].as_f64().unwrap();
+    assert!(with > without + 0.1, "{s}");
 }
 
 /// Everything but what the wall clock measures.
