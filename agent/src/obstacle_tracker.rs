@@ -11,18 +11,26 @@
 //! 2. each detected opponent is compared with the tracks: one in proximity is
 //!    updated with it, its measurement noise set from the distance (σ(d) of
 //!    eq. 4.3). Pairs are taken nearest first, one observation per track;
-//! 3. an observation that matches no track starts a new one, with an
-//!    identifier from a game-wide counter, so that identifiers are unique;
+//! 3. an observation that matches no track starts a new one. It is a
+//!    tentative hypothesis, out of the world model and with no identifier,
+//!    until it has been updated on a few consecutive cycles: a piece of a
+//!    blob split differently for a cycle, in a scrum, then never shows and
+//!    never takes a number. Once confirmed it gets one (`estimateID` below),
+//!    else a fresh one from a game-wide counter, so identifiers are unique;
 //! 4. two tracks nearer than two robots can stand are one obstacle seen
 //!    twice (a blob split differently from one cycle to the next): the
 //!    younger hypothesis is pruned.
 //!
-//! `estimateID` of the pseudo-code is read as re-identification: a new track
-//! within reach of where a recently erased one was lost (a distance growing
-//! with the time since, at a robot's plausible speed) takes its identifier,
-//! so an opponent hidden for a moment, behind another robot or beyond the
-//! camera's range, keeps its number. No two live tracks ever share one. A
-//! zero window turns it off.
+//! `estimateID` of the pseudo-code is read as re-identification: a newly
+//! confirmed track within reach of where a recently erased one was lost (a
+//! distance growing with the time since, at a robot's plausible speed) takes
+//! its identifier, so an opponent hidden for a moment, behind another robot
+//! or beyond the camera's range, keeps its number. A confirmed track living
+//! on prediction this cycle is a candidate too: when the measurements of an
+//! opponent jump beyond the proximity limit (its blob split anew), the new
+//! hypothesis takes the coasting one's place and number at once, instead of
+//! both showing for up to 100 ms. No two live tracks ever share one. A zero
+//! window turns the erased candidates off.
 
 use crate::frames::{Field, Point2, Vec2};
 use crate::kalman::Kalman2;
@@ -56,6 +64,9 @@ pub struct ObstacleTrackerParams {
     pub reidentify_distance: f64,
     /// ... growing at this speed while it stays lost, m/s.
     pub reidentify_speed: f64,
+    /// A new track is a tentative hypothesis, with no identifier and not in the
+    /// world model, until this many consecutive cycles have updated it (1: at once).
+    pub confirm_updates: u32,
 }
 
 /// One detected opponent this cycle.
@@ -70,7 +81,10 @@ pub struct TrackObservation {
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Track {
-    pub id: ObstacleId,
+    /// None while tentative.
+    pub id: Option<ObstacleId>,
+    /// Consecutive cycles with a measurement.
+    hits: u32,
     filter: Kalman2,
     /// Time of the last measurement, s.
     pub last_update: f64,
@@ -85,6 +99,10 @@ impl Track {
     }
     pub fn velocity(&self) -> Vec2<Field> {
         self.filter.velocity()
+    }
+    /// Which of two duplicates stays: the lesser (confirmed, older, lower id).
+    fn precedence(&self) -> (bool, f64, ObstacleId) {
+        (self.id.is_none(), self.born, self.id.unwrap_or(ObstacleId::MAX))
     }
     /// How long it has lived on prediction alone, s.
     pub fn only_prediction(&self, now: f64) -> f64 {
@@ -134,30 +152,41 @@ impl ObstacleTracker {
         id
     }
 
-    /// estimateID: the identifier of the recently erased track that this
-    /// observation most plausibly continues (it is within where that
-    /// opponent could have got to since), else a fresh one.
-    fn estimate_id(&mut self, at: Point2<Field>, now: f64) -> ObstacleId {
+    /// estimateID, for the tentative track `k` being confirmed: the
+    /// identifier of the track it most plausibly continues (within where that
+    /// opponent could have got to since it was last seen), else a fresh one.
+    /// The candidates are the recently erased tracks and the confirmed ones
+    /// living on prediction this cycle: the measurements that fed such a
+    /// track now feed this one, which takes its place.
+    fn estimate_id(&mut self, k: usize, now: f64) -> ObstacleId {
         let p = &self.params;
-        let best = self
-            .lost
+        let at = self.tracks[k].position();
+        let ratio = |from: Point2<Field>, since: f64| {
+            from.distance(at) / (p.reidentify_distance + p.reidentify_speed * (now - since))
+        };
+        let lost = self.lost.iter().enumerate().map(|(j, l)| (Some(j), None, ratio(l.position, l.lost_at)));
+        let coasting = self
+            .tracks
             .iter()
             .enumerate()
-            .map(|(k, l)| {
-                let elapsed = now - l.lost_at;
-                let reach = p.reidentify_distance + p.reidentify_speed * elapsed;
-                (k, l.position.distance(at) / reach)
-            })
-            .filter(|(_, d)| *d <= 1.0)
-            .min_by(|a, b| a.1.total_cmp(&b.1));
+            .filter(|(_, t)| t.id.is_some() && t.last_update < now)
+            .map(|(j, t)| (None, Some(j), ratio(t.position(), t.last_update)));
+        let best = lost.chain(coasting).filter(|c| c.2 <= 1.0).min_by(|a, b| a.2.total_cmp(&b.2));
         match best {
-            Some((k, _)) => self.lost.swap_remove(k).id,
-            None => self.fresh_id(),
+            Some((Some(j), _, _)) => self.lost.swap_remove(j).id,
+            Some((_, Some(j), _)) => {
+                let id = self.tracks[j].id.take().expect("a confirmed track");
+                // Erased below, in the same cycle, with no identifier to leave behind.
+                self.tracks[j].last_update = f64::NEG_INFINITY;
+                id
+            }
+            _ => self.fresh_id(),
         }
     }
 
-    /// One cycle of Algorithm 4. Returns the track identifier of each observation.
-    pub fn cycle(&mut self, now: f64, observations: &[TrackObservation]) -> Vec<ObstacleId> {
+    /// One cycle of Algorithm 4. Returns the track identifier of each
+    /// observation, None for one feeding a tentative track.
+    pub fn cycle(&mut self, now: f64, observations: &[TrackObservation]) -> Vec<Option<ObstacleId>> {
         let dt = self.last_time.map_or(0.0, |t| (now - t).max(0.0));
         self.last_time = Some(now);
         let p = &self.params;
@@ -169,7 +198,9 @@ impl ObstacleTracker {
             t.filter.predict(dt, q_position, q_velocity);
         }
         for t in self.tracks.iter().filter(|t| t.only_prediction(now) > limit) {
-            self.lost.push(LostTrack { id: t.id, position: t.position(), lost_at: now });
+            if let Some(id) = t.id {
+                self.lost.push(LostTrack { id, position: t.position(), lost_at: now });
+            }
         }
         self.tracks.retain(|t| t.only_prediction(now) <= limit);
         self.lost.retain(|l| now - l.lost_at <= window);
@@ -185,10 +216,10 @@ impl ObstacleTracker {
             }
         }
         pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut ids: Vec<Option<ObstacleId>> = vec![None; observations.len()];
+        let mut track_of: Vec<Option<usize>> = vec![None; observations.len()];
         let mut updated = vec![false; self.tracks.len()];
         for (_, o, k) in pairs {
-            if ids[o].is_some() || updated[k] {
+            if track_of[o].is_some() || updated[k] {
                 continue;
             }
             let obs = observations[o];
@@ -197,41 +228,49 @@ impl ObstacleTracker {
             t.filter.update(obs.position, sigma * sigma);
             t.last_update = now;
             t.radius = obs.radius;
+            t.hits += 1;
             updated[k] = true;
-            ids[o] = Some(t.id);
+            track_of[o] = Some(k);
+        }
+        for (t, _) in self.tracks.iter_mut().zip(&updated).filter(|(_, u)| !**u) {
+            t.hits = 0;
         }
 
-        // 3. New tracks for the rest.
-        let mut out = Vec::with_capacity(observations.len());
+        // 3. New, tentative, tracks for the rest.
         for (o, obs) in observations.iter().enumerate() {
-            let id = match ids[o] {
-                Some(id) => id,
-                None => {
-                    let id = self.estimate_id(obs.position, now);
-                    let sigma = self.params.measurement_noise_factor * self.noise.sigma(obs.distance);
-                    let v0 = self.params.initial_velocity_std;
-                    self.tracks.push(Track {
-                        id,
-                        filter: Kalman2::start(obs.position, sigma * sigma, v0 * v0),
-                        last_update: now,
-                        born: now,
-                        radius: obs.radius,
-                    });
-                    id
-                }
-            };
-            out.push(id);
+            if track_of[o].is_none() {
+                let sigma = self.params.measurement_noise_factor * self.noise.sigma(obs.distance);
+                let v0 = self.params.initial_velocity_std;
+                track_of[o] = Some(self.tracks.len());
+                self.tracks.push(Track {
+                    id: None,
+                    hits: 1,
+                    filter: Kalman2::start(obs.position, sigma * sigma, v0 * v0),
+                    last_update: now,
+                    born: now,
+                    radius: obs.radius,
+                });
+            }
         }
+        // Confirmation, oldest first: estimateID.
+        for k in 0..self.tracks.len() {
+            if self.tracks[k].id.is_none() && self.tracks[k].hits >= self.params.confirm_updates {
+                self.tracks[k].id = Some(self.estimate_id(k, now));
+            }
+        }
+        let mut out: Vec<Option<ObstacleId>> = track_of.iter().map(|k| k.and_then(|k| self.tracks[k].id)).collect();
+        self.tracks.retain(|t| t.last_update > f64::NEG_INFINITY);
 
         // 4. Two hypotheses closer than two robots can stand are one: the
-        // older keeps its identifier, and the younger's observations map to it.
+        // confirmed, else the older, keeps its identifier, and the other's
+        // observations map to it.
         let merge = self.params.merge_distance;
         let mut k = 0;
         while k < self.tracks.len() {
             let duplicate_of = (0..self.tracks.len()).find(|&j| {
                 j != k
                     && self.tracks[j].position().distance(self.tracks[k].position()) < merge
-                    && (self.tracks[j].born, self.tracks[j].id) < (self.tracks[k].born, self.tracks[k].id)
+                    && self.tracks[j].precedence() < self.tracks[k].precedence()
             });
             match duplicate_of {
                 Some(j) => {
@@ -240,7 +279,9 @@ impl ObstacleTracker {
                         self.tracks[j].last_update = self.tracks[k].last_update;
                     }
                     self.tracks.remove(k);
-                    out.iter_mut().filter(|id| **id == young).for_each(|id| *id = old);
+                    if young.is_some() {
+                        out.iter_mut().filter(|id| **id == young).for_each(|id| *id = old);
+                    }
                 }
                 None => k += 1,
             }
@@ -268,6 +309,7 @@ mod tests {
             reidentify_window: 0.0,
             reidentify_distance: 0.0,
             reidentify_speed: 0.0,
+            confirm_updates: 1,
         }
     }
 
@@ -284,11 +326,12 @@ mod tests {
             let ids = tracker.cycle(t, &[obs(1.0 + 1.5 * t, 2.0), obs(-3.0, -1.0 - 1.0 * t)]);
             assert_eq!(ids.len(), 2);
             assert_ne!(ids[0], ids[1]);
+            assert!(ids[0].is_some());
             assert!(id.is_none_or(|i| i == ids[0]), "cycle {k}: {ids:?}");
             id = Some(ids[0]);
         }
         assert_eq!(tracker.tracks().len(), 2);
-        let t = tracker.tracks().iter().find(|t| Some(t.id) == id).unwrap();
+        let t = tracker.tracks().iter().find(|t| t.id == id.flatten()).unwrap();
         assert!((t.velocity().x - 1.5).abs() < 0.15, "{:?}", t.velocity());
     }
 
@@ -306,7 +349,7 @@ mod tests {
         assert!(tracker.tracks().is_empty());
         // Seen again: a new track with a new identifier.
         let ids = tracker.cycle(4.0 * DT, &[obs(1.0, 1.0)]);
-        assert_eq!(ids, vec![101]);
+        assert_eq!(ids, vec![Some(101)]);
     }
 
     #[test]
@@ -317,8 +360,8 @@ mod tests {
         // every observation is far from every track.
         for k in 0..15_000 {
             let ids = tracker.cycle(k as f64 * DT, &[obs(k as f64, 0.0)]);
-            assert!(ids[0] >= 100);
-            assert!(seen.insert(ids[0]), "identifier {} reused at cycle {k}", ids[0]);
+            assert!(ids[0] >= Some(100));
+            assert!(seen.insert(ids[0]), "identifier {:?} reused at cycle {k}", ids[0]);
         }
         assert!(tracker.tracks().len() <= 3, "old tracks must go");
     }
@@ -328,7 +371,7 @@ mod tests {
         let mut tracker = ObstacleTracker::new(params(), NOISE, 100);
         tracker.cycle(0.0, &[obs(0.0, 0.0)]);
         let ids = tracker.cycle(DT, &[obs(2.0, 0.0), obs(0.05, 0.0)]);
-        assert_eq!(ids, vec![101, 100]);
+        assert_eq!(ids, vec![Some(101), Some(100)]);
     }
 
     #[test]
@@ -338,11 +381,11 @@ mod tests {
         // The same robot seen as two pieces: the second piece starts another track ...
         let ids = tracker.cycle(DT, &[obs(1.0, 1.0), obs(1.05, 1.0)]);
         // ... pruned at once in favour of the older.
-        assert_eq!(ids, vec![100, 100]);
+        assert_eq!(ids, vec![Some(100), Some(100)]);
         assert_eq!(tracker.tracks().len(), 1);
         // A robot beside it (two radii away) is another.
         let ids = tracker.cycle(2.0 * DT, &[obs(1.0, 1.0), obs(1.55, 1.0)]);
-        assert_eq!(ids, vec![100, 102]);
+        assert_eq!(ids, vec![Some(100), Some(102)]);
     }
 
     #[test]
@@ -364,12 +407,57 @@ mod tests {
         assert!(tracker.tracks().is_empty());
         let back = 40;
         let ids = tracker.cycle(back as f64 * DT, &[obs(1.0 + 0.04 * back as f64, 0.0), obs(-2.0, 3.0)]);
-        assert_eq!(ids, vec![100, 101]);
+        assert_eq!(ids, vec![Some(100), Some(101)]);
         // Out of reach of where it was lost: a new identifier.
         for k in 41..45 {
             tracker.cycle(k as f64 * DT, &[]);
         }
         let ids = tracker.cycle(45.0 * DT, &[obs(4.0, 0.0)]);
-        assert_eq!(ids, vec![102]);
+        assert_eq!(ids, vec![Some(102)]);
+    }
+
+    #[test]
+    fn a_new_track_gets_its_identifier_when_confirmed_and_a_one_cycle_ghost_none() {
+        let p = ObstacleTrackerParams { confirm_updates: 2, ..params() };
+        let mut tracker = ObstacleTracker::new(p, NOISE, 100);
+        assert_eq!(tracker.cycle(0.0, &[obs(1.0, 1.0), obs(-2.0, 0.0)]), vec![None, None]);
+        // Only the first is seen again: it is confirmed; the ghost never had a number.
+        assert_eq!(tracker.cycle(DT, &[obs(1.0, 1.0)]), vec![Some(100)]);
+        assert_eq!(tracker.cycle(2.0 * DT, &[obs(1.0, 1.0)]), vec![Some(100)]);
+        for k in 3..6 {
+            tracker.cycle(k as f64 * DT, &[obs(1.0, 1.0)]);
+        }
+        assert_eq!(tracker.tracks().len(), 1);
+        // A sighting missed breaks the run: a tentative track needs consecutive ones.
+        tracker.cycle(6.0 * DT, &[obs(1.0, 1.0), obs(3.0, 0.0)]);
+        tracker.cycle(7.0 * DT, &[obs(1.0, 1.0)]);
+        assert_eq!(tracker.cycle(8.0 * DT, &[obs(1.0, 1.0), obs(3.0, 0.0)]), vec![Some(100), None]);
+        assert_eq!(tracker.cycle(9.0 * DT, &[obs(1.0, 1.0), obs(3.0, 0.0)]), vec![Some(100), Some(101)]);
+    }
+
+    #[test]
+    fn a_track_whose_measurements_jump_away_hands_its_identifier_to_the_new_hypothesis() {
+        let p = ObstacleTrackerParams {
+            confirm_updates: 2,
+            reidentify_window: 1.0,
+            reidentify_distance: 1.0,
+            reidentify_speed: 1.0,
+            ..params()
+        };
+        let mut tracker = ObstacleTracker::new(p, NOISE, 100);
+        for k in 0..5 {
+            tracker.cycle(k as f64 * DT, &[obs(1.0, 1.0)]);
+        }
+        // The blob's centre jumps 0.8 m (beyond the proximity limit), as when
+        // a scrum splits differently: the old track coasts, a tentative one starts ...
+        assert_eq!(tracker.cycle(5.0 * DT, &[obs(1.8, 1.0)]), vec![None]);
+        assert_eq!(tracker.tracks().len(), 2);
+        // ... and, confirmed, takes the coasting one's place and identifier.
+        assert_eq!(tracker.cycle(6.0 * DT, &[obs(1.8, 1.0)]), vec![Some(100)]);
+        assert_eq!(tracker.tracks().len(), 1);
+        assert!(tracker.tracks()[0].position().distance(Point2::new(1.8, 1.0)) < 0.05);
+        // A far new opponent is not a continuation: a fresh identifier.
+        tracker.cycle(7.0 * DT, &[obs(1.8, 1.0), obs(-3.0, 0.0)]);
+        assert_eq!(tracker.cycle(8.0 * DT, &[obs(1.8, 1.0), obs(-3.0, 0.0)]), vec![Some(100), Some(101)]);
     }
 }

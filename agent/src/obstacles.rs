@@ -110,7 +110,10 @@ impl ObstacleStage {
                     });
                     ObstacleId::from(mate)
                 }
-                (None, Some(o)) => track_ids[o],
+                (None, Some(o)) => match track_ids[o] {
+                    Some(id) => id,
+                    None => continue,
+                },
                 (None, None) => continue,
             };
             seen.push(SeenObstacle {
@@ -121,12 +124,9 @@ impl ObstacleStage {
                 id,
             });
         }
-        // Every live track, including those living on prediction for a moment.
-        obstacles.extend(self.tracker.tracks().iter().map(|t| ObstacleRecord {
-            position: t.position(),
-            id: t.id,
-            radius: t.radius,
-            seen: true,
+        // Every confirmed track, including those living on prediction for a moment.
+        obstacles.extend(self.tracker.tracks().iter().filter_map(|t| {
+            t.id.map(|id| ObstacleRecord { position: t.position(), id, radius: t.radius, seen: true })
         }));
 
         let shared: Vec<&[ObstacleRecord]> = input.mates.iter().map(|m| m.shared.obstacles.as_slice()).collect();
@@ -161,7 +161,9 @@ mod tests {
     #[test]
     fn team_mates_are_numbered_opponents_tracked_and_shared_ones_not_seen() {
         let profile = msl();
-        let mut stage = ObstacleStage::new(agent_params().obstacles);
+        let params = agent_params().obstacles;
+        let confirm_updates = params.tracking.confirm_updates;
+        let mut stage = ObstacleStage::new(params);
         let pose = Pose2::new(-2.0, 0.0, 0.0);
         let r = profile.robot.radius;
         let mate_at = Point2::<Field>::new(0.0, 1.0);
@@ -170,7 +172,7 @@ mod tests {
         let three = mate(3, mate_at, vec![ObstacleRecord { position: far_opponent, id: 120, radius: r, seen: true }]);
         let mates = [&three];
         let mut first_id = None;
-        for k in 0..10 {
+        for k in 0..10u32 {
             let points = scan(&[pose.to_robot(mate_at), pose.to_robot(opponent_at)], r);
             let out = stage.cycle(ObstacleStageInput {
                 time: k as f64 * 0.04,
@@ -183,12 +185,18 @@ mod tests {
             let find = |at: Point2<Field>| out.obstacles.iter().find(|o| o.position.distance(at) < 0.15).copied();
             let m = find(mate_at).expect("team mate obstacle");
             assert_eq!((m.id, m.seen), (3, true));
+            let shared = find(far_opponent).expect("shared obstacle");
+            assert!(!shared.seen);
+            // The opponent's track is tentative, out of the world model, until enough sightings confirm it.
+            if k + 1 < confirm_updates {
+                assert!(find(opponent_at).is_none());
+                assert_eq!((out.obstacles.len(), out.seen.len()), (2, 1));
+                continue;
+            }
             let o = find(opponent_at).expect("opponent obstacle");
             assert!(o.seen && o.id >= FIRST_NON_TEAMMATE_ID);
             assert!(first_id.is_none_or(|id| id == o.id), "the opponent keeps its id");
             first_id = Some(o.id);
-            let shared = find(far_opponent).expect("shared obstacle");
-            assert!(!shared.seen);
             assert_eq!(out.obstacles.len(), 3);
             assert_eq!(out.seen.len(), 2);
             assert!(out.seen.iter().all(|s| s.left.distance(s.right) > 0.1));

@@ -234,11 +234,15 @@ mod tests {
 
     /// The figures of 10-minute matches, to quote:
     /// `cargo test -p touchline-agent --release -- --ignored --nocapture perception_figures_of_full_matches`
+    /// `PERCEPTION_SEEDS=1,2` and `PERCEPTION_SECONDS=200` select others.
     #[test]
     #[ignore]
     fn perception_figures_of_full_matches() {
-        for seed in [1, 2, 3] {
-            println!("seed {seed}, 600 s: {:?}", run(seed, 600.0));
+        let seeds: Vec<u64> = std::env::var("PERCEPTION_SEEDS")
+            .map_or_else(|_| vec![1, 2, 3], |s| s.split(',').map(|x| x.trim().parse().unwrap()).collect());
+        let seconds = std::env::var("PERCEPTION_SECONDS").map_or(600.0, |s| s.parse().unwrap());
+        for seed in seeds {
+            println!("seed {seed}, {seconds} s: {:?}", run(seed, seconds));
         }
     }
 }
