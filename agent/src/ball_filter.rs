@@ -21,6 +21,14 @@
 //! deviation with a large residual, its velocity variance: the thesis' slow
 //! filter would otherwise trail a kicked ball by metres. Milder deviations,
 //! such as Fig. 4.12's 2 → 1 m/s, leave the velocity to the slow filter.
+//!
+//! The process noise also follows the ball's state: below a rest speed (the
+//! filter's own velocity) it shrinks, since a ball lying still or rolling
+//! out moves otherwise only when kicked or pushed, which the hard deviation
+//! detects; such a deviation of a resting ball then reopens the velocity too,
+//! so the filter learns the new motion at once. Otherwise the constant-velocity
+//! filter would smooth a resting ball, a large share of a match, no more than
+//! a moving one.
 
 use crate::frames::{Field, Point2, Pose2, Robot, Vec2};
 use crate::hard_deviation::HardDeviationDetector;
@@ -88,7 +96,10 @@ impl BallFilter {
     fn process_noise(&self, sigma: f64, dt: f64) -> (f64, f64) {
         let r = sigma * sigma;
         let p = &self.params;
-        (p.process_noise_position * r * dt, (p.process_noise_velocity * r + p.process_noise_velocity_floor) * dt)
+        let scale = if self.kalman.velocity().norm() < p.rest_speed { p.rest_process_noise_scale } else { 1.0 };
+        let q_position = p.process_noise_position * r * dt;
+        let q_velocity = (p.process_noise_velocity * r + p.process_noise_velocity_floor) * dt;
+        (scale * q_position, scale * q_velocity)
     }
 
     pub fn cycle(&mut self, input: BallFilterInput<'_>) -> BallEstimate {
@@ -124,7 +135,9 @@ impl BallFilter {
                     // The old path is over: the position catches up with the new
                     // one at once, and after a kick the velocity is learnt anew.
                     let p = &self.params;
-                    let kicked = p.deviation_velocity_std > 0.0 && residual >= p.deviation_reopen_residual;
+                    // A resting ball set moving must learn its velocity too, as its process noise is small.
+                    let at_rest = self.kalman.velocity().norm() < p.rest_speed;
+                    let kicked = p.deviation_velocity_std > 0.0 && (residual >= p.deviation_reopen_residual || at_rest);
                     let velocity_variance = if kicked { p.deviation_velocity_std.powi(2) } else { 0.0 };
                     self.kalman.reopen(p.deviation_position_variance * sigma * sigma, velocity_variance);
                     self.regression.reset();
@@ -271,6 +284,35 @@ mod tests {
         let (thesis_lag, _) = run(&params);
         assert!(lag < 0.5 * thesis_lag, "lag {lag} m against {thesis_lag} m without reopening");
         assert!((kalman_velocity - 5.0).abs() < 1.0, "{kalman_velocity}");
+    }
+
+    /// Median filtered error of a ball at rest 3 m away, over noisy frames.
+    fn resting_ball_error(params: BallFilterParams) -> f64 {
+        let noise = params.noise_poly;
+        let mut f = BallFilter::new(params, &msl());
+        let mut rng = SimRng::seeded(7);
+        let pose = Pose2::new(0.0, 0.0, 0.0);
+        let truth = Point2::<Robot>::new(2.5, 1.5);
+        let sigma = noise.sigma(truth.coords().norm());
+        let mut errors = Vec::new();
+        for k in 0..500 {
+            let z = Point2::new(truth.x + rng.gaussian(sigma), truth.y + rng.gaussian(sigma));
+            let out = cycle(&mut f, k as f64 * 0.04, pose, &[z]);
+            if k > 50 {
+                errors.push(out.record.relative.distance(truth));
+            }
+        }
+        crate::sim::team_match::median(&errors).unwrap()
+    }
+
+    #[test]
+    fn a_ball_at_rest_is_smoothed_more() {
+        let params = agent_params().ball;
+        assert!(params.rest_process_noise_scale < 1.0);
+        let mut moving_noise = params.clone();
+        moving_noise.rest_process_noise_scale = 1.0;
+        let (rest, as_if_moving) = (resting_ball_error(params), resting_ball_error(moving_noise));
+        assert!(rest < 0.8 * as_if_moving, "at rest {rest} m, with the rolling noise {as_if_moving} m");
     }
 
     #[test]

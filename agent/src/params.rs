@@ -89,6 +89,11 @@ pub struct BallFilterParams {
     /// Velocity process noise whatever the distance, m²/s³: a near ball (in a
     /// team mate's grabber, say) accelerates as much as a far one.
     pub process_noise_velocity_floor: f64,
+    /// Below `rest_speed` (m/s, the filter's own velocity) the ball lies
+    /// still and nothing but a kick, which the hard deviation handles, moves
+    /// it: the process noise shrinks by `rest_process_noise_scale`.
+    pub rest_speed: f64,
+    pub rest_process_noise_scale: f64,
     /// Velocity standard deviation of a fresh track, m/s.
     pub initial_velocity_std: f64,
     /// Candidates farther than this from the prediction are ignored, m.
