@@ -1228,7 +1228,26 @@ pub(crate) mod tests {
                 &ActuatorCommand { velocity: Twist2 { vx: v, vy: -v, omega: v }, dribbler, ..Default::default() },
                 STAMP
             )),
+            arb_detail().prop_map(|d| encode_detail(&d, STAMP)),
         ]
+    }
+
+    fn arb_detail() -> impl Strategy<Value = WorldModelDetail> {
+        (
+            proptest::collection::vec(arb_point(), 0..2 * MAX_DETAIL_LINE_POINTS),
+            proptest::collection::vec((arb_point(), arb_point(), any::<u16>()), 0..MAX_DETAIL_OBSTACLES),
+            proptest::collection::vec((arb_f64(), arb_f64(), arb_f64()), 0..MAX_DETAIL_TRAJECTORY),
+            proptest::option::of(arb_point()),
+        )
+            .prop_map(|(line_points, outlines, samples, crossing)| WorldModelDetail {
+                robot: 3,
+                agent_time: 42.0,
+                line_points,
+                ball_measurements: Vec::new(),
+                obstacles: outlines.into_iter().map(|(left, right, id)| ObstacleOutline { left, right, id }).collect(),
+                trajectory: samples.into_iter().map(|(x, y, z)| Point3::new(x, y, z)).collect(),
+                crossing,
+            })
     }
 
     proptest! {
