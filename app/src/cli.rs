@@ -4,6 +4,7 @@
 use crate::embedded::{EmbeddedMatch, LiveStation};
 use crate::gui::{FieldLayers, ViewSource, render_basestation_png, run_gui};
 use crate::match_run::{run_kidnap_match, run_lob, run_match};
+use crate::referee::decode_packet;
 use crate::runtime::{StopWhen, TeamLinks, run_agent, run_sim};
 use crate::setup::{Setup, SetupError};
 use crate::station::{Station, run_headless};
@@ -71,6 +72,11 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Referee protocol tools.
+    Referee {
+        #[command(subcommand)]
+        action: RefereeAction,
+    },
     /// Offscreen render of a panel of a running embedded match.
     Render {
         #[arg(long, value_enum)]
@@ -92,6 +98,17 @@ enum Command {
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum LeagueArg {
     Msl,
+}
+
+#[derive(Subcommand, Debug)]
+enum RefereeAction {
+    /// Decode a captured SPL GameController packet (version 18 control, or a
+    /// version 4 return packet).
+    Decode {
+        file: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -294,6 +311,15 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     summary.agent_cycle_us_p50,
                     summary.agent_cycle_us_p99
                 );
+            }
+        }
+        Some(Command::Referee { action: RefereeAction::Decode { file, json } }) => {
+            let bytes = std::fs::read(&file).map_err(|e| Failure::Usage(format!("{}: {e}", file.display())))?;
+            let packet = decode_packet(&bytes).map_err(|e| Failure::Usage(format!("{}: {e}", file.display())))?;
+            if json {
+                print_json(&packet)?;
+            } else {
+                println!("{}", packet.summary());
             }
         }
         Some(Command::Render { panel, out, warmup, width, height, seed }) => {

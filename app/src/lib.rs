@@ -5,6 +5,7 @@ pub mod cli;
 pub mod embedded;
 pub mod gui;
 pub mod match_run;
+pub mod referee;
 pub mod runtime;
 pub mod setup;
 pub mod station;
