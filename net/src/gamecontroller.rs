@@ -183,6 +183,14 @@ impl Fields<'_> {
     fn four(&mut self) -> [u8; 4] {
         [self.u8(), self.u8(), self.u8(), self.u8()]
     }
+    /// A flag byte: 0 or 1, anything else refused.
+    fn bool(&mut self, field: &'static str) -> Result<bool, GameControllerError> {
+        match self.u8() {
+            0 => Ok(false),
+            1 => Ok(true),
+            value => Err(GameControllerError::InvalidValue { field, value }),
+        }
+    }
     fn f32(&mut self, field: &'static str) -> Result<f32, GameControllerError> {
         let v = f32::from_le_bytes(self.four());
         if v.is_finite() { Ok(v) } else { Err(GameControllerError::NotFinite { field }) }
@@ -218,11 +226,7 @@ pub fn decode_control(bytes: &[u8]) -> Result<ControlPacket, GameControllerError
     let game_phase = GamePhase::from_code(f.u8())?;
     let state = State::from_code(f.u8())?;
     let set_play = SetPlay::from_code(f.u8())?;
-    let first_half = match f.u8() {
-        0 => false,
-        1 => true,
-        value => return Err(GameControllerError::InvalidValue { field: "firstHalf", value }),
-    };
+    let first_half = f.bool("firstHalf")?;
     let kicking_team = match f.u8() {
         NO_KICKING_TEAM => None,
         team => Some(team),
@@ -324,11 +328,7 @@ pub fn decode_return(bytes: &[u8]) -> Result<ReturnPacket, GameControllerError> 
     check_head(&mut f, RETURN_HEADER, "RGrt", RETURN_VERSION)?;
     let player_number = f.u8();
     let team_number = f.u8();
-    let fallen = match f.u8() {
-        0 => false,
-        1 => true,
-        value => return Err(GameControllerError::InvalidValue { field: "fallen", value }),
-    };
+    let fallen = f.bool("fallen")?;
     let pose = [f.f32("pose")?, f.f32("pose")?, f.f32("pose")?];
     let ball_age = f.f32("ballAge")?;
     let ball = [f.f32("ball")?, f.f32("ball")?];

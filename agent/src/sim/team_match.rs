@@ -79,6 +79,7 @@ impl TeamMatch {
             return;
         }
         let mut outgoing = Vec::new();
+        // Sensing and commanding move nothing, so one snapshot serves every robot.
         let truth = self.sim.truth();
         for agent in &mut self.agents {
             let Some(frame) = self.sim.sense(HOME_TEAM, agent.id()) else { continue };
@@ -86,11 +87,11 @@ impl TeamMatch {
             let out =
                 timer.time_cycle(|| agent.cycle(CycleInput { time: frame.time, sensors: &frame, team_mates: mates }));
             self.sim.command(HOME_TEAM, agent.id(), out.command);
-            if let Some(truth) = self.sim.truth().robot(HOME_TEAM, agent.id()) {
+            if let Some(true_me) = truth.robot(HOME_TEAM, agent.id()) {
                 let me = agent.world().me.pose;
-                self.accuracy.loc_err_m.push(me.position.distance(truth.pose.position));
-                self.accuracy.loc_err_rad.push(wrap_angle(me.heading - truth.pose.heading).abs());
-                self.localization.cycle(agent.id(), &frame, truth.pose, timer);
+                self.accuracy.loc_err_m.push(me.position.distance(true_me.pose.position));
+                self.accuracy.loc_err_rad.push(wrap_angle(me.heading - true_me.pose.heading).abs());
+                self.localization.cycle(agent.id(), &frame, true_me.pose, timer);
             }
             self.perception.record(agent, &truth);
             if let Some(share) = out.share {
