@@ -142,6 +142,7 @@ impl DemoSource {
                 obstacles,
                 agent_time: 12.4,
                 cycle: 310,
+                coordination: Default::default(),
             };
             let tracks: Vec<(u16, Point2<Field>)> =
                 opponents.iter().map(|&(oid, x, y, _)| (140 + u16::from(oid), Point2::new(x, y))).collect();
@@ -165,6 +166,7 @@ impl DemoSource {
             kicker: Some(TeamColour::Cyan),
             score_cyan: 1,
             score_magenta: 0,
+            penalized: false,
         });
         view.truth = Some(truth);
         view.time = 12.5;

@@ -6,6 +6,7 @@ use crate::actuation::actuate;
 use crate::airborne_ball::{AirborneBall, AirborneInput, omni_sighting};
 use crate::ball_filter::{BallEstimate, BallFilter, BallFilterInput};
 use crate::behaviours::{BehaviourContext, run_behaviour};
+use crate::coach::{CoverAssignment, UNTRACKED, cover_point};
 use crate::detail::{ObstacleOutline, WorldModelDetail};
 use crate::game_state::{GameState, GameStateTracker};
 use crate::head::{HeadCommand, head_control};
@@ -15,12 +16,14 @@ use crate::messages::{ActuatorCommand, SensorFrame};
 use crate::obstacles::{ObstacleStage, ObstacleStageInput, SeenObstacle};
 use crate::own_velocity::OwnVelocity;
 use crate::params::AgentParams;
+use crate::pass_coordination::{ReceiverFlag, choose_receiver, evaluate_pass_line};
 use crate::perception::perceive;
 use crate::proprioception::{heading_to_sensor, proprioception};
-use crate::roles::{Candidate, execute_role, select_role};
-use crate::strategy::strategic_positions;
+use crate::roles::{Candidate, RoleInput, RoleSituation, SetPiecePlan, execute_role, select_role};
+use crate::strategy::{receiver_spot, strategic_positions};
 use crate::worldstate::{
-    GoalColour, RobotFlags, RobotId, RobotRecord, Role, SharedState, TeamColour, TeamMate, WorldState,
+    Coordination, GoalColour, PassLine, RobotFlags, RobotId, RobotRecord, Role, SharedState, TeamColour, TeamMate,
+    WorldState,
 };
 use std::sync::Arc;
 
@@ -39,6 +42,8 @@ pub struct CycleInput<'a> {
     pub sensors: &'a SensorFrame,
     /// The latest shared state of each team mate, with arrival times.
     pub team_mates: &'a [TeamMate],
+    /// The coach's latest cover duties for the team (§4.5.4).
+    pub coach: &'a [CoverAssignment],
 }
 
 #[derive(Clone, Debug)]
@@ -71,6 +76,15 @@ pub struct Agent {
     cycles: u32,
     /// Agent time when the next shared state is due.
     next_share: f64,
+    /// When play started at our current set piece, for the replacer's patience.
+    restart_since: Option<f64>,
+    /// As the replacer: the receiver chosen for this set piece.
+    pass_choice: Option<RobotId>,
+    /// The set-piece pass this robot sent: to whom, and when.
+    pass_sent: Option<(RobotId, f64)>,
+    /// What this robot shares about the set piece.
+    coordination: Coordination,
+    was_penalized: bool,
 }
 
 /// The freshest ball a team mate saw, as this robot's belief, moved on by
@@ -128,6 +142,11 @@ impl Agent {
             world,
             cycles: 0,
             next_share: f64::NEG_INFINITY,
+            restart_since: None,
+            pass_choice: None,
+            pass_sent: None,
+            coordination: Coordination::default(),
+            was_penalized: false,
         }
     }
 
@@ -153,12 +172,122 @@ impl Agent {
         &self.seen_obstacles
     }
 
+    /// Follows our set pieces: when their play started, and forgets the
+    /// replacer's choice and the sent pass once the restart is over.
+    fn track_restart(&mut self, time: f64, game: GameState) {
+        match game {
+            GameState::SetPiece { ours: true, .. } => {
+                self.restart_since.get_or_insert(time);
+            }
+            GameState::Prepare { .. } | GameState::Stopped => {
+                self.restart_since = None;
+                self.pass_choice = None;
+                self.pass_sent = None;
+            }
+            GameState::SetPiece { ours: false, .. } => self.restart_since = None,
+            GameState::FreePlay => {
+                // The replacer may still hold the ball; the restart ends with its pass.
+                if self.pass_sent.is_some() || self.world.me.role != Role::Replacer {
+                    self.restart_since = None;
+                }
+            }
+        }
+    }
+
+    /// This cycle's set-piece plan (§6.1.1, §4.5.4), and the flags to share.
+    #[allow(clippy::too_many_arguments)]
+    fn plan_set_piece(
+        &mut self,
+        time: f64,
+        role: Role,
+        slot: usize,
+        game: GameState,
+        pose: crate::frames::Pose2,
+        ball: &crate::worldstate::BallRecord,
+        obstacles: &[crate::worldstate::ObstacleRecord],
+        mates: &[&TeamMate],
+        coach: &[CoverAssignment],
+        pass_receiver: Option<RobotId>,
+    ) -> SetPiecePlan {
+        let mut plan = SetPiecePlan { receiving: pass_receiver == Some(self.id), ..Default::default() };
+        self.coordination.pass_line = PassLine::None;
+        self.coordination.covering = None;
+        let set_piece = match game {
+            GameState::Prepare { set_piece, .. } | GameState::SetPiece { set_piece, .. } => Some(set_piece),
+            _ => None,
+        };
+        let params = &self.params;
+        match role {
+            Role::Receiver => {
+                if let Some(set_piece) = set_piece {
+                    plan.receiver_spot = Some(receiver_spot(
+                        &params.strategy,
+                        &params.formation,
+                        &self.profile,
+                        set_piece,
+                        ball.position,
+                        slot,
+                    ));
+                }
+                self.coordination.pass_line =
+                    evaluate_pass_line(&params.pass_coordination, ball.position, pose.position, obstacles);
+            }
+            Role::Replacer => {
+                let receivers: Vec<ReceiverFlag> = mates
+                    .iter()
+                    .filter(|m| m.shared.robot.role == Role::Receiver)
+                    .map(|m| ReceiverFlag {
+                        id: m.shared.robot.id,
+                        position: m.shared.robot.pose.position,
+                        line: m.shared.coordination.pass_line,
+                    })
+                    .collect();
+                let in_play = matches!(game, GameState::SetPiece { ours: true, .. } | GameState::FreePlay);
+                if self.pass_choice.is_none() && in_play {
+                    let waited = self.restart_since.map_or(0.0, |since| time - since);
+                    self.pass_choice = choose_receiver(&params.pass_coordination, ball.position, &receivers, waited);
+                }
+                // Before play starts it faces the best receiver it hears of, without committing.
+                let choice = self.pass_choice.or_else(|| {
+                    (!in_play)
+                        .then(|| choose_receiver(&params.pass_coordination, ball.position, &receivers, f64::INFINITY))
+                        .flatten()
+                });
+                plan.pass_to = choice.and_then(|id| receivers.iter().find(|r| r.id == id).map(|r| (id, r.position)));
+            }
+            _ => {}
+        }
+        let theirs =
+            matches!(game, GameState::Prepare { ours: Some(false), .. } | GameState::SetPiece { ours: false, .. });
+        if theirs && let Some(duty) = coach.iter().find(|c| c.robot == self.id) {
+            let tracked = (duty.track != UNTRACKED).then(|| obstacles.iter().find(|o| o.id == duty.track)).flatten();
+            let target = tracked.map_or(duty.cover_at, |o| cover_point(&params.coach, o.position, ball.position));
+            // The rules keep everyone away from the ball at their restart.
+            let away = target - ball.position;
+            let keep_out = params.strategy.keep_out;
+            let target = if away.norm() < keep_out && away.norm() > 1e-6 {
+                ball.position + away.normalized() * keep_out
+            } else {
+                target
+            };
+            plan.cover_at = Some(target);
+            self.coordination.covering = Some(duty.track);
+        }
+        plan
+    }
+
     pub fn cycle(&mut self, input: CycleInput<'_>) -> CycleOutput {
         let time = input.time;
         // 1–2. Proprioception and perception.
         let body = proprioception(input.sensors, self.config.goal);
         let percepts = perceive(input.sensors, &self.params.perception);
-        // 3–4. Localization and own velocity.
+        // 3–4. Localization and own velocity. A robot whose penalty is over
+        // has been carried back onto the field: its old pose means nothing.
+        let penalized = input.sensors.referee.penalized;
+        if self.was_penalized && !penalized {
+            self.localization.force_global();
+        }
+        self.was_penalized = penalized;
         let estimate = self.localization.cycle(LocalizationInput {
             odometry: body.odometry,
             heading: body.heading,
@@ -210,35 +339,69 @@ impl Agent {
         // 7. Game state.
         let game = self.game_state.cycle(time, &input.sensors.referee, self.config.team, ball.position);
         // 8. Strategy.
-        let slots = strategic_positions(&self.params.strategy, &self.profile, game, ball.position);
-        // 9. Role.
+        let slots =
+            strategic_positions(&self.params.strategy, &self.params.formation, &self.profile, game, ball.position);
+        // 9. Role, after the fallen and forced-relocalization checks.
+        let leading = |role: Role| matches!(role, Role::Striker | Role::Replacer | Role::Penalty);
         let mut players: Vec<Candidate> = mates
             .iter()
-            .filter(|m| m.shared.robot.flags.running)
+            .filter(|m| m.shared.robot.flags.running && !matches!(m.shared.robot.role, Role::Penalized))
             .map(|m| Candidate {
                 id: m.shared.robot.id,
                 position: m.shared.robot.pose.position,
-                was_striker: m.shared.robot.role == Role::Striker,
+                ball_distance: m.shared.ball.relative.coords().norm(),
+                was_striker: leading(m.shared.robot.role),
             })
             .collect();
         players.push(Candidate {
             id: self.id,
             position: pose.position,
-            was_striker: self.world.me.role == Role::Striker,
+            ball_distance: ball.relative.coords().norm(),
+            was_striker: leading(self.world.me.role),
         });
-        let (role, slot) = select_role(&self.params.roles, self.id, &players, ball.position, self.config.forced_role);
-        let request = execute_role(
-            role,
-            slot,
+        self.track_restart(time, game);
+        let pass_window = self.params.roles.pass_window;
+        let pass_receiver = self.pass_sent.filter(|(_, at)| time - at <= pass_window).map(|(to, _)| to).or_else(|| {
+            mates.iter().find_map(|m| m.shared.coordination.pass_to.filter(|_| m.shared.robot.role != Role::Replacer))
+        });
+        // Holding the ball at our restart, the replacer stays one until it has passed.
+        let still_replacing = self.world.me.role == Role::Replacer
+            && ball.engaged
+            && self.pass_sent.is_none()
+            && self.restart_since.is_some();
+        let situation = RoleSituation {
             game,
-            pose,
-            &ball,
-            &slots,
-            self.params.strategy.kickoff_position(0),
-            &self.params.behaviour,
-            self.profile.own_goal(),
-            &airborne,
-        );
+            ball: ball.position,
+            forced: self.config.forced_role.or(still_replacing.then_some(Role::Replacer)),
+            penalized: input.sensors.referee.penalized,
+            localized: estimate.quality as f32 >= self.params.roles.min_localization_quality,
+            pass_receiver,
+        };
+        let (role, slot) = select_role(&self.params.roles, self.id, &players, &situation);
+        let plan =
+            self.plan_set_piece(time, role, slot, game, pose, &ball, &obstacles, &mates, input.coach, pass_receiver);
+        let request = if body.fallen || estimate.lost {
+            // Neither a role nor a behaviour makes sense lying down or lost.
+            if body.fallen {
+                crate::behaviours::BehaviourRequest::Stop
+            } else {
+                crate::behaviours::BehaviourRequest::Relocalize
+            }
+        } else {
+            execute_role(&RoleInput {
+                role,
+                slot,
+                game,
+                pose,
+                ball: &ball,
+                slots: &slots,
+                kickoff_spot: self.params.formation.kickoff_position(0),
+                params: &self.params.behaviour,
+                own_goal: self.profile.own_goal(),
+                airborne: &airborne,
+                plan,
+            })
+        };
         // 10. Behaviour.
         let motion = run_behaviour(
             request,
@@ -248,8 +411,20 @@ impl Agent {
                 obstacles: &obstacles,
                 profile: &self.profile,
                 params: &self.params.behaviour,
+                pass: &self.params.pass_coordination,
             },
         );
+        if motion.behaviour == crate::worldstate::Behaviour::Pass
+            && motion.kick_speed > 0.0
+            && let Some((to, _)) = plan.pass_to
+        {
+            self.pass_sent = Some((to, time));
+        }
+        self.coordination.pass_to = self
+            .pass_sent
+            .filter(|(_, at)| time - at <= pass_window)
+            .map(|(to, _)| to)
+            .or((role == Role::Replacer).then_some(plan.pass_to.map(|(to, _)| to)).flatten());
         // 11. Head.
         let head = head_control(&ball);
         // 12. Actuation.
@@ -277,7 +452,7 @@ impl Agent {
             flags: RobotFlags {
                 running: self.config.running,
                 role_forced: self.config.forced_role.is_some(),
-                coached: false,
+                coached: self.coordination.covering.is_some(),
             },
             battery: body.battery,
             localization_quality: estimate.quality as f32,
@@ -299,6 +474,7 @@ impl Agent {
                 obstacles: self.world.obstacles.clone(),
                 agent_time: time,
                 cycle: self.cycles,
+                coordination: self.coordination,
             }
         });
         let detail = share.as_ref().map(|_| WorldModelDetail {

@@ -6,6 +6,7 @@
 use crate::frames::{Field, Point2, Pose2, Vec2, wrap_angle};
 use crate::league::LeagueProfile;
 use crate::params::BehaviourParams;
+use crate::pass_coordination::{PassCoordinationParams, pass_speed};
 use crate::worldstate::{BallRecord, Behaviour, ObstacleRecord};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,6 +29,24 @@ pub enum BehaviourRequest {
         target: Point2<Field>,
         heading: f64,
     },
+    /// With the ball held: turn to the receiver at `target` and pass (§6.1.1).
+    Pass {
+        target: Point2<Field>,
+    },
+    /// Meet a pass on its way: step onto the ball's path, facing it.
+    Receive,
+    /// Stand between an opponent and the ball (§4.5.4).
+    Cover {
+        target: Point2<Field>,
+        heading: f64,
+    },
+    /// Without a pose: go straight at the ball, and with it keep going the
+    /// way the robot came (StrikerDummy).
+    DummyDribble,
+    /// Without a pose, facing the opponents at our kick-off: kick straight ahead.
+    KickForward,
+    /// Stand still while localization searches for the pose.
+    Relocalize,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -45,6 +64,7 @@ pub struct BehaviourContext<'a> {
     pub obstacles: &'a [ObstacleRecord],
     pub profile: &'a LeagueProfile,
     pub params: &'a BehaviourParams,
+    pub pass: &'a PassCoordinationParams,
 }
 
 pub fn run_behaviour(request: BehaviourRequest, ctx: &BehaviourContext<'_>) -> Motion {
@@ -110,6 +130,64 @@ pub fn run_behaviour(request: BehaviourRequest, ctx: &BehaviourContext<'_>) -> M
             let ctx = BehaviourContext { params: &urgent, ..*ctx };
             Motion { behaviour: Behaviour::Guard, ..move_to(&ctx, target, heading, max_speed, false) }
         }
+        BehaviourRequest::Pass { target } => {
+            let heading = (target - ctx.pose.position).angle();
+            if wrap_angle(heading - ctx.pose.heading).abs() < p.kick_alignment {
+                let distance = ctx.ball.position.distance(target);
+                return Motion {
+                    behaviour: Behaviour::Pass,
+                    kick_speed: pass_speed(ctx.pass, distance, ctx.profile.ball.rolling_deceleration),
+                    dribbler: true,
+                    ..Default::default()
+                };
+            }
+            let mut m = move_to(ctx, ctx.pose.position, heading, 0.0, false);
+            m.omega = m.omega.clamp(-p.dribble_max_turn, p.dribble_max_turn);
+            Motion { behaviour: Behaviour::Pass, dribbler: true, ..m }
+        }
+        BehaviourRequest::Receive => {
+            // The nearest point of the ball's rolling line, not behind the ball.
+            let ball = ctx.ball.position;
+            let v = ctx.ball.velocity;
+            let meet = if v.norm() > 0.2 {
+                let dir = v.normalized();
+                ball + dir * (ctx.pose.position - ball).dot(dir).max(0.0)
+            } else {
+                ball
+            };
+            let heading = (ball - ctx.pose.position).angle();
+            let mut m = move_to(ctx, meet, heading, max_speed, false);
+            m.behaviour = Behaviour::MoveToBall;
+            m.dribbler = true;
+            m
+        }
+        BehaviourRequest::Cover { target, heading } => {
+            Motion { behaviour: Behaviour::Cover, ..move_to(ctx, target, heading, max_speed, true) }
+        }
+        BehaviourRequest::DummyDribble => {
+            let rel = ctx.ball.relative;
+            if ctx.ball.engaged {
+                let forward = ctx.pose.vec_to_field(Vec2::new(max_speed * p.dribble_speed_fraction, 0.0));
+                return Motion {
+                    behaviour: Behaviour::Dribble,
+                    velocity: forward,
+                    dribbler: true,
+                    ..Default::default()
+                };
+            }
+            let toward = ctx.pose.vec_to_field(Vec2::new(rel.x, rel.y)) * p.position_gain;
+            Motion {
+                behaviour: Behaviour::MoveToBall,
+                velocity: toward.clamped(max_speed),
+                omega: p.heading_gain * rel.y.atan2(rel.x),
+                dribbler: true,
+                ..Default::default()
+            }
+        }
+        BehaviourRequest::KickForward => {
+            Motion { behaviour: Behaviour::Kick, kick_speed: p.kick_speed, dribbler: true, ..Default::default() }
+        }
+        BehaviourRequest::Relocalize => Motion { behaviour: Behaviour::Relocalize, ..Default::default() },
         BehaviourRequest::ClearBall => {
             if ctx.ball.engaged {
                 let heading = (goal - ctx.pose.position).angle();
@@ -166,6 +244,7 @@ mod tests {
     fn move_to_point_heads_for_the_target() {
         let profile = msl();
         let params = agent_params().behaviour;
+        let pass = agent_params().pass_coordination;
         let ball = BallRecord::default();
         let ctx = BehaviourContext {
             pose: Pose2::new(0.0, 0.0, 0.0),
@@ -173,6 +252,7 @@ mod tests {
             obstacles: &[],
             profile: &profile,
             params: &params,
+            pass: &pass,
         };
         let m = run_behaviour(BehaviourRequest::MoveToPoint { target: Point2::new(0.0, 3.0), heading: 1.0 }, &ctx);
         assert!(m.velocity.y > 0.0 && m.velocity.x.abs() < 1e-9);
@@ -184,6 +264,7 @@ mod tests {
     fn aimed_striker_with_the_ball_kicks() {
         let profile = msl();
         let params = agent_params().behaviour;
+        let pass = agent_params().pass_coordination;
         let ball = BallRecord { engaged: true, visible: true, position: Point2::new(5.3, 0.0), ..Default::default() };
         let ctx = BehaviourContext {
             pose: Pose2::new(5.0, 0.0, 0.0),
@@ -191,6 +272,7 @@ mod tests {
             obstacles: &[],
             profile: &profile,
             params: &params,
+            pass: &pass,
         };
         let m = run_behaviour(BehaviourRequest::AttackWithBall, &ctx);
         assert_eq!(m.behaviour, Behaviour::Kick);
@@ -204,6 +286,7 @@ mod tests {
     fn goalie_stands_between_ball_and_goal() {
         let profile = msl();
         let params = agent_params().behaviour;
+        let pass = agent_params().pass_coordination;
         let ball = BallRecord { visible: true, position: Point2::new(0.0, 4.0), ..Default::default() };
         let ctx = BehaviourContext {
             pose: Pose2::new(-8.6, 0.0, 0.0),
@@ -211,8 +294,31 @@ mod tests {
             obstacles: &[],
             profile: &profile,
             params: &params,
+            pass: &pass,
         };
         let m = run_behaviour(BehaviourRequest::Guard, &ctx);
         assert!(m.velocity.y > 0.0, "should move towards the ball side: {:?}", m.velocity);
+    }
+
+    #[test]
+    fn a_pass_turns_to_the_receiver_then_kicks_for_the_distance() {
+        let profile = msl();
+        let params = agent_params().behaviour;
+        let pass = agent_params().pass_coordination;
+        let ball = BallRecord { engaged: true, visible: true, position: Point2::new(0.3, 0.0), ..Default::default() };
+        let ctx = BehaviourContext {
+            pose: Pose2::new(0.0, 0.0, 0.0),
+            ball: &ball,
+            obstacles: &[],
+            profile: &profile,
+            params: &params,
+            pass: &pass,
+        };
+        let behind = run_behaviour(BehaviourRequest::Pass { target: Point2::new(0.0, 4.0) }, &ctx);
+        assert_eq!(behind.kick_speed, 0.0);
+        assert!(behind.omega > 0.0);
+        let near = run_behaviour(BehaviourRequest::Pass { target: Point2::new(2.3, 0.0) }, &ctx);
+        let far = run_behaviour(BehaviourRequest::Pass { target: Point2::new(6.3, 0.0) }, &ctx);
+        assert!(near.kick_speed > 0.0 && far.kick_speed > near.kick_speed);
     }
 }

@@ -53,6 +53,13 @@ impl<F: Frame> Point2<F> {
     pub fn distance(self, other: Self) -> f64 {
         (self - other).norm()
     }
+    /// Distance to the segment from `a` to `b` (to `a` when they coincide).
+    pub fn distance_to_segment(self, a: Self, b: Self) -> f64 {
+        let ab = b - a;
+        let len2 = ab.dot(ab);
+        let t = if len2 > 0.0 { ((self - a).dot(ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+        self.distance(a + ab * t)
+    }
     /// The vector from the origin of the frame to this point.
     pub fn coords(self) -> Vec2<F> {
         Vec2::new(self.x, self.y)

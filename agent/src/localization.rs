@@ -117,6 +117,15 @@ impl Localization {
         Self { method, estimate: None }
     }
 
+    /// Forces a global localization: the robot was carried somewhere (a
+    /// penalty, a manual placement), so its track means nothing.
+    pub fn force_global(&mut self) {
+        match &mut self.method {
+            Method::Tribots(t) => t.forget(),
+            Method::ParticleFilter(p) => p.forget(),
+        }
+    }
+
     pub fn method(&self) -> LocalizationMethod {
         match self.method {
             Method::Tribots(_) => LocalizationMethod::Tribots,

@@ -23,7 +23,23 @@ pub enum SetPiece {
     #[default]
     KickOff,
     ThrowIn,
+    GoalKick,
+    FreeKick,
+    CornerKick,
+    Penalty,
     DropBall,
+}
+
+impl SetPiece {
+    pub const ALL: [SetPiece; 7] = [
+        SetPiece::KickOff,
+        SetPiece::ThrowIn,
+        SetPiece::GoalKick,
+        SetPiece::FreeKick,
+        SetPiece::CornerKick,
+        SetPiece::Penalty,
+        SetPiece::DropBall,
+    ];
 }
 
 /// The referee's current call, as relayed to each robot.
@@ -35,6 +51,8 @@ pub struct RefereeSignal {
     pub kicker: Option<TeamColour>,
     pub score_cyan: u8,
     pub score_magenta: u8,
+    /// This robot is penalised: it must stay inactive (thesis §5.1.1.2 Penalized).
+    pub penalized: bool,
 }
 
 /// A ball blob in the goalkeeper's frontal perspective camera (§4.3.3.2):
@@ -73,6 +91,8 @@ pub struct SensorFrame {
     pub battery: f32,
     /// The ball-in-gap barrier of the grabber.
     pub ball_in_gap: bool,
+    /// The body lies on the ground (a humanoid's IMU; a wheeled robot never falls).
+    pub fallen: bool,
     pub referee: RefereeSignal,
     /// Goalkeeper only: ball blobs in the frontal camera image.
     pub frontal_blobs: Vec<FrontalBlob>,

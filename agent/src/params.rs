@@ -2,7 +2,6 @@
 //! stage of the cycle.
 
 use crate::config::{ConfigError, invalid, parse_toml};
-use crate::frames::{Field, Point2};
 use crate::hard_deviation::HardDeviationParams;
 use crate::obstacle_builder::ObstacleBuilderParams;
 use crate::obstacle_selection::ObstacleSelectionParams;
@@ -27,6 +26,12 @@ pub struct AgentParams {
     pub strategy: StrategyParams,
     pub roles: RoleParams,
     pub behaviour: BehaviourParams,
+    pub pass_coordination: crate::pass_coordination::PassCoordinationParams,
+    /// Run by the station; the team's tuning keeps it beside the robots'.
+    pub coach: crate::coach::CoachParams,
+    /// From its own file (`assets/formations/`); the team file may name another.
+    #[serde(skip, default = "crate::formation::Formation::builtin")]
+    pub formation: crate::formation::Formation,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -137,33 +142,13 @@ pub struct GameStateParams {
     pub set_piece_timeout: f64,
 }
 
-/// One formation slot: a base position in the own field frame and how much
-/// it follows the ball.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FormationSlot {
-    pub base: [f64; 2],
-    pub ball_follow: [f64; 2],
-}
-
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StrategyParams {
-    /// Field players' slots in free play, in order of preference.
-    pub formation: Vec<FormationSlot>,
-    /// Field players' kick-off positions (own half).
-    pub kickoff: Vec<[f64; 2]>,
     /// Distance kept from the ball at the opponents' set pieces, m.
     pub keep_out: f64,
     /// Margin from the lines for strategic positions, m.
     pub field_margin: f64,
-}
-
-impl StrategyParams {
-    pub fn kickoff_position(&self, slot: usize) -> Point2<Field> {
-        let p = self.kickoff.get(slot).or(self.kickoff.last()).copied().unwrap_or([-1.0, 0.0]);
-        Point2::new(p[0], p[1])
-    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -173,6 +158,10 @@ pub struct RoleParams {
     /// The current striker counts as this much nearer the ball, m, so that
     /// the role does not flicker between two robots.
     pub striker_hysteresis: f64,
+    /// Below this localization quality the robot plays without its pose (StrikerDummy, KickoffKick).
+    pub min_localization_quality: f32,
+    /// After a set-piece pass, the chosen receiver is the striker for this long unless it gets the ball sooner, s.
+    pub pass_window: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -207,9 +196,6 @@ pub struct BehaviourParams {
 impl AgentParams {
     pub fn from_toml(text: &str, source_name: &str) -> Result<Self, ConfigError> {
         let p: AgentParams = parse_toml(text, source_name)?;
-        if p.strategy.formation.is_empty() || p.strategy.kickoff.is_empty() {
-            return Err(invalid(source_name, "strategy.formation and strategy.kickoff need at least one slot"));
-        }
         p.localization.validate(source_name)?;
         if p.team.share_period <= 0.0 {
             return Err(invalid(source_name, "team.share_period must be positive"));
@@ -234,6 +220,5 @@ pub(crate) mod tests {
     fn shipped_agent_config_loads() {
         let p = agent_params();
         assert_eq!(p.roles.goalie_id, 1);
-        assert!(!p.strategy.formation.is_empty());
     }
 }

@@ -121,6 +121,11 @@ impl ParticleFilter {
         Particle { pose: Pose2::new(x, y, h), weight: 0.0 }
     }
 
+    /// Forgets the pose: the next cycle spreads the particles over the field again.
+    pub fn forget(&mut self) {
+        self.particles.clear();
+    }
+
     fn spread(&mut self, sensor: f64) {
         self.particles.clear();
         self.poor_cycles = 0;

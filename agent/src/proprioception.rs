@@ -15,6 +15,7 @@ pub struct Proprioception {
     pub heading: f64,
     pub battery: f32,
     pub ball_in_gap: bool,
+    pub fallen: bool,
 }
 
 /// Reads the body part of a sensor frame for a team defending `goal`.
@@ -31,6 +32,7 @@ pub fn proprioception(frame: &SensorFrame, goal: GoalColour) -> Proprioception {
         heading: if heading.is_finite() { heading } else { 0.0 },
         battery: frame.battery,
         ball_in_gap: frame.ball_in_gap,
+        fallen: frame.fallen,
     }
 }
 

@@ -192,6 +192,12 @@ impl TribotsLocalization {
         self.check.reset();
     }
 
+    /// Forgets the track: the next cycle with enough points localizes globally.
+    pub fn forget(&mut self) {
+        self.track = None;
+        self.retry_wait = 0;
+    }
+
     pub fn cycle(&mut self, input: &LocalizationInput<'_>) -> PoseEstimate {
         subsample(input.line_points, self.max_points, &mut self.points);
         let points = std::mem::take(&mut self.points);

@@ -15,16 +15,45 @@ pub enum Role {
     Goalie,
     Striker,
     Midfielder,
+    /// Kept inactive while the referee penalises the robot.
+    Penalized,
+    /// Takes our penalty kick.
+    Penalty,
+    /// Without localization: goes for the ball and keeps it moving (§5.1.1.2).
+    StrikerDummy,
+    /// Without localization, at our kick-off: kicks the ball forward.
+    KickoffKick,
+    /// Puts the ball back in play at our set piece (§6.1.1).
+    Replacer,
+    /// A potential receiver of the replacer's pass.
+    Receiver,
 }
 
 impl Role {
-    pub const ALL: [Role; 4] = [Role::None, Role::Goalie, Role::Striker, Role::Midfielder];
+    pub const ALL: [Role; 10] = [
+        Role::None,
+        Role::Goalie,
+        Role::Striker,
+        Role::Midfielder,
+        Role::Penalized,
+        Role::Penalty,
+        Role::StrikerDummy,
+        Role::KickoffKick,
+        Role::Replacer,
+        Role::Receiver,
+    ];
     pub fn name(self) -> &'static str {
         match self {
             Role::None => "None",
             Role::Goalie => "Goalie",
             Role::Striker => "Striker",
             Role::Midfielder => "Midfielder",
+            Role::Penalized => "Penalized",
+            Role::Penalty => "Penalty",
+            Role::StrikerDummy => "StrikerDummy",
+            Role::KickoffKick => "KickoffKick",
+            Role::Replacer => "Replacer",
+            Role::Receiver => "Receiver",
         }
     }
     pub fn code(self) -> u8 {
@@ -45,16 +74,22 @@ pub enum Behaviour {
     Dribble,
     Kick,
     Guard,
+    Pass,
+    Cover,
+    Relocalize,
 }
 
 impl Behaviour {
-    pub const ALL: [Behaviour; 6] = [
+    pub const ALL: [Behaviour; 9] = [
         Behaviour::Stop,
         Behaviour::MoveToPoint,
         Behaviour::MoveToBall,
         Behaviour::Dribble,
         Behaviour::Kick,
         Behaviour::Guard,
+        Behaviour::Pass,
+        Behaviour::Cover,
+        Behaviour::Relocalize,
     ];
     pub fn name(self) -> &'static str {
         match self {
@@ -64,6 +99,9 @@ impl Behaviour {
             Behaviour::Dribble => "Dribble",
             Behaviour::Kick => "Kick",
             Behaviour::Guard => "Guard",
+            Behaviour::Pass => "Pass",
+            Behaviour::Cover => "Cover",
+            Behaviour::Relocalize => "Relocalize",
         }
     }
     pub fn code(self) -> u8 {
@@ -178,6 +216,38 @@ pub fn record_team_mate(inbox: &mut Vec<TeamMate>, shared: SharedState, received
     inbox.push(TeamMate { shared, received_at });
 }
 
+/// A receiver's judgement of the line from the ball to itself (§6.1.1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum PassLine {
+    /// Not a receiver now.
+    #[default]
+    None,
+    Free,
+    Occupied,
+}
+
+impl PassLine {
+    pub const ALL: [PassLine; 3] = [PassLine::None, PassLine::Free, PassLine::Occupied];
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+    pub fn from_code(code: u8) -> Option<PassLine> {
+        Self::ALL.get(code as usize).copied()
+    }
+}
+
+/// The set-piece coordination flags a robot shares (§6.1.1), and the
+/// opponent it covers for the coach (§4.5.4).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Coordination {
+    /// As a receiver: is its pass line free?
+    pub pass_line: PassLine,
+    /// As the replacer: the team mate it has chosen to pass to.
+    pub pass_to: Option<RobotId>,
+    /// The opponent it follows, by its own track id.
+    pub covering: Option<u16>,
+}
+
 /// What one robot shares with its team and the basestation each period.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SharedState {
@@ -188,6 +258,7 @@ pub struct SharedState {
     pub agent_time: f64,
     /// Agent cycles run so far: a heartbeat that shows the agent is alive.
     pub cycle: u32,
+    pub coordination: Coordination,
 }
 
 /// The whole worldstate of one agent.

@@ -10,10 +10,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use touchline_agent::agent::{Agent, CycleInput};
+use touchline_agent::coach::CoverAssignment;
 use touchline_agent::sim::{GroundTruth, HOME_TEAM, Simulator};
 use touchline_agent::worldstate::{RobotId, TeamMate, record_team_mate};
 use touchline_net::rtdb::{AgentLink, BodyLink, RtdbError};
-use touchline_net::team::TeamSocket;
+use touchline_net::team::{TeamMessage, TeamSocket};
 
 /// When a loop ends: after a wall-clock duration, when asked to, or on
 /// SIGINT/SIGTERM (seen through the RTDB's wait).
@@ -135,6 +136,8 @@ pub struct AgentReport {
 
 /// How often the agent looks for a new sensor frame.
 const AGENT_POLL: Duration = Duration::from_millis(1);
+/// Cover duties older than this are dropped: the coach has gone quiet.
+const COACH_TIMEOUT: Duration = Duration::from_millis(500);
 
 /// Runs one agent: each sensor frame from the body is one cycle; the command
 /// goes back to the body and, every share period, the shared state to the team.
@@ -148,6 +151,8 @@ pub fn run_agent(
     let mut link = AgentLink::open(domain, agent.config().team, id)?;
     let started = Instant::now();
     let mut inbox: Vec<TeamMate> = Vec::new();
+    let mut coach: Vec<CoverAssignment> = Vec::new();
+    let mut coach_heard = Instant::now();
     let mut cycle_us = Vec::new();
     let mut shared_sent = 0;
     let mut agent_time = 0.0;
@@ -155,12 +160,19 @@ pub fn run_agent(
     let mut longest_without_body = Duration::ZERO;
     let mut interrupted = false;
     while !stop.due(started) {
-        while let Some(r) = team.socket.recv(Duration::ZERO) {
-            let mate = r.state.robot.id;
-            if mate == id {
-                continue;
+        while let Some(m) = team.socket.recv_message(Duration::ZERO) {
+            match m.message {
+                TeamMessage::Shared(state) if state.robot.id != id => record_team_mate(&mut inbox, state, agent_time),
+                // The station's coach: only the station may give duties.
+                TeamMessage::Coach(c) if m.from == team.station => {
+                    coach = c.assignments;
+                    coach_heard = Instant::now();
+                }
+                _ => {}
             }
-            record_team_mate(&mut inbox, r.state, agent_time);
+        }
+        if coach_heard.elapsed() > COACH_TIMEOUT {
+            coach.clear();
         }
         if let Some(frame) = link.latest_sensors()? {
             let now = Instant::now();
@@ -168,7 +180,7 @@ pub fn run_agent(
             last_frame = now;
             agent_time = frame.time;
             let t0 = Instant::now();
-            let out = agent.cycle(CycleInput { time: frame.time, sensors: &frame, team_mates: &inbox });
+            let out = agent.cycle(CycleInput { time: frame.time, sensors: &frame, team_mates: &inbox, coach: &coach });
             cycle_us.push(t0.elapsed().as_secs_f64() * 1e6);
             link.publish_command(&out.command)?;
             if let Some(share) = out.share {

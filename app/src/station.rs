@@ -8,9 +8,15 @@ use std::collections::BTreeMap;
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
+use touchline_agent::coach::CoachParams;
 use touchline_agent::league::LeagueProfile;
-use touchline_agent::worldstate::RobotId;
+use touchline_agent::sim::team_match::coach_duties;
+use touchline_agent::worldstate::{RobotId, TeamMate};
+use touchline_net::codec::CoachMessage;
 use touchline_net::team::{ReceivedMessage, TeamMessage, TeamSocket};
+
+/// A robot silent for longer than this is left out of the coach's plan, ms.
+const STALE_FOR_COACH_MS: f64 = 500.0;
 
 /// Per robot: when it was last heard, and the worst silence so far.
 #[derive(Clone, Copy, Debug)]
@@ -26,7 +32,14 @@ pub struct Station {
     heard: BTreeMap<RobotId, Heard>,
     latencies_ms: Vec<f64>,
     first_pose: BTreeMap<RobotId, touchline_agent::frames::Pose2>,
+    /// Where each robot sends from: where the coach's duties go.
+    robot_addrs: BTreeMap<RobotId, SocketAddr>,
+    coach: Option<CoachParams>,
+    next_coach: Instant,
 }
+
+/// The coach speaks as often as the robots share.
+const COACH_PERIOD: Duration = Duration::from_millis(100);
 
 impl Station {
     pub fn new(socket: TeamSocket, league: Arc<LeagueProfile>) -> Self {
@@ -37,7 +50,38 @@ impl Station {
             heard: BTreeMap::new(),
             latencies_ms: Vec::new(),
             first_pose: BTreeMap::new(),
+            robot_addrs: BTreeMap::new(),
+            coach: None,
+            next_coach: Instant::now(),
         }
+    }
+
+    /// Runs the coach (§4.5.4) on what the robots send, and sends each robot its cover duty.
+    pub fn with_coach(mut self, params: CoachParams) -> Self {
+        self.coach = Some(params);
+        self
+    }
+
+    /// Every coach period: cover duties from the latest shared states.
+    fn run_coach(&mut self) {
+        let Some(params) = &self.coach else { return };
+        let now = Instant::now();
+        if now < self.next_coach {
+            return;
+        }
+        self.next_coach = now + COACH_PERIOD;
+        let mates: Vec<TeamMate> = self
+            .view
+            .robots
+            .values()
+            .filter(|e| e.staleness_ms < STALE_FOR_COACH_MS)
+            .map(|e| TeamMate { shared: e.shared.clone(), received_at: 0.0 })
+            .collect();
+        let assignments = coach_duties(params, &mates);
+        let peers: Vec<SocketAddr> = self.robot_addrs.values().copied().collect();
+        // A lost datagram is repaired by the next period's.
+        let _ = self.socket.send_coach(&CoachMessage { assignments: assignments.clone() }, &peers);
+        self.view.coach = assignments;
     }
 
     pub fn bind(addr: SocketAddr, league: Arc<LeagueProfile>) -> std::io::Result<Self> {
@@ -67,15 +111,18 @@ impl Station {
         }
     }
 
-    /// Takes in everything already waiting, without blocking.
+    /// Takes in everything already waiting, without blocking, and lets the coach speak.
     pub fn drain(&mut self) {
         while self.poll(Duration::ZERO) {}
+        self.run_coach();
     }
 
     fn take(&mut self, r: ReceivedMessage) {
         let latency_ms = r.latency_us() as f64 / 1000.0;
         let state = match r.message {
             TeamMessage::Shared(state) => state,
+            // Duties go from the station to robots, never back.
+            TeamMessage::Coach(_) => return,
             TeamMessage::Detail(detail) => {
                 // A detail only adds layers to a robot already heard from.
                 if let Some(entry) = self.view.robots.get_mut(&detail.robot) {
@@ -88,6 +135,7 @@ impl Station {
         let now = Instant::now();
         self.latencies_ms.push(latency_ms);
         let id = state.robot.id;
+        self.robot_addrs.insert(id, r.from);
         self.first_pose.entry(id).or_insert(state.robot.pose);
         let heard = self.heard.entry(id).or_insert(Heard { last: now, worst_gap: Duration::ZERO });
         heard.worst_gap = heard.worst_gap.max(now - heard.last);

@@ -41,6 +41,8 @@ pub struct StationView {
     pub truth: Option<GroundTruth>,
     /// Seconds since the source started.
     pub time: f64,
+    /// The coach's latest cover duties.
+    pub coach: Vec<touchline_agent::coach::CoverAssignment>,
 }
 
 impl StationView {
@@ -54,6 +56,7 @@ impl StationView {
             referee: None,
             truth: None,
             time: 0.0,
+            coach: Vec::new(),
         }
     }
 }

@@ -20,18 +20,19 @@
 //! the payload is consumed exactly, every enum code, every float's
 //! finiteness and every list's count, and it never panics.
 
+use touchline_agent::coach::CoverAssignment;
 use touchline_agent::detail::{ObstacleOutline, WorldModelDetail};
 use touchline_agent::frames::{Point2, Point3, Pose2, Robot, Twist2, Vec2};
 use touchline_agent::messages::{ActuatorCommand, FrontalBlob, RefereePhase, RefereeSignal, SensorFrame, SetPiece};
 use touchline_agent::worldstate::{
-    BallRecord, Behaviour, FieldVelocity, GoalColour, ObstacleRecord, RobotFlags, RobotRecord, Role, SharedState,
-    TeamColour,
+    BallRecord, Behaviour, Coordination, FieldVelocity, GoalColour, ObstacleRecord, PassLine, RobotFlags, RobotRecord,
+    Role, SharedState, TeamColour,
 };
 
 /// First four bytes of every datagram.
 pub const MAGIC: [u8; 4] = *b"TLNT";
 /// The format version this build writes and reads.
-pub const VERSION: u8 = 2;
+pub const VERSION: u8 = 3;
 /// Bytes before the payload.
 pub const HEADER_LEN: usize = 16;
 /// The largest datagram either side accepts: below a 1500-byte Ethernet MTU
@@ -77,9 +78,16 @@ const ROBOT_RECORD_LEN: usize = 6 * U8 + 8 * F32;
 const BALL_RECORD_LEN: usize = U8 + 3 * POINT_F32;
 /// id (u16), flags, position, radius.
 const OBSTACLE_LEN: usize = 2 * U8 + U8 + POINT_F32 + F32;
-/// robot, ball, agent time, cycle, obstacle count, obstacles.
+/// At most this many cover duties in one coach message (a team's field players).
+pub const MAX_COVER_ASSIGNMENTS: usize = 8;
+/// robot, track, opponent, cover point.
+const COVER_LEN: usize = U8 + 2 * U8 + 2 * POINT_F32;
+const _: () = assert!(HEADER_LEN + U8 + MAX_COVER_ASSIGNMENTS * COVER_LEN <= MAX_DATAGRAM);
+/// pass line, pass target, covered track.
+const COORDINATION_LEN: usize = 2 * U8 + 2 * U8;
+/// robot, ball, agent time, cycle, coordination, obstacle count, obstacles.
 const MAX_SHARED_STATE_PAYLOAD: usize =
-    ROBOT_RECORD_LEN + BALL_RECORD_LEN + F64 + U32 + U8 + MAX_SHARED_OBSTACLES * OBSTACLE_LEN;
+    ROBOT_RECORD_LEN + BALL_RECORD_LEN + F64 + U32 + COORDINATION_LEN + U8 + MAX_SHARED_OBSTACLES * OBSTACLE_LEN;
 /// phase, set piece, kicker, two scores.
 const REFEREE_LEN: usize = 5 * U8;
 /// robot, team, time, heading, compass, odometry (3), battery, flags, referee, five counts.
@@ -127,8 +135,13 @@ const BALL_FLAGS_KNOWN: u8 = BALL_FLAG_VISIBLE | BALL_FLAG_ENGAGED;
 /// The robot saw the obstacle itself (not only a team mate).
 const OBSTACLE_FLAG_SEEN: u8 = 1 << 0;
 const OBSTACLE_FLAGS_KNOWN: u8 = OBSTACLE_FLAG_SEEN;
+/// "No robot" and "no track" in the coordination fields.
+const NO_ROBOT: u8 = 0;
+const NO_TRACK: u16 = u16::MAX;
 const SENSOR_FLAG_BALL_IN_GAP: u8 = 1 << 0;
-const SENSOR_FLAGS_KNOWN: u8 = SENSOR_FLAG_BALL_IN_GAP;
+const SENSOR_FLAG_PENALIZED: u8 = 1 << 1;
+const SENSOR_FLAG_FALLEN: u8 = 1 << 2;
+const SENSOR_FLAGS_KNOWN: u8 = SENSOR_FLAG_BALL_IN_GAP | SENSOR_FLAG_PENALIZED | SENSOR_FLAG_FALLEN;
 const COMMAND_FLAG_DRIBBLER: u8 = 1 << 0;
 /// The command carries the localization heading for the IMU.
 const COMMAND_FLAG_LOCALIZATION_HEADING: u8 = 1 << 1;
@@ -149,6 +162,8 @@ pub enum Kind {
     ActuatorCommand = 3,
     /// A robot's [`WorldModelDetail`], to the basestation.
     Detail = 4,
+    /// The coach's cover duties, basestation to robots.
+    Coach = 5,
 }
 
 impl Kind {
@@ -161,6 +176,7 @@ impl Kind {
             2 => Some(Kind::SensorFrame),
             3 => Some(Kind::ActuatorCommand),
             4 => Some(Kind::Detail),
+            5 => Some(Kind::Coach),
             _ => None,
         }
     }
@@ -198,6 +214,13 @@ pub enum Body {
     SensorFrame(SensorFrame),
     ActuatorCommand(ActuatorCommand),
     Detail(WorldModelDetail),
+    Coach(CoachMessage),
+}
+
+/// The coach's cover duties as the basestation sends them (§4.5.4).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CoachMessage {
+    pub assignments: Vec<CoverAssignment>,
 }
 
 impl Body {
@@ -207,6 +230,7 @@ impl Body {
             Body::SensorFrame(_) => Kind::SensorFrame,
             Body::ActuatorCommand(_) => Kind::ActuatorCommand,
             Body::Detail(_) => Kind::Detail,
+            Body::Coach(_) => Kind::Coach,
         }
     }
 }
@@ -248,6 +272,10 @@ pub fn encode_shared_state(s: &SharedState, sent_unix_us: u64) -> Vec<u8> {
 
     w.f64(s.agent_time);
     w.u32(s.cycle);
+    let c = &s.coordination;
+    w.u8(c.pass_line.code());
+    w.u8(c.pass_to.unwrap_or(NO_ROBOT));
+    w.u16(c.covering.unwrap_or(NO_TRACK));
     let obstacles = &s.obstacles[..s.obstacles.len().min(MAX_SHARED_OBSTACLES)];
     w.count(obstacles.len());
     for o in obstacles {
@@ -273,7 +301,9 @@ pub fn encode_sensor_frame(f: &SensorFrame, sent_unix_us: u64) -> Vec<u8> {
     w.f32(f.odometry.vy);
     w.f32(f.odometry.omega);
     w.f32_raw(f.battery);
-    w.u8(bit(f.ball_in_gap, SENSOR_FLAG_BALL_IN_GAP));
+    w.u8(bit(f.ball_in_gap, SENSOR_FLAG_BALL_IN_GAP)
+        | bit(f.referee.penalized, SENSOR_FLAG_PENALIZED)
+        | bit(f.fallen, SENSOR_FLAG_FALLEN));
     let r = &f.referee;
     w.u8(phase_code(r.phase));
     w.u8(set_piece_code(r.set_piece));
@@ -359,6 +389,38 @@ pub fn encode_detail(d: &WorldModelDetail, sent_unix_us: u64) -> Vec<u8> {
     w.finish()
 }
 
+/// Encodes the coach's duties; those beyond [`MAX_COVER_ASSIGNMENTS`] are dropped.
+pub fn encode_coach(c: &CoachMessage, sent_unix_us: u64) -> Vec<u8> {
+    let mut w = Writer::new(Kind::Coach, sent_unix_us);
+    let list = &c.assignments[..c.assignments.len().min(MAX_COVER_ASSIGNMENTS)];
+    w.count(list.len());
+    for a in list {
+        w.u8(a.robot);
+        w.u16(a.track);
+        w.point(a.opponent.x, a.opponent.y);
+        w.point(a.cover_at.x, a.cover_at.y);
+    }
+    w.finish()
+}
+
+fn read_coach(r: &mut Reader<'_>) -> Result<CoachMessage, DecodeError> {
+    let count = r.count("assignments", MAX_COVER_ASSIGNMENTS)?;
+    let mut assignments = Vec::with_capacity(count);
+    for _ in 0..count {
+        let robot = r.u8("assignments.robot")?;
+        let track = r.u16("assignments.track")?;
+        let (ox, oy) = r.point("assignments.opponent")?;
+        let (cx, cy) = r.point("assignments.cover_at")?;
+        assignments.push(CoverAssignment {
+            robot,
+            track,
+            opponent: Point2::new(ox, oy),
+            cover_at: Point2::new(cx, cy),
+        });
+    }
+    Ok(CoachMessage { assignments })
+}
+
 /// Encodes any body.
 pub fn encode(body: &Body, sent_unix_us: u64) -> Vec<u8> {
     match body {
@@ -366,6 +428,7 @@ pub fn encode(body: &Body, sent_unix_us: u64) -> Vec<u8> {
         Body::SensorFrame(f) => encode_sensor_frame(f, sent_unix_us),
         Body::ActuatorCommand(c) => encode_actuator_command(c, sent_unix_us),
         Body::Detail(d) => encode_detail(d, sent_unix_us),
+        Body::Coach(c) => encode_coach(c, sent_unix_us),
     }
 }
 
@@ -402,6 +465,7 @@ pub fn decode(bytes: &[u8]) -> Result<Datagram, DecodeError> {
         Kind::SensorFrame => Body::SensorFrame(read_sensor_frame(&mut r)?),
         Kind::ActuatorCommand => Body::ActuatorCommand(read_actuator_command(&mut r)?),
         Kind::Detail => Body::Detail(read_detail(&mut r)?),
+        Kind::Coach => Body::Coach(read_coach(&mut r)?),
     };
     if !r.rest.is_empty() {
         return Err(DecodeError::TrailingBytes { extra: r.rest.len() });
@@ -458,6 +522,13 @@ fn read_shared_state(r: &mut Reader<'_>) -> Result<SharedState, DecodeError> {
 
     let agent_time = r.f64("agent_time")?;
     let cycle = r.u32("cycle")?;
+    let pass_line = PassLine::from_code(r.u8("coordination.pass_line")?)
+        .ok_or(DecodeError::InvalidField("coordination.pass_line"))?;
+    let coordination = Coordination {
+        pass_line,
+        pass_to: Some(r.u8("coordination.pass_to")?).filter(|&id| id != NO_ROBOT),
+        covering: Some(r.u16("coordination.covering")?).filter(|&id| id != NO_TRACK),
+    };
     let count = r.count("obstacles", MAX_SHARED_OBSTACLES)?;
     let mut obstacles = Vec::with_capacity(count);
     for _ in 0..count {
@@ -475,7 +546,7 @@ fn read_shared_state(r: &mut Reader<'_>) -> Result<SharedState, DecodeError> {
             seen: flags & OBSTACLE_FLAG_SEEN != 0,
         });
     }
-    Ok(SharedState { robot, ball, obstacles, agent_time, cycle })
+    Ok(SharedState { robot, ball, obstacles, agent_time, cycle, coordination })
 }
 
 fn read_sensor_frame(r: &mut Reader<'_>) -> Result<SensorFrame, DecodeError> {
@@ -500,6 +571,7 @@ fn read_sensor_frame(r: &mut Reader<'_>) -> Result<SensorFrame, DecodeError> {
         kicker,
         score_cyan: r.u8("referee.score")?,
         score_magenta: r.u8("referee.score")?,
+        penalized: flags & SENSOR_FLAG_PENALIZED != 0,
     };
 
     let lines = r.count("line_points", MAX_LINE_POINTS)?;
@@ -535,6 +607,7 @@ fn read_sensor_frame(r: &mut Reader<'_>) -> Result<SensorFrame, DecodeError> {
         odometry,
         battery,
         ball_in_gap: flags & SENSOR_FLAG_BALL_IN_GAP != 0,
+        fallen: flags & SENSOR_FLAG_FALLEN != 0,
         referee,
         frontal_blobs,
         depth_balls,
@@ -639,7 +712,9 @@ macro_rules! wire_codes {
 wire_codes!(TeamColour, team_code, team_from_code, { Cyan = 0, Magenta = 1 });
 wire_codes!(GoalColour, goal_code, goal_from_code, { Yellow = 0, Blue = 1 });
 wire_codes!(RefereePhase, phase_code, phase_from_code, { Stop = 0, Prepare = 1, Play = 2 });
-wire_codes!(SetPiece, set_piece_code, set_piece_from_code, { KickOff = 0, ThrowIn = 1, DropBall = 2 });
+wire_codes!(SetPiece, set_piece_code, set_piece_from_code, {
+    KickOff = 0, ThrowIn = 1, DropBall = 2, GoalKick = 3, FreeKick = 4, CornerKick = 5, Penalty = 6
+});
 
 /// Kicker codes are the team codes shifted by one, leaving 0 for "none".
 fn kicker_code(t: TeamColour) -> u8 {
@@ -790,6 +865,7 @@ pub(crate) mod tests {
                 .collect(),
             agent_time: 12_345.678_901,
             cycle: 424_242,
+            coordination: Coordination { pass_line: PassLine::Occupied, pass_to: Some(4), covering: Some(1003) },
         }
     }
 
@@ -806,12 +882,14 @@ pub(crate) mod tests {
             odometry: Twist2 { vx: 0.02, vy: -0.01, omega: 0.003 },
             battery: 0.66,
             ball_in_gap: true,
+            fallen: true,
             referee: RefereeSignal {
                 phase: RefereePhase::Prepare,
-                set_piece: SetPiece::ThrowIn,
+                set_piece: SetPiece::CornerKick,
                 kicker: Some(TeamColour::Magenta),
                 score_cyan: 2,
                 score_magenta: 1,
+                penalized: true,
             },
             frontal_blobs: vec![FrontalBlob { u: 320.5, v: 200.0, width: 42.0 }],
             depth_balls: vec![Point3::new(3.0, 0.5, 1.2), Point3::new(2.5, 0.4, 1.0)],
@@ -991,7 +1069,7 @@ pub(crate) mod tests {
             }
         }
         for phase in [RefereePhase::Stop, RefereePhase::Prepare, RefereePhase::Play] {
-            for set_piece in [SetPiece::KickOff, SetPiece::ThrowIn, SetPiece::DropBall] {
+            for set_piece in SetPiece::ALL {
                 for kicker in [None, Some(TeamColour::Cyan), Some(TeamColour::Magenta)] {
                     let f = SensorFrame {
                         referee: RefereeSignal { phase, set_piece, kicker, ..Default::default() },

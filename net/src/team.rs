@@ -54,6 +54,8 @@ pub enum TeamMessage {
     Shared(SharedState),
     /// How it built its world model, to the basestation only.
     Detail(WorldModelDetail),
+    /// The coach's cover duties, from the basestation.
+    Coach(codec::CoachMessage),
 }
 
 /// A team message as received, with its timing.
@@ -133,6 +135,11 @@ impl TeamSocket {
 
     /// Sends raw bytes to one peer, bypassing the codec: for tests and tools
     /// that probe how peers handle bad input.
+    /// Sends the coach's duties to every robot in `peers`.
+    pub fn send_coach(&mut self, coach: &codec::CoachMessage, peers: &[SocketAddr]) -> io::Result<()> {
+        self.send_bytes(&codec::encode_coach(coach, unix_now_us()), peers)
+    }
+
     pub fn send_raw(&mut self, bytes: &[u8], peer: SocketAddr) -> io::Result<()> {
         self.socket.send_to(bytes, peer).map(|_| ())
     }
@@ -194,6 +201,7 @@ impl TeamSocket {
                     let message = match body {
                         Body::SharedState(state) => TeamMessage::Shared(state),
                         Body::Detail(detail) => TeamMessage::Detail(detail),
+                        Body::Coach(coach) => TeamMessage::Coach(coach),
                         Body::SensorFrame(_) | Body::ActuatorCommand(_) => {
                             self.stats.decode_errors += 1;
                             continue;

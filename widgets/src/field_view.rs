@@ -205,6 +205,12 @@ pub fn role_abbreviation(role: Role) -> &'static str {
         Role::Goalie => "G",
         Role::Striker => "S",
         Role::Midfielder => "M",
+        Role::Penalized => "X",
+        Role::Penalty => "PK",
+        Role::StrikerDummy => "D",
+        Role::KickoffKick => "KO",
+        Role::Replacer => "R",
+        Role::Receiver => "Rx",
     }
 }
 

@@ -182,7 +182,7 @@ fn play(
         if let Some(agent) = agent.as_mut().filter(|_| world.frame_due())
             && let Some(frame) = world.sense(HOME_TEAM, keeper)
         {
-            let out = agent.cycle(CycleInput { time: frame.time, sensors: &frame, team_mates: &[] });
+            let out = agent.cycle(CycleInput { time: frame.time, sensors: &frame, team_mates: &[], coach: &[] });
             world.command(HOME_TEAM, keeper, out.command);
             if let (true, Some(c)) = (kicked, agent.world().airborne.goal_crossing) {
                 predictions.push((frame.time, c));

@@ -10,6 +10,7 @@ pub mod heading_sensor;
 pub mod kidnap;
 pub mod lob_scenario;
 pub mod localization_comparison;
+pub mod match_events;
 pub mod opponents;
 pub mod params;
 pub mod perception_figures;

@@ -2,6 +2,9 @@
 //! it is (no perception) and plays plainly: a goalkeeper on its line, the
 //! nearest player chases the ball and shoots, the others hold a shape.
 //! Some shots are lobs (thesis §4.3.3), aimed to dip under the crossbar.
+//! At their own set pieces the replacer passes to the team mate with the
+//! clearest line, which is what a covering opponent (§4.5.4) spoils; a
+//! penalised robot stands still off the field.
 
 use super::ball_flight::lob_speed;
 use super::params::{OpponentParams, SimParams};
@@ -9,7 +12,18 @@ use super::rng::SimRng;
 use super::world::{AWAY_TEAM, SimBall, SimRobot, initial_position};
 use crate::frames::{Field, Point2, Pose2, Twist2, Vec2, wrap_angle};
 use crate::league::LeagueProfile;
-use crate::messages::{ActuatorCommand, RefereePhase, RefereeSignal};
+use crate::messages::{ActuatorCommand, RefereePhase, RefereeSignal, SetPiece};
+use crate::worldstate::RobotId;
+
+/// What the opponents know of the game beyond the referee's call.
+#[derive(Clone, Debug, Default)]
+pub struct Situation {
+    pub signal: RefereeSignal,
+    /// Their robots the referee has taken off.
+    pub penalized: Vec<RobotId>,
+    /// Play has restarted and nobody has touched the ball yet.
+    pub set_piece_on: bool,
+}
 
 pub struct OpponentTeam {
     params: OpponentParams,
@@ -34,11 +48,12 @@ impl OpponentTeam {
         sim: &SimParams,
         robots: &[SimRobot],
         ball: &SimBall,
-        signal: &RefereeSignal,
+        situation: &Situation,
     ) -> Vec<(usize, ActuatorCommand)> {
         if !self.enabled {
             return Vec::new();
         }
+        let signal = &situation.signal;
         // Work in the away team's own field frame, then map back.
         let to_own = |p: Point2<Field>| Point2::<Field>::new(-p.x, -p.y);
         let ball_own = to_own(ball.position);
@@ -46,18 +61,25 @@ impl OpponentTeam {
         let chaser = robots
             .iter()
             .enumerate()
-            .filter(|(_, r)| r.team == AWAY_TEAM && r.id != 1)
+            .filter(|(_, r)| r.team == AWAY_TEAM && r.id != 1 && !situation.penalized.contains(&r.id))
             .min_by(|a, b| {
                 let da = to_own(a.1.pose.position).distance(ball_own);
                 let db = to_own(b.1.pose.position).distance(ball_own);
                 da.total_cmp(&db)
             })
             .map(|(i, _)| i);
+        let our_set_piece = signal.kicker == Some(AWAY_TEAM);
+        let pass_to = (our_set_piece && situation.set_piece_on && signal.set_piece != SetPiece::Penalty)
+            .then(|| open_receiver(robots, chaser, ball_own, &situation.penalized, to_own))
+            .flatten();
         let mut out = Vec::new();
         for (i, r) in robots.iter().enumerate().filter(|(_, r)| r.team == AWAY_TEAM) {
             let pose = r.pose.mirrored();
-            let our_set_piece = signal.kicker == Some(AWAY_TEAM);
             let mut command = ActuatorCommand { robot: r.id, ..Default::default() };
+            if situation.penalized.contains(&r.id) {
+                out.push((i, command));
+                continue;
+            }
             match signal.phase {
                 RefereePhase::Stop => {}
                 RefereePhase::Prepare => {
@@ -74,7 +96,11 @@ impl OpponentTeam {
                         let y = ball_own.y.clamp(-profile.field.goal_width / 2.0, profile.field.goal_width / 2.0);
                         command.velocity = drive(&pose, Point2::new(x, y), 0.0, max_speed);
                     } else if Some(i) == chaser {
-                        command = self.chase(profile, sim, &pose, r, ball.held_by == Some(i), ball_own, max_speed);
+                        let holding = ball.held_by == Some(i);
+                        command = match pass_to {
+                            Some(target) if holding => self.pass(profile, sim, &pose, r, target, max_speed),
+                            _ => self.chase(profile, sim, &pose, r, holding, ball_own, max_speed),
+                        };
                     } else {
                         let home = initial_position(profile, r.id).position;
                         let shifted = Point2::new(home.x + 0.5 * ball_own.x, home.y + 0.3 * ball_own.y);
@@ -129,6 +155,54 @@ impl OpponentTeam {
         }
         command
     }
+}
+
+impl OpponentTeam {
+    /// Turns towards the receiver with the ball and kicks it so it arrives at a catchable speed.
+    fn pass(
+        &self,
+        profile: &LeagueProfile,
+        sim: &SimParams,
+        pose: &Pose2,
+        robot: &SimRobot,
+        target: Point2<Field>,
+        max_speed: f64,
+    ) -> ActuatorCommand {
+        let heading = (target - pose.position).angle();
+        let mut command = ActuatorCommand { robot: robot.id, dribbler: true, ..Default::default() };
+        command.velocity = drive(pose, pose.position, heading, max_speed);
+        if wrap_angle(heading - pose.heading).abs() < 0.1 {
+            let d = pose.position.distance(target);
+            let arrive = self.params.pass_arrival_speed;
+            let speed = (arrive * arrive + 2.0 * profile.ball.rolling_deceleration * d).sqrt();
+            command.kick_speed = speed.min(sim.body.max_kick_speed) as f32;
+        }
+        command
+    }
+}
+
+/// The team mate (own frame) whose line from the ball passes farthest from
+/// any home robot.
+fn open_receiver(
+    robots: &[SimRobot],
+    replacer: Option<usize>,
+    ball_own: Point2<Field>,
+    penalized: &[RobotId],
+    to_own: impl Fn(Point2<Field>) -> Point2<Field>,
+) -> Option<Point2<Field>> {
+    let defenders: Vec<Point2<Field>> =
+        robots.iter().filter(|r| r.team != AWAY_TEAM).map(|r| to_own(r.pose.position)).collect();
+    robots
+        .iter()
+        .enumerate()
+        .filter(|(i, r)| r.team == AWAY_TEAM && r.id != 1 && Some(*i) != replacer && !penalized.contains(&r.id))
+        .map(|(_, r)| {
+            let at = to_own(r.pose.position);
+            let clearance = defenders.iter().map(|d| d.distance_to_segment(ball_own, at)).fold(f64::INFINITY, f64::min);
+            (at, clearance)
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(at, _)| at)
 }
 
 /// A proportional drive towards `target` with final heading, as a robot-frame twist.

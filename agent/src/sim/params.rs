@@ -90,6 +90,12 @@ pub struct RefereeParams {
     pub stuck_time: f64,
     /// Distance inside the line where an out ball is replaced, m.
     pub replace_inset: f64,
+    /// A goal kick is taken this far in front of the goal line, m, and this far from the centre line of the field.
+    pub goal_kick_spot: [f64; 2],
+    /// Robots of both teams that close in on each other faster than this push, m/s: a foul by the faster one.
+    pub foul_speed: f64,
+    /// How long a robot that pushed is taken off the field, s.
+    pub penalty_time: f64,
 }
 
 /// The simple opposing team built into the simulator.
@@ -107,6 +113,8 @@ pub struct OpponentParams {
     pub lob_elevation: f64,
     /// A lob is aimed to cross the goal line with its bottom between these heights, m.
     pub lob_height: [f64; 2],
+    /// At their set pieces the replacer passes so the ball arrives at the receiver at this speed, m/s.
+    pub pass_arrival_speed: f64,
 }
 
 impl SimParams {

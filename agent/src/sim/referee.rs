@@ -1,20 +1,48 @@
-//! The simulator's referee automaton: kick-off, goals, outs and restarts.
+//! The simulator's referee automaton: kick-off, goals, outs, fouls and
+//! restarts, and the penalties that take a robot off the field.
 //!
-//! Stop → Prepare (take positions, ball placed) → Play; a goal or an out
-//! ball goes back to Stop. A ball nobody touches for too long is dropped.
+//! Stop → Prepare (take positions, ball placed) → Play; a goal, an out
+//! ball or a foul goes back to Stop. Out over a side line is a throw-in;
+//! over a goal line a goal kick or a corner, by who touched it last. A
+//! push is a free kick for the other team, a penalty kick inside the
+//! pusher's own penalty area, and the pusher leaves the field for a while.
+//! A ball nobody touches for too long is dropped.
 
 use super::params::RefereeParams;
 use super::world::{AWAY_TEAM, HOME_TEAM, SimBall};
 use crate::frames::{Field, Point2, Vec2};
 use crate::league::LeagueProfile;
 use crate::messages::{RefereePhase, RefereeSignal, SetPiece};
-use crate::worldstate::TeamColour;
+use crate::worldstate::{RobotId, TeamColour};
 
 /// What the ball did this step that the referee must judge.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum BallEvent {
     Goal { scorer: TeamColour },
     Out { at: Point2<Field> },
+}
+
+/// A robot that pushed an opponent, and where.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Foul {
+    pub team: TeamColour,
+    pub robot: RobotId,
+    pub at: Point2<Field>,
+}
+
+/// A robot off the field until `until`, s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Penalty {
+    pub team: TeamColour,
+    pub robot: RobotId,
+    pub until: f64,
+}
+
+/// Robots whose penalty began or ended this step.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PenaltyChanges {
+    pub started: Vec<(TeamColour, RobotId)>,
+    pub ended: Vec<(TeamColour, RobotId)>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,6 +64,16 @@ pub struct Referee {
     state: State,
     score_cyan: u8,
     score_magenta: u8,
+    penalties: Vec<Penalty>,
+}
+
+fn other(team: TeamColour) -> TeamColour {
+    if team == HOME_TEAM { AWAY_TEAM } else { HOME_TEAM }
+}
+
+/// The x sign of the goal `team` defends: the home team's is at −x.
+fn own_goal_side(team: TeamColour) -> f64 {
+    if team == HOME_TEAM { -1.0 } else { 1.0 }
 }
 
 impl Referee {
@@ -47,9 +85,11 @@ impl Referee {
             params,
             score_cyan: 0,
             score_magenta: 0,
+            penalties: Vec::new(),
         }
     }
 
+    /// The call every robot hears; whether it is penalised itself is added per robot.
     pub fn signal(&self) -> RefereeSignal {
         let (phase, restart) = match self.state {
             State::Stop { next, .. } => (RefereePhase::Stop, next),
@@ -62,6 +102,23 @@ impl Referee {
             kicker: restart.kicker,
             score_cyan: self.score_cyan,
             score_magenta: self.score_magenta,
+            penalized: false,
+        }
+    }
+
+    pub fn is_penalized(&self, team: TeamColour, robot: RobotId) -> bool {
+        self.penalties.iter().any(|p| p.team == team && p.robot == robot)
+    }
+
+    pub fn penalties(&self) -> &[Penalty] {
+        &self.penalties
+    }
+
+    /// When the current set piece's play started, if play is on.
+    pub fn play_since(&self) -> Option<f64> {
+        match self.state {
+            State::Play { since, .. } => Some(since),
+            _ => None,
         }
     }
 
@@ -70,10 +127,19 @@ impl Referee {
         &mut self,
         now: f64,
         event: Option<BallEvent>,
+        fouls: &[Foul],
         last_touch_time: f64,
         profile: &LeagueProfile,
         ball: &mut SimBall,
-    ) {
+    ) -> PenaltyChanges {
+        let mut changes = PenaltyChanges::default();
+        self.penalties.retain(|p| {
+            let over = now >= p.until;
+            if over {
+                changes.ended.push((p.team, p.robot));
+            }
+            !over
+        });
         match self.state {
             State::Stop { until, next } => {
                 if now >= until {
@@ -90,7 +156,17 @@ impl Referee {
                 }
             }
             State::Play { since, .. } => {
-                if let Some(event) = event {
+                if let Some(foul) = fouls.iter().find(|f| !self.is_penalized(f.team, f.robot)) {
+                    let next = self.judge_foul(*foul, profile);
+                    self.penalties.push(Penalty {
+                        team: foul.team,
+                        robot: foul.robot,
+                        until: now + self.params.penalty_time,
+                    });
+                    changes.started.push((foul.team, foul.robot));
+                    ball.velocity = Vec2::zero();
+                    self.state = State::Stop { until: now + self.params.stop_time, next };
+                } else if let Some(event) = event {
                     let next = self.judge(event, profile, ball.last_touch);
                     ball.velocity = Vec2::zero();
                     self.state = State::Stop { until: now + self.params.stop_time, next };
@@ -101,6 +177,28 @@ impl Referee {
                 }
             }
         }
+        changes
+    }
+
+    fn inside(&self, profile: &LeagueProfile, at: Point2<Field>) -> Point2<Field> {
+        let inset = self.params.replace_inset;
+        let hl = profile.half_length() - inset;
+        let hw = profile.half_width() - inset;
+        Point2::new(at.x.clamp(-hl, hl), at.y.clamp(-hw, hw))
+    }
+
+    fn judge_foul(&self, foul: Foul, profile: &LeagueProfile) -> Restart {
+        let side = own_goal_side(foul.team);
+        let f = &profile.field;
+        let in_own_penalty_area = foul.at.x * side > profile.half_length() - f.penalty_area_depth
+            && foul.at.y.abs() < f.penalty_area_width / 2.0;
+        let kicker = Some(other(foul.team));
+        if in_own_penalty_area {
+            let mark = Point2::new(side * (profile.half_length() - f.penalty_mark_distance), 0.0);
+            Restart { set_piece: SetPiece::Penalty, kicker, ball_at: mark }
+        } else {
+            Restart { set_piece: SetPiece::FreeKick, kicker, ball_at: self.inside(profile, foul.at) }
+        }
     }
 
     fn judge(&mut self, event: BallEvent, profile: &LeagueProfile, last_touch: Option<TeamColour>) -> Restart {
@@ -110,23 +208,33 @@ impl Referee {
                     TeamColour::Cyan => self.score_cyan = self.score_cyan.saturating_add(1),
                     TeamColour::Magenta => self.score_magenta = self.score_magenta.saturating_add(1),
                 }
-                let conceded = if scorer == HOME_TEAM { AWAY_TEAM } else { HOME_TEAM };
-                Restart { set_piece: SetPiece::KickOff, kicker: Some(conceded), ball_at: Point2::origin() }
+                Restart { set_piece: SetPiece::KickOff, kicker: Some(other(scorer)), ball_at: Point2::origin() }
             }
             BallEvent::Out { at } => {
-                let kicker = match last_touch {
-                    Some(TeamColour::Cyan) => Some(TeamColour::Magenta),
-                    Some(TeamColour::Magenta) => Some(TeamColour::Cyan),
-                    None => None,
+                let Some(touched) = last_touch else {
+                    return Restart { set_piece: SetPiece::DropBall, kicker: None, ball_at: self.inside(profile, at) };
                 };
-                let inset = self.params.replace_inset;
-                let hl = profile.half_length() - inset;
-                let hw = profile.half_width() - inset;
-                let ball_at = Point2::new(at.x.clamp(-hl, hl), at.y.clamp(-hw, hw));
-                Restart {
-                    set_piece: if kicker.is_some() { SetPiece::ThrowIn } else { SetPiece::DropBall },
-                    kicker,
-                    ball_at,
+                if at.x.abs() <= profile.half_length() {
+                    return Restart {
+                        set_piece: SetPiece::ThrowIn,
+                        kicker: Some(other(touched)),
+                        ball_at: self.inside(profile, at),
+                    };
+                }
+                // Over a goal line: the team defending that goal.
+                let defender = if at.x < 0.0 { HOME_TEAM } else { AWAY_TEAM };
+                let (sx, sy) = (at.x.signum(), if at.y < 0.0 { -1.0 } else { 1.0 });
+                if touched == defender {
+                    let corner = Point2::new(sx * profile.half_length(), sy * profile.half_width());
+                    Restart {
+                        set_piece: SetPiece::CornerKick,
+                        kicker: Some(other(defender)),
+                        ball_at: self.inside(profile, corner),
+                    }
+                } else {
+                    let [depth, off] = self.params.goal_kick_spot;
+                    let spot = Point2::new(sx * (profile.half_length() - depth), sy * off);
+                    Restart { set_piece: SetPiece::GoalKick, kicker: Some(defender), ball_at: spot }
                 }
             }
         }
@@ -139,14 +247,22 @@ mod tests {
     use crate::league::tests::msl;
 
     fn params() -> RefereeParams {
-        RefereeParams { prepare_time: 1.0, stop_time: 0.5, stuck_time: 5.0, replace_inset: 0.5 }
+        RefereeParams {
+            prepare_time: 1.0,
+            stop_time: 0.5,
+            stuck_time: 5.0,
+            replace_inset: 0.5,
+            goal_kick_spot: [1.0, 1.5],
+            foul_speed: 1.8,
+            penalty_time: 20.0,
+        }
     }
 
     fn run(referee: &mut Referee, from: f64, to: f64, ball: &mut SimBall) {
         let mut t = from;
         while t < to {
             t += 0.01;
-            referee.update(t, None, t, &msl(), ball);
+            referee.update(t, None, &[], t, &msl(), ball);
         }
     }
 
@@ -165,7 +281,7 @@ mod tests {
         let mut r = Referee::new(params());
         let mut ball = SimBall::default();
         run(&mut r, 0.0, 1.05, &mut ball);
-        r.update(1.1, Some(BallEvent::Goal { scorer: HOME_TEAM }), 1.1, &msl(), &mut ball);
+        r.update(1.1, Some(BallEvent::Goal { scorer: HOME_TEAM }), &[], 1.1, &msl(), &mut ball);
         let s = r.signal();
         assert_eq!((s.phase, s.score_cyan, s.score_magenta), (RefereePhase::Stop, 1, 0));
         assert_eq!((s.set_piece, s.kicker), (SetPiece::KickOff, Some(AWAY_TEAM)));
@@ -179,7 +295,7 @@ mod tests {
         let mut r = Referee::new(params());
         let mut ball = SimBall { last_touch: Some(AWAY_TEAM), ..Default::default() };
         run(&mut r, 0.0, 1.05, &mut ball);
-        r.update(1.1, Some(BallEvent::Out { at: Point2::new(3.0, 6.3) }), 1.1, &msl(), &mut ball);
+        r.update(1.1, Some(BallEvent::Out { at: Point2::new(3.0, 6.3) }), &[], 1.1, &msl(), &mut ball);
         run(&mut r, 1.1, 1.7, &mut ball);
         let s = r.signal();
         assert_eq!((s.set_piece, s.kicker), (SetPiece::ThrowIn, Some(HOME_TEAM)));
@@ -194,8 +310,48 @@ mod tests {
         let mut t = 1.05;
         while t < 7.0 {
             t += 0.01;
-            r.update(t, None, 1.0, &msl(), &mut ball);
+            r.update(t, None, &[], 1.0, &msl(), &mut ball);
         }
         assert_eq!(r.signal().set_piece, SetPiece::DropBall);
+    }
+
+    fn restart_after(event: Option<BallEvent>, fouls: &[Foul], last_touch: Option<TeamColour>) -> (Referee, SimBall) {
+        let mut r = Referee::new(params());
+        let mut ball = SimBall { last_touch, ..Default::default() };
+        run(&mut r, 0.0, 1.05, &mut ball);
+        r.update(1.1, event, fouls, 1.1, &msl(), &mut ball);
+        run(&mut r, 1.1, 1.7, &mut ball);
+        assert_eq!(r.signal().phase, RefereePhase::Prepare);
+        (r, ball)
+    }
+
+    #[test]
+    fn over_the_goal_line_a_goal_kick_or_a_corner() {
+        // The attackers (home) kicked it over the away goal line, beside the goal.
+        let (r, ball) = restart_after(Some(BallEvent::Out { at: Point2::new(9.2, -3.0) }), &[], Some(HOME_TEAM));
+        assert_eq!((r.signal().set_piece, r.signal().kicker), (SetPiece::GoalKick, Some(AWAY_TEAM)));
+        assert_eq!(ball.position, Point2::new(8.0, -1.5));
+        // The defenders (away) put it out themselves: a corner for home.
+        let (r, ball) = restart_after(Some(BallEvent::Out { at: Point2::new(9.2, 3.0) }), &[], Some(AWAY_TEAM));
+        assert_eq!((r.signal().set_piece, r.signal().kicker), (SetPiece::CornerKick, Some(HOME_TEAM)));
+        assert_eq!(ball.position, Point2::new(8.5, 5.5));
+    }
+
+    #[test]
+    fn a_push_is_a_free_kick_or_a_penalty_and_the_pusher_sits_out() {
+        let push = Foul { team: AWAY_TEAM, robot: 3, at: Point2::new(-2.0, 1.0) };
+        let (mut r, mut ball) = restart_after(None, &[push], None);
+        assert_eq!((r.signal().set_piece, r.signal().kicker), (SetPiece::FreeKick, Some(HOME_TEAM)));
+        assert_eq!(ball.position, Point2::new(-2.0, 1.0));
+        assert!(r.is_penalized(AWAY_TEAM, 3) && !r.is_penalized(HOME_TEAM, 3));
+        // The penalty ends after its time.
+        let changes = r.update(1.1 + 20.0, None, &[], 1.1, &msl(), &mut ball);
+        assert_eq!(changes.ended, vec![(AWAY_TEAM, 3)]);
+        assert!(!r.is_penalized(AWAY_TEAM, 3));
+        // A home robot pushing inside its own penalty area gives away a penalty kick.
+        let push = Foul { team: HOME_TEAM, robot: 2, at: Point2::new(-7.5, 1.0) };
+        let (r, ball) = restart_after(None, &[push], None);
+        assert_eq!((r.signal().set_piece, r.signal().kicker), (SetPiece::Penalty, Some(AWAY_TEAM)));
+        assert_eq!(ball.position, Point2::new(-6.0, 0.0));
     }
 }

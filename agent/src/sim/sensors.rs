@@ -7,7 +7,7 @@
 use super::geometry::{ray_enters_circle, ray_feature_hits};
 use super::world::Simulator;
 use crate::frames::{Point2, Robot, Vec2};
-use crate::messages::SensorFrame;
+use crate::messages::{RefereeSignal, SensorFrame};
 
 /// The barrier sees a ball this close beyond touching, m.
 const GAP_TOLERANCE: f64 = 0.02;
@@ -19,7 +19,8 @@ pub fn sense(sim: &mut Simulator, i: usize) -> SensorFrame {
     let robot_radius = sim.profile.robot.radius;
     let ball_radius = sim.profile.ball.radius;
     let time = sim.time();
-    let referee = sim.referee_signal();
+    let me = &sim.robots()[i];
+    let referee = RefereeSignal { penalized: sim.referee().is_penalized(me.team, me.id), ..sim.referee_signal() };
     let others: Vec<Point2<crate::frames::Field>> =
         sim.robots().iter().enumerate().filter(|(j, _)| *j != i).map(|(_, r)| r.pose.position).collect();
     let ball = sim.ball().clone();
@@ -118,6 +119,7 @@ pub fn sense(sim: &mut Simulator, i: usize) -> SensorFrame {
         odometry,
         battery: me.battery as f32,
         ball_in_gap: in_gap,
+        fallen: false,
         referee,
         frontal_blobs,
         depth_balls,

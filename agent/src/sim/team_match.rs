@@ -3,10 +3,12 @@
 //! Shared states reach team mates one frame later, as over a real network.
 
 use super::localization_comparison::{LocalizationComparison, LocalizationFigures};
+use super::match_events::{MatchEvents, MatchFigures};
 use super::params::SimParams;
 use super::perception_figures::{PerceptionFigures, PerceptionLog};
 use super::world::{HOME_TEAM, Simulator};
 use crate::agent::{Agent, CycleInput, RobotConfig};
+use crate::coach::{CoachParams, CoverAssignment, assign_covers};
 use crate::frames::wrap_angle;
 use crate::league::LeagueProfile;
 use crate::localization::LocalizationMethod;
@@ -49,6 +51,11 @@ pub struct TeamMatch {
     pub localization: LocalizationComparison,
     /// Ball and obstacle perception against truth.
     pub perception: PerceptionLog,
+    /// Passes, shots, collisions and goals.
+    pub events: MatchEvents,
+    /// The coach, as the station would run it.
+    coach_params: CoachParams,
+    coach: Vec<CoverAssignment>,
 }
 
 impl TeamMatch {
@@ -63,9 +70,19 @@ impl TeamMatch {
             forced_role: None,
         };
         let localization = LocalizationComparison::new(profile.clone(), &agent_params, config.goal);
-        let agents =
+        let agents: Vec<Agent> =
             (1..=profile.team_size).map(|id| Agent::new(id, profile.clone(), agent_params.clone(), config)).collect();
-        TeamMatch { sim, agents, inbox: Vec::new(), accuracy: AccuracyLog::default(), localization, perception }
+        TeamMatch {
+            sim,
+            agents,
+            inbox: Vec::new(),
+            accuracy: AccuracyLog::default(),
+            localization,
+            perception,
+            events: MatchEvents::new(),
+            coach_params: agent_params.coach.clone(),
+            coach: Vec::new(),
+        }
     }
 
     pub fn agents(&self) -> &[Agent] {
@@ -75,6 +92,7 @@ impl TeamMatch {
     /// One physics step, and an agent cycle for every home robot when a frame is due.
     pub fn step(&mut self, timer: &mut impl CycleTimer) {
         self.sim.step();
+        self.events.observe(&self.sim);
         if !self.sim.frame_due() {
             return;
         }
@@ -83,9 +101,9 @@ impl TeamMatch {
         let truth = self.sim.truth();
         for agent in &mut self.agents {
             let Some(frame) = self.sim.sense(HOME_TEAM, agent.id()) else { continue };
-            let mates = &self.inbox;
-            let out =
-                timer.time_cycle(|| agent.cycle(CycleInput { time: frame.time, sensors: &frame, team_mates: mates }));
+            let (mates, coach) = (&self.inbox, &self.coach);
+            let out = timer
+                .time_cycle(|| agent.cycle(CycleInput { time: frame.time, sensors: &frame, team_mates: mates, coach }));
             self.sim.command(HOME_TEAM, agent.id(), out.command);
             if let Some(true_me) = truth.robot(HOME_TEAM, agent.id()) {
                 let me = agent.world().me.pose;
@@ -99,9 +117,18 @@ impl TeamMatch {
             }
         }
         let now = self.sim.time();
+        let shared_now = !outgoing.is_empty();
         for share in outgoing {
             record_team_mate(&mut self.inbox, share, now);
         }
+        if shared_now {
+            self.coach = coach_duties(&self.coach_params, &self.inbox);
+        }
+    }
+
+    /// Set-piece passes, shots, collisions and goals so far.
+    pub fn match_figures(&self) -> MatchFigures {
+        self.events.figures()
     }
 
     /// Localization accuracy so far: the agents' and each method's.
@@ -120,6 +147,18 @@ impl TeamMatch {
         all.sort_by_key(|s| s.robot.id);
         all
     }
+}
+
+/// The coach's cover duties on the team's latest shared states, with the
+/// freshest ball any robot sees.
+pub fn coach_duties(params: &CoachParams, team: &[TeamMate]) -> Vec<CoverAssignment> {
+    let shared: Vec<SharedState> = team.iter().map(|m| m.shared.clone()).collect();
+    let ball = shared
+        .iter()
+        .filter(|s| s.ball.visible)
+        .max_by(|a, b| a.agent_time.total_cmp(&b.agent_time))
+        .map(|s| s.ball.position);
+    ball.map_or_else(Vec::new, |ball| assign_covers(params, ball, &shared))
 }
 
 pub use super::statistics::median;
@@ -165,9 +204,11 @@ mod tests {
 
     #[test]
     fn the_localization_heading_goes_back_to_the_imu() {
-        let m = run(5, 15.0);
+        let m = run(5, 40.0);
         let truth = m.sim.truth();
-        for r in m.sim.robots().iter().filter(|r| r.team == HOME_TEAM) {
+        // A penalised robot is off the field, and may still be searching for its pose.
+        for r in m.sim.robots().iter().filter(|r| r.team == HOME_TEAM && !m.sim.referee().is_penalized(HOME_TEAM, r.id))
+        {
             let fed_back = r.command.localization_heading.expect("localization and heading sensor agree");
             let true_heading = truth.robot(HOME_TEAM, r.id).unwrap().pose.heading;
             assert!(wrap_angle(fed_back - true_heading).abs() < 0.05, "robot {}", r.id);

@@ -8,7 +8,7 @@ use super::goalkeeper_sensors::GoalkeeperSensors;
 use super::heading_sensor::{HeadingReading, ImuState, MagneticField};
 use super::opponents::OpponentTeam;
 use super::params::SimParams;
-use super::referee::{BallEvent, Referee};
+use super::referee::{BallEvent, Foul, PenaltyChanges, Referee};
 use super::rng::SimRng;
 use super::sensors;
 use super::truth::{GroundTruth, TruthRobot};
@@ -64,9 +64,22 @@ pub struct SimBall {
     /// Index of the robot holding it in its grabber.
     pub held_by: Option<usize>,
     pub last_touch: Option<TeamColour>,
+    /// Index of the robot that touched it last.
+    pub last_touch_robot: Option<usize>,
     pub last_touch_time: f64,
     /// Height and vertical speed: zero while it rolls.
     pub vertical: Vertical,
+}
+
+/// A kick as it left the grabber, for the match figures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KickEvent {
+    pub team: TeamColour,
+    pub robot: RobotId,
+    pub time: f64,
+    pub position: Point2<Field>,
+    pub velocity: Vec2<Field>,
+    pub vertical_speed: f64,
 }
 
 /// The whole simulated match.
@@ -84,6 +97,12 @@ pub struct Simulator {
     /// Robot pairs touching in the last step, to count new contacts only.
     contacts: Vec<bool>,
     collisions: u64,
+    /// New contacts that involved a home robot.
+    home_collisions: u64,
+    /// Pushes found this step, for the referee.
+    fouls: Vec<Foul>,
+    kicks: u64,
+    last_kick: Option<KickEvent>,
     magnetic: MagneticField,
 }
 
@@ -132,6 +151,10 @@ impl Simulator {
             goalkeeper,
             contacts: vec![false; pairs],
             collisions: 0,
+            home_collisions: 0,
+            fouls: Vec::new(),
+            kicks: 0,
+            last_kick: None,
             magnetic,
         }
     }
@@ -156,6 +179,17 @@ impl Simulator {
     /// New robot-robot contacts so far.
     pub fn collisions(&self) -> u64 {
         self.collisions
+    }
+    /// Contacts a home robot was in.
+    pub fn home_collisions(&self) -> u64 {
+        self.home_collisions
+    }
+    /// Kicks so far and the latest one.
+    pub fn kicks(&self) -> (u64, Option<KickEvent>) {
+        (self.kicks, self.last_kick)
+    }
+    pub fn referee(&self) -> &Referee {
+        &self.referee
     }
 
     pub fn robot_index(&self, team: TeamColour, id: RobotId) -> Option<usize> {
@@ -261,7 +295,12 @@ impl Simulator {
     pub fn step(&mut self) {
         let dt = self.params.physics_dt;
         let signal = self.referee.signal();
-        let away_commands = self.opponents.commands(&self.profile, &self.params, &self.robots, &self.ball, &signal);
+        let situation = super::opponents::Situation {
+            signal,
+            penalized: self.referee.penalties().iter().filter(|p| p.team == AWAY_TEAM).map(|p| p.robot).collect(),
+            set_piece_on: self.referee.play_since().is_some_and(|since| self.ball.last_touch_time <= since),
+        };
+        let away_commands = self.opponents.commands(&self.profile, &self.params, &self.robots, &self.ball, &situation);
         for (i, cmd) in away_commands {
             self.robots[i].command = cmd;
             self.robots[i].last_command_at = self.time;
@@ -275,9 +314,29 @@ impl Simulator {
         self.steps += 1;
         let event = self.ball_event();
         let ball_touched = self.ball.last_touch_time;
-        self.referee.update(self.time, event, ball_touched, &self.profile, &mut self.ball);
+        let fouls = std::mem::take(&mut self.fouls);
+        let changes = self.referee.update(self.time, event, &fouls, ball_touched, &self.profile, &mut self.ball);
+        self.apply_penalties(&changes);
         if self.referee.signal().phase != crate::messages::RefereePhase::Play {
             self.ball.held_by = None;
+        }
+    }
+
+    /// A penalised robot is carried off to its side of the touch line, and
+    /// back onto the field at the line when its time is over.
+    fn apply_penalties(&mut self, changes: &PenaltyChanges) {
+        let (hw, border, radius) = (self.profile.half_width(), self.profile.field.border, self.profile.robot.radius);
+        let spot = |team: TeamColour, id: RobotId, off_field: bool| {
+            let side = if team == HOME_TEAM { -1.0 } else { 1.0 };
+            let x = side * (1.0 + 2.5 * radius * f64::from(id));
+            let y = if off_field { -(hw + border - radius - 0.05) } else { -(hw - radius - 0.1) };
+            Pose2 { position: Point2::new(x, y), heading: std::f64::consts::FRAC_PI_2 }
+        };
+        for &(team, id) in &changes.started {
+            self.teleport(team, id, spot(team, id, true));
+        }
+        for &(team, id) in &changes.ended {
+            self.teleport(team, id, spot(team, id, false));
         }
     }
 
@@ -330,6 +389,20 @@ impl Simulator {
                 let key = i * n + j;
                 if touching && !self.contacts[key] {
                     self.collisions += 1;
+                    let (a, b) = (&self.robots[i], &self.robots[j]);
+                    if a.team == HOME_TEAM || b.team == HOME_TEAM {
+                        self.home_collisions += 1;
+                    }
+                    if a.team != b.team && dist > 1e-9 {
+                        let normal = d * (1.0 / dist);
+                        // Each robot's speed towards the other: the faster one pushed.
+                        let (a_in, b_in) = (a.velocity.dot(normal), -b.velocity.dot(normal));
+                        if a_in + b_in > self.params.referee.foul_speed {
+                            let pusher = if a_in >= b_in { a } else { b };
+                            let at = a.pose.position + d * 0.5;
+                            self.fouls.push(Foul { team: pusher.team, robot: pusher.id, at });
+                        }
+                    }
                 }
                 self.contacts[key] = touching;
                 if !touching || dist <= 1e-9 {
@@ -371,7 +444,17 @@ impl Simulator {
                     self.ball.vertical = Vertical { height: 0.0, speed: speed * elevation.sin() };
                     self.ball.position += front * KICK_CLEARANCE;
                     self.ball.held_by = None;
+                    self.ball.last_touch_robot = Some(h);
                     self.robots[h].command.kick_speed = 0.0;
+                    self.kicks += 1;
+                    self.last_kick = Some(KickEvent {
+                        team: self.robots[h].team,
+                        robot: self.robots[h].id,
+                        time: self.time,
+                        position: self.ball.position,
+                        velocity: self.ball.velocity,
+                        vertical_speed: self.ball.vertical.speed,
+                    });
                 }
                 return;
             }
@@ -411,6 +494,7 @@ impl Simulator {
             let relative = self.ball.velocity - r.velocity;
             let in_mouth = wrap_angle(normal.angle() - r.pose.heading).abs() <= self.params.body.grabber_half_angle;
             self.ball.last_touch = Some(r.team);
+            self.ball.last_touch_robot = Some(i);
             self.ball.last_touch_time = self.time;
             if in_mouth
                 && height <= self.params.ball_flight.capture_max_height

@@ -73,6 +73,7 @@ mod tests {
             kicker: Some(TeamColour::Cyan),
             score_cyan: 1,
             score_magenta: 0,
+            penalized: false,
         };
         assert_eq!(referee_text(&s), "Cyan 1 : 0 Magenta · Play · KickOff (Cyan)");
     }

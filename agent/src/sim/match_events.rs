@@ -1,0 +1,146 @@
+//! The match's events as the referee's assistant would count them, from the
+//! simulator's truth: set-piece passes and whether they reached a team mate
+//! (§6.1.1), shots and whether they came in at a useful height (Table 6.1:
+//! under the crossbar), collisions, and goals conceded from lobs (§4.3.3).
+
+use super::world::{AWAY_TEAM, HOME_TEAM, KickEvent, Simulator};
+use crate::messages::{RefereePhase, SetPiece};
+use serde::Serialize;
+
+/// A pass not reached by anyone in this long has failed, s.
+const PASS_TIMEOUT: f64 = 6.0;
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct MatchFigures {
+    /// Our first kicks at our own restarts (kick-off, throw-in, goal, free and corner kicks).
+    pub setpiece_passes: u64,
+    /// Of those, the ones a team mate touched next.
+    pub setpiece_passes_completed: u64,
+    /// Our kicks aimed at the goal mouth that reached the goal line.
+    pub shots: u64,
+    /// Of those, the ones under the crossbar.
+    pub shots_on_height: u64,
+    /// Our shots that someone touched, or play stopped, before the goal line.
+    pub shots_blocked: u64,
+    /// New contacts between one of our robots and any other robot.
+    pub collisions: u64,
+    pub goals_scored: u64,
+    pub goals_conceded: u64,
+    /// Goals conceded whose last kick was an opponent's lob.
+    pub goals_conceded_from_lobs: u64,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct PendingPass {
+    kicker: usize,
+    time: f64,
+}
+
+#[derive(Default)]
+pub struct MatchEvents {
+    figures: MatchFigures,
+    kicks_seen: u64,
+    last_phase: RefereePhase,
+    /// Our restart is on and its first kick is still to come.
+    restart_open: bool,
+    pass: Option<PendingPass>,
+    shot: Option<KickEvent>,
+    last_away_kick_was_lob: bool,
+    score: (u8, u8),
+}
+
+impl MatchEvents {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub fn figures(&self) -> MatchFigures {
+        self.figures.clone()
+    }
+
+    /// Looks at the world after one physics step.
+    pub fn observe(&mut self, sim: &Simulator) {
+        let signal = sim.referee_signal();
+        let ball = sim.ball();
+        let profile = &sim.profile;
+        let now = sim.time();
+        // A shot is judged where it meets the goal line, before the referee's call matters.
+        if let Some(shot) = self.shot {
+            let touched_since = ball.last_touch_time > shot.time + 1e-9;
+            if ball.position.x >= profile.half_length() {
+                let under_bar = ball.vertical.height + 2.0 * profile.ball.radius <= profile.field.goal_height;
+                self.figures.shots += 1;
+                self.figures.shots_on_height += u64::from(under_bar);
+                self.shot = None;
+            } else if touched_since || signal.phase != RefereePhase::Play {
+                self.figures.shots_blocked += 1;
+                self.shot = None;
+            }
+        }
+        if let Some(pass) = self.pass {
+            let next_touch = ball.last_touch_robot.filter(|&i| i != pass.kicker && ball.last_touch_time > pass.time);
+            if let Some(i) = next_touch {
+                self.figures.setpiece_passes_completed += u64::from(sim.robots()[i].team == HOME_TEAM);
+                self.pass = None;
+            } else if signal.phase != RefereePhase::Play || now - pass.time > PASS_TIMEOUT {
+                self.pass = None;
+            }
+        }
+        let restart_begins = signal.phase == RefereePhase::Play && self.last_phase != RefereePhase::Play;
+        if restart_begins {
+            self.restart_open =
+                signal.kicker == Some(HOME_TEAM) && !matches!(signal.set_piece, SetPiece::Penalty | SetPiece::DropBall);
+        }
+        if signal.phase != RefereePhase::Play {
+            self.restart_open = false;
+        }
+        if self.restart_open && ball.last_touch.is_some_and(|t| t == AWAY_TEAM) {
+            self.restart_open = false;
+        }
+        self.last_phase = signal.phase;
+
+        let (count, last) = sim.kicks();
+        if count != self.kicks_seen {
+            self.kicks_seen = count;
+            if let Some(kick) = last {
+                self.classify(sim, kick);
+            }
+        }
+
+        let score = (signal.score_cyan, signal.score_magenta);
+        if score != self.score {
+            let scored = score.0.saturating_sub(self.score.0) as u64;
+            let conceded = score.1.saturating_sub(self.score.1) as u64;
+            self.figures.goals_scored += scored;
+            self.figures.goals_conceded += conceded;
+            if conceded > 0 && self.last_away_kick_was_lob {
+                self.figures.goals_conceded_from_lobs += conceded;
+            }
+            self.score = score;
+        }
+        self.figures.collisions = sim.home_collisions();
+    }
+
+    fn classify(&mut self, sim: &Simulator, kick: KickEvent) {
+        if kick.team == AWAY_TEAM {
+            self.last_away_kick_was_lob = kick.vertical_speed > 0.0;
+            return;
+        }
+        if self.restart_open {
+            self.restart_open = false;
+            let kicker = sim.robot_index(HOME_TEAM, kick.robot).unwrap_or(usize::MAX);
+            self.figures.setpiece_passes += 1;
+            self.pass = Some(PendingPass { kicker, time: kick.time });
+            return;
+        }
+        let profile = &sim.profile;
+        let hl = profile.half_length();
+        if kick.velocity.x <= 0.0 {
+            return;
+        }
+        let y_at_line = kick.position.y + kick.velocity.y * (hl - kick.position.x) / kick.velocity.x;
+        if y_at_line.abs() <= profile.field.goal_width / 2.0 + profile.ball.radius {
+            self.shot = Some(kick);
+        }
+    }
+}
