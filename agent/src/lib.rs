@@ -9,6 +9,7 @@
 
 pub mod actuation;
 pub mod agent;
+pub mod actions;
 pub mod airborne_ball;
 pub mod ball_filter;
 pub mod ball_trajectory;
@@ -45,4 +46,5 @@ pub mod teammate_identification;
 pub mod tribots_localization;
 pub mod velocity_regression;
 pub mod vision_noise;
+pub mod walk_primitives;
 pub mod worldstate;
