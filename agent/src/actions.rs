@@ -229,7 +229,10 @@ impl ActionParams {
             (self.rotate_threshold <= FRAC_PI_2, "rotate_threshold must be at most π/2"),
             (self.min_speed <= 1.0, "min_speed must be at most 1"),
             // A robot that reaches a checkpoint must find itself lined up.
-            (cp == 0.0 || self.arrival_tolerance < cp * self.corridor_angle.tan(), "checkpoint too near for the corridor"),
+            (
+                cp == 0.0 || self.arrival_tolerance < cp * self.corridor_angle.tan(),
+                "checkpoint too near for the corridor",
+            ),
             (
                 self.arrival_tolerance < self.ball_approach_distance * self.corridor_angle.tan(),
                 "ball_approach_distance too near for the corridor",
@@ -260,9 +263,8 @@ impl ActionsConfig {
         c.omni.validate(&format!("{source_name} [omni]"))?;
         c.humanoid.validate(&format!("{source_name} [humanoid]"))?;
         let o = &c.omni_drive;
-        if !(o.max_speed > 0.0 && o.max_omega > 0.0 && o.curve_radius > 0.0)
-            || !(o.max_speed.is_finite() && o.max_omega.is_finite() && o.curve_radius.is_finite())
-        {
+        let limits = [o.max_speed, o.max_omega, o.curve_radius];
+        if !limits.iter().all(|v| *v > 0.0 && v.is_finite()) {
             return Err(invalid(source_name, "omni_drive limits must be positive"));
         }
         Ok(c)
@@ -558,7 +560,13 @@ mod tests {
 
     #[test]
     fn move_to_point_arrives_with_the_heading() {
-        let starts = [Pose2::new(0.0, 0.0, 0.0), Pose2::new(2.0, 2.0, PI), Pose2::new(1.5, -0.5, -2.0)];
+        // The last start is on the target: only the final rotation is left.
+        let starts = [
+            Pose2::new(0.0, 0.0, 0.0),
+            Pose2::new(2.0, 2.0, PI),
+            Pose2::new(1.5, -0.5, -2.0),
+            Pose2::new(1.5, 1.0, 0.3),
+        ];
         let target = Point2::new(1.5, 1.0);
         let (w, hp) = humanoid();
         let (o, op) = omni();
@@ -576,11 +584,13 @@ mod tests {
         // final rotation is small.
         let (w, p) = humanoid();
         let target = Point2::new(1.0, 1.0);
-        let (_, _, path) = simulate(Pose2::new(0.0, 0.0, 0.0), 60.0, 1.0 / 30.0, |pose| {
-            move_to_point(&w, pose, target, PI, &p)
-        });
+        let (_, _, path) =
+            simulate(Pose2::new(0.0, 0.0, 0.0), 60.0, 1.0 / 30.0, |pose| move_to_point(&w, pose, target, PI, &p));
         let arrival = path.iter().find(|q| q.position.distance(target) <= p.arrival_tolerance).unwrap();
-        assert!(wrap_angle(arrival.heading - PI).abs() < 2.0 * (p.corridor_angle + p.straight_threshold), "{arrival:?}");
+        assert!(
+            wrap_angle(arrival.heading - PI).abs() < 2.0 * (p.corridor_angle + p.straight_threshold),
+            "{arrival:?}"
+        );
     }
 
     #[test]
@@ -618,7 +628,8 @@ mod tests {
     fn assert_reaches_ball(loco: &dyn Locomotion, p: &ActionParams, heading: Option<f64>, dt: f64) {
         let ball = Point2::<Field>::new(2.0, -1.0);
         let start = Pose2::new(-0.5, 0.5, 2.5);
-        let (end, last, _) = simulate(start, 60.0, dt, |pose| move_to_ball(loco, pose, pose.to_robot(ball), heading, p));
+        let (end, last, _) =
+            simulate(start, 60.0, dt, |pose| move_to_ball(loco, pose, pose.to_robot(ball), heading, p));
         let rel = end.to_robot(ball);
         assert!(last.is_stop(), "{last:?} at {end:?}");
         assert!(rel.coords().norm() <= p.ball_arrival_distance + 1e-9, "{end:?}");

@@ -7,9 +7,9 @@
 //! [`airborne_ball`], [`obstacles`], [`game_state`], [`strategy`], [`roles`],
 //! [`behaviours`], [`head`], [`actuation`]; [`agent`] runs them.
 
+pub mod actions;
 pub mod actuation;
 pub mod agent;
-pub mod actions;
 pub mod airborne_ball;
 pub mod ball_filter;
 pub mod ball_trajectory;

@@ -9,7 +9,7 @@
 //! `assets/agent/walk.toml`). Changing the walking method or its tuning means
 //! changing these five functions and that file, nothing above them: the
 //! actions in [`crate::actions`] reach the walk only through
-//! [`Locomotion`](crate::actions::Locomotion).
+//! [`Locomotion`].
 //!
 //! The output is the omnidirectional walk request that the thesis' SPL
 //! cursor parameterises (§5.1.1.2, "Cursor"): forward, left and turn speed as
