@@ -7,6 +7,7 @@
 //! [`airborne_ball`], [`obstacles`], [`game_state`], [`strategy`], [`roles`],
 //! [`behaviours`], [`head`], [`actuation`]; [`agent`] runs them.
 
+pub mod actions;
 pub mod actuation;
 pub mod agent;
 pub mod airborne_ball;
@@ -48,4 +49,5 @@ pub mod teammate_identification;
 pub mod tribots_localization;
 pub mod velocity_regression;
 pub mod vision_noise;
+pub mod walk_primitives;
 pub mod worldstate;
