@@ -39,6 +39,7 @@ pub mod proprioception;
 pub mod regression;
 pub mod roles;
 pub mod shared_obstacles;
+pub mod sonar;
 pub mod sim;
 pub mod strategy;
 pub mod teammate_identification;
