@@ -16,6 +16,7 @@ pub mod perception_figures;
 pub mod referee;
 pub mod rng;
 pub mod sensors;
+pub mod sonar_lab;
 pub mod statistics;
 pub mod truth;
 pub mod world;
