@@ -277,8 +277,13 @@ pub struct SonarRun {
     pub robot: Vec<Point2<Field>>,
     /// Per obstacle, its centre per sample.
     pub obstacles: Vec<Vec<Point2<Field>>>,
+    /// The robot's fixed heading (towards the goal), field frame, rad: the
+    /// robot frame of [`SonarAvoidance::section_outline`].
+    pub heading: f64,
     /// Direction the robot was sent in after each sample but the last, field frame, rad.
     pub directions: Vec<f64>,
+    /// The sonar section chosen after each sample but the last (0 without avoidance).
+    pub sections: Vec<i32>,
     /// Smallest clearance to any obstacle per sample, m (+∞ with none).
     pub clearance: Vec<f64>,
     /// The sample of least clearance: where to draw the outlines.
@@ -394,7 +399,9 @@ pub fn run_once(lab: &LabConfig, scenario: &Scenario, seed: u64) -> Result<Sonar
         seed,
         robot: Vec::with_capacity(steps + 1),
         obstacles: vec![Vec::with_capacity(steps + 1); scenario.obstacles.len()],
+        heading,
         directions: Vec::with_capacity(steps),
+        sections: Vec::with_capacity(steps),
         clearance: Vec::with_capacity(steps + 1),
         closest: 0,
         min_clearance_m: f64::INFINITY,
@@ -423,14 +430,16 @@ pub fn run_once(lab: &LabConfig, scenario: &Scenario, seed: u64) -> Result<Sonar
             break;
         }
         let target = pose.vec_to_robot(to_goal).angle();
-        let direction = if lab.avoidance {
+        let (direction, section) = if lab.avoidance {
             let readings = perceive(&lab.perception, &pose, &scenario.obstacles, &centres, &mut rng);
-            sonar.step(&readings, target)?.direction
+            let d = sonar.step(&readings, target)?;
+            (d.direction, d.index)
         } else {
-            target
+            (target, 0)
         };
         let field_direction = wrap_angle(direction + heading);
         run.directions.push(field_direction);
+        run.sections.push(section);
         // Stop on the goal: never faster than braking at max_acceleration allows.
         let speed = robot.max_speed.min((2.0 * robot.max_acceleration * to_goal.norm()).sqrt());
         let wanted = Vec2::from_angle(field_direction) * speed;
@@ -618,6 +627,15 @@ mod tests {
         assert_eq!(run.obstacles.len(), 1);
         assert_eq!(run.obstacles[0].len(), run.robot.len());
         assert_eq!(run.directions.len() + 1, run.robot.len());
+        assert_eq!(run.sections.len(), run.directions.len());
+        // The head-on obstacle made the sonar deviate, and the sent direction
+        // is the chosen section's.
+        let k = run.sections.iter().position(|&i| i != 0).expect("a deviation");
+        let step = std::f64::consts::TAU / c.sonar.number_of_sections as f64;
+        let pos = run.robot[k];
+        let target = (s3.goal - pos).angle();
+        let expected = wrap_angle(target + run.sections[k] as f64 * step);
+        assert!(wrap_angle(run.directions[k] - expected).abs() < 1e-9);
         assert!(run.obstacles[0].last().unwrap().x < s3.obstacles[0].centre.x - 5.0);
     }
 
