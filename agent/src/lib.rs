@@ -44,6 +44,7 @@ pub mod regression;
 pub mod roles;
 pub mod shared_obstacles;
 pub mod sim;
+pub mod sonar;
 pub mod strategy;
 pub mod teammate_identification;
 pub mod tribots_localization;
