@@ -26,6 +26,7 @@ pub mod kalman;
 pub mod league;
 pub mod localization;
 pub mod messages;
+pub mod mov2d;
 pub mod obstacle_builder;
 pub mod obstacle_selection;
 pub mod obstacle_tracker;

@@ -10,6 +10,7 @@ pub mod heading_sensor;
 pub mod kidnap;
 pub mod lob_scenario;
 pub mod localization_comparison;
+pub mod mov2d_sweep;
 pub mod opponents;
 pub mod params;
 pub mod perception_figures;

@@ -1,0 +1,716 @@
+//! Trajectory generator *mov2d*, thesis §4.7: Algorithm 7 (the iterative
+//! heuristic for the plateau velocity of a 2D movement), Algorithm 8 (the
+//! degenerate movement: the plateau speed is reduced when the two ramps do
+//! not fit between the end points) and Algorithm 9 (*motion comp*: the
+//! trajectory points every period Ta).
+//!
+//! A movement from (p_i, v_i) to (p_f, v_f) has three phases: a ramp at
+//! a₁* from v_i to the plateau velocity v_p, a straight run at v_p from p_α
+//! to p_ω, and a ramp at a₃* from v_p to v_f. The plan is one 2D vector
+//! profile, so both axes start and arrive together by construction.
+//!
+//! Adaptations, each where the thesis is silent or has a typo:
+//! - Alg. 9 lines 4 and 8 read `a = Δv·a*`; the acceleration is `Δv̂·a*`.
+//! - Alg. 9 rounds the ramps up to whole periods and restarts each phase at
+//!   p_α / p_ω, which overshoots the ramp's velocity and makes the points
+//!   jump. Here the points sample one continuous velocity profile at
+//!   t = k·Ta, so the speed and acceleration limits hold at every sample;
+//!   the plateau (n₂, undefined there) lasts (s_π·v_p)/|v_p|², so the profile
+//!   ends within φ's ε of p_f ([`Mov2dPlan::end_miss`]).
+//! - The update weight k of h is capped at 1: past that h would extrapolate
+//!   beyond v_π and the plateau could exceed v_p*.
+//! - The velocity command for the next period is the profile's velocity at
+//!   t = Ta: Alg. 9's first step (v_i + a₁·Ta) when phase 1 lasts a period.
+//! - A final speed above the maximum is an error (the thesis does not say);
+//!   a current speed above it is accepted and only ramps down.
+//! - Already at the target (within `arrival_distance`) with a velocity one
+//!   period of acceleration from v_f: the plan is empty and the command v_f.
+//! - The thesis has no solution when the target needs an overshoot or a
+//!   reversal; Alg. 8 then fails, and so does this ([`Mov2dError::NoViablePlateau`]).
+
+use crate::config::{ConfigError, invalid, parse_toml};
+use crate::frames::{Field, Point2, Vec2};
+use serde::{Deserialize, Serialize};
+
+/// Parameters of the generator, the `[mov2d]` section of
+/// `assets/agent/mov2d.toml`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mov2dParams {
+    /// Ta: the control period the points are spaced by, s.
+    pub period: f64,
+    /// ε of the convergence criterion φ: the change of the plateau
+    /// displacement between iterations, m.
+    pub epsilon: f64,
+    /// Iterations of Alg. 7 (Alg. 8's restarts included) before giving up.
+    pub max_iterations: usize,
+    /// λ of Alg. 8: the plateau speed is multiplied by this on each
+    /// degenerate restart, in (0, 1).
+    pub lambda: f64,
+    /// v*_p,min of Alg. 8: below this plateau speed the movement fails, m/s.
+    pub min_plateau_speed: f64,
+    /// Nearer the target than this, with a matching velocity, the movement
+    /// is over, m.
+    pub arrival_distance: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Mov2dFile {
+    mov2d: Mov2dParams,
+}
+
+impl Mov2dParams {
+    /// Reads a file with a `[mov2d]` section.
+    pub fn from_toml(text: &str, source_name: &str) -> Result<Self, ConfigError> {
+        let f: Mov2dFile = parse_toml(text, source_name)?;
+        f.mov2d.validate().map_err(|e| invalid(source_name, e.to_string()))?;
+        Ok(f.mov2d)
+    }
+
+    /// The checks of [`Mov2dParams::from_toml`], for params embedded elsewhere.
+    pub fn validate(&self) -> Result<(), Mov2dError> {
+        let bad = |what: &str| Err(Mov2dError::InvalidParams(what.to_string()));
+        if !(self.period.is_finite() && self.period > 0.0) {
+            return bad("mov2d.period must be positive");
+        }
+        if !(self.epsilon.is_finite() && self.epsilon > 0.0) {
+            return bad("mov2d.epsilon must be positive");
+        }
+        if self.max_iterations == 0 {
+            return bad("mov2d.max_iterations must be at least 1");
+        }
+        if !(self.lambda > 0.0 && self.lambda < 1.0) {
+            return bad("mov2d.lambda must lie in (0, 1)");
+        }
+        if !(self.min_plateau_speed.is_finite() && self.min_plateau_speed > 0.0) {
+            return bad("mov2d.min_plateau_speed must be positive");
+        }
+        if !(self.arrival_distance.is_finite() && self.arrival_distance >= 0.0) {
+            return bad("mov2d.arrival_distance must be zero or positive");
+        }
+        Ok(())
+    }
+}
+
+/// v_p* and the ramp accelerations a₁*, a₃* (which the thesis lets differ).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Mov2dLimits {
+    /// m/s.
+    pub max_speed: f64,
+    /// a₁*, m/s².
+    pub phase1_acceleration: f64,
+    /// a₃*, m/s².
+    pub phase3_acceleration: f64,
+}
+
+impl Mov2dLimits {
+    /// One acceleration for both ramps.
+    pub fn new(max_speed: f64, max_acceleration: f64) -> Self {
+        Mov2dLimits { max_speed, phase1_acceleration: max_acceleration, phase3_acceleration: max_acceleration }
+    }
+}
+
+/// The movement to plan, in the field frame.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Mov2dInput {
+    /// p_i.
+    pub position: Point2<Field>,
+    /// v_i.
+    pub velocity: Vec2<Field>,
+    /// p_f.
+    pub target: Point2<Field>,
+    /// v_f.
+    pub final_velocity: Vec2<Field>,
+}
+
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum Mov2dError {
+    #[error("mov2d: {0} is not finite")]
+    NonFinite(&'static str),
+    #[error("mov2d: max speed {0} m/s must be positive")]
+    NonPositiveSpeed(f64),
+    #[error("mov2d: acceleration {0} m/s² must be positive")]
+    NonPositiveAcceleration(f64),
+    #[error("mov2d: final speed {final_speed} m/s is above the max speed {max_speed} m/s")]
+    FinalSpeedAboveMax { final_speed: f64, max_speed: f64 },
+    #[error("mov2d: {0}")]
+    InvalidParams(String),
+    #[error("mov2d: start and target coincide but the velocity must change by more than one period allows")]
+    NoDirection,
+    #[error(
+        "mov2d: no viable plateau speed (Alg. 8 fell below {min_plateau_speed} m/s after {iterations} iterations): the target needs an overshoot or reversal"
+    )]
+    NoViablePlateau { min_plateau_speed: f64, iterations: usize },
+    #[error("mov2d: no viable estimate in {iterations} iterations")]
+    NotConverged { iterations: usize },
+}
+
+/// Alg. 7's output, with the phase durations that Alg. 9 derives from it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Mov2dPlan {
+    pub input: Mov2dInput,
+    /// v_p.
+    pub plateau_velocity: Vec2<Field>,
+    /// p_α: phase 1 ends here.
+    pub p_alpha: Point2<Field>,
+    /// p_ω: phase 3 starts here.
+    pub p_omega: Point2<Field>,
+    /// t₁, t₂, t₃, s.
+    pub phase1_time: f64,
+    pub plateau_time: f64,
+    pub phase3_time: f64,
+    /// v_p* after Alg. 8's reductions, m/s.
+    pub plateau_speed_limit: f64,
+    /// Alg. 8 restarts among the iterations.
+    pub reductions: usize,
+    /// Loop passes of Alg. 7, restarts included.
+    pub iterations: usize,
+    /// φ held; false: the cap was reached and this is the last viable estimate.
+    pub converged: bool,
+    /// Already at the target: the plan is empty.
+    pub arrived: bool,
+}
+
+/// One point of the trajectory (Alg. 9's list, with its velocity).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TrajectoryPoint {
+    pub time: f64,
+    pub position: Point2<Field>,
+    pub velocity: Vec2<Field>,
+}
+
+/// What to command for the next period, and the plan it comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Mov2dCommand {
+    pub velocity: Vec2<Field>,
+    /// The plan ends within this period: after it the robot is at the target.
+    pub final_period: bool,
+    pub plan: Mov2dPlan,
+}
+
+impl Mov2dPlan {
+    pub fn total_time(&self) -> f64 {
+        self.phase1_time + self.plateau_time + self.phase3_time
+    }
+
+    /// The planned velocity at `t` seconds from the start; v_f after the end.
+    pub fn velocity_at(&self, t: f64) -> Vec2<Field> {
+        let (vi, vp, vf) = (self.input.velocity, self.plateau_velocity, self.input.final_velocity);
+        let (t1, t2) = (self.phase1_time, self.plateau_time);
+        if t <= 0.0 {
+            vi
+        } else if t < t1 {
+            vi + (vp - vi) * (t / t1)
+        } else if t < t1 + t2 {
+            vp
+        } else if t < self.total_time() {
+            vp + (vf - vp) * ((t - t1 - t2) / self.phase3_time)
+        } else {
+            vf
+        }
+    }
+
+    /// The planned position at `t`: the integral of [`Mov2dPlan::velocity_at`]
+    /// from p_i, moving on at v_f after the end.
+    pub fn position_at(&self, t: f64) -> Point2<Field> {
+        let (vi, vp, vf) = (self.input.velocity, self.plateau_velocity, self.input.final_velocity);
+        let (t1, t2, t3) = (self.phase1_time, self.plateau_time, self.phase3_time);
+        let ramp = |v0: Vec2<Field>, v1: Vec2<Field>, dur: f64, t: f64| {
+            if dur > 0.0 { v0 * t + (v1 - v0) * (t * t / (2.0 * dur)) } else { Vec2::zero() }
+        };
+        let t = t.max(0.0);
+        let mut p = self.input.position + ramp(vi, vp, t1, t.min(t1));
+        if t > t1 {
+            p += vp * (t - t1).min(t2);
+        }
+        if t > t1 + t2 {
+            p += ramp(vp, vf, t3, (t - t1 - t2).min(t3));
+        }
+        if t > self.total_time() {
+            p += vf * (t - self.total_time());
+        }
+        p
+    }
+
+    /// Where the profile ends. It runs at v_p for the projection of s_π on
+    /// v_p, so it misses p_f by the part of s_π across v_p, which φ bounds
+    /// by ε.
+    pub fn end_position(&self) -> Point2<Field> {
+        self.position_at(self.total_time())
+    }
+
+    /// |end − p_f|, m.
+    pub fn end_miss(&self) -> f64 {
+        self.end_position().distance(self.input.target)
+    }
+}
+
+fn check_inputs(params: &Mov2dParams, input: &Mov2dInput, limits: &Mov2dLimits) -> Result<(), Mov2dError> {
+    params.validate()?;
+    let finite = [
+        ("position", input.position.is_finite()),
+        ("velocity", input.velocity.x.is_finite() && input.velocity.y.is_finite()),
+        ("target", input.target.is_finite()),
+        ("final velocity", input.final_velocity.x.is_finite() && input.final_velocity.y.is_finite()),
+        ("max speed", limits.max_speed.is_finite()),
+        ("phase 1 acceleration", limits.phase1_acceleration.is_finite()),
+        ("phase 3 acceleration", limits.phase3_acceleration.is_finite()),
+    ];
+    if let Some((what, _)) = finite.iter().find(|(_, ok)| !ok) {
+        return Err(Mov2dError::NonFinite(what));
+    }
+    if limits.max_speed <= 0.0 {
+        return Err(Mov2dError::NonPositiveSpeed(limits.max_speed));
+    }
+    for a in [limits.phase1_acceleration, limits.phase3_acceleration] {
+        if a <= 0.0 {
+            return Err(Mov2dError::NonPositiveAcceleration(a));
+        }
+    }
+    let final_speed = input.final_velocity.norm();
+    // Relative slack so that a v_f built as max_speed·û still passes.
+    if final_speed > limits.max_speed * (1.0 + 1e-12) {
+        return Err(Mov2dError::FinalSpeedAboveMax { final_speed, max_speed: limits.max_speed });
+    }
+    Ok(())
+}
+
+/// p_α, p_ω and the ramp times for one estimate of v_p (Alg. 7 lines 5–12).
+struct Estimate {
+    p_alpha: Point2<Field>,
+    p_omega: Point2<Field>,
+    t1: f64,
+    t3: f64,
+}
+
+fn estimate(input: &Mov2dInput, limits: &Mov2dLimits, vp: Vec2<Field>) -> Estimate {
+    // Δv/a of parallel vectors is the ramp time |Δv|/a*.
+    let t1 = (vp - input.velocity).norm() / limits.phase1_acceleration;
+    let s1 = (input.velocity + vp) * (t1 / 2.0);
+    let t3 = (input.final_velocity - vp).norm() / limits.phase3_acceleration;
+    let s3 = (vp + input.final_velocity) * (t3 / 2.0);
+    Estimate { p_alpha: input.position + s1, p_omega: input.target - s3, t1, t3 }
+}
+
+fn plan_from(
+    input: &Mov2dInput,
+    vp: Vec2<Field>,
+    e: &Estimate,
+    plateau_speed_limit: f64,
+    reductions: usize,
+    iterations: usize,
+    converged: bool,
+) -> Mov2dPlan {
+    let s_pi = e.p_omega - e.p_alpha;
+    let speed = vp.norm();
+    // The velocity stays continuous; the part of s_π across v_p is the miss.
+    let plateau_time = if speed > 0.0 { s_pi.dot(vp).max(0.0) / (speed * speed) } else { 0.0 };
+    Mov2dPlan {
+        input: *input,
+        plateau_velocity: vp,
+        p_alpha: e.p_alpha,
+        p_omega: e.p_omega,
+        phase1_time: e.t1,
+        plateau_time,
+        phase3_time: e.t3,
+        plateau_speed_limit,
+        reductions,
+        iterations,
+        converged,
+        arrived: false,
+    }
+}
+
+/// Algorithm 7 with Algorithm 8 inserted after v_π: the plateau velocity
+/// and transition points of the movement.
+pub fn mov2d(params: &Mov2dParams, input: &Mov2dInput, limits: &Mov2dLimits) -> Result<Mov2dPlan, Mov2dError> {
+    check_inputs(params, input, limits)?;
+    let s = input.target - input.position;
+    let dv_end = (input.final_velocity - input.velocity).norm();
+    if s.norm() <= params.arrival_distance && dv_end <= limits.phase3_acceleration * params.period {
+        let e = Estimate { p_alpha: input.target, p_omega: input.target, t1: 0.0, t3: 0.0 };
+        let mut plan = plan_from(input, input.final_velocity, &e, limits.max_speed, 0, 0, true);
+        plan.arrived = true;
+        return Ok(plan);
+    }
+    if s.norm() == 0.0 {
+        return Err(Mov2dError::NoDirection);
+    }
+    let s_hat = s.normalized();
+    let mut vstar = limits.max_speed;
+    let mut vp = s_hat * vstar;
+    let mut reductions = 0;
+    // The last estimate that passed Alg. 8, for a plan when the cap is hit.
+    let mut last_viable: Option<(Vec2<Field>, Estimate, f64)> = None;
+    for i in 1..=params.max_iterations {
+        let e = estimate(input, limits, vp);
+        let s_pi = e.p_omega - e.p_alpha;
+        // v_π ∥ s_π; with no plateau left the direction is the estimate's own.
+        let v_pi = if s_pi.norm() > 0.0 { s_pi.normalized() * vstar } else { vp };
+        // Alg. 8: the ramps overlap backwards; retry slower.
+        if s.dot(s_pi) < 0.0 {
+            vstar *= params.lambda;
+            reductions += 1;
+            if vstar < params.min_plateau_speed {
+                return Err(Mov2dError::NoViablePlateau { min_plateau_speed: params.min_plateau_speed, iterations: i });
+            }
+            vp = s_hat * vstar;
+            continue;
+        }
+        // φ: the plateau displacement would change by less than ε.
+        if (vp - v_pi).norm() * s_pi.norm() / vstar < params.epsilon {
+            return Ok(plan_from(input, vp, &e, vstar, reductions, i, true));
+        }
+        // h, its weight capped at 1 so that |v_p| stays within v_p*.
+        let k = (s.dot(s_pi) / s.norm_squared()).min(1.0);
+        let next = v_pi * k + vp * (1.0 - k);
+        last_viable = Some((vp, e, vstar));
+        vp = next;
+    }
+    match last_viable {
+        Some((vp, e, vstar)) => Ok(plan_from(input, vp, &e, vstar, reductions, params.max_iterations, false)),
+        None => Err(Mov2dError::NotConverged { iterations: params.max_iterations }),
+    }
+}
+
+/// Algorithm 9 (*motion comp*): the trajectory every Ta from p_i, ending at
+/// the plan's end (within ε of p_f; a shorter last interval when the total
+/// time is not a whole number of periods).
+pub fn motion_comp(params: &Mov2dParams, plan: &Mov2dPlan) -> Vec<TrajectoryPoint> {
+    let total = plan.total_time();
+    let point = |t: f64| TrajectoryPoint { time: t, position: plan.position_at(t), velocity: plan.velocity_at(t) };
+    let mut pp = vec![point(0.0)];
+    if !(params.period > 0.0) || !total.is_finite() {
+        return pp;
+    }
+    let mut k = 1.0;
+    while k * params.period < total {
+        pp.push(point(k * params.period));
+        k += 1.0;
+    }
+    if total > 0.0 {
+        pp.push(point(total));
+    }
+    pp
+}
+
+/// The velocity to hold in each period to follow the plan's points: period k
+/// takes the robot from the profile's position at k·Ta to the one at
+/// (k+1)·Ta (the thesis' p_{k+1} − p_k = v·Ta); the last period ends past the
+/// plan's end, moving on at v_f. Every average of the profile lies within
+/// the speed limit, and two consecutive ones differ by at most a*·Ta.
+pub fn trajectory_commands(params: &Mov2dParams, plan: &Mov2dPlan) -> Vec<Vec2<Field>> {
+    let ta = params.period;
+    let total = plan.total_time();
+    if !(ta > 0.0) || !total.is_finite() {
+        return Vec::new();
+    }
+    let periods = (total / ta).ceil() as usize;
+    (0..periods)
+        .map(|k| {
+            let (t0, t1) = (k as f64 * ta, (k + 1) as f64 * ta);
+            (plan.position_at(t1) - plan.position_at(t0)) * (1.0 / ta)
+        })
+        .collect()
+}
+
+/// Plans the movement from the current state and gives the velocity for the
+/// next period Ta: the profile's velocity at Ta, Alg. 9's first step. Meant
+/// for replanning every period; see [`trajectory_commands`] to plan once.
+pub fn mov2d_command(
+    params: &Mov2dParams,
+    input: &Mov2dInput,
+    limits: &Mov2dLimits,
+) -> Result<Mov2dCommand, Mov2dError> {
+    let plan = mov2d(params, input, limits)?;
+    Ok(Mov2dCommand {
+        velocity: plan.velocity_at(params.period),
+        final_period: plan.arrived || plan.total_time() <= params.period,
+        plan,
+    })
+}
+
+/// The velocity to command for the next Ta on the way to `target`, arriving
+/// with `final_velocity`; one acceleration for both ramps. An estimate that
+/// did not converge within the iteration cap is an error here
+/// ([`mov2d_command`] gives it with `converged: false`).
+pub fn mov2d_velocity(
+    params: &Mov2dParams,
+    pose_position: Point2<Field>,
+    current_velocity: Vec2<Field>,
+    target: Point2<Field>,
+    final_velocity: Vec2<Field>,
+    max_speed: f64,
+    max_accel: f64,
+) -> Result<Vec2<Field>, Mov2dError> {
+    let input = Mov2dInput { position: pose_position, velocity: current_velocity, target, final_velocity };
+    let cmd = mov2d_command(params, &input, &Mov2dLimits::new(max_speed, max_accel))?;
+    if !cmd.plan.converged {
+        return Err(Mov2dError::NotConverged { iterations: cmd.plan.iterations });
+    }
+    Ok(cmd.velocity)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::mov2d_sweep::{RunEnd, execute_commands, execute_mov2d};
+    use crate::sim::rng::SimRng;
+
+    fn params() -> Mov2dParams {
+        Mov2dParams::from_toml(include_str!("../../assets/agent/mov2d.toml"), "mov2d.toml").unwrap()
+    }
+
+    const LIMITS: Mov2dLimits = Mov2dLimits { max_speed: 2.5, phase1_acceleration: 3.0, phase3_acceleration: 3.0 };
+
+    fn input(p: (f64, f64), v: (f64, f64), t: (f64, f64), vf: (f64, f64)) -> Mov2dInput {
+        Mov2dInput {
+            position: Point2::new(p.0, p.1),
+            velocity: Vec2::new(v.0, v.1),
+            target: Point2::new(t.0, t.1),
+            final_velocity: Vec2::new(vf.0, vf.1),
+        }
+    }
+
+    /// Follows the plan's points and checks the limits and the end state.
+    fn follow_and_check(inp: &Mov2dInput, limits: &Mov2dLimits) -> Mov2dPlan {
+        let p = params();
+        let plan = mov2d(&p, inp, limits).unwrap();
+        assert!(plan.converged, "{plan:?}");
+        let run = execute_commands(inp, limits, p.period, &trajectory_commands(&p, &plan));
+        assert_eq!(run.end, RunEnd::Arrived);
+        assert!(run.speed_violation <= 1e-9, "speed {}", run.speed_violation);
+        assert!(run.acceleration_violation <= 1e-9, "accel {}", run.acceleration_violation);
+        let a = limits.phase1_acceleration.max(limits.phase3_acceleration);
+        // The chord of the last period misses the curve by at most a·Ta²/8.
+        assert!(plan.end_miss() < p.epsilon, "miss {}", plan.end_miss());
+        assert!(
+            run.position_error <= a * p.period * p.period / 8.0 + plan.end_miss() + 1e-9,
+            "position {}",
+            run.position_error
+        );
+        // The last period's average lies within half a period's ramp of v_f.
+        assert!(run.velocity_error <= a * p.period / 2.0 + 1e-9, "velocity {}", run.velocity_error);
+        plan
+    }
+
+    #[test]
+    fn shipped_params_load_and_bad_ones_are_named() {
+        let p = params();
+        assert_eq!(p.period, 0.02);
+        let text = include_str!("../../assets/agent/mov2d.toml");
+        let err = Mov2dParams::from_toml(&text.replace("lambda = 0.9", "lambda = 1.0"), "m.toml").unwrap_err();
+        assert!(err.to_string().contains("lambda"), "{err}");
+        let err = Mov2dParams::from_toml(&text.replace("period = 0.02", "period = 0.0"), "m.toml").unwrap_err();
+        assert!(err.to_string().contains("period"), "{err}");
+        let err = Mov2dParams::from_toml(&format!("{text}\nlamda = 0.5\n"), "m.toml").unwrap_err();
+        assert!(err.message.contains("lamda"), "{err}");
+    }
+
+    #[test]
+    fn rest_to_rest_is_straight_so_both_axes_arrive_together() {
+        let inp = input((-2.0, 1.0), (0.0, 0.0), (4.0, -0.5), (0.0, 0.0));
+        let plan = follow_and_check(&inp, &LIMITS);
+        // Aligned with s from the first guess: φ holds at once.
+        assert_eq!(plan.iterations, 1);
+        assert_eq!(plan.reductions, 0);
+        assert!((plan.plateau_velocity.norm() - 2.5).abs() < 1e-12);
+        let p = params();
+        let run = execute_commands(&inp, &LIMITS, p.period, &trajectory_commands(&p, &plan));
+        let s = inp.target - inp.position;
+        for q in &run.positions {
+            // Same fraction of each axis' distance covered at every step.
+            let (fx, fy) = ((q.x - inp.position.x) / s.x, (q.y - inp.position.y) / s.y);
+            assert!((fx - fy).abs() < 1e-9, "{fx} vs {fy}");
+        }
+        // Trapezoid: 2.5/3 s ramps and (6.18 − 2.5²/3)/2.5 s plateau.
+        let expected = 2.0 * 2.5 / 3.0 + (s.norm() - 2.5 * 2.5 / 3.0) / 2.5;
+        assert!((plan.total_time() - expected).abs() < 1e-9);
+    }
+
+    #[test]
+    fn moving_start_curves_onto_the_target_with_the_final_velocity() {
+        let inp = input((0.0, 0.0), (1.5, -1.5), (3.0, 2.0), (1.0, 1.0));
+        let plan = follow_and_check(&inp, &LIMITS);
+        assert!(plan.iterations > 1, "the direction must be iterated");
+        // At convergence v_p is parallel to s_π = p_ω − p_α.
+        let s_pi = plan.p_omega - plan.p_alpha;
+        assert!(plan.plateau_velocity.cross(s_pi).abs() / (plan.plateau_velocity.norm() * s_pi.norm()) < 1e-3);
+        assert!((plan.position_at(plan.phase1_time) - plan.p_alpha).norm() < 1e-9);
+        let omega = plan.position_at(plan.phase1_time + plan.plateau_time);
+        assert!((omega - plan.p_omega).norm() < params().epsilon);
+    }
+
+    #[test]
+    fn different_ramp_accelerations_are_each_respected() {
+        let limits = Mov2dLimits { max_speed: 2.0, phase1_acceleration: 1.5, phase3_acceleration: 4.0 };
+        let inp = input((0.0, 0.0), (0.0, 1.0), (5.0, 0.0), (0.5, 0.0));
+        let plan = follow_and_check(&inp, &limits);
+        assert!((plan.phase1_time - (plan.plateau_velocity - inp.velocity).norm() / 1.5).abs() < 1e-12);
+        assert!((plan.phase3_time - (inp.final_velocity - plan.plateau_velocity).norm() / 4.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn random_movements_keep_the_limits_and_reach_the_end_state() {
+        let mut rng = SimRng::seeded(11);
+        let mut checked = 0;
+        for _ in 0..300 {
+            let mut v = || Vec2::<Field>::from_angle(rng.range(-3.2, 3.2)) * rng.range(0.0, 2.5);
+            let (vi, vf) = (v(), v());
+            let inp = Mov2dInput {
+                position: Point2::new(rng.range(-9.0, 9.0), rng.range(-6.0, 6.0)),
+                velocity: vi,
+                target: Point2::new(rng.range(-9.0, 9.0), rng.range(-6.0, 6.0)),
+                final_velocity: vf,
+            };
+            if mov2d(&params(), &inp, &LIMITS).is_ok_and(|p| p.converged) {
+                follow_and_check(&inp, &LIMITS);
+                checked += 1;
+            }
+        }
+        assert!(checked > 250, "only {checked} converged");
+    }
+
+    #[test]
+    fn replanning_every_period_brings_the_robot_to_rest_on_the_target() {
+        let p = params();
+        let inp = input((1.0, -3.0), (-1.0, 2.0), (-4.0, 2.0), (0.0, 0.0));
+        let run = execute_mov2d(&p, &inp, &LIMITS, 2000);
+        assert_eq!(run.end, RunEnd::Arrived);
+        assert!(run.speed_violation <= 1e-9 && run.acceleration_violation <= 1e-9);
+        assert!(run.position_error <= p.arrival_distance, "{}", run.position_error);
+        assert!(run.velocity_error <= LIMITS.phase3_acceleration * p.period + 1e-9);
+    }
+
+    #[test]
+    fn first_command_from_rest_accelerates_at_the_limit_towards_the_target() {
+        let p = params();
+        let v = mov2d_velocity(&p, Point2::new(0.0, 0.0), Vec2::zero(), Point2::new(3.0, 4.0), Vec2::zero(), 2.5, 3.0)
+            .unwrap();
+        let expected = Vec2::<Field>::new(0.6, 0.8) * (3.0 * p.period);
+        assert!((v - expected).norm() < 1e-12, "{v:?}");
+    }
+
+    #[test]
+    fn at_the_target_with_the_final_velocity_the_movement_is_over() {
+        let p = params();
+        for vf in [(0.0, 0.0), (1.0, -0.5)] {
+            let inp = input((2.0, 1.0), vf, (2.0, 1.0), vf);
+            let cmd = mov2d_command(&p, &inp, &LIMITS).unwrap();
+            assert!(cmd.plan.arrived && cmd.final_period);
+            assert_eq!(cmd.velocity, inp.final_velocity);
+            assert_eq!(cmd.plan.total_time(), 0.0);
+            assert_eq!(motion_comp(&p, &cmd.plan).len(), 1);
+        }
+    }
+
+    #[test]
+    fn zero_distance_with_a_velocity_to_change_has_no_direction() {
+        let inp = input((2.0, 1.0), (1.0, 0.0), (2.0, 1.0), (0.0, 0.0));
+        assert_eq!(mov2d(&params(), &inp, &LIMITS), Err(Mov2dError::NoDirection));
+    }
+
+    #[test]
+    fn already_at_final_velocity_away_from_the_target_still_moves() {
+        let inp = input((0.0, 0.0), (1.0, 0.0), (4.0, 0.0), (1.0, 0.0));
+        let plan = follow_and_check(&inp, &LIMITS);
+        assert!((plan.plateau_velocity - Vec2::new(2.5, 0.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn short_movement_lowers_the_plateau_speed_by_lambda() {
+        // Rest to rest over 0.5 m at 3 m/s² peaks at √(a·s) = 1.22 m/s.
+        let p = params();
+        let inp = input((0.0, 0.0), (0.0, 0.0), (0.5, 0.0), (0.0, 0.0));
+        let plan = follow_and_check(&inp, &LIMITS);
+        let peak = (3.0f64 * 0.5).sqrt();
+        assert!(plan.reductions > 0);
+        assert!((plan.plateau_speed_limit - 2.5 * p.lambda.powi(plan.reductions as i32)).abs() < 1e-12);
+        assert!(plan.plateau_speed_limit <= peak && plan.plateau_speed_limit > p.lambda * peak);
+        assert!(plan.plateau_time > 0.0);
+    }
+
+    #[test]
+    fn target_needing_an_overshoot_fails_as_alg_8_does() {
+        // 2.5 m/s needs 1.04 m to stop at 3 m/s²; the target is 0.3 m ahead.
+        let inp = input((0.0, 0.0), (2.5, 0.0), (0.3, 0.0), (0.0, 0.0));
+        assert!(matches!(mov2d(&params(), &inp, &LIMITS), Err(Mov2dError::NoViablePlateau { .. })));
+        // The same with a final velocity along the movement.
+        let inp = input((0.0, 0.0), (2.5, 0.0), (0.3, 0.0), (0.5, 0.0));
+        assert!(matches!(mov2d(&params(), &inp, &LIMITS), Err(Mov2dError::NoViablePlateau { .. })));
+    }
+
+    #[test]
+    fn target_behind_a_moving_robot_is_reached_by_reversing() {
+        // v_p against v_i: phase 1 brakes through zero, past p_i, and back.
+        let inp = input((0.0, 0.0), (2.0, 0.0), (-1.0, 0.0), (0.0, 0.0));
+        let plan = follow_and_check(&inp, &LIMITS);
+        assert!(plan.plateau_velocity.x < 0.0);
+        // p_α = p_i + t₁·(v_i + v_p)/2 with t₁ = 4.5/3 s.
+        assert!((plan.p_alpha.x - 1.5 * (2.0 - 2.5) / 2.0).abs() < 1e-9, "{:?}", plan.p_alpha);
+        let p = params();
+        let furthest = motion_comp(&p, &plan).iter().map(|q| q.position.x).fold(f64::MIN, f64::max);
+        // 2 m/s brakes to zero in 2²/(2·3) m.
+        assert!((furthest - 4.0 / 6.0).abs() < 0.01, "{furthest}");
+    }
+
+    #[test]
+    fn the_iteration_cap_gives_an_unconverged_estimate() {
+        let p = Mov2dParams { max_iterations: 1, ..params() };
+        let inp = input((0.0, 0.0), (1.5, -1.5), (3.0, 2.0), (1.0, 1.0));
+        let plan = mov2d(&p, &inp, &LIMITS).unwrap();
+        assert!(!plan.converged);
+        assert_eq!(plan.iterations, 1);
+        let got = mov2d_velocity(&p, inp.position, inp.velocity, inp.target, inp.final_velocity, 2.5, 3.0);
+        assert_eq!(got, Err(Mov2dError::NotConverged { iterations: 1 }));
+    }
+
+    #[test]
+    fn bad_limits_and_inputs_are_errors() {
+        let p = params();
+        let ok = input((0.0, 0.0), (0.0, 0.0), (1.0, 0.0), (0.0, 0.0));
+        let zero_accel = Mov2dLimits::new(2.5, 0.0);
+        assert_eq!(mov2d(&p, &ok, &zero_accel), Err(Mov2dError::NonPositiveAcceleration(0.0)));
+        assert_eq!(mov2d(&p, &ok, &Mov2dLimits::new(0.0, 3.0)), Err(Mov2dError::NonPositiveSpeed(0.0)));
+        assert_eq!(
+            mov2d(&p, &ok, &Mov2dLimits::new(2.5, f64::NAN)),
+            Err(Mov2dError::NonFinite("phase 1 acceleration"))
+        );
+        let nan = f64::NAN;
+        for (bad, what) in [
+            (Mov2dInput { position: Point2::new(nan, 0.0), ..ok }, "position"),
+            (Mov2dInput { velocity: Vec2::new(0.0, nan), ..ok }, "velocity"),
+            (Mov2dInput { target: Point2::new(f64::INFINITY, 0.0), ..ok }, "target"),
+            (Mov2dInput { final_velocity: Vec2::new(nan, nan), ..ok }, "final velocity"),
+        ] {
+            assert_eq!(mov2d(&p, &bad, &LIMITS), Err(Mov2dError::NonFinite(what)));
+        }
+        let fast = Mov2dInput { final_velocity: Vec2::new(2.0, 2.0), ..ok };
+        assert!(matches!(mov2d(&p, &fast, &LIMITS), Err(Mov2dError::FinalSpeedAboveMax { .. })));
+        let bad_params = Mov2dParams { lambda: 1.5, ..params() };
+        assert!(matches!(mov2d(&bad_params, &ok, &LIMITS), Err(Mov2dError::InvalidParams(_))));
+    }
+
+    #[test]
+    fn motion_comp_points_are_ta_apart_from_start_to_target() {
+        let p = params();
+        let inp = input((0.0, 0.0), (1.0, 1.0), (4.0, -2.0), (0.0, -1.0));
+        let plan = mov2d(&p, &inp, &LIMITS).unwrap();
+        let pp = motion_comp(&p, &plan);
+        assert_eq!(pp[0].position, inp.position);
+        assert_eq!(pp[0].velocity, inp.velocity);
+        let last = pp.last().unwrap();
+        assert_eq!((last.velocity, last.time), (inp.final_velocity, plan.total_time()));
+        assert!(last.position.distance(inp.target) < p.epsilon);
+        assert_eq!(pp.len(), (plan.total_time() / p.period).ceil() as usize + 1);
+        for w in pp.windows(2) {
+            assert!(w[1].time - w[0].time <= p.period + 1e-12);
+            assert!(w[1].velocity.norm() <= LIMITS.max_speed + 1e-9);
+            let dv = (w[1].velocity - w[0].velocity).norm();
+            assert!(dv <= LIMITS.phase1_acceleration * (w[1].time - w[0].time) + 1e-9);
+            // Each step moves at most max speed for its interval.
+            assert!(w[0].position.distance(w[1].position) <= LIMITS.max_speed * (w[1].time - w[0].time) + 1e-9);
+        }
+    }
+}
