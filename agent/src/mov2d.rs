@@ -647,8 +647,12 @@ mod tests {
         let inp = input((0.0, 0.0), (2.0, 0.0), (-1.0, 0.0), (0.0, 0.0));
         let plan = follow_and_check(&inp, &LIMITS);
         assert!(plan.plateau_velocity.x < 0.0);
-        // p_α = p_i + t₁·(v_i + v_p)/2 with t₁ = 4.5/3 s.
-        assert!((plan.p_alpha.x - 1.5 * (2.0 - 2.5) / 2.0).abs() < 1e-9, "{:?}", plan.p_alpha);
+        // p_α = p_i + t₁·(v_i + v_p)/2: (4 − w²)/6 for |v_p| = w. A full
+        // 2.5 m/s would need the ramps to cover more than s backwards, so Alg. 8
+        // lowers it below √5.
+        let w = plan.plateau_velocity.norm();
+        assert!((plan.p_alpha.x - (4.0 - w * w) / 6.0).abs() < 1e-9, "{:?}", plan.p_alpha);
+        assert!(plan.reductions > 0 && w < 5f64.sqrt());
         let p = params();
         let furthest = motion_comp(&p, &plan).iter().map(|q| q.position.x).fold(f64::MIN, f64::max);
         // 2 m/s brakes to zero in 2²/(2·3) m.
