@@ -170,6 +170,9 @@ pub struct Mov2dPlan {
     pub converged: bool,
     /// Already at the target: the plan is empty.
     pub arrived: bool,
+    /// Not Alg. 7's plan but the replanning fallback of [`mov2d_command`]:
+    /// only the phase-3 ramp from the current velocity is left.
+    pub final_ramp: bool,
 }
 
 /// One point of the trajectory (Alg. 9's list, with its velocity).
@@ -319,6 +322,7 @@ fn plan_from(
         iterations,
         converged,
         arrived: false,
+        final_ramp: false,
     }
 }
 
@@ -415,15 +419,40 @@ pub fn trajectory_commands(params: &Mov2dParams, plan: &Mov2dPlan) -> Vec<Vec2<F
         .collect()
 }
 
+/// The rest of a movement that is already in its phase 3: the ramp from the
+/// current velocity straight to v_f, when it ends within `arrival_distance`
+/// of p_f.
+fn final_ramp(params: &Mov2dParams, input: &Mov2dInput, limits: &Mov2dLimits) -> Option<Mov2dPlan> {
+    let e = estimate(input, limits, input.velocity);
+    if e.p_omega.distance(input.position) > params.arrival_distance {
+        return None;
+    }
+    let e = Estimate { p_alpha: input.position, p_omega: input.position, ..e };
+    let mut plan = plan_from(input, input.velocity, &e, input.velocity.norm(), 0, 0, true);
+    plan.final_ramp = true;
+    Some(plan)
+}
+
 /// Plans the movement from the current state and gives the velocity for the
 /// next period Ta: the profile's velocity at Ta, Alg. 9's first step. Meant
 /// for replanning every period; see [`trajectory_commands`] to plan once.
+///
+/// Replanning re-enters the movement in its phase 3 with a speed between
+/// v_p and v_f, which Alg. 8's plateau speeds v_p*·λⁿ almost never match
+/// for a v_f ≠ 0: Alg. 7/8 fail or do not converge there. Then, if the ramp
+/// from the current velocity to v_f ends within `arrival_distance` of p_f,
+/// that ramp is the plan (`final_ramp`).
 pub fn mov2d_command(
     params: &Mov2dParams,
     input: &Mov2dInput,
     limits: &Mov2dLimits,
 ) -> Result<Mov2dCommand, Mov2dError> {
-    let plan = mov2d(params, input, limits)?;
+    let plan = match mov2d(params, input, limits) {
+        Ok(plan) if plan.converged => plan,
+        Ok(plan) => final_ramp(params, input, limits).unwrap_or(plan),
+        Err(e @ Mov2dError::NoViablePlateau { .. }) => final_ramp(params, input, limits).ok_or(e)?,
+        Err(e) => return Err(e),
+    };
     Ok(Mov2dCommand {
         velocity: plan.velocity_at(params.period),
         final_period: plan.arrived || plan.total_time() <= params.period,
@@ -578,9 +607,21 @@ mod tests {
         let inp = input((1.0, -3.0), (-1.0, 2.0), (-4.0, 2.0), (0.0, 0.0));
         let run = execute_mov2d(&p, &inp, &LIMITS, 2000);
         assert_eq!(run.end, RunEnd::Arrived);
-        assert!(run.speed_violation <= 1e-9 && run.acceleration_violation <= 1e-9);
+        assert_eq!(run.violating_periods, 0);
         assert!(run.position_error <= p.arrival_distance, "{}", run.position_error);
         assert!(run.velocity_error <= LIMITS.phase3_acceleration * p.period + 1e-9);
+    }
+
+    #[test]
+    fn replanning_towards_a_final_velocity_ends_on_the_final_ramp() {
+        let p = params();
+        let inp = input((0.0, 0.0), (1.0, -1.0), (3.0, 1.0), (1.0, 0.5));
+        let run = execute_mov2d(&p, &inp, &LIMITS, 2000);
+        assert_eq!(run.end, RunEnd::Arrived);
+        assert!(run.final_ramp_cycles > 0, "Alg. 8 alone fails in phase 3");
+        assert_eq!(run.violating_periods, 0);
+        assert!(run.position_error <= p.arrival_distance, "{}", run.position_error);
+        assert!(run.velocity_error <= LIMITS.phase3_acceleration * p.period, "{}", run.velocity_error);
     }
 
     #[test]

@@ -55,6 +55,8 @@ pub struct Mov2dRun {
     pub iterations: Vec<usize>,
     /// Replannings whose estimate hit the iteration cap.
     pub unconverged_cycles: usize,
+    /// Replannings that took [`mov2d_command`]'s final ramp.
+    pub final_ramp_cycles: usize,
     /// Distance from the target to the last period's path, m.
     pub position_error: f64,
     /// |last command − v_f|, m/s.
@@ -63,6 +65,21 @@ pub struct Mov2dRun {
     pub speed_violation: f64,
     /// Largest |Δcommand|/Ta beyond the larger ramp acceleration, m/s².
     pub acceleration_violation: f64,
+    /// Periods beyond either limit by more than rounding (1e-9).
+    pub violating_periods: usize,
+}
+
+/// Rounding, not a violation.
+const ROUNDING: f64 = 1e-9;
+
+impl Mov2dRun {
+    fn check(&mut self, speed_excess: f64, accel_excess: f64) {
+        self.speed_violation = self.speed_violation.max(speed_excess);
+        self.acceleration_violation = self.acceleration_violation.max(accel_excess);
+        if speed_excess > ROUNDING || accel_excess > ROUNDING {
+            self.violating_periods += 1;
+        }
+    }
 }
 
 fn segment_distance(p: Point2<Field>, a: Point2<Field>, b: Point2<Field>) -> f64 {
@@ -83,15 +100,16 @@ pub fn execute_commands(input: &Mov2dInput, limits: &Mov2dLimits, period: f64, c
         positions: Vec::with_capacity(commands.len()),
         iterations: Vec::new(),
         unconverged_cycles: 0,
+        final_ramp_cycles: 0,
         position_error: f64::NAN,
         velocity_error: f64::NAN,
         speed_violation: 0.0,
         acceleration_violation: 0.0,
+        violating_periods: 0,
     };
     let (mut p, mut v) = (input.position, input.velocity);
     for &c in commands {
-        run.speed_violation = run.speed_violation.max(c.norm() - speed_bound);
-        run.acceleration_violation = run.acceleration_violation.max((c - v).norm() / period - accel_bound);
+        run.check(c.norm() - speed_bound, (c - v).norm() / period - accel_bound);
         run.positions.push(p);
         run.position_error = segment_distance(input.target, p, p + c * period);
         run.velocity_error = (c - input.final_velocity).norm();
@@ -116,10 +134,12 @@ pub fn execute_mov2d(params: &Mov2dParams, input: &Mov2dInput, limits: &Mov2dLim
         positions: Vec::new(),
         iterations: Vec::new(),
         unconverged_cycles: 0,
+        final_ramp_cycles: 0,
         position_error: f64::NAN,
         velocity_error: f64::NAN,
         speed_violation: 0.0,
         acceleration_violation: 0.0,
+        violating_periods: 0,
     };
     let (mut p, mut v) = (input.position, input.velocity);
     for _ in 0..max_steps {
@@ -135,8 +155,10 @@ pub fn execute_mov2d(params: &Mov2dParams, input: &Mov2dInput, limits: &Mov2dLim
         if !cmd.plan.converged {
             run.unconverged_cycles += 1;
         }
-        run.speed_violation = run.speed_violation.max(cmd.velocity.norm() - speed_bound);
-        run.acceleration_violation = run.acceleration_violation.max((cmd.velocity - v).norm() / ta - accel_bound);
+        if cmd.plan.final_ramp {
+            run.final_ramp_cycles += 1;
+        }
+        run.check(cmd.velocity.norm() - speed_bound, (cmd.velocity - v).norm() / ta - accel_bound);
         run.positions.push(p);
         run.commands.push(cmd.velocity);
         let next = p + cmd.velocity * ta;
@@ -195,9 +217,11 @@ pub struct FollowFigures {
     /// |last command − v_f|, m/s.
     pub velocity_error: Spread,
     pub periods: Spread,
-    /// 0 means never exceeded, m/s and m/s².
+    /// Largest excess over the limits (rounding only when ≤ 1e-9), m/s and m/s².
     pub max_speed_violation: f64,
     pub max_acceleration_violation: f64,
+    /// Periods over a limit by more than rounding, over all runs.
+    pub violating_periods: usize,
 }
 
 fn follow_figures(runs: &[Mov2dRun]) -> FollowFigures {
@@ -209,6 +233,7 @@ fn follow_figures(runs: &[Mov2dRun]) -> FollowFigures {
         periods: Spread::of(&field(|r| r.commands.len() as f64)),
         max_speed_violation: runs.iter().map(|r| r.speed_violation).fold(0.0, f64::max),
         max_acceleration_violation: runs.iter().map(|r| r.acceleration_violation).fold(0.0, f64::max),
+        violating_periods: runs.iter().map(|r| r.violating_periods).sum(),
     }
 }
 
@@ -229,9 +254,13 @@ pub struct ClosedLoopFigures {
     pub velocity_error: Spread,
     /// Periods per arrived run.
     pub periods: Spread,
-    /// Over all runs; 0 means never exceeded, m/s and m/s².
+    /// Over all runs: largest excess (rounding only when ≤ 1e-9), m/s and m/s².
     pub max_speed_violation: f64,
     pub max_acceleration_violation: f64,
+    /// Periods over a limit by more than rounding, over all runs.
+    pub violating_periods: usize,
+    /// Replannings that fell back on the final ramp, of all replannings.
+    pub final_ramp_cycle_fraction: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -348,6 +377,12 @@ fn closed_loop_figures(runs: &[Mov2dRun]) -> ClosedLoopFigures {
         periods: Spread::of(&field(|r| r.commands.len() as f64)),
         max_speed_violation: runs.iter().map(|r| r.speed_violation).fold(0.0, f64::max),
         max_acceleration_violation: runs.iter().map(|r| r.acceleration_violation).fold(0.0, f64::max),
+        violating_periods: runs.iter().map(|r| r.violating_periods).sum(),
+        final_ramp_cycle_fraction: if iterations.is_empty() {
+            0.0
+        } else {
+            runs.iter().map(|r| r.final_ramp_cycles).sum::<usize>() as f64 / iterations.len() as f64
+        },
     }
 }
 
@@ -368,6 +403,7 @@ mod tests {
     fn mov2d_convergence_figures() {
         let f = mov2d_convergence(&params(), &profile(), &Mov2dSweepScenario::default(), 10_000, 1);
         println!("{}", serde_json::to_string_pretty(&f).unwrap());
-        assert!(f.planned_once.max_speed_violation <= 1e-9);
+        assert_eq!(f.planned_once.violating_periods, 0);
+        assert_eq!(f.replanned.violating_periods, 0);
     }
 }
