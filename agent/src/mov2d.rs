@@ -25,8 +25,13 @@
 //!   a current speed above it is accepted and only ramps down.
 //! - Already at the target (within `arrival_distance`) with a velocity one
 //!   period of acceleration from v_f: the plan is empty and the command v_f.
-//! - The thesis has no solution when the target needs an overshoot or a
-//!   reversal; Alg. 8 then fails, and so does this ([`Mov2dError::NoViablePlateau`]).
+//! - The thesis has no solution when the target is too near to stop or
+//!   turn on (it would need an overshoot); Alg. 8 then fails, and so does
+//!   this ([`Mov2dError::NoViablePlateau`]). A target behind a moving robot
+//!   is fine: v_p points back and phase 1 brakes through zero.
+//! - Replanning every period ([`mov2d_command`]) falls back on the plain
+//!   phase-3 ramp near the end of a movement to v_f ≠ 0, where Alg. 8's
+//!   plateau speeds v_p*·λⁿ cannot match the speed the robot has.
 
 use crate::config::{ConfigError, invalid, parse_toml};
 use crate::frames::{Field, Point2, Vec2};
@@ -52,6 +57,9 @@ pub struct Mov2dParams {
     /// Nearer the target than this, with a matching velocity, the movement
     /// is over, m.
     pub arrival_distance: f64,
+    /// Replanning's fallback: a lone ramp to v_f that ends this near p_f
+    /// finishes the movement, m.
+    pub final_ramp_tolerance: f64,
 }
 
 #[derive(Deserialize)]
@@ -88,6 +96,9 @@ impl Mov2dParams {
         }
         if !(self.arrival_distance.is_finite() && self.arrival_distance >= 0.0) {
             return bad("mov2d.arrival_distance must be zero or positive");
+        }
+        if !(self.final_ramp_tolerance.is_finite() && self.final_ramp_tolerance >= 0.0) {
+            return bad("mov2d.final_ramp_tolerance must be zero or positive");
         }
         Ok(())
     }
@@ -234,6 +245,17 @@ impl Mov2dPlan {
             p += vf * (t - self.total_time());
         }
         p
+    }
+
+    /// The velocity to hold for the period from `t` (s since the plan's
+    /// start) to follow it: from the position at t to the one at t + period
+    /// (the thesis' p_{k+1} − p_k = v·Ta). A behaviour that keeps the plan
+    /// and its start time calls this every period.
+    pub fn command_at(&self, t: f64, period: f64) -> Vec2<Field> {
+        if period.is_nan() || period <= 0.0 {
+            return self.velocity_at(t);
+        }
+        (self.position_at(t + period) - self.position_at(t)) * (1.0 / period)
     }
 
     /// Where the profile ends. It runs at v_p for the projection of s_π on
@@ -385,7 +407,7 @@ pub fn motion_comp(params: &Mov2dParams, plan: &Mov2dPlan) -> Vec<TrajectoryPoin
     let total = plan.total_time();
     let point = |t: f64| TrajectoryPoint { time: t, position: plan.position_at(t), velocity: plan.velocity_at(t) };
     let mut pp = vec![point(0.0)];
-    if !(params.period > 0.0) || !total.is_finite() {
+    if params.period.is_nan() || params.period <= 0.0 || !total.is_finite() {
         return pp;
     }
     let mut k = 1.0;
@@ -407,27 +429,26 @@ pub fn motion_comp(params: &Mov2dParams, plan: &Mov2dPlan) -> Vec<TrajectoryPoin
 pub fn trajectory_commands(params: &Mov2dParams, plan: &Mov2dPlan) -> Vec<Vec2<Field>> {
     let ta = params.period;
     let total = plan.total_time();
-    if !(ta > 0.0) || !total.is_finite() {
+    if ta.is_nan() || ta <= 0.0 || !total.is_finite() {
         return Vec::new();
     }
     let periods = (total / ta).ceil() as usize;
-    (0..periods)
-        .map(|k| {
-            let (t0, t1) = (k as f64 * ta, (k + 1) as f64 * ta);
-            (plan.position_at(t1) - plan.position_at(t0)) * (1.0 / ta)
-        })
-        .collect()
+    (0..periods).map(|k| plan.command_at(k as f64 * ta, ta)).collect()
 }
 
 /// The rest of a movement that is already in its phase 3: the ramp from the
-/// current velocity straight to v_f, when it ends within `arrival_distance`
-/// of p_f.
+/// current velocity straight to v_f, at a₃* or gentler (longer) where that
+/// lands nearer p_f, when it ends within `final_ramp_tolerance` of p_f.
 fn final_ramp(params: &Mov2dParams, input: &Mov2dInput, limits: &Mov2dLimits) -> Option<Mov2dPlan> {
-    let e = estimate(input, limits, input.velocity);
-    if e.p_omega.distance(input.position) > params.arrival_distance {
+    let s = input.target - input.position;
+    // A ramp of duration T moves T·(v_i + v_f)/2.
+    let mean = (input.velocity + input.final_velocity) * 0.5;
+    let shortest = (input.final_velocity - input.velocity).norm() / limits.phase3_acceleration;
+    let duration = if mean.norm_squared() > 0.0 { shortest.max(s.dot(mean) / mean.norm_squared()) } else { shortest };
+    if (s - mean * duration).norm() > params.final_ramp_tolerance {
         return None;
     }
-    let e = Estimate { p_alpha: input.position, p_omega: input.position, ..e };
+    let e = Estimate { p_alpha: input.position, p_omega: input.position, t1: 0.0, t3: duration };
     let mut plan = plan_from(input, input.velocity, &e, input.velocity.norm(), 0, 0, true);
     plan.final_ramp = true;
     Some(plan)
@@ -439,9 +460,9 @@ fn final_ramp(params: &Mov2dParams, input: &Mov2dInput, limits: &Mov2dLimits) ->
 ///
 /// Replanning re-enters the movement in its phase 3 with a speed between
 /// v_p and v_f, which Alg. 8's plateau speeds v_p*·λⁿ almost never match
-/// for a v_f ≠ 0: Alg. 7/8 fail or do not converge there. Then, if the ramp
-/// from the current velocity to v_f ends within `arrival_distance` of p_f,
-/// that ramp is the plan (`final_ramp`).
+/// for a v_f ≠ 0: Alg. 7/8 fail or do not converge there. Then, if a ramp
+/// from the current velocity to v_f ends within `final_ramp_tolerance` of
+/// p_f, that ramp is the plan (`final_ramp`).
 pub fn mov2d_command(
     params: &Mov2dParams,
     input: &Mov2dInput,
@@ -553,6 +574,11 @@ mod tests {
             let (fx, fy) = ((q.x - inp.position.x) / s.x, (q.y - inp.position.y) / s.y);
             assert!((fx - fy).abs() < 1e-9, "{fx} vs {fy}");
         }
+        // Past the end the plan moves on at v_f; before it, the first period
+        // averages a ramp from rest.
+        assert_eq!(plan.command_at(plan.total_time() + 1.0, p.period), Vec2::zero());
+        let first = plan.command_at(0.0, p.period);
+        assert!((first.norm() - 3.0 * p.period / 2.0).abs() < 1e-12, "{first:?}");
         // Trapezoid: 2.5/3 s ramps and (6.18 − 2.5²/3)/2.5 s plateau.
         let expected = 2.0 * 2.5 / 3.0 + (s.norm() - 2.5 * 2.5 / 3.0) / 2.5;
         assert!((plan.total_time() - expected).abs() < 1e-9);
@@ -620,7 +646,7 @@ mod tests {
         assert_eq!(run.end, RunEnd::Arrived);
         assert!(run.final_ramp_cycles > 0, "Alg. 8 alone fails in phase 3");
         assert_eq!(run.violating_periods, 0);
-        assert!(run.position_error <= p.arrival_distance, "{}", run.position_error);
+        assert!(run.position_error <= p.final_ramp_tolerance, "{}", run.position_error);
         assert!(run.velocity_error <= LIMITS.phase3_acceleration * p.period, "{}", run.velocity_error);
     }
 

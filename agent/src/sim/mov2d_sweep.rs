@@ -113,7 +113,7 @@ pub fn execute_commands(input: &Mov2dInput, limits: &Mov2dLimits, period: f64, c
         run.positions.push(p);
         run.position_error = segment_distance(input.target, p, p + c * period);
         run.velocity_error = (c - input.final_velocity).norm();
-        p = p + c * period;
+        p += c * period;
         v = c;
     }
     if !commands.is_empty() {
