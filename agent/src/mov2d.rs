@@ -32,6 +32,11 @@
 //! - Replanning every period ([`mov2d_command`]) falls back on the plain
 //!   phase-3 ramp near the end of a movement to v_f ≠ 0, where Alg. 8's
 //!   plateau speeds v_p*·λⁿ cannot match the speed the robot has.
+//!
+//! The thesis found the approach good only for movements from and to rest;
+//! replanned every period towards a v_f ≠ 0 it still fails most runs near
+//! the end ([`crate::sim::mov2d_sweep`]). Planned once and followed with
+//! [`Mov2dPlan::command_at`] it reaches every converged end state.
 
 use crate::config::{ConfigError, invalid, parse_toml};
 use crate::frames::{Field, Point2, Vec2};
