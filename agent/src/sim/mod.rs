@@ -11,6 +11,7 @@ pub mod kidnap;
 pub mod lob_scenario;
 pub mod localization_comparison;
 pub mod match_events;
+pub mod mov2d_sweep;
 pub mod opponents;
 pub mod params;
 pub mod perception_figures;
