@@ -72,6 +72,50 @@ pub fn step(v: &mut Vertical, dt: f64, params: &BallFlightParams) -> FlightStep 
     FlightStep::Bounced
 }
 
+/// The ball at one instant of a flight in its vertical plane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlaneSample {
+    /// s.
+    pub time: f64,
+    /// Horizontal distance from the kick spot, m.
+    pub along: f64,
+    /// Bottom of the ball above the ground, m.
+    pub height: f64,
+    /// The ball has touched the ground since the kick.
+    pub bounced: bool,
+}
+
+/// A kick from the ground with `horizontal` and `vertical` exit speeds,
+/// stepped by `dt` for `duration` exactly as the world moves its ball
+/// (vertical step, bounce loss, rolling friction `rolling_deceleration`).
+pub fn fly_in_plane(
+    horizontal: f64,
+    vertical: f64,
+    duration: f64,
+    dt: f64,
+    rolling_deceleration: f64,
+    params: &BallFlightParams,
+) -> Vec<PlaneSample> {
+    let mut v = Vertical { height: 0.0, speed: vertical.max(0.0) };
+    let (mut along, mut speed, mut bounced) = (0.0, horizontal, false);
+    let steps = if dt > 0.0 && duration > 0.0 { (duration / dt).ceil() as usize } else { 0 };
+    let mut out = Vec::with_capacity(steps + 1);
+    out.push(PlaneSample { time: 0.0, along, height: 0.0, bounced });
+    for k in 1..=steps {
+        match step(&mut v, dt, params) {
+            FlightStep::Rolling => speed = speed.signum() * (speed.abs() - rolling_deceleration * dt).max(0.0),
+            FlightStep::Flying => {}
+            FlightStep::Bounced => {
+                speed *= params.bounce_horizontal_keep;
+                bounced = true;
+            }
+        }
+        along += speed * dt;
+        out.push(PlaneSample { time: k as f64 * dt, along, height: v.height, bounced });
+    }
+    out
+}
+
 /// Kick speed that sends a ball kicked at `elevation` from the ground over a
 /// horizontal distance `distance` to arrive there at `height` (bottom, m);
 /// `None` when the arc cannot reach that height there.
@@ -113,6 +157,22 @@ mod tests {
             }
         }
         assert!(v.grounded() && bounces >= 2, "{v:?} after {bounces} bounces");
+    }
+
+    #[test]
+    fn a_flight_in_the_plane_lands_where_the_ballistic_formula_says() {
+        let params = sim_params().ball_flight;
+        let (vx, vz) = (5.0, 4.0);
+        let path = fly_in_plane(vx, vz, 3.0, 0.001, 0.4, &params);
+        let landing = path.iter().position(|s| s.bounced).unwrap();
+        let d = 2.0 * vx * vz / GRAVITY;
+        assert!((path[landing].along - d).abs() < 0.01, "{:?} vs {d}", path[landing]);
+        let apex = path.iter().map(|s| s.height).fold(0.0, f64::max);
+        assert!((apex - vz * vz / (2.0 * GRAVITY)).abs() < 1e-3);
+        // It bounces, loses speed and comes to rest rolling.
+        let last = path.last().unwrap();
+        assert!(last.along > d && last.height == 0.0);
+        assert!(path[path.len() - 1].along - path[path.len() - 2].along < vx * 0.001);
     }
 
     #[test]
