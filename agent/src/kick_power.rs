@@ -125,6 +125,43 @@ pub fn compensated_kick_speed(lob_speed: f64, robot_speed: f64, elevation: f64, 
     lob_speed - transfer * robot_speed * elevation.cos()
 }
 
+/// The kicker speed V for a lob, kicked at `elevation` from a robot moving at
+/// `robot_speed` along the kick, that passes `height` high at horizontal
+/// distance `x`, when the ball inherits the share `transfer` of the robot's
+/// speed. Unlike [`compensated_kick_speed`], which also takes the robot's
+/// share out of the vertical speed and so flattens the arc, this keeps the
+/// aimed point: with vx = V·cos θ + k·v and vz = V·sin θ, the height
+/// h = vz·x/vx − g·x²/(2·vx²) is a quadratic in V whose positive root is
+/// taken. At rest it is the speed of the lob through (x, h) of distance
+/// [`lob_distance_through`].
+pub fn kick_speed_through(
+    x: f64,
+    height: f64,
+    elevation: f64,
+    robot_speed: f64,
+    transfer: f64,
+) -> Result<f64, KickPowerError> {
+    check_distance(x)?;
+    check_elevation(elevation)?;
+    if !(height.is_finite() && height >= 0.0) {
+        return Err(KickPowerError::BadHeight(height));
+    }
+    if !robot_speed.is_finite() {
+        return Err(KickPowerError::BadRobotVelocity);
+    }
+    let (s, c) = elevation.sin_cos();
+    let b = transfer * robot_speed;
+    let a2 = c * (height * c - s * x);
+    let a1 = b * (2.0 * height * c - s * x);
+    let a0 = height * b * b + GRAVITY * x * x / 2.0;
+    let disc = a1 * a1 - 4.0 * a2 * a0;
+    if a2 >= 0.0 || disc < 0.0 {
+        return Err(KickPowerError::NoLobThrough { distance: x, height, elevation });
+    }
+    // a2 < 0 < a0: one root of each sign.
+    Ok((-a1 - disc.sqrt()) / (2.0 * a2))
+}
+
 /// One setpoint of a kick table: a kicker power and the lob it gives from a
 /// robot at rest (the mean of the trials measured at that power).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -286,6 +323,25 @@ impl KickTable {
         let (power, reach) = self.power_for_speed(kick_speed);
         Ok(KickCommand { power, elevation: self.elevation, lob_speed: v0, kick_speed, reach })
     }
+
+    /// The kick order for a lob through `height` at horizontal distance `x`
+    /// from a robot moving at `robot_velocity`, by [`kick_speed_through`].
+    /// `lob_speed` is that of the same lob from a robot at rest.
+    pub fn command_through(
+        &self,
+        x: f64,
+        height: f64,
+        robot_velocity: Vec2<Robot>,
+        params: &KickPowerParams,
+    ) -> Result<KickCommand, KickPowerError> {
+        if !(robot_velocity.x.is_finite() && robot_velocity.y.is_finite()) {
+            return Err(KickPowerError::BadRobotVelocity);
+        }
+        let v0 = kick_speed_through(x, height, self.elevation, 0.0, 0.0)?;
+        let kick_speed = kick_speed_through(x, height, self.elevation, robot_velocity.x, params.velocity_transfer)?;
+        let (power, reach) = self.power_for_speed(kick_speed);
+        Ok(KickCommand { power, elevation: self.elevation, lob_speed: v0, kick_speed, reach })
+    }
 }
 
 /// y at `x` on the polyline through (xs, ys), xs strictly rising; clamped
@@ -345,6 +401,27 @@ pub(crate) mod tests {
         assert!((height_at_x - h).abs() < 1e-12);
         assert!(d > x);
         assert!(matches!(lob_distance_through(1.0, 2.0, 0.6), Err(KickPowerError::NoLobThrough { .. })));
+    }
+
+    #[test]
+    fn the_kick_through_a_point_passes_it_from_a_moving_robot() {
+        let (x, h, theta, k) = (6.0, 0.45, 0.6, 0.7);
+        let at_rest = kick_speed_through(x, h, theta, 0.0, k).unwrap();
+        let d = lob_distance_through(x, h, theta).unwrap();
+        assert!((at_rest - lob_speed(d, theta).unwrap()).abs() < 1e-9);
+        for robot in [-1.0, 0.5, 2.0] {
+            let v = kick_speed_through(x, h, theta, robot, k).unwrap();
+            let (vx, vz) = (v * theta.cos() + k * robot, v * theta.sin());
+            let t = x / vx;
+            assert!((vz * t - 0.5 * GRAVITY * t * t - h).abs() < 1e-9, "{robot}");
+            assert_eq!(v < at_rest, robot > 0.0);
+        }
+        assert!(kick_speed_through(1.0, 2.0, 0.6, 0.0, k).is_err());
+        let t = table();
+        let params = KickPowerParams { velocity_transfer: k };
+        let cmd = t.command_through(x, h, Vec2::new(1.0, 0.0), &params).unwrap();
+        assert_eq!(cmd.kick_speed, kick_speed_through(x, h, t.elevation, 1.0, k).unwrap());
+        assert!(cmd.power < t.command_through(x, h, Vec2::zero(), &params).unwrap().power);
     }
 
     #[test]

@@ -15,8 +15,10 @@
 //! bottom crosses between `min_height` (a lob, not a ground shot a
 //! goalkeeper simply blocks) and the crossbar less one ball (its top then
 //! passes under the bar), **too high** above that and **too low** below. The
-//! same shots are played with the robot-speed compensation and without it
-//! (k = 0: a table that only knows a robot at rest, as the previous method).
+//! same shots are played with the thesis' robot-speed compensation, without
+//! it (k = 0: a table that only knows a robot at rest, as the previous
+//! method), and with the compensation that keeps the aimed point
+//! ([`crate::kick_power::kick_speed_through`]).
 
 use super::ball_flight::{BallFlightParams, GRAVITY, fly_in_plane};
 use super::kicker::KickerParams;
@@ -191,6 +193,19 @@ pub struct KickFigures {
     pub line_height_error_m_median: Option<f64>,
     /// The same, for the robot moving at the fastest evaluated speed.
     pub d_error_m_median_fastest: Option<f64>,
+    /// The counts and distance error at each evaluated robot speed.
+    pub by_robot_speed: Vec<SpeedFigures>,
+}
+
+/// Table 6.1's counts for the shots at one robot speed.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SpeedFigures {
+    pub robot_speed: f64,
+    pub shots: usize,
+    pub shots_on_height: usize,
+    pub shots_too_high: usize,
+    pub shots_too_low: usize,
+    pub d_error_m_median: Option<f64>,
 }
 
 /// Everything the calibration run gives.
@@ -204,8 +219,21 @@ pub struct KickCalibration {
     /// The table's lob distance at each setpoint against the kicker's
     /// noiseless one, worst relative error.
     pub table_d_error_fraction_max: f64,
+    /// V_kick = V0 − k·V_robot·cos θ (thesis §6.1.5).
     pub compensated: KickFigures,
+    /// k = 0.
     pub uncompensated: KickFigures,
+    /// The kicker speed that keeps the aimed point on the goal line.
+    pub through_point: KickFigures,
+}
+
+/// How the evaluation's shots are ordered through the table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum ShotMethod {
+    /// [`KickTable::command`] for the lob distance through the aimed point.
+    LobDistance,
+    /// [`KickTable::command_through`] the aimed point.
+    ThroughPoint,
 }
 
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -319,8 +347,10 @@ pub fn run_kick_calibration(
         })
         .fold(0.0, f64::max);
     let shots_seed = root.fork(SHOT_STREAM).next_u64();
-    let compensated = evaluate_shots(world, params, &table, kick_power, shots_seed)?;
-    let uncompensated = evaluate_shots(world, params, &table, &KickPowerParams { velocity_transfer: 0.0 }, shots_seed)?;
+    let compensated = evaluate_shots(world, params, &table, kick_power, ShotMethod::LobDistance, shots_seed)?;
+    let none = KickPowerParams { velocity_transfer: 0.0 };
+    let uncompensated = evaluate_shots(world, params, &table, &none, ShotMethod::LobDistance, shots_seed)?;
+    let through_point = evaluate_shots(world, params, &table, kick_power, ShotMethod::ThroughPoint, shots_seed)?;
     Ok(KickCalibration {
         table,
         kicks,
@@ -329,6 +359,7 @@ pub fn run_kick_calibration(
         table_d_error_fraction_max,
         compensated,
         uncompensated,
+        through_point,
     })
 }
 
@@ -354,6 +385,7 @@ pub fn play_shots(
     params: &KickCalibrationParams,
     table: &KickTable,
     kick_power: &KickPowerParams,
+    method: ShotMethod,
     seed: u64,
 ) -> Result<Vec<Shot>, KickPowerError> {
     let e = &params.evaluation;
@@ -363,7 +395,11 @@ pub fn play_shots(
         for &v in &e.robot_speeds {
             for _ in 0..e.repeats {
                 let wanted_distance = lob_distance_through(x, e.target_height, table.elevation)?;
-                let cmd = table.command(wanted_distance, Vec2::new(v, 0.0), kick_power)?;
+                let robot = Vec2::new(v, 0.0);
+                let cmd = match method {
+                    ShotMethod::LobDistance => table.command(wanted_distance, robot, kick_power)?,
+                    ShotMethod::ThroughPoint => table.command_through(x, e.target_height, robot, kick_power)?,
+                };
                 let exit = params.kicker.kick(cmd.power, v, &mut rng);
                 let path = fly_in_plane(
                     exit.horizontal,
@@ -399,9 +435,10 @@ fn evaluate_shots(
     params: &KickCalibrationParams,
     table: &KickTable,
     kick_power: &KickPowerParams,
+    method: ShotMethod,
     seed: u64,
 ) -> Result<KickFigures, KickPowerError> {
-    let shots = play_shots(world, params, table, kick_power, seed)?;
+    let shots = play_shots(world, params, table, kick_power, method, seed)?;
     Ok(kick_figures(&shots, world, &params.evaluation, kick_power.velocity_transfer))
 }
 
@@ -432,6 +469,24 @@ pub fn kick_figures(shots: &[Shot], world: &KickWorld, e: &EvaluationParams, vel
         h_error_m_median: median(&errors(&|s| (s.true_height - s.wanted_height).abs())),
         line_height_error_m_median: median(&errors(&|s| (s.line_height - e.target_height).abs())),
         d_error_m_median_fastest: median(&d_fast),
+        by_robot_speed: e
+            .robot_speeds
+            .iter()
+            .map(|&v| {
+                let at: Vec<&Shot> = shots.iter().filter(|s| s.robot_speed == v).collect();
+                let high = at.iter().filter(|s| s.line_height > bar).count();
+                let low = at.iter().filter(|s| s.line_height < e.min_height).count();
+                let d: Vec<f64> = at.iter().map(|s| (s.true_distance - s.wanted_distance).abs()).collect();
+                SpeedFigures {
+                    robot_speed: v,
+                    shots: at.len(),
+                    shots_on_height: at.len() - high - low,
+                    shots_too_high: high,
+                    shots_too_low: low,
+                    d_error_m_median: median(&d),
+                }
+            })
+            .collect(),
     }
 }
 
@@ -480,7 +535,7 @@ pub(crate) mod tests {
         quiet.kicker.elevation_noise_std = 0.0;
         quiet.evaluation.robot_speeds = vec![0.0];
         let c = run_kick_calibration(&world(), &quiet, &kick_power_params()).unwrap();
-        let shots = play_shots(&world(), &quiet, &c.table, &kick_power_params(), 11).unwrap();
+        let shots = play_shots(&world(), &quiet, &c.table, &kick_power_params(), ShotMethod::LobDistance, 11).unwrap();
         let relative: Vec<f64> =
             shots.iter().map(|s| (s.true_distance - s.wanted_distance).abs() / s.wanted_distance).collect();
         assert!(median(&relative).unwrap() < 0.015 && quantile(&relative, 1.0).unwrap() < 0.03, "{relative:?}");
@@ -501,14 +556,27 @@ pub(crate) mod tests {
     #[test]
     fn compensating_the_robot_speed_reduces_the_distance_error() {
         let c = run_kick_calibration(&world(), &calibration_params(), &kick_power_params()).unwrap();
-        let (with, without) = (&c.compensated, &c.uncompensated);
+        let (with, without, through) = (&c.compensated, &c.uncompensated, &c.through_point);
         assert_eq!(with.shots, without.shots);
         let (dw, dn) = (with.d_error_m_median_fastest.unwrap(), without.d_error_m_median_fastest.unwrap());
         assert!(dw < 0.5 * dn, "{dw} vs {dn}");
-        assert!(with.d_error_m_median.unwrap() < without.d_error_m_median.unwrap());
-        assert!(with.efficiency > without.efficiency, "{with:?}\n{without:?}");
+        assert!(with.d_error_m_median.unwrap() < 0.5 * without.d_error_m_median.unwrap());
         // Without compensation the moving robot overshoots: too high.
-        assert!(without.shots_too_high > with.shots_too_high);
+        assert!(without.shots_too_high > 2 * with.shots_too_high.max(1), "{with:?}\n{without:?}");
+        // The robot at rest is not compensated at all.
+        assert_eq!(with.by_robot_speed[0], without.by_robot_speed[0]);
+        // Keeping the aimed point does best on the goal line.
+        let line = |f: &KickFigures| f.line_height_error_m_median.unwrap();
+        assert!(line(through) < line(with) && line(through) < line(without), "{through:?}");
+        assert!(through.efficiency > with.efficiency.max(without.efficiency), "{through:?}");
+    }
+
+    #[test]
+    fn the_shipped_kick_table_is_this_calibrations() {
+        // Regenerate assets/kick/robot2.toml with `kick_figures_json` when this fails.
+        let c = run_kick_calibration(&world(), &calibration_params(), &kick_power_params()).unwrap();
+        let shipped = KickTable::from_toml(include_str!("../../../assets/kick/robot2.toml"), "robot2.toml").unwrap();
+        assert_eq!(shipped, c.table);
     }
 
     #[test]
@@ -534,5 +602,21 @@ pub(crate) mod tests {
         let c = run_kick_calibration(&world(), &calibration_params(), &kick_power_params()).unwrap();
         println!("{}", serde_json::to_string_pretty(&c).unwrap());
         println!("{}", c.table.to_toml());
+        // The spread over seeds (kicker spread, laser noise).
+        for seed in 1..=5 {
+            let mut p = calibration_params();
+            p.seed = seed;
+            let c = run_kick_calibration(&world(), &p, &kick_power_params()).unwrap();
+            let brief = |f: &KickFigures| {
+                serde_json::json!({"efficiency": f.efficiency, "on_height": f.shots_on_height,
+                    "too_high": f.shots_too_high, "too_low": f.shots_too_low, "d_error_m_median": f.d_error_m_median,
+                    "line_height_error_m_median": f.line_height_error_m_median})
+            };
+            let line = serde_json::json!({"seed": seed, "analyzer_d_error_m_max": c.analyzer_d_error_m_max,
+                "analyzer_h_error_m_max": c.analyzer_h_error_m_max, "elevation": c.table.elevation,
+                "compensated": brief(&c.compensated), "uncompensated": brief(&c.uncompensated),
+                "through_point": brief(&c.through_point)});
+            println!("{line}");
+        }
     }
 }
