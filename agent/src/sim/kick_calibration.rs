@@ -148,6 +148,7 @@ pub struct TrueLob {
 #[derive(Clone, Debug)]
 pub struct CapturedKick {
     pub power: f64,
+    pub trial: usize,
     pub recording: LaserRecording,
     pub analysis: Result<LobAnalysis, LobAnalysisError>,
     pub truth: TrueLob,
@@ -259,11 +260,13 @@ fn scene(world: &KickWorld, params: &CaptureParams) -> Vec<Segment> {
     s
 }
 
-/// Scans one kick at `power` from a robot at rest; `rng` draws the kick's spread.
+/// Scans one kick at `power` (the `trial`-th there) from a robot at rest;
+/// `kicker_rng` draws the kick's spread, `laser_rng` the range noise.
 pub fn capture_kick(
     world: &KickWorld,
     params: &KickCalibrationParams,
     power: f64,
+    trial: usize,
     kicker_rng: &mut SimRng,
     laser_rng: SimRng,
 ) -> CapturedKick {
@@ -300,7 +303,46 @@ pub fn capture_kick(
         distance: 2.0 * exit.horizontal * exit.vertical / GRAVITY,
         height: exit.vertical * exit.vertical / (2.0 * GRAVITY),
     };
-    CapturedKick { power, recording, analysis, truth, laser_position: params.laser.position, scene }
+    CapturedKick { power, trial, recording, analysis, truth, laser_position: params.laser.position, scene }
+}
+
+/// Every calibration kick, scanned and analysed, setpoint by setpoint
+/// (`capture.trials` each), as [`run_kick_calibration`] uses them.
+pub fn capture_calibration_kicks(world: &KickWorld, params: &KickCalibrationParams) -> Vec<CapturedKick> {
+    let mut root = SimRng::seeded(params.seed);
+    let mut kicker_rng = root.fork(KICKER_STREAM);
+    let mut laser_root = root.fork(LASER_STREAM);
+    let mut kicks = Vec::new();
+    for &power in &params.capture.powers {
+        for trial in 0..params.capture.trials {
+            let laser_rng = laser_root.fork(kicks.len() as u64);
+            kicks.push(capture_kick(world, params, power, trial, &mut kicker_rng, laser_rng));
+        }
+    }
+    kicks
+}
+
+/// The kick table of `robot` from analysed calibration kicks, with each kick's report.
+pub fn calibrate(robot: u8, kicks: &[CapturedKick]) -> Result<(KickTable, Vec<CalibrationKick>), KickCalibrationError> {
+    let mut reports = Vec::new();
+    let mut measurements = Vec::new();
+    for kick in kicks {
+        let (power, trial) = (kick.power, kick.trial);
+        let a =
+            kick.analysis.as_ref().map_err(|e| KickCalibrationError::Analysis { power, trial, source: e.clone() })?;
+        measurements.push(LobMeasurement { power, distance: a.fit.distance, height: a.fit.height });
+        reports.push(CalibrationKick {
+            power,
+            trial,
+            measured_distance: a.fit.distance,
+            measured_height: a.fit.height,
+            true_distance: kick.truth.distance,
+            true_height: kick.truth.height,
+            rms_residual: a.fit.rms_residual,
+            centres_fitted: a.fit.fitted_scans.len(),
+        });
+    }
+    Ok((build_kick_table(robot, &measurements)?, reports))
 }
 
 /// Calibrates the robot's kicker and evaluates shots through its table.
@@ -309,30 +351,7 @@ pub fn run_kick_calibration(
     params: &KickCalibrationParams,
     kick_power: &KickPowerParams,
 ) -> Result<KickCalibration, KickCalibrationError> {
-    let mut root = SimRng::seeded(params.seed);
-    let mut kicker_rng = root.fork(KICKER_STREAM);
-    let mut laser_root = root.fork(LASER_STREAM);
-    let mut kicks = Vec::new();
-    let mut measurements = Vec::new();
-    for &power in &params.capture.powers {
-        for trial in 0..params.capture.trials {
-            let laser_rng = laser_root.fork(kicks.len() as u64);
-            let kick = capture_kick(world, params, power, &mut kicker_rng, laser_rng);
-            let a = kick.analysis.map_err(|source| KickCalibrationError::Analysis { power, trial, source })?;
-            measurements.push(LobMeasurement { power, distance: a.fit.distance, height: a.fit.height });
-            kicks.push(CalibrationKick {
-                power,
-                trial,
-                measured_distance: a.fit.distance,
-                measured_height: a.fit.height,
-                true_distance: kick.truth.distance,
-                true_height: kick.truth.height,
-                rms_residual: a.fit.rms_residual,
-                centres_fitted: a.fit.fitted_scans.len(),
-            });
-        }
-    }
-    let table = build_kick_table(params.robot, &measurements)?;
+    let (table, kicks) = calibrate(params.robot, &capture_calibration_kicks(world, params))?;
     let max_of = |f: &dyn Fn(&CalibrationKick) -> f64| kicks.iter().map(f).fold(0.0, f64::max);
     let analyzer_d_error_m_max = max_of(&|k| (k.measured_distance - k.true_distance).abs());
     let analyzer_h_error_m_max = max_of(&|k| (k.measured_height - k.true_height).abs());
@@ -346,7 +365,7 @@ pub fn run_kick_calibration(
             (predicted - truth).abs() / truth
         })
         .fold(0.0, f64::max);
-    let shots_seed = root.fork(SHOT_STREAM).next_u64();
+    let shots_seed = SimRng::seeded(params.seed).fork(SHOT_STREAM).next_u64();
     let compensated = evaluate_shots(world, params, &table, kick_power, ShotMethod::LobDistance, shots_seed)?;
     let none = KickPowerParams { velocity_transfer: 0.0 };
     let uncompensated = evaluate_shots(world, params, &table, &none, ShotMethod::LobDistance, shots_seed)?;
