@@ -92,6 +92,28 @@ pub struct LobAnalyzerParams {
     pub min_arc_points: usize,
 }
 
+impl LobAnalyzerParams {
+    /// What is wrong with these parameters, if anything.
+    pub fn problem(&self) -> Option<&'static str> {
+        let lengths = [
+            self.foreground_margin,
+            self.cluster_gap,
+            self.max_cluster_diameters,
+            self.occlusion_margin,
+            self.bounce_rise,
+            self.touchdown_height,
+            self.max_residual,
+        ];
+        if !lengths.iter().all(|v| v.is_finite() && *v >= 0.0) {
+            return Some("analyzer lengths must be finite and not negative");
+        }
+        if self.background_scans == 0 || self.min_cluster_points == 0 || self.min_arc_points < 3 {
+            return Some("analyzer needs background_scans >= 1, min_cluster_points >= 1, min_arc_points >= 3");
+        }
+        None
+    }
+}
+
 /// The foreground points of one scan that cluster together.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PointCluster {
@@ -489,6 +511,17 @@ pub(crate) mod tests {
         // Without the projection the nearest point is a radius short.
         let nearest = s.clusters[s.ball_cluster.unwrap()].points.iter().map(|p| p.distance(truth)).fold(9.0, f64::min);
         assert!((nearest - 0.11).abs() < 0.01);
+    }
+
+    #[test]
+    fn bad_parameters_are_named() {
+        assert_eq!(analyzer_params().problem(), None);
+        let mut p = analyzer_params();
+        p.cluster_gap = f64::NAN;
+        assert!(p.problem().is_some());
+        let mut p = analyzer_params();
+        p.min_arc_points = 2;
+        assert!(p.problem().unwrap().contains("min_arc_points"));
     }
 
     #[test]

@@ -95,6 +95,9 @@ impl KickCalibrationParams {
         if p.laser.beams() == 0 {
             return bad("laser needs angle_step > 0 and angle_max >= angle_min");
         }
+        if let Some(problem) = p.analyzer.problem() {
+            return bad(problem);
+        }
         if p.capture.powers.len() < 2 || p.capture.trials == 0 {
             return bad("capture needs at least 2 powers and 1 trial");
         }
@@ -611,6 +614,9 @@ pub(crate) mod tests {
         let text = include_str!("../../../assets/sim/kick_calibration.toml");
         let e = KickCalibrationParams::from_toml(&text.replace("trials = 2", "trials = 0"), "k.toml").unwrap_err();
         assert!(e.message.contains("trial"), "{e}");
+        let e = KickCalibrationParams::from_toml(&text.replace("min_arc_points = 6", "min_arc_points = 1"), "k.toml")
+            .unwrap_err();
+        assert!(e.message.contains("min_arc_points"), "{e}");
         let e = KickCalibrationParams::from_toml(&format!("{text}\nbogus = 1\n"), "k.toml").unwrap_err();
         assert!(e.message.contains("bogus"), "{e}");
     }
