@@ -175,6 +175,9 @@ impl LobFit {
 pub struct LobAnalysis {
     /// Median range of each beam over the background scans.
     pub background: Vec<Option<f64>>,
+    /// `scans[i]` is the recording's scan `first_scan + i`: the background
+    /// scans come first and are not analysed.
+    pub first_scan: usize,
     pub scans: Vec<ScanAnalysis>,
     pub fit: LobFit,
 }
@@ -225,7 +228,7 @@ pub fn analyze_lob(
         .map(|scan| analyze_scan(recording, scan, &background, ball_radius, params))
         .collect();
     let fit = fit_first_arc(&scans, recording.ground_y() + ball_radius, params)?;
-    Ok(LobAnalysis { background, scans, fit })
+    Ok(LobAnalysis { background, first_scan: needed, scans, fit })
 }
 
 /// Per-beam median of the valid returns; a beam that answered in fewer than
@@ -497,6 +500,8 @@ pub(crate) mod tests {
         let with_ball = a.scans.iter().filter(|s| s.ball_centre.is_some()).count();
         assert!(with_ball >= 30, "{with_ball}");
         assert_eq!(a.background.len(), rec.scans[0].ranges.len());
+        assert_eq!((a.first_scan, a.scans.len()), (5, rec.scans.len() - 5));
+        assert_eq!(a.scans[0].time, rec.scans[5].time);
     }
 
     #[test]
