@@ -4,7 +4,7 @@
 //! length, the header, the version and every enumerated value are checked,
 //! and a bad packet is an error value, never a panic.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// UDP port of the control packets.
 pub const CONTROL_PORT: u16 = 3838;
@@ -45,7 +45,7 @@ pub enum GameControllerError {
 macro_rules! gc_enum {
     ($(#[$doc:meta])* $name:ident, $field:literal { $($variant:ident = $code:literal),+ $(,)? }) => {
         $(#[$doc])*
-        #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
         #[allow(non_camel_case_types, clippy::upper_case_acronyms)]
         pub enum $name {
             $($variant),+

@@ -2,6 +2,11 @@
 //!
 //! - [`codec`]: the one compact, versioned, length-checked binary format;
 //! - [`gamecontroller`]: the SPL GameController's control and return packets;
+//! - [`gamecontroller_link`]: their UDP sockets, robot and referee side;
+//! - [`gamecontroller_sim`]: the SPL referee simulator's game;
+//! - [`refbox`]: the MSL RefBox's commands, world state and framing;
+//! - [`refbox_link`]: the RefBox's TCP client and the MSL referee simulator;
+//! - [`schedule`]: fixed-rate sending with time as an input;
 //! - [`team`]: the UDP team network carrying each robot's shared state;
 //! - [`rtdb`]: the local RTDB between a robot's body and its agent, over
 //!   iceoryx2 shared memory.
@@ -11,5 +16,10 @@
 
 pub mod codec;
 pub mod gamecontroller;
+pub mod gamecontroller_link;
+pub mod gamecontroller_sim;
+pub mod refbox;
+pub mod refbox_link;
 pub mod rtdb;
+pub mod schedule;
 pub mod team;

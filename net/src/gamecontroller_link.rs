@@ -1,0 +1,408 @@
+//! The SPL GameController over UDP (DESIGN.md "SPL GameController"): the
+//! robot's side ([`GameControllerListener`] for control packets,
+//! [`ReturnSender`] for its return packet) and the referee simulator's side
+//! ([`GameControllerSender`]: control packets out, return packets counted).
+//!
+//! The league broadcasts control packets; Touchline never does. Every
+//! destination is one unicast address from the parameters
+//! (`assets/referee/gamecontroller.toml`), and the defaults are loopback.
+//! Bad datagrams are counted by kind and dropped, never a panic.
+
+use std::collections::BTreeMap;
+use std::io;
+use std::net::{SocketAddr, UdpSocket};
+
+use serde::{Deserialize, Serialize};
+use touchline_agent::config::{ConfigError, invalid, parse_toml};
+
+use crate::gamecontroller::{
+    ControlPacket, GameControllerError, ReturnPacket, decode_control, decode_return, encode_control, encode_return,
+};
+use crate::gamecontroller_sim::{GameControllerSimulator, GameSimParams};
+use crate::schedule::Schedule;
+
+/// The built-in parameters.
+pub const BUILTIN_PARAMS: &str = include_str!("../../assets/referee/gamecontroller.toml");
+
+/// Room well beyond both packets, so an oversized datagram is counted with
+/// its real length instead of being cut to a plausible one.
+const RECV_BUFFER_LEN: usize = 2048;
+
+/// Where the robot listens for control packets.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ListenerParams {
+    pub bind: SocketAddr,
+}
+
+/// Where and how often the robot sends its return packet.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReturnSenderParams {
+    /// The GameController's return port, one unicast address.
+    pub to: SocketAddr,
+    /// Seconds between return packets (the league allows 0.5–2 Hz).
+    pub period: f64,
+}
+
+/// The referee simulator's sockets.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulatorLinkParams {
+    /// Where return packets arrive; control packets leave from here too.
+    pub bind: SocketAddr,
+    /// Each robot's control port, unicast (one per robot when they share a
+    /// machine, DESIGN.md "Ports on one machine").
+    pub to: Vec<SocketAddr>,
+    /// Seconds between control packets (the league sends at 2 Hz).
+    pub period: f64,
+}
+
+/// `assets/referee/gamecontroller.toml`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GameControllerParams {
+    pub listener: ListenerParams,
+    pub return_packets: ReturnSenderParams,
+    pub simulator: SimulatorLinkParams,
+    pub game: GameSimParams,
+}
+
+/// Refuses a destination that is not one host: Touchline sends unicast only.
+fn check_unicast(source: &str, what: &str, addr: SocketAddr) -> Result<(), ConfigError> {
+    let ip = addr.ip();
+    let broadcast = matches!(ip, std::net::IpAddr::V4(v4) if v4.is_broadcast());
+    if ip.is_multicast() || broadcast || ip.is_unspecified() || addr.port() == 0 {
+        return Err(invalid(source, format!("{what} {addr} is not a unicast host and port")));
+    }
+    Ok(())
+}
+
+fn check_period(source: &str, what: &str, period: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
+    if period.is_finite() && (lo..=hi).contains(&period) {
+        Ok(())
+    } else {
+        Err(invalid(source, format!("{what} {period} s is not in {lo}..={hi} s")))
+    }
+}
+
+impl GameControllerParams {
+    /// Parses and checks the parameters; errors name the file and field.
+    pub fn from_toml(text: &str, source: &str) -> Result<Self, ConfigError> {
+        let p: Self = parse_toml(text, source)?;
+        if p.listener.bind.ip().is_multicast() {
+            return Err(invalid(source, "listener.bind: multicast groups are not joined"));
+        }
+        check_unicast(source, "return_packets.to", p.return_packets.to)?;
+        check_period(source, "return_packets.period", p.return_packets.period, 0.5, 2.0)?;
+        for to in &p.simulator.to {
+            check_unicast(source, "simulator.to", *to)?;
+        }
+        check_period(source, "simulator.period", p.simulator.period, 0.05, 10.0)?;
+        p.game.validate().map_err(|e| invalid(source, format!("game: {e}")))?;
+        Ok(p)
+    }
+
+    pub fn builtin() -> Self {
+        Self::from_toml(BUILTIN_PARAMS, "assets/referee/gamecontroller.toml")
+            .expect("the built-in GameController parameters are checked by a test")
+    }
+}
+
+/// Datagrams refused, by why.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct RejectCounts {
+    pub wrong_length: u64,
+    pub wrong_header: u64,
+    pub wrong_version: u64,
+    /// An enumerated field or flag out of range.
+    pub invalid_field: u64,
+    /// A NaN or infinite number (return packets).
+    pub not_finite: u64,
+    /// The last refusal, as text.
+    pub last_error: Option<String>,
+}
+
+impl RejectCounts {
+    fn count(&mut self, e: &GameControllerError) {
+        let n = match e {
+            GameControllerError::ControlLength { .. } | GameControllerError::ReturnLength { .. } => &mut self.wrong_length,
+            GameControllerError::BadHeader { .. } => &mut self.wrong_header,
+            GameControllerError::UnsupportedVersion { .. } => &mut self.wrong_version,
+            GameControllerError::InvalidValue { .. } => &mut self.invalid_field,
+            GameControllerError::NotFinite { .. } => &mut self.not_finite,
+        };
+        *n += 1;
+        self.last_error = Some(e.to_string());
+    }
+
+    pub fn total(&self) -> u64 {
+        self.wrong_length + self.wrong_header + self.wrong_version + self.invalid_field + self.not_finite
+    }
+}
+
+/// What a [`GameControllerListener`] has seen.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct ListenerStats {
+    /// Datagrams read.
+    pub received: u64,
+    /// Of them, valid control packets returned.
+    pub decoded: u64,
+    pub rejected: RejectCounts,
+    /// Valid packets whose number was not one more than the last one's:
+    /// lost or reordered packets, or a restarted GameController. They are
+    /// still returned; a new state always wins.
+    pub sequence_gaps: u64,
+    /// Socket errors other than "nothing to read".
+    pub io_errors: u64,
+    /// Who sent the last valid packet: where the return packets belong.
+    pub last_source: Option<SocketAddr>,
+}
+
+/// Reads every datagram waiting on a non-blocking socket, handing each to `f`.
+fn drain(socket: &UdpSocket, buf: &mut [u8], io_errors: &mut u64, mut f: impl FnMut(&[u8], SocketAddr)) {
+    loop {
+        match socket.recv_from(buf) {
+            Ok((len, from)) => f(buf.get(..len).unwrap_or_default(), from),
+            Err(e) if e.kind() == io::ErrorKind::WouldBlock => return,
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+            Err(_) => {
+                // e.g. an ICMP "port unreachable" for an earlier send: the
+                // socket stays usable. Stop for this poll in case it repeats.
+                *io_errors += 1;
+                return;
+            }
+        }
+    }
+}
+
+fn bind_nonblocking(addr: SocketAddr) -> io::Result<UdpSocket> {
+    let socket = UdpSocket::bind(addr)?;
+    socket.set_nonblocking(true)?;
+    Ok(socket)
+}
+
+/// The robot's control-packet socket.
+pub struct GameControllerListener {
+    socket: UdpSocket,
+    buf: Box<[u8; RECV_BUFFER_LEN]>,
+    stats: ListenerStats,
+    last_number: Option<u8>,
+}
+
+impl GameControllerListener {
+    /// Binds a non-blocking socket; port 0 picks a free port.
+    pub fn bind(addr: SocketAddr) -> io::Result<Self> {
+        Ok(Self {
+            socket: bind_nonblocking(addr)?,
+            buf: Box::new([0; RECV_BUFFER_LEN]),
+            stats: ListenerStats::default(),
+            last_number: None,
+        })
+    }
+
+    pub fn local_addr(&self) -> io::Result<SocketAddr> {
+        self.socket.local_addr()
+    }
+
+    pub fn stats(&self) -> &ListenerStats {
+        &self.stats
+    }
+
+    /// Every valid control packet that has arrived since the last poll, in
+    /// arrival order; never waits.
+    pub fn poll(&mut self) -> Vec<ControlPacket> {
+        let mut out = Vec::new();
+        let stats = &mut self.stats;
+        let last_number = &mut self.last_number;
+        drain(&self.socket, &mut self.buf[..], &mut stats.io_errors, |bytes, from| {
+            stats.received += 1;
+            match decode_control(bytes) {
+                Ok(p) => {
+                    if last_number.is_some_and(|n| n.wrapping_add(1) != p.packet_number) {
+                        stats.sequence_gaps += 1;
+                    }
+                    *last_number = Some(p.packet_number);
+                    stats.decoded += 1;
+                    stats.last_source = Some(from);
+                    out.push(p);
+                }
+                Err(e) => stats.rejected.count(&e),
+            }
+        });
+        out
+    }
+}
+
+/// What a [`ReturnSender`] has done.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct ReturnSenderStats {
+    pub sent: u64,
+    pub io_errors: u64,
+}
+
+/// The robot's return packets, at a fixed rate to one unicast address.
+pub struct ReturnSender {
+    socket: UdpSocket,
+    to: SocketAddr,
+    schedule: Schedule,
+    stats: ReturnSenderStats,
+}
+
+impl ReturnSender {
+    /// Sends from a free port on the host of `bind` (normally 127.0.0.1:0).
+    pub fn new(bind: SocketAddr, params: &ReturnSenderParams) -> io::Result<Self> {
+        Ok(Self {
+            socket: bind_nonblocking(bind)?,
+            to: params.to,
+            schedule: Schedule::new(params.period),
+            stats: ReturnSenderStats::default(),
+        })
+    }
+
+    pub fn local_addr(&self) -> io::Result<SocketAddr> {
+        self.socket.local_addr()
+    }
+
+    pub fn destination(&self) -> SocketAddr {
+        self.to
+    }
+
+    /// Sends to another address from now on, e.g. the port of the
+    /// GameController heard ([`ListenerStats::last_source`]'s host).
+    pub fn set_destination(&mut self, to: SocketAddr) {
+        self.to = to;
+    }
+
+    pub fn stats(&self) -> ReturnSenderStats {
+        self.stats
+    }
+
+    /// Sends `packet` if one is due at `now_s`; true when it was sent.
+    pub fn tick(&mut self, now_s: f64, packet: &ReturnPacket) -> io::Result<bool> {
+        if !self.schedule.due(now_s) {
+            return Ok(false);
+        }
+        match self.socket.send_to(&encode_return(packet), self.to) {
+            Ok(_) => {
+                self.stats.sent += 1;
+                Ok(true)
+            }
+            Err(e) => {
+                self.stats.io_errors += 1;
+                Err(e)
+            }
+        }
+    }
+}
+
+/// Return packets heard from one robot.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RobotReturns {
+    pub team_number: u8,
+    pub player_number: u8,
+    pub count: u64,
+    pub last: ReturnPacket,
+    pub last_source: SocketAddr,
+}
+
+/// What a [`GameControllerSender`] has done.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct SenderStats {
+    /// Control packets sent, one per destination.
+    pub sent: u64,
+    pub io_errors: u64,
+    /// Datagrams that arrived on the return port.
+    pub returns_received: u64,
+    pub returns_rejected: RejectCounts,
+    /// Per robot, in (team, player) order.
+    pub robots: Vec<RobotReturns>,
+}
+
+/// The referee simulator's socket: sends the simulator's control packet to
+/// every robot at a fixed rate and counts the return packets.
+pub struct GameControllerSender {
+    socket: UdpSocket,
+    to: Vec<SocketAddr>,
+    schedule: Schedule,
+    buf: Box<[u8; RECV_BUFFER_LEN]>,
+    stats: SenderStats,
+    robots: BTreeMap<(u8, u8), RobotReturns>,
+}
+
+impl GameControllerSender {
+    /// Binds the return port (`params.bind`; port 0 picks a free one).
+    pub fn bind(params: &SimulatorLinkParams) -> io::Result<Self> {
+        Ok(Self {
+            socket: bind_nonblocking(params.bind)?,
+            to: params.to.clone(),
+            schedule: Schedule::new(params.period),
+            buf: Box::new([0; RECV_BUFFER_LEN]),
+            stats: SenderStats::default(),
+            robots: BTreeMap::new(),
+        })
+    }
+
+    pub fn local_addr(&self) -> io::Result<SocketAddr> {
+        self.socket.local_addr()
+    }
+
+    /// Replaces the robots' addresses.
+    pub fn set_destinations(&mut self, to: Vec<SocketAddr>) {
+        self.to = to;
+    }
+
+    pub fn stats(&self) -> SenderStats {
+        SenderStats { robots: self.robots.values().cloned().collect(), ..self.stats.clone() }
+    }
+
+    /// Runs the game to `now_s` and, when one is due, sends its next packet
+    /// to every robot; returns the packet sent. A robot that cannot be
+    /// reached does not stop the others; the first error is returned.
+    pub fn tick(&mut self, now_s: f64, sim: &mut GameControllerSimulator) -> io::Result<Option<ControlPacket>> {
+        sim.advance(now_s);
+        if !self.schedule.due(now_s) {
+            return Ok(None);
+        }
+        let packet = sim.next_packet();
+        let bytes = encode_control(&packet);
+        let mut first_error = None;
+        for to in &self.to {
+            match self.socket.send_to(&bytes, to) {
+                Ok(_) => self.stats.sent += 1,
+                Err(e) => {
+                    self.stats.io_errors += 1;
+                    first_error.get_or_insert(e);
+                }
+            }
+        }
+        first_error.map_or(Ok(Some(packet)), Err)
+    }
+
+    /// Every valid return packet that has arrived since the last poll.
+    pub fn poll_returns(&mut self) -> Vec<ReturnPacket> {
+        let mut out = Vec::new();
+        let stats = &mut self.stats;
+        let robots = &mut self.robots;
+        drain(&self.socket, &mut self.buf[..], &mut stats.io_errors, |bytes, from| {
+            stats.returns_received += 1;
+            match decode_return(bytes) {
+                Ok(p) => {
+                    let r = robots.entry((p.team_number, p.player_number)).or_insert(RobotReturns {
+                        team_number: p.team_number,
+                        player_number: p.player_number,
+                        count: 0,
+                        last: p,
+                        last_source: from,
+                    });
+                    r.count += 1;
+                    r.last = p;
+                    r.last_source = from;
+                    out.push(p);
+                }
+                Err(e) => stats.returns_rejected.count(&e),
+            }
+        });
+        out
+    }
+}
