@@ -406,3 +406,177 @@ impl GameControllerSender {
         out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gamecontroller::{CONTROL_LEN, Penalty, SetPlay, State};
+    use std::collections::BTreeSet;
+    use std::time::{Duration, Instant};
+
+    /// Loopback delivers at once; tests only wait this long when broken.
+    const WAIT: Duration = Duration::from_secs(5);
+
+    fn loopback() -> SocketAddr {
+        "127.0.0.1:0".parse().unwrap()
+    }
+
+    /// Polls until `n` packets have arrived (or the wait runs out).
+    fn poll_n(l: &mut GameControllerListener, n: usize) -> Vec<ControlPacket> {
+        let deadline = Instant::now() + WAIT;
+        let mut got = Vec::new();
+        while got.len() < n && Instant::now() < deadline {
+            got.extend(l.poll());
+        }
+        got
+    }
+
+    #[test]
+    fn builtin_parameters_are_valid_and_loopback() {
+        let p = GameControllerParams::builtin();
+        assert!(p.listener.bind.ip().is_loopback() && p.return_packets.to.ip().is_loopback());
+        assert!(p.simulator.to.iter().all(|a| a.ip().is_loopback()));
+        assert_eq!((p.listener.bind.port(), p.return_packets.to.port()), (3838, 3939));
+        assert_eq!(p.simulator.period, 0.5);
+    }
+
+    #[test]
+    fn broadcast_and_bad_rates_are_refused() {
+        let text = BUILTIN_PARAMS.replace("to = \"127.0.0.1:3939\"", "to = \"255.255.255.255:3939\"");
+        let e = GameControllerParams::from_toml(&text, "gc.toml").unwrap_err().to_string();
+        assert!(e.starts_with("gc.toml") && e.contains("return_packets.to"), "{e}");
+        let text = BUILTIN_PARAMS.replace("to = [\"127.0.0.1:3838\"]", "to = [\"239.1.2.3:3838\"]");
+        assert!(GameControllerParams::from_toml(&text, "gc.toml").unwrap_err().to_string().contains("simulator.to"));
+        let text = BUILTIN_PARAMS.replace("period = 1.0", "period = 5.0");
+        assert!(GameControllerParams::from_toml(&text, "gc.toml").is_err());
+        let text = BUILTIN_PARAMS.replace("half_duration = 600.0", "half_duration = 600.0\nhalf_lenght = 1.0");
+        let e = GameControllerParams::from_toml(&text, "gc.toml").unwrap_err().to_string();
+        assert!(e.contains("half_lenght"), "{e}");
+    }
+
+    #[test]
+    fn the_simulator_reaches_the_listener_with_every_state_and_penalty() {
+        let mut listener = GameControllerListener::bind(loopback()).unwrap();
+        let params = GameControllerParams::builtin();
+        let link = SimulatorLinkParams { bind: loopback(), to: vec![listener.local_addr().unwrap()], period: 0.5 };
+        let mut sender = GameControllerSender::bind(&link).unwrap();
+        let mut sim = GameControllerSimulator::new(&params.game).unwrap();
+        let (mut sent, mut got) = (Vec::new(), Vec::new());
+        for i in 0..=16000 {
+            if let Some(p) = sender.tick(f64::from(i) * 0.1, &mut sim).unwrap() {
+                sent.push(p);
+                got.extend(poll_n(&mut listener, 1));
+            }
+        }
+        // 2 Hz over 1600 s, the first at 0.
+        assert_eq!(sent.len(), 3201);
+        assert_eq!(got, sent);
+        let states: BTreeSet<u8> = got.iter().map(|p| p.state.code()).collect();
+        assert_eq!(states, (0..=5).collect());
+        let plays: BTreeSet<u8> = got.iter().map(|p| p.set_play.code()).collect();
+        assert_eq!(plays, (0..=5).collect());
+        let penalties: BTreeSet<(u8, usize, u8)> = got
+            .iter()
+            .flat_map(|p| {
+                p.teams.iter().enumerate().flat_map(|(t, team)| {
+                    team.players.iter().enumerate().filter_map(move |(i, r)| {
+                        (!matches!(r.penalty, Penalty::NONE | Penalty::SUBSTITUTE)).then_some((r.penalty.code(), t, i as u8 + 1))
+                    })
+                })
+            })
+            .collect();
+        assert_eq!(penalties, BTreeSet::from([(Penalty::PLAYER_PUSHING.code(), 1, 3), (Penalty::ILLEGAL_POSITION.code(), 0, 2)]));
+        assert!(got.iter().any(|p| p.state == State::READY && p.set_play == SetPlay::PENALTY_KICK));
+        let s = listener.stats();
+        assert_eq!((s.received, s.decoded, s.sequence_gaps, s.rejected.total()), (3201, 3201, 0, 0));
+        assert_eq!(s.last_source, Some(sender.local_addr().unwrap()));
+        assert_eq!(sender.stats().sent, 3201);
+    }
+
+    #[test]
+    fn garbage_is_counted_by_kind_and_not_fatal() {
+        let mut listener = GameControllerListener::bind(loopback()).unwrap();
+        let to = listener.local_addr().unwrap();
+        let raw = UdpSocket::bind(loopback()).unwrap();
+        let mut sim = GameControllerSimulator::new(&GameControllerParams::builtin().game).unwrap();
+        let good = encode_control(&sim.next_packet());
+        let with = |at: usize, v: u8| {
+            let mut b = good;
+            b[at] = v;
+            b.to_vec()
+        };
+        let bad: Vec<Vec<u8>> = vec![
+            Vec::new(),
+            b"hello".to_vec(),
+            vec![0xAB; 3000],
+            // A return packet on the control port.
+            encode_return(&ReturnPacket { player_number: 1, team_number: 1, fallen: false, pose: [0.0; 3], ball_age: -1.0, ball: [0.0; 2] }).to_vec(),
+            with(0, b'X'),
+            with(4, 17),
+            with(10, 9),
+        ];
+        for b in &bad {
+            raw.send_to(b, to).unwrap();
+        }
+        raw.send_to(&good, to).unwrap();
+        let got = poll_n(&mut listener, 1);
+        assert_eq!(got.len(), 1);
+        assert_eq!(encode_control(&got[0]), good);
+        let s = listener.stats();
+        assert_eq!((s.received, s.decoded), (bad.len() as u64 + 1, 1));
+        let r = &s.rejected;
+        assert_eq!((r.wrong_length, r.wrong_header, r.wrong_version, r.invalid_field), (4, 1, 1, 1));
+        assert!(r.last_error.as_deref().is_some_and(|e| e.contains("state")), "{:?}", r.last_error);
+        assert_eq!(good.len(), CONTROL_LEN);
+        assert!(listener.poll().is_empty());
+    }
+
+    #[test]
+    fn a_lost_packet_is_a_sequence_gap_but_still_returned() {
+        let mut listener = GameControllerListener::bind(loopback()).unwrap();
+        let to = listener.local_addr().unwrap();
+        let raw = UdpSocket::bind(loopback()).unwrap();
+        let mut sim = GameControllerSimulator::new(&GameControllerParams::builtin().game).unwrap();
+        raw.send_to(&encode_control(&sim.next_packet()), to).unwrap();
+        sim.next_packet();
+        raw.send_to(&encode_control(&sim.next_packet()), to).unwrap();
+        assert_eq!(poll_n(&mut listener, 2).len(), 2);
+        assert_eq!(listener.stats().sequence_gaps, 1);
+    }
+
+    #[test]
+    fn return_packets_go_out_at_their_rate_and_are_counted_per_robot() {
+        let link = SimulatorLinkParams { bind: loopback(), to: Vec::new(), period: 0.5 };
+        let mut referee = GameControllerSender::bind(&link).unwrap();
+        let params = ReturnSenderParams { to: referee.local_addr().unwrap(), period: 1.0 };
+        let mut robots = [ReturnSender::new(loopback(), &params).unwrap(), ReturnSender::new(loopback(), &params).unwrap()];
+        let packet = |player| ReturnPacket { player_number: player, team_number: 1, fallen: false, pose: [1000.0, -500.0, 0.25], ball_age: 0.5, ball: [300.0, 0.0] };
+        let mut sent = 0;
+        // 10 s in 0.05-s cycles: the first at 0, then one per second.
+        for i in 0..200 {
+            for (r, robot) in robots.iter_mut().enumerate() {
+                sent += usize::from(robot.tick(f64::from(i) * 0.05, &packet(r as u8 + 1)).unwrap());
+            }
+        }
+        assert_eq!(sent, 20);
+        assert_eq!(robots[0].stats(), ReturnSenderStats { sent: 10, io_errors: 0 });
+        let deadline = Instant::now() + WAIT;
+        let mut got = 0;
+        while got < sent && Instant::now() < deadline {
+            got += referee.poll_returns().len();
+        }
+        let s = referee.stats();
+        assert_eq!((got, s.returns_received), (20, 20));
+        let counts: Vec<(u8, u8, u64)> = s.robots.iter().map(|r| (r.team_number, r.player_number, r.count)).collect();
+        assert_eq!(counts, vec![(1, 1, 10), (1, 2, 10)]);
+        assert_eq!(s.robots[1].last, packet(2));
+        assert_eq!(s.robots[0].last_source, robots[0].local_addr().unwrap());
+        // A bad return packet is counted, not fatal.
+        UdpSocket::bind(loopback()).unwrap().send_to(b"RGrt\x03", referee.local_addr().unwrap()).unwrap();
+        let deadline = Instant::now() + WAIT;
+        while referee.stats().returns_received < 21 && Instant::now() < deadline {
+            referee.poll_returns();
+        }
+        assert_eq!(referee.stats().returns_rejected.wrong_length, 1);
+    }
+}
