@@ -2,6 +2,10 @@
 //! then once per period. A caller that falls more than a period behind
 //! restarts the schedule from now instead of sending a burst to catch up.
 
+/// Times within this of being due are due: sums of periods in floating
+/// point miss the caller's own sums of cycle times by far less, s.
+const SLACK: f64 = 1e-9;
+
 /// When a periodic message is next due.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Schedule {
@@ -24,7 +28,7 @@ impl Schedule {
         }
         let period = if self.period.is_finite() && self.period > 0.0 { self.period } else { 0.0 };
         match self.next {
-            Some(next) if now_s < next => false,
+            Some(next) if now_s + SLACK < next => false,
             Some(next) if now_s - next < period => {
                 self.next = Some(next + period);
                 true
@@ -51,6 +55,14 @@ mod tests {
         let mut s = Schedule::new(0.5);
         // 0.03-s calls over 60 s: due at 0, 0.5, 1.0 ... 59.5, never drifting.
         assert_eq!(count(&mut s, 0.0, 60.0, 0.03), 120);
+    }
+
+    #[test]
+    fn rounding_does_not_skip_a_cycle() {
+        let mut s = Schedule::new(0.1);
+        // 0.1 + 0.1 + 0.1 is a hair above 60 × 0.005: still due at cycle 60.
+        let due: Vec<usize> = (0..100).filter(|i| s.due(*i as f64 * 0.005)).collect();
+        assert_eq!(due, vec![0, 20, 40, 60, 80]);
     }
 
     #[test]
