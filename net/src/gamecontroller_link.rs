@@ -126,7 +126,9 @@ pub struct RejectCounts {
 impl RejectCounts {
     fn count(&mut self, e: &GameControllerError) {
         let n = match e {
-            GameControllerError::ControlLength { .. } | GameControllerError::ReturnLength { .. } => &mut self.wrong_length,
+            GameControllerError::ControlLength { .. } | GameControllerError::ReturnLength { .. } => {
+                &mut self.wrong_length
+            }
             GameControllerError::BadHeader { .. } => &mut self.wrong_header,
             GameControllerError::UnsupportedVersion { .. } => &mut self.wrong_version,
             GameControllerError::InvalidValue { .. } => &mut self.invalid_field,
@@ -480,12 +482,19 @@ mod tests {
             .flat_map(|p| {
                 p.teams.iter().enumerate().flat_map(|(t, team)| {
                     team.players.iter().enumerate().filter_map(move |(i, r)| {
-                        (!matches!(r.penalty, Penalty::NONE | Penalty::SUBSTITUTE)).then_some((r.penalty.code(), t, i as u8 + 1))
+                        (!matches!(r.penalty, Penalty::NONE | Penalty::SUBSTITUTE)).then_some((
+                            r.penalty.code(),
+                            t,
+                            i as u8 + 1,
+                        ))
                     })
                 })
             })
             .collect();
-        assert_eq!(penalties, BTreeSet::from([(Penalty::PLAYER_PUSHING.code(), 1, 3), (Penalty::ILLEGAL_POSITION.code(), 0, 2)]));
+        assert_eq!(
+            penalties,
+            BTreeSet::from([(Penalty::PLAYER_PUSHING.code(), 1, 3), (Penalty::ILLEGAL_POSITION.code(), 0, 2)])
+        );
         assert!(got.iter().any(|p| p.state == State::READY && p.set_play == SetPlay::PENALTY_KICK));
         let s = listener.stats();
         assert_eq!((s.received, s.decoded, s.sequence_gaps, s.rejected.total()), (3201, 3201, 0, 0));
@@ -510,7 +519,15 @@ mod tests {
             b"hello".to_vec(),
             vec![0xAB; 3000],
             // A return packet on the control port.
-            encode_return(&ReturnPacket { player_number: 1, team_number: 1, fallen: false, pose: [0.0; 3], ball_age: -1.0, ball: [0.0; 2] }).to_vec(),
+            encode_return(&ReturnPacket {
+                player_number: 1,
+                team_number: 1,
+                fallen: false,
+                pose: [0.0; 3],
+                ball_age: -1.0,
+                ball: [0.0; 2],
+            })
+            .to_vec(),
             with(0, b'X'),
             with(4, 17),
             with(10, 9),
@@ -549,8 +566,16 @@ mod tests {
         let link = SimulatorLinkParams { bind: loopback(), to: Vec::new(), period: 0.5 };
         let mut referee = GameControllerSender::bind(&link).unwrap();
         let params = ReturnSenderParams { to: referee.local_addr().unwrap(), period: 1.0 };
-        let mut robots = [ReturnSender::new(loopback(), &params).unwrap(), ReturnSender::new(loopback(), &params).unwrap()];
-        let packet = |player| ReturnPacket { player_number: player, team_number: 1, fallen: false, pose: [1000.0, -500.0, 0.25], ball_age: 0.5, ball: [300.0, 0.0] };
+        let mut robots =
+            [ReturnSender::new(loopback(), &params).unwrap(), ReturnSender::new(loopback(), &params).unwrap()];
+        let packet = |player| ReturnPacket {
+            player_number: player,
+            team_number: 1,
+            fallen: false,
+            pose: [1000.0, -500.0, 0.25],
+            ball_age: 0.5,
+            ball: [300.0, 0.0],
+        };
         let mut sent = 0;
         // 10 s in 0.05-s cycles: the first at 0, then one per second.
         for i in 0..200 {

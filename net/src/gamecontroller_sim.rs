@@ -50,6 +50,8 @@ pub struct GameSimParams {
     pub ready_duration: f64,
     /// SET lasts this long in auto mode.
     pub set_duration: f64,
+    /// After a kick-off, the kicking team is announced this long in PLAYING.
+    pub kickoff_duration: f64,
     /// A set play's countdown while PLAYING.
     pub set_play_duration: f64,
     /// How long a penalised robot stays out.
@@ -83,12 +85,24 @@ pub enum SimCommand {
     /// second half.
     SetState(State),
     /// `team` scored: READY, and the other team kicks off.
-    Goal { team: usize },
+    Goal {
+        team: usize,
+    },
     /// A set play for `team` while PLAYING (PENALTY_KICK goes through READY
     /// and SET); NONE ends the one under way.
-    SetPlay { team: usize, set_play: SetPlay },
-    Penalise { team: usize, player: u8, penalty: Penalty },
-    Unpenalise { team: usize, player: u8 },
+    SetPlay {
+        team: usize,
+        set_play: SetPlay,
+    },
+    Penalise {
+        team: usize,
+        player: u8,
+        penalty: Penalty,
+    },
+    Unpenalise {
+        team: usize,
+        player: u8,
+    },
     /// Turns auto mode on or off.
     SetAuto(bool),
 }
@@ -127,6 +141,9 @@ pub struct GameControllerSimulator {
     first_half: bool,
     half_left_ms: i64,
     half_elapsed_ms: i64,
+    /// The half's first kick-off has been taken: from then on its clock
+    /// runs in READY and SET too (after goals), as GameController3's does.
+    half_started: bool,
     /// The state's countdown (READY, a set play, half-time); 0 when none.
     secondary_ms: i64,
     /// Time left before auto mode takes the operator's next step.
@@ -170,6 +187,7 @@ impl GameSimParams {
             ("standby_duration", self.standby_duration, 0.0, 3600.0),
             ("ready_duration", self.ready_duration, 0.001, f64::from(i16::MAX)),
             ("set_duration", self.set_duration, 0.0, 3600.0),
+            ("kickoff_duration", self.kickoff_duration, 0.0, f64::from(i16::MAX)),
             ("set_play_duration", self.set_play_duration, 0.001, f64::from(i16::MAX)),
             ("penalty_duration", self.penalty_duration, 0.001, 255.0),
             ("half_time_duration", self.half_time_duration, 0.0, f64::from(i16::MAX)),
@@ -180,7 +198,7 @@ impl GameSimParams {
             }
         }
         for (i, e) in self.script.iter().enumerate() {
-            if !matches!(e.half, 1 | 2) || !(e.at.is_finite() && (0.0..self.half_duration).contains(&e.at)) {
+            if !(matches!(e.half, 1 | 2) && e.at.is_finite() && (0.0..self.half_duration).contains(&e.at)) {
                 return bad(format!("script event {i}: half {} at {} s is not within a half", e.half, e.at));
             }
             self.check_command(&e.command).map_err(|err| SimError::Params(format!("script event {i}: {err}")))?;
@@ -232,6 +250,7 @@ impl GameControllerSimulator {
             first_half: true,
             half_left_ms: ms(params.half_duration),
             half_elapsed_ms: 0,
+            half_started: false,
             secondary_ms: 0,
             state_left_ms: ms(params.initial_duration),
             slots: [row; 2],
@@ -380,10 +399,17 @@ impl GameControllerSimulator {
         }
     }
 
-    /// The packet to send next: the current one under a new packet number.
+    /// The packet to send now; the one after it carries the next number
+    /// (from 0, as GameController3 counts).
     pub fn next_packet(&mut self) -> ControlPacket {
+        let p = self.packet();
         self.packet_number = self.packet_number.wrapping_add(1);
-        self.packet()
+        p
+    }
+
+    /// Whether the half's clock runs now.
+    fn clock_runs(&self) -> bool {
+        self.state == State::PLAYING || (self.half_started && matches!(self.state, State::READY | State::SET))
     }
 
     fn penalty_clocks_run(&self) -> bool {
@@ -402,8 +428,10 @@ impl GameControllerSimulator {
         if self.auto && matches!(self.state, State::INITIAL | State::STANDBY | State::SET) {
             consider(self.state_left_ms);
         }
-        if self.state == State::PLAYING {
+        if self.clock_runs() {
             consider(self.half_left_ms);
+        }
+        if self.state == State::PLAYING {
             if self.auto
                 && let Some(e) = self.pending_script()
             {
@@ -426,7 +454,7 @@ impl GameControllerSimulator {
         let down = |v: &mut i64| *v = (*v - step).max(0);
         down(&mut self.secondary_ms);
         down(&mut self.state_left_ms);
-        if self.state == State::PLAYING {
+        if self.clock_runs() {
             down(&mut self.half_left_ms);
             self.half_elapsed_ms += step;
         }
@@ -456,6 +484,10 @@ impl GameControllerSimulator {
             }
         }
         let waited = self.auto && self.state_left_ms == 0;
+        if self.clock_runs() && self.half_left_ms == 0 {
+            self.enter(State::FINISHED);
+            return true;
+        }
         match self.state {
             State::INITIAL if waited => {
                 let next = if self.params.standby_duration > 0.0 { State::STANDBY } else { State::READY };
@@ -464,8 +496,11 @@ impl GameControllerSimulator {
             State::STANDBY if waited => self.enter(State::READY),
             State::READY if self.secondary_ms == 0 => self.enter(State::SET),
             State::SET if waited => self.enter(State::PLAYING),
-            State::PLAYING if self.half_left_ms == 0 => self.enter(State::FINISHED),
-            State::PLAYING if self.set_play != SetPlay::NONE && self.secondary_ms == 0 => self.set_play = SetPlay::NONE,
+            // A kick-off's or set play's time is over: anyone may play the ball.
+            State::PLAYING if self.secondary_ms == 0 && (self.set_play != SetPlay::NONE || self.kicking.is_some()) => {
+                self.set_play = SetPlay::NONE;
+                self.kicking = None;
+            }
             State::PLAYING if self.auto && self.pending_script().is_some_and(|e| ms(e.at) <= self.half_elapsed_ms) => {
                 let command = self.params.script[self.next_script].command.clone();
                 self.next_script += 1;
@@ -489,12 +524,18 @@ impl GameControllerSimulator {
             State::READY => self.secondary_ms = ms(self.params.ready_duration),
             State::SET => self.state_left_ms = ms(self.params.set_duration),
             State::PLAYING => {
-                if self.set_play == SetPlay::PENALTY_KICK {
-                    self.set_play = SetPlay::NONE;
-                }
+                self.half_started = true;
+                self.secondary_ms = if self.set_play == SetPlay::PENALTY_KICK {
+                    ms(self.params.set_play_duration)
+                } else if self.kicking.is_some() {
+                    ms(self.params.kickoff_duration)
+                } else {
+                    0
+                };
             }
             State::FINISHED => {
                 self.set_play = SetPlay::NONE;
+                self.kicking = None;
                 if self.first_half {
                     self.secondary_ms = ms(self.params.half_time_duration);
                 }
@@ -506,6 +547,7 @@ impl GameControllerSimulator {
         self.first_half = false;
         self.half_left_ms = ms(self.params.half_duration);
         self.half_elapsed_ms = 0;
+        self.half_started = false;
         self.set_play = SetPlay::NONE;
         self.kicking = Some(1 - self.params.first_kickoff);
         for s in self.slots.iter_mut().flatten() {
@@ -583,17 +625,15 @@ mod tests {
             (S::PLAYING, P::NONE),
             (S::READY, P::PENALTY_KICK),
             (S::SET, P::PENALTY_KICK),
+            (S::PLAYING, P::PENALTY_KICK),
             (S::PLAYING, P::NONE),
             (S::READY, P::NONE),
             (S::SET, P::NONE),
             (S::PLAYING, P::NONE),
             (S::FINISHED, P::NONE),
         ];
-        let expected: Vec<_> = first
-            .iter()
-            .map(|&(s, p)| (s, p, true))
-            .chain(second.iter().map(|&(s, p)| (s, p, false)))
-            .collect();
+        let expected: Vec<_> =
+            first.iter().map(|&(s, p)| (s, p, true)).chain(second.iter().map(|&(s, p)| (s, p, false))).collect();
         assert_eq!(seen, expected);
         assert!(sim.game_over());
         assert_eq!(sim.score(), [1, 1]);
@@ -603,9 +643,10 @@ mod tests {
 
     #[test]
     fn the_game_ends_exactly_when_its_durations_add_up() {
-        // Each half: initial 5 + standby 5 + ready 45 + set 5 + 600 playing,
-        // plus 50 (ready + set) per goal or penalty kick; 60 s of half-time.
-        let end = 710.0 + 60.0 + 760.0;
+        // Each half: initial 5 + standby 5 + ready 45 + set 5, then the 600-s
+        // clock, which runs on through READY and SET after goals and penalty
+        // kicks; 60 s of half-time.
+        let end = 660.0 + 60.0 + 660.0;
         let mut sim = GameControllerSimulator::new(&game()).unwrap();
         sim.advance(0.0);
         sim.advance(end - 0.001);
@@ -637,12 +678,24 @@ mod tests {
         let teams = game().teams;
         sim.advance(0.0);
         assert_eq!(sim.packet().kicking_team, Some(teams[0].number));
+        // Kick-off at 60 s: announced for 10 s of PLAYING, then free play.
+        sim.advance(60.0);
+        let p = sim.packet();
+        assert_eq!((p.state, p.kicking_team, p.secondary_time), (State::PLAYING, Some(teams[0].number), 10));
+        sim.advance(70.0);
+        assert_eq!((sim.packet().kicking_team, sim.packet().secondary_time), (None, 0));
         // The script's goal for team 0 at 200 s of play (60 s before play).
         sim.advance(60.0 + 200.0);
         let p = sim.packet();
         assert_eq!((p.state, p.kicking_team, p.teams[0].score), (State::READY, Some(teams[1].number), 1));
         assert_eq!(p.secondary_time, 45);
-        sim.advance(770.0);
+        // The clock runs on in READY after a goal.
+        sim.advance(270.0);
+        assert_eq!(sim.packet().secs_remaining, 600 - 210);
+        sim.advance(660.0);
+        let p = sim.packet();
+        assert_eq!((p.state, p.kicking_team, p.secondary_time), (State::FINISHED, None, 60));
+        sim.advance(720.0);
         let p = sim.packet();
         assert_eq!((p.state, p.first_half, p.kicking_team), (State::INITIAL, false, Some(teams[1].number)));
         assert_eq!(p.secs_remaining, 600);
@@ -743,14 +796,79 @@ mod tests {
         assert!(GameControllerSimulator::new(&p).is_err());
     }
 
+    /// The half GameController3 played for the real packets DESIGN.md
+    /// points to (team 5 against 12, home kicks off), driven by hand: the
+    /// simulator's packets carry the same header, clocks and penalties.
+    /// One deliberate difference: during a set play the simulator names the
+    /// kicking team, where those packets say none.
+    #[test]
+    fn a_hand_driven_half_matches_gamecontroller3() {
+        let mut p = GameSimParams { auto: false, script: Vec::new(), ..game() };
+        p.teams = [
+            SimTeamParams {
+                number: 5,
+                field_player_colour: Colour::BLUE,
+                goalkeeper_colour: Colour::YELLOW,
+                goalkeeper: 1,
+            },
+            SimTeamParams {
+                number: 12,
+                field_player_colour: Colour::RED,
+                goalkeeper_colour: Colour::BLACK,
+                goalkeeper: 1,
+            },
+        ];
+        let mut sim = GameControllerSimulator::new(&p).unwrap();
+        // packetNumber, state, setPlay, kickingTeam, secsRemaining, secondaryTime, and away robot 3.
+        type Row = (u8, u8, u8, u8, i16, i16, (u8, u8));
+        let row = |sim: &mut GameControllerSimulator| -> Row {
+            let bytes = crate::gamecontroller::encode_control(&sim.next_packet());
+            let i16_at = |at: usize| i16::from_le_bytes([bytes[at], bytes[at + 1]]);
+            (bytes[5], bytes[10], bytes[11], bytes[13], i16_at(14), i16_at(16), (bytes[82], bytes[83]))
+        };
+        let mut rows = Vec::new();
+        sim.advance(0.0);
+        rows.push(row(&mut sim));
+        sim.command(&SimCommand::SetState(State::READY)).unwrap();
+        rows.push(row(&mut sim));
+        sim.advance(45.0);
+        rows.push(row(&mut sim));
+        sim.command(&SimCommand::SetState(State::PLAYING)).unwrap();
+        rows.push(row(&mut sim));
+        sim.advance(65.0);
+        sim.command(&SimCommand::Penalise { team: 1, player: 3, penalty: Penalty::PLAYER_PUSHING }).unwrap();
+        rows.push(row(&mut sim));
+        sim.advance(75.0);
+        sim.command(&SimCommand::SetPlay { team: 0, set_play: SetPlay::CORNER_KICK }).unwrap();
+        rows.push(row(&mut sim));
+        sim.advance(80.0);
+        sim.command(&SimCommand::Goal { team: 0 }).unwrap();
+        rows.push(row(&mut sim));
+        assert_eq!(
+            rows,
+            vec![
+                (0, 0, 0, 5, 600, 0, (0, 0)),
+                (1, 1, 0, 5, 600, 45, (0, 0)),
+                (2, 2, 0, 5, 600, 0, (0, 0)),
+                (3, 3, 0, 5, 600, 10, (0, 0)),
+                (4, 3, 0, 255, 580, 0, (2, 45)),
+                (5, 3, 3, 5, 570, 30, (2, 35)),
+                (6, 1, 0, 12, 565, 45, (2, 30)),
+            ]
+        );
+        let last = sim.packet();
+        assert_eq!((last.teams[0].score, last.teams[0].players[7].penalty), (1, Penalty::SUBSTITUTE));
+    }
+
     #[test]
     fn packet_numbers_advance_per_packet_and_wrap() {
         let mut sim = manual();
         assert_eq!(sim.packet().packet_number, 0);
         let numbers: Vec<u8> = (0..300).map(|_| sim.next_packet().packet_number).collect();
-        assert_eq!(numbers[0], 1);
-        assert_eq!(numbers[254], 255);
-        assert_eq!(numbers[255], 0);
+        assert_eq!(numbers[0], 0);
+        assert_eq!(numbers[255], 255);
+        assert_eq!(numbers[256], 0);
+        assert_eq!(sim.packet().packet_number, 44);
         // Time going backwards or NaN changes nothing.
         sim.advance(10.0);
         let before = sim.packet();

@@ -434,7 +434,8 @@ pub(crate) mod tests {
         let both = parse_command(r#"{"command":"STOP","targetTeam":""}"#).unwrap();
         assert!(both.applies_to("224.16.32.201") && both.applies_to("anyone"));
         assert_eq!(parse_command(r#"{"command":"STOP","targetTeam":"","robotID":null}"#).unwrap().robot_id, None);
-        let wire: serde_json::Value = serde_json::from_slice(&encode_command(&c)[..encode_command(&c).len() - 1]).unwrap();
+        let wire: serde_json::Value =
+            serde_json::from_slice(&encode_command(&c)[..encode_command(&c).len() - 1]).unwrap();
         assert_eq!(wire, serde_json::json!({"command": "YELLOW_CARD", "targetTeam": "224.16.32.201", "robotID": 3}));
     }
 
@@ -542,7 +543,10 @@ pub(crate) mod tests {
         s.robot.battery = 0.5;
         s.ball.engaged = true;
         let r = RobotState::from_shared(&s);
-        assert_eq!((r.id, r.pose, r.velocity[2], r.battery_level, r.ball_engaged), (4, [1.0, 2.0, 0.5], 0.3, 0.5, true));
+        assert_eq!(
+            (r.id, r.pose, r.velocity[2], r.battery_level, r.ball_engaged),
+            (4, [1.0, 2.0, 0.5], 0.3, 0.5, true)
+        );
         assert_eq!(r.target_pose, r.pose);
         assert_eq!(r.intention, s.robot.behaviour.name());
     }

@@ -515,13 +515,20 @@ mod tests {
     const WAIT: Duration = Duration::from_secs(10);
 
     fn server() -> RefBoxServer {
-        RefBoxServer::bind(&RefBoxServerParams { bind: "127.0.0.1:0".parse().unwrap(), ..RefBoxParams::builtin().server })
-            .unwrap()
+        RefBoxServer::bind(&RefBoxServerParams {
+            bind: "127.0.0.1:0".parse().unwrap(),
+            ..RefBoxParams::builtin().server
+        })
+        .unwrap()
     }
 
     fn client_of(addr: SocketAddr) -> RefBoxClient {
-        let params =
-            RefBoxClientParams { server: addr, reconnect_min: 0.01, reconnect_max: 0.05, ..RefBoxParams::builtin().client };
+        let params = RefBoxClientParams {
+            server: addr,
+            reconnect_min: 0.01,
+            reconnect_max: 0.05,
+            ..RefBoxParams::builtin().client
+        };
         RefBoxClient::new(&params)
     }
 
@@ -559,7 +566,8 @@ mod tests {
         let slow = BUILTIN_PARAMS.replace("worldstate_period = 0.1", "worldstate_period = 0.5");
         let e = RefBoxParams::from_toml(&slow, "refbox.toml").unwrap_err().to_string();
         assert!(e.starts_with("refbox.toml") && e.contains("worldstate_period"), "{e}");
-        let typo = BUILTIN_PARAMS.replace("max_frame = 65536\nmax_outbox", "max_frame = 65536\nmax_inbox = 1\nmax_outbox");
+        let typo =
+            BUILTIN_PARAMS.replace("max_frame = 65536\nmax_outbox", "max_frame = 65536\nmax_inbox = 1\nmax_outbox");
         assert!(RefBoxParams::from_toml(&typo, "refbox.toml").unwrap_err().to_string().contains("max_inbox"));
     }
 
