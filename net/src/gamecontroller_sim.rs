@@ -431,12 +431,11 @@ impl GameControllerSimulator {
         if self.clock_runs() {
             consider(self.half_left_ms);
         }
-        if self.state == State::PLAYING {
-            if self.auto
-                && let Some(e) = self.pending_script()
-            {
-                consider(ms(e.at) - self.half_elapsed_ms);
-            }
+        if self.state == State::PLAYING
+            && self.auto
+            && let Some(e) = self.pending_script()
+        {
+            consider(ms(e.at) - self.half_elapsed_ms);
         }
         if self.penalty_clocks_run() {
             for s in self.slots.iter().flatten() {
