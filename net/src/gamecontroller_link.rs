@@ -298,6 +298,28 @@ impl ReturnSender {
     }
 }
 
+/// A robot's return packet from what it shares with its team: the league
+/// wants millimetres, Touchline keeps metres. `ball_age_s` is the time since
+/// it last saw the ball, −1 when it never has.
+pub fn return_packet(
+    shared: &touchline_agent::worldstate::SharedState,
+    team_number: u8,
+    fallen: bool,
+    ball_age_s: f32,
+) -> ReturnPacket {
+    const MM_PER_M: f64 = 1000.0;
+    let r = &shared.robot;
+    let mm = |m: f64| (m * MM_PER_M) as f32;
+    ReturnPacket {
+        player_number: r.id,
+        team_number,
+        fallen,
+        pose: [mm(r.pose.position.x), mm(r.pose.position.y), r.pose.heading as f32],
+        ball_age: ball_age_s,
+        ball: [mm(shared.ball.relative.x), mm(shared.ball.relative.y)],
+    }
+}
+
 /// Return packets heard from one robot.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RobotReturns {
@@ -559,6 +581,19 @@ mod tests {
         raw.send_to(&encode_control(&sim.next_packet()), to).unwrap();
         assert_eq!(poll_n(&mut listener, 2).len(), 2);
         assert_eq!(listener.stats().sequence_gaps, 1);
+    }
+
+    #[test]
+    fn a_return_packet_from_the_shared_state_is_in_millimetres() {
+        let mut s = touchline_agent::worldstate::SharedState::default();
+        s.robot.id = 3;
+        s.robot.pose = touchline_agent::frames::Pose2::new(1.25, -0.5, 0.75);
+        s.ball.relative = touchline_agent::frames::Point2::new(0.8, 0.1);
+        let p = return_packet(&s, 7, true, 0.5);
+        assert_eq!((p.player_number, p.team_number, p.fallen, p.ball_age), (3, 7, true, 0.5));
+        assert_eq!(p.pose, [1250.0, -500.0, 0.75]);
+        assert!((p.ball[0] - 800.0).abs() < 1e-3 && (p.ball[1] - 100.0).abs() < 1e-3);
+        assert_eq!(decode_return(&encode_return(&p)).unwrap(), p);
     }
 
     #[test]

@@ -4,6 +4,7 @@
 //! - [`gamecontroller`]: the SPL GameController's control and return packets;
 //! - [`gamecontroller_link`]: their UDP sockets, robot and referee side;
 //! - [`gamecontroller_sim`]: the SPL referee simulator's game;
+//! - [`referee_signal`]: either referee's calls as the agent's referee signal;
 //! - [`refbox`]: the MSL RefBox's commands, world state and framing;
 //! - [`refbox_link`]: the RefBox's TCP client and the MSL referee simulator;
 //! - [`schedule`]: fixed-rate sending with time as an input;
@@ -20,6 +21,7 @@ pub mod gamecontroller_link;
 pub mod gamecontroller_sim;
 pub mod refbox;
 pub mod refbox_link;
+pub mod referee_signal;
 pub mod rtdb;
 pub mod schedule;
 pub mod team;

@@ -72,6 +72,8 @@ pub struct RefBoxServerParams {
 pub struct RefBoxParams {
     pub client: RefBoxClientParams,
     pub server: RefBoxServerParams,
+    /// How `targetTeam` names each team.
+    pub teams: crate::referee_signal::RefBoxTeams,
 }
 
 impl RefBoxParams {
@@ -104,6 +106,12 @@ impl RefBoxParams {
         ];
         if let Some((name, v)) = sizes.iter().find(|(_, v)| *v < 64) {
             return Err(invalid(source, format!("{name} {v} bytes is too small (at least 64)")));
+        }
+        if p.teams.cyan.is_empty() || p.teams.cyan == p.teams.magenta {
+            return Err(invalid(
+                source,
+                "teams.cyan and teams.magenta must differ and not be empty (empty means both)",
+            ));
         }
         Ok(p)
     }
@@ -563,6 +571,9 @@ mod tests {
         assert_eq!(p.client.server, "127.0.0.1:28097".parse().unwrap());
         assert!(p.server.bind.ip().is_loopback());
         assert!(p.client.worldstate_period <= 0.1);
+        assert_eq!((p.teams.cyan.as_str(), p.teams.magenta.as_str()), ("cyan", "magenta"));
+        let same = BUILTIN_PARAMS.replace("magenta = \"magenta\"", "magenta = \"cyan\"");
+        assert!(RefBoxParams::from_toml(&same, "refbox.toml").unwrap_err().to_string().contains("teams.cyan"));
         let slow = BUILTIN_PARAMS.replace("worldstate_period = 0.1", "worldstate_period = 0.5");
         let e = RefBoxParams::from_toml(&slow, "refbox.toml").unwrap_err().to_string();
         assert!(e.starts_with("refbox.toml") && e.contains("worldstate_period"), "{e}");
