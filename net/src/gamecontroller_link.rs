@@ -33,6 +33,8 @@ const RECV_BUFFER_LEN: usize = 2048;
 #[serde(deny_unknown_fields)]
 pub struct ListenerParams {
     pub bind: SocketAddr,
+    /// Most datagrams read per poll, so a flood cannot hold the caller.
+    pub max_per_poll: usize,
 }
 
 /// Where and how often the robot sends its return packet.
@@ -56,6 +58,8 @@ pub struct SimulatorLinkParams {
     pub to: Vec<SocketAddr>,
     /// Seconds between control packets (the league sends at 2 Hz).
     pub period: f64,
+    /// Most return datagrams read per poll.
+    pub max_per_poll: usize,
 }
 
 /// `assets/referee/gamecontroller.toml`.
@@ -99,6 +103,9 @@ impl GameControllerParams {
             check_unicast(source, "simulator.to", *to)?;
         }
         check_period(source, "simulator.period", p.simulator.period, 0.05, 10.0)?;
+        if p.listener.max_per_poll == 0 || p.simulator.max_per_poll == 0 {
+            return Err(invalid(source, "max_per_poll must be at least 1"));
+        }
         p.game.validate().map_err(|e| invalid(source, format!("game: {e}")))?;
         Ok(p)
     }
@@ -161,9 +168,10 @@ pub struct ListenerStats {
     pub last_source: Option<SocketAddr>,
 }
 
-/// Reads every datagram waiting on a non-blocking socket, handing each to `f`.
-fn drain(socket: &UdpSocket, buf: &mut [u8], io_errors: &mut u64, mut f: impl FnMut(&[u8], SocketAddr)) {
-    loop {
+/// Reads up to `max` datagrams waiting on a non-blocking socket, handing
+/// each to `f`.
+fn drain(socket: &UdpSocket, buf: &mut [u8], max: usize, io_errors: &mut u64, mut f: impl FnMut(&[u8], SocketAddr)) {
+    for _ in 0..max {
         match socket.recv_from(buf) {
             Ok((len, from)) => f(buf.get(..len).unwrap_or_default(), from),
             Err(e) if e.kind() == io::ErrorKind::WouldBlock => return,
@@ -187,6 +195,7 @@ fn bind_nonblocking(addr: SocketAddr) -> io::Result<UdpSocket> {
 /// The robot's control-packet socket.
 pub struct GameControllerListener {
     socket: UdpSocket,
+    max_per_poll: usize,
     buf: Box<[u8; RECV_BUFFER_LEN]>,
     stats: ListenerStats,
     last_number: Option<u8>,
@@ -194,9 +203,10 @@ pub struct GameControllerListener {
 
 impl GameControllerListener {
     /// Binds a non-blocking socket; port 0 picks a free port.
-    pub fn bind(addr: SocketAddr) -> io::Result<Self> {
+    pub fn bind(params: &ListenerParams) -> io::Result<Self> {
         Ok(Self {
-            socket: bind_nonblocking(addr)?,
+            socket: bind_nonblocking(params.bind)?,
+            max_per_poll: params.max_per_poll,
             buf: Box::new([0; RECV_BUFFER_LEN]),
             stats: ListenerStats::default(),
             last_number: None,
@@ -211,13 +221,14 @@ impl GameControllerListener {
         &self.stats
     }
 
-    /// Every valid control packet that has arrived since the last poll, in
-    /// arrival order; never waits.
+    /// The valid control packets that have arrived since the last poll (up
+    /// to `max_per_poll` datagrams; the rest wait for the next), in arrival
+    /// order; never waits.
     pub fn poll(&mut self) -> Vec<ControlPacket> {
         let mut out = Vec::new();
         let stats = &mut self.stats;
         let last_number = &mut self.last_number;
-        drain(&self.socket, &mut self.buf[..], &mut stats.io_errors, |bytes, from| {
+        drain(&self.socket, &mut self.buf[..], self.max_per_poll, &mut stats.io_errors, |bytes, from| {
             stats.received += 1;
             match decode_control(bytes) {
                 Ok(p) => {
@@ -347,6 +358,7 @@ pub struct SenderStats {
 /// every robot at a fixed rate and counts the return packets.
 pub struct GameControllerSender {
     socket: UdpSocket,
+    max_per_poll: usize,
     to: Vec<SocketAddr>,
     schedule: Schedule,
     buf: Box<[u8; RECV_BUFFER_LEN]>,
@@ -359,6 +371,7 @@ impl GameControllerSender {
     pub fn bind(params: &SimulatorLinkParams) -> io::Result<Self> {
         Ok(Self {
             socket: bind_nonblocking(params.bind)?,
+            max_per_poll: params.max_per_poll,
             to: params.to.clone(),
             schedule: Schedule::new(params.period),
             buf: Box::new([0; RECV_BUFFER_LEN]),
@@ -403,12 +416,13 @@ impl GameControllerSender {
         first_error.map_or(Ok(Some(packet)), Err)
     }
 
-    /// Every valid return packet that has arrived since the last poll.
+    /// The valid return packets that have arrived since the last poll (up
+    /// to `max_per_poll` datagrams).
     pub fn poll_returns(&mut self) -> Vec<ReturnPacket> {
         let mut out = Vec::new();
         let stats = &mut self.stats;
         let robots = &mut self.robots;
-        drain(&self.socket, &mut self.buf[..], &mut stats.io_errors, |bytes, from| {
+        drain(&self.socket, &mut self.buf[..], self.max_per_poll, &mut stats.io_errors, |bytes, from| {
             stats.returns_received += 1;
             match decode_return(bytes) {
                 Ok(p) => {
@@ -443,6 +457,10 @@ mod tests {
 
     fn loopback() -> SocketAddr {
         "127.0.0.1:0".parse().unwrap()
+    }
+
+    fn listen() -> ListenerParams {
+        ListenerParams { bind: loopback(), max_per_poll: 64 }
     }
 
     /// Polls until `n` packets have arrived (or the wait runs out).
@@ -480,9 +498,14 @@ mod tests {
 
     #[test]
     fn the_simulator_reaches_the_listener_with_every_state_and_penalty() {
-        let mut listener = GameControllerListener::bind(loopback()).unwrap();
+        let mut listener = GameControllerListener::bind(&listen()).unwrap();
         let params = GameControllerParams::builtin();
-        let link = SimulatorLinkParams { bind: loopback(), to: vec![listener.local_addr().unwrap()], period: 0.5 };
+        let link = SimulatorLinkParams {
+            bind: loopback(),
+            to: vec![listener.local_addr().unwrap()],
+            period: 0.5,
+            max_per_poll: 64,
+        };
         let mut sender = GameControllerSender::bind(&link).unwrap();
         let mut sim = GameControllerSimulator::new(&params.game).unwrap();
         let (mut sent, mut got) = (Vec::new(), Vec::new());
@@ -526,7 +549,7 @@ mod tests {
 
     #[test]
     fn garbage_is_counted_by_kind_and_not_fatal() {
-        let mut listener = GameControllerListener::bind(loopback()).unwrap();
+        let mut listener = GameControllerListener::bind(&listen()).unwrap();
         let to = listener.local_addr().unwrap();
         let raw = UdpSocket::bind(loopback()).unwrap();
         let mut sim = GameControllerSimulator::new(&GameControllerParams::builtin().game).unwrap();
@@ -571,8 +594,29 @@ mod tests {
     }
 
     #[test]
+    fn a_flood_is_read_a_batch_per_poll() {
+        let mut listener = GameControllerListener::bind(&ListenerParams { bind: loopback(), max_per_poll: 4 }).unwrap();
+        let to = listener.local_addr().unwrap();
+        let raw = UdpSocket::bind(loopback()).unwrap();
+        let mut sim = GameControllerSimulator::new(&GameControllerParams::builtin().game).unwrap();
+        for _ in 0..10 {
+            raw.send_to(&encode_control(&sim.next_packet()), to).unwrap();
+        }
+        let mut batches = Vec::new();
+        let deadline = Instant::now() + WAIT;
+        while batches.iter().sum::<usize>() < 10 && Instant::now() < deadline {
+            let n = listener.poll().len();
+            if n > 0 {
+                batches.push(n);
+            }
+        }
+        assert_eq!(batches.iter().sum::<usize>(), 10);
+        assert!(batches.iter().all(|&n| n <= 4), "{batches:?}");
+    }
+
+    #[test]
     fn a_lost_packet_is_a_sequence_gap_but_still_returned() {
-        let mut listener = GameControllerListener::bind(loopback()).unwrap();
+        let mut listener = GameControllerListener::bind(&listen()).unwrap();
         let to = listener.local_addr().unwrap();
         let raw = UdpSocket::bind(loopback()).unwrap();
         let mut sim = GameControllerSimulator::new(&GameControllerParams::builtin().game).unwrap();
@@ -598,7 +642,7 @@ mod tests {
 
     #[test]
     fn return_packets_go_out_at_their_rate_and_are_counted_per_robot() {
-        let link = SimulatorLinkParams { bind: loopback(), to: Vec::new(), period: 0.5 };
+        let link = SimulatorLinkParams { bind: loopback(), to: Vec::new(), period: 0.5, max_per_poll: 64 };
         let mut referee = GameControllerSender::bind(&link).unwrap();
         let params = ReturnSenderParams { to: referee.local_addr().unwrap(), period: 1.0 };
         let mut robots =
