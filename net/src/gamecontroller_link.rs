@@ -1,4 +1,5 @@
-//! The SPL GameController over UDP (DESIGN.md "SPL GameController"): the
+//! The SPL GameController over UDP (DESIGN.md "SPL GameController"; thesis
+//! §3.1.2, and §5.1's GCWatcher, which listens on each robot): the
 //! robot's side ([`GameControllerListener`] for control packets,
 //! [`ReturnSender`] for its return packet) and the referee simulator's side
 //! ([`GameControllerSender`]: control packets out, return packets counted).

@@ -1,6 +1,7 @@
 //! The SPL referee simulator: a GameController state machine that walks a
-//! whole game (DESIGN.md "SPL GameController"; the thesis' referee,
-//! §5.1, is the league's GameController, which this stands in for).
+//! whole game (DESIGN.md "SPL GameController"; thesis §3.1.2: the
+//! referees' GameController sends their calls straight to the robots, whose
+//! GCWatcher process listens, §5.1). It stands in for GameController3.
 //!
 //! INITIAL → STANDBY → READY → SET → PLAYING, with penalties issued and
 //! lifted, goals (back to READY, the other team kicks off), the set plays, the

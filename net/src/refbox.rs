@@ -1,5 +1,6 @@
-//! The MSL RefBox protocol (DESIGN.md "MSL RefBox"; the thesis'
-//! basestation relays the referee box to the robots, §3.1.4): the commands
+//! The MSL RefBox protocol (DESIGN.md "MSL RefBox"; thesis §3.1.1 and
+//! §3.2.1.5: the referee box talks only to each team's basestation, which
+//! relays its signals to the robots): the commands
 //! the RefBox sends, the world state the basestation sends back, both as
 //! null-terminated JSON over TCP, and the framing that splits the stream.
 //!

@@ -1,4 +1,4 @@
-//! The MSL RefBox over TCP (DESIGN.md "MSL RefBox"): the basestation's
+//! The MSL RefBox over TCP (DESIGN.md "MSL RefBox"; thesis §3.2.1.5): the basestation's
 //! client ([`RefBoxClient`]), which hears the referee's commands, relays
 //! them and answers with the team's world state, and the MSL referee
 //! simulator ([`RefBoxServer`]), which sends commands to its clients and

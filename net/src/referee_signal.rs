@@ -1,5 +1,7 @@
 //! The referee's calls as the agent's game state takes them (thesis §4.2,
-//! stage 7; [`RefereeSignal`]): folded from the MSL RefBox's commands
+//! stage 7, [`RefereeSignal`]; the basestation relays the referee box,
+//! §3.2.1.5, and GCWatcher reads the GameController, §5.1): folded from the
+//! MSL RefBox's commands
 //! ([`RefBoxRelay`], on the basestation, which relays the result to its
 //! robots) or read off the SPL GameController's control packet
 //! ([`spl_signal`], on each robot).
