@@ -114,6 +114,9 @@ pub struct ActuatorCommand {
     pub dribbler: bool,
     /// Elevation of the kick, rad: 0 kicks along the ground, more lobs.
     pub kick_elevation: f32,
+    /// The lob kicker's power setpoint (thesis §6.1.5); 0 for none. Its exit
+    /// speed and angle are the kicker's own, which the kick table models.
+    pub kick_power: f32,
     /// The heading the localization believes, fed back to the IMU so it can
     /// recalibrate (§4.4.1); `None` signals a discrepancy.
     pub localization_heading: Option<f64>,

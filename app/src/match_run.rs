@@ -8,6 +8,7 @@ use touchline_agent::localization::LocalizationMethod;
 use touchline_agent::sim::kidnap::{KidnapFigures, run_kidnap};
 use touchline_agent::sim::lob_scenario::{LobFigures, run_lob_scenario};
 use touchline_agent::sim::localization_comparison::LocalizationFigures;
+use touchline_agent::sim::match_events::MatchFigures;
 use touchline_agent::sim::perception_figures::PerceptionFigures;
 use touchline_agent::sim::statistics;
 use touchline_agent::sim::team_match::{CycleTimer, TeamMatch, Untimed};
@@ -96,7 +97,9 @@ pub struct MatchSummary {
     /// Ball and obstacle perception against the truth.
     #[serde(flatten)]
     pub perception: PerceptionFigures,
-    pub collisions: u64,
+    /// Set-piece passes, shots, collisions and goals (issue "match play").
+    #[serde(flatten)]
+    pub events: MatchFigures,
     pub robots: Vec<RobotSummary>,
 }
 
@@ -141,7 +144,7 @@ pub fn run_match(setup: &Setup, seconds: f64, seed: u64) -> MatchSummary {
         localization: m.localization_figures(),
         localizer_cpu: LocalizerCpu::from(&timer),
         perception: m.perception_figures(),
-        collisions: m.sim.collisions(),
+        events: m.match_figures(),
         robots,
     }
 }

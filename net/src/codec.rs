@@ -95,8 +95,8 @@ const SENSOR_FIXED_LEN: usize = 2 * U8 + F64 + 2 * F32 + 3 * F32 + F32 + U8 + RE
 const MAX_SENSOR_FRAME_PAYLOAD: usize = SENSOR_FIXED_LEN
     + (MAX_LINE_POINTS + MAX_OBSTACLE_POINTS + MAX_BALL_CANDIDATES) * POINT_F32
     + (MAX_FRONTAL_BLOBS + MAX_DEPTH_BALLS) * 3 * F32;
-/// robot, frame time, velocity (3), kick speed, kick elevation, flags, localization heading.
-const ACTUATOR_COMMAND_PAYLOAD: usize = U8 + F64 + 3 * F32 + 2 * F32 + U8 + F32;
+/// robot, frame time, velocity (3), kick speed, elevation and power, flags, localization heading.
+const ACTUATOR_COMMAND_PAYLOAD: usize = U8 + F64 + 3 * F32 + 3 * F32 + U8 + F32;
 
 /// left, right, id.
 const OUTLINE_LEN: usize = 2 * POINT_F32 + 2 * U8;
@@ -351,6 +351,7 @@ pub fn encode_actuator_command(c: &ActuatorCommand, sent_unix_us: u64) -> Vec<u8
     w.f32(c.velocity.omega);
     w.f32_raw(c.kick_speed);
     w.f32_raw(c.kick_elevation);
+    w.f32_raw(c.kick_power);
     w.u8(bit(c.dribbler, COMMAND_FLAG_DRIBBLER)
         | bit(c.localization_heading.is_some(), COMMAND_FLAG_LOCALIZATION_HEADING));
     w.f32(c.localization_heading.unwrap_or(0.0));
@@ -620,6 +621,7 @@ fn read_actuator_command(r: &mut Reader<'_>) -> Result<ActuatorCommand, DecodeEr
     let velocity = Twist2 { vx: r.f32("velocity")?, vy: r.f32("velocity")?, omega: r.f32("velocity")? };
     let kick_speed = r.f32_raw("kick_speed")?;
     let kick_elevation = r.f32_raw("kick_elevation")?;
+    let kick_power = r.f32_raw("kick_power")?;
     let flags = r.flags("flags", COMMAND_FLAGS_KNOWN)?;
     let heading = r.f32("localization_heading")?;
     Ok(ActuatorCommand {
@@ -629,6 +631,7 @@ fn read_actuator_command(r: &mut Reader<'_>) -> Result<ActuatorCommand, DecodeEr
         kick_speed,
         dribbler: flags & COMMAND_FLAG_DRIBBLER != 0,
         kick_elevation,
+        kick_power,
         localization_heading: (flags & COMMAND_FLAG_LOCALIZATION_HEADING != 0).then_some(heading),
     })
 }
@@ -904,6 +907,7 @@ pub(crate) mod tests {
             kick_speed: 6.5,
             dribbler: true,
             kick_elevation: 0.4,
+            kick_power: 35.0,
             localization_heading: Some(1.25),
         }
     }
@@ -1028,6 +1032,7 @@ pub(crate) mod tests {
         );
         assert!(close_twist(got.velocity, c.velocity));
         assert_eq!(got.kick_elevation, c.kick_elevation);
+        assert_eq!(got.kick_power, c.kick_power);
         assert!(close(got.localization_heading.unwrap(), c.localization_heading.unwrap()));
         let none = ActuatorCommand { localization_heading: None, ..c };
         let Body::ActuatorCommand(got) = decode(&encode_actuator_command(&none, STAMP)).unwrap().body else { panic!() };
