@@ -30,6 +30,7 @@ pub fn actuate(
             omega: motion.omega.clamp(-limits.max_angular_speed, limits.max_angular_speed),
         },
         kick_speed: motion.kick_speed.clamp(0.0, kick_limit) as f32,
+        kick_power: motion.kick_power.max(0.0) as f32,
         dribbler: motion.dribbler,
         ..Default::default()
     }

@@ -243,6 +243,14 @@ impl Agent {
                     })
                     .collect();
                 let in_play = matches!(game, GameState::SetPiece { ours: true, .. } | GameState::FreePlay);
+                // A chosen line that has closed since is given up for a free one.
+                let closed = self.pass_choice.is_some_and(|id| {
+                    receivers.iter().any(|r| r.id == id && r.line == PassLine::Occupied)
+                        && receivers.iter().any(|r| r.line == PassLine::Free)
+                });
+                if closed && self.pass_sent.is_none() {
+                    self.pass_choice = None;
+                }
                 if self.pass_choice.is_none() && in_play {
                     let waited = self.restart_since.map_or(0.0, |since| time - since);
                     self.pass_choice = choose_receiver(&params.pass_coordination, ball.position, &receivers, waited);
@@ -365,10 +373,11 @@ impl Agent {
             mates.iter().find_map(|m| m.shared.coordination.pass_to.filter(|_| m.shared.robot.role != Role::Replacer))
         });
         // Holding the ball at our restart, the replacer stays one until it has passed.
+        let set_piece_timeout = self.params.game_state.set_piece_timeout;
         let still_replacing = self.world.me.role == Role::Replacer
             && ball.engaged
             && self.pass_sent.is_none()
-            && self.restart_since.is_some();
+            && self.restart_since.is_some_and(|since| time - since < set_piece_timeout);
         let situation = RoleSituation {
             game,
             ball: ball.position,
@@ -412,6 +421,8 @@ impl Agent {
                 profile: &self.profile,
                 params: &self.params.behaviour,
                 pass: &self.params.pass_coordination,
+                kick: &self.params.kick,
+                velocity: velocity.linear,
             },
         );
         if motion.behaviour == crate::worldstate::Behaviour::Pass

@@ -4,6 +4,7 @@
 //! aside on the way.
 
 use crate::frames::{Field, Point2, Pose2, Vec2, wrap_angle};
+use crate::kick_power::KickModel;
 use crate::league::LeagueProfile;
 use crate::params::BehaviourParams;
 use crate::pass_coordination::{PassCoordinationParams, pass_speed};
@@ -55,6 +56,8 @@ pub struct Motion {
     pub velocity: Vec2<Field>,
     pub omega: f64,
     pub kick_speed: f64,
+    /// A lob through the kick table: the kicker's power setpoint, 0 for none.
+    pub kick_power: f64,
     pub dribbler: bool,
 }
 
@@ -65,6 +68,9 @@ pub struct BehaviourContext<'a> {
     pub profile: &'a LeagueProfile,
     pub params: &'a BehaviourParams,
     pub pass: &'a PassCoordinationParams,
+    pub kick: &'a KickModel,
+    /// The robot's own velocity, field frame, for the kick compensation.
+    pub velocity: Vec2<Field>,
 }
 
 pub fn run_behaviour(request: BehaviourRequest, ctx: &BehaviourContext<'_>) -> Motion {
@@ -96,11 +102,21 @@ pub fn run_behaviour(request: BehaviourRequest, ctx: &BehaviourContext<'_>) -> M
             let aim_error = wrap_angle(heading - ctx.pose.heading).abs();
             let in_range = ctx.pose.position.distance(goal) < p.kick_distance;
             if in_range && aim_error < p.kick_alignment {
-                return Motion {
-                    behaviour: Behaviour::Kick,
-                    kick_speed: p.kick_speed,
-                    dribbler: true,
-                    ..Default::default()
+                // A lob that crosses the goal line at the wanted height (§6.1.5); a
+                // flat shot if the table cannot reach it.
+                let along = ctx.pose.heading.cos();
+                let to_line = (goal.x - ctx.ball.position.x) / along.max(0.1);
+                let velocity = ctx.pose.vec_to_robot(ctx.velocity);
+                return match ctx.kick.shot(to_line, p.shot_height, velocity) {
+                    Ok(k) if k.reach == crate::kick_power::Reach::Within => {
+                        Motion { behaviour: Behaviour::Kick, kick_power: k.power, dribbler: true, ..Default::default() }
+                    }
+                    _ => Motion {
+                        behaviour: Behaviour::Kick,
+                        kick_speed: p.kick_speed,
+                        dribbler: true,
+                        ..Default::default()
+                    },
                 };
             }
             let mut m = move_to(ctx, goal, heading, max_speed * p.dribble_speed_fraction, true);
@@ -245,6 +261,7 @@ mod tests {
         let profile = msl();
         let params = agent_params().behaviour;
         let pass = agent_params().pass_coordination;
+        let kick = agent_params().kick;
         let ball = BallRecord::default();
         let ctx = BehaviourContext {
             pose: Pose2::new(0.0, 0.0, 0.0),
@@ -253,6 +270,8 @@ mod tests {
             profile: &profile,
             params: &params,
             pass: &pass,
+            kick: &kick,
+            velocity: Vec2::zero(),
         };
         let m = run_behaviour(BehaviourRequest::MoveToPoint { target: Point2::new(0.0, 3.0), heading: 1.0 }, &ctx);
         assert!(m.velocity.y > 0.0 && m.velocity.x.abs() < 1e-9);
@@ -265,6 +284,7 @@ mod tests {
         let profile = msl();
         let params = agent_params().behaviour;
         let pass = agent_params().pass_coordination;
+        let kick = agent_params().kick;
         let ball = BallRecord { engaged: true, visible: true, position: Point2::new(5.3, 0.0), ..Default::default() };
         let ctx = BehaviourContext {
             pose: Pose2::new(5.0, 0.0, 0.0),
@@ -273,10 +293,13 @@ mod tests {
             profile: &profile,
             params: &params,
             pass: &pass,
+            kick: &kick,
+            velocity: Vec2::zero(),
         };
         let m = run_behaviour(BehaviourRequest::AttackWithBall, &ctx);
         assert_eq!(m.behaviour, Behaviour::Kick);
-        assert!(m.kick_speed > 0.0);
+        // A lob through the kick table, not a flat kick.
+        assert!(m.kick_power > 0.0 && m.kick_speed == 0.0, "{m:?}");
         // Far away it dribbles instead.
         let ctx = BehaviourContext { pose: Pose2::new(-5.0, 0.0, 0.0), ..ctx };
         assert_eq!(run_behaviour(BehaviourRequest::AttackWithBall, &ctx).behaviour, Behaviour::Dribble);
@@ -287,6 +310,7 @@ mod tests {
         let profile = msl();
         let params = agent_params().behaviour;
         let pass = agent_params().pass_coordination;
+        let kick = agent_params().kick;
         let ball = BallRecord { visible: true, position: Point2::new(0.0, 4.0), ..Default::default() };
         let ctx = BehaviourContext {
             pose: Pose2::new(-8.6, 0.0, 0.0),
@@ -295,6 +319,8 @@ mod tests {
             profile: &profile,
             params: &params,
             pass: &pass,
+            kick: &kick,
+            velocity: Vec2::zero(),
         };
         let m = run_behaviour(BehaviourRequest::Guard, &ctx);
         assert!(m.velocity.y > 0.0, "should move towards the ball side: {:?}", m.velocity);
@@ -305,6 +331,7 @@ mod tests {
         let profile = msl();
         let params = agent_params().behaviour;
         let pass = agent_params().pass_coordination;
+        let kick = agent_params().kick;
         let ball = BallRecord { engaged: true, visible: true, position: Point2::new(0.3, 0.0), ..Default::default() };
         let ctx = BehaviourContext {
             pose: Pose2::new(0.0, 0.0, 0.0),
@@ -313,6 +340,8 @@ mod tests {
             profile: &profile,
             params: &params,
             pass: &pass,
+            kick: &kick,
+            velocity: Vec2::zero(),
         };
         let behind = run_behaviour(BehaviourRequest::Pass { target: Point2::new(0.0, 4.0) }, &ctx);
         assert_eq!(behind.kick_speed, 0.0);

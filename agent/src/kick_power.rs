@@ -359,6 +359,37 @@ fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> (f64, Reach) {
     (ys[i - 1] + t * (ys[i] - ys[i - 1]), Reach::Within)
 }
 
+/// What a robot knows of its kicker: its kick table and how the floor
+/// passes its speed on, from `assets/kick/`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KickModel {
+    pub table: KickTable,
+    pub power: KickPowerParams,
+}
+
+pub const BUILTIN_KICK_TABLE: &str = include_str!("../../assets/kick/robot2.toml");
+pub const BUILTIN_KICK_POWER: &str = include_str!("../../assets/kick/kick_power.toml");
+
+impl KickModel {
+    /// The shipped table (robot 2's, measured in the simulator) and floor.
+    pub fn builtin() -> Self {
+        KickModel {
+            table: KickTable::from_toml(BUILTIN_KICK_TABLE, "assets/kick/robot2.toml")
+                .expect("the built-in kick table is valid"),
+            power: KickPowerParams::from_toml(BUILTIN_KICK_POWER, "assets/kick/kick_power.toml")
+                .expect("the built-in kick power file is valid"),
+        }
+    }
+
+    /// The thesis' shot: the lob distance whose parabola passes `height` at
+    /// `x` (the goal line), then V_kick = V0 − k·V_robot·cos θ and the
+    /// table's power for it.
+    pub fn shot(&self, x: f64, height: f64, robot_velocity: Vec2<Robot>) -> Result<KickCommand, KickPowerError> {
+        let distance = lob_distance_through(x, height, self.table.elevation)?;
+        self.table.command(distance, robot_velocity, &self.power)
+    }
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
@@ -371,6 +402,17 @@ pub(crate) mod tests {
         // θ = 45°: sin 2θ = 1, so V0² = D·g.
         let s = |power, distance| KickSetpoint { power, distance, height: distance / 4.0 };
         KickTable::new(2, std::f64::consts::FRAC_PI_4, vec![s(20.0, 2.0), s(40.0, 5.0), s(60.0, 9.0)]).unwrap()
+    }
+
+    #[test]
+    fn the_builtin_model_shoots_farther_for_a_farther_goal() {
+        let m = KickModel::builtin();
+        let near = m.shot(3.0, 0.45, Vec2::zero()).unwrap();
+        let far = m.shot(6.0, 0.45, Vec2::zero()).unwrap();
+        assert!(far.power > near.power, "{near:?} {far:?}");
+        // Running at the goal, the ball inherits speed: less power.
+        let running = m.shot(6.0, 0.45, Vec2::new(2.0, 0.0)).unwrap();
+        assert!(running.power < far.power);
     }
 
     #[test]

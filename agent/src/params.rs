@@ -29,6 +29,9 @@ pub struct AgentParams {
     pub pass_coordination: crate::pass_coordination::PassCoordinationParams,
     /// Run by the station; the team's tuning keeps it beside the robots'.
     pub coach: crate::coach::CoachParams,
+    /// The robot's kick table, measured by the laser lob analyzer (`assets/kick/`).
+    #[serde(skip, default = "crate::kick_power::KickModel::builtin")]
+    pub kick: crate::kick_power::KickModel,
     /// From its own file (`assets/formations/`); the team file may name another.
     #[serde(skip, default = "crate::formation::Formation::builtin")]
     pub formation: crate::formation::Formation,
@@ -191,6 +194,8 @@ pub struct BehaviourParams {
     pub goalie_clear_distance: f64,
     /// Speed per metre of error when the goalkeeper runs to a lob's crossing, 1/s.
     pub goalie_intercept_gain: f64,
+    /// Lobbed shots aim to cross the goal line with the ball's bottom this high, m (Table 6.1: under the bar).
+    pub shot_height: f64,
 }
 
 impl AgentParams {

@@ -201,8 +201,13 @@ pub fn execute_role(input: &RoleInput<'_>) -> BehaviourRequest {
         },
         GameState::SetPiece { ours: true, .. } | GameState::FreePlay => match role {
             Role::Goalie => {
+                // At our restart the replacer takes the ball, even beside the goal.
                 let near_goal = ball.visible && ball.position.distance(own_goal) < params.goalie_clear_distance + 1.0;
-                if near_goal { BehaviourRequest::ClearBall } else { BehaviourRequest::Guard }
+                if near_goal && game == GameState::FreePlay {
+                    BehaviourRequest::ClearBall
+                } else {
+                    BehaviourRequest::Guard
+                }
             }
             Role::Replacer => match plan.pass_to {
                 Some((_, at)) if ball.engaged => BehaviourRequest::Pass { target: at },

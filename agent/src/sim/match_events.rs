@@ -9,6 +9,8 @@ use serde::Serialize;
 
 /// A pass not reached by anyone in this long has failed, s.
 const PASS_TIMEOUT: f64 = 6.0;
+/// Touches by the kicker this soon after its kick are the kick itself, s.
+const RETOUCH_GRACE: f64 = 0.1;
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct MatchFigures {
@@ -16,6 +18,12 @@ pub struct MatchFigures {
     pub setpiece_passes: u64,
     /// Of those, the ones a team mate touched next.
     pub setpiece_passes_completed: u64,
+    /// An opponent touched it next.
+    pub setpiece_passes_intercepted: u64,
+    /// The kicker itself touched it next (it bounced back off someone or never left).
+    pub setpiece_passes_retouched: u64,
+    /// Play stopped, or nobody reached it in time.
+    pub setpiece_passes_lost: u64,
     /// Our kicks aimed at the goal mouth that reached the goal line.
     pub shots: u64,
     /// Of those, the ones under the crossbar.
@@ -24,6 +32,10 @@ pub struct MatchFigures {
     pub shots_blocked: u64,
     /// New contacts between one of our robots and any other robot.
     pub collisions: u64,
+    /// Pushes the referee called on us, each a free kick or penalty kick and a robot off for a while.
+    pub fouls_committed: u64,
+    /// Pushes called on the opponents.
+    pub fouls_suffered: u64,
     pub goals_scored: u64,
     pub goals_conceded: u64,
     /// Goals conceded whose last kick was an opponent's lob.
@@ -58,6 +70,11 @@ impl MatchEvents {
         self.figures.clone()
     }
 
+    /// A set-piece pass not judged yet.
+    pub fn pass_pending(&self) -> bool {
+        self.pass.is_some()
+    }
+
     /// Looks at the world after one physics step.
     pub fn observe(&mut self, sim: &Simulator) {
         let signal = sim.referee_signal();
@@ -78,12 +95,26 @@ impl MatchEvents {
             }
         }
         if let Some(pass) = self.pass {
-            let next_touch = ball.last_touch_robot.filter(|&i| i != pass.kicker && ball.last_touch_time > pass.time);
-            if let Some(i) = next_touch {
-                self.figures.setpiece_passes_completed += u64::from(sim.robots()[i].team == HOME_TEAM);
-                self.pass = None;
-            } else if signal.phase != RefereePhase::Play || now - pass.time > PASS_TIMEOUT {
-                self.pass = None;
+            // The kicker's own grabber is still on the ball just after the kick.
+            let next_touch = ball.last_touch_robot.filter(|_| ball.last_touch_time > pass.time + RETOUCH_GRACE);
+            match next_touch {
+                Some(i) if i == pass.kicker => {
+                    self.figures.setpiece_passes_retouched += 1;
+                    self.pass = None;
+                }
+                Some(i) if sim.robots()[i].team == HOME_TEAM => {
+                    self.figures.setpiece_passes_completed += 1;
+                    self.pass = None;
+                }
+                Some(_) => {
+                    self.figures.setpiece_passes_intercepted += 1;
+                    self.pass = None;
+                }
+                None if signal.phase != RefereePhase::Play || now - pass.time > PASS_TIMEOUT => {
+                    self.figures.setpiece_passes_lost += 1;
+                    self.pass = None;
+                }
+                None => {}
             }
         }
         let restart_begins = signal.phase == RefereePhase::Play && self.last_phase != RefereePhase::Play;
@@ -119,6 +150,7 @@ impl MatchEvents {
             self.score = score;
         }
         self.figures.collisions = sim.home_collisions();
+        (self.figures.fouls_committed, self.figures.fouls_suffered) = sim.referee().fouls();
     }
 
     fn classify(&mut self, sim: &Simulator, kick: KickEvent) {
@@ -126,20 +158,22 @@ impl MatchEvents {
             self.last_away_kick_was_lob = kick.vertical_speed > 0.0;
             return;
         }
-        if self.restart_open {
+        let profile = &sim.profile;
+        let hl = profile.half_length();
+        let at_goal = kick.velocity.x > 0.0 && {
+            let y_at_line = kick.position.y + kick.velocity.y * (hl - kick.position.x) / kick.velocity.x;
+            y_at_line.abs() <= profile.field.goal_width / 2.0 + profile.ball.radius
+        };
+        // A restart's first kick is a pass unless it goes at the goal.
+        if self.restart_open && !at_goal {
             self.restart_open = false;
             let kicker = sim.robot_index(HOME_TEAM, kick.robot).unwrap_or(usize::MAX);
             self.figures.setpiece_passes += 1;
             self.pass = Some(PendingPass { kicker, time: kick.time });
             return;
         }
-        let profile = &sim.profile;
-        let hl = profile.half_length();
-        if kick.velocity.x <= 0.0 {
-            return;
-        }
-        let y_at_line = kick.position.y + kick.velocity.y * (hl - kick.position.x) / kick.velocity.x;
-        if y_at_line.abs() <= profile.field.goal_width / 2.0 + profile.ball.radius {
+        self.restart_open = false;
+        if at_goal {
             self.shot = Some(kick);
         }
     }

@@ -17,6 +17,8 @@ pub struct SimParams {
     pub referee: RefereeParams,
     pub opponents: OpponentParams,
     pub ball_flight: super::ball_flight::BallFlightParams,
+    /// Every home robot's lob kicker, unknown to the agents (they use their kick tables).
+    pub kicker: super::kicker::KickerParams,
     pub goalkeeper_sensors: super::goalkeeper_sensors::GoalkeeperSensorParams,
     pub lob_scenario: super::lob_scenario::LobScenarioParams,
     pub kidnap: super::kidnap::KidnapParams,

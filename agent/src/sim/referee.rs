@@ -65,6 +65,8 @@ pub struct Referee {
     score_cyan: u8,
     score_magenta: u8,
     penalties: Vec<Penalty>,
+    /// Pushes called against each team: (home, away).
+    fouls: (u64, u64),
 }
 
 fn other(team: TeamColour) -> TeamColour {
@@ -86,6 +88,7 @@ impl Referee {
             score_cyan: 0,
             score_magenta: 0,
             penalties: Vec::new(),
+            fouls: (0, 0),
         }
     }
 
@@ -112,6 +115,11 @@ impl Referee {
 
     pub fn penalties(&self) -> &[Penalty] {
         &self.penalties
+    }
+
+    /// Pushes called against (home, away) so far.
+    pub fn fouls(&self) -> (u64, u64) {
+        self.fouls
     }
 
     /// When the current set piece's play started, if play is on.
@@ -158,6 +166,11 @@ impl Referee {
             State::Play { since, .. } => {
                 if let Some(foul) = fouls.iter().find(|f| !self.is_penalized(f.team, f.robot)) {
                     let next = self.judge_foul(*foul, profile);
+                    if foul.team == HOME_TEAM {
+                        self.fouls.0 += 1;
+                    } else {
+                        self.fouls.1 += 1;
+                    }
                     self.penalties.push(Penalty {
                         team: foul.team,
                         robot: foul.robot,

@@ -126,6 +126,11 @@ impl TeamMatch {
         }
     }
 
+    /// Whether a set-piece pass is still on its way (not yet judged).
+    pub fn events_pass_pending(&self) -> bool {
+        self.events.pass_pending()
+    }
+
     /// Set-piece passes, shots, collisions and goals so far.
     pub fn match_figures(&self) -> MatchFigures {
         self.events.figures()
@@ -215,6 +220,29 @@ mod tests {
         }
         // Some robot stood where the compass is good long enough to recalibrate its IMU.
         assert!(m.sim.robots().iter().any(|r| r.imu.recalibrations() > 0));
+    }
+
+    #[test]
+    fn the_match_counts_set_piece_passes_and_the_coach_gives_duties() {
+        let mut m = TeamMatch::new(Arc::new(msl()), sim_params(), agent_params(), 1);
+        let mut covered = false;
+        while m.sim.time() < 60.0 {
+            m.step(&mut Untimed);
+            covered |= m.shared().iter().any(|s| s.coordination.covering.is_some());
+        }
+        let f = m.match_figures();
+        // The opening kick-off is ours, and its first kick is a pass.
+        assert!(f.setpiece_passes >= 1, "{f:?}");
+        assert!(f.setpiece_passes_completed <= f.setpiece_passes);
+        assert_eq!(
+            f.setpiece_passes,
+            f.setpiece_passes_completed
+                + f.setpiece_passes_intercepted
+                + f.setpiece_passes_retouched
+                + f.setpiece_passes_lost
+                + u64::from(m.events_pass_pending()),
+        );
+        assert!(covered, "some robot followed a coach duty at an opponent set piece");
     }
 
     #[test]

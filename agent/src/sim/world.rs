@@ -395,7 +395,7 @@ impl Simulator {
                     }
                     if a.team != b.team && dist > 1e-9 {
                         let normal = d * (1.0 / dist);
-                        // Each robot's speed towards the other: the faster one pushed.
+                        // Closing fast is a push, by the one that drove in faster.
                         let (a_in, b_in) = (a.velocity.dot(normal), -b.velocity.dot(normal));
                         if a_in + b_in > self.params.referee.foul_speed {
                             let pusher = if a_in >= b_in { a } else { b };
@@ -431,21 +431,32 @@ impl Simulator {
         if let Some(h) = self.ball.held_by {
             let r = &self.robots[h];
             let kick = r.command.kick_speed as f64;
-            if r.command.dribbler || kick > 0.0 {
+            if r.command.dribbler || kick > 0.0 || r.command.kick_power > 0.0 {
                 let front = Vec2::from_angle(r.pose.heading);
                 self.ball.position = r.pose.position + front * contact;
                 self.ball.velocity = r.velocity;
                 self.ball.vertical = Vertical::default();
-                if kick > 0.0 {
+                let power = r.command.kick_power as f64;
+                if power > 0.0 {
+                    // The lob kicker: its own exit speed and angle for the power.
+                    let along = r.velocity.dot(front);
+                    let side = r.velocity - front * along;
+                    let exit = self.params.kicker.kick(power, along, &mut self.robots[h].rng);
+                    self.ball.velocity = side + front * exit.horizontal.min(self.params.body.max_kick_speed);
+                    self.ball.vertical = Vertical { height: 0.0, speed: exit.vertical };
+                } else if kick > 0.0 {
                     let speed = kick.min(self.params.body.max_kick_speed);
                     let elevation =
                         (r.command.kick_elevation as f64).clamp(0.0, self.params.ball_flight.max_kick_elevation);
                     self.ball.velocity = r.velocity + front * (speed * elevation.cos());
                     self.ball.vertical = Vertical { height: 0.0, speed: speed * elevation.sin() };
+                }
+                if power > 0.0 || kick > 0.0 {
                     self.ball.position += front * KICK_CLEARANCE;
                     self.ball.held_by = None;
                     self.ball.last_touch_robot = Some(h);
                     self.robots[h].command.kick_speed = 0.0;
+                    self.robots[h].command.kick_power = 0.0;
                     self.kicks += 1;
                     self.last_kick = Some(KickEvent {
                         team: self.robots[h].team,
@@ -543,6 +554,9 @@ fn sanitize(mut cmd: ActuatorCommand) -> ActuatorCommand {
     }
     if !cmd.kick_elevation.is_finite() || cmd.kick_elevation < 0.0 {
         cmd.kick_elevation = 0.0;
+    }
+    if !cmd.kick_power.is_finite() || cmd.kick_power < 0.0 {
+        cmd.kick_power = 0.0;
     }
     cmd
 }
@@ -709,6 +723,53 @@ pub(crate) mod tests {
         assert!((ground.norm() - 6.0 * 0.6_f64.cos()).abs() < 1e-6, "{ground:?}");
         sim.step();
         assert!(sim.truth().ball_height > 0.0);
+    }
+
+    #[test]
+    fn the_lob_kicker_turns_power_into_its_own_exit_speed_and_angle() {
+        let kick_at = |power: f32| {
+            let mut sim = in_play(6);
+            let i = sim.robot_index(HOME_TEAM, 3).unwrap();
+            let front = sim.robots()[i].pose;
+            sim.ball.position = front.position + Vec2::from_angle(front.heading) * 0.4;
+            sim.ball.held_by = Some(i);
+            sim.command(
+                HOME_TEAM,
+                3,
+                ActuatorCommand { robot: 3, kick_power: power, dribbler: true, ..Default::default() },
+            );
+            sim.step();
+            assert!(sim.ball().held_by.is_none());
+            assert_eq!(sim.kicks().0, 1);
+            (sim.ball().vertical.speed, (sim.ball().velocity - sim.robots()[i].velocity).norm())
+        };
+        let (up_weak, along_weak) = kick_at(25.0);
+        let (up_strong, along_strong) = kick_at(50.0);
+        assert!(up_strong > up_weak && along_strong > along_weak);
+        // The kicker's own angle, whatever the power.
+        let elevation = sim_params().kicker.elevation;
+        assert!(((up_strong / along_strong).atan() - elevation).abs() < 0.05);
+    }
+
+    #[test]
+    fn a_push_stops_play_and_sends_the_pusher_off_the_field() {
+        let mut sim = in_play(6);
+        let pusher = sim.robot_index(HOME_TEAM, 3).unwrap();
+        let victim = sim.robot_index(AWAY_TEAM, 3).unwrap();
+        sim.robots[victim].pose.position = Point2::new(2.0, 0.0);
+        sim.robots[victim].velocity = Vec2::zero();
+        sim.robots[pusher].pose = Pose2::new(2.0 - 2.0 * sim.profile.robot.radius - 0.01, 0.0, 0.0);
+        sim.robots[pusher].velocity = Vec2::new(2.5, 0.0);
+        let charge = Twist2 { vx: 2.5, vy: 0.0, omega: 0.0 };
+        sim.command(HOME_TEAM, 3, ActuatorCommand { robot: 3, velocity: charge, ..Default::default() });
+        sim.step();
+        assert_eq!(sim.referee().fouls(), (1, 0));
+        assert!(sim.referee().is_penalized(HOME_TEAM, 3));
+        assert_eq!(sim.referee_signal().phase, crate::messages::RefereePhase::Stop);
+        // Carried off beyond the side line, and the robot's own frame says so.
+        assert!(sim.robots()[pusher].pose.position.y.abs() > sim.profile.half_width());
+        assert!(sim.sense(HOME_TEAM, 3).unwrap().referee.penalized);
+        assert!(!sim.sense(AWAY_TEAM, 3).unwrap().referee.penalized);
     }
 
     #[test]
