@@ -5,7 +5,15 @@ use crate::embedded::{EmbeddedMatch, LiveStation};
 use crate::gui::{FieldLayers, ViewSource, render_basestation_png, run_gui};
 use crate::match_run::{run_kidnap_match, run_lob, run_match};
 use crate::referee::decode_packet;
-use crate::runtime::{StopWhen, TeamLinks, run_agent, run_sim};
+use crate::gamecontroller_agent::{GameControllerAgent, SplIdentity, default_listen};
+use crate::refbox_sim::SimRefBox;
+use crate::refbox_station::{RefBoxStation, run_headless_with_refbox};
+use crate::referee_serve::{
+    BUILTIN_MSL_SCRIPT, MslServe, fast_gamecontroller, parse_msl_script, serve_msl, serve_spl,
+};
+use crate::runtime::{StopWhen, TeamLinks, run_agent_with, run_sim_with};
+use touchline_net::gamecontroller_link::GameControllerParams;
+use touchline_net::refbox_link::RefBoxParams;
 use crate::setup::{Setup, SetupError};
 use crate::station::{Station, run_headless};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -39,6 +47,11 @@ enum Command {
         /// Print one JSON object when done (headless).
         #[arg(long)]
         json: bool,
+        /// Be the MSL RefBox's client: relay its calls to the robots and
+        /// send it the team's world state (headless; default port from
+        /// assets/referee/refbox.toml).
+        #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "")]
+        refbox: Option<String>,
     },
     /// A headless robot agent between its body and the team network.
     Agent {
@@ -48,6 +61,10 @@ enum Command {
         seconds: Option<f64>,
         #[arg(long)]
         json: bool,
+        /// Read the SPL GameController's control packets here (default: the
+        /// listener port of gamecontroller.toml plus the robot number).
+        #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "")]
+        gamecontroller: Option<String>,
     },
     /// The simulator, serving the configured robots' bodies in real time.
     Sim {
@@ -57,6 +74,9 @@ enum Command {
         seed: u64,
         #[arg(long)]
         json: bool,
+        /// Let the MSL RefBox at ADDR call the simulated game.
+        #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "")]
+        refbox: Option<String>,
     },
     /// Simulator and team in one process, as fast as it runs.
     Match {
@@ -100,12 +120,49 @@ enum LeagueArg {
     Msl,
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum RefereeLeague {
+    Msl,
+    Spl,
+}
+
 #[derive(Subcommand, Debug)]
 enum RefereeAction {
     /// Decode a captured SPL GameController packet (version 18 control, or a
     /// version 4 return packet).
     Decode {
         file: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Be the league's referee on 127.0.0.1: an MSL RefBox playing a
+    /// command script, or an SPL GameController playing a whole game.
+    Serve {
+        #[arg(long, value_enum)]
+        league: RefereeLeague,
+        /// MSL: the RefBox port (0 picks a free one; default from refbox.toml).
+        #[arg(long)]
+        port: Option<u16>,
+        /// MSL: the command script (TOML); the built-in sequence otherwise.
+        #[arg(long)]
+        script: Option<PathBuf>,
+        /// MSL: start the script once this many clients are connected.
+        #[arg(long, default_value_t = 1)]
+        wait_clients: usize,
+        /// SPL: the robots' control ports, comma-separated (default from gamecontroller.toml).
+        #[arg(long, value_delimiter = ',')]
+        to: Vec<std::net::SocketAddr>,
+        /// SPL: where return packets arrive (default from gamecontroller.toml; port 0 picks one).
+        #[arg(long)]
+        bind: Option<std::net::SocketAddr>,
+        /// SPL: the compressed game of assets/referee/gamecontroller_fast.toml.
+        #[arg(long)]
+        fast: bool,
+        /// SPL: GameController parameters (TOML) instead of the built-in ones.
+        #[arg(long)]
+        params: Option<PathBuf>,
+        #[arg(long, default_value_t = 60.0)]
+        seconds: f64,
         #[arg(long)]
         json: bool,
     },
@@ -191,6 +248,16 @@ fn seconds(s: Option<f64>) -> Result<Option<Duration>, Failure> {
     }
 }
 
+/// The RefBox parameters, with the server `addr` when one is given
+/// ("" keeps refbox.toml's).
+fn refbox_params(addr: &str) -> Result<RefBoxParams, Failure> {
+    let mut params = RefBoxParams::builtin();
+    if !addr.is_empty() {
+        params.client.server = addr.parse().map_err(|e| Failure::Usage(format!("--refbox {addr:?}: {e}")))?;
+    }
+    Ok(params)
+}
+
 fn print_json<T: Serialize>(value: &T) -> Result<(), Failure> {
     println!("{}", serde_json::to_string(value).map_err(anyhow::Error::from)?);
     Ok(())
@@ -211,10 +278,29 @@ fn run(cli: Cli) -> Result<(), Failure> {
             };
             run_gui(source)?;
         }
-        Some(Command::Station { headless, seconds: s, json }) => {
+        Some(Command::Station { headless, seconds: s, json, refbox }) => {
             let mut station = Station::bind(setup.team.network.station, setup.profile.clone())
                 .map_err(|e| anyhow::anyhow!("cannot listen on {}: {e}", setup.team.network.station))?;
-            if headless {
+            if let Some(addr) = refbox {
+                if !headless {
+                    return Err(Failure::Usage("--refbox needs --headless for now".into()));
+                }
+                let params = refbox_params(&addr)?;
+                let mut link = RefBoxStation::new(&params, setup.team.team);
+                let limit = seconds(s)?.map_or(f64::INFINITY, |d| d.as_secs_f64());
+                let report = run_headless_with_refbox(&mut station, &mut link, limit);
+                if json {
+                    print_json(&report)?;
+                } else {
+                    println!(
+                        "heard robots {:?}; RefBox: {} commands, {} relayed, {} world states sent",
+                        report.station.robots_heard,
+                        report.refbox.commands_received,
+                        report.refbox.commands_relayed,
+                        report.refbox.worldstates_sent
+                    );
+                }
+            } else if headless {
                 let limit = seconds(s)?.map_or(f64::INFINITY, |d| d.as_secs_f64());
                 let report = run_headless(&mut station, limit);
                 if json {
@@ -229,7 +315,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 run_gui(Box::new(LiveStation { station }))?;
             }
         }
-        Some(Command::Agent { robot, seconds: s, json }) => {
+        Some(Command::Agent { robot, seconds: s, json, gamecontroller }) => {
             if !setup.team.robots.contains(&robot) {
                 return Err(Failure::Usage(format!(
                     "robot {robot} is not in the team's robots {:?}",
@@ -240,26 +326,45 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 .map_err(|e| anyhow::anyhow!("cannot listen on {}: {e}", setup.team.robot_addr(robot)))?;
             let mut peers = vec![setup.team.network.station];
             peers.extend(setup.team.robots.iter().filter(|&&r| r != robot).map(|&r| setup.team.robot_addr(r)));
+            let gc = match gamecontroller {
+                None => None,
+                Some(addr) => {
+                    let params = GameControllerParams::builtin();
+                    let listen = if addr.is_empty() {
+                        default_listen(&params.listener, robot)
+                    } else {
+                        addr.parse().map_err(|e| Failure::Usage(format!("--gamecontroller {addr:?}: {e}")))?
+                    };
+                    let me = SplIdentity { team_number: setup.team.team_number, colour: setup.team.team, player: robot };
+                    Some(
+                        GameControllerAgent::bind(&params, listen, me)
+                            .map_err(|e| anyhow::anyhow!("cannot listen on {listen}: {e}"))?,
+                    )
+                }
+            };
             let agent = Agent::new(robot, setup.profile.clone(), setup.agent.clone(), setup.robot_config());
-            let report = run_agent(
+            let report = run_agent_with(
                 agent,
                 &setup.team.domain,
                 TeamLinks { socket, peers, station: setup.team.network.station },
                 StopWhen { after: seconds(s)?, flag: None },
+                gc,
             )?;
             if json {
                 print_json(&report)?;
             }
         }
-        Some(Command::Sim { seconds: s, seed, json }) => {
+        Some(Command::Sim { seconds: s, seed, json, refbox }) => {
             setup.check_simulated_team()?;
+            let refbox = refbox.map(|a| refbox_params(&a)).transpose()?.map(|p| SimRefBox::new(&p));
             let sim = Simulator::new(setup.profile.clone(), setup.sim.clone(), seed);
-            let report = run_sim(
+            let report = run_sim_with(
                 sim,
                 &setup.team.domain,
                 &setup.team.robots,
                 StopWhen { after: seconds(s)?, flag: None },
                 None,
+                refbox,
             )?;
             if json {
                 print_json(&report)?;
@@ -320,6 +425,76 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 print_json(&packet)?;
             } else {
                 println!("{}", packet.summary());
+            }
+        }
+        Some(Command::Referee {
+            action:
+                RefereeAction::Serve { league, port, script, wait_clients, to, bind, fast, params, seconds: s, json },
+        }) => {
+            let limit = seconds(Some(s))?.map_or(0.0, |d| d.as_secs_f64());
+            match league {
+                RefereeLeague::Msl => {
+                    let mut server = RefBoxParams::builtin().server;
+                    if let Some(p) = port {
+                        server.bind.set_port(p);
+                    }
+                    let script = match &script {
+                        Some(path) => {
+                            let text = std::fs::read_to_string(path)
+                                .map_err(|e| Failure::Usage(format!("{}: {e}", path.display())))?;
+                            parse_msl_script(&text, &path.display().to_string())
+                        }
+                        None => parse_msl_script(BUILTIN_MSL_SCRIPT, "built-in assets/referee/msl_script.toml"),
+                    }
+                    .map_err(|e| Failure::Usage(e.to_string()))?;
+                    let job = MslServe { server, script, wait_clients, seconds: limit };
+                    let report = serve_msl(&job).map_err(|e| anyhow::anyhow!("RefBox on {}: {e}", job.server.bind))?;
+                    if json {
+                        print_json(&report)?;
+                    } else {
+                        println!(
+                            "{} commands sent; {} world states at {:.1} Hz from robots {:?}",
+                            report.commands_sent.len(),
+                            report.worldstates,
+                            report.worldstate_rate_hz,
+                            report.robots_seen
+                        );
+                    }
+                }
+                RefereeLeague::Spl => {
+                    let gc = match (&params, fast) {
+                        (Some(path), _) => {
+                            let text = std::fs::read_to_string(path)
+                                .map_err(|e| Failure::Usage(format!("{}: {e}", path.display())))?;
+                            GameControllerParams::from_toml(&text, &path.display().to_string())
+                                .map_err(|e| Failure::Usage(e.to_string()))?
+                        }
+                        (None, true) => fast_gamecontroller(),
+                        (None, false) => GameControllerParams::builtin(),
+                    };
+                    let mut link = gc.simulator.clone();
+                    if !to.is_empty() {
+                        if let Some(bad) = to.iter().find(|a| !a.ip().is_loopback() || a.port() == 0) {
+                            return Err(Failure::Usage(format!("--to {bad}: only loopback robots, with a port")));
+                        }
+                        link.to = to;
+                    }
+                    if let Some(b) = bind {
+                        link.bind = b;
+                    }
+                    let report = serve_spl(&gc, &link, limit).map_err(|e| anyhow::anyhow!("GameController: {e}"))?;
+                    if json {
+                        print_json(&report)?;
+                    } else {
+                        println!(
+                            "{} packets, states {:?}; {} return packets from {} robots",
+                            report.packets_sent,
+                            report.states_sent,
+                            report.returns_received,
+                            report.robots.len()
+                        );
+                    }
+                }
             }
         }
         Some(Command::Render { panel, out, warmup, width, height, seed }) => {

@@ -3,9 +3,14 @@
 
 pub mod cli;
 pub mod embedded;
+pub mod gamecontroller_agent;
 pub mod gui;
 pub mod match_run;
+pub mod refbox_sim;
+pub mod refbox_station;
 pub mod referee;
+pub mod referee_figures;
+pub mod referee_serve;
 pub mod runtime;
 pub mod setup;
 pub mod station;

@@ -16,6 +16,10 @@ use touchline_agent::worldstate::{RobotId, TeamMate, record_team_mate};
 use touchline_net::rtdb::{AgentLink, BodyLink, RtdbError};
 use touchline_net::team::{TeamMessage, TeamSocket};
 
+use crate::gamecontroller_agent::{GameControllerAgent, GameControllerReport};
+use crate::referee_figures::{RefereeFigures, RefereeSource, RefereeTally};
+use touchline_agent::messages::RefereeSignal;
+
 /// When a loop ends: after a wall-clock duration, when asked to, or on
 /// SIGINT/SIGTERM (seen through the RTDB's wait).
 #[derive(Clone, Default)]
@@ -40,6 +44,9 @@ pub struct SimReport {
     pub score: [u8; 2],
     /// Ended by a signal rather than by its duration.
     pub interrupted: bool,
+    /// With `--refbox` only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refbox: Option<crate::refbox_sim::SimRefBoxReport>,
 }
 
 /// What a viewer hosting the simulator may see of it (embedded mode).
@@ -52,11 +59,23 @@ pub struct SimWatch {
 /// Runs the simulator in real time, serving the bodies of `robots` of the
 /// home team. `watch`, when given, is refreshed every frame for a viewer.
 pub fn run_sim(
+    sim: Simulator,
+    domain: &str,
+    robots: &[RobotId],
+    stop: StopWhen,
+    watch: Option<Arc<Mutex<SimWatch>>>,
+) -> Result<SimReport, RtdbError> {
+    run_sim_with(sim, domain, robots, stop, watch, None)
+}
+
+/// [`run_sim`], with the game called by an outside RefBox when `refbox` is given.
+pub fn run_sim_with(
     mut sim: Simulator,
     domain: &str,
     robots: &[RobotId],
     stop: StopWhen,
     watch: Option<Arc<Mutex<SimWatch>>>,
+    mut refbox: Option<crate::refbox_sim::SimRefBox>,
 ) -> Result<SimReport, RtdbError> {
     let mut links = Vec::new();
     for &id in robots {
@@ -73,6 +92,9 @@ pub fn run_sim(
                 commands += 1;
                 sim.command(HOME_TEAM, *id, cmd);
             }
+        }
+        if let Some(r) = refbox.as_mut() {
+            r.apply_to(&mut sim);
         }
         sim.step();
         if sim.frame_due() {
@@ -107,6 +129,7 @@ pub fn run_sim(
         commands_received: commands,
         score: [signal.score_cyan, signal.score_magenta],
         interrupted,
+        refbox: refbox.as_ref().map(crate::refbox_sim::SimRefBox::report),
     })
 }
 
@@ -132,6 +155,11 @@ pub struct AgentReport {
     /// No sensor frame arrived for longer than this many ms at some point.
     pub longest_without_body_ms: f64,
     pub interrupted: bool,
+    /// Which referee calls it obeyed, and how it moved under each.
+    pub referee: RefereeFigures,
+    /// With `--gamecontroller` only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gamecontroller: Option<GameControllerReport>,
 }
 
 /// How often the agent looks for a new sensor frame.
@@ -139,15 +167,32 @@ const AGENT_POLL: Duration = Duration::from_millis(1);
 /// Cover duties older than this are dropped: the coach has gone quiet.
 const COACH_TIMEOUT: Duration = Duration::from_millis(500);
 
+/// A relayed referee call older than this gives way to the body's own: the
+/// station or its RefBox has gone quiet (the station relays every 100 ms).
+const RELAY_TIMEOUT: Duration = Duration::from_secs(1);
+
 /// Runs one agent: each sensor frame from the body is one cycle; the command
 /// goes back to the body and, every share period, the shared state to the team.
-pub fn run_agent(
+pub fn run_agent(agent: Agent, domain: &str, team: TeamLinks, stop: StopWhen) -> Result<AgentReport, RtdbError> {
+    run_agent_with(agent, domain, team, stop, None)
+}
+
+/// [`run_agent`], with the referee's call taken, in this order, from the
+/// SPL GameController when `gamecontroller` is given and has been heard,
+/// from the station's relay heard within [`RELAY_TIMEOUT`], or else from
+/// the body.
+pub fn run_agent_with(
     mut agent: Agent,
     domain: &str,
     mut team: TeamLinks,
     stop: StopWhen,
+    mut gamecontroller: Option<GameControllerAgent>,
 ) -> Result<AgentReport, RtdbError> {
     let id = agent.id();
+    let mut tally = RefereeTally::default();
+    let mut relayed: Option<(RefereeSignal, Instant)> = None;
+    let mut last_share: Option<touchline_agent::worldstate::SharedState> = None;
+    let mut ball_seen_at: Option<f64> = None;
     let mut link = AgentLink::open(domain, agent.config().team, id)?;
     let started = Instant::now();
     let mut inbox: Vec<TeamMate> = Vec::new();
@@ -168,13 +213,34 @@ pub fn run_agent(
                     coach = c.assignments;
                     coach_heard = Instant::now();
                 }
+                // The station's relay of the referee, for this robot only.
+                TeamMessage::Referee(r) => {
+                    let taken = m.from == team.station && r.robot == id;
+                    tally.relay(taken);
+                    if taken {
+                        relayed = Some((r.signal, Instant::now()));
+                    }
+                }
                 _ => {}
             }
         }
         if coach_heard.elapsed() > COACH_TIMEOUT {
             coach.clear();
         }
-        if let Some(frame) = link.latest_sensors()? {
+        let gc_signal = gamecontroller.as_mut().and_then(GameControllerAgent::poll);
+        if let Some(mut frame) = link.latest_sensors()? {
+            let relay = relayed.filter(|(_, at)| at.elapsed() <= RELAY_TIMEOUT).map(|(s, _)| s);
+            let source = match (gc_signal, relay) {
+                (Some(s), _) => {
+                    frame.referee = s;
+                    RefereeSource::GameController
+                }
+                (None, Some(s)) => {
+                    frame.referee = s;
+                    RefereeSource::Relay
+                }
+                (None, None) => RefereeSource::Body,
+            };
             let now = Instant::now();
             longest_without_body = longest_without_body.max(now - last_frame);
             last_frame = now;
@@ -183,10 +249,22 @@ pub fn run_agent(
             let out = agent.cycle(CycleInput { time: frame.time, sensors: &frame, team_mates: &inbox, coach: &coach });
             cycle_us.push(t0.elapsed().as_secs_f64() * 1e6);
             link.publish_command(&out.command)?;
+            tally.cycle(source, &frame.referee, &out.command, out.share.as_ref().map(|s| s.robot.role));
             if let Some(share) = out.share {
                 // A lost datagram is the network's business, not a reason to stop.
                 let _ = team.socket.send_shared(&share, &team.peers);
                 shared_sent += 1;
+                if share.ball.visible {
+                    ball_seen_at = Some(frame.time);
+                }
+                last_share = Some(share);
+            }
+            if let Some(gc) = gamecontroller.as_mut() {
+                gc.count_cycle(&frame.referee);
+                if let Some(share) = &last_share {
+                    let ball_age = ball_seen_at.map_or(-1.0, |t| (frame.time - t) as f32);
+                    gc.tick_return(started.elapsed().as_secs_f64(), share, frame.fallen, ball_age);
+                }
             }
             if let Some(detail) = out.detail {
                 let _ = team.socket.send_detail(&detail, &[team.station]);
@@ -208,5 +286,7 @@ pub fn run_agent(
         agent_cycle_us_p99: quantile(&cycle_us, 0.99),
         longest_without_body_ms: longest_without_body.max(last_frame.elapsed()).as_secs_f64() * 1000.0,
         interrupted,
+        referee: tally.figures(),
+        gamecontroller: gamecontroller.as_ref().map(GameControllerAgent::report),
     })
 }

@@ -100,6 +100,16 @@ impl Station {
         self.socket.local_addr()
     }
 
+    /// Every robot heard, and where it sends from.
+    pub fn robot_addrs(&self) -> Vec<(RobotId, SocketAddr)> {
+        self.robot_addrs.iter().map(|(&id, &a)| (id, a)).collect()
+    }
+
+    /// Relays a referee call to one robot.
+    pub fn send_referee(&mut self, relay: &touchline_net::codec::RefereeRelay, to: SocketAddr) -> std::io::Result<()> {
+        self.socket.send_referee(relay, to)
+    }
+
     /// Waits up to `timeout` for one datagram and takes it in; `false` if none came.
     pub fn poll(&mut self, timeout: Duration) -> bool {
         match self.socket.recv_message(timeout) {
@@ -121,8 +131,8 @@ impl Station {
         let latency_ms = r.latency_us() as f64 / 1000.0;
         let state = match r.message {
             TeamMessage::Shared(state) => state,
-            // Duties go from the station to robots, never back.
-            TeamMessage::Coach(_) => return,
+            // Duties and referee calls go from the station to robots, never back.
+            TeamMessage::Coach(_) | TeamMessage::Referee(_) => return,
             TeamMessage::Detail(detail) => {
                 // A detail only adds layers to a robot already heard from.
                 if let Some(entry) = self.view.robots.get_mut(&detail.robot) {

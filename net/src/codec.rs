@@ -25,7 +25,7 @@ use touchline_agent::detail::{ObstacleOutline, WorldModelDetail};
 use touchline_agent::frames::{Point2, Point3, Pose2, Robot, Twist2, Vec2};
 use touchline_agent::messages::{ActuatorCommand, FrontalBlob, RefereePhase, RefereeSignal, SensorFrame, SetPiece};
 use touchline_agent::worldstate::{
-    BallRecord, Behaviour, Coordination, FieldVelocity, GoalColour, ObstacleRecord, PassLine, RobotFlags, RobotRecord,
+    BallRecord, Behaviour, Coordination, FieldVelocity, GoalColour, ObstacleRecord, PassLine, RobotFlags, RobotId, RobotRecord,
     Role, SharedState, TeamColour,
 };
 
@@ -90,6 +90,8 @@ const MAX_SHARED_STATE_PAYLOAD: usize =
     ROBOT_RECORD_LEN + BALL_RECORD_LEN + F64 + U32 + COORDINATION_LEN + U8 + MAX_SHARED_OBSTACLES * OBSTACLE_LEN;
 /// phase, set piece, kicker, two scores.
 const REFEREE_LEN: usize = 5 * U8;
+/// robot, flags, referee.
+const REFEREE_RELAY_PAYLOAD: usize = 2 * U8 + REFEREE_LEN;
 /// robot, team, time, heading, compass, odometry (3), battery, flags, referee, five counts.
 const SENSOR_FIXED_LEN: usize = 2 * U8 + F64 + 2 * F32 + 3 * F32 + F32 + U8 + REFEREE_LEN + 5 * U8;
 const MAX_SENSOR_FRAME_PAYLOAD: usize = SENSOR_FIXED_LEN
@@ -116,6 +118,7 @@ const _: () = assert!(HEADER_LEN + MAX_SHARED_STATE_PAYLOAD <= MAX_DATAGRAM);
 const _: () = assert!(HEADER_LEN + MAX_SENSOR_FRAME_PAYLOAD <= MAX_DATAGRAM);
 const _: () = assert!(HEADER_LEN + ACTUATOR_COMMAND_PAYLOAD <= MAX_DATAGRAM);
 const _: () = assert!(HEADER_LEN + MAX_DETAIL_PAYLOAD <= MAX_DATAGRAM);
+const _: () = assert!(HEADER_LEN + REFEREE_RELAY_PAYLOAD <= MAX_DATAGRAM);
 const _: () = assert!(MAX_DATAGRAM <= u16::MAX as usize);
 const MAX_COUNT: usize = u8::MAX as usize;
 const _: () = assert!(MAX_LINE_POINTS <= MAX_COUNT);
@@ -146,6 +149,8 @@ const COMMAND_FLAG_DRIBBLER: u8 = 1 << 0;
 /// The command carries the localization heading for the IMU.
 const COMMAND_FLAG_LOCALIZATION_HEADING: u8 = 1 << 1;
 const COMMAND_FLAGS_KNOWN: u8 = COMMAND_FLAG_DRIBBLER | COMMAND_FLAG_LOCALIZATION_HEADING;
+const RELAY_FLAG_PENALIZED: u8 = 1 << 0;
+const RELAY_FLAGS_KNOWN: u8 = RELAY_FLAG_PENALIZED;
 /// Kicker code for "no team" (a dropped ball).
 const KICKER_NONE: u8 = 0;
 
@@ -164,6 +169,8 @@ pub enum Kind {
     Detail = 4,
     /// The coach's cover duties, basestation to robots.
     Coach = 5,
+    /// The referee's call relayed by the basestation to one robot.
+    Referee = 6,
 }
 
 impl Kind {
@@ -177,6 +184,7 @@ impl Kind {
             3 => Some(Kind::ActuatorCommand),
             4 => Some(Kind::Detail),
             5 => Some(Kind::Coach),
+            6 => Some(Kind::Referee),
             _ => None,
         }
     }
@@ -215,6 +223,16 @@ pub enum Body {
     ActuatorCommand(ActuatorCommand),
     Detail(WorldModelDetail),
     Coach(CoachMessage),
+    Referee(RefereeRelay),
+}
+
+/// The referee's call as the basestation relays it to one robot (§3.2.1.5):
+/// the team-wide call with that robot's own `penalized`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RefereeRelay {
+    /// The robot it is meant for; a robot ignores a relay for another.
+    pub robot: RobotId,
+    pub signal: RefereeSignal,
 }
 
 /// The coach's cover duties as the basestation sends them (§4.5.4).
@@ -231,6 +249,7 @@ impl Body {
             Body::ActuatorCommand(_) => Kind::ActuatorCommand,
             Body::Detail(_) => Kind::Detail,
             Body::Coach(_) => Kind::Coach,
+            Body::Referee(_) => Kind::Referee,
         }
     }
 }
@@ -304,12 +323,7 @@ pub fn encode_sensor_frame(f: &SensorFrame, sent_unix_us: u64) -> Vec<u8> {
     w.u8(bit(f.ball_in_gap, SENSOR_FLAG_BALL_IN_GAP)
         | bit(f.referee.penalized, SENSOR_FLAG_PENALIZED)
         | bit(f.fallen, SENSOR_FLAG_FALLEN));
-    let r = &f.referee;
-    w.u8(phase_code(r.phase));
-    w.u8(set_piece_code(r.set_piece));
-    w.u8(r.kicker.map_or(KICKER_NONE, kicker_code));
-    w.u8(r.score_cyan);
-    w.u8(r.score_magenta);
+    write_referee(&mut w, &f.referee);
 
     let lists: [(&[Point2<Robot>], usize); 3] = [
         (&f.line_points, MAX_LINE_POINTS),
@@ -422,6 +436,49 @@ fn read_coach(r: &mut Reader<'_>) -> Result<CoachMessage, DecodeError> {
     Ok(CoachMessage { assignments })
 }
 
+/// Encodes a relayed referee call.
+pub fn encode_referee(relay: &RefereeRelay, sent_unix_us: u64) -> Vec<u8> {
+    let mut w = Writer::new(Kind::Referee, sent_unix_us);
+    w.u8(relay.robot);
+    w.u8(bit(relay.signal.penalized, RELAY_FLAG_PENALIZED));
+    write_referee(&mut w, &relay.signal);
+    w.finish()
+}
+
+fn read_referee(r: &mut Reader<'_>) -> Result<RefereeRelay, DecodeError> {
+    let robot = r.u8("relay.robot")?;
+    let flags = r.flags("relay.flags", RELAY_FLAGS_KNOWN)?;
+    let signal = read_referee_signal(r, flags & RELAY_FLAG_PENALIZED != 0)?;
+    Ok(RefereeRelay { robot, signal })
+}
+
+/// The team-wide part of a referee signal; `penalized` travels in the flags.
+fn write_referee(w: &mut Writer, r: &RefereeSignal) {
+    w.u8(phase_code(r.phase));
+    w.u8(set_piece_code(r.set_piece));
+    w.u8(r.kicker.map_or(KICKER_NONE, kicker_code));
+    w.u8(r.score_cyan);
+    w.u8(r.score_magenta);
+}
+
+fn read_referee_signal(r: &mut Reader<'_>, penalized: bool) -> Result<RefereeSignal, DecodeError> {
+    let phase = phase_from_code(r.u8("referee.phase")?).ok_or(DecodeError::InvalidField("referee.phase"))?;
+    let set_piece =
+        set_piece_from_code(r.u8("referee.set_piece")?).ok_or(DecodeError::InvalidField("referee.set_piece"))?;
+    let kicker = match r.u8("referee.kicker")? {
+        KICKER_NONE => None,
+        code => Some(kicker_from_code(code).ok_or(DecodeError::InvalidField("referee.kicker"))?),
+    };
+    Ok(RefereeSignal {
+        phase,
+        set_piece,
+        kicker,
+        score_cyan: r.u8("referee.score")?,
+        score_magenta: r.u8("referee.score")?,
+        penalized,
+    })
+}
+
 /// Encodes any body.
 pub fn encode(body: &Body, sent_unix_us: u64) -> Vec<u8> {
     match body {
@@ -430,6 +487,7 @@ pub fn encode(body: &Body, sent_unix_us: u64) -> Vec<u8> {
         Body::ActuatorCommand(c) => encode_actuator_command(c, sent_unix_us),
         Body::Detail(d) => encode_detail(d, sent_unix_us),
         Body::Coach(c) => encode_coach(c, sent_unix_us),
+        Body::Referee(r) => encode_referee(r, sent_unix_us),
     }
 }
 
@@ -467,6 +525,7 @@ pub fn decode(bytes: &[u8]) -> Result<Datagram, DecodeError> {
         Kind::ActuatorCommand => Body::ActuatorCommand(read_actuator_command(&mut r)?),
         Kind::Detail => Body::Detail(read_detail(&mut r)?),
         Kind::Coach => Body::Coach(read_coach(&mut r)?),
+        Kind::Referee => Body::Referee(read_referee(&mut r)?),
     };
     if !r.rest.is_empty() {
         return Err(DecodeError::TrailingBytes { extra: r.rest.len() });
@@ -559,21 +618,7 @@ fn read_sensor_frame(r: &mut Reader<'_>) -> Result<SensorFrame, DecodeError> {
     let odometry = Twist2 { vx: r.f32("odometry")?, vy: r.f32("odometry")?, omega: r.f32("odometry")? };
     let battery = r.f32_raw("battery")?;
     let flags = r.flags("flags", SENSOR_FLAGS_KNOWN)?;
-    let phase = phase_from_code(r.u8("referee.phase")?).ok_or(DecodeError::InvalidField("referee.phase"))?;
-    let set_piece =
-        set_piece_from_code(r.u8("referee.set_piece")?).ok_or(DecodeError::InvalidField("referee.set_piece"))?;
-    let kicker = match r.u8("referee.kicker")? {
-        KICKER_NONE => None,
-        code => Some(kicker_from_code(code).ok_or(DecodeError::InvalidField("referee.kicker"))?),
-    };
-    let referee = RefereeSignal {
-        phase,
-        set_piece,
-        kicker,
-        score_cyan: r.u8("referee.score")?,
-        score_magenta: r.u8("referee.score")?,
-        penalized: flags & SENSOR_FLAG_PENALIZED != 0,
-    };
+    let referee = read_referee_signal(r, flags & SENSOR_FLAG_PENALIZED != 0)?;
 
     let lines = r.count("line_points", MAX_LINE_POINTS)?;
     let obstacles = r.count("obstacle_points", MAX_OBSTACLE_POINTS)?;
@@ -1138,7 +1183,7 @@ pub(crate) mod tests {
         b[VERSION_OFFSET] = VERSION + 1;
         assert_eq!(decode(&b), Err(DecodeError::UnsupportedVersion { got: VERSION + 1 }));
 
-        for bad_kind in [0u8, 5, 255] {
+        for bad_kind in [0u8, 7, 255] {
             let mut b = good.clone();
             b[KIND_OFFSET] = bad_kind;
             assert_eq!(decode(&b), Err(DecodeError::UnknownKind { got: bad_kind }));
@@ -1152,6 +1197,35 @@ pub(crate) mod tests {
         let mut b = good.clone();
         b.resize(MAX_DATAGRAM + 1, 0);
         assert_eq!(decode(&b), Err(DecodeError::Oversized { len: MAX_DATAGRAM + 1 }));
+    }
+
+    #[test]
+    fn relays_with_bad_codes_are_refused_by_field() {
+        let relay = RefereeRelay {
+            robot: 2,
+            signal: RefereeSignal {
+                phase: RefereePhase::Prepare,
+                set_piece: SetPiece::CornerKick,
+                kicker: Some(TeamColour::Magenta),
+                score_cyan: 1,
+                score_magenta: 3,
+                penalized: true,
+            },
+        };
+        let good = encode_referee(&relay, 7);
+        assert_eq!(good.len(), HEADER_LEN + REFEREE_RELAY_PAYLOAD);
+        assert_eq!(decode(&good).unwrap().body, Body::Referee(relay));
+        // Payload: robot, flags, phase, set piece, kicker, scores.
+        for (offset, value, field) in [
+            (1, 0x02, "relay.flags"),
+            (2, 3, "referee.phase"),
+            (3, 7, "referee.set_piece"),
+            (4, 3, "referee.kicker"),
+        ] {
+            let mut b = good.clone();
+            b[HEADER_LEN + offset] = value;
+            assert_eq!(decode(&b), Err(DecodeError::InvalidField(field)));
+        }
     }
 
     #[test]
@@ -1312,7 +1386,24 @@ pub(crate) mod tests {
                 STAMP
             )),
             arb_detail().prop_map(|d| encode_detail(&d, STAMP)),
+            arb_relay().prop_map(|r| encode_referee(&r, STAMP)),
         ]
+    }
+
+    fn arb_relay() -> impl Strategy<Value = RefereeRelay> {
+        (
+            any::<u8>(),
+            prop::sample::select(vec![RefereePhase::Stop, RefereePhase::Prepare, RefereePhase::Play]),
+            prop::sample::select(SetPiece::ALL.to_vec()),
+            proptest::option::of(prop::sample::select(vec![TeamColour::Cyan, TeamColour::Magenta])),
+            any::<u8>(),
+            any::<u8>(),
+            any::<bool>(),
+        )
+            .prop_map(|(robot, phase, set_piece, kicker, score_cyan, score_magenta, penalized)| RefereeRelay {
+                robot,
+                signal: RefereeSignal { phase, set_piece, kicker, score_cyan, score_magenta, penalized },
+            })
     }
 
     fn arb_detail() -> impl Strategy<Value = WorldModelDetail> {
@@ -1351,6 +1442,27 @@ pub(crate) mod tests {
         }
 
         #[test]
+        fn random_referee_relays_round_trip(relay in arb_relay()) {
+            let d = decode(&encode_referee(&relay, STAMP)).unwrap();
+            prop_assert_eq!(d.body, Body::Referee(relay));
+            prop_assert_eq!(d.sent_unix_us, STAMP);
+        }
+
+        #[test]
+        fn random_relay_payloads_are_refused_or_valid(payload in proptest::collection::vec(any::<u8>(), 0..16)) {
+            let mut b = encode_referee(&RefereeRelay::default(), 0);
+            b.truncate(HEADER_LEN);
+            b.extend_from_slice(&payload);
+            fix_length(&mut b);
+            match decode(&b) {
+                // Anything accepted re-encodes to the same bytes: nothing was guessed.
+                Ok(Datagram { body: Body::Referee(r), .. }) => prop_assert_eq!(encode_referee(&r, 0), b),
+                Ok(other) => prop_assert!(false, "decoded as {:?}", other.body.kind()),
+                Err(_) => {}
+            }
+        }
+
+        #[test]
         fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..2 * MAX_DATAGRAM)) {
             let result = decode(&bytes);
             if !bytes.starts_with(&MAGIC) {
@@ -1360,7 +1472,7 @@ pub(crate) mod tests {
 
         #[test]
         fn random_payload_behind_a_valid_header_never_panics(
-            kind in 0u8..5,
+            kind in 0u8..8,
             payload in proptest::collection::vec(any::<u8>(), 0..MAX_DATAGRAM - HEADER_LEN),
         ) {
             let mut b = encode_actuator_command(&ActuatorCommand::default(), 0);

@@ -6,10 +6,10 @@
 //! robots) or read off the SPL GameController's control packet
 //! ([`spl_signal`], on each robot).
 //!
-//! The agent knows three set pieces (kick-off, throw-in, dropped ball); the
-//! other restarts (free kick, goal kick, corner, penalty, and the SPL set
-//! plays) are taken as throw-ins: the kicking team goes to the ball and the
-//! other keeps away, which is what they have in common.
+//! Every restart maps to its own [`SetPiece`]: the MSL's FREEKICK,
+//! GOALKICK, CORNER and PENALTY, and the SPL's set plays (a KICK_IN is a
+//! throw-in, a PUSHING_FREE_KICK a free kick). Cards and repairs name one
+//! robot: [`RefBoxRelay::penalized`] says whether that robot must stay off.
 
 use serde::{Deserialize, Serialize};
 use touchline_agent::messages::{RefereePhase, RefereeSignal, SetPiece};
@@ -33,6 +33,8 @@ pub enum RelayError {
     UnknownTeam { command: Command, target: String, cyan: String, magenta: String },
     #[error("{0:?} needs a target team")]
     NoTeam(Command),
+    #[error("{0:?} needs a robotID")]
+    NoRobot(Command),
 }
 
 fn other(c: TeamColour) -> TeamColour {
@@ -54,16 +56,40 @@ fn score_of(s: &mut RefereeSignal, team: TeamColour) -> &mut u8 {
 pub struct RefBoxRelay {
     teams: RefBoxTeams,
     signal: RefereeSignal,
+    /// Robots sent off by a card or for repair, and not yet back.
+    off: Vec<(TeamColour, u8)>,
 }
 
 impl RefBoxRelay {
     /// Starts stopped, 0–0.
     pub fn new(teams: RefBoxTeams) -> Self {
-        Self { teams, signal: RefereeSignal::default() }
+        Self { teams, signal: RefereeSignal::default(), off: Vec::new() }
     }
 
     pub fn signal(&self) -> RefereeSignal {
         self.signal
+    }
+
+    /// Whether robot `robot` of `team` is off the field (yellow or red
+    /// card, or out for repair).
+    pub fn penalized(&self, team: TeamColour, robot: u8) -> bool {
+        self.off.contains(&(team, robot))
+    }
+
+    /// The signal robot `robot` of `team` should hear.
+    pub fn signal_for(&self, team: TeamColour, robot: u8) -> RefereeSignal {
+        RefereeSignal { penalized: self.penalized(team, robot), ..self.signal }
+    }
+
+    /// Who is sent off (`on`) or back (`!on`) by a command naming one robot.
+    fn send_off(&mut self, c: &RefBoxCommand, on: bool) -> Result<(), RelayError> {
+        let team = self.team(c)?;
+        let robot = c.robot_id.ok_or(RelayError::NoRobot(c.command))?;
+        self.off.retain(|&r| r != (team, robot));
+        if on {
+            self.off.push((team, robot));
+        }
+        Ok(())
     }
 
     fn team(&self, c: &RefBoxCommand) -> Result<TeamColour, RelayError> {
@@ -80,10 +106,11 @@ impl RefBoxRelay {
         }
     }
 
-    /// Takes one command and returns the signal after it. Commands about one
-    /// robot (cards, repair, substitution) and housekeeping (WELCOME,
-    /// IS_ALIVE, test mode) leave the signal as it was; a refused command
-    /// changes nothing.
+    /// Takes one command and returns the team-wide signal after it.
+    /// Commands about one robot change only [`Self::penalized`]: a yellow or
+    /// red card or REPAIR sends it off, REPAIR_END and SUBSTITUTION bring it
+    /// back (a red card is for good). Housekeeping (WELCOME, IS_ALIVE, test
+    /// mode) leaves everything as it was; a refused command changes nothing.
     pub fn apply(&mut self, c: &RefBoxCommand) -> Result<RefereeSignal, RelayError> {
         use Command as C;
         let mut s = self.signal;
@@ -103,12 +130,17 @@ impl RefBoxRelay {
             | C::SECOND_HALF
             | C::FIRST_HALF_OVERTIME
             | C::SECOND_HALF_OVERTIME => s.phase = RefereePhase::Stop,
-            C::RESET => s = RefereeSignal::default(),
+            C::RESET => {
+                s = RefereeSignal::default();
+                self.off.clear();
+            }
             C::START => s.phase = RefereePhase::Play,
             C::KICKOFF => prepare(&mut s, SetPiece::KickOff, Some(self.team(c)?)),
-            C::THROWIN | C::FREEKICK | C::GOALKICK | C::CORNER | C::PENALTY => {
-                prepare(&mut s, SetPiece::ThrowIn, Some(self.team(c)?));
-            }
+            C::THROWIN => prepare(&mut s, SetPiece::ThrowIn, Some(self.team(c)?)),
+            C::FREEKICK => prepare(&mut s, SetPiece::FreeKick, Some(self.team(c)?)),
+            C::GOALKICK => prepare(&mut s, SetPiece::GoalKick, Some(self.team(c)?)),
+            C::CORNER => prepare(&mut s, SetPiece::CornerKick, Some(self.team(c)?)),
+            C::PENALTY => prepare(&mut s, SetPiece::Penalty, Some(self.team(c)?)),
             C::DROP_BALL => prepare(&mut s, SetPiece::DropBall, None),
             C::GOAL => {
                 let n = score_of(&mut s, self.team(c)?);
@@ -119,16 +151,9 @@ impl RefBoxRelay {
                 let n = score_of(&mut s, self.team(c)?);
                 *n = n.saturating_sub(1);
             }
-            C::WELCOME
-            | C::TESTMODE_ON
-            | C::TESTMODE_OFF
-            | C::YELLOW_CARD
-            | C::RED_CARD
-            | C::DOUBLE_YELLOW
-            | C::REPAIR
-            | C::REPAIR_END
-            | C::SUBSTITUTION
-            | C::IS_ALIVE => {}
+            C::YELLOW_CARD | C::RED_CARD | C::DOUBLE_YELLOW | C::REPAIR => self.send_off(c, true)?,
+            C::REPAIR_END | C::SUBSTITUTION => self.send_off(c, false)?,
+            C::WELCOME | C::TESTMODE_ON | C::TESTMODE_OFF | C::IS_ALIVE => {}
         }
         self.signal = s;
         Ok(s)
@@ -146,7 +171,14 @@ pub fn spl_signal(p: &ControlPacket, our_team: u8, our_colour: TeamColour) -> Re
         State::PLAYING => RefereePhase::Play,
         State::INITIAL | State::STANDBY | State::SET | State::FINISHED => RefereePhase::Stop,
     };
-    let set_piece = if p.set_play == SetPlay::NONE { SetPiece::KickOff } else { SetPiece::ThrowIn };
+    let set_piece = match p.set_play {
+        SetPlay::NONE => SetPiece::KickOff,
+        SetPlay::GOAL_KICK => SetPiece::GoalKick,
+        SetPlay::PUSHING_FREE_KICK => SetPiece::FreeKick,
+        SetPlay::CORNER_KICK => SetPiece::CornerKick,
+        SetPlay::KICK_IN => SetPiece::ThrowIn,
+        SetPlay::PENALTY_KICK => SetPiece::Penalty,
+    };
     let mut s = RefereeSignal { phase, set_piece, kicker: p.kicking_team.map(colour), ..Default::default() };
     for t in &p.teams {
         *score_of(&mut s, colour(t.team_number)) = t.score;
@@ -192,17 +224,37 @@ mod tests {
         r.apply(&RefBoxCommand::both(Command::STOP)).unwrap();
         let s = r.apply(&magenta(Command::GOAL)).unwrap();
         assert_eq!((s.phase, s.score_cyan, s.score_magenta), (RefereePhase::Stop, 0, 1));
-        let s = r.apply(&magenta(Command::CORNER)).unwrap();
-        assert_eq!((s.set_piece, s.kicker), (SetPiece::ThrowIn, Some(TeamColour::Magenta)));
+        for (c, piece) in [
+            (Command::THROWIN, SetPiece::ThrowIn),
+            (Command::FREEKICK, SetPiece::FreeKick),
+            (Command::GOALKICK, SetPiece::GoalKick),
+            (Command::CORNER, SetPiece::CornerKick),
+            (Command::PENALTY, SetPiece::Penalty),
+        ] {
+            let s = r.apply(&magenta(c)).unwrap();
+            assert_eq!((s.phase, s.set_piece, s.kicker), (RefereePhase::Prepare, piece, Some(TeamColour::Magenta)));
+        }
         let s = r.apply(&RefBoxCommand::both(Command::DROP_BALL)).unwrap();
         assert_eq!((s.phase, s.set_piece, s.kicker), (RefereePhase::Prepare, SetPiece::DropBall, None));
         let before = r.signal();
         assert_eq!(r.apply(&magenta(Command::YELLOW_CARD).with_robot(2)).unwrap(), before);
+        // The card is for that robot only.
+        assert!(r.penalized(TeamColour::Magenta, 2));
+        assert!(!r.penalized(TeamColour::Magenta, 1) && !r.penalized(TeamColour::Cyan, 2));
+        assert!(r.signal_for(TeamColour::Magenta, 2).penalized);
+        assert!(!r.signal_for(TeamColour::Magenta, 3).penalized);
+        r.apply(&cyan(Command::REPAIR).with_robot(4)).unwrap();
+        assert!(r.penalized(TeamColour::Cyan, 4));
+        r.apply(&cyan(Command::REPAIR_END).with_robot(4)).unwrap();
+        assert!(!r.penalized(TeamColour::Cyan, 4));
+        // A card without a robot is refused.
+        assert_eq!(r.apply(&cyan(Command::RED_CARD)), Err(RelayError::NoRobot(Command::RED_CARD)));
         assert_eq!(r.apply(&RefBoxCommand::both(Command::IS_ALIVE)).unwrap(), before);
         let s = r.apply(&magenta(Command::SUBGOAL)).unwrap();
         assert_eq!(s.score_magenta, 0);
         r.apply(&cyan(Command::GOAL)).unwrap();
         assert_eq!(r.apply(&RefBoxCommand::both(Command::RESET)).unwrap(), RefereeSignal::default());
+        assert!(!r.penalized(TeamColour::Magenta, 2));
     }
 
     #[test]
@@ -235,6 +287,19 @@ mod tests {
         sim.advance(20.0);
         let s = spl_signal(&sim.packet(), us, TeamColour::Magenta);
         assert_eq!((s.phase, s.kicker), (RefereePhase::Play, None));
+        for (play, piece) in [
+            (SetPlay::KICK_IN, SetPiece::ThrowIn),
+            (SetPlay::GOAL_KICK, SetPiece::GoalKick),
+            (SetPlay::CORNER_KICK, SetPiece::CornerKick),
+            (SetPlay::PUSHING_FREE_KICK, SetPiece::FreeKick),
+            (SetPlay::PENALTY_KICK, SetPiece::Penalty),
+        ] {
+            let mut p = sim.packet();
+            p.set_play = play;
+            p.kicking_team = Some(us);
+            let s = spl_signal(&p, us, TeamColour::Magenta);
+            assert_eq!((s.set_piece, s.kicker), (piece, Some(TeamColour::Magenta)), "{play:?}");
+        }
         sim.command(&SimCommand::SetPlay { team: 1, set_play: SetPlay::KICK_IN }).unwrap();
         let s = spl_signal(&sim.packet(), us, TeamColour::Magenta);
         assert_eq!((s.set_piece, s.kicker), (SetPiece::ThrowIn, Some(TeamColour::Magenta)));

@@ -56,6 +56,8 @@ pub enum TeamMessage {
     Detail(WorldModelDetail),
     /// The coach's cover duties, from the basestation.
     Coach(codec::CoachMessage),
+    /// The referee's call, relayed by the basestation.
+    Referee(codec::RefereeRelay),
 }
 
 /// A team message as received, with its timing.
@@ -140,6 +142,11 @@ impl TeamSocket {
         self.send_bytes(&codec::encode_coach(coach, unix_now_us()), peers)
     }
 
+    /// Sends one robot its relayed referee call.
+    pub fn send_referee(&mut self, relay: &codec::RefereeRelay, peer: SocketAddr) -> io::Result<()> {
+        self.send_bytes(&codec::encode_referee(relay, unix_now_us()), &[peer])
+    }
+
     pub fn send_raw(&mut self, bytes: &[u8], peer: SocketAddr) -> io::Result<()> {
         self.socket.send_to(bytes, peer).map(|_| ())
     }
@@ -202,6 +209,7 @@ impl TeamSocket {
                         Body::SharedState(state) => TeamMessage::Shared(state),
                         Body::Detail(detail) => TeamMessage::Detail(detail),
                         Body::Coach(coach) => TeamMessage::Coach(coach),
+                        Body::Referee(relay) => TeamMessage::Referee(relay),
                         Body::SensorFrame(_) | Body::ActuatorCommand(_) => {
                             self.stats.decode_errors += 1;
                             continue;
@@ -269,6 +277,20 @@ mod tests {
         assert_eq!(shared.state.robot.id, sample_shared_state().robot.id);
         assert!(station.recv(Duration::ZERO).is_none());
         assert_eq!(station.stats().decode_errors, 0);
+    }
+
+    #[test]
+    fn a_relayed_referee_call_crosses_loopback() {
+        let mut station = loopback_socket();
+        let mut robot = loopback_socket();
+        let relay = crate::codec::RefereeRelay {
+            robot: 2,
+            signal: touchline_agent::messages::RefereeSignal { penalized: true, score_cyan: 4, ..Default::default() },
+        };
+        station.send_referee(&relay, robot.local_addr().unwrap()).unwrap();
+        let got = robot.recv_message(WAIT).expect("nothing received");
+        assert_eq!(got.from, station.local_addr().unwrap());
+        assert_eq!(got.message, TeamMessage::Referee(relay));
     }
 
     #[test]

@@ -65,6 +65,9 @@ pub struct Referee {
     score_cyan: u8,
     score_magenta: u8,
     penalties: Vec<Penalty>,
+    /// A referee outside the simulator (a RefBox) whose calls replace this
+    /// automaton's while set.
+    external: Option<RefereeSignal>,
 }
 
 fn other(team: TeamColour) -> TeamColour {
@@ -86,11 +89,25 @@ impl Referee {
             score_cyan: 0,
             score_magenta: 0,
             penalties: Vec::new(),
+            external: None,
         }
+    }
+
+    /// Hands the whistle to an outside referee (`Some`), or takes it back
+    /// (`None`, which goes on from where this automaton left off).
+    pub fn set_external(&mut self, signal: Option<RefereeSignal>) {
+        self.external = signal.map(|s| RefereeSignal { penalized: false, ..s });
+    }
+
+    pub fn external(&self) -> Option<RefereeSignal> {
+        self.external
     }
 
     /// The call every robot hears; whether it is penalised itself is added per robot.
     pub fn signal(&self) -> RefereeSignal {
+        if let Some(s) = self.external {
+            return s;
+        }
         let (phase, restart) = match self.state {
             State::Stop { next, .. } => (RefereePhase::Stop, next),
             State::Prepare { restart, .. } => (RefereePhase::Prepare, restart),
@@ -140,6 +157,15 @@ impl Referee {
             }
             !over
         });
+        if let Some(s) = self.external {
+            // The outside referee judges; out of play the ball stays where
+            // it is, as a person would place it for a restart.
+            if s.phase != RefereePhase::Play {
+                ball.velocity = Vec2::zero();
+                ball.last_touch_time = now;
+            }
+            return changes;
+        }
         match self.state {
             State::Stop { until, next } => {
                 if now >= until {
@@ -264,6 +290,37 @@ mod tests {
             t += 0.01;
             referee.update(t, None, &[], t, &msl(), ball);
         }
+    }
+
+    #[test]
+    fn an_external_referee_replaces_the_automaton_and_freezes_the_ball_out_of_play() {
+        let profile = msl();
+        let mut r = Referee::new(params());
+        let call = RefereeSignal {
+            phase: RefereePhase::Stop,
+            set_piece: SetPiece::CornerKick,
+            kicker: Some(AWAY_TEAM),
+            score_cyan: 2,
+            ..Default::default()
+        };
+        r.set_external(Some(RefereeSignal { penalized: true, ..call }));
+        // The team-wide call, without anyone's own penalty.
+        assert_eq!(r.signal(), call);
+        let mut ball = SimBall::default();
+        ball.position = Point2::new(1.0, 2.0);
+        ball.velocity = Vec2::new(3.0, 0.0);
+        // Long past when the automaton would have moved on, and with a goal.
+        let event = Some(BallEvent::Goal { scorer: HOME_TEAM });
+        r.update(100.0, event, &[], 0.0, &profile, &mut ball);
+        assert_eq!(r.signal(), call);
+        assert_eq!((ball.position, ball.velocity), (Point2::new(1.0, 2.0), Vec2::zero()));
+        // In play the ball is left to the physics.
+        r.set_external(Some(RefereeSignal { phase: RefereePhase::Play, ..call }));
+        ball.velocity = Vec2::new(3.0, 0.0);
+        r.update(101.0, None, &[], 0.0, &profile, &mut ball);
+        assert_eq!(ball.velocity, Vec2::new(3.0, 0.0));
+        r.set_external(None);
+        assert_eq!(r.signal().score_cyan, 0);
     }
 
     #[test]

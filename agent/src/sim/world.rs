@@ -171,6 +171,11 @@ impl Simulator {
     pub fn referee_signal(&self) -> RefereeSignal {
         self.referee.signal()
     }
+    /// Obeys an outside referee's calls while `Some` (its own automaton
+    /// stops judging; the ball stays put out of play), or its own again.
+    pub fn set_external_referee(&mut self, signal: Option<RefereeSignal>) {
+        self.referee.set_external(signal);
+    }
     /// Switches the built-in opposing team on or off (off: its robots stand).
     pub fn set_opponents_enabled(&mut self, enabled: bool) {
         self.opponents.enabled = enabled;
