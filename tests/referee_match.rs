@@ -1,0 +1,195 @@
+//! End to end under a referee, as separate processes on loopback: the MSL
+//! RefBox calling the simulated game and relayed by the station to the
+//! agents, and the SPL GameController talking to each agent directly.
+
+use serde_json::Value;
+use std::path::PathBuf;
+use std::process::{Child, Command, Output, Stdio};
+use std::time::Duration;
+
+const BIN: &str = env!("CARGO_BIN_EXE_touchline");
+
+/// A scratch directory with a team file whose ports and RTDB domain belong
+/// to this test run alone (as in tests/processes.rs).
+struct Scratch {
+    dir: PathBuf,
+    domain: String,
+}
+
+impl Scratch {
+    fn new(name: &str, port_base: u16) -> Scratch {
+        let pid = std::process::id();
+        let dir = std::env::temp_dir().join(format!("touchline-{name}-{pid}"));
+        std::fs::create_dir_all(&dir).unwrap();
+        let domain = format!("{name}-{pid}");
+        let base = port_base + (pid % 500) as u16 * 20;
+        let team = format!(
+            "team_number = 1\nteam = \"cyan\"\ngoal = \"yellow\"\nrobots = [1, 2]\ndomain = \"{domain}\"\n\n\
+             [network]\nstation = \"127.0.0.1:{}\"\nrobot_port_base = {}\nrobot_host = \"127.0.0.1\"\n",
+            base,
+            base + 1
+        );
+        std::fs::write(dir.join("team.toml"), team).unwrap();
+        Scratch { dir, domain }
+    }
+
+    fn spawn(&self, args: &[&str]) -> Child {
+        Command::new(BIN)
+            .arg("--config")
+            .arg(self.dir.join("team.toml"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start touchline")
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = touchline_net::rtdb::remove_domain_files(&self.domain);
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+fn finish(child: Child, what: &str) -> Value {
+    let Output { status, stdout, stderr } = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&stderr);
+    assert!(status.success(), "{what} exited with {status}: {stderr}");
+    let stdout = String::from_utf8(stdout).unwrap();
+    let last = stdout.lines().last().unwrap_or_else(|| panic!("{what} printed nothing; stderr: {stderr}"));
+    serde_json::from_str(last).unwrap_or_else(|e| panic!("{what} printed no JSON ({e}): {last}"))
+}
+
+/// A loopback port nobody uses right now.
+fn free_tcp_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
+}
+fn free_udp_port() -> u16 {
+    std::net::UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
+}
+
+fn sigterm(child: &Child) {
+    let status = Command::new("kill").arg("-TERM").arg(child.id().to_string()).status().unwrap();
+    assert!(status.success());
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+#[test]
+fn msl_refbox_calls_the_game_through_sim_and_station() {
+    let scratch = Scratch::new("refbox", 27000);
+    let port = free_tcp_port().to_string();
+    let refbox = format!("127.0.0.1:{port}");
+    // The built-in script (13.5 s) starts when both the simulator and the station are connected.
+    let referee = scratch.spawn(&[
+        "referee", "serve", "--league", "msl", "--port", &port, "--wait-clients", "2", "--seconds", "21", "--json",
+    ]);
+    std::thread::sleep(Duration::from_millis(300));
+    let sim = scratch.spawn(&["sim", "--refbox", &refbox, "--seconds", "20", "--json"]);
+    let agents: Vec<Child> =
+        ["1", "2"].iter().map(|r| scratch.spawn(&["agent", "--robot", r, "--seconds", "19.5", "--json"])).collect();
+    std::thread::sleep(Duration::from_millis(1000));
+    let station =
+        scratch.spawn(&["station", "--headless", "--refbox", &refbox, "--seconds", "17.5", "--json"]);
+
+    let station = finish(station, "station");
+    let agents: Vec<Value> = agents.into_iter().enumerate().map(|(i, a)| finish(a, &format!("agent {}", i + 1))).collect();
+    let sim = finish(sim, "sim");
+    let referee = finish(referee, "referee");
+
+    eprintln!("referee: {referee}\nstation refbox: {}\nsim refbox: {}", station["refbox"], sim["refbox"]);
+    for a in &agents {
+        eprintln!("agent {}: {}", a["robot"], a["referee"]);
+    }
+    // Every command went out to both clients and the station relayed each.
+    let sent = referee["commands_sent"].as_array().unwrap();
+    assert_eq!(sent.len(), 17, "{referee}");
+    assert!(sent.iter().all(|c| c["clients"] == 2), "{referee}");
+    let rb = &station["refbox"];
+    assert_eq!(rb["commands_received"], 17, "{station}");
+    assert_eq!(rb["commands_relayed"], 17, "{station}");
+    assert_eq!(rb["errors"], 0, "{station}");
+    assert_eq!(sim["refbox"]["commands_applied"], 17, "{sim}");
+    // The game ended stopped, as the RefBox said.
+    assert!(f(&referee["worldstate_rate_hz"]) >= 9.0, "{referee}");
+    assert_eq!(referee["robots_seen"], serde_json::json!([1, 2]), "{referee}");
+    assert!(f(&rb["worldstates_sent"]) >= 9.0 * 15.0, "{station}");
+
+    let mut fastest_in_play: f64 = 0.0;
+    for (i, a) in agents.iter().enumerate() {
+        let r = &a["referee"];
+        assert!(f(&r["cycles_from_relay"]) > 100.0, "agent {}: {a}", i + 1);
+        assert_eq!(r["relays_ignored"], 0, "{a}");
+        // Stopped robots stand still.
+        assert!(f(&r["phases"]["Stop"]["speed_p50"]) < 0.05, "agent {} moved while stopped: {a}", i + 1);
+        fastest_in_play = fastest_in_play.max(f(&r["phases"]["Play"]["speed_max"]));
+    }
+    assert!(fastest_in_play > 0.3, "nobody moved in play: {agents:?}");
+    // The yellow card was for robot 2 only.
+    let roles = |i: usize| agents[i]["referee"]["roles_seen"].as_array().unwrap().clone();
+    assert!(roles(1).contains(&Value::from("Penalized")), "{}", agents[1]);
+    assert!(!roles(0).contains(&Value::from("Penalized")), "{}", agents[0]);
+    assert!(f(&agents[1]["referee"]["penalized_cycles"]) > 0.0, "{}", agents[1]);
+
+    let leftovers = touchline_net::rtdb::leftover_service_files(&scratch.domain);
+    assert!(leftovers.is_empty(), "iceoryx2 files left behind: {leftovers:?}");
+}
+
+#[test]
+fn spl_gamecontroller_reaches_each_agent_and_hears_its_returns() {
+    let scratch = Scratch::new("gamectl", 29000);
+    let ports = [free_udp_port(), free_udp_port()];
+    // Bounded, in case the test fails before it stops them.
+    let sim = scratch.spawn(&["sim", "--seconds", "90", "--json"]);
+    let agents: Vec<Child> = [1, 2]
+        .iter()
+        .zip(ports)
+        .map(|(r, p)| {
+            let listen = format!("127.0.0.1:{p}");
+            scratch.spawn(&["agent", "--robot", &r.to_string(), "--gamecontroller", &listen, "--seconds", "90", "--json"])
+        })
+        .collect();
+    std::thread::sleep(Duration::from_millis(1000));
+    let to = format!("127.0.0.1:{},127.0.0.1:{}", ports[0], ports[1]);
+    let gc = scratch.spawn(&[
+        "referee", "serve", "--league", "spl", "--fast", "--to", &to, "--bind", "127.0.0.1:0", "--seconds", "60",
+        "--json",
+    ]);
+    let gc = finish(gc, "referee");
+    for c in agents.iter().chain([&sim]) {
+        sigterm(c);
+    }
+    let agents: Vec<Value> = agents.into_iter().enumerate().map(|(i, a)| finish(a, &format!("agent {}", i + 1))).collect();
+    let _ = finish(sim, "sim");
+
+    eprintln!("gamecontroller: {gc}");
+    for a in &agents {
+        eprintln!("agent {}: {} {}", a["robot"], a["gamecontroller"], a["referee"]);
+    }
+    assert_eq!(gc["game_over"], true, "{gc}");
+    assert_eq!(gc["returns_rejected"], 0, "{gc}");
+    let states = ["INITIAL", "STANDBY", "READY", "SET", "PLAYING", "FINISHED"];
+    for (i, a) in agents.iter().enumerate() {
+        let g = &a["gamecontroller"];
+        let seen = g["states_seen"].as_array().unwrap();
+        for s in states {
+            assert!(seen.contains(&Value::from(s)), "agent {} never saw {s}: {a}", i + 1);
+        }
+        assert_eq!(g["rejected"], 0, "{a}");
+        assert!(f(&g["penalized_cycles"]) > 0.0, "agent {} was never penalised: {a}", i + 1);
+        assert!(f(&a["referee"]["cycles_from_gamecontroller"]) > 100.0, "{a}");
+        assert!(f(&g["returns_sent"]) >= 0.8 * f(&gc["seconds"]) - 2.0, "{a} {gc}");
+    }
+    let robots = gc["robots"].as_array().unwrap();
+    assert_eq!(robots.len(), 2, "{gc}");
+    for r in robots {
+        assert_eq!(r["team_number"], 1, "{gc}");
+        let rate = f(&r["rate_hz"]);
+        assert!((0.8..=1.2).contains(&rate), "return packets at {rate} Hz: {gc}");
+    }
+    let leftovers = touchline_net::rtdb::leftover_service_files(&scratch.domain);
+    assert!(leftovers.is_empty(), "iceoryx2 files left behind: {leftovers:?}");
+}
