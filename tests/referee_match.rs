@@ -85,18 +85,28 @@ fn msl_refbox_calls_the_game_through_sim_and_station() {
     let refbox = format!("127.0.0.1:{port}");
     // The built-in script (13.5 s) starts when both the simulator and the station are connected.
     let referee = scratch.spawn(&[
-        "referee", "serve", "--league", "msl", "--port", &port, "--wait-clients", "2", "--seconds", "21", "--json",
+        "referee",
+        "serve",
+        "--league",
+        "msl",
+        "--port",
+        &port,
+        "--wait-clients",
+        "2",
+        "--seconds",
+        "21",
+        "--json",
     ]);
     std::thread::sleep(Duration::from_millis(300));
     let sim = scratch.spawn(&["sim", "--refbox", &refbox, "--seconds", "20", "--json"]);
     let agents: Vec<Child> =
         ["1", "2"].iter().map(|r| scratch.spawn(&["agent", "--robot", r, "--seconds", "19.5", "--json"])).collect();
     std::thread::sleep(Duration::from_millis(1000));
-    let station =
-        scratch.spawn(&["station", "--headless", "--refbox", &refbox, "--seconds", "17.5", "--json"]);
+    let station = scratch.spawn(&["station", "--headless", "--refbox", &refbox, "--seconds", "17.5", "--json"]);
 
     let station = finish(station, "station");
-    let agents: Vec<Value> = agents.into_iter().enumerate().map(|(i, a)| finish(a, &format!("agent {}", i + 1))).collect();
+    let agents: Vec<Value> =
+        agents.into_iter().enumerate().map(|(i, a)| finish(a, &format!("agent {}", i + 1))).collect();
     let sim = finish(sim, "sim");
     let referee = finish(referee, "referee");
 
@@ -149,20 +159,40 @@ fn spl_gamecontroller_reaches_each_agent_and_hears_its_returns() {
         .zip(ports)
         .map(|(r, p)| {
             let listen = format!("127.0.0.1:{p}");
-            scratch.spawn(&["agent", "--robot", &r.to_string(), "--gamecontroller", &listen, "--seconds", "90", "--json"])
+            scratch.spawn(&[
+                "agent",
+                "--robot",
+                &r.to_string(),
+                "--gamecontroller",
+                &listen,
+                "--seconds",
+                "90",
+                "--json",
+            ])
         })
         .collect();
     std::thread::sleep(Duration::from_millis(1000));
     let to = format!("127.0.0.1:{},127.0.0.1:{}", ports[0], ports[1]);
     let gc = scratch.spawn(&[
-        "referee", "serve", "--league", "spl", "--fast", "--to", &to, "--bind", "127.0.0.1:0", "--seconds", "60",
+        "referee",
+        "serve",
+        "--league",
+        "spl",
+        "--fast",
+        "--to",
+        &to,
+        "--bind",
+        "127.0.0.1:0",
+        "--seconds",
+        "60",
         "--json",
     ]);
     let gc = finish(gc, "referee");
     for c in agents.iter().chain([&sim]) {
         sigterm(c);
     }
-    let agents: Vec<Value> = agents.into_iter().enumerate().map(|(i, a)| finish(a, &format!("agent {}", i + 1))).collect();
+    let agents: Vec<Value> =
+        agents.into_iter().enumerate().map(|(i, a)| finish(a, &format!("agent {}", i + 1))).collect();
     let _ = finish(sim, "sim");
 
     eprintln!("gamecontroller: {gc}");

@@ -2,18 +2,14 @@
 //! simulator, match and render commands (DESIGN.md "CLI contract").
 
 use crate::embedded::{EmbeddedMatch, LiveStation};
+use crate::gamecontroller_agent::{GameControllerAgent, SplIdentity, default_listen};
 use crate::gui::{FieldLayers, ViewSource, render_basestation_png, run_gui};
 use crate::match_run::{run_kidnap_match, run_lob, run_match};
-use crate::referee::decode_packet;
-use crate::gamecontroller_agent::{GameControllerAgent, SplIdentity, default_listen};
 use crate::refbox_sim::SimRefBox;
 use crate::refbox_station::{RefBoxStation, run_headless_with_refbox};
-use crate::referee_serve::{
-    BUILTIN_MSL_SCRIPT, MslServe, fast_gamecontroller, parse_msl_script, serve_msl, serve_spl,
-};
+use crate::referee::decode_packet;
+use crate::referee_serve::{BUILTIN_MSL_SCRIPT, MslServe, fast_gamecontroller, parse_msl_script, serve_msl, serve_spl};
 use crate::runtime::{StopWhen, TeamLinks, run_agent_with, run_sim_with};
-use touchline_net::gamecontroller_link::GameControllerParams;
-use touchline_net::refbox_link::RefBoxParams;
 use crate::setup::{Setup, SetupError};
 use crate::station::{Station, run_headless};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -23,6 +19,8 @@ use std::process::ExitCode;
 use std::time::Duration;
 use touchline_agent::agent::Agent;
 use touchline_agent::sim::Simulator;
+use touchline_net::gamecontroller_link::GameControllerParams;
+use touchline_net::refbox_link::RefBoxParams;
 use touchline_net::team::TeamSocket;
 
 #[derive(Parser, Debug)]
@@ -335,7 +333,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     } else {
                         addr.parse().map_err(|e| Failure::Usage(format!("--gamecontroller {addr:?}: {e}")))?
                     };
-                    let me = SplIdentity { team_number: setup.team.team_number, colour: setup.team.team, player: robot };
+                    let me =
+                        SplIdentity { team_number: setup.team.team_number, colour: setup.team.team, player: robot };
                     Some(
                         GameControllerAgent::bind(&params, listen, me)
                             .map_err(|e| anyhow::anyhow!("cannot listen on {listen}: {e}"))?,

@@ -158,7 +158,11 @@ pub struct HeadlessRefBoxReport {
 }
 
 /// [`crate::station::run_headless`] while serving the RefBox.
-pub fn run_headless_with_refbox(station: &mut Station, refbox: &mut RefBoxStation, seconds: f64) -> HeadlessRefBoxReport {
+pub fn run_headless_with_refbox(
+    station: &mut Station,
+    refbox: &mut RefBoxStation,
+    seconds: f64,
+) -> HeadlessRefBoxReport {
     let end = Instant::now() + std::time::Duration::from_secs_f64(seconds.max(0.0));
     while let Some(left) = end.checked_duration_since(Instant::now()) {
         if left.is_zero() {
@@ -204,7 +208,10 @@ mod tests {
         params.client = RefBoxClientParams { server: server.local_addr().unwrap(), ..params.client };
         let mut station = Station::bind("127.0.0.1:0".parse().unwrap(), league()).unwrap();
         let to = station.local_addr().unwrap();
-        let mut robots = [TeamSocket::bind("127.0.0.1:0".parse().unwrap()).unwrap(), TeamSocket::bind("127.0.0.1:0".parse().unwrap()).unwrap()];
+        let mut robots = [
+            TeamSocket::bind("127.0.0.1:0".parse().unwrap()).unwrap(),
+            TeamSocket::bind("127.0.0.1:0".parse().unwrap()).unwrap(),
+        ];
         for (i, r) in robots.iter_mut().enumerate() {
             let mut s = SharedState::default();
             s.robot.id = i as u8 + 1;

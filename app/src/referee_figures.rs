@@ -68,7 +68,13 @@ impl RefereeTally {
 
     /// One cycle under `signal` from `source`, which commanded `command`;
     /// `role` is the role in the cycle's shared state, when one was shared.
-    pub fn cycle(&mut self, source: RefereeSource, signal: &RefereeSignal, command: &ActuatorCommand, role: Option<Role>) {
+    pub fn cycle(
+        &mut self,
+        source: RefereeSource,
+        signal: &RefereeSignal,
+        command: &ActuatorCommand,
+        role: Option<Role>,
+    ) {
         let f = &mut self.figures;
         match source {
             RefereeSource::Body => f.cycles_from_body += 1,

@@ -253,8 +253,15 @@ pub fn fast_gamecontroller() -> GameControllerParams {
 /// so that every robot hears the end, s: a few packet periods.
 const AFTER_GAME_PERIODS: f64 = 5.0;
 
+/// Count, first and last arrival of one robot's return packets.
+type Arrivals = (u64, Option<Instant>, Option<Instant>);
+
 /// Runs a whole game for up to `seconds`, sending to `link.to`.
-pub fn serve_spl(params: &GameControllerParams, link: &SimulatorLinkParams, seconds: f64) -> Result<SplServeReport, ServeError> {
+pub fn serve_spl(
+    params: &GameControllerParams,
+    link: &SimulatorLinkParams,
+    seconds: f64,
+) -> Result<SplServeReport, ServeError> {
     let mut sim = GameControllerSimulator::new(&params.game)?;
     let mut sender = GameControllerSender::bind(link)?;
     let started = Instant::now();
@@ -262,7 +269,7 @@ pub fn serve_spl(params: &GameControllerParams, link: &SimulatorLinkParams, seco
     let mut states: Vec<State> = Vec::new();
     let mut with_penalties = 0;
     let mut over_since: Option<Instant> = None;
-    let mut arrivals: BTreeMap<(u8, u8), (u64, Option<Instant>, Option<Instant>)> = BTreeMap::new();
+    let mut arrivals: BTreeMap<(u8, u8), Arrivals> = BTreeMap::new();
     let linger = Duration::from_secs_f64(AFTER_GAME_PERIODS * link.period);
     while Instant::now() < end && over_since.is_none_or(|t| t.elapsed() < linger) {
         // A robot that cannot be reached is counted; the game goes on.
@@ -271,7 +278,9 @@ pub fn serve_spl(params: &GameControllerParams, link: &SimulatorLinkParams, seco
                 states.push(p.state);
             }
             let playing = usize::from(p.players_per_team);
-            if p.teams.iter().any(|t| t.players.iter().take(playing).any(|r| r.penalty != touchline_net::gamecontroller::Penalty::NONE)) {
+            if p.teams.iter().any(|t| {
+                t.players.iter().take(playing).any(|r| r.penalty != touchline_net::gamecontroller::Penalty::NONE)
+            }) {
                 with_penalties += 1;
             }
         }
@@ -318,9 +327,19 @@ mod tests {
     fn the_builtin_script_covers_every_restart_a_card_and_the_end() {
         let script = parse_msl_script(BUILTIN_MSL_SCRIPT, "msl_script.toml").unwrap();
         let names: Vec<&str> = script.iter().map(|c| c.command.command.name()).collect();
-        for needed in
-            ["KICKOFF", "START", "STOP", "THROWIN", "FREEKICK", "GOALKICK", "CORNER", "PENALTY", "DROP_BALL", "YELLOW_CARD", "END_GAME"]
-        {
+        for needed in [
+            "KICKOFF",
+            "START",
+            "STOP",
+            "THROWIN",
+            "FREEKICK",
+            "GOALKICK",
+            "CORNER",
+            "PENALTY",
+            "DROP_BALL",
+            "YELLOW_CARD",
+            "END_GAME",
+        ] {
             assert!(names.contains(&needed), "{needed} missing from {names:?}");
         }
         let card = script.iter().find(|c| c.command.command == Command::YELLOW_CARD).unwrap();

@@ -25,8 +25,8 @@ use touchline_agent::detail::{ObstacleOutline, WorldModelDetail};
 use touchline_agent::frames::{Point2, Point3, Pose2, Robot, Twist2, Vec2};
 use touchline_agent::messages::{ActuatorCommand, FrontalBlob, RefereePhase, RefereeSignal, SensorFrame, SetPiece};
 use touchline_agent::worldstate::{
-    BallRecord, Behaviour, Coordination, FieldVelocity, GoalColour, ObstacleRecord, PassLine, RobotFlags, RobotId, RobotRecord,
-    Role, SharedState, TeamColour,
+    BallRecord, Behaviour, Coordination, FieldVelocity, GoalColour, ObstacleRecord, PassLine, RobotFlags, RobotId,
+    RobotRecord, Role, SharedState, TeamColour,
 };
 
 /// First four bytes of every datagram.
@@ -1216,12 +1216,9 @@ pub(crate) mod tests {
         assert_eq!(good.len(), HEADER_LEN + REFEREE_RELAY_PAYLOAD);
         assert_eq!(decode(&good).unwrap().body, Body::Referee(relay));
         // Payload: robot, flags, phase, set piece, kicker, scores.
-        for (offset, value, field) in [
-            (1, 0x02, "relay.flags"),
-            (2, 3, "referee.phase"),
-            (3, 7, "referee.set_piece"),
-            (4, 3, "referee.kicker"),
-        ] {
+        for (offset, value, field) in
+            [(1, 0x02, "relay.flags"), (2, 3, "referee.phase"), (3, 7, "referee.set_piece"), (4, 3, "referee.kicker")]
+        {
             let mut b = good.clone();
             b[HEADER_LEN + offset] = value;
             assert_eq!(decode(&b), Err(DecodeError::InvalidField(field)));
@@ -1254,7 +1251,7 @@ pub(crate) mod tests {
         const ROLE: usize = HEADER_LEN + 1;
         const FLAGS: usize = HEADER_LEN + 5;
         const POSE_X: usize = HEADER_LEN + 6;
-        const OBSTACLE_COUNT: usize = HEADER_LEN + ROBOT_RECORD_LEN + BALL_RECORD_LEN + F64 + U32;
+        const OBSTACLE_COUNT: usize = HEADER_LEN + ROBOT_RECORD_LEN + BALL_RECORD_LEN + F64 + U32 + COORDINATION_LEN;
         let good = encode_shared_state(&sample_shared_state(), 0);
 
         let mut b = good.clone();

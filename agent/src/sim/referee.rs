@@ -306,9 +306,7 @@ mod tests {
         r.set_external(Some(RefereeSignal { penalized: true, ..call }));
         // The team-wide call, without anyone's own penalty.
         assert_eq!(r.signal(), call);
-        let mut ball = SimBall::default();
-        ball.position = Point2::new(1.0, 2.0);
-        ball.velocity = Vec2::new(3.0, 0.0);
+        let mut ball = SimBall { position: Point2::new(1.0, 2.0), velocity: Vec2::new(3.0, 0.0), ..SimBall::default() };
         // Long past when the automaton would have moved on, and with a goal.
         let event = Some(BallEvent::Goal { scorer: HOME_TEAM });
         r.update(100.0, event, &[], 0.0, &profile, &mut ball);
