@@ -223,3 +223,23 @@ fn spl_gamecontroller_reaches_each_agent_and_hears_its_returns() {
     let leftovers = touchline_net::rtdb::leftover_service_files(&scratch.domain);
     assert!(leftovers.is_empty(), "iceoryx2 files left behind: {leftovers:?}");
 }
+
+#[test]
+fn bad_referee_arguments_are_usage_errors_naming_the_fault() {
+    let scratch = Scratch::new("refbad", 31000);
+    let script = scratch.dir.join("script.toml");
+    std::fs::write(&script, "[[command]]\nat = 1.0\ncommand = \"OFFSIDE\"\n").unwrap();
+    let script = script.display().to_string();
+    let out = scratch.spawn(&["referee", "serve", "--league", "msl", "--script", &script]).wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("script.toml") && stderr.contains("OFFSIDE"), "{stderr}");
+    for args in [
+        &["sim", "--refbox", "not-an-address", "--seconds", "1"][..],
+        &["agent", "--robot", "1", "--gamecontroller", "300.0.0.1:1", "--seconds", "1"][..],
+        &["referee", "serve", "--league", "spl", "--to", "10.1.2.3:3838", "--seconds", "1"][..],
+    ] {
+        let out = scratch.spawn(args).wait_with_output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+}
