@@ -11,7 +11,8 @@ use touchline_agent::league::{LeagueProfile, LineFeature};
 use touchline_agent::messages::{RefereePhase, RefereeSignal, SetPiece};
 use touchline_agent::sim::{GroundTruth, TruthRobot};
 use touchline_agent::worldstate::{
-    BallRecord, Behaviour, GoalColour, ObstacleRecord, RobotRecord, Role, SharedState, TeamColour,
+    BallRecord, Behaviour, Coordination, GoalColour, ObstacleRecord, PassLine, RobotRecord, Role, SharedState,
+    TeamColour,
 };
 use touchline_app::gui::{FIELD_VIEW_LABEL, FieldLayers, ViewSource, basestation_harness, render_basestation_png};
 use touchline_app::station_view::{RobotEntry, StationView};
@@ -142,7 +143,14 @@ impl DemoSource {
                 obstacles,
                 agent_time: 12.4,
                 cycle: 310,
-                coordination: Default::default(),
+                // A set piece in progress: robot 2 sees a free line, robot 4 an
+                // occupied one while it covers opponent 2; robot 3 passes to 2.
+                coordination: match id {
+                    2 => Coordination { pass_line: PassLine::Free, ..Default::default() },
+                    3 => Coordination { pass_to: Some(2), ..Default::default() },
+                    4 => Coordination { pass_line: PassLine::Occupied, covering: Some(142), ..Default::default() },
+                    _ => Coordination::default(),
+                },
             };
             let tracks: Vec<(u16, Point2<Field>)> =
                 opponents.iter().map(|&(oid, x, y, _)| (140 + u16::from(oid), Point2::new(x, y))).collect();

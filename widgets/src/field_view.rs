@@ -10,7 +10,7 @@ use touchline_agent::frames::{Field, Point2, Pose2, Vec2};
 use touchline_agent::league::{LeagueProfile, LineFeature};
 use touchline_agent::sim::GroundTruth;
 use touchline_agent::worldstate::{
-    BallRecord, FIRST_NON_TEAMMATE_ID, GoalColour, RobotId, Role, SharedState, TeamColour,
+    BallRecord, FIRST_NON_TEAMMATE_ID, GoalColour, PassLine, RobotId, Role, SharedState, TeamColour,
 };
 
 /// Which layers the field view draws. Plain fields so the app can persist them.
@@ -31,6 +31,12 @@ pub struct FieldLayers {
     pub obstacle_limits: bool,
     /// The airborne ball's predicted trajectory and goal-line crossing.
     pub trajectory: bool,
+    /// Set pieces (thesis Fig. 6.1): each receiver's line to the ball, dashed
+    /// green when it judges it free and red when occupied; the replacer's
+    /// chosen pass solid.
+    pub pass_lines: bool,
+    /// The coach's cover duties: each robot to the opponent it follows.
+    pub covers: bool,
 }
 
 impl Default for FieldLayers {
@@ -53,6 +59,8 @@ impl FieldLayers {
             ball_measurements: true,
             obstacle_limits: true,
             trajectory: true,
+            pass_lines: true,
+            covers: true,
         }
     }
 }
@@ -133,6 +141,10 @@ pub struct FieldStyle {
     pub obstacle_limit: Color32,
     pub trajectory: Color32,
     pub crossing: Color32,
+    pub pass_free: Color32,
+    pub pass_occupied: Color32,
+    pub pass_chosen: Color32,
+    pub cover: Color32,
     /// Radius of a line-point or measurement dot, points.
     pub point_px: f32,
     /// Ball velocity arrow: seconds of travel it shows.
@@ -165,6 +177,10 @@ impl Default for FieldStyle {
             obstacle_limit: Color32::from_rgb(250, 250, 120),
             trajectory: Color32::from_rgb(120, 220, 255),
             crossing: Color32::from_rgb(255, 60, 60),
+            pass_free: Color32::from_rgb(60, 235, 90),
+            pass_occupied: Color32::from_rgb(240, 50, 50),
+            pass_chosen: Color32::from_rgb(250, 250, 250),
+            cover: Color32::from_rgb(255, 170, 40),
             point_px: 1.6,
             min_line_px: 1.0,
             outline_px: 1.5,
@@ -319,6 +335,12 @@ impl<'a> FieldView<'a> {
         }
         if self.layers.trajectory {
             p.trajectory(self.scene);
+        }
+        if self.layers.pass_lines {
+            p.pass_lines(self.scene);
+        }
+        if self.layers.covers {
+            p.covers(self.scene);
         }
 
         let hovered = response.hover_pos().and_then(|pos| p.target_at(pos));
@@ -578,6 +600,52 @@ impl Canvas<'_> {
                 let text = format!("Obstacle limits · {who} · {width:.2} m wide · built by Robot {}", state.robot.id);
                 self.hover.push(HoverTarget { centre: mid, radius: (r - l).length() / 2.0, text });
             }
+        }
+    }
+
+    fn pass_lines(&mut self, scene: &FieldScene<'_>) {
+        let Some(ball) = best_ball(&scene.robots).map(|s| s.ball.position) else { return };
+        let width = self.style.truth_px;
+        for r in scene.robots.iter().filter(|r| !r.stale) {
+            let c = &r.state.coordination;
+            let me = r.state.robot.pose.position;
+            let (colour, verdict) = match c.pass_line {
+                PassLine::None => (None, ""),
+                PassLine::Free => (Some(self.style.pass_free), "free"),
+                PassLine::Occupied => (Some(self.style.pass_occupied), "occupied"),
+            };
+            if let Some(colour) = colour {
+                let points = [self.t.to_screen(me), self.t.to_screen(ball)];
+                self.painter.add(Shape::dashed_line(&points, Stroke::new(width, colour), 8.0, 5.0));
+                let mid = Point2::new((me.x + ball.x) / 2.0, (me.y + ball.y) / 2.0);
+                let text = format!("Pass line · Robot {} judges it {verdict}", r.state.robot.id);
+                self.hover.push(HoverTarget { centre: self.t.to_screen(mid), radius: 8.0, text });
+            }
+            let receiver = c.pass_to.and_then(|id| scene.robots.iter().find(|o| o.state.robot.id == id));
+            if let Some(to) = receiver {
+                let at = to.state.robot.pose.position;
+                let stroke = Stroke::new(width * 1.5, self.style.pass_chosen);
+                self.painter.line_segment([self.t.to_screen(ball), self.t.to_screen(at)], stroke);
+                let mid = Point2::new((at.x + ball.x) / 2.0, (at.y + ball.y) / 2.0);
+                let text = format!("Chosen pass · Robot {} to Robot {}", r.state.robot.id, to.state.robot.id);
+                self.hover.push(HoverTarget { centre: self.t.to_screen(mid), radius: 8.0, text });
+            }
+        }
+    }
+
+    fn covers(&mut self, scene: &FieldScene<'_>) {
+        for r in scene.robots.iter().filter(|r| !r.stale) {
+            let Some(track) = r.state.coordination.covering else { continue };
+            // The opponent by this robot's own track id.
+            let Some(opponent) = r.state.obstacles.iter().find(|o| o.id == track) else { continue };
+            let me = self.t.to_screen(r.state.robot.pose.position);
+            let them = self.t.to_screen(opponent.position);
+            let stroke = Stroke::new(self.style.truth_px, self.style.cover);
+            self.painter.line_segment([me, them], stroke);
+            let ring = self.t.len_to_screen(opponent.radius.max(0.25) + 0.1).max(self.style.min_marker_px);
+            self.painter.circle_stroke(them, ring, stroke);
+            let text = format!("Cover · Robot {} follows track {track} for the coach", r.state.robot.id);
+            self.hover.push(HoverTarget { centre: them, radius: ring, text });
         }
     }
 

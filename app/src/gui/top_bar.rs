@@ -37,6 +37,10 @@ pub(super) fn show(ui: &mut egui::Ui, layers: &mut FieldLayers, focus: &mut Opti
         ui.checkbox(&mut layers.obstacle_limits, "Obstacle limits");
         ui.checkbox(&mut layers.trajectory, "Airborne trajectory");
         ui.separator();
+        ui.strong("Play:");
+        ui.checkbox(&mut layers.pass_lines, "Pass lines");
+        ui.checkbox(&mut layers.covers, "Covers");
+        ui.separator();
         egui::ComboBox::from_label("shown").selected_text(focus_text(*focus)).show_ui(ui, |ui| {
             ui.selectable_value(focus, None, focus_text(None));
             for id in view.robots.keys() {
