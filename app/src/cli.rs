@@ -20,7 +20,8 @@ use touchline_net::team::TeamSocket;
 #[derive(Parser, Debug)]
 #[command(name = "touchline", version, about = "Robot-soccer basestation, robot agent and simulator in one binary")]
 pub struct Cli {
-    /// Team set-up file (TOML); the built-in demo team otherwise.
+    /// Team set-up file (TOML); the built-in demo team otherwise. For
+    /// `sonar`, the sonar lab file (the built-in assets/sonar/lab.toml otherwise).
     #[arg(long, global = true)]
     config: Option<PathBuf>,
     #[command(subcommand)]
@@ -77,7 +78,14 @@ enum Command {
         #[command(subcommand)]
         action: RefereeAction,
     },
-    /// Offscreen render of a panel of a running embedded match.
+    /// The sonar analysis tool (thesis §4.6.2.1): a scenario or the table.
+    Sonar(crate::sonar_cli::SonarArgs),
+    /// Kicker tools (thesis §6.1.4–6.1.5).
+    Kick {
+        #[command(subcommand)]
+        action: crate::kick_cli::KickAction,
+    },
+    /// Offscreen render of a panel of a running embedded match, or of a tool.
     Render {
         #[arg(long, value_enum)]
         panel: PanelArg,
@@ -127,6 +135,10 @@ enum PanelArg {
     Basestation,
     /// The basestation with every world-model layer on.
     WorldModel,
+    /// The sonar lab, after running its default scenario.
+    SonarLab,
+    /// The lob analyzer, after the calibration capture.
+    LobAnalyzer,
 }
 
 /// How long the GUI listens for real robots before it hosts a match itself.
@@ -144,6 +156,14 @@ enum Failure {
 impl From<SetupError> for Failure {
     fn from(e: SetupError) -> Self {
         Failure::Usage(e.to_string())
+    }
+}
+impl From<crate::tools::ToolError> for Failure {
+    fn from(e: crate::tools::ToolError) -> Self {
+        match e {
+            crate::tools::ToolError::Usage(m) => Failure::Usage(m),
+            crate::tools::ToolError::Runtime(e) => Failure::Runtime(e),
+        }
     }
 }
 impl From<anyhow::Error> for Failure {
@@ -197,6 +217,11 @@ fn print_json<T: Serialize>(value: &T) -> Result<(), Failure> {
 }
 
 fn run(cli: Cli) -> Result<(), Failure> {
+    // The sonar lab takes `--config` for its lab file, not a team set-up.
+    if let Some(Command::Sonar(args)) = &cli.command {
+        println!("{}", crate::sonar_cli::run(args, cli.config.as_deref())?);
+        return Ok(());
+    }
     let setup = Setup::load(cli.config.as_deref())?;
     match cli.command {
         None => {
@@ -322,6 +347,20 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 println!("{}", packet.summary());
             }
         }
+        // Handled above, before the set-up is loaded.
+        Some(Command::Sonar(args)) => println!("{}", crate::sonar_cli::run(&args, cli.config.as_deref())?),
+        Some(Command::Kick { action }) => {
+            let lab = crate::tools::KickLab::new(&setup.profile, &setup.sim)?;
+            println!("{}", crate::kick_cli::run(&action, lab)?);
+        }
+        Some(Command::Render { panel: panel @ (PanelArg::SonarLab | PanelArg::LobAnalyzer), out, width, height, .. }) => {
+            let tool = match panel {
+                PanelArg::SonarLab => crate::gui::Tool::SonarLab,
+                _ => crate::gui::Tool::LobAnalyzer,
+            };
+            crate::gui::render_tool_png(tool, &setup, (width, height), &out)?;
+            eprintln!("rendered {}", out.display());
+        }
         Some(Command::Render { panel, out, warmup, width, height, seed }) => {
             let wait = seconds(Some(warmup))?.unwrap_or_default();
             setup.check_simulated_team()?;
@@ -333,10 +372,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 source.snapshot();
                 std::thread::sleep(RENDER_WARMUP_POLL);
             }
-            let layers = match panel {
-                PanelArg::Basestation => FieldLayers::default(),
-                PanelArg::WorldModel => FieldLayers::all(),
-            };
+            let layers =
+                if matches!(panel, PanelArg::WorldModel) { FieldLayers::all() } else { FieldLayers::default() };
             render_basestation_png(&mut source, (width, height), layers, &out)?;
             eprintln!("rendered {}", out.display());
         }

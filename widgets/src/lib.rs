@@ -2,6 +2,9 @@
 //! nothing of sockets or files: the app hands them the data to draw.
 
 pub mod field_view;
+pub mod lob_view;
+pub mod plot_frame;
+pub mod sonar_view;
 pub mod team_table;
 pub mod transform;
 

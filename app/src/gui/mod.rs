@@ -3,14 +3,20 @@
 //! match or log player).
 
 mod field_panel;
+mod lob_analyzer;
 mod render;
+mod sonar_lab;
 mod team_panel;
 mod top_bar;
 
 pub use field_panel::FieldPanel;
-pub use render::{basestation_harness, render_basestation_png};
+pub use lob_analyzer::{LobAnalyzerPanel, kick_label};
+pub use render::{basestation_harness, lob_analyzer_harness, render_basestation_png, render_tool_png, sonar_lab_harness};
+pub use sonar_lab::{EditMode, SonarLabPanel};
 pub use team_panel::TeamTablePanel;
 // The widget types the panels expose, so users of the app need not name the widgets crate.
+pub use touchline_widgets::lob_view::{LOB_PARABOLAS_LABEL, LOB_SCAN_LABEL};
+pub use touchline_widgets::sonar_view::SONAR_VIEW_LABEL;
 pub use touchline_widgets::{FIELD_VIEW_LABEL, FieldLayers, FieldViewState};
 
 use crate::station_view::StationView;
@@ -31,19 +37,39 @@ const TEAM_PANEL_DEFAULT_HEIGHT: f32 = 180.0;
 const WINDOW_SIZE: [f32; 2] = [1280.0, 800.0];
 const APP_NAME: &str = "Touchline";
 
+/// The tools the top bar opens in place of the field view.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tool {
+    SonarLab,
+    LobAnalyzer,
+}
+
 /// The basestation's panels and layout, without a source: the eframe app and
 /// the offscreen renderer both drive it.
 #[derive(Default)]
 pub struct Basestation {
     pub field: FieldPanel,
     pub team: TeamTablePanel,
+    /// The tool shown instead of the field and team; `None` for the field.
+    pub tool: Option<Tool>,
+    pub sonar_lab: SonarLabPanel,
+    pub lob_analyzer: LobAnalyzerPanel,
 }
 
 impl Basestation {
-    /// Top bar, team table at the bottom, field view in the rest.
+    /// Top bar, team table at the bottom, field view in the rest (or the chosen tool).
     pub fn show(&mut self, ui: &mut egui::Ui, view: &StationView) {
         egui::Panel::top("basestation_top_bar")
-            .show(ui, |ui| top_bar::show(ui, &mut self.field.layers, &mut self.field.focus, view));
+            .show(ui, |ui| top_bar::show(ui, &mut self.field.layers, &mut self.field.focus, &mut self.tool, view));
+        let tool: Option<&mut dyn Panel> = match self.tool {
+            Some(Tool::SonarLab) => Some(&mut self.sonar_lab),
+            Some(Tool::LobAnalyzer) => Some(&mut self.lob_analyzer),
+            None => None,
+        };
+        if let Some(panel) = tool {
+            egui::CentralPanel::default_margins().show(ui, |ui| panel.ui(ui, view));
+            return;
+        }
         egui::Panel::bottom("basestation_team")
             .resizable(true)
             .default_size(TEAM_PANEL_DEFAULT_HEIGHT)

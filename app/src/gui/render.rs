@@ -1,7 +1,9 @@
 //! Offscreen rendering of the basestation through egui_kittest's wgpu
-//! renderer: `touchline render`, docs and GUI tests.
+//! renderer: `touchline render`, docs and GUI tests; the tools alone too.
 
-use super::{Basestation, FieldLayers, ViewSource};
+use super::{Basestation, FieldLayers, LobAnalyzerPanel, SonarLabPanel, Tool, ViewSource};
+use crate::setup::Setup;
+use crate::tools::{KickLab, ToolError};
 use egui_kittest::Harness;
 use std::path::Path;
 
@@ -36,4 +38,53 @@ pub fn render_basestation_png(
     harness.run_steps(SETTLE_FRAMES);
     let image = harness.render().map_err(|e| anyhow::anyhow!("offscreen render failed: {e}"))?;
     image.save(out).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))
+}
+
+/// A harness showing the sonar lab `panel` alone at `size` points.
+pub fn sonar_lab_harness(panel: SonarLabPanel, size: (u32, u32)) -> Harness<'static, SonarLabPanel> {
+    let mut harness = Harness::builder().with_size(egui::vec2(size.0 as f32, size.1 as f32)).wgpu().build_ui_state(
+        |ui, panel: &mut SonarLabPanel| {
+            egui::CentralPanel::default_margins().show(ui, |ui| panel.show(ui));
+        },
+        panel,
+    );
+    harness.run_steps(SETTLE_FRAMES);
+    harness
+}
+
+/// A harness showing the lob analyzer `panel` alone at `size` points.
+pub fn lob_analyzer_harness(panel: LobAnalyzerPanel, size: (u32, u32)) -> Harness<'static, LobAnalyzerPanel> {
+    let mut harness = Harness::builder().with_size(egui::vec2(size.0 as f32, size.1 as f32)).wgpu().build_ui_state(
+        |ui, panel: &mut LobAnalyzerPanel| {
+            egui::CentralPanel::default_margins().show(ui, |ui| panel.show(ui));
+        },
+        panel,
+    );
+    harness.run_steps(SETTLE_FRAMES);
+    harness
+}
+
+/// Renders `tool` alone to `out` (PNG): the sonar lab after playing its
+/// default scenario with the sections shown, the lob analyzer after the
+/// calibration capture with `setup`'s ball and flight.
+pub fn render_tool_png(tool: Tool, setup: &Setup, size: (u32, u32), out: &Path) -> Result<(), ToolError> {
+    let image = match tool {
+        Tool::SonarLab => {
+            let mut panel = SonarLabPanel::default();
+            panel.show_sections = true;
+            panel.run();
+            if let Some(e) = &panel.error {
+                return Err(ToolError::Usage(e.clone()));
+            }
+            sonar_lab_harness(panel, size).render()
+        }
+        Tool::LobAnalyzer => {
+            let mut panel = LobAnalyzerPanel::new(Ok(KickLab::new(&setup.profile, &setup.sim)?));
+            panel.capture();
+            lob_analyzer_harness(panel, size).render()
+        }
+    }
+    .map_err(|e| anyhow::anyhow!("offscreen render failed: {e}"))?;
+    image.save(out).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))?;
+    Ok(())
 }

@@ -1,12 +1,19 @@
-//! The top bar: layer switches, the referee's call and score, and the
-//! team network's counters.
+//! The top bar: layer switches, the referee's call and score, the
+//! team network's counters, and the tools in place of the field.
 
+use super::Tool;
 use crate::station_view::StationView;
 use touchline_agent::messages::RefereeSignal;
 use touchline_agent::worldstate::RobotId;
 use touchline_widgets::FieldLayers;
 
-pub(super) fn show(ui: &mut egui::Ui, layers: &mut FieldLayers, focus: &mut Option<RobotId>, view: &StationView) {
+pub(super) fn show(
+    ui: &mut egui::Ui,
+    layers: &mut FieldLayers,
+    focus: &mut Option<RobotId>,
+    tool: &mut Option<Tool>,
+    view: &StationView,
+) {
     ui.horizontal(|ui| {
         ui.strong("Layers:");
         ui.checkbox(&mut layers.robots, "Robots");
@@ -45,6 +52,11 @@ pub(super) fn show(ui: &mut egui::Ui, layers: &mut FieldLayers, focus: &mut Opti
         });
         ui.separator();
         ui.label(format!("Details: {}", view.details));
+        ui.separator();
+        ui.strong("Show:");
+        ui.selectable_value(tool, None, "Field");
+        ui.selectable_value(tool, Some(Tool::SonarLab), "Sonar lab");
+        ui.selectable_value(tool, Some(Tool::LobAnalyzer), "Lob analyzer");
     });
 }
 

@@ -1,0 +1,89 @@
+//! The sonar lab and lob analyzer panels driven by egui_kittest: found by
+//! label, edited by clicks, reached from the top bar, and rendered
+//! snapshots kept under tests/snapshots/.
+
+use egui_kittest::SnapshotOptions;
+use egui_kittest::kittest::Queryable;
+use std::sync::Arc;
+use touchline_agent::league::LeagueProfile;
+use touchline_app::gui::{
+    LOB_PARABOLAS_LABEL, LOB_SCAN_LABEL, LobAnalyzerPanel, SONAR_VIEW_LABEL, SonarLabPanel, Tool, ViewSource,
+    basestation_harness, lob_analyzer_harness, sonar_lab_harness,
+};
+use touchline_app::station_view::StationView;
+
+const SIZE: (u32, u32) = (1280, 800);
+/// As tests/gui.rs: software and GPU rasterisers differ a little on edges.
+const SNAPSHOT_THRESHOLD: f32 = 2.0;
+const SNAPSHOT_MAX_FAILED_PIXELS: usize = 50;
+
+fn options() -> SnapshotOptions {
+    SnapshotOptions::new().threshold(SNAPSHOT_THRESHOLD).max_failed_pixels(SNAPSHOT_MAX_FAILED_PIXELS)
+}
+
+#[test]
+fn sonar_lab_after_the_default_scenario_matches_snapshot() {
+    let mut panel = SonarLabPanel::default();
+    panel.show_sections = true;
+    panel.run();
+    assert_eq!(panel.result().unwrap().figures.hits, 0);
+    let mut harness = sonar_lab_harness(panel, SIZE);
+    harness.get_by_label(SONAR_VIEW_LABEL);
+    harness.get_by_label("▶ Run");
+    harness.get_by_label("run 1");
+    harness.snapshot_options("sonar_lab", &options());
+}
+
+#[test]
+fn clicking_the_canvas_adds_an_obstacle_and_run_plays_it() {
+    let mut harness = sonar_lab_harness(SonarLabPanel::default(), SIZE);
+    assert!(harness.state().result().is_none());
+    let before = harness.state().scenario.obstacles.len();
+    harness.get_by_label(SONAR_VIEW_LABEL).click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().scenario.obstacles.len(), before + 1);
+    assert_eq!(harness.state().scenario.id, 0, "an edited scenario is a drawn one");
+    harness.get_by_label("▶ Run").click();
+    harness.run_steps(2);
+    let result = harness.state().result().expect("the drawn scenario was played");
+    assert_eq!(result.scenario.obstacles.len(), before + 1);
+}
+
+#[test]
+fn lob_analyzer_after_capture_matches_snapshot() {
+    let mut panel = LobAnalyzerPanel::default();
+    panel.capture();
+    panel.select_kick(4);
+    let mut harness = lob_analyzer_harness(panel, SIZE);
+    harness.get_by_label(LOB_SCAN_LABEL);
+    harness.get_by_label(LOB_PARABOLAS_LABEL);
+    harness.get_by_label("Save table");
+    harness.snapshot_options("lob_analyzer", &options());
+}
+
+struct Empty(StationView);
+
+impl ViewSource for Empty {
+    fn snapshot(&mut self) -> StationView {
+        self.0.clone()
+    }
+}
+
+#[test]
+fn the_top_bar_opens_each_tool() {
+    let league = LeagueProfile::from_toml(include_str!("../assets/leagues/msl.toml"), "msl.toml").unwrap();
+    let mut source = Empty(StationView::empty(Arc::new(league)));
+    let mut harness = basestation_harness(&mut source, SIZE);
+    assert_eq!(harness.state().tool, None);
+    harness.get_by_label("Sonar lab").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().tool, Some(Tool::SonarLab));
+    harness.get_by_label(SONAR_VIEW_LABEL);
+    harness.get_by_label("Lob analyzer").click();
+    harness.run_steps(3);
+    assert_eq!(harness.state().tool, Some(Tool::LobAnalyzer));
+    harness.get_by_label(LOB_SCAN_LABEL);
+    harness.get_by_label("Field").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().tool, None);
+}
