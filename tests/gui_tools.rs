@@ -29,7 +29,7 @@ fn sonar_lab_after_the_default_scenario_matches_snapshot() {
     assert_eq!(panel.result().unwrap().figures.hits, 0);
     let mut harness = sonar_lab_harness(panel, SIZE);
     harness.get_by_label(SONAR_VIEW_LABEL);
-    harness.get_by_label("▶ Run");
+    harness.get_by_label("Run");
     harness.get_by_label("run 1");
     harness.snapshot_options("sonar_lab", &options());
 }
@@ -43,7 +43,7 @@ fn clicking_the_canvas_adds_an_obstacle_and_run_plays_it() {
     harness.run_steps(2);
     assert_eq!(harness.state().scenario.obstacles.len(), before + 1);
     assert_eq!(harness.state().scenario.id, 0, "an edited scenario is a drawn one");
-    harness.get_by_label("▶ Run").click();
+    harness.get_by_label("Run").click();
     harness.run_steps(2);
     let result = harness.state().result().expect("the drawn scenario was played");
     assert_eq!(result.scenario.obstacles.len(), before + 1);

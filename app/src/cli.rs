@@ -353,7 +353,13 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let lab = crate::tools::KickLab::new(&setup.profile, &setup.sim)?;
             println!("{}", crate::kick_cli::run(&action, lab)?);
         }
-        Some(Command::Render { panel: panel @ (PanelArg::SonarLab | PanelArg::LobAnalyzer), out, width, height, .. }) => {
+        Some(Command::Render {
+            panel: panel @ (PanelArg::SonarLab | PanelArg::LobAnalyzer),
+            out,
+            width,
+            height,
+            ..
+        }) => {
             let tool = match panel {
                 PanelArg::SonarLab => crate::gui::Tool::SonarLab,
                 _ => crate::gui::Tool::LobAnalyzer,

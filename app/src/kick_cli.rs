@@ -108,15 +108,17 @@ mod tests {
         let t = KickTable::new(
             3,
             0.6,
-            vec![KickSetpoint { power: 20.0, distance: 2.0, height: 0.3 }, KickSetpoint {
-                power: 40.0,
-                distance: 6.0,
-                height: 1.0,
-            }],
+            vec![
+                KickSetpoint { power: 20.0, distance: 2.0, height: 0.3 },
+                KickSetpoint { power: 40.0, distance: 6.0, height: 1.0 },
+            ],
         )
         .unwrap();
         let text = table_text(&t);
         assert!(text.contains("robot 3") && text.contains("34.4°"), "{text}");
-        assert_eq!(text.lines().filter(|l| l.trim_start().starts_with("20.0") || l.trim_start().starts_with("40.0")).count(), 2);
+        assert_eq!(
+            text.lines().filter(|l| l.trim_start().starts_with("20.0") || l.trim_start().starts_with("40.0")).count(),
+            2
+        );
     }
 }

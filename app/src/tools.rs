@@ -34,8 +34,8 @@ impl From<ConfigError> for ToolError {
 pub fn load_sonar_lab(path: Option<&Path>) -> Result<SonarLabConfig, ToolError> {
     match path {
         Some(p) => {
-            let text =
-                std::fs::read_to_string(p).map_err(|e| ToolError::Usage(format!("cannot read {}: {e}", p.display())))?;
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| ToolError::Usage(format!("cannot read {}: {e}", p.display())))?;
             Ok(SonarLabConfig::from_toml_str(&text, &p.display().to_string())?)
         }
         None => Ok(SonarLabConfig::from_toml_str(BUILTIN_SONAR_LAB, "built-in assets/sonar/lab.toml")?),
@@ -55,7 +55,10 @@ impl KickLab {
     pub fn new(league: &LeagueProfile, sim: &SimParams) -> Result<Self, ToolError> {
         Ok(Self {
             world: KickWorld::new(league, &sim.ball_flight),
-            params: KickCalibrationParams::from_toml(BUILTIN_KICK_CALIBRATION, "built-in assets/sim/kick_calibration.toml")?,
+            params: KickCalibrationParams::from_toml(
+                BUILTIN_KICK_CALIBRATION,
+                "built-in assets/sim/kick_calibration.toml",
+            )?,
             kick_power: KickPowerParams::from_toml(BUILTIN_KICK_POWER, "built-in assets/kick/kick_power.toml")?,
         })
     }

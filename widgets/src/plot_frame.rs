@@ -107,7 +107,9 @@ pub fn nice_step(span: f64, target: f64) -> f64 {
     }
     let raw = span / target.max(1.0);
     let power = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * power).find(|&s| s >= raw).unwrap_or(10.0 * power)
+    // The nearest of them on a log scale.
+    let off = |s: f64| (s / raw).ln().abs();
+    [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * power).min_by(|a, b| off(*a).total_cmp(&off(*b))).unwrap_or(power)
 }
 
 /// How a legend entry's symbol is drawn.
@@ -152,8 +154,11 @@ const OUTER_MARGIN: f32 = 8.0;
 const LEGEND_ROW: f32 = 18.0;
 const LEGEND_SYMBOL: f32 = 22.0;
 const LEGEND_GAP: f32 = 16.0;
-/// About this many grid lines along the longer axis.
+/// About this many grid lines along x, and along the shorter axis with equal scales.
 const TICKS: f64 = 8.0;
+const SHORT_AXIS_TICKS: f64 = 4.0;
+/// Legend text, on the plot's background colour.
+const LEGEND_TEXT: Color32 = Color32::from_gray(20);
 
 impl PlotFrame {
     pub fn new(x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
@@ -194,7 +199,7 @@ impl PlotFrame {
     pub fn draw(&self, ui: &Ui, rect: Rect, bounds: PlotBounds) -> PlotTransform {
         let painter = ui.painter_at(rect);
         let text = ui.visuals().text_color();
-        let rows = self.legend_rows(ui, rect.width() - LEFT_MARGIN);
+        let rows = self.legend_rows(ui, rect.width() - LEFT_MARGIN - OUTER_MARGIN);
         let legend_h = rows.len() as f32 * LEGEND_ROW;
         let area = Rect::from_min_max(
             pos2(rect.left() + LEFT_MARGIN, rect.top() + OUTER_MARGIN),
@@ -204,9 +209,10 @@ impl PlotFrame {
         let t = PlotTransform::fit(area, bounds, self.equal_aspect);
         painter.rect_filled(area, 0.0, self.background);
         let tick_font = FontId::proportional(TICK_FONT);
-        let longer = t.bounds.span(0).max(t.bounds.span(1));
-        // One step on both axes with equal scales, so the grid is square.
-        let shared = nice_step(longer, TICKS);
+        let shorter = t.bounds.span(0).min(t.bounds.span(1));
+        // One step on both axes with equal scales, so the grid is square;
+        // taken from the shorter axis so that it has labels too.
+        let shared = nice_step(shorter, SHORT_AXIS_TICKS);
         for axis in 0..2 {
             let span = t.bounds.span(axis);
             let step = if self.equal_aspect { shared } else { nice_step(span, if axis == 0 { TICKS } else { 5.0 }) };
@@ -243,6 +249,11 @@ impl PlotFrame {
         let at = pos2(rect.left() + 2.0, area.center().y + galley.size().x / 2.0);
         painter.add(egui::epaint::TextShape::new(at, galley, text).with_angle(-std::f32::consts::FRAC_PI_2));
         let legend_top = area.bottom() + BOTTOM_AXIS + OUTER_MARGIN / 2.0;
+        if !rows.is_empty() {
+            // On the plot's colour, so that the symbols look as they do in the plot.
+            let r = Rect::from_min_size(pos2(area.left(), legend_top), vec2(area.width(), legend_h));
+            painter.rect_filled(r, 2.0, self.background);
+        }
         for (r, row) in rows.iter().enumerate() {
             let y = legend_top + r as f32 * LEGEND_ROW + LEGEND_ROW / 2.0;
             for &(x, i) in row {
@@ -250,7 +261,7 @@ impl PlotFrame {
                 let x0 = area.left() + x;
                 let sym = Rect::from_min_max(pos2(x0, y - 5.0), pos2(x0 + LEGEND_SYMBOL, y + 5.0));
                 draw_symbol(&painter, sym, e.symbol);
-                painter.text(pos2(sym.right() + 4.0, y), Align2::LEFT_CENTER, &e.label, title.clone(), text);
+                painter.text(pos2(sym.right() + 4.0, y), Align2::LEFT_CENTER, &e.label, title.clone(), LEGEND_TEXT);
             }
         }
         t
@@ -295,6 +306,7 @@ mod tests {
         assert_eq!(nice_step(2.2, 5.0), 0.5);
         assert_eq!(nice_step(100.0, 10.0), 10.0);
         assert_eq!(nice_step(0.0, 5.0), 1.0);
+        assert_eq!(nice_step(8.7, 4.0), 2.0);
     }
 
     #[test]

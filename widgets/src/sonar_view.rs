@@ -217,7 +217,10 @@ impl<'a> SonarView<'a> {
         let r_px = |r: f64| t.len_to_screen(r).max(2.0);
         if let Some(m) = &s.step {
             for sec in m.sections.iter().filter(|x| x.state == SectionState::Free) {
-                painter.add(Shape::closed_line(sec.outline.iter().map(|&p| at(p)).collect(), Stroke::new(1.0, st.section_free)));
+                painter.add(Shape::closed_line(
+                    sec.outline.iter().map(|&p| at(p)).collect(),
+                    Stroke::new(1.0, st.section_free),
+                ));
             }
             for sec in m.sections.iter().filter(|x| x.state != SectionState::Free) {
                 let colour = if sec.state == SectionState::Chosen { st.section_chosen } else { st.section_occupied };
@@ -261,7 +264,13 @@ impl<'a> SonarView<'a> {
         painter.circle_filled(at(s.start), 5.0, st.start);
         painter.text(at(s.start) + egui::vec2(0.0, 8.0), Align2::CENTER_TOP, "start", font.clone(), st.start);
         painter.circle_stroke(at(s.goal), r_px(s.robot_radius), Stroke::new(2.0, st.goal));
-        painter.text(at(s.goal) + egui::vec2(0.0, r_px(s.robot_radius) + 2.0), Align2::CENTER_TOP, "goal", font, st.goal);
+        painter.text(
+            at(s.goal) + egui::vec2(0.0, r_px(s.robot_radius) + 2.0),
+            Align2::CENTER_TOP,
+            "goal",
+            font,
+            st.goal,
+        );
         if let Some((a, b)) = s.drag {
             painter.circle_stroke(at(a), r_px(0.25), Stroke::new(1.5, st.obstacle));
             arrow(painter, at(a), at(b), Stroke::new(2.0, st.obstacle));

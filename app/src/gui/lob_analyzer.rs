@@ -135,7 +135,10 @@ impl LobAnalyzerPanel {
                         *m = true;
                     }
                 }
-                clusters.push(ScanCluster { points: c.points.iter().map(|&p| plane(p)).collect(), ball: s.ball_cluster == Some(ci) });
+                clusters.push(ScanCluster {
+                    points: c.points.iter().map(|&p| plane(p)).collect(),
+                    ball: s.ball_cluster == Some(ci),
+                });
             }
         }
         let background = rec
@@ -235,8 +238,8 @@ impl LobAnalyzerPanel {
         }
         ui.separator();
         ui.horizontal(|ui| {
-            ui.label("File");
-            ui.add(egui::TextEdit::singleline(&mut self.save_path).desired_width(260.0));
+            let name = ui.label("File");
+            ui.add(egui::TextEdit::singleline(&mut self.save_path).desired_width(260.0)).labelled_by(name.id);
         });
         ui.horizontal(|ui| {
             if ui.add_enabled(self.table().is_some(), egui::Button::new("Save table")).clicked() {

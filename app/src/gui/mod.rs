@@ -11,7 +11,9 @@ mod top_bar;
 
 pub use field_panel::FieldPanel;
 pub use lob_analyzer::{LobAnalyzerPanel, kick_label};
-pub use render::{basestation_harness, lob_analyzer_harness, render_basestation_png, render_tool_png, sonar_lab_harness};
+pub use render::{
+    basestation_harness, lob_analyzer_harness, render_basestation_png, render_tool_png, sonar_lab_harness,
+};
 pub use sonar_lab::{EditMode, SonarLabPanel};
 pub use team_panel::TeamTablePanel;
 // The widget types the panels expose, so users of the app need not name the widgets crate.

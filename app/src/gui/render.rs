@@ -81,6 +81,8 @@ pub fn render_tool_png(tool: Tool, setup: &Setup, size: (u32, u32), out: &Path) 
         Tool::LobAnalyzer => {
             let mut panel = LobAnalyzerPanel::new(Ok(KickLab::new(&setup.profile, &setup.sim)?));
             panel.capture();
+            // A mid-power kick: a long flight in the scan view.
+            panel.select_kick(panel.kicks().len() / 2);
             lob_analyzer_harness(panel, size).render()
         }
     }

@@ -23,8 +23,13 @@ use touchline_widgets::sonar_view::{
 
 /// Width of the settings column, points.
 const SETTINGS_WIDTH: f32 = 310.0;
-/// Room kept under the canvas for the step slider and the runs table, points.
-const BELOW_CANVAS: f32 = 230.0;
+/// Room kept under the canvas for the step slider, the summary and the
+/// table's header, and for each of its first rows, points.
+const BELOW_CANVAS: f32 = 100.0;
+const RUN_ROW: f32 = 22.0;
+const ROWS_SHOWN: usize = 8;
+/// The step slider starts this long before the closest approach, s.
+const STEP_LEAD: f64 = 0.6;
 /// Points on each obstacle's outline tested against the sections.
 const OUTLINE_SAMPLES: usize = 36;
 /// Id of a drawn scenario (the thesis's are 1–3).
@@ -108,7 +113,13 @@ impl SonarLabPanel {
                     goal_tolerance: 0.05,
                     max_time: 15.0,
                 },
-                PerceptionModel { beams: 120, beam_width: 0.0, max_range: 5.0, translation_sigma: 0.0, rotation_sigma: 0.0 },
+                PerceptionModel {
+                    beams: 120,
+                    beam_width: 0.0,
+                    max_range: 5.0,
+                    translation_sigma: 0.0,
+                    rotation_sigma: 0.0,
+                },
                 SonarParams {
                     max_sonar_opening: 0.9,
                     max_sonar_distance: 3.0,
@@ -171,7 +182,7 @@ impl SonarLabPanel {
                 self.selected = 0;
                 let run = &result.runs[0];
                 // Start the step slider a little before the closest approach, where the sonar is busy.
-                self.step = run.closest.saturating_sub((0.3 / lab.robot.control_period) as usize);
+                self.step = run.closest.saturating_sub((STEP_LEAD / lab.robot.control_period) as usize);
                 self.played = Some(Played { lab, result });
                 self.error = None;
             }
@@ -220,7 +231,11 @@ impl SonarLabPanel {
                     r.control_period = ms / 1000.0;
                 }
                 let p = &mut self.perception;
-                row(ui, "Point noise σ", DragValue::new(&mut p.translation_sigma).range(0.0..=0.5).speed(0.005).suffix(" m"));
+                row(
+                    ui,
+                    "Point noise σ",
+                    DragValue::new(&mut p.translation_sigma).range(0.0..=0.5).speed(0.005).suffix(" m"),
+                );
                 let mut deg = p.rotation_sigma.to_degrees();
                 if row(ui, "Rotation noise σ", DragValue::new(&mut deg).range(0.0..=20.0).speed(0.1).suffix("°"))
                     .changed()
@@ -233,7 +248,11 @@ impl SonarLabPanel {
             if let Ok(f) = &self.file {
                 ui.horizontal(|ui| {
                     for c in &f.configs {
-                        if ui.button(&c.name).on_hover_text(format!("{} sections, {} m", c.number_of_sections, c.max_sonar_opening)).clicked() {
+                        if ui
+                            .button(&c.name)
+                            .on_hover_text(format!("{} sections, {} m", c.number_of_sections, c.max_sonar_opening))
+                            .clicked()
+                        {
                             self.sonar.number_of_sections = c.number_of_sections;
                             self.sonar.max_sonar_opening = c.max_sonar_opening;
                         }
@@ -243,16 +262,36 @@ impl SonarLabPanel {
             egui::Grid::new("sonar_params").num_columns(2).show(ui, |ui| {
                 let s = &mut self.sonar;
                 row(ui, "Sections", DragValue::new(&mut s.number_of_sections).range(2..=120));
-                row(ui, "Max opening", DragValue::new(&mut s.max_sonar_opening).range(0.05..=5.0).speed(0.01).suffix(" m"));
-                row(ui, "Max distance", DragValue::new(&mut s.max_sonar_distance).range(0.1..=10.0).speed(0.05).suffix(" m"));
-                row(ui, "Threshold", DragValue::new(&mut s.threshold_distance).range(0.0..=10.0).speed(0.05).suffix(" m"));
-                row(ui, "Body oversize", DragValue::new(&mut s.body_oversize).range(0.1..=3.0).speed(0.01).suffix(" ×"));
+                row(
+                    ui,
+                    "Max opening",
+                    DragValue::new(&mut s.max_sonar_opening).range(0.05..=5.0).speed(0.01).suffix(" m"),
+                );
+                row(
+                    ui,
+                    "Max distance",
+                    DragValue::new(&mut s.max_sonar_distance).range(0.1..=10.0).speed(0.05).suffix(" m"),
+                );
+                row(
+                    ui,
+                    "Threshold",
+                    DragValue::new(&mut s.threshold_distance).range(0.0..=10.0).speed(0.05).suffix(" m"),
+                );
+                row(
+                    ui,
+                    "Body oversize",
+                    DragValue::new(&mut s.body_oversize).range(0.1..=3.0).speed(0.01).suffix(" ×"),
+                );
             });
         });
         egui::CollapsingHeader::new("Scenario").default_open(true).show(ui, |ui| {
-            let ids: Vec<(u32, String)> =
-                self.file.as_ref().map(|f| f.scenarios.iter().map(|s| (s.id, s.name.clone())).collect()).unwrap_or_default();
-            let current = if self.scenario.id == DRAWN_ID { "drawn".to_string() } else { format!("{}", self.scenario.id) };
+            let ids: Vec<(u32, String)> = self
+                .file
+                .as_ref()
+                .map(|f| f.scenarios.iter().map(|s| (s.id, s.name.clone())).collect())
+                .unwrap_or_default();
+            let current =
+                if self.scenario.id == DRAWN_ID { "drawn".to_string() } else { format!("{}", self.scenario.id) };
             egui::ComboBox::from_label("scenario").selected_text(current).show_ui(ui, |ui| {
                 for (id, name) in &ids {
                     if ui.selectable_label(self.scenario.id == *id, format!("{id}: {name}")).clicked() {
@@ -268,8 +307,16 @@ impl SonarLabPanel {
                 ui.selectable_value(&mut self.edit, EditMode::Goal, "goal");
             });
             egui::Grid::new("sonar_obstacle").num_columns(2).show(ui, |ui| {
-                row(ui, "Obstacle radius", DragValue::new(&mut self.obstacle_radius).range(0.05..=1.0).speed(0.01).suffix(" m"));
-                row(ui, "Moving speed", DragValue::new(&mut self.obstacle_speed).range(0.0..=6.0).speed(0.05).suffix(" m/s"));
+                row(
+                    ui,
+                    "Obstacle radius",
+                    DragValue::new(&mut self.obstacle_radius).range(0.05..=1.0).speed(0.01).suffix(" m"),
+                );
+                row(
+                    ui,
+                    "Moving speed",
+                    DragValue::new(&mut self.obstacle_speed).range(0.0..=6.0).speed(0.05).suffix(" m/s"),
+                );
                 row(
                     ui,
                     "Moving accel.",
@@ -283,13 +330,13 @@ impl SonarLabPanel {
         });
         ui.separator();
         ui.horizontal(|ui| {
-            ui.label("Runs");
-            ui.add(DragValue::new(&mut self.runs).range(1..=50));
-            ui.label("Seed");
-            ui.add(DragValue::new(&mut self.seed));
+            let name = ui.label("Runs");
+            ui.add(DragValue::new(&mut self.runs).range(1..=50)).labelled_by(name.id);
+            let name = ui.label("Seed");
+            ui.add(DragValue::new(&mut self.seed)).labelled_by(name.id);
         });
         ui.checkbox(&mut self.avoidance, "Sonar avoidance (off: straight at the goal)");
-        if ui.button(RichText::new("▶ Run").strong()).clicked() {
+        if ui.button(RichText::new("Run").strong()).clicked() {
             self.run();
         }
         if let Some(e) = &self.error {
@@ -313,7 +360,9 @@ impl SonarLabPanel {
             let points: Vec<_> = obstacles
                 .iter()
                 .flat_map(|&(c, r)| {
-                    (0..OUTLINE_SAMPLES).map(move |i| c + Vec2::from_angle(std::f64::consts::TAU * i as f64 / OUTLINE_SAMPLES as f64) * r)
+                    (0..OUTLINE_SAMPLES).map(move |i| {
+                        c + Vec2::from_angle(std::f64::consts::TAU * i as f64 / OUTLINE_SAMPLES as f64) * r
+                    })
                 })
                 .map(|p| pose.to_robot(p))
                 .collect();
@@ -340,10 +389,13 @@ impl SonarLabPanel {
 
     fn canvas(&mut self, ui: &mut Ui, size: egui::Vec2) {
         let played = self.played.as_ref();
-        let runs: Vec<SonarRunPath<'_>> =
-            played.map(|p| p.result.runs.iter().map(|r| SonarRunPath { path: &r.robot, hit: r.hit }).collect()).unwrap_or_default();
-        let obstacle_paths =
-            played.and_then(|p| p.result.runs.get(self.selected)).map(|r| r.obstacles.iter().map(Vec::as_slice).collect()).unwrap_or_default();
+        let runs: Vec<SonarRunPath<'_>> = played
+            .map(|p| p.result.runs.iter().map(|r| SonarRunPath { path: &r.robot, hit: r.hit }).collect())
+            .unwrap_or_default();
+        let obstacle_paths = played
+            .and_then(|p| p.result.runs.get(self.selected))
+            .map(|r| r.obstacles.iter().map(Vec::as_slice).collect())
+            .unwrap_or_default();
         let scenario = played.map_or(&self.scenario, |p| &p.result.scenario);
         let shift = ui.input(|i| i.modifiers.shift);
         let mut scene = SonarScene {
@@ -358,7 +410,8 @@ impl SonarLabPanel {
             runs,
             selected: Some(self.selected),
             obstacle_paths,
-            closest: played.and_then(|p| p.result.runs.get(self.selected).and_then(|r| self.moment(p, r.closest, false))),
+            closest: played
+                .and_then(|p| p.result.runs.get(self.selected).and_then(|r| self.moment(p, r.closest, false))),
             step: played.filter(|_| self.show_sections).and_then(|p| self.moment(p, self.step, true)),
             drag: None,
             min_extent: MIN_EXTENT,
@@ -408,7 +461,7 @@ impl SonarLabPanel {
 
     fn results(&mut self, ui: &mut Ui) {
         let Some(played) = &self.played else {
-            ui.label("Press ▶ Run to play the scenario.");
+            ui.label("Press Run to play the scenario.");
             return;
         };
         let run_len = played.result.runs.get(self.selected).map_or(1, |r| r.robot.len());
@@ -418,6 +471,7 @@ impl SonarLabPanel {
             ui.add_enabled(
                 self.show_sections,
                 egui::Slider::new(&mut self.step, 0..=run_len.saturating_sub(1))
+                    .text("step")
                     .custom_formatter(move |k, _| format!("{k:.0} (t = {:.2} s)", k * period)),
             );
             ui.label(RichText::new("occupancy from the true obstacle outlines").weak().small());
@@ -426,7 +480,7 @@ impl SonarLabPanel {
         let fmt = |v: Option<f64>| v.filter(|v| v.is_finite()).map_or("-".to_string(), |v| format!("{v:.2}"));
         ui.label(
             RichText::new(format!(
-                "{} runs: min distance {} m (without hit {} m), mean time {} s, hits {} / {} ({:.1} %), reached {}",
+                "Runs: {}; min distance {} m (without hit {} m), mean time {} s, hits {} / {} ({:.1} %), reached {}",
                 f.runs,
                 fmt(Some(f.min_distance_m)),
                 fmt(f.min_distance_no_hit_m),
@@ -473,7 +527,9 @@ impl SonarLabPanel {
         });
         egui::CentralPanel::default_margins().show(ui, |ui| {
             let size = ui.available_size();
-            let canvas = egui::vec2(size.x, (size.y - BELOW_CANVAS).max(200.0));
+            let rows = self.played.as_ref().map_or(1, |p| p.result.runs.len().min(ROWS_SHOWN));
+            let below = BELOW_CANVAS + RUN_ROW * rows as f32;
+            let canvas = egui::vec2(size.x, (size.y - below).max(200.0));
             self.canvas(ui, canvas);
             self.results(ui);
         });
@@ -481,8 +537,8 @@ impl SonarLabPanel {
 }
 
 fn row(ui: &mut Ui, label: &str, widget: impl egui::Widget) -> egui::Response {
-    ui.label(label);
-    let r = ui.add(widget);
+    let name = ui.label(label);
+    let r = ui.add(widget).labelled_by(name.id);
     ui.end_row();
     r
 }
