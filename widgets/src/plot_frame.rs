@@ -18,9 +18,9 @@ impl PlotBounds {
 
     pub fn include(&mut self, p: [f64; 2]) {
         if p[0].is_finite() && p[1].is_finite() {
-            for i in 0..2 {
-                self.min[i] = self.min[i].min(p[i]);
-                self.max[i] = self.max[i].max(p[i]);
+            for (i, v) in p.into_iter().enumerate() {
+                self.min[i] = self.min[i].min(v);
+                self.max[i] = self.max[i].max(v);
             }
         }
     }
