@@ -75,9 +75,20 @@ fn summary_has_the_contract_fields() {
         "teammate_id_recall",
         "track_id_switches_per_min",
         "collisions",
+        "setpiece_passes",
+        "setpiece_passes_completed",
+        "shots",
+        "shots_on_height",
+        "goals_conceded_from_lobs",
+        "fouls_committed",
     ] {
         assert!(s.get(key).is_some(), "missing {key}: {s}");
     }
+    // Every judged shot either came in under the bar or did not.
+    assert!(s["shots_on_height"].as_u64() <= s["shots"].as_u64());
+    assert!(s["setpiece_passes_completed"].as_u64() <= s["setpiece_passes"].as_u64());
+    // The opening kick-off is ours: its first kick is a set-piece pass.
+    assert!(s["setpiece_passes"].as_u64().unwrap() >= 1, "{s}");
     assert_eq!(s["league"], "msl");
     assert!((s["sim_seconds"].as_f64().unwrap() - 10.0).abs() < 0.02);
     assert_eq!(s["robots"].as_array().unwrap().len(), 5);

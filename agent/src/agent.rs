@@ -422,6 +422,7 @@ impl Agent {
                 params: &self.params.behaviour,
                 pass: &self.params.pass_coordination,
                 kick: &self.params.kick,
+                mov2d: &self.params.mov2d,
                 velocity: velocity.linear,
             },
         );

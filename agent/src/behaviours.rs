@@ -6,6 +6,7 @@
 use crate::frames::{Field, Point2, Pose2, Vec2, wrap_angle};
 use crate::kick_power::KickModel;
 use crate::league::LeagueProfile;
+use crate::mov2d::{Mov2dParams, mov2d_velocity};
 use crate::params::BehaviourParams;
 use crate::pass_coordination::{PassCoordinationParams, pass_speed};
 use crate::worldstate::{BallRecord, Behaviour, ObstacleRecord};
@@ -48,6 +49,13 @@ pub enum BehaviourRequest {
     KickForward,
     /// Stand still while localization searches for the pose.
     Relocalize,
+    /// Arrive at `target` with `final_velocity` on a mov2d trajectory (§4.7):
+    /// a receiver reaching its spot at rest, ready for the pass.
+    ArriveAt {
+        target: Point2<Field>,
+        heading: f64,
+        final_velocity: Vec2<Field>,
+    },
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -69,6 +77,7 @@ pub struct BehaviourContext<'a> {
     pub params: &'a BehaviourParams,
     pub pass: &'a PassCoordinationParams,
     pub kick: &'a KickModel,
+    pub mov2d: &'a Mov2dParams,
     /// The robot's own velocity, field frame, for the kick compensation.
     pub velocity: Vec2<Field>,
 }
@@ -204,6 +213,24 @@ pub fn run_behaviour(request: BehaviourRequest, ctx: &BehaviourContext<'_>) -> M
             Motion { behaviour: Behaviour::Kick, kick_speed: p.kick_speed, dribbler: true, ..Default::default() }
         }
         BehaviourRequest::Relocalize => Motion { behaviour: Behaviour::Relocalize, ..Default::default() },
+        BehaviourRequest::ArriveAt { target, heading, final_velocity } => {
+            let limits = &ctx.profile.robot;
+            let planned = mov2d_velocity(
+                ctx.mov2d,
+                ctx.pose.position,
+                ctx.velocity,
+                target,
+                final_velocity,
+                max_speed,
+                limits.max_acceleration,
+            );
+            // Where mov2d has no plan (already there, or Alg. 8 gives up), the plain drive.
+            let mut m = move_to(ctx, target, heading, max_speed, true);
+            if let Ok(v) = planned {
+                m.velocity = v;
+            }
+            Motion { behaviour: Behaviour::MoveToPoint, ..m }
+        }
         BehaviourRequest::ClearBall => {
             if ctx.ball.engaged {
                 let heading = (goal - ctx.pose.position).angle();
@@ -262,6 +289,7 @@ mod tests {
         let params = agent_params().behaviour;
         let pass = agent_params().pass_coordination;
         let kick = agent_params().kick;
+        let mov2d = agent_params().mov2d;
         let ball = BallRecord::default();
         let ctx = BehaviourContext {
             pose: Pose2::new(0.0, 0.0, 0.0),
@@ -271,6 +299,7 @@ mod tests {
             params: &params,
             pass: &pass,
             kick: &kick,
+            mov2d: &mov2d,
             velocity: Vec2::zero(),
         };
         let m = run_behaviour(BehaviourRequest::MoveToPoint { target: Point2::new(0.0, 3.0), heading: 1.0 }, &ctx);
@@ -285,6 +314,7 @@ mod tests {
         let params = agent_params().behaviour;
         let pass = agent_params().pass_coordination;
         let kick = agent_params().kick;
+        let mov2d = agent_params().mov2d;
         let ball = BallRecord { engaged: true, visible: true, position: Point2::new(5.3, 0.0), ..Default::default() };
         let ctx = BehaviourContext {
             pose: Pose2::new(5.0, 0.0, 0.0),
@@ -294,6 +324,7 @@ mod tests {
             params: &params,
             pass: &pass,
             kick: &kick,
+            mov2d: &mov2d,
             velocity: Vec2::zero(),
         };
         let m = run_behaviour(BehaviourRequest::AttackWithBall, &ctx);
@@ -311,6 +342,7 @@ mod tests {
         let params = agent_params().behaviour;
         let pass = agent_params().pass_coordination;
         let kick = agent_params().kick;
+        let mov2d = agent_params().mov2d;
         let ball = BallRecord { visible: true, position: Point2::new(0.0, 4.0), ..Default::default() };
         let ctx = BehaviourContext {
             pose: Pose2::new(-8.6, 0.0, 0.0),
@@ -320,6 +352,7 @@ mod tests {
             params: &params,
             pass: &pass,
             kick: &kick,
+            mov2d: &mov2d,
             velocity: Vec2::zero(),
         };
         let m = run_behaviour(BehaviourRequest::Guard, &ctx);
@@ -332,6 +365,7 @@ mod tests {
         let params = agent_params().behaviour;
         let pass = agent_params().pass_coordination;
         let kick = agent_params().kick;
+        let mov2d = agent_params().mov2d;
         let ball = BallRecord { engaged: true, visible: true, position: Point2::new(0.3, 0.0), ..Default::default() };
         let ctx = BehaviourContext {
             pose: Pose2::new(0.0, 0.0, 0.0),
@@ -341,6 +375,7 @@ mod tests {
             params: &params,
             pass: &pass,
             kick: &kick,
+            mov2d: &mov2d,
             velocity: Vec2::zero(),
         };
         let behind = run_behaviour(BehaviourRequest::Pass { target: Point2::new(0.0, 4.0) }, &ctx);
@@ -349,5 +384,37 @@ mod tests {
         let near = run_behaviour(BehaviourRequest::Pass { target: Point2::new(2.3, 0.0) }, &ctx);
         let far = run_behaviour(BehaviourRequest::Pass { target: Point2::new(6.3, 0.0) }, &ctx);
         assert!(near.kick_speed > 0.0 && far.kick_speed > near.kick_speed);
+    }
+
+    #[test]
+    fn arrive_at_follows_a_mov2d_plan_within_the_limits() {
+        let profile = msl();
+        let all = agent_params();
+        let ball = BallRecord::default();
+        let (mut pose, mut velocity) = (Pose2::new(0.0, 0.0, 0.0), Vec2::<Field>::zero());
+        let target = Point2::new(3.0, 1.0);
+        let dt = all.mov2d.period;
+        let mut max_accel: f64 = 0.0;
+        for _ in 0..400 {
+            let ctx = BehaviourContext {
+                pose,
+                ball: &ball,
+                obstacles: &[],
+                profile: &profile,
+                params: &all.behaviour,
+                pass: &all.pass_coordination,
+                kick: &all.kick,
+                mov2d: &all.mov2d,
+                velocity,
+            };
+            let request = BehaviourRequest::ArriveAt { target, heading: 0.0, final_velocity: Vec2::zero() };
+            let m = run_behaviour(request, &ctx);
+            max_accel = max_accel.max((m.velocity - velocity).norm() / dt);
+            velocity = m.velocity;
+            pose.position += velocity * dt;
+        }
+        assert!(pose.position.distance(target) < 0.02, "{:?}", pose.position);
+        assert!(velocity.norm() < 0.05);
+        assert!(max_accel <= profile.robot.max_acceleration * 1.01, "{max_accel}");
     }
 }

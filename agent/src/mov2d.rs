@@ -81,6 +81,12 @@ impl Mov2dParams {
         Ok(f.mov2d)
     }
 
+    /// The shipped `assets/agent/mov2d.toml`.
+    pub fn builtin() -> Self {
+        Self::from_toml(include_str!("../../assets/agent/mov2d.toml"), "assets/agent/mov2d.toml")
+            .expect("the built-in mov2d file is valid")
+    }
+
     /// The checks of [`Mov2dParams::from_toml`], for params embedded elsewhere.
     pub fn validate(&self) -> Result<(), Mov2dError> {
         let bad = |what: &str| Err(Mov2dError::InvalidParams(what.to_string()));

@@ -29,6 +29,9 @@ pub struct AgentParams {
     pub pass_coordination: crate::pass_coordination::PassCoordinationParams,
     /// Run by the station; the team's tuning keeps it beside the robots'.
     pub coach: crate::coach::CoachParams,
+    /// The trajectory generator (`assets/agent/mov2d.toml`).
+    #[serde(skip, default = "crate::mov2d::Mov2dParams::builtin")]
+    pub mov2d: crate::mov2d::Mov2dParams,
     /// The robot's kick table, measured by the laser lob analyzer (`assets/kick/`).
     #[serde(skip, default = "crate::kick_power::KickModel::builtin")]
     pub kick: crate::kick_power::KickModel,

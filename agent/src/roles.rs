@@ -172,7 +172,8 @@ pub fn execute_role(input: &RoleInput<'_>) -> BehaviourRequest {
                 BehaviourRequest::MoveToPoint { target: spot, heading }
             }
             Role::Receiver => match plan.receiver_spot {
-                Some(target) => BehaviourRequest::MoveToPoint { target, heading: face_ball },
+                // At rest on the spot when play starts: a mov2d move with a zero final velocity.
+                Some(target) => BehaviourRequest::ArriveAt { target, heading: face_ball, final_velocity: Vec2::zero() },
                 None => BehaviourRequest::MoveToPoint { target: slot_at(slots, slot), heading: face_ball },
             },
             Role::Striker if set_piece == SetPiece::DropBall => {
