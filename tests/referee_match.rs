@@ -3,63 +3,11 @@
 //! agents, and the SPL GameController talking to each agent directly.
 
 use serde_json::Value;
-use std::path::PathBuf;
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, Command};
 use std::time::Duration;
 
-const BIN: &str = env!("CARGO_BIN_EXE_touchline");
-
-/// A scratch directory with a team file whose ports and RTDB domain belong
-/// to this test run alone (as in tests/processes.rs).
-struct Scratch {
-    dir: PathBuf,
-    domain: String,
-}
-
-impl Scratch {
-    fn new(name: &str, port_base: u16) -> Scratch {
-        let pid = std::process::id();
-        let dir = std::env::temp_dir().join(format!("touchline-{name}-{pid}"));
-        std::fs::create_dir_all(&dir).unwrap();
-        let domain = format!("{name}-{pid}");
-        let base = port_base + (pid % 500) as u16 * 20;
-        let team = format!(
-            "team_number = 1\nteam = \"cyan\"\ngoal = \"yellow\"\nrobots = [1, 2]\ndomain = \"{domain}\"\n\n\
-             [network]\nstation = \"127.0.0.1:{}\"\nrobot_port_base = {}\nrobot_host = \"127.0.0.1\"\n",
-            base,
-            base + 1
-        );
-        std::fs::write(dir.join("team.toml"), team).unwrap();
-        Scratch { dir, domain }
-    }
-
-    fn spawn(&self, args: &[&str]) -> Child {
-        Command::new(BIN)
-            .arg("--config")
-            .arg(self.dir.join("team.toml"))
-            .args(args)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("start touchline")
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = touchline_net::rtdb::remove_domain_files(&self.domain);
-        let _ = std::fs::remove_dir_all(&self.dir);
-    }
-}
-
-fn finish(child: Child, what: &str) -> Value {
-    let Output { status, stdout, stderr } = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&stderr);
-    assert!(status.success(), "{what} exited with {status}: {stderr}");
-    let stdout = String::from_utf8(stdout).unwrap();
-    let last = stdout.lines().last().unwrap_or_else(|| panic!("{what} printed nothing; stderr: {stderr}"));
-    serde_json::from_str(last).unwrap_or_else(|e| panic!("{what} printed no JSON ({e}): {last}"))
-}
+mod common;
+use common::{Scratch, finish};
 
 /// A loopback port nobody uses right now.
 fn free_tcp_port() -> u16 {
