@@ -283,138 +283,89 @@ mod tests {
     use crate::league::tests::msl;
     use crate::params::tests::agent_params;
 
-    #[test]
-    fn move_to_point_heads_for_the_target() {
+    /// Runs `check` in a context at `pose` seeing `ball`, with the shipped parameters.
+    fn in_context<R>(pose: Pose2, ball: &BallRecord, check: impl FnOnce(&BehaviourContext<'_>) -> R) -> R {
         let profile = msl();
-        let params = agent_params().behaviour;
-        let pass = agent_params().pass_coordination;
-        let kick = agent_params().kick;
-        let mov2d = agent_params().mov2d;
-        let ball = BallRecord::default();
-        let ctx = BehaviourContext {
-            pose: Pose2::new(0.0, 0.0, 0.0),
-            ball: &ball,
+        let all = agent_params();
+        check(&BehaviourContext {
+            pose,
+            ball,
             obstacles: &[],
             profile: &profile,
-            params: &params,
-            pass: &pass,
-            kick: &kick,
-            mov2d: &mov2d,
+            params: &all.behaviour,
+            pass: &all.pass_coordination,
+            kick: &all.kick,
+            mov2d: &all.mov2d,
             velocity: Vec2::zero(),
-        };
-        let m = run_behaviour(BehaviourRequest::MoveToPoint { target: Point2::new(0.0, 3.0), heading: 1.0 }, &ctx);
-        assert!(m.velocity.y > 0.0 && m.velocity.x.abs() < 1e-9);
-        assert!(m.omega > 0.0);
-        assert_eq!(m.behaviour, Behaviour::MoveToPoint);
+        })
+    }
+
+    #[test]
+    fn move_to_point_heads_for_the_target() {
+        let ball = BallRecord::default();
+        in_context(Pose2::new(0.0, 0.0, 0.0), &ball, |ctx| {
+            let m = run_behaviour(BehaviourRequest::MoveToPoint { target: Point2::new(0.0, 3.0), heading: 1.0 }, ctx);
+            assert!(m.velocity.y > 0.0 && m.velocity.x.abs() < 1e-9);
+            assert!(m.omega > 0.0);
+            assert_eq!(m.behaviour, Behaviour::MoveToPoint);
+        });
     }
 
     #[test]
     fn aimed_striker_with_the_ball_kicks() {
-        let profile = msl();
-        let params = agent_params().behaviour;
-        let pass = agent_params().pass_coordination;
-        let kick = agent_params().kick;
-        let mov2d = agent_params().mov2d;
         let ball = BallRecord { engaged: true, visible: true, position: Point2::new(5.3, 0.0), ..Default::default() };
-        let ctx = BehaviourContext {
-            pose: Pose2::new(5.0, 0.0, 0.0),
-            ball: &ball,
-            obstacles: &[],
-            profile: &profile,
-            params: &params,
-            pass: &pass,
-            kick: &kick,
-            mov2d: &mov2d,
-            velocity: Vec2::zero(),
-        };
-        let m = run_behaviour(BehaviourRequest::AttackWithBall, &ctx);
-        assert_eq!(m.behaviour, Behaviour::Kick);
-        // A lob through the kick table, not a flat kick.
-        assert!(m.kick_power > 0.0 && m.kick_speed == 0.0, "{m:?}");
-        // Far away it dribbles instead.
-        let ctx = BehaviourContext { pose: Pose2::new(-5.0, 0.0, 0.0), ..ctx };
-        assert_eq!(run_behaviour(BehaviourRequest::AttackWithBall, &ctx).behaviour, Behaviour::Dribble);
+        in_context(Pose2::new(5.0, 0.0, 0.0), &ball, |ctx| {
+            let m = run_behaviour(BehaviourRequest::AttackWithBall, ctx);
+            assert_eq!(m.behaviour, Behaviour::Kick);
+            // A lob through the kick table, not a flat kick.
+            assert!(m.kick_power > 0.0 && m.kick_speed == 0.0, "{m:?}");
+            // Far away it dribbles instead.
+            let far = BehaviourContext { pose: Pose2::new(-5.0, 0.0, 0.0), ..*ctx };
+            assert_eq!(run_behaviour(BehaviourRequest::AttackWithBall, &far).behaviour, Behaviour::Dribble);
+        });
     }
 
     #[test]
     fn goalie_stands_between_ball_and_goal() {
-        let profile = msl();
-        let params = agent_params().behaviour;
-        let pass = agent_params().pass_coordination;
-        let kick = agent_params().kick;
-        let mov2d = agent_params().mov2d;
         let ball = BallRecord { visible: true, position: Point2::new(0.0, 4.0), ..Default::default() };
-        let ctx = BehaviourContext {
-            pose: Pose2::new(-8.6, 0.0, 0.0),
-            ball: &ball,
-            obstacles: &[],
-            profile: &profile,
-            params: &params,
-            pass: &pass,
-            kick: &kick,
-            mov2d: &mov2d,
-            velocity: Vec2::zero(),
-        };
-        let m = run_behaviour(BehaviourRequest::Guard, &ctx);
-        assert!(m.velocity.y > 0.0, "should move towards the ball side: {:?}", m.velocity);
+        in_context(Pose2::new(-8.6, 0.0, 0.0), &ball, |ctx| {
+            let m = run_behaviour(BehaviourRequest::Guard, ctx);
+            assert!(m.velocity.y > 0.0, "should move towards the ball side: {:?}", m.velocity);
+        });
     }
 
     #[test]
     fn a_pass_turns_to_the_receiver_then_kicks_for_the_distance() {
-        let profile = msl();
-        let params = agent_params().behaviour;
-        let pass = agent_params().pass_coordination;
-        let kick = agent_params().kick;
-        let mov2d = agent_params().mov2d;
         let ball = BallRecord { engaged: true, visible: true, position: Point2::new(0.3, 0.0), ..Default::default() };
-        let ctx = BehaviourContext {
-            pose: Pose2::new(0.0, 0.0, 0.0),
-            ball: &ball,
-            obstacles: &[],
-            profile: &profile,
-            params: &params,
-            pass: &pass,
-            kick: &kick,
-            mov2d: &mov2d,
-            velocity: Vec2::zero(),
-        };
-        let behind = run_behaviour(BehaviourRequest::Pass { target: Point2::new(0.0, 4.0) }, &ctx);
-        assert_eq!(behind.kick_speed, 0.0);
-        assert!(behind.omega > 0.0);
-        let near = run_behaviour(BehaviourRequest::Pass { target: Point2::new(2.3, 0.0) }, &ctx);
-        let far = run_behaviour(BehaviourRequest::Pass { target: Point2::new(6.3, 0.0) }, &ctx);
-        assert!(near.kick_speed > 0.0 && far.kick_speed > near.kick_speed);
+        in_context(Pose2::new(0.0, 0.0, 0.0), &ball, |ctx| {
+            let behind = run_behaviour(BehaviourRequest::Pass { target: Point2::new(0.0, 4.0) }, ctx);
+            assert_eq!(behind.kick_speed, 0.0);
+            assert!(behind.omega > 0.0);
+            let near = run_behaviour(BehaviourRequest::Pass { target: Point2::new(2.3, 0.0) }, ctx);
+            let far = run_behaviour(BehaviourRequest::Pass { target: Point2::new(6.3, 0.0) }, ctx);
+            assert!(near.kick_speed > 0.0 && far.kick_speed > near.kick_speed);
+        });
     }
 
     #[test]
     fn arrive_at_follows_a_mov2d_plan_within_the_limits() {
-        let profile = msl();
-        let all = agent_params();
         let ball = BallRecord::default();
-        let (mut pose, mut velocity) = (Pose2::new(0.0, 0.0, 0.0), Vec2::<Field>::zero());
         let target = Point2::new(3.0, 1.0);
-        let dt = all.mov2d.period;
-        let mut max_accel: f64 = 0.0;
-        for _ in 0..400 {
-            let ctx = BehaviourContext {
-                pose,
-                ball: &ball,
-                obstacles: &[],
-                profile: &profile,
-                params: &all.behaviour,
-                pass: &all.pass_coordination,
-                kick: &all.kick,
-                mov2d: &all.mov2d,
-                velocity,
-            };
-            let request = BehaviourRequest::ArriveAt { target, heading: 0.0, final_velocity: Vec2::zero() };
-            let m = run_behaviour(request, &ctx);
-            max_accel = max_accel.max((m.velocity - velocity).norm() / dt);
-            velocity = m.velocity;
-            pose.position += velocity * dt;
-        }
-        assert!(pose.position.distance(target) < 0.02, "{:?}", pose.position);
-        assert!(velocity.norm() < 0.05);
-        assert!(max_accel <= profile.robot.max_acceleration * 1.01, "{max_accel}");
+        in_context(Pose2::new(0.0, 0.0, 0.0), &ball, |start| {
+            let (mut pose, mut velocity) = (start.pose, Vec2::<Field>::zero());
+            let dt = start.mov2d.period;
+            let mut max_accel: f64 = 0.0;
+            for _ in 0..400 {
+                let ctx = BehaviourContext { pose, velocity, ..*start };
+                let request = BehaviourRequest::ArriveAt { target, heading: 0.0, final_velocity: Vec2::zero() };
+                let m = run_behaviour(request, &ctx);
+                max_accel = max_accel.max((m.velocity - velocity).norm() / dt);
+                velocity = m.velocity;
+                pose.position += velocity * dt;
+            }
+            assert!(pose.position.distance(target) < 0.02, "{:?}", pose.position);
+            assert!(velocity.norm() < 0.05);
+            assert!(max_accel <= start.profile.robot.max_acceleration * 1.01, "{max_accel}");
+        });
     }
 }
