@@ -239,6 +239,7 @@ impl Agent {
                     .map(|m| ReceiverFlag {
                         id: m.shared.robot.id,
                         position: m.shared.robot.pose.position,
+                        speed: m.shared.robot.velocity.linear.norm(),
                         line: m.shared.coordination.pass_line,
                     })
                     .collect();

@@ -23,6 +23,9 @@ pub struct PassCoordinationParams {
     pub arrival_speed: f64,
     /// The replacer waits this long for a free line before passing to the nearest receiver anyway, s.
     pub decision_timeout: f64,
+    /// A receiver faster than this is still on its way to its spot: a pass
+    /// aimed at it would meet it moving across the ball's line, m/s.
+    pub settled_speed: f64,
 }
 
 /// A receiver as the replacer hears it.
@@ -30,6 +33,8 @@ pub struct PassCoordinationParams {
 pub struct ReceiverFlag {
     pub id: RobotId,
     pub position: Point2<Field>,
+    /// Its own speed over the ground, m/s.
+    pub speed: f64,
     pub line: PassLine,
 }
 
@@ -53,8 +58,8 @@ pub fn evaluate_pass_line(
     if blocked { PassLine::Occupied } else { PassLine::Free }
 }
 
-/// The replacer's choice: the free receiver farthest up the field (the most
-/// useful restart); with none free after the timeout, the nearest receiver.
+/// The replacer's choice: the free, settled receiver farthest up the field
+/// (the most useful restart); with none after the timeout, the nearest receiver.
 pub fn choose_receiver(
     params: &PassCoordinationParams,
     ball: Point2<Field>,
@@ -63,7 +68,7 @@ pub fn choose_receiver(
 ) -> Option<RobotId> {
     let free = receivers
         .iter()
-        .filter(|r| r.line == PassLine::Free)
+        .filter(|r| r.line == PassLine::Free && r.speed <= params.settled_speed)
         .max_by(|a, b| a.position.x.total_cmp(&b.position.x).then(b.id.cmp(&a.id)));
     if let Some(r) = free {
         return Some(r.id);
@@ -95,6 +100,7 @@ mod tests {
             max_pass_distance: 7.0,
             arrival_speed: 1.5,
             decision_timeout: 2.0,
+            settled_speed: 0.3,
         }
     }
 
@@ -119,7 +125,7 @@ mod tests {
     #[test]
     fn the_replacer_prefers_a_free_line_up_the_field() {
         let ball = Point2::new(0.0, 0.0);
-        let r = |id, x, line| ReceiverFlag { id, position: Point2::new(x, 2.0), line };
+        let r = |id, x, line| ReceiverFlag { id, position: Point2::new(x, 2.0), speed: 0.0, line };
         let flags = [r(2, 3.0, PassLine::Occupied), r(3, 1.0, PassLine::Free), r(4, -2.0, PassLine::Free)];
         assert_eq!(choose_receiver(&params(), ball, &flags, 0.0), Some(3));
         // Nobody free: wait, then the nearest.
@@ -127,6 +133,18 @@ mod tests {
         assert_eq!(choose_receiver(&params(), ball, &blocked, 0.5), None);
         assert_eq!(choose_receiver(&params(), ball, &blocked, 2.5), Some(4));
         assert_eq!(choose_receiver(&params(), ball, &[], 9.0), None);
+    }
+
+    #[test]
+    fn the_replacer_waits_for_a_receiver_to_settle_on_its_spot() {
+        let ball = Point2::new(0.0, 0.0);
+        let running = ReceiverFlag { id: 3, position: Point2::new(2.0, 2.0), speed: 1.5, line: PassLine::Free };
+        let standing = ReceiverFlag { id: 4, position: Point2::new(-1.0, 2.0), speed: 0.1, ..running };
+        assert_eq!(choose_receiver(&params(), ball, &[running], 0.5), None);
+        assert_eq!(choose_receiver(&params(), ball, &[running, standing], 0.5), Some(4));
+        assert_eq!(choose_receiver(&params(), ball, &[ReceiverFlag { speed: 0.2, ..running }], 0.5), Some(3));
+        // Past the timeout it passes anyway.
+        assert_eq!(choose_receiver(&params(), ball, &[running], 2.5), Some(3));
     }
 
     #[test]

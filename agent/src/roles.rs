@@ -213,11 +213,9 @@ pub fn execute_role(input: &RoleInput<'_>) -> BehaviourRequest {
             Role::Replacer => match plan.pass_to {
                 Some((_, at)) if ball.engaged => BehaviourRequest::Pass { target: at },
                 Some(_) => BehaviourRequest::GetBall,
-                // No free line yet: hold behind the ball.
-                None => BehaviourRequest::MoveToPoint {
-                    target: ball.position - Vec2::new(params.approach_distance + 0.3, 0.0),
-                    heading: 0.0,
-                },
+                // No free line yet: hold where it waited, facing the ball; a
+                // walk round to another side could brush the ball into play.
+                None => BehaviourRequest::MoveToPoint { target: pose.position, heading: face_ball },
             },
             Role::Receiver => match plan.receiver_spot {
                 Some(target) => BehaviourRequest::MoveToPoint { target, heading: face_ball },

@@ -55,6 +55,8 @@ pub struct MatchEvents {
     last_phase: RefereePhase,
     /// Our restart is on and its first kick is still to come.
     restart_open: bool,
+    /// When the current restart's play began, s.
+    restart_time: f64,
     pass: Option<PendingPass>,
     shot: Option<KickEvent>,
     last_away_kick_was_lob: bool,
@@ -119,13 +121,16 @@ impl MatchEvents {
         }
         let restart_begins = signal.phase == RefereePhase::Play && self.last_phase != RefereePhase::Play;
         if restart_begins {
+            self.restart_time = now;
             self.restart_open =
                 signal.kicker == Some(HOME_TEAM) && !matches!(signal.set_piece, SetPiece::Penalty | SetPiece::DropBall);
         }
         if signal.phase != RefereePhase::Play {
             self.restart_open = false;
         }
-        if self.restart_open && ball.last_touch.is_some_and(|t| t == AWAY_TEAM) {
+        // The touch that caused the restart is history; only a touch since closes it.
+        let touched_since_restart = ball.last_touch_time > self.restart_time;
+        if self.restart_open && touched_since_restart && ball.last_touch.is_some_and(|t| t == AWAY_TEAM) {
             self.restart_open = false;
         }
         self.last_phase = signal.phase;
@@ -176,5 +181,60 @@ impl MatchEvents {
         if at_goal {
             self.shot = Some(kick);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frames::{Twist2, Vec2};
+    use crate::messages::{ActuatorCommand, RefereeSignal};
+    use crate::sim::world::tests::simulator;
+
+    /// One physics step, watched.
+    fn step(sim: &mut Simulator, events: &mut MatchEvents) {
+        sim.step();
+        events.observe(sim);
+    }
+
+    #[test]
+    fn a_restart_won_from_an_opponent_touch_counts_its_first_kick_as_a_pass() {
+        let mut sim = simulator(3);
+        sim.set_opponents_enabled(false);
+        let mut events = MatchEvents::new();
+        let stop = RefereeSignal {
+            phase: RefereePhase::Stop,
+            set_piece: SetPiece::GoalKick,
+            kicker: Some(HOME_TEAM),
+            ..Default::default()
+        };
+        sim.set_external_referee(Some(stop));
+        step(&mut sim, &mut events);
+        // Robot 2 stands wide of the goal: a kick along its heading is no shot.
+        let i = sim.robot_index(HOME_TEAM, 2).unwrap();
+        let pose = sim.robots()[i].pose;
+        let contact = sim.profile.robot.radius + sim.profile.ball.radius;
+        sim.place_ball(pose.position + Vec2::from_angle(pose.heading) * (contact + 0.3));
+        // The opponents touched the ball last: that is why the restart is ours.
+        sim.launch_ball(Vec2::zero(), 0.0, AWAY_TEAM);
+        step(&mut sim, &mut events);
+        sim.set_external_referee(Some(RefereeSignal { phase: RefereePhase::Play, ..stop }));
+        // It drives up to the ball over a few steps, the opponents' touch still the last.
+        let forward = Twist2 { vx: 0.5, vy: 0.0, omega: 0.0 };
+        let grab = ActuatorCommand { robot: 2, dribbler: true, velocity: forward, ..Default::default() };
+        for _ in 0..200 {
+            if sim.ball().held_by.is_some() {
+                break;
+            }
+            sim.command(HOME_TEAM, 2, grab);
+            step(&mut sim, &mut events);
+        }
+        assert_eq!(sim.ball().held_by, Some(i), "the robot should hold the ball");
+        sim.command(HOME_TEAM, 2, ActuatorCommand { kick_speed: 3.0, ..grab });
+        step(&mut sim, &mut events);
+        assert_eq!(sim.kicks().0, 1);
+        let figures = events.figures();
+        assert_eq!(figures.setpiece_passes, 1, "{figures:?}");
+        assert_eq!(figures.shots, 0);
     }
 }
