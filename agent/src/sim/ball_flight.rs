@@ -120,18 +120,45 @@ pub fn fly_in_plane(
 /// horizontal distance `distance` to arrive there at `height` (bottom, m);
 /// `None` when the arc cannot reach that height there.
 pub fn lob_speed(distance: f64, elevation: f64, height: f64) -> Option<f64> {
+    lob_speed_on_the_move(distance, elevation, height, 0.0)
+}
+
+/// [`lob_speed`] for a kicker moving at `forward_speed` (m/s) along the kick:
+/// the ball keeps the robot's speed on top of the kick's (thesis §6.1.5), so
+/// it gets there sooner and higher than from a robot at rest.
+pub fn lob_speed_on_the_move(distance: f64, elevation: f64, height: f64, forward_speed: f64) -> Option<f64> {
     let (s, c) = elevation.sin_cos();
-    let rise = distance * s / c - height;
-    if distance <= 0.0 || c <= 0.0 || rise <= 0.0 {
+    let tan = s / c;
+    let rise = distance * tan - height;
+    if distance <= 0.0 || c <= 0.0 || rise <= 0.0 || !forward_speed.is_finite() {
         return None;
     }
-    Some((GRAVITY * distance * distance / (2.0 * c * c * rise)).sqrt())
+    // Ground speed w: rise·w² − u·D·tanθ·w − g·D²/2 = 0, the positive root.
+    let b = forward_speed * distance * tan;
+    let ground = (b + (b * b + 2.0 * rise * GRAVITY * distance * distance).sqrt()) / (2.0 * rise);
+    let speed = (ground - forward_speed) / c;
+    (speed > 0.0).then_some(speed)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::sim::world::tests::sim_params;
+
+    #[test]
+    fn a_moving_kicker_kicks_softer_for_the_same_arrival_height() {
+        let (d, elevation, height) = (4.6, 0.7, 0.3);
+        let at_rest = lob_speed(d, elevation, height).unwrap();
+        let moving = lob_speed_on_the_move(d, elevation, height, 1.2).unwrap();
+        assert!(moving < at_rest);
+        // Flown out: the ball keeps the robot's 1.2 m/s along the ground.
+        let ground = moving * elevation.cos() + 1.2;
+        let t = d / ground;
+        let h = moving * elevation.sin() * t - 0.5 * GRAVITY * t * t;
+        assert!((h - height).abs() < 1e-9, "{h}");
+        assert_eq!(lob_speed_on_the_move(d, elevation, height, 0.0), Some(at_rest));
+        assert_eq!(lob_speed_on_the_move(d, 0.0, height, 1.0), None);
+    }
 
     #[test]
     fn a_lob_follows_the_ballistic_arc_and_settles() {

@@ -6,7 +6,7 @@
 //! clearest line, which is what a covering opponent (§4.5.4) spoils; a
 //! penalised robot stands still off the field.
 
-use super::ball_flight::lob_speed;
+use super::ball_flight::lob_speed_on_the_move;
 use super::params::{OpponentParams, SimParams};
 use super::rng::SimRng;
 use super::world::{AWAY_TEAM, SimBall, SimRobot, initial_position};
@@ -139,7 +139,9 @@ impl OpponentTeam {
                     let distance = (goal.x - ball_own.x) / pose.heading.cos().max(0.1);
                     let [low, high] = self.params.lob_height;
                     let height = self.rng.range(low, high);
-                    if let Some(speed) = lob_speed(distance, self.params.lob_elevation, height) {
+                    // It allows for its own run, which the ball keeps.
+                    let forward = (-robot.velocity).dot(Vec2::from_angle(pose.heading));
+                    if let Some(speed) = lob_speed_on_the_move(distance, self.params.lob_elevation, height, forward) {
                         command.kick_speed = speed.min(sim.body.max_kick_speed) as f32;
                         command.kick_elevation = self.params.lob_elevation as f32;
                     }
