@@ -6,6 +6,7 @@ use crate::actuation::actuate;
 use crate::airborne_ball::{AirborneBall, AirborneInput, omni_sighting};
 use crate::ball_filter::{BallEstimate, BallFilter, BallFilterInput};
 use crate::behaviours::{BehaviourContext, run_behaviour};
+use crate::charge_limit::limit_charge;
 use crate::coach::{CoverAssignment, UNTRACKED, cover_point};
 use crate::detail::{ObstacleOutline, WorldModelDetail};
 use crate::game_state::{GameState, GameStateTracker};
@@ -427,6 +428,17 @@ impl Agent {
                 velocity: velocity.linear,
             },
         );
+        // No behaviour may charge an opponent (a push sends the robot off).
+        let motion = crate::behaviours::Motion {
+            velocity: limit_charge(
+                &self.params.charge_limit,
+                &self.profile.robot,
+                pose.position,
+                motion.velocity,
+                &obstacles,
+            ),
+            ..motion
+        };
         if motion.behaviour == crate::worldstate::Behaviour::Pass
             && motion.kick_speed > 0.0
             && let Some((to, _)) = plan.pass_to

@@ -14,6 +14,7 @@ pub mod airborne_ball;
 pub mod ball_filter;
 pub mod ball_trajectory;
 pub mod behaviours;
+pub mod charge_limit;
 pub mod coach;
 pub mod config;
 pub mod detail;

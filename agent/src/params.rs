@@ -26,6 +26,7 @@ pub struct AgentParams {
     pub strategy: StrategyParams,
     pub roles: RoleParams,
     pub behaviour: BehaviourParams,
+    pub charge_limit: crate::charge_limit::ChargeLimitParams,
     pub pass_coordination: crate::pass_coordination::PassCoordinationParams,
     /// Run by the station; the team's tuning keeps it beside the robots'.
     pub coach: crate::coach::CoachParams,
