@@ -11,6 +11,7 @@ use crate::coach::{CoverAssignment, UNTRACKED, cover_point};
 use crate::detail::{ObstacleOutline, WorldModelDetail};
 use crate::game_state::{GameState, GameStateTracker};
 use crate::head::{HeadCommand, head_control};
+use crate::kick_power::KickModel;
 use crate::league::LeagueProfile;
 use crate::localization::{Localization, LocalizationInput};
 use crate::messages::{ActuatorCommand, SensorFrame};
@@ -86,6 +87,8 @@ pub struct Agent {
     /// What this robot shares about the set piece.
     coordination: Coordination,
     was_penalized: bool,
+    /// This robot's own kick table (§6.1.5).
+    kick: Option<KickModel>,
 }
 
 /// The freshest ball a team mate saw, as this robot's belief, moved on by
@@ -127,6 +130,7 @@ impl Agent {
             },
             ..Default::default()
         };
+        let kick = params.kick.for_robot(id);
         Agent {
             id,
             localization: Localization::new(&params.localization, &profile, id as u64),
@@ -148,6 +152,7 @@ impl Agent {
             pass_sent: None,
             coordination: Coordination::default(),
             was_penalized: false,
+            kick,
         }
     }
 
@@ -423,7 +428,7 @@ impl Agent {
                 profile: &self.profile,
                 params: &self.params.behaviour,
                 pass: &self.params.pass_coordination,
-                kick: &self.params.kick,
+                kick: self.kick.as_ref(),
                 mov2d: &self.params.mov2d,
                 velocity: velocity.linear,
             },

@@ -76,7 +76,8 @@ pub struct BehaviourContext<'a> {
     pub profile: &'a LeagueProfile,
     pub params: &'a BehaviourParams,
     pub pass: &'a PassCoordinationParams,
-    pub kick: &'a KickModel,
+    /// The robot's kick table; without one it shoots flat.
+    pub kick: Option<&'a KickModel>,
     pub mov2d: &'a Mov2dParams,
     /// The robot's own velocity, field frame, for the kick compensation.
     pub velocity: Vec2<Field>,
@@ -116,8 +117,8 @@ pub fn run_behaviour(request: BehaviourRequest, ctx: &BehaviourContext<'_>) -> M
                 let along = ctx.pose.heading.cos();
                 let to_line = (goal.x - ctx.ball.position.x) / along.max(0.1);
                 let velocity = ctx.pose.vec_to_robot(ctx.velocity);
-                return match ctx.kick.shot(to_line, p.shot_height, velocity) {
-                    Ok(k) if k.reach == crate::kick_power::Reach::Within => {
+                return match ctx.kick.map(|kick| kick.shot(to_line, p.shot_height, velocity)) {
+                    Some(Ok(k)) if k.reach == crate::kick_power::Reach::Within => {
                         Motion { behaviour: Behaviour::Kick, kick_power: k.power, dribbler: true, ..Default::default() }
                     }
                     _ => Motion {
@@ -294,7 +295,7 @@ mod tests {
             profile: &profile,
             params: &all.behaviour,
             pass: &all.pass_coordination,
-            kick: &all.kick,
+            kick: all.kick.for_robot(2).as_ref(),
             mov2d: &all.mov2d,
             velocity: Vec2::zero(),
         })

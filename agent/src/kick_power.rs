@@ -367,18 +367,49 @@ pub struct KickModel {
     pub power: KickPowerParams,
 }
 
-pub const BUILTIN_KICK_TABLE: &str = include_str!("../../assets/kick/robot2.toml");
 pub const BUILTIN_KICK_POWER: &str = include_str!("../../assets/kick/kick_power.toml");
+/// The shipped kick tables, one per MSL robot, measured in the simulator.
+pub const BUILTIN_KICK_TABLES: [(&str, &str); 5] = [
+    ("assets/kick/robot1.toml", include_str!("../../assets/kick/robot1.toml")),
+    ("assets/kick/robot2.toml", include_str!("../../assets/kick/robot2.toml")),
+    ("assets/kick/robot3.toml", include_str!("../../assets/kick/robot3.toml")),
+    ("assets/kick/robot4.toml", include_str!("../../assets/kick/robot4.toml")),
+    ("assets/kick/robot5.toml", include_str!("../../assets/kick/robot5.toml")),
+];
 
-impl KickModel {
-    /// The shipped table (robot 2's, measured in the simulator) and floor.
+/// Every robot's kick table and the floor they share: each robot kicks
+/// through its own table (§6.1.5, "a kick table per robot").
+#[derive(Clone, Debug, PartialEq)]
+pub struct KickModels {
+    pub tables: Vec<KickTable>,
+    pub power: KickPowerParams,
+}
+
+impl KickModels {
+    /// The shipped tables and floor.
     pub fn builtin() -> Self {
-        KickModel {
-            table: KickTable::from_toml(BUILTIN_KICK_TABLE, "assets/kick/robot2.toml")
-                .expect("the built-in kick table is valid"),
+        KickModels {
+            tables: BUILTIN_KICK_TABLES
+                .iter()
+                .map(|(name, text)| KickTable::from_toml(text, name).expect("the built-in kick tables are valid"))
+                .collect(),
             power: KickPowerParams::from_toml(BUILTIN_KICK_POWER, "assets/kick/kick_power.toml")
                 .expect("the built-in kick power file is valid"),
         }
+    }
+
+    /// Robot `robot`'s model; a robot without a table of its own borrows the
+    /// first one (better a neighbour's table than no lob at all).
+    pub fn for_robot(&self, robot: crate::worldstate::RobotId) -> Option<KickModel> {
+        let table = self.tables.iter().find(|t| t.robot == robot).or(self.tables.first())?;
+        Some(KickModel { table: table.clone(), power: self.power.clone() })
+    }
+}
+
+impl KickModel {
+    /// Robot 2's shipped table and the floor.
+    pub fn builtin() -> Self {
+        KickModels::builtin().for_robot(2).expect("robot 2 has a built-in table")
     }
 
     /// The thesis' shot: the lob distance whose parabola passes `height` at
@@ -413,6 +444,21 @@ pub(crate) mod tests {
         // Running at the goal, the ball inherits speed: less power.
         let running = m.shot(6.0, 0.45, Vec2::new(2.0, 0.0)).unwrap();
         assert!(running.power < far.power);
+    }
+
+    #[test]
+    fn each_robot_shoots_through_its_own_table() {
+        let models = KickModels::builtin();
+        let robots: Vec<u8> = models.tables.iter().map(|t| t.robot).collect();
+        assert_eq!(robots, [1, 2, 3, 4, 5]);
+        let (weak, strong) = (models.for_robot(5).unwrap(), models.for_robot(4).unwrap());
+        assert_eq!((weak.table.robot, strong.table.robot), (5, 4));
+        // Robot 5's kicker is the weakest: the same shot needs more power.
+        let power = |m: &KickModel| m.shot(6.0, 0.45, Vec2::zero()).unwrap().power;
+        assert!(power(&weak) > power(&strong), "{} vs {}", power(&weak), power(&strong));
+        // A robot without a table of its own borrows the first.
+        assert_eq!(models.for_robot(9).unwrap().table.robot, 1);
+        assert!(KickModels { tables: Vec::new(), ..models }.for_robot(1).is_none());
     }
 
     #[test]

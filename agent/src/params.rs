@@ -33,9 +33,9 @@ pub struct AgentParams {
     /// The trajectory generator (`assets/agent/mov2d.toml`).
     #[serde(skip, default = "crate::mov2d::Mov2dParams::builtin")]
     pub mov2d: crate::mov2d::Mov2dParams,
-    /// The robot's kick table, measured by the laser lob analyzer (`assets/kick/`).
-    #[serde(skip, default = "crate::kick_power::KickModel::builtin")]
-    pub kick: crate::kick_power::KickModel,
+    /// Each robot's kick table, measured by the laser lob analyzer (`assets/kick/`).
+    #[serde(skip, default = "crate::kick_power::KickModels::builtin")]
+    pub kick: crate::kick_power::KickModels,
     /// From its own file (`assets/formations/`); the team file may name another.
     #[serde(skip, default = "crate::formation::Formation::builtin")]
     pub formation: crate::formation::Formation,

@@ -25,6 +25,9 @@ pub struct CalibrateArgs {
     /// Seed of the kicker spread and laser noise (default: the calibration file's).
     #[arg(long)]
     seed: Option<u64>,
+    /// The home robot whose kicker is calibrated (default: the calibration file's).
+    #[arg(long)]
+    robot: Option<u8>,
 }
 
 /// Runs the command with `lab` and returns what to print.
@@ -32,6 +35,9 @@ pub fn run(action: &KickAction, mut lab: KickLab) -> Result<String, ToolError> {
     let KickAction::Calibrate(args) = action;
     if let Some(seed) = args.seed {
         lab.params.seed = seed;
+    }
+    if let Some(robot) = args.robot {
+        lab.select_robot(robot);
     }
     let c = run_kick_calibration(&lab.world, &lab.params, &lab.kick_power)
         .map_err(|e| ToolError::Runtime(anyhow::anyhow!("calibration failed: {e}")))?;

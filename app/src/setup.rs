@@ -7,6 +7,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use touchline_agent::agent::RobotConfig;
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
+use touchline_agent::formation::Formation;
+use touchline_agent::kick_power::KickTable;
 use touchline_agent::league::LeagueProfile;
 use touchline_agent::params::AgentParams;
 use touchline_agent::sim::SimParams;
@@ -39,6 +41,10 @@ pub struct TeamConfig {
     pub league: Option<PathBuf>,
     pub agent: Option<PathBuf>,
     pub sim: Option<PathBuf>,
+    /// Another formation file (`assets/formations/` format).
+    pub formation: Option<PathBuf>,
+    /// A folder with each robot's kick table, `robot<N>.toml` (`assets/kick/` format).
+    pub kick_tables: Option<PathBuf>,
 }
 
 impl TeamConfig {
@@ -94,12 +100,15 @@ impl Setup {
                 invalid(&name, format!("robot {bad} is beyond the league's team size {}", profile.team_size)).into()
             );
         }
-        Ok(Setup {
-            team,
-            profile,
-            agent: AgentParams::from_toml(&agent_text, &agent_name)?,
-            sim: SimParams::from_toml(&sim_text, &sim_name)?,
-        })
+        let mut agent = AgentParams::from_toml(&agent_text, &agent_name)?;
+        if let Some(rel) = &team.formation {
+            let full = base.join(rel);
+            agent.formation = Formation::from_toml(&read(&full)?, &full.display().to_string())?;
+        }
+        if let Some(rel) = &team.kick_tables {
+            agent.kick.tables = load_kick_tables(&base.join(rel), &team.robots)?;
+        }
+        Ok(Setup { team, profile, agent, sim: SimParams::from_toml(&sim_text, &sim_name)? })
     }
 }
 
@@ -123,6 +132,24 @@ impl Setup {
             forced_role: None,
         }
     }
+}
+
+/// `robot<N>.toml` of each robot in `dir`; every robot needs its own.
+fn load_kick_tables(dir: &Path, robots: &[RobotId]) -> Result<Vec<KickTable>, SetupError> {
+    robots
+        .iter()
+        .map(|&r| {
+            let path = dir.join(format!("robot{r}.toml"));
+            let name = path.display().to_string();
+            let table = KickTable::from_toml(&read(&path)?, &name)?;
+            if table.robot != r {
+                return Err(
+                    invalid(&name, format!("this is robot {}'s kick table, not robot {r}'s", table.robot)).into()
+                );
+            }
+            Ok(table)
+        })
+        .collect()
 }
 
 fn read(path: &Path) -> Result<String, SetupError> {
@@ -169,5 +196,45 @@ mod tests {
         let err = Setup::load(Some(&path)).unwrap_err().to_string();
         std::fs::remove_dir_all(&dir).unwrap();
         assert!(err.contains("team.toml:") && err.contains("green"), "{err}");
+    }
+
+    #[test]
+    fn the_team_file_may_name_its_formation_and_kick_tables() {
+        let dir = std::env::temp_dir().join(format!("touchline-setup-files-{}", std::process::id()));
+        let kick = dir.join("kick");
+        std::fs::create_dir_all(&kick).unwrap();
+        let formation = touchline_agent::formation::BUILTIN_FORMATION.replace("2-1 diamond", "wall");
+        std::fs::write(dir.join("wall.toml"), formation).unwrap();
+        for (i, (_, text)) in touchline_agent::kick_power::BUILTIN_KICK_TABLES.iter().enumerate() {
+            std::fs::write(kick.join(format!("robot{}.toml", i + 1)), text).unwrap();
+        }
+        let team = |extra: &str| {
+            let path = dir.join("team.toml");
+            std::fs::write(&path, BUILTIN_TEAM.replace("[network]", &format!("{extra}\n[network]"))).unwrap();
+            Setup::load(Some(&path))
+        };
+        let s = team("formation = \"wall.toml\"\nkick_tables = \"kick\"").unwrap();
+        assert_eq!(s.agent.formation.name, "wall");
+        assert_eq!(s.agent.kick.tables.iter().map(|t| t.robot).collect::<Vec<_>>(), [1, 2, 3, 4, 5]);
+        // A robot's table under another robot's name is refused, and so is a missing one.
+        std::fs::copy(kick.join("robot1.toml"), kick.join("robot3.toml")).unwrap();
+        let err = team("kick_tables = \"kick\"").unwrap_err().to_string();
+        assert!(err.contains("robot3.toml") && err.contains("robot 1's"), "{err}");
+        std::fs::remove_file(kick.join("robot3.toml")).unwrap();
+        let err = team("kick_tables = \"kick\"").unwrap_err().to_string();
+        assert!(err.contains("robot3.toml"), "{err}");
+        // The demo file's commented overrides, all switched on, name the shipped files.
+        let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/");
+        let mut text = BUILTIN_TEAM.to_string();
+        for key in ["league", "agent", "sim", "formation", "kick_tables"] {
+            text = text.replace(&format!("# {key} = \"../"), &format!("{key} = \"{}", assets.display()));
+        }
+        std::fs::write(dir.join("all.toml"), &text).unwrap();
+        let all = Setup::load(Some(&dir.join("all.toml"))).unwrap();
+        let builtin = Setup::load(None).unwrap();
+        assert_eq!(all.agent.formation, builtin.agent.formation);
+        assert_eq!(all.agent.kick, builtin.agent.kick);
+        assert_eq!(all.sim, builtin.sim);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

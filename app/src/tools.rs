@@ -48,19 +48,29 @@ pub struct KickLab {
     pub world: KickWorld,
     pub params: KickCalibrationParams,
     pub kick_power: KickPowerParams,
+    /// The simulator whose robots' kickers the lab measures.
+    sim: SimParams,
 }
 
 impl KickLab {
     /// The built-in calibration set-up with `league`'s ball and robot and `sim`'s ball flight.
     pub fn new(league: &LeagueProfile, sim: &SimParams) -> Result<Self, ToolError> {
-        Ok(Self {
+        let params =
+            KickCalibrationParams::from_toml(BUILTIN_KICK_CALIBRATION, "built-in assets/sim/kick_calibration.toml")?;
+        let mut lab = Self {
             world: KickWorld::new(league, &sim.ball_flight),
-            params: KickCalibrationParams::from_toml(
-                BUILTIN_KICK_CALIBRATION,
-                "built-in assets/sim/kick_calibration.toml",
-            )?,
             kick_power: KickPowerParams::from_toml(BUILTIN_KICK_POWER, "built-in assets/kick/kick_power.toml")?,
-        })
+            sim: sim.clone(),
+            params,
+        };
+        lab.select_robot(lab.params.robot);
+        Ok(lab)
+    }
+
+    /// Puts home robot `robot`, with its own simulated kicker, on the calibration stand.
+    pub fn select_robot(&mut self, robot: u8) {
+        self.params.robot = robot;
+        self.params.kicker = self.sim.kicker_of(robot);
     }
 
     /// The built-in MSL league and simulator.
@@ -79,8 +89,13 @@ mod tests {
     fn builtin_assets_load() {
         let lab = load_sonar_lab(None).unwrap();
         assert_eq!(lab.scenarios.len(), 3);
-        let kick = KickLab::builtin().unwrap();
+        let mut kick = KickLab::builtin().unwrap();
         assert_eq!(kick.params.robot, 2);
+        // Each robot stands with its own kicker.
+        let robot2 = kick.params.kicker.clone();
+        kick.select_robot(5);
+        assert_eq!(kick.params.robot, 5);
+        assert_ne!(kick.params.kicker, robot2);
     }
 
     #[test]

@@ -594,11 +594,17 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn the_shipped_kick_table_is_this_calibrations() {
-        // Regenerate assets/kick/robot2.toml with `kick_figures_json` when this fails.
-        let c = run_kick_calibration(&world(), &calibration_params(), &kick_power_params()).unwrap();
-        let shipped = KickTable::from_toml(include_str!("../../../assets/kick/robot2.toml"), "robot2.toml").unwrap();
-        assert_eq!(shipped, c.table);
+    fn the_shipped_kick_tables_are_each_robots_calibration() {
+        // Regenerate with `touchline kick calibrate --robot N --out assets/kick/robotN.toml` when this fails.
+        let sim = crate::sim::world::tests::sim_params();
+        for (name, text) in crate::kick_power::BUILTIN_KICK_TABLES {
+            let shipped = KickTable::from_toml(text, name).unwrap();
+            let mut params = calibration_params();
+            params.robot = shipped.robot;
+            params.kicker = sim.kicker_of(shipped.robot);
+            let c = run_kick_calibration(&world(), &params, &kick_power_params()).unwrap();
+            assert_eq!(shipped, c.table, "{name}");
+        }
     }
 
     #[test]

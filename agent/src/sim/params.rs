@@ -17,11 +17,35 @@ pub struct SimParams {
     pub referee: RefereeParams,
     pub opponents: OpponentParams,
     pub ball_flight: super::ball_flight::BallFlightParams,
-    /// Every home robot's lob kicker, unknown to the agents (they use their kick tables).
+    /// The home robots' lob kicker, unknown to the agents (they use their kick tables).
     pub kicker: super::kicker::KickerParams,
+    /// Robots whose kicker differs from `kicker`: no two kickers are alike.
+    #[serde(default, rename = "robot_kicker")]
+    pub robot_kickers: Vec<RobotKicker>,
     pub goalkeeper_sensors: super::goalkeeper_sensors::GoalkeeperSensorParams,
     pub lob_scenario: super::lob_scenario::LobScenarioParams,
     pub kidnap: super::kidnap::KidnapParams,
+}
+
+/// One home robot's own kicker: the exit speed it tends to and its exit angle.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotKicker {
+    pub robot: u8,
+    pub max_speed: f64,
+    pub elevation: f64,
+}
+
+impl SimParams {
+    /// Home robot `robot`'s true kicker.
+    pub fn kicker_of(&self, robot: u8) -> super::kicker::KickerParams {
+        let mut k = self.kicker.clone();
+        if let Some(own) = self.robot_kickers.iter().find(|r| r.robot == robot) {
+            k.max_speed = own.max_speed;
+            k.elevation = own.elevation;
+        }
+        k
+    }
 }
 
 /// The omni camera as seen by the agent: metric points on radial scanlines.
@@ -133,6 +157,16 @@ impl SimParams {
         }
         if p.vision.ball_max_height >= p.vision.camera_height {
             return Err(invalid(source_name, "vision.ball_max_height must be below vision.camera_height"));
+        }
+        let bad_kicker = p
+            .robot_kickers
+            .iter()
+            .find(|k| !(k.max_speed > 0.0 && k.elevation > 0.0 && k.elevation < std::f64::consts::FRAC_PI_2));
+        if let Some(k) = bad_kicker {
+            return Err(invalid(
+                source_name,
+                format!("robot_kicker of robot {} needs max_speed > 0 and 0 < elevation < π/2", k.robot),
+            ));
         }
         let gk = &p.goalkeeper_sensors;
         if gk.frontal_camera.frame_period <= 0.0 || gk.depth_sensor.frame_period <= 0.0 {

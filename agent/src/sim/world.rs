@@ -446,7 +446,8 @@ impl Simulator {
                     // The lob kicker: its own exit speed and angle for the power.
                     let along = r.velocity.dot(front);
                     let side = r.velocity - front * along;
-                    let exit = self.params.kicker.kick(power, along, &mut self.robots[h].rng);
+                    let kicker = self.params.kicker_of(r.id);
+                    let exit = kicker.kick(power, along, &mut self.robots[h].rng);
                     self.ball.velocity = side + front * exit.horizontal.min(self.params.body.max_kick_speed);
                     self.ball.vertical = Vertical { height: 0.0, speed: exit.vertical };
                 } else if kick > 0.0 {
