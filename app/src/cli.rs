@@ -47,8 +47,8 @@ enum Command {
         #[arg(long)]
         json: bool,
         /// Be the MSL RefBox's client: relay its calls to the robots and
-        /// send it the team's world state (headless; default port from
-        /// assets/referee/refbox.toml).
+        /// send it the team's world state, with the GUI or headless
+        /// (default port from assets/referee/refbox.toml).
         #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "")]
         refbox: Option<String>,
     },
@@ -293,7 +293,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             // Robots already talking on the team port: be their station.
             let live = Station::listen_for_team(setup.team.network.station, setup.profile.clone(), PROBE_FOR_ROBOTS);
             let source: Box<dyn ViewSource> = match live {
-                Some(station) => Box::new(LiveStation { station }),
+                Some(station) => Box::new(LiveStation { station, refbox: None }),
                 None => {
                     setup.check_simulated_team()?;
                     Box::new(EmbeddedMatch::start(&setup, 1)?)
@@ -304,10 +304,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Station { headless, seconds: s, json, refbox }) => {
             let mut station = Station::bind(setup.team.network.station, setup.profile.clone())
                 .map_err(|e| anyhow::anyhow!("cannot listen on {}: {e}", setup.team.network.station))?;
-            if let Some(addr) = refbox {
-                if !headless {
-                    return Err(Failure::Usage("--refbox needs --headless for now".into()));
-                }
+            if let Some(addr) = refbox.as_deref().filter(|_| !headless) {
+                let link = RefBoxStation::new(&refbox_params(addr)?, setup.team.team);
+                run_gui(Box::new(LiveStation { station, refbox: Some(link) }))?;
+            } else if let Some(addr) = refbox {
                 let params = refbox_params(&addr)?;
                 let mut link = RefBoxStation::new(&params, setup.team.team);
                 let limit = seconds(s)?.map_or(f64::INFINITY, |d| d.as_secs_f64());
@@ -335,7 +335,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     );
                 }
             } else {
-                run_gui(Box::new(LiveStation { station }))?;
+                run_gui(Box::new(LiveStation { station, refbox: None }))?;
             }
         }
         Some(Command::Agent { robot, seconds: s, json, gamecontroller }) => {

@@ -4,6 +4,7 @@
 //! first run shows a live match.
 
 use crate::gui::ViewSource;
+use crate::refbox_station::RefBoxStation;
 use crate::runtime::{SimWatch, StopWhen, TeamLinks, run_agent, run_sim};
 use crate::setup::Setup;
 use crate::station::Station;
@@ -98,14 +99,60 @@ impl Drop for EmbeddedMatch {
     }
 }
 
-/// A station fed by real robots on the team network.
+/// A station fed by real robots on the team network, and by the MSL RefBox
+/// when it is connected to one.
 pub struct LiveStation {
     pub station: Station,
+    pub refbox: Option<RefBoxStation>,
 }
 
 impl ViewSource for LiveStation {
     fn snapshot(&mut self) -> StationView {
         self.station.drain();
+        if let Some(link) = &mut self.refbox {
+            link.tick(&mut self.station);
+            // The call as the robots hear it, for the operator.
+            self.station.view_mut().referee = Some(link.signal());
+        }
         self.station.view().clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::{Duration, Instant};
+    use touchline_agent::messages::RefereePhase;
+    use touchline_net::refbox::{Command, RefBoxCommand};
+    use touchline_net::refbox_link::{RefBoxClientParams, RefBoxParams, RefBoxServer};
+
+    #[test]
+    fn the_live_station_shows_the_refbox_call_it_relays() {
+        let setup = Setup::load(None).unwrap();
+        let mut params = RefBoxParams::builtin();
+        params.server.bind = "127.0.0.1:0".parse().unwrap();
+        let mut server = RefBoxServer::bind(&params.server).unwrap();
+        params.client = RefBoxClientParams { server: server.local_addr().unwrap(), ..params.client };
+        let station = Station::bind("127.0.0.1:0".parse().unwrap(), setup.profile.clone()).unwrap();
+        let refbox = Some(RefBoxStation::new(&params, setup.team.team));
+        let mut live = LiveStation { station, refbox };
+        let end = Instant::now() + Duration::from_secs(5);
+        let wait_for = |live: &mut LiveStation, server: &mut RefBoxServer, done: &dyn Fn(&StationView) -> bool| loop {
+            let view = live.snapshot();
+            server.poll();
+            if done(&view) {
+                return view;
+            }
+            assert!(Instant::now() < end, "timed out");
+            std::thread::sleep(Duration::from_millis(5));
+        };
+        let before = wait_for(&mut live, &mut server, &|_| true);
+        assert_eq!(before.referee.map(|r| r.phase), Some(RefereePhase::Stop));
+        while server.client_count() == 0 {
+            wait_for(&mut live, &mut server, &|_| true);
+        }
+        server.send(&RefBoxCommand::both(Command::START));
+        let view = wait_for(&mut live, &mut server, &|v| v.referee.is_some_and(|r| r.phase == RefereePhase::Play));
+        assert_eq!(view.referee.unwrap().phase, RefereePhase::Play);
     }
 }

@@ -57,6 +57,7 @@ impl SimRefBox {
     pub fn apply_to(&mut self, sim: &mut Simulator) {
         let signal = self.poll();
         sim.set_external_referee(Some(signal));
+        sim.set_external_penalties(self.relay.sent_off());
     }
 
     pub fn report(&self) -> SimRefBoxReport {
@@ -76,6 +77,7 @@ mod tests {
     use super::*;
     use std::time::{Duration, Instant};
     use touchline_agent::messages::RefereePhase;
+    use touchline_agent::sim::world::HOME_TEAM;
     use touchline_net::refbox::{Command, RefBoxCommand};
     use touchline_net::refbox_link::{RefBoxClientParams, RefBoxServer};
 
@@ -111,5 +113,26 @@ mod tests {
         let s = sim.referee_signal();
         assert_eq!((s.phase, s.score_magenta), (RefereePhase::Play, 1));
         assert_eq!(refbox.report().commands_applied, 2);
+        // Repair: the robot is carried off the field until the referee lets it back.
+        let off_field = |sim: &Simulator| {
+            let i = sim.robot_index(HOME_TEAM, 3).unwrap();
+            sim.robots()[i].pose.position.y.abs() > sim.profile.half_width()
+        };
+        assert!(!off_field(&sim));
+        for (command, received) in [(Command::REPAIR, 3), (Command::REPAIR_END, 4)] {
+            server.send(&RefBoxCommand::team(command, "cyan").with_robot(3));
+            while refbox.report().commands_received < received {
+                assert!(Instant::now() < end, "commands lost");
+                refbox.apply_to(&mut sim);
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            sim.step();
+            let penalized = sim.sense(HOME_TEAM, 3).unwrap().referee.penalized;
+            assert_eq!(
+                (off_field(&sim), penalized),
+                (command == Command::REPAIR, command == Command::REPAIR),
+                "{command:?}"
+            );
+        }
     }
 }

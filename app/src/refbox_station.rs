@@ -7,6 +7,7 @@
 use crate::station::Station;
 use serde::Serialize;
 use std::time::Instant;
+use touchline_agent::messages::RefereeSignal;
 use touchline_agent::worldstate::{SharedState, TeamColour};
 use touchline_net::codec::RefereeRelay;
 use touchline_net::refbox::{BallState, ObstacleState, RobotState, WorldState};
@@ -109,6 +110,11 @@ impl RefBoxStation {
                 self.relays_sent += 1;
             }
         }
+    }
+
+    /// The referee's current call for this team, as relayed.
+    pub fn signal(&self) -> RefereeSignal {
+        self.relay.signal_for(self.team, 0)
     }
 
     pub fn report(&self) -> RefBoxStationReport {

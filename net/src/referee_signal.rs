@@ -77,6 +77,11 @@ impl RefBoxRelay {
     }
 
     /// The signal robot `robot` of `team` should hear.
+    /// Every robot sent off now, by team.
+    pub fn sent_off(&self) -> &[(TeamColour, u8)] {
+        &self.off
+    }
+
     pub fn signal_for(&self, team: TeamColour, robot: u8) -> RefereeSignal {
         RefereeSignal { penalized: self.penalized(team, robot), ..self.signal }
     }

@@ -70,6 +70,8 @@ pub struct Referee {
     /// A referee outside the simulator (a RefBox) whose calls replace this
     /// automaton's while set.
     external: Option<RefereeSignal>,
+    /// The robots that referee has sent off, taken at the next step.
+    external_off: Option<Vec<(TeamColour, RobotId)>>,
 }
 
 fn other(team: TeamColour) -> TeamColour {
@@ -93,6 +95,7 @@ impl Referee {
             penalties: Vec::new(),
             fouls: (0, 0),
             external: None,
+            external_off: None,
         }
     }
 
@@ -100,6 +103,12 @@ impl Referee {
     /// (`None`, which goes on from where this automaton left off).
     pub fn set_external(&mut self, signal: Option<RefereeSignal>) {
         self.external = signal.map(|s| RefereeSignal { penalized: false, ..s });
+    }
+
+    /// The robots the outside referee has sent off (cards, repair): they
+    /// leave the field at the next step until it sends them back.
+    pub fn set_external_penalties(&mut self, off: &[(TeamColour, RobotId)]) {
+        self.external_off = Some(off.to_vec());
     }
 
     pub fn external(&self) -> Option<RefereeSignal> {
@@ -165,6 +174,22 @@ impl Referee {
             }
             !over
         });
+        if let Some(off) = self.external_off.take() {
+            for &(team, robot) in &off {
+                if !self.is_penalized(team, robot) {
+                    // Off until the outside referee says otherwise.
+                    self.penalties.push(Penalty { team, robot, until: f64::INFINITY });
+                    changes.started.push((team, robot));
+                }
+            }
+            self.penalties.retain(|p| {
+                let keep = p.until.is_finite() || off.contains(&(p.team, p.robot));
+                if !keep {
+                    changes.ended.push((p.team, p.robot));
+                }
+                keep
+            });
+        }
         if let Some(s) = self.external {
             // The outside referee judges; out of play the ball stays where
             // it is, as a person would place it for a restart.
@@ -332,6 +357,25 @@ mod tests {
         assert_eq!(ball.velocity, Vec2::new(3.0, 0.0));
         r.set_external(None);
         assert_eq!(r.signal().score_cyan, 0);
+    }
+
+    #[test]
+    fn the_outside_referee_sends_robots_off_until_it_calls_them_back() {
+        let profile = msl();
+        let mut r = Referee::new(params());
+        let mut ball = SimBall::default();
+        r.set_external(Some(RefereeSignal { phase: RefereePhase::Play, ..Default::default() }));
+        r.set_external_penalties(&[(HOME_TEAM, 3), (AWAY_TEAM, 2)]);
+        let changes = r.update(1.0, None, &[], 1.0, &profile, &mut ball);
+        assert_eq!(changes.started, [(HOME_TEAM, 3), (AWAY_TEAM, 2)]);
+        // However long it lasts, and reported once.
+        let changes = r.update(500.0, None, &[], 500.0, &profile, &mut ball);
+        assert_eq!(changes, PenaltyChanges::default());
+        assert!(r.is_penalized(HOME_TEAM, 3) && r.is_penalized(AWAY_TEAM, 2));
+        r.set_external_penalties(&[(AWAY_TEAM, 2)]);
+        let changes = r.update(501.0, None, &[], 501.0, &profile, &mut ball);
+        assert_eq!((changes.started, changes.ended), (vec![], vec![(HOME_TEAM, 3)]));
+        assert!(!r.is_penalized(HOME_TEAM, 3) && r.is_penalized(AWAY_TEAM, 2));
     }
 
     #[test]

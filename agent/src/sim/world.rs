@@ -176,6 +176,11 @@ impl Simulator {
     pub fn set_external_referee(&mut self, signal: Option<RefereeSignal>) {
         self.referee.set_external(signal);
     }
+    /// The robots the outside referee has sent off: carried to the touch
+    /// line at the next step, and back when they leave the list.
+    pub fn set_external_penalties(&mut self, off: &[(TeamColour, RobotId)]) {
+        self.referee.set_external_penalties(off);
+    }
     /// Switches the built-in opposing team on or off (off: its robots stand).
     pub fn set_opponents_enabled(&mut self, enabled: bool) {
         self.opponents.enabled = enabled;
