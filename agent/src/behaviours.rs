@@ -157,7 +157,7 @@ pub fn run_behaviour(request: BehaviourRequest, ctx: &BehaviourContext<'_>) -> M
             Motion { behaviour: Behaviour::Guard, ..move_to(&ctx, target, heading, max_speed, false) }
         }
         BehaviourRequest::Pass { target } => {
-            let heading = (target - ctx.pose.position).angle();
+            let heading = (target - ctx.ball.position).angle();
             if wrap_angle(heading - ctx.pose.heading).abs() < p.kick_alignment {
                 let distance = ctx.ball.position.distance(target);
                 return Motion {
@@ -167,9 +167,14 @@ pub fn run_behaviour(request: BehaviourRequest, ctx: &BehaviourContext<'_>) -> M
                     ..Default::default()
                 };
             }
-            let mut m = move_to(ctx, ctx.pose.position, heading, 0.0, false);
-            m.omega = m.omega.clamp(-p.dribble_max_turn, p.dribble_max_turn);
-            Motion { behaviour: Behaviour::Pass, dribbler: true, ..m }
+            // Turn around the ball, not the body (§5.1.1.2's rotate about a
+            // point): the ball keeps its spot, so a restart is not put in play
+            // by the turn before the pass.
+            let omega = (p.heading_gain * wrap_angle(heading - ctx.pose.heading))
+                .clamp(-p.dribble_max_turn, p.dribble_max_turn);
+            let radius = ctx.ball.relative.coords().norm();
+            let velocity = ctx.pose.vec_to_field(Vec2::new(0.0, -omega * radius));
+            Motion { behaviour: Behaviour::Pass, velocity, omega, dribbler: true, ..Default::default() }
         }
         BehaviourRequest::Receive => {
             // The nearest point of the ball's rolling line, not behind the ball.
@@ -346,6 +351,35 @@ mod tests {
             let far = run_behaviour(BehaviourRequest::Pass { target: Point2::new(6.3, 0.0) }, ctx);
             assert!(near.kick_speed > 0.0 && far.kick_speed > near.kick_speed);
         });
+    }
+
+    #[test]
+    fn a_pass_turns_around_the_ball_so_the_ball_keeps_its_spot() {
+        let target = Point2::new(-3.0, 0.3);
+        let (mut pose, dt) = (Pose2::new(-0.3, 0.0, 0.0), 0.02);
+        let front = |pose: Pose2| pose.position + Vec2::from_angle(pose.heading) * 0.3;
+        let spot = front(pose);
+        for _ in 0..500 {
+            let position = front(pose);
+            let ball = BallRecord {
+                engaged: true,
+                visible: true,
+                position,
+                relative: pose.to_robot(position),
+                ..Default::default()
+            };
+            let m = in_context(pose, &ball, |ctx| run_behaviour(BehaviourRequest::Pass { target }, ctx));
+            if m.kick_speed > 0.0 {
+                // Turned to the receiver, with the ball where it was.
+                assert!(wrap_angle(pose.heading - (target - spot).angle()).abs() < 0.2, "{pose:?}");
+                assert!(pose.position.x > spot.x, "it went round the ball: {pose:?}");
+                assert!(front(pose).distance(spot) < 0.05, "{:?} vs {spot:?}", front(pose));
+                return;
+            }
+            pose.position += m.velocity * dt;
+            pose.heading = wrap_angle(pose.heading + m.omega * dt);
+        }
+        panic!("never passed: {pose:?}");
     }
 
     #[test]

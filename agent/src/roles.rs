@@ -166,8 +166,13 @@ pub fn execute_role(input: &RoleInput<'_>) -> BehaviourRequest {
         GameState::Prepare { set_piece, ours } => match role {
             Role::Goalie => BehaviourRequest::Guard,
             Role::Replacer | Role::Penalty => {
-                // Wait just behind the ball, facing where it will go.
-                let heading = plan.pass_to.map_or(0.0, |(_, at)| (at - ball.position).angle());
+                // Wait just behind the ball, facing where it will go; at a
+                // kick-off everyone stays in the own half, so it waits facing
+                // forward and turns with the ball once play starts.
+                let heading = match plan.pass_to {
+                    Some((_, at)) if set_piece != SetPiece::KickOff => (at - ball.position).angle(),
+                    _ => 0.0,
+                };
                 let spot = ball.position - Vec2::from_angle(heading) * (params.approach_distance + 0.3);
                 BehaviourRequest::MoveToPoint { target: spot, heading }
             }
@@ -383,6 +388,28 @@ mod tests {
         assert!(matches!(r, BehaviourRequest::Cover { target, .. } if target == at));
         let r = execute_role(&input(Role::Penalized, theirs, &held, &behaviour, &airborne, cover));
         assert_eq!(r, BehaviourRequest::Stop);
+    }
+
+    #[test]
+    fn the_replacer_waits_facing_its_receiver_but_in_the_own_half_at_a_kick_off() {
+        let behaviour = crate::params::tests::agent_params().behaviour;
+        let airborne = AirborneEstimate::default();
+        let ball = BallRecord { visible: true, ..Default::default() };
+        let behind_origin = Point2::new(-2.0, 0.0);
+        let plan = SetPiecePlan { pass_to: Some((3, behind_origin)), ..Default::default() };
+        let waiting = |set_piece| {
+            let game = GameState::Prepare { set_piece, ours: Some(true) };
+            match execute_role(&input(Role::Replacer, game, &ball, &behaviour, &airborne, plan)) {
+                BehaviourRequest::MoveToPoint { target, heading } => (target, heading),
+                other => panic!("{other:?}"),
+            }
+        };
+        // A free kick: on the far side of the ball, facing the receiver behind it.
+        let (spot, heading) = waiting(SetPiece::FreeKick);
+        assert!(spot.x > 0.0 && (heading.abs() - std::f64::consts::PI).abs() < 1e-9, "{spot:?} {heading}");
+        // A kick-off: on the own side, facing forward.
+        let (spot, heading) = waiting(SetPiece::KickOff);
+        assert!(spot.x < 0.0 && heading == 0.0, "{spot:?} {heading}");
     }
 
     #[test]
