@@ -16,6 +16,7 @@ use touchline_agent::worldstate::{
 };
 use touchline_app::gui::{FIELD_VIEW_LABEL, FieldLayers, ViewSource, basestation_harness, render_basestation_png};
 use touchline_app::station_view::{RobotEntry, StationView};
+use touchline_app::team_control::ControlCommand;
 
 const SIZE: (u32, u32) = (1280, 800);
 
@@ -244,6 +245,43 @@ fn layer_toggle_hides_the_ground_truth() {
     harness.get_by_label("Ground truth").click();
     harness.run_steps(2);
     assert!(!harness.state().field.layers.ground_truth);
+}
+
+/// A source that keeps the operator's commands.
+struct Commanded {
+    demo: DemoSource,
+    commands: Vec<ControlCommand>,
+}
+
+impl ViewSource for Commanded {
+    fn snapshot(&mut self) -> StationView {
+        self.demo.snapshot()
+    }
+    fn command(&mut self, command: ControlCommand) {
+        self.commands.push(command);
+    }
+}
+
+#[test]
+fn the_on_switch_and_team_buttons_send_their_commands() {
+    let mut source = Commanded { demo: DemoSource::new(), commands: Vec::new() };
+    let mut harness = basestation_harness(&mut source, SIZE);
+    harness.get_by_label("All OFF").click();
+    harness.run_steps(2);
+    // Robot 3 says it is off: its switch turns it on.
+    harness.get_by_label("Robot 3 ON").click();
+    harness.run_steps(2);
+    harness.get_by_label("Blue").click();
+    harness.run_steps(2);
+    drop(harness);
+    assert_eq!(
+        source.commands,
+        [
+            ControlCommand::Running { robot: None, on: false },
+            ControlCommand::Running { robot: Some(3), on: true },
+            ControlCommand::Goal(GoalColour::Blue),
+        ]
+    );
 }
 
 #[test]

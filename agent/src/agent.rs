@@ -165,6 +165,15 @@ impl Agent {
     pub fn config(&self) -> RobotConfig {
         self.config
     }
+
+    /// Takes the basestation's set-up (team control). Defending the other
+    /// goal turns the field frame round, so the old pose means nothing then.
+    pub fn configure(&mut self, config: RobotConfig) {
+        if config.goal != self.config.goal {
+            self.localization.force_global();
+        }
+        self.config = config;
+    }
     /// Stage 3's state: its estimate and the line points it used.
     pub fn localization(&self) -> &Localization {
         &self.localization

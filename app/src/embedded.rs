@@ -9,6 +9,7 @@ use crate::runtime::{SimWatch, StopWhen, TeamLinks, run_agent, run_sim};
 use crate::setup::Setup;
 use crate::station::Station;
 use crate::station_view::StationView;
+use crate::team_control::ControlCommand;
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -86,6 +87,10 @@ impl ViewSource for EmbeddedMatch {
         }
         self.station.view().clone()
     }
+
+    fn command(&mut self, command: ControlCommand) {
+        self.station.command(command);
+    }
 }
 
 impl Drop for EmbeddedMatch {
@@ -115,6 +120,10 @@ impl ViewSource for LiveStation {
             self.station.view_mut().referee = Some(link.signal());
         }
         self.station.view().clone()
+    }
+
+    fn command(&mut self, command: ControlCommand) {
+        self.station.command(command);
     }
 }
 

@@ -17,4 +17,5 @@ pub mod setup;
 pub mod sonar_cli;
 pub mod station;
 pub mod station_view;
+pub mod team_control;
 pub mod tools;

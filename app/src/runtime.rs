@@ -9,10 +9,11 @@ use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-use touchline_agent::agent::{Agent, CycleInput};
+use touchline_agent::agent::{Agent, CycleInput, RobotConfig};
 use touchline_agent::coach::CoverAssignment;
 use touchline_agent::sim::{GroundTruth, HOME_TEAM, Simulator};
 use touchline_agent::worldstate::{RobotId, TeamMate, record_team_mate};
+use touchline_net::codec::ALL_ROBOTS;
 use touchline_net::rtdb::{AgentLink, BodyLink, RtdbError};
 use touchline_net::team::{TeamMessage, TeamSocket};
 
@@ -157,6 +158,8 @@ pub struct AgentReport {
     pub interrupted: bool,
     /// Which referee calls it obeyed, and how it moved under each.
     pub referee: RefereeFigures,
+    /// Team-control set-ups from the station that it took.
+    pub setups_taken: u64,
     /// With `--gamecontroller` only.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gamecontroller: Option<GameControllerReport>,
@@ -204,6 +207,7 @@ pub fn run_agent_with(
     let mut last_frame = Instant::now();
     let mut longest_without_body = Duration::ZERO;
     let mut interrupted = false;
+    let mut setups_taken = 0;
     while !stop.due(started) {
         while let Some(m) = team.socket.recv_message(Duration::ZERO) {
             match m.message {
@@ -212,6 +216,16 @@ pub fn run_agent_with(
                 TeamMessage::Coach(c) if m.from == team.station => {
                     coach = c.assignments;
                     coach_heard = Instant::now();
+                }
+                // Team control: only the station may set a robot up.
+                TeamMessage::Setup(s) if m.from == team.station && (s.robot == id || s.robot == ALL_ROBOTS) => {
+                    agent.configure(RobotConfig {
+                        team: s.team,
+                        goal: s.goal,
+                        running: s.running,
+                        forced_role: s.forced_role,
+                    });
+                    setups_taken += 1;
                 }
                 // The station's relay of the referee, for this robot only.
                 TeamMessage::Referee(r) => {
@@ -287,6 +301,7 @@ pub fn run_agent_with(
         longest_without_body_ms: longest_without_body.max(last_frame.elapsed()).as_secs_f64() * 1000.0,
         interrupted,
         referee: tally.figures(),
+        setups_taken,
         gamecontroller: gamecontroller.as_ref().map(GameControllerAgent::report),
     })
 }

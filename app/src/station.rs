@@ -3,6 +3,7 @@
 
 use crate::match_run::quantile;
 use crate::station_view::{RobotEntry, StationView};
+use crate::team_control::{ControlCommand, TeamControl};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
@@ -36,6 +37,8 @@ pub struct Station {
     robot_addrs: BTreeMap<RobotId, SocketAddr>,
     coach: Option<CoachParams>,
     next_coach: Instant,
+    control: TeamControl,
+    setups_sent: u64,
 }
 
 /// The coach speaks as often as the robots share.
@@ -53,6 +56,8 @@ impl Station {
             robot_addrs: BTreeMap::new(),
             coach: None,
             next_coach: Instant::now(),
+            control: TeamControl::default(),
+            setups_sent: 0,
         }
     }
 
@@ -121,10 +126,42 @@ impl Station {
         }
     }
 
-    /// Takes in everything already waiting, without blocking, and lets the coach speak.
+    /// Takes in everything already waiting, without blocking, and lets the
+    /// coach and team control speak.
     pub fn drain(&mut self) {
         while self.poll(Duration::ZERO) {}
         self.run_coach();
+        self.run_control();
+    }
+
+    /// The operator's team control: applied at once, repeated every second.
+    pub fn command(&mut self, command: ControlCommand) {
+        self.control.apply(command);
+        self.view.control = self.control.clone();
+        self.run_control();
+    }
+
+    pub fn control(&self) -> &TeamControl {
+        &self.control
+    }
+
+    /// Set-up datagrams sent so far.
+    pub fn setups_sent(&self) -> u64 {
+        self.setups_sent
+    }
+
+    fn run_control(&mut self) {
+        if !self.control.due(Instant::now()) {
+            return;
+        }
+        for (id, addr) in &self.robot_addrs {
+            let Some(entry) = self.view.robots.get(id) else { continue };
+            let setup = self.control.setup_for(&entry.shared.robot);
+            // A lost datagram is repaired by the next repetition.
+            if self.socket.send_setup(&setup, *addr).is_ok() {
+                self.setups_sent += 1;
+            }
+        }
     }
 
     fn take(&mut self, r: ReceivedMessage) {
@@ -132,7 +169,7 @@ impl Station {
         let state = match r.message {
             TeamMessage::Shared(state) => state,
             // Duties and referee calls go from the station to robots, never back.
-            TeamMessage::Coach(_) | TeamMessage::Referee(_) => return,
+            TeamMessage::Coach(_) | TeamMessage::Referee(_) | TeamMessage::Setup(_) => return,
             TeamMessage::Detail(detail) => {
                 // A detail only adds layers to a robot already heard from.
                 if let Some(entry) = self.view.robots.get_mut(&detail.robot) {
@@ -317,5 +354,39 @@ mod tests {
         assert_eq!(report.messages, 2);
         assert_eq!(report.decode_errors, 1);
         assert!(report.latency_ms_p99 >= 0.0);
+    }
+
+    #[test]
+    fn team_control_goes_to_each_robot_heard_and_keeps_the_rest_of_its_set_up() {
+        use touchline_agent::worldstate::{GoalColour, Role};
+        let mut station = Station::bind("127.0.0.1:0".parse().unwrap(), league()).unwrap();
+        let to = station.local_addr().unwrap();
+        let mut robot = TeamSocket::bind("127.0.0.1:0".parse().unwrap()).unwrap();
+        let mut s = SharedState::default();
+        s.robot.id = 4;
+        s.robot.flags.running = true;
+        robot.send_shared(&s, &[to]).unwrap();
+        let end = Instant::now() + Duration::from_secs(5);
+        while station.robot_addrs().is_empty() {
+            assert!(Instant::now() < end, "the robot was never heard");
+            station.poll(Duration::from_millis(50));
+        }
+        // Silent until the operator sets something.
+        station.drain();
+        assert_eq!(station.setups_sent(), 0);
+        station.command(ControlCommand::ForcedRole { robot: 4, role: Some(Role::Goalie) });
+        let setup = loop {
+            match robot.recv_message(Duration::from_secs(2)).map(|m| m.message) {
+                Some(TeamMessage::Setup(setup)) => break setup,
+                Some(_) => continue,
+                None => panic!("no set-up arrived"),
+            }
+        };
+        assert_eq!(setup.robot, 4);
+        assert_eq!(setup.forced_role, Some(Role::Goalie));
+        // What the operator did not touch is what the robot says.
+        assert!(setup.running);
+        assert_eq!(setup.goal, GoalColour::Yellow);
+        assert!(!station.control().taken(&s.robot));
     }
 }

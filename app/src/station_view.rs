@@ -43,6 +43,8 @@ pub struct StationView {
     pub time: f64,
     /// The coach's latest cover duties.
     pub coach: Vec<touchline_agent::coach::CoverAssignment>,
+    /// What the operator has set through team control.
+    pub control: crate::team_control::TeamControl,
 }
 
 impl StationView {
@@ -57,6 +59,7 @@ impl StationView {
             truth: None,
             time: 0.0,
             coach: Vec::new(),
+            control: Default::default(),
         }
     }
 }

@@ -140,6 +140,9 @@ const OBSTACLE_FLAG_SEEN: u8 = 1 << 0;
 const OBSTACLE_FLAGS_KNOWN: u8 = OBSTACLE_FLAG_SEEN;
 /// "No robot" and "no track" in the coordination fields.
 const NO_ROBOT: u8 = 0;
+const SETUP_FLAG_RUNNING: u8 = 1 << 0;
+/// No fixed role: the robot chooses its own.
+const SETUP_NO_ROLE: u8 = 0xFF;
 const NO_TRACK: u16 = u16::MAX;
 const SENSOR_FLAG_BALL_IN_GAP: u8 = 1 << 0;
 const SENSOR_FLAG_PENALIZED: u8 = 1 << 1;
@@ -171,6 +174,8 @@ pub enum Kind {
     Coach = 5,
     /// The referee's call relayed by the basestation to one robot.
     Referee = 6,
+    /// The basestation's set-up of one robot or all: colours, ON/OFF, a fixed role.
+    Setup = 7,
 }
 
 impl Kind {
@@ -185,6 +190,7 @@ impl Kind {
             4 => Some(Kind::Detail),
             5 => Some(Kind::Coach),
             6 => Some(Kind::Referee),
+            7 => Some(Kind::Setup),
             _ => None,
         }
     }
@@ -224,6 +230,7 @@ pub enum Body {
     Detail(WorldModelDetail),
     Coach(CoachMessage),
     Referee(RefereeRelay),
+    Setup(RobotSetup),
 }
 
 /// The referee's call as the basestation relays it to one robot (§3.2.1.5):
@@ -234,6 +241,25 @@ pub struct RefereeRelay {
     pub robot: RobotId,
     pub signal: RefereeSignal,
 }
+
+/// The basestation's set-up of a robot (thesis §6.1.1, team control): the
+/// team colour, the goal it defends, the virtual ON/OFF switch and a role
+/// fixed for tests. The station repeats it, so `sequence` lets a robot
+/// keep only the newest.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobotSetup {
+    /// The robot it is meant for; [`ALL_ROBOTS`] for every robot.
+    pub robot: RobotId,
+    /// Rises with each change the station makes.
+    pub sequence: u32,
+    pub team: TeamColour,
+    pub goal: GoalColour,
+    pub running: bool,
+    pub forced_role: Option<Role>,
+}
+
+/// [`RobotSetup::robot`] for a set-up meant for the whole team.
+pub const ALL_ROBOTS: RobotId = 0;
 
 /// The coach's cover duties as the basestation sends them (§4.5.4).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -250,6 +276,7 @@ impl Body {
             Body::Detail(_) => Kind::Detail,
             Body::Coach(_) => Kind::Coach,
             Body::Referee(_) => Kind::Referee,
+            Body::Setup(_) => Kind::Setup,
         }
     }
 }
@@ -452,6 +479,31 @@ fn read_referee(r: &mut Reader<'_>) -> Result<RefereeRelay, DecodeError> {
     Ok(RefereeRelay { robot, signal })
 }
 
+/// Encodes a robot set-up.
+pub fn encode_setup(setup: &RobotSetup, sent_unix_us: u64) -> Vec<u8> {
+    let mut w = Writer::new(Kind::Setup, sent_unix_us);
+    w.u8(setup.robot);
+    w.u32(setup.sequence);
+    w.u8(team_code(setup.team));
+    w.u8(goal_code(setup.goal));
+    w.u8(bit(setup.running, SETUP_FLAG_RUNNING));
+    w.u8(setup.forced_role.map_or(SETUP_NO_ROLE, Role::code));
+    w.finish()
+}
+
+fn read_setup(r: &mut Reader<'_>) -> Result<RobotSetup, DecodeError> {
+    let robot = r.u8("setup.robot")?;
+    let sequence = r.u32("setup.sequence")?;
+    let team = team_from_code(r.u8("setup.team")?).ok_or(DecodeError::InvalidField("setup.team"))?;
+    let goal = goal_from_code(r.u8("setup.goal")?).ok_or(DecodeError::InvalidField("setup.goal"))?;
+    let flags = r.flags("setup.flags", SETUP_FLAG_RUNNING)?;
+    let forced_role = match r.u8("setup.forced_role")? {
+        SETUP_NO_ROLE => None,
+        code => Some(Role::from_code(code).ok_or(DecodeError::InvalidField("setup.forced_role"))?),
+    };
+    Ok(RobotSetup { robot, sequence, team, goal, running: flags & SETUP_FLAG_RUNNING != 0, forced_role })
+}
+
 /// The team-wide part of a referee signal; `penalized` travels in the flags.
 fn write_referee(w: &mut Writer, r: &RefereeSignal) {
     w.u8(phase_code(r.phase));
@@ -488,6 +540,7 @@ pub fn encode(body: &Body, sent_unix_us: u64) -> Vec<u8> {
         Body::Detail(d) => encode_detail(d, sent_unix_us),
         Body::Coach(c) => encode_coach(c, sent_unix_us),
         Body::Referee(r) => encode_referee(r, sent_unix_us),
+        Body::Setup(r) => encode_setup(r, sent_unix_us),
     }
 }
 
@@ -526,6 +579,7 @@ pub fn decode(bytes: &[u8]) -> Result<Datagram, DecodeError> {
         Kind::Detail => Body::Detail(read_detail(&mut r)?),
         Kind::Coach => Body::Coach(read_coach(&mut r)?),
         Kind::Referee => Body::Referee(read_referee(&mut r)?),
+        Kind::Setup => Body::Setup(read_setup(&mut r)?),
     };
     if !r.rest.is_empty() {
         return Err(DecodeError::TrailingBytes { extra: r.rest.len() });
@@ -1403,6 +1457,25 @@ pub(crate) mod tests {
             })
     }
 
+    fn arb_setup() -> impl Strategy<Value = RobotSetup> {
+        (
+            any::<u8>(),
+            any::<u32>(),
+            any::<bool>(),
+            any::<bool>(),
+            any::<bool>(),
+            proptest::option::of(prop::sample::select(Role::ALL.to_vec())),
+        )
+            .prop_map(|(robot, sequence, magenta, blue, running, forced_role)| RobotSetup {
+                robot,
+                sequence,
+                team: if magenta { TeamColour::Magenta } else { TeamColour::Cyan },
+                goal: if blue { GoalColour::Blue } else { GoalColour::Yellow },
+                running,
+                forced_role,
+            })
+    }
+
     fn arb_detail() -> impl Strategy<Value = WorldModelDetail> {
         (
             proptest::collection::vec(arb_point(), 0..2 * MAX_DETAIL_LINE_POINTS),
@@ -1443,6 +1516,33 @@ pub(crate) mod tests {
             let d = decode(&encode_referee(&relay, STAMP)).unwrap();
             prop_assert_eq!(d.body, Body::Referee(relay));
             prop_assert_eq!(d.sent_unix_us, STAMP);
+        }
+
+        #[test]
+        fn random_setups_round_trip(setup in arb_setup()) {
+            let d = decode(&encode_setup(&setup, STAMP)).unwrap();
+            prop_assert_eq!(d.body, Body::Setup(setup));
+        }
+
+        #[test]
+        fn random_setup_payloads_are_refused_or_valid(payload in proptest::collection::vec(any::<u8>(), 0..16)) {
+            let setup = RobotSetup {
+                robot: 0,
+                sequence: 0,
+                team: TeamColour::Cyan,
+                goal: GoalColour::Yellow,
+                running: false,
+                forced_role: None,
+            };
+            let mut b = encode_setup(&setup, 0);
+            b.truncate(HEADER_LEN);
+            b.extend_from_slice(&payload);
+            fix_length(&mut b);
+            match decode(&b) {
+                Ok(Datagram { body: Body::Setup(s), .. }) => prop_assert_eq!(encode_setup(&s, 0), b),
+                Ok(other) => prop_assert!(false, "decoded as {:?}", other.body.kind()),
+                Err(_) => {}
+            }
         }
 
         #[test]

@@ -58,6 +58,8 @@ pub enum TeamMessage {
     Coach(codec::CoachMessage),
     /// The referee's call, relayed by the basestation.
     Referee(codec::RefereeRelay),
+    /// Team control: the basestation's set-up of a robot.
+    Setup(codec::RobotSetup),
 }
 
 /// A team message as received, with its timing.
@@ -147,6 +149,11 @@ impl TeamSocket {
         self.send_bytes(&codec::encode_referee(relay, unix_now_us()), &[peer])
     }
 
+    /// The basestation's set-up, to one robot.
+    pub fn send_setup(&mut self, setup: &codec::RobotSetup, peer: SocketAddr) -> io::Result<()> {
+        self.send_bytes(&codec::encode_setup(setup, unix_now_us()), &[peer])
+    }
+
     pub fn send_raw(&mut self, bytes: &[u8], peer: SocketAddr) -> io::Result<()> {
         self.socket.send_to(bytes, peer).map(|_| ())
     }
@@ -210,6 +217,7 @@ impl TeamSocket {
                         Body::Detail(detail) => TeamMessage::Detail(detail),
                         Body::Coach(coach) => TeamMessage::Coach(coach),
                         Body::Referee(relay) => TeamMessage::Referee(relay),
+                        Body::Setup(setup) => TeamMessage::Setup(setup),
                         Body::SensorFrame(_) | Body::ActuatorCommand(_) => {
                             self.stats.decode_errors += 1;
                             continue;

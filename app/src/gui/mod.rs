@@ -6,6 +6,7 @@ mod field_panel;
 mod lob_analyzer;
 mod render;
 mod sonar_lab;
+mod team_control_panel;
 mod team_panel;
 mod top_bar;
 
@@ -15,6 +16,7 @@ pub use render::{
     basestation_harness, lob_analyzer_harness, render_basestation_png, render_tool_png, sonar_lab_harness,
 };
 pub use sonar_lab::{EditMode, SonarLabPanel};
+pub use team_control_panel::TeamControlPanel;
 pub use team_panel::TeamTablePanel;
 // The widget types the panels expose, so users of the app need not name the widgets crate.
 pub use touchline_widgets::lob_view::{LOB_PARABOLAS_LABEL, LOB_SCAN_LABEL};
@@ -22,10 +24,16 @@ pub use touchline_widgets::sonar_view::SONAR_VIEW_LABEL;
 pub use touchline_widgets::{FIELD_VIEW_LABEL, FieldLayers, FieldViewState};
 
 use crate::station_view::StationView;
+use crate::team_control::ControlCommand;
 
 /// Where the basestation gets what it draws; asked once per frame.
 pub trait ViewSource: Send {
     fn snapshot(&mut self) -> StationView;
+    /// Carries out the operator's team control; a source without robots to
+    /// command (a log) ignores it.
+    fn command(&mut self, command: ControlCommand) {
+        let _ = command;
+    }
 }
 
 /// One panel of the basestation: it draws the current view into its ui.
@@ -52,6 +60,7 @@ pub enum Tool {
 pub struct Basestation {
     pub field: FieldPanel,
     pub team: TeamTablePanel,
+    pub control: TeamControlPanel,
     /// The tool shown instead of the field and team; `None` for the field.
     pub tool: Option<Tool>,
     pub sonar_lab: SonarLabPanel,
@@ -72,11 +81,27 @@ impl Basestation {
             egui::CentralPanel::default_margins().show(ui, |ui| panel.ui(ui, view));
             return;
         }
-        egui::Panel::bottom("basestation_team")
-            .resizable(true)
-            .default_size(TEAM_PANEL_DEFAULT_HEIGHT)
-            .show(ui, |ui| panel_with_title(ui, &mut self.team, view));
+        egui::Panel::bottom("basestation_team").resizable(true).default_size(TEAM_PANEL_DEFAULT_HEIGHT).show(
+            ui,
+            |ui| {
+                ui.columns(2, |columns| {
+                    panel_with_title(&mut columns[0], &mut self.team, view);
+                    panel_with_title(&mut columns[1], &mut self.control, view);
+                });
+            },
+        );
         egui::CentralPanel::default_margins().show(ui, |ui| self.field.ui(ui, view));
+    }
+}
+
+impl Basestation {
+    /// One frame: the source's view drawn, then the operator's commands carried out.
+    pub fn frame(&mut self, ui: &mut egui::Ui, source: &mut dyn ViewSource) {
+        let view = source.snapshot();
+        self.show(ui, &view);
+        for command in self.control.take_commands() {
+            source.command(command);
+        }
     }
 }
 
@@ -99,8 +124,7 @@ impl BasestationApp {
 
 impl eframe::App for BasestationApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
-        let view = self.source.snapshot();
-        self.station.show(ui, &view);
+        self.station.frame(ui, self.source.as_mut());
         // A live view: the data changes whether or not the user does anything.
         ui.ctx().request_repaint();
     }

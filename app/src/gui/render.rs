@@ -14,13 +14,10 @@ const SETTLE_FRAMES: usize = 4;
 /// A test harness showing the basestation at `size` points, fed by `source`
 /// every frame. Tests query it by label; [`render_basestation_png`] renders it.
 pub fn basestation_harness(source: &mut dyn ViewSource, size: (u32, u32)) -> Harness<'_, Basestation> {
-    let mut harness = Harness::builder().with_size(egui::vec2(size.0 as f32, size.1 as f32)).wgpu().build_ui_state(
-        move |ui, station: &mut Basestation| {
-            let view = source.snapshot();
-            station.show(ui, &view);
-        },
-        Basestation::default(),
-    );
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(size.0 as f32, size.1 as f32))
+        .wgpu()
+        .build_ui_state(move |ui, station: &mut Basestation| station.frame(ui, source), Basestation::default());
     harness.run_steps(SETTLE_FRAMES);
     harness
 }

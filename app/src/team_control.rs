@@ -1,0 +1,164 @@
+//! Team control from the basestation (thesis §6.1.1): the team colour, the
+//! goal side, the virtual ON/OFF switch of each robot and a role fixed for
+//! tests. What the operator has set is sent to every robot it concerns, and
+//! repeated, so a robot that missed a datagram or restarted converges; a
+//! field the operator never touched keeps what the robot reports itself.
+
+use std::collections::BTreeMap;
+use std::time::{Duration, Instant};
+use touchline_agent::worldstate::{GoalColour, RobotId, RobotRecord, Role, TeamColour};
+use touchline_net::codec::RobotSetup;
+
+/// How often the set-up is repeated while nothing changes.
+pub const RESEND_PERIOD: Duration = Duration::from_secs(1);
+
+/// One operator action.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ControlCommand {
+    Team(TeamColour),
+    Goal(GoalColour),
+    /// `None`: every robot.
+    Running {
+        robot: Option<RobotId>,
+        on: bool,
+    },
+    /// `None` lets the robot choose its role again.
+    ForcedRole {
+        robot: RobotId,
+        role: Option<Role>,
+    },
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct TeamControl {
+    sequence: u32,
+    team: Option<TeamColour>,
+    goal: Option<GoalColour>,
+    /// ON/OFF for every robot, until a robot is switched on its own.
+    all_running: Option<bool>,
+    running: BTreeMap<RobotId, bool>,
+    roles: BTreeMap<RobotId, Option<Role>>,
+    last_sent: Option<Instant>,
+}
+
+impl TeamControl {
+    pub fn apply(&mut self, command: ControlCommand) {
+        match command {
+            ControlCommand::Team(t) => self.team = Some(t),
+            ControlCommand::Goal(g) => self.goal = Some(g),
+            ControlCommand::Running { robot: None, on } => {
+                self.all_running = Some(on);
+                self.running.clear();
+            }
+            ControlCommand::Running { robot: Some(r), on } => {
+                self.running.insert(r, on);
+            }
+            ControlCommand::ForcedRole { robot, role } => {
+                self.roles.insert(robot, role);
+            }
+        }
+        self.sequence = self.sequence.wrapping_add(1);
+        // Changes go out at once.
+        self.last_sent = None;
+    }
+
+    /// Whether the operator has set anything yet: until then the station stays silent.
+    pub fn is_active(&self) -> bool {
+        self.sequence > 0
+    }
+
+    /// What robot `record.id` should be told, from what the operator set
+    /// and, for the rest, what the robot says of itself.
+    pub fn setup_for(&self, record: &RobotRecord) -> RobotSetup {
+        let id = record.id;
+        let own_role = record.flags.role_forced.then_some(record.role);
+        RobotSetup {
+            robot: id,
+            sequence: self.sequence,
+            team: self.team.unwrap_or(record.team),
+            goal: self.goal.unwrap_or(record.goal),
+            running: self.running.get(&id).copied().or(self.all_running).unwrap_or(record.flags.running),
+            forced_role: self.roles.get(&id).copied().unwrap_or(own_role),
+        }
+    }
+
+    /// Whether the robot's record shows it took its set-up.
+    pub fn taken(&self, record: &RobotRecord) -> bool {
+        let want = self.setup_for(record);
+        let role_ok = match want.forced_role {
+            Some(role) => record.flags.role_forced && record.role == role,
+            None => !record.flags.role_forced,
+        };
+        record.team == want.team && record.goal == want.goal && record.flags.running == want.running && role_ok
+    }
+
+    /// Whether the set-up is due now: after a change, then every resend period.
+    pub fn due(&mut self, now: Instant) -> bool {
+        if !self.is_active() || self.last_sent.is_some_and(|t| now.duration_since(t) < RESEND_PERIOD) {
+            return false;
+        }
+        self.last_sent = Some(now);
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use touchline_agent::worldstate::RobotFlags;
+
+    fn record(id: RobotId) -> RobotRecord {
+        RobotRecord {
+            id,
+            team: TeamColour::Cyan,
+            goal: GoalColour::Yellow,
+            role: Role::Striker,
+            flags: RobotFlags { running: true, ..Default::default() },
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn untouched_fields_keep_what_the_robot_says() {
+        let mut c = TeamControl::default();
+        assert!(!c.is_active() && !c.due(Instant::now()));
+        c.apply(ControlCommand::Goal(GoalColour::Blue));
+        let s = c.setup_for(&record(2));
+        assert_eq!((s.team, s.goal, s.running, s.forced_role), (TeamColour::Cyan, GoalColour::Blue, true, None));
+        assert!(!c.taken(&record(2)));
+        assert!(c.taken(&RobotRecord { goal: GoalColour::Blue, ..record(2) }));
+    }
+
+    #[test]
+    fn one_robot_switch_overrides_the_team_switch_until_the_next() {
+        let mut c = TeamControl::default();
+        c.apply(ControlCommand::Running { robot: None, on: false });
+        c.apply(ControlCommand::Running { robot: Some(3), on: true });
+        assert!(!c.setup_for(&record(2)).running);
+        assert!(c.setup_for(&record(3)).running);
+        c.apply(ControlCommand::Running { robot: None, on: false });
+        assert!(!c.setup_for(&record(3)).running);
+        let seq = c.setup_for(&record(3)).sequence;
+        c.apply(ControlCommand::ForcedRole { robot: 3, role: Some(Role::Goalie) });
+        let s = c.setup_for(&record(3));
+        assert_eq!((s.forced_role, s.sequence), (Some(Role::Goalie), seq + 1));
+        let took = RobotRecord {
+            role: Role::Goalie,
+            flags: RobotFlags { running: false, role_forced: true, coached: false },
+            ..record(3)
+        };
+        assert!(c.taken(&took));
+    }
+
+    #[test]
+    fn changes_go_out_at_once_then_every_second() {
+        let mut c = TeamControl::default();
+        let t0 = Instant::now();
+        c.apply(ControlCommand::Team(TeamColour::Magenta));
+        assert!(c.due(t0));
+        assert!(!c.due(t0 + Duration::from_millis(500)));
+        assert!(c.due(t0 + Duration::from_millis(1000)));
+        c.apply(ControlCommand::Team(TeamColour::Cyan));
+        assert!(c.due(t0 + Duration::from_millis(1100)));
+    }
+}
