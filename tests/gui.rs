@@ -15,8 +15,10 @@ use touchline_agent::worldstate::{
     TeamColour,
 };
 use touchline_app::gui::{FIELD_VIEW_LABEL, FieldLayers, ViewSource, basestation_harness, render_basestation_png};
+use touchline_app::manual_referee::RefereeCall;
 use touchline_app::station_view::{RobotEntry, StationView};
 use touchline_app::team_control::ControlCommand;
+use touchline_net::refbox::Command;
 
 const SIZE: (u32, u32) = (1280, 800);
 
@@ -247,10 +249,11 @@ fn layer_toggle_hides_the_ground_truth() {
     assert!(!harness.state().field.layers.ground_truth);
 }
 
-/// A source that keeps the operator's commands.
+/// A source that keeps the operator's commands and referee calls.
 struct Commanded {
     demo: DemoSource,
     commands: Vec<ControlCommand>,
+    calls: Vec<RefereeCall>,
 }
 
 impl ViewSource for Commanded {
@@ -260,11 +263,27 @@ impl ViewSource for Commanded {
     fn command(&mut self, command: ControlCommand) {
         self.commands.push(command);
     }
+    fn referee(&mut self, call: RefereeCall) -> Result<(), String> {
+        self.calls.push(call);
+        Ok(())
+    }
+}
+
+#[test]
+fn a_referee_button_sends_its_call() {
+    let mut source = Commanded { demo: DemoSource::new(), commands: Vec::new(), calls: Vec::new() };
+    let mut harness = basestation_harness(&mut source, SIZE);
+    harness.get_by_label("Referee").click();
+    harness.run_steps(2);
+    harness.get_by_label("Dropped ball").click();
+    harness.run_steps(2);
+    drop(harness);
+    assert_eq!(source.calls, [RefereeCall::both(Command::DROP_BALL)]);
 }
 
 #[test]
 fn the_on_switch_and_team_buttons_send_their_commands() {
-    let mut source = Commanded { demo: DemoSource::new(), commands: Vec::new() };
+    let mut source = Commanded { demo: DemoSource::new(), commands: Vec::new(), calls: Vec::new() };
     let mut harness = basestation_harness(&mut source, SIZE);
     harness.get_by_label("All OFF").click();
     harness.run_steps(2);

@@ -42,3 +42,27 @@ fn robots_take_the_switch_the_fixed_role_and_the_goal_side() {
     });
     assert!(view.robots.values().all(|e| e.shared.robot.flags.running && e.shared.robot.goal == GoalColour::Blue));
 }
+
+#[test]
+fn the_referee_buttons_call_the_hosted_game_and_the_robots_obey() {
+    use touchline_agent::messages::{RefereePhase, SetPiece};
+    use touchline_agent::worldstate::TeamColour;
+    use touchline_app::manual_referee::RefereeCall;
+    use touchline_net::refbox::Command;
+    let setup = touchline_app::setup::Setup::load(None).unwrap();
+    let mut source = EmbeddedMatch::start(&setup, 8).unwrap();
+    wait_for(&mut source, "five robots", |v| v.robots.len() == 5);
+    source.referee(RefereeCall::team(Command::FREEKICK, TeamColour::Magenta)).unwrap();
+    source.referee(RefereeCall::robot(Command::YELLOW_CARD, TeamColour::Cyan, 3)).unwrap();
+    // The simulated world itself (its referee is what the view shows) takes the call.
+    let view = wait_for(&mut source, "the free kick", |v| {
+        v.referee.is_some_and(|r| r.phase == RefereePhase::Prepare && r.set_piece == SetPiece::FreeKick)
+    });
+    assert_eq!(view.referee.unwrap().kicker, Some(TeamColour::Magenta));
+    wait_for(&mut source, "robot 3 to sit out", |v| v.robots[&3].shared.robot.role == Role::Penalized);
+    source.referee(RefereeCall::both(Command::START)).unwrap();
+    wait_for(&mut source, "play", |v| v.referee.is_some_and(|r| r.phase == RefereePhase::Play));
+    // A card needs a robot: refused, with the reason.
+    let e = source.referee(RefereeCall::team(Command::RED_CARD, TeamColour::Cyan)).unwrap_err();
+    assert!(e.contains("robotID"), "{e}");
+}

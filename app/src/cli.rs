@@ -9,7 +9,7 @@ use crate::refbox_sim::SimRefBox;
 use crate::refbox_station::{RefBoxStation, run_headless_with_refbox};
 use crate::referee::decode_packet;
 use crate::referee_serve::{BUILTIN_MSL_SCRIPT, MslServe, fast_gamecontroller, parse_msl_script, serve_msl, serve_spl};
-use crate::runtime::{StopWhen, TeamLinks, run_agent_with, run_sim_with};
+use crate::runtime::{SimReferee, StopWhen, TeamLinks, run_agent_with, run_sim_with};
 use crate::setup::{Setup, SetupError};
 use crate::station::{Station, run_headless};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -380,7 +380,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         Some(Command::Sim { seconds: s, seed, json, refbox }) => {
             setup.check_simulated_team()?;
-            let refbox = refbox.map(|a| refbox_params(&a)).transpose()?.map(|p| SimRefBox::new(&p));
+            let referee = match refbox {
+                Some(a) => SimReferee::RefBox(Box::new(SimRefBox::new(&refbox_params(&a)?))),
+                None => SimReferee::Own,
+            };
             let sim = Simulator::new(setup.profile.clone(), setup.sim.clone(), seed);
             let report = run_sim_with(
                 sim,
@@ -388,7 +391,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 &setup.team.robots,
                 StopWhen { after: seconds(s)?, flag: None },
                 None,
-                refbox,
+                referee,
             )?;
             if json {
                 print_json(&report)?;

@@ -4,8 +4,9 @@
 //! first run shows a live match.
 
 use crate::gui::ViewSource;
+use crate::manual_referee::RefereeCall;
 use crate::refbox_station::RefBoxStation;
-use crate::runtime::{SimWatch, StopWhen, TeamLinks, run_agent, run_sim};
+use crate::runtime::{SimReferee, SimWatch, StationCall, StopWhen, TeamLinks, run_agent, run_sim_with};
 use crate::setup::Setup;
 use crate::station::Station;
 use crate::station_view::StationView;
@@ -20,6 +21,8 @@ use touchline_net::team::TeamSocket;
 
 pub struct EmbeddedMatch {
     station: Station,
+    /// The operator's referee call, for the hosted simulator to obey.
+    call: Arc<Mutex<Option<StationCall>>>,
     watch: Arc<Mutex<SimWatch>>,
     stop: Arc<AtomicBool>,
     threads: Vec<JoinHandle<()>>,
@@ -48,12 +51,14 @@ impl EmbeddedMatch {
         let watch = Arc::new(Mutex::new(SimWatch::default()));
         let mut threads = Vec::new();
         let when = StopWhen { after: None, flag: Some(stop.clone()) };
+        let call = Arc::new(Mutex::new(None));
         {
             let sim = Simulator::new(setup.profile.clone(), setup.sim.clone(), seed);
             let (domain, robots, when, watch) =
                 (domain.clone(), setup.team.robots.clone(), when.clone(), watch.clone());
+            let referee = SimReferee::Station(call.clone());
             threads.push(std::thread::Builder::new().name("sim".into()).spawn(move || {
-                if let Err(e) = run_sim(sim, &domain, &robots, when, Some(watch)) {
+                if let Err(e) = run_sim_with(sim, &domain, &robots, when, Some(watch), referee) {
                     eprintln!("embedded simulator stopped: {e}");
                 }
             })?);
@@ -70,7 +75,7 @@ impl EmbeddedMatch {
                 }
             })?);
         }
-        Ok(EmbeddedMatch { station, watch, stop, threads, domain })
+        Ok(EmbeddedMatch { station, call, watch, stop, threads, domain })
     }
 }
 
@@ -90,6 +95,15 @@ impl ViewSource for EmbeddedMatch {
 
     fn command(&mut self, command: ControlCommand) {
         self.station.command(command);
+    }
+
+    fn referee(&mut self, call: RefereeCall) -> Result<(), String> {
+        self.station.referee_call(call).map_err(|e| e.to_string())?;
+        // The hosted world obeys the same call as the robots.
+        if let (Some(referee), Ok(mut slot)) = (self.station.manual_referee(), self.call.lock()) {
+            *slot = Some(StationCall { signal: referee.signal(), sent_off: referee.sent_off().to_vec() });
+        }
+        Ok(())
     }
 }
 
@@ -124,6 +138,13 @@ impl ViewSource for LiveStation {
 
     fn command(&mut self, command: ControlCommand) {
         self.station.command(command);
+    }
+
+    fn referee(&mut self, call: RefereeCall) -> Result<(), String> {
+        if self.refbox.is_some() {
+            return Err("the RefBox calls this game".into());
+        }
+        self.station.referee_call(call).map(|_| ()).map_err(|e| e.to_string())
     }
 }
 

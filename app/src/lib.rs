@@ -6,6 +6,7 @@ pub mod embedded;
 pub mod gamecontroller_agent;
 pub mod gui;
 pub mod kick_cli;
+pub mod manual_referee;
 pub mod match_run;
 pub mod refbox_sim;
 pub mod refbox_station;

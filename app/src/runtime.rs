@@ -66,17 +66,34 @@ pub fn run_sim(
     stop: StopWhen,
     watch: Option<Arc<Mutex<SimWatch>>>,
 ) -> Result<SimReport, RtdbError> {
-    run_sim_with(sim, domain, robots, stop, watch, None)
+    run_sim_with(sim, domain, robots, stop, watch, SimReferee::Own)
 }
 
-/// [`run_sim`], with the game called by an outside RefBox when `refbox` is given.
+/// The basestation's own call, for a simulator it hosts to obey.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StationCall {
+    pub signal: RefereeSignal,
+    pub sent_off: Vec<(touchline_agent::worldstate::TeamColour, RobotId)>,
+}
+
+/// Who calls the simulated game.
+pub enum SimReferee {
+    /// The simulator's own referee.
+    Own,
+    /// An outside RefBox.
+    RefBox(Box<crate::refbox_sim::SimRefBox>),
+    /// The basestation's referee buttons, once pressed (`None` until then).
+    Station(Arc<Mutex<Option<StationCall>>>),
+}
+
+/// [`run_sim`], with the game called by `referee`.
 pub fn run_sim_with(
     mut sim: Simulator,
     domain: &str,
     robots: &[RobotId],
     stop: StopWhen,
     watch: Option<Arc<Mutex<SimWatch>>>,
-    mut refbox: Option<crate::refbox_sim::SimRefBox>,
+    mut referee: SimReferee,
 ) -> Result<SimReport, RtdbError> {
     let mut links = Vec::new();
     for &id in robots {
@@ -94,8 +111,17 @@ pub fn run_sim_with(
                 sim.command(HOME_TEAM, *id, cmd);
             }
         }
-        if let Some(r) = refbox.as_mut() {
-            r.apply_to(&mut sim);
+        match &mut referee {
+            SimReferee::Own => {}
+            SimReferee::RefBox(r) => r.apply_to(&mut sim),
+            SimReferee::Station(call) => {
+                if let Ok(slot) = call.lock()
+                    && let Some(c) = slot.as_ref()
+                {
+                    sim.set_external_referee(Some(c.signal));
+                    sim.set_external_penalties(&c.sent_off);
+                }
+            }
         }
         sim.step();
         if sim.frame_due() {
@@ -130,7 +156,10 @@ pub fn run_sim_with(
         commands_received: commands,
         score: [signal.score_cyan, signal.score_magenta],
         interrupted,
-        refbox: refbox.as_ref().map(crate::refbox_sim::SimRefBox::report),
+        refbox: match &referee {
+            SimReferee::RefBox(r) => Some(r.report()),
+            _ => None,
+        },
     })
 }
 

@@ -1,6 +1,7 @@
 //! The basestation's receiving end of the team network: it keeps the
 //! [`StationView`] up to date and the figures `station --headless` reports.
 
+use crate::manual_referee::{ManualReferee, RefereeCall};
 use crate::match_run::quantile;
 use crate::station_view::{RobotEntry, StationView};
 use crate::team_control::{ControlCommand, TeamControl};
@@ -11,9 +12,14 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 use touchline_agent::coach::CoachParams;
 use touchline_agent::league::LeagueProfile;
+use touchline_agent::messages::RefereeSignal;
 use touchline_agent::sim::team_match::coach_duties;
+use touchline_agent::worldstate::TeamColour;
 use touchline_agent::worldstate::{RobotId, TeamMate};
 use touchline_net::codec::CoachMessage;
+use touchline_net::codec::RefereeRelay;
+use touchline_net::refbox_link::RefBoxParams;
+use touchline_net::referee_signal::RelayError;
 use touchline_net::team::{ReceivedMessage, TeamMessage, TeamSocket};
 
 /// A robot silent for longer than this is left out of the coach's plan, ms.
@@ -39,6 +45,8 @@ pub struct Station {
     next_coach: Instant,
     control: TeamControl,
     setups_sent: u64,
+    /// The operator's referee buttons, once one is pressed.
+    referee: Option<ManualReferee>,
 }
 
 /// The coach speaks as often as the robots share.
@@ -58,6 +66,7 @@ impl Station {
             next_coach: Instant::now(),
             control: TeamControl::default(),
             setups_sent: 0,
+            referee: None,
         }
     }
 
@@ -132,6 +141,34 @@ impl Station {
         while self.poll(Duration::ZERO) {}
         self.run_coach();
         self.run_control();
+        self.run_referee();
+    }
+
+    /// The operator's referee call: relayed to the robots at once, and repeated.
+    pub fn referee_call(&mut self, call: RefereeCall) -> Result<RefereeSignal, RelayError> {
+        let referee = self.referee.get_or_insert_with(|| ManualReferee::new(RefBoxParams::builtin()));
+        let signal = referee.call(call)?;
+        self.run_referee();
+        Ok(signal)
+    }
+
+    /// The operator's referee, once a button was pressed.
+    pub fn manual_referee(&self) -> Option<&ManualReferee> {
+        self.referee.as_ref()
+    }
+
+    fn run_referee(&mut self) {
+        let Some(referee) = &mut self.referee else { return };
+        self.view.referee = Some(referee.signal());
+        if !referee.due(Instant::now()) {
+            return;
+        }
+        for (id, addr) in &self.robot_addrs {
+            let team = self.view.robots.get(id).map_or(TeamColour::Cyan, |e| e.shared.robot.team);
+            let relay = RefereeRelay { robot: *id, signal: referee.signal_for(team, *id) };
+            // A lost datagram is repaired by the next period's.
+            let _ = self.socket.send_referee(&relay, *addr);
+        }
     }
 
     /// The operator's team control: applied at once, repeated every second.

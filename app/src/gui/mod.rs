@@ -4,6 +4,7 @@
 
 mod field_panel;
 mod lob_analyzer;
+mod referee_menu;
 mod render;
 mod sonar_lab;
 mod team_control_panel;
@@ -23,6 +24,7 @@ pub use touchline_widgets::lob_view::{LOB_PARABOLAS_LABEL, LOB_SCAN_LABEL};
 pub use touchline_widgets::sonar_view::SONAR_VIEW_LABEL;
 pub use touchline_widgets::{FIELD_VIEW_LABEL, FieldLayers, FieldViewState};
 
+use crate::manual_referee::RefereeCall;
 use crate::station_view::StationView;
 use crate::team_control::ControlCommand;
 
@@ -33,6 +35,11 @@ pub trait ViewSource: Send {
     /// command (a log) ignores it.
     fn command(&mut self, command: ControlCommand) {
         let _ = command;
+    }
+    /// Makes the operator's referee call; why not, when the source cannot.
+    fn referee(&mut self, call: RefereeCall) -> Result<(), String> {
+        let _ = call;
+        Err("this source has no robots to referee".into())
     }
 }
 
@@ -61,6 +68,7 @@ pub struct Basestation {
     pub field: FieldPanel,
     pub team: TeamTablePanel,
     pub control: TeamControlPanel,
+    pub referee: referee_menu::RefereeMenu,
     /// The tool shown instead of the field and team; `None` for the field.
     pub tool: Option<Tool>,
     pub sonar_lab: SonarLabPanel,
@@ -70,8 +78,10 @@ pub struct Basestation {
 impl Basestation {
     /// Top bar, team table at the bottom, field view in the rest (or the chosen tool).
     pub fn show(&mut self, ui: &mut egui::Ui, view: &StationView) {
-        egui::Panel::top("basestation_top_bar")
-            .show(ui, |ui| top_bar::show(ui, &mut self.field.layers, &mut self.field.focus, &mut self.tool, view));
+        egui::Panel::top("basestation_top_bar").show(ui, |ui| {
+            top_bar::show(ui, &mut self.field.layers, &mut self.field.focus, &mut self.tool, view);
+            ui.horizontal(|ui| self.referee.ui(ui, view));
+        });
         let tool: Option<&mut dyn Panel> = match self.tool {
             Some(Tool::SonarLab) => Some(&mut self.sonar_lab),
             Some(Tool::LobAnalyzer) => Some(&mut self.lob_analyzer),
@@ -101,6 +111,9 @@ impl Basestation {
         self.show(ui, &view);
         for command in self.control.take_commands() {
             source.command(command);
+        }
+        for call in self.referee.take_calls() {
+            self.referee.last_error = source.referee(call).err();
         }
     }
 }
