@@ -11,8 +11,8 @@ use touchline_agent::league::{LeagueProfile, LineFeature};
 use touchline_agent::messages::{RefereePhase, RefereeSignal, SetPiece};
 use touchline_agent::sim::{GroundTruth, TruthRobot};
 use touchline_agent::worldstate::{
-    BallRecord, Behaviour, Coordination, GoalColour, ObstacleRecord, PassLine, RobotRecord, Role, SharedState,
-    TeamColour,
+    BallRecord, Behaviour, Coordination, GoalColour, ObstacleRecord, PassLine, RobotFlags, RobotRecord, Role,
+    SharedState, TeamColour,
 };
 use touchline_app::gui::{FIELD_VIEW_LABEL, FieldLayers, ViewSource, basestation_harness, render_basestation_png};
 use touchline_app::manual_referee::RefereeCall;
@@ -140,6 +140,13 @@ impl DemoSource {
                     pose,
                     battery,
                     localization_quality: if id == 4 { 0.3 } else { 0.9 },
+                    // Robot 4 covers an opponent for the coach, and its compass disagrees.
+                    flags: RobotFlags {
+                        running: true,
+                        coached: id == 4,
+                        heading_mismatch: id == 4,
+                        ..Default::default()
+                    },
                     ..Default::default()
                 },
                 ball: BallRecord { position: ball, relative, velocity: ball_velocity, visible: true, engaged: false },
@@ -287,7 +294,7 @@ fn the_on_switch_and_team_buttons_send_their_commands() {
     let mut harness = basestation_harness(&mut source, SIZE);
     harness.get_by_label("All OFF").click();
     harness.run_steps(2);
-    // Robot 3 says it is off: its switch turns it on.
+    // Robot 3 says it is on: its switch turns it off.
     harness.get_by_label("Robot 3 ON").click();
     harness.run_steps(2);
     harness.get_by_label("Blue").click();
@@ -297,10 +304,29 @@ fn the_on_switch_and_team_buttons_send_their_commands() {
         source.commands,
         [
             ControlCommand::Running { robot: None, on: false },
-            ControlCommand::Running { robot: Some(3), on: true },
+            ControlCommand::Running { robot: Some(3), on: false },
             ControlCommand::Goal(GoalColour::Blue),
         ]
     );
+}
+
+#[test]
+fn clicking_a_robot_row_inspects_it_and_shows_its_layers() {
+    let mut source = DemoSource::new();
+    let mut harness = basestation_harness(&mut source, SIZE);
+    assert_eq!(harness.state().field.focus, None);
+    harness.get_by_label("Robot 4").click();
+    harness.run_steps(2);
+    harness.get_by_label("Robot 4 inspector");
+    harness.get_by_label("Heading sensor and localization disagree");
+    harness.get_by_label("Battery low");
+    assert_eq!(harness.state().field.focus, Some(4));
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("inspector.png");
+    harness.render().unwrap().save(&out).unwrap();
+    harness.get_by_label("Close").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().field.focus, None);
+    assert!(harness.query_by_label("Robot 4 inspector").is_none());
 }
 
 #[test]

@@ -124,7 +124,7 @@ impl Agent {
                 flags: RobotFlags {
                     running: config.running,
                     role_forced: config.forced_role.is_some(),
-                    coached: false,
+                    ..Default::default()
                 },
                 ..Default::default()
             },
@@ -492,6 +492,9 @@ impl Agent {
                 running: self.config.running,
                 role_forced: self.config.forced_role.is_some(),
                 coached: self.coordination.covering.is_some(),
+                fallen: body.fallen,
+                lost: estimate.lost,
+                heading_mismatch: !estimate.lost && estimate.heading_feedback.is_none(),
             },
             battery: body.battery,
             localization_quality: estimate.quality as f32,

@@ -138,6 +138,12 @@ pub struct RobotFlags {
     pub role_forced: bool,
     /// The coach is steering this robot.
     pub coached: bool,
+    /// It is lying down and waits to get up (the fallen check, §5.1.1.2).
+    pub fallen: bool,
+    /// Its localization has lost itself and is searching (§4.4.2).
+    pub lost: bool,
+    /// Its heading sensor disagrees with the localization's heading (§4.4.1).
+    pub heading_mismatch: bool,
 }
 
 /// Linear velocity on the ground in the field frame, and rotation rate.

@@ -144,7 +144,7 @@ mod tests {
         assert_eq!((s.forced_role, s.sequence), (Some(Role::Goalie), seq + 1));
         let took = RobotRecord {
             role: Role::Goalie,
-            flags: RobotFlags { running: false, role_forced: true, coached: false },
+            flags: RobotFlags { running: false, role_forced: true, ..Default::default() },
             ..record(3)
         };
         assert!(c.taken(&took));

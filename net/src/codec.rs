@@ -32,7 +32,7 @@ use touchline_agent::worldstate::{
 /// First four bytes of every datagram.
 pub const MAGIC: [u8; 4] = *b"TLNT";
 /// The format version this build writes and reads.
-pub const VERSION: u8 = 3;
+pub const VERSION: u8 = 4;
 /// Bytes before the payload.
 pub const HEADER_LEN: usize = 16;
 /// The largest datagram either side accepts: below a 1500-byte Ethernet MTU
@@ -131,7 +131,15 @@ const _: () = assert!(MAX_SHARED_OBSTACLES <= MAX_COUNT);
 const ROBOT_FLAG_RUNNING: u8 = 1 << 0;
 const ROBOT_FLAG_ROLE_FORCED: u8 = 1 << 1;
 const ROBOT_FLAG_COACHED: u8 = 1 << 2;
-const ROBOT_FLAGS_KNOWN: u8 = ROBOT_FLAG_RUNNING | ROBOT_FLAG_ROLE_FORCED | ROBOT_FLAG_COACHED;
+const ROBOT_FLAG_FALLEN: u8 = 1 << 3;
+const ROBOT_FLAG_LOST: u8 = 1 << 4;
+const ROBOT_FLAG_HEADING_MISMATCH: u8 = 1 << 5;
+const ROBOT_FLAGS_KNOWN: u8 = ROBOT_FLAG_RUNNING
+    | ROBOT_FLAG_ROLE_FORCED
+    | ROBOT_FLAG_COACHED
+    | ROBOT_FLAG_FALLEN
+    | ROBOT_FLAG_LOST
+    | ROBOT_FLAG_HEADING_MISMATCH;
 const BALL_FLAG_VISIBLE: u8 = 1 << 0;
 const BALL_FLAG_ENGAGED: u8 = 1 << 1;
 const BALL_FLAGS_KNOWN: u8 = BALL_FLAG_VISIBLE | BALL_FLAG_ENGAGED;
@@ -617,6 +625,9 @@ fn read_shared_state(r: &mut Reader<'_>) -> Result<SharedState, DecodeError> {
             running: flags & ROBOT_FLAG_RUNNING != 0,
             role_forced: flags & ROBOT_FLAG_ROLE_FORCED != 0,
             coached: flags & ROBOT_FLAG_COACHED != 0,
+            fallen: flags & ROBOT_FLAG_FALLEN != 0,
+            lost: flags & ROBOT_FLAG_LOST != 0,
+            heading_mismatch: flags & ROBOT_FLAG_HEADING_MISMATCH != 0,
         },
         battery,
         localization_quality,
@@ -790,7 +801,12 @@ fn bit(on: bool, mask: u8) -> u8 {
 }
 
 fn robot_flags_code(f: RobotFlags) -> u8 {
-    bit(f.running, ROBOT_FLAG_RUNNING) | bit(f.role_forced, ROBOT_FLAG_ROLE_FORCED) | bit(f.coached, ROBOT_FLAG_COACHED)
+    bit(f.running, ROBOT_FLAG_RUNNING)
+        | bit(f.role_forced, ROBOT_FLAG_ROLE_FORCED)
+        | bit(f.coached, ROBOT_FLAG_COACHED)
+        | bit(f.fallen, ROBOT_FLAG_FALLEN)
+        | bit(f.lost, ROBOT_FLAG_LOST)
+        | bit(f.heading_mismatch, ROBOT_FLAG_HEADING_MISMATCH)
 }
 
 // Enum codes are spelled out rather than taken from declaration order, so
@@ -946,7 +962,7 @@ pub(crate) mod tests {
                 goal: GoalColour::Blue,
                 pose: Pose2::new(1.25, -2.5, 0.75),
                 velocity: FieldVelocity { linear: Vec2::new(0.5, -0.25), angular: 1.5 },
-                flags: RobotFlags { running: true, role_forced: false, coached: true },
+                flags: RobotFlags { running: true, coached: true, lost: true, ..Default::default() },
                 battery: 0.8,
                 localization_quality: 0.95,
             },
@@ -1237,7 +1253,7 @@ pub(crate) mod tests {
         b[VERSION_OFFSET] = VERSION + 1;
         assert_eq!(decode(&b), Err(DecodeError::UnsupportedVersion { got: VERSION + 1 }));
 
-        for bad_kind in [0u8, 7, 255] {
+        for bad_kind in [0u8, 8, 255] {
             let mut b = good.clone();
             b[KIND_OFFSET] = bad_kind;
             assert_eq!(decode(&b), Err(DecodeError::UnknownKind { got: bad_kind }));
@@ -1376,7 +1392,7 @@ pub(crate) mod tests {
             0..Behaviour::ALL.len(),
             arb_team(),
             (arb_f64(), arb_f64(), -3.0f64..3.0),
-            any::<[bool; 5]>(),
+            any::<[bool; 8]>(),
             (arb_point(), arb_point()),
             proptest::collection::vec((arb_point(), any::<u16>()), 0..MAX_SHARED_OBSTACLES),
             (0.0f64..1e7, any::<u32>()),
@@ -1389,7 +1405,14 @@ pub(crate) mod tests {
                 s.robot.team = team;
                 s.robot.goal = if flags[4] { GoalColour::Blue } else { GoalColour::Yellow };
                 s.robot.pose = Pose2::new(x, y, h);
-                s.robot.flags = RobotFlags { running: flags[0], role_forced: flags[1], coached: flags[2] };
+                s.robot.flags = RobotFlags {
+                    running: flags[0],
+                    role_forced: flags[1],
+                    coached: flags[2],
+                    fallen: flags[5],
+                    lost: flags[6],
+                    heading_mismatch: flags[7],
+                };
                 s.ball.position = ball;
                 s.ball.relative = rel;
                 s.ball.visible = flags[3];

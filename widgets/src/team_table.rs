@@ -28,7 +28,72 @@ pub fn robot_label(id: u8) -> String {
     format!("Robot {id}")
 }
 
-const HEADERS: [&str; 9] = ["Robot", "Role", "Behaviour", "x m", "y m", "Heading °", "Loc fit", "Battery", "Age ms"];
+const HEADERS: [&str; 10] =
+    ["Robot", "Role", "Behaviour", "x m", "y m", "Heading °", "Loc fit", "Battery", "Age ms", "Anomalies"];
+
+/// Something in a robot's record an operator should notice.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Anomaly {
+    /// Not heard from for longer than [`STALE_AFTER_MS`].
+    Stale,
+    LowBattery,
+    /// Its localization is lost and searching.
+    Lost,
+    /// Its heading sensor disagrees with its localization.
+    HeadingMismatch,
+    Fallen,
+    /// Its role was fixed by the basestation.
+    RoleForced,
+    /// The coach is steering it.
+    Coached,
+}
+
+impl Anomaly {
+    pub fn tag(self) -> &'static str {
+        match self {
+            Anomaly::Stale => "stale",
+            Anomaly::LowBattery => "battery",
+            Anomaly::Lost => "lost",
+            Anomaly::HeadingMismatch => "heading",
+            Anomaly::Fallen => "fallen",
+            Anomaly::RoleForced => "forced",
+            Anomaly::Coached => "coached",
+        }
+    }
+    pub fn explanation(self) -> &'static str {
+        match self {
+            Anomaly::Stale => "Not heard from for more than 500 ms",
+            Anomaly::LowBattery => "Battery low",
+            Anomaly::Lost => "Localization lost: searching for its pose",
+            Anomaly::HeadingMismatch => "Heading sensor and localization disagree",
+            Anomaly::Fallen => "Fallen: waiting to get up",
+            Anomaly::RoleForced => "Role fixed by the basestation",
+            Anomaly::Coached => "Steered by the coach",
+        }
+    }
+    /// Faults are drawn in the warning colour, states the operator chose in a quiet one.
+    pub fn is_fault(self) -> bool {
+        !matches!(self, Anomaly::RoleForced | Anomaly::Coached)
+    }
+}
+
+/// Every anomaly of `row`, faults first.
+pub fn anomalies(row: &TeamRow<'_>, style: &TeamTableStyle) -> Vec<Anomaly> {
+    let r = &row.state.robot;
+    let f = r.flags;
+    [
+        (row.is_stale(), Anomaly::Stale),
+        (r.battery < style.low_battery_below, Anomaly::LowBattery),
+        (f.lost, Anomaly::Lost),
+        (f.heading_mismatch, Anomaly::HeadingMismatch),
+        (f.fallen, Anomaly::Fallen),
+        (f.role_forced, Anomaly::RoleForced),
+        (f.coached, Anomaly::Coached),
+    ]
+    .into_iter()
+    .filter_map(|(on, a)| on.then_some(a))
+    .collect()
+}
 
 /// Colours of the table.
 #[derive(Clone, Debug)]
@@ -58,11 +123,12 @@ impl Default for TeamTableStyle {
 pub struct TeamTable<'a> {
     rows: &'a [TeamRow<'a>],
     style: TeamTableStyle,
+    selected: Option<u8>,
 }
 
 impl<'a> TeamTable<'a> {
     pub fn new(rows: &'a [TeamRow<'a>]) -> Self {
-        Self { rows, style: TeamTableStyle::default() }
+        Self { rows, style: TeamTableStyle::default(), selected: None }
     }
 
     pub fn style(mut self, style: TeamTableStyle) -> Self {
@@ -70,26 +136,41 @@ impl<'a> TeamTable<'a> {
         self
     }
 
-    pub fn show(self, ui: &mut Ui) {
+    /// The robot whose row is highlighted.
+    pub fn selected(mut self, robot: Option<u8>) -> Self {
+        self.selected = robot;
+        self
+    }
+
+    /// Draws the table; returns the robot whose row was clicked.
+    pub fn show(self, ui: &mut Ui) -> Option<u8> {
         if self.rows.is_empty() {
             ui.label("No robots heard yet.");
-            return;
+            return None;
         }
+        let mut clicked = None;
         egui::Grid::new("team_table").striped(true).num_columns(HEADERS.len()).show(ui, |ui| {
             for h in HEADERS {
                 ui.strong(h);
             }
             ui.end_row();
             for row in self.rows {
-                self.row(ui, row);
+                if self.row(ui, row) {
+                    clicked = Some(row.state.robot.id);
+                }
                 ui.end_row();
             }
         });
+        clicked
     }
 
-    fn row(&self, ui: &mut Ui, row: &TeamRow<'_>) {
+    /// One row; whether its robot was clicked.
+    fn row(&self, ui: &mut Ui, row: &TeamRow<'_>) -> bool {
         let r = &row.state.robot;
-        ui.label(robot_label(r.id));
+        let clicked = ui
+            .selectable_label(self.selected == Some(r.id), robot_label(r.id))
+            .on_hover_text("Inspect this robot and show its layers")
+            .clicked();
         ui.label(r.role.name());
         ui.label(r.behaviour.name());
         ui.monospace(format!("{:6.2}", r.pose.position.x));
@@ -109,6 +190,13 @@ impl<'a> TeamTable<'a> {
         });
         let age = RichText::new(format!("{:5.0}", row.staleness_ms)).monospace();
         ui.label(if row.is_stale() { age.color(self.style.stale).strong() } else { age });
+        ui.horizontal(|ui| {
+            for a in anomalies(row, &self.style) {
+                let colour = if a.is_fault() { self.style.poor_localization } else { ui.visuals().weak_text_color() };
+                ui.label(RichText::new(a.tag()).color(colour)).on_hover_text(a.explanation());
+            }
+        });
+        clicked
     }
 }
 
@@ -121,6 +209,23 @@ mod tests {
         let s = SharedState::default();
         assert!(!TeamRow { state: &s, staleness_ms: STALE_AFTER_MS }.is_stale());
         assert!(TeamRow { state: &s, staleness_ms: STALE_AFTER_MS + 1.0 }.is_stale());
+    }
+
+    #[test]
+    fn anomalies_list_faults_then_the_operator_s_choices() {
+        use touchline_agent::worldstate::RobotFlags;
+        let mut s = SharedState::default();
+        s.robot.battery = 0.9;
+        let style = TeamTableStyle::default();
+        assert!(anomalies(&TeamRow { state: &s, staleness_ms: 10.0 }, &style).is_empty());
+        s.robot.battery = 0.1;
+        s.robot.flags = RobotFlags { fallen: true, heading_mismatch: true, role_forced: true, ..RobotFlags::default() };
+        let found = anomalies(&TeamRow { state: &s, staleness_ms: 900.0 }, &style);
+        assert_eq!(
+            found,
+            [Anomaly::Stale, Anomaly::LowBattery, Anomaly::HeadingMismatch, Anomaly::Fallen, Anomaly::RoleForced]
+        );
+        assert!(found.iter().take(4).all(|a| a.is_fault()) && !Anomaly::RoleForced.is_fault());
     }
 
     #[test]

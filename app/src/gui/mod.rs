@@ -3,6 +3,7 @@
 //! match or log player).
 
 mod field_panel;
+mod inspector;
 mod lob_analyzer;
 mod referee_menu;
 mod render;
@@ -51,6 +52,9 @@ pub trait Panel {
 
 /// Height the team table starts with: a header and a full MSL team.
 const TEAM_PANEL_DEFAULT_HEIGHT: f32 = 180.0;
+const INSPECTOR_DEFAULT_WIDTH: f32 = 320.0;
+/// Room for the team-control panel beside the team table.
+const TEAM_CONTROL_WIDTH: f32 = 360.0;
 const WINDOW_SIZE: [f32; 2] = [1280.0, 800.0];
 const APP_NAME: &str = "Touchline";
 
@@ -69,6 +73,8 @@ pub struct Basestation {
     pub team: TeamTablePanel,
     pub control: TeamControlPanel,
     pub referee: referee_menu::RefereeMenu,
+    /// The robot the inspector showed last frame.
+    inspected: Option<touchline_agent::worldstate::RobotId>,
     /// The tool shown instead of the field and team; `None` for the field.
     pub tool: Option<Tool>,
     pub sonar_lab: SonarLabPanel,
@@ -94,12 +100,35 @@ impl Basestation {
         egui::Panel::bottom("basestation_team").resizable(true).default_size(TEAM_PANEL_DEFAULT_HEIGHT).show(
             ui,
             |ui| {
-                ui.columns(2, |columns| {
-                    panel_with_title(&mut columns[0], &mut self.team, view);
-                    panel_with_title(&mut columns[1], &mut self.control, view);
+                ui.horizontal_top(|ui| {
+                    // The team table takes what team control leaves, and scrolls.
+                    let table_width = (ui.available_width() - TEAM_CONTROL_WIDTH).max(TEAM_CONTROL_WIDTH);
+                    let size = egui::vec2(table_width, ui.available_height());
+                    ui.allocate_ui_with_layout(size, egui::Layout::top_down(egui::Align::Min), |ui| {
+                        ui.set_width(table_width);
+                        panel_with_title(ui, &mut self.team, view);
+                    });
+                    ui.separator();
+                    ui.vertical(|ui| panel_with_title(ui, &mut self.control, view));
                 });
             },
         );
+        let inspected = self.team.selected.and_then(|id| view.robots.get(&id));
+        if let Some(entry) = inspected {
+            let closed = egui::Panel::right("basestation_inspector")
+                .resizable(true)
+                .default_size(INSPECTOR_DEFAULT_WIDTH)
+                .show(ui, |ui| inspector::show(ui, entry))
+                .inner;
+            if closed {
+                self.team.selected = None;
+            }
+        }
+        // The inspected robot's layers are the ones the field shows.
+        if self.team.selected != self.inspected {
+            self.field.focus = self.team.selected;
+            self.inspected = self.team.selected;
+        }
         egui::CentralPanel::default_margins().show(ui, |ui| self.field.ui(ui, view));
     }
 }

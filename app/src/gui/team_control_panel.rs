@@ -41,7 +41,8 @@ impl Panel for TeamControlPanel {
             if ui.button("All OFF").clicked() {
                 self.commands.push(ControlCommand::Running { robot: None, on: false });
             }
-            ui.separator();
+        });
+        ui.horizontal(|ui| {
             let team = first.map(|r| r.team);
             for (t, name) in [(TeamColour::Cyan, "Cyan"), (TeamColour::Magenta, "Magenta")] {
                 if ui.selectable_label(team == Some(t), name).clicked() {

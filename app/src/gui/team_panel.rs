@@ -5,7 +5,10 @@ use crate::station_view::StationView;
 use touchline_widgets::{TeamRow, TeamTable};
 
 #[derive(Default)]
-pub struct TeamTablePanel;
+pub struct TeamTablePanel {
+    /// The robot being inspected, whose layers the field shows.
+    pub selected: Option<touchline_agent::worldstate::RobotId>,
+}
 
 impl Panel for TeamTablePanel {
     fn title(&self) -> &str {
@@ -15,6 +18,10 @@ impl Panel for TeamTablePanel {
     fn ui(&mut self, ui: &mut egui::Ui, view: &StationView) {
         let rows: Vec<TeamRow<'_>> =
             view.robots.values().map(|e| TeamRow { state: &e.shared, staleness_ms: e.staleness_ms }).collect();
-        egui::ScrollArea::vertical().show(ui, |ui| TeamTable::new(&rows).show(ui));
+        let clicked = egui::ScrollArea::both().show(ui, |ui| TeamTable::new(&rows).selected(self.selected).show(ui));
+        if let Some(id) = clicked.inner {
+            // A second click on the same row lets it go.
+            self.selected = (self.selected != Some(id)).then_some(id);
+        }
     }
 }
