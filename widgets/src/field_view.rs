@@ -13,8 +13,10 @@ use touchline_agent::worldstate::{
     BallRecord, FIRST_NON_TEAMMATE_ID, GoalColour, PassLine, RobotId, Role, SharedState, TeamColour,
 };
 
-/// Which layers the field view draws. Plain fields so the app can persist them.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Which layers the field view draws. Plain fields so the app can persist
+/// them; a layer missing from a saved file takes its default.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct FieldLayers {
     pub robots: bool,
     /// Numbers and role letters on the robots, ids on team-mate obstacles.

@@ -7,6 +7,7 @@ mod inspector;
 mod lob_analyzer;
 mod referee_menu;
 mod render;
+mod settings;
 mod sonar_lab;
 mod team_control_panel;
 mod team_panel;
@@ -156,17 +157,45 @@ fn panel_with_title(ui: &mut egui::Ui, panel: &mut dyn Panel, view: &StationView
 pub struct BasestationApp {
     source: Box<dyn ViewSource>,
     station: Basestation,
+    settings_path: Option<std::path::PathBuf>,
+    saved: settings::GuiSettings,
 }
 
 impl BasestationApp {
     pub fn new(source: Box<dyn ViewSource>) -> Self {
-        Self { source, station: Basestation::default() }
+        let settings_path = settings::settings_path();
+        let saved = match settings_path.as_deref().map(settings::load) {
+            Some(Ok(s)) => s,
+            Some(Err(e)) => {
+                eprintln!("GUI settings ignored: {e}");
+                settings::GuiSettings::default()
+            }
+            None => settings::GuiSettings::default(),
+        };
+        let mut station = Basestation::default();
+        station.field.layers = saved.layers;
+        Self { source, station, settings_path, saved }
+    }
+
+    /// Saves the settings when the operator changed them.
+    fn remember(&mut self) {
+        let now = settings::GuiSettings { layers: self.station.field.layers };
+        if now == self.saved {
+            return;
+        }
+        if let Some(path) = &self.settings_path
+            && let Err(e) = settings::save(path, &now)
+        {
+            eprintln!("GUI settings not saved: {e}");
+        }
+        self.saved = now;
     }
 }
 
 impl eframe::App for BasestationApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.station.frame(ui, self.source.as_mut());
+        self.remember();
         // A live view: the data changes whether or not the user does anything.
         ui.ctx().request_repaint();
     }

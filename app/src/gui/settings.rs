@@ -1,0 +1,70 @@
+//! What the basestation remembers between runs: the field layers shown. A
+//! TOML file in the user's configuration folder (or `$TOUCHLINE_GUI_SETTINGS`),
+//! written whenever the choice changes, so a crash does not lose it.
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use touchline_widgets::FieldLayers;
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct GuiSettings {
+    pub layers: FieldLayers,
+}
+
+/// Where the settings live: `$TOUCHLINE_GUI_SETTINGS`, else
+/// `$XDG_CONFIG_HOME/touchline/gui.toml`, else `~/.config/touchline/gui.toml`.
+pub fn settings_path() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("TOUCHLINE_GUI_SETTINGS") {
+        return Some(PathBuf::from(p));
+    }
+    let config = std::env::var_os("XDG_CONFIG_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config")))?;
+    Some(config.join("touchline").join("gui.toml"))
+}
+
+/// The settings at `path`: the defaults when there is no file yet, and an
+/// error naming the file when it cannot be read.
+pub fn load(path: &Path) -> Result<GuiSettings, String> {
+    match std::fs::read_to_string(path) {
+        Ok(text) => toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display())),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(GuiSettings::default()),
+        Err(e) => Err(format!("cannot read {}: {e}", path.display())),
+    }
+}
+
+pub fn save(path: &Path, settings: &GuiSettings) -> Result<(), String> {
+    let text = toml::to_string(settings).map_err(|e| e.to_string())?;
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    }
+    // Written aside and renamed, so a crash mid-write leaves the old file.
+    let aside = path.with_extension("toml.new");
+    std::fs::write(&aside, text).map_err(|e| format!("cannot write {}: {e}", aside.display()))?;
+    std::fs::rename(&aside, path).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_layer_choice_survives_a_restart_and_bad_files_are_named() {
+        let dir = std::env::temp_dir().join(format!("touchline-gui-settings-{}", std::process::id()));
+        let path = dir.join("gui.toml");
+        assert_eq!(load(&path).unwrap(), GuiSettings::default());
+        let mut settings = GuiSettings::default();
+        settings.layers.ground_truth = false;
+        settings.layers.line_points = true;
+        save(&path, &settings).unwrap();
+        assert_eq!(load(&path).unwrap(), settings);
+        // A file from an older build, without some layers, keeps their defaults.
+        std::fs::write(&path, "[layers]\nrobots = false\n").unwrap();
+        let old = load(&path).unwrap();
+        assert!(!old.layers.robots && old.layers.ball);
+        std::fs::write(&path, "[layers]\nrobots = 3\n").unwrap();
+        assert!(load(&path).unwrap_err().contains("gui.toml"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
