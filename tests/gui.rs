@@ -188,6 +188,7 @@ impl DemoSource {
         });
         view.truth = Some(truth);
         view.time = 12.5;
+        view.source = "demo team".into();
         Self { view }
     }
 }
@@ -314,6 +315,9 @@ fn the_on_switch_and_team_buttons_send_their_commands() {
 fn clicking_a_robot_row_inspects_it_and_shows_its_layers() {
     let mut source = DemoSource::new();
     let mut harness = basestation_harness(&mut source, SIZE);
+    // The status corner names the source and the robots heard.
+    harness.get_by_label("demo team");
+    harness.get_by_label("robots 1 2 3 4 5");
     assert_eq!(harness.state().field.focus, None);
     harness.get_by_label("Robot 4").click();
     harness.run_steps(2);

@@ -90,6 +90,7 @@ impl ViewSource for EmbeddedMatch {
             view.truth = Some(w.truth.clone());
             view.referee = Some(w.referee);
         }
+        self.station.view_mut().source = "embedded simulated match".into();
         self.station.view().clone()
     }
 
@@ -133,6 +134,12 @@ impl ViewSource for LiveStation {
             // The call as the robots hear it, for the operator.
             self.station.view_mut().referee = Some(link.signal());
         }
+        let source = match (&self.refbox, self.station.local_addr()) {
+            (Some(_), Ok(addr)) => format!("live team on {addr}, RefBox"),
+            (None, Ok(addr)) => format!("live team on {addr}"),
+            (_, Err(_)) => "live team".to_string(),
+        };
+        self.station.view_mut().source = source;
         self.station.view().clone()
     }
 

@@ -45,6 +45,8 @@ pub struct StationView {
     pub coach: Vec<touchline_agent::coach::CoverAssignment>,
     /// What the operator has set through team control.
     pub control: crate::team_control::TeamControl,
+    /// Where the view comes from, for the status corner (live, embedded, a log).
+    pub source: String,
 }
 
 impl StationView {
@@ -60,6 +62,7 @@ impl StationView {
             time: 0.0,
             coach: Vec::new(),
             control: Default::default(),
+            source: String::new(),
         }
     }
 }

@@ -86,8 +86,13 @@ impl Basestation {
     /// Top bar, team table at the bottom, field view in the rest (or the chosen tool).
     pub fn show(&mut self, ui: &mut egui::Ui, view: &StationView) {
         egui::Panel::top("basestation_top_bar").show(ui, |ui| {
-            top_bar::show(ui, &mut self.field.layers, &mut self.field.focus, &mut self.tool, view);
-            ui.horizontal(|ui| self.referee.ui(ui, view));
+            top_bar::show(ui, &mut self.field.layers, &mut self.field.focus, view);
+            ui.horizontal(|ui| {
+                top_bar::tools(ui, &mut self.tool);
+                ui.separator();
+                self.referee.ui(ui, view);
+                ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| top_bar::status(ui, view));
+            });
         });
         let tool: Option<&mut dyn Panel> = match self.tool {
             Some(Tool::SonarLab) => Some(&mut self.sonar_lab),

@@ -7,13 +7,20 @@ use touchline_agent::messages::RefereeSignal;
 use touchline_agent::worldstate::RobotId;
 use touchline_widgets::FieldLayers;
 
-pub(super) fn show(
-    ui: &mut egui::Ui,
-    layers: &mut FieldLayers,
-    focus: &mut Option<RobotId>,
-    tool: &mut Option<Tool>,
-    view: &StationView,
-) {
+/// The status corner: where the view comes from, its time, the robots heard.
+pub(super) fn status(ui: &mut egui::Ui, view: &StationView) {
+    let heard: Vec<String> = view.robots.keys().map(|id| id.to_string()).collect();
+    let robots = if heard.is_empty() { "no robots heard".to_string() } else { format!("robots {}", heard.join(" ")) };
+    let source = if view.source.is_empty() { "no source" } else { view.source.as_str() };
+    // Right to left: the last label drawn is the leftmost.
+    ui.weak(robots);
+    ui.separator();
+    ui.monospace(format!("{:.1} s", view.time));
+    ui.separator();
+    ui.label(source);
+}
+
+pub(super) fn show(ui: &mut egui::Ui, layers: &mut FieldLayers, focus: &mut Option<RobotId>, view: &StationView) {
     ui.horizontal(|ui| {
         ui.strong("Layers:");
         ui.checkbox(&mut layers.robots, "Robots");
@@ -56,12 +63,15 @@ pub(super) fn show(
         });
         ui.separator();
         ui.label(format!("Details: {}", view.details));
-        ui.separator();
-        ui.strong("Show:");
-        ui.selectable_value(tool, None, "Field");
-        ui.selectable_value(tool, Some(Tool::SonarLab), "Sonar lab");
-        ui.selectable_value(tool, Some(Tool::LobAnalyzer), "Lob analyzer");
     });
+}
+
+/// The tools shown in place of the field.
+pub(super) fn tools(ui: &mut egui::Ui, tool: &mut Option<Tool>) {
+    ui.strong("Show:");
+    ui.selectable_value(tool, None, "Field");
+    ui.selectable_value(tool, Some(Tool::SonarLab), "Sonar lab");
+    ui.selectable_value(tool, Some(Tool::LobAnalyzer), "Lob analyzer");
 }
 
 /// "All robots" or "Robot 3".
