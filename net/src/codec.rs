@@ -228,7 +228,7 @@ pub enum Body {
 
 /// The referee's call as the basestation relays it to one robot (§3.2.1.5):
 /// the team-wide call with that robot's own `penalized`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RefereeRelay {
     /// The robot it is meant for; a robot ignores a relay for another.
     pub robot: RobotId,
@@ -236,7 +236,7 @@ pub struct RefereeRelay {
 }
 
 /// The coach's cover duties as the basestation sends them (§4.5.4).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CoachMessage {
     pub assignments: Vec<CoverAssignment>,
 }

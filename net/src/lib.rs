@@ -4,6 +4,8 @@
 //! - [`gamecontroller`]: the SPL GameController's control and return packets;
 //! - [`gamecontroller_link`]: their UDP sockets, robot and referee side;
 //! - [`gamecontroller_sim`]: the SPL referee simulator's game;
+//! - [`log_message`], [`log_writer`], [`log_recorder`], [`log_ring`],
+//!   [`log_manual`], [`log_recover`], [`log_reader`]: the MCAP match logs;
 //! - [`referee_signal`]: either referee's calls as the agent's referee signal;
 //! - [`refbox`]: the MSL RefBox's commands, world state and framing;
 //! - [`refbox_link`]: the RefBox's TCP client and the MSL referee simulator;
@@ -19,6 +21,10 @@ pub mod codec;
 pub mod gamecontroller;
 pub mod gamecontroller_link;
 pub mod gamecontroller_sim;
+pub mod log_message;
+pub mod log_recover;
+pub mod log_ring;
+pub mod log_writer;
 pub mod refbox;
 pub mod refbox_link;
 pub mod referee_signal;
