@@ -25,6 +25,7 @@ pub mod log_manual;
 pub mod log_message;
 pub mod log_recorder;
 pub mod log_recover;
+pub mod log_reader;
 pub mod log_ring;
 pub mod log_writer;
 pub mod refbox;
