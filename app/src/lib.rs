@@ -15,6 +15,8 @@ pub mod referee_serve;
 pub mod runtime;
 pub mod setup;
 pub mod sonar_cli;
+pub mod log_cli;
 pub mod station;
+pub mod station_log;
 pub mod station_view;
 pub mod tools;

@@ -2,6 +2,7 @@
 //! [`StationView`] up to date and the figures `station --headless` reports.
 
 use crate::match_run::quantile;
+use crate::station_log::{LogSummary, StationLog};
 use crate::station_view::{RobotEntry, StationView};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -36,6 +37,8 @@ pub struct Station {
     robot_addrs: BTreeMap<RobotId, SocketAddr>,
     coach: Option<CoachParams>,
     next_coach: Instant,
+    /// Everything received and sent, when logging.
+    log: Option<StationLog>,
 }
 
 /// The coach speaks as often as the robots share.
@@ -53,7 +56,27 @@ impl Station {
             robot_addrs: BTreeMap::new(),
             coach: None,
             next_coach: Instant::now(),
+            log: None,
         }
+    }
+
+    /// Logs everything the station receives and sends (thesis §6.1.1).
+    pub fn with_log(mut self, log: StationLog) -> Self {
+        self.log = Some(log);
+        self
+    }
+
+    pub fn log(&self) -> Option<&StationLog> {
+        self.log.as_ref()
+    }
+
+    pub fn log_mut(&mut self) -> Option<&mut StationLog> {
+        self.log.as_mut()
+    }
+
+    /// A normal exit of a logging station: the segments merged into one file.
+    pub fn finish_log(&mut self, to: Option<&std::path::Path>) -> Option<LogSummary> {
+        self.log.take().map(|log| log.finish(to))
     }
 
     /// Runs the coach (§4.5.4) on what the robots send, and sends each robot its cover duty.
@@ -80,7 +103,12 @@ impl Station {
         let assignments = coach_duties(params, &mates);
         let peers: Vec<SocketAddr> = self.robot_addrs.values().copied().collect();
         // A lost datagram is repaired by the next period's.
-        let _ = self.socket.send_coach(&CoachMessage { assignments: assignments.clone() }, &peers);
+        let message = CoachMessage { assignments: assignments.clone() };
+        if self.socket.send_coach(&message, &peers).is_ok()
+            && let Some(log) = self.log.as_mut()
+        {
+            log.record_sent(&TeamMessage::Coach(message));
+        }
         self.view.coach = assignments;
     }
 
@@ -107,18 +135,26 @@ impl Station {
 
     /// Relays a referee call to one robot.
     pub fn send_referee(&mut self, relay: &touchline_net::codec::RefereeRelay, to: SocketAddr) -> std::io::Result<()> {
-        self.socket.send_referee(relay, to)
+        self.socket.send_referee(relay, to)?;
+        if let Some(log) = self.log.as_mut() {
+            log.record_sent(&TeamMessage::Referee(*relay));
+        }
+        Ok(())
     }
 
     /// Waits up to `timeout` for one datagram and takes it in; `false` if none came.
     pub fn poll(&mut self, timeout: Duration) -> bool {
-        match self.socket.recv_message(timeout) {
+        let got = match self.socket.recv_message(timeout) {
             Some(r) => {
                 self.take(r);
                 true
             }
             None => false,
+        };
+        if let Some(log) = self.log.as_mut() {
+            log.tick();
         }
+        got
     }
 
     /// Takes in everything already waiting, without blocking, and lets the coach speak.
@@ -128,6 +164,11 @@ impl Station {
     }
 
     fn take(&mut self, r: ReceivedMessage) {
+        if let Some(log) = self.log.as_mut()
+            && matches!(r.message, TeamMessage::Shared(_) | TeamMessage::Detail(_))
+        {
+            log.record(&r.message, r.received_unix_us.saturating_mul(1000), r.sent_unix_us.saturating_mul(1000));
+        }
         let latency_ms = r.latency_us() as f64 / 1000.0;
         let state = match r.message {
             TeamMessage::Shared(state) => state,
@@ -198,6 +239,7 @@ impl Station {
             max_staleness_ms: max_staleness,
             latency_ms_p50: quantile(&self.latencies_ms, 0.5),
             latency_ms_p99: quantile(&self.latencies_ms, 0.99),
+            log: None,
             per_robot: view
                 .robots
                 .iter()
@@ -245,6 +287,9 @@ pub struct StationReport {
     pub latency_ms_p50: f64,
     pub latency_ms_p99: f64,
     pub per_robot: BTreeMap<String, RobotReport>,
+    /// With `--log-dir` only: what was logged, and the merged file.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub log: Option<LogSummary>,
 }
 
 /// Listens for `seconds` and reports.

@@ -1,0 +1,171 @@
+//! The logging figures of issue 5: the size of a match log, the time to
+//! open and index it and to seek in it, and the memory of the last-hour
+//! ring, measured on a synthetic team ([`crate::log_synth`]) recorded
+//! exactly as the station records.
+
+use crate::log_reader::{LogReadError, LogReader};
+use crate::log_recorder::{LogRecorder, RecorderError, RecorderParams};
+use crate::log_synth::{SynthParams, SyntheticMatch};
+use crate::log_message::LogRecord;
+use serde::Serialize;
+use std::path::Path;
+use std::time::Instant;
+
+#[derive(Debug, thiserror::Error)]
+pub enum FiguresError {
+    #[error(transparent)]
+    Record(#[from] RecorderError),
+    #[error(transparent)]
+    Read(#[from] LogReadError),
+    #[error("{0}")]
+    Other(String),
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct LogFigures {
+    pub match_minutes: f64,
+    pub robots: u8,
+    pub share_hz: f64,
+    pub messages: u64,
+    /// The merged match file.
+    pub file_bytes: u64,
+    pub file_mb: f64,
+    pub bytes_per_message: f64,
+    /// Opening and indexing the file (read, summary, message indexes), ms:
+    /// median of `open_runs`.
+    pub open_index_ms: f64,
+    pub open_runs: usize,
+    /// A seek to a random time, decoding every channel's newest message, ms.
+    pub seek_ms_median: f64,
+    pub seek_ms_p99: f64,
+    pub seek_ms_max: f64,
+    pub seeks: usize,
+    /// The in-memory ring at the end of the match.
+    pub ring_bytes: u64,
+    pub ring_mb: f64,
+    pub ring_records: u64,
+    pub ring_span_s: f64,
+    /// Recording cost on this machine: wall time of the station's side
+    /// (JSON, segments, ring) per message, µs.
+    pub record_us_per_message: f64,
+}
+
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
+}
+
+/// Records `minutes` of the synthetic five-robot match into `dir`, merges
+/// it, and measures the file.
+pub fn measure(minutes: f64, dir: &Path, seed: u64) -> Result<LogFigures, FiguresError> {
+    let synth = SynthParams::MSL_FIVE;
+    let params = RecorderParams::builtin();
+    let mut recorder = LogRecorder::open(dir, params.clone())?;
+    let mut team = SyntheticMatch::new(synth, seed);
+    let t0: u64 = 1_765_000_000_000_000_000;
+    let steps = (minutes * 60.0 / synth.period_s).round() as u64;
+    let period_ns = (synth.period_s * 1e9) as u64;
+    let mut messages = 0u64;
+    let mut record_s = 0.0;
+    for step in 0..steps {
+        let batch = team.step();
+        let started = Instant::now();
+        for (k, m) in batch.iter().enumerate() {
+            // Datagrams arrive spread over the period, a few ms late.
+            let t = t0 + step * period_ns + k as u64 * 7_000_000;
+            recorder.record(LogRecord::new(m, t, t - 2_000_000))?;
+            messages += 1;
+        }
+        recorder.tick(t0 + step * period_ns + period_ns - 1)?;
+        record_s += started.elapsed().as_secs_f64();
+    }
+    let out = dir.join("figures.mcap");
+    let finished = recorder.finish(Some(&out))?;
+    let ring = finished.ring;
+    let file_bytes = std::fs::metadata(&out).map_err(|e| FiguresError::Other(e.to_string()))?.len();
+    if finished.merged.map(|m| m.messages) != Some(messages) {
+        return Err(FiguresError::Other("the merged file lost messages".into()));
+    }
+
+    let open_runs = 5;
+    let mut opens = Vec::new();
+    let mut reader = None;
+    for _ in 0..open_runs {
+        let started = Instant::now();
+        let r = LogReader::open(&out)?;
+        opens.push(started.elapsed().as_secs_f64() * 1e3);
+        reader = Some(r);
+    }
+    let mut reader = reader.ok_or_else(|| FiguresError::Other("no open run".into()))?;
+    opens.sort_by(f64::total_cmp);
+
+    let (start, end) = (reader.start_ns().unwrap_or(0), reader.end_ns().unwrap_or(0));
+    let seeks = 500;
+    let mut probe = seed | 1;
+    let mut times = Vec::with_capacity(seeks);
+    for _ in 0..seeks {
+        probe = probe.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        let at = start + (probe >> 11) % (end - start).max(1);
+        let started = Instant::now();
+        let frame = reader.seek(at)?;
+        for r in &frame.latest {
+            r.decode().map_err(|e| FiguresError::Other(e.to_string()))?;
+        }
+        times.push(started.elapsed().as_secs_f64() * 1e3);
+    }
+    times.sort_by(f64::total_cmp);
+    Ok(LogFigures {
+        match_minutes: minutes,
+        robots: synth.robots,
+        share_hz: 1.0 / synth.period_s,
+        messages,
+        file_bytes,
+        file_mb: file_bytes as f64 / 1e6,
+        bytes_per_message: file_bytes as f64 / messages.max(1) as f64,
+        open_index_ms: quantile(&opens, 0.5),
+        open_runs,
+        seek_ms_median: quantile(&times, 0.5),
+        seek_ms_p99: quantile(&times, 0.99),
+        seek_ms_max: times.last().copied().unwrap_or(0.0),
+        seeks,
+        ring_bytes: ring.bytes,
+        ring_mb: ring.bytes as f64 / 1e6,
+        ring_records: ring.records,
+        ring_span_s: ring.last_ns.zip(ring.first_ns).map_or(0.0, |(l, f)| (l - f) as f64 / 1e9),
+        record_us_per_message: record_s * 1e6 / messages.max(1) as f64,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("touchline-figures-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        dir
+    }
+
+    #[test]
+    fn a_short_match_is_measured_whole() {
+        let dir = scratch("short");
+        let f = measure(0.5, &dir, 3).unwrap();
+        // 30 s at 10 Hz, five robots, a share and a detail each.
+        assert_eq!(f.messages, 300 * 10);
+        assert_eq!(f.ring_records, f.messages);
+        assert!(f.file_bytes > 0 && f.ring_bytes > 0);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// The issue's figures: `cargo test -p touchline-net --release log_figures -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn log_figures_one_hour_five_robots() {
+        let dir = scratch("hour");
+        let f = measure(60.0, &dir, 1).unwrap();
+        println!("{}", serde_json::to_string(&f).unwrap());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
