@@ -12,6 +12,7 @@ use crate::referee_serve::{BUILTIN_MSL_SCRIPT, MslServe, fast_gamecontroller, pa
 use crate::runtime::{StopWhen, TeamLinks, run_agent_with, run_sim_with};
 use crate::setup::{Setup, SetupError};
 use crate::station::{Station, run_headless};
+use crate::station_log::StationLog;
 use clap::{Parser, Subcommand, ValueEnum};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -20,6 +21,7 @@ use std::time::Duration;
 use touchline_agent::agent::Agent;
 use touchline_agent::sim::Simulator;
 use touchline_net::gamecontroller_link::GameControllerParams;
+use touchline_net::log_recorder::RecorderParams;
 use touchline_net::refbox_link::RefBoxParams;
 use touchline_net::team::TeamSocket;
 
@@ -51,6 +53,10 @@ enum Command {
         /// (default port from assets/referee/refbox.toml).
         #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "")]
         refbox: Option<String>,
+        /// Record everything received and sent into DIR (segment files; merged
+        /// into match-<start>.mcap there on a normal exit).
+        #[arg(long, value_name = "DIR")]
+        log_dir: Option<PathBuf>,
     },
     /// A headless robot agent between its body and the team network.
     Agent {
@@ -102,6 +108,11 @@ enum Command {
     Kick {
         #[command(subcommand)]
         action: crate::kick_cli::KickAction,
+    },
+    /// Match-log tools: info, recover, figures.
+    Log {
+        #[command(subcommand)]
+        action: crate::log_cli::LogAction,
     },
     /// Offscreen render of a panel of a running embedded match, or of a tool.
     Render {
@@ -287,6 +298,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
         println!("{}", crate::sonar_cli::run(args, cli.config.as_deref())?);
         return Ok(());
     }
+    // The log tools need no team set-up.
+    if let Some(Command::Log { action }) = &cli.command {
+        println!("{}", crate::log_cli::run(action)?);
+        return Ok(());
+    }
     let setup = Setup::load(cli.config.as_deref())?;
     match cli.command {
         None => {
@@ -301,9 +317,14 @@ fn run(cli: Cli) -> Result<(), Failure> {
             };
             run_gui(source)?;
         }
-        Some(Command::Station { headless, seconds: s, json, refbox }) => {
+        Some(Command::Station { headless, seconds: s, json, refbox, log_dir }) => {
             let mut station = Station::bind(setup.team.network.station, setup.profile.clone())
                 .map_err(|e| anyhow::anyhow!("cannot listen on {}: {e}", setup.team.network.station))?;
+            if let Some(dir) = &log_dir {
+                let log = StationLog::open(dir, RecorderParams::builtin())
+                    .map_err(|e| Failure::Usage(format!("--log-dir {}: {e}", dir.display())))?;
+                station = station.with_log(log);
+            }
             if let Some(addr) = refbox.as_deref().filter(|_| !headless) {
                 let link = RefBoxStation::new(&refbox_params(addr)?, setup.team.team);
                 run_gui(Box::new(LiveStation { station, refbox: Some(link) }))?;
@@ -311,7 +332,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 let params = refbox_params(&addr)?;
                 let mut link = RefBoxStation::new(&params, setup.team.team);
                 let limit = seconds(s)?.map_or(f64::INFINITY, |d| d.as_secs_f64());
-                let report = run_headless_with_refbox(&mut station, &mut link, limit);
+                let mut report = run_headless_with_refbox(&mut station, &mut link, limit);
+                report.station.log = station.finish_log(None);
                 if json {
                     print_json(&report)?;
                 } else {
@@ -325,7 +347,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 }
             } else if headless {
                 let limit = seconds(s)?.map_or(f64::INFINITY, |d| d.as_secs_f64());
-                let report = run_headless(&mut station, limit);
+                let mut report = run_headless(&mut station, limit);
+                report.log = station.finish_log(None);
                 if json {
                     print_json(&report)?;
                 } else {
@@ -523,6 +546,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         // Handled above, before the set-up is loaded.
         Some(Command::Sonar(args)) => println!("{}", crate::sonar_cli::run(&args, cli.config.as_deref())?),
+        Some(Command::Log { action }) => println!("{}", crate::log_cli::run(&action)?),
         Some(Command::Kick { action }) => {
             let lab = crate::tools::KickLab::new(&setup.profile, &setup.sim)?;
             println!("{}", crate::kick_cli::run(&action, lab)?);

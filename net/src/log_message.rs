@@ -158,13 +158,18 @@ impl LogRecord {
     }
 }
 
-/// JSON of a message, with every number that is exactly an `f32` (what the
-/// codec carries positions as) written as the shortest decimal that reads
-/// back as that `f32`: nothing received is lost, and the log is about half
-/// the size of full `f64` digits.
+/// Decimals kept of a number that crossed the wire as an `f32` (positions m,
+/// velocities m/s, angles rad, battery and quality): 0.1 mm, far below what
+/// any of the robots' sensors resolve, and the noise digits below it would
+/// otherwise make up most of the log (docs/LOG_FORMAT.md).
+pub const WIRE_DECIMALS: i32 = 4;
+
+/// JSON of a message. A number that is exactly an `f32` (the codec carries
+/// every measured quantity as one) is written with [`WIRE_DECIMALS`]
+/// decimals; any other number (times) keeps every digit of its `f64`.
 pub fn to_json<T: Serialize>(value: &T) -> Vec<u8> {
     let mut out = Vec::with_capacity(512);
-    let mut ser = serde_json::Serializer::with_formatter(&mut out, F32Formatter);
+    let mut ser = serde_json::Serializer::with_formatter(&mut out, WireFormatter);
     // Our message types have string keys and no fallible Serialize impls,
     // and writing to a Vec cannot fail.
     if value.serialize(&mut ser).is_err() {
@@ -174,14 +179,31 @@ pub fn to_json<T: Serialize>(value: &T) -> Vec<u8> {
     out
 }
 
-struct F32Formatter;
+struct WireFormatter;
 
-impl serde_json::ser::Formatter for F32Formatter {
+/// Beyond this magnitude rounding to decimals would lose the integer part's precision.
+const ROUNDABLE: f64 = 1e9;
+
+fn round_wire(value: f64) -> f64 {
+    let scale = 10f64.powi(WIRE_DECIMALS);
+    if f64::from(value as f32) == value && value.abs() < ROUNDABLE {
+        let r = (value * scale).round() / scale;
+        // No "-0.0" for a value that rounds to nothing.
+        if r == 0.0 { 0.0 } else { r }
+    } else {
+        value
+    }
+}
+
+impl serde_json::ser::Formatter for WireFormatter {
     fn write_f64<W: ?Sized + io::Write>(&mut self, writer: &mut W, value: f64) -> io::Result<()> {
         // serde_json only hands finite values to the formatter. Debug prints
         // the shortest round-trip digits, with an exponent where it is shorter.
-        let narrow = value as f32;
-        if f64::from(narrow) == value { write!(writer, "{narrow:?}") } else { write!(writer, "{value:?}") }
+        write!(writer, "{:?}", round_wire(value))
+    }
+
+    fn write_f32<W: ?Sized + io::Write>(&mut self, writer: &mut W, value: f32) -> io::Result<()> {
+        write!(writer, "{:?}", round_wire(f64::from(value)))
     }
 }
 
@@ -296,16 +318,20 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn f32_values_are_written_short_and_read_back_to_the_same_f32() {
+    fn wire_values_keep_their_decimals_and_times_every_digit() {
         let v: f64 = f64::from(1.234_567_8_f32);
-        let json = String::from_utf8(to_json(&v)).unwrap();
-        assert_eq!(json, "1.2345678");
-        let back: f64 = serde_json::from_str(&json).unwrap();
-        assert_eq!(back as f32, v as f32);
+        assert_eq!(String::from_utf8(to_json(&v)).unwrap(), "1.2346");
+        assert_eq!(String::from_utf8(to_json(&f64::from(-0.000_01_f32))).unwrap(), "0.0");
+        assert_eq!(String::from_utf8(to_json(&0.8_f32)).unwrap(), "0.8");
         // A time keeps every digit of its f64.
         let t = 1234.000_001_f64;
         assert_eq!(serde_json::from_slice::<f64>(&to_json(&t)).unwrap(), t);
         assert_eq!(String::from_utf8(to_json(&3.0_f64)).unwrap(), "3.0");
+        // Within half a decimal of what was received.
+        for x in [-8.765_432_f32, 0.000_06, 5.5, 123.456_79] {
+            let back: f64 = serde_json::from_slice(&to_json(&f64::from(x))).unwrap();
+            assert!((back - f64::from(x)).abs() <= 0.5e-4 + 1e-12, "{x} -> {back}");
+        }
     }
 
     #[test]

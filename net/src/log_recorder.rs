@@ -27,6 +27,7 @@ pub struct RecorderParams {
     pub flush_s: f64,
     pub keep_s: f64,
     pub ring_max_bytes: u64,
+    pub ring_block_s: f64,
     pub segment_zstd_level: u32,
     pub merged_zstd_level: u32,
     pub merged_chunk_bytes: u64,
@@ -41,6 +42,7 @@ impl RecorderParams {
             ("flush_s", p.flush_s, 0.01, 1.0),
             ("segment_s", p.segment_s, p.flush_s, 3600.0),
             ("keep_s", p.keep_s, p.segment_s, 86_400.0),
+            ("ring_block_s", p.ring_block_s, p.flush_s, 60.0),
         ] {
             if !(v.is_finite() && (lo..=hi).contains(&v)) {
                 return Err(invalid(source, format!("{name} {v} s is not in {lo}..={hi} s")));
@@ -173,6 +175,7 @@ pub struct LogRecorder {
     current: Option<LiveFile>,
     closed: VecDeque<Closed>,
     ring: LogRing,
+    ring_sealed_ns: u64,
     records: u64,
     /// Leftovers of an earlier run found at start, rebuilt into this file.
     pub recovered_at_start: Option<RecoverReport>,
@@ -206,6 +209,7 @@ impl LogRecorder {
             next_seq,
             current: None,
             closed: VecDeque::new(),
+            ring_sealed_ns: 0,
             records: 0,
             recovered_at_start,
         })
@@ -239,14 +243,17 @@ impl LogRecorder {
         self.tick(now)
     }
 
-    /// Flushes the open segment's chunk, and seals the ring's block, when
-    /// `flush_s` has passed: call it often (the station does every poll).
+    /// Flushes the open segment's chunk when `flush_s` has passed, and seals
+    /// the ring's block every `ring_block_s`: call it often (the station does
+    /// every poll).
     pub fn tick(&mut self, now_ns: u64) -> Result<(), RecorderError> {
         let flush_ns = RecorderParams::ns(self.params.flush_s);
-        if let Some(c) = self.current.as_mut()
-            && c.tick(now_ns, flush_ns)?
-        {
+        if let Some(c) = self.current.as_mut() {
+            c.tick(now_ns, flush_ns)?;
+        }
+        if now_ns.saturating_sub(self.ring_sealed_ns) >= RecorderParams::ns(self.params.ring_block_s) {
             self.ring.seal();
+            self.ring_sealed_ns = now_ns;
         }
         Ok(())
     }

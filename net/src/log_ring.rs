@@ -25,6 +25,9 @@ pub struct RingLimits {
 /// A block's fixed cost besides its compressed bytes: its header and the deque slot.
 const BLOCK_OVERHEAD: u64 = std::mem::size_of::<Block>() as u64;
 
+/// A pending record's cost besides its payload.
+const PENDING_OVERHEAD: usize = std::mem::size_of::<LogRecord>();
+
 struct Block {
     first_ns: u64,
     last_ns: u64,
@@ -37,8 +40,10 @@ struct Block {
 pub struct RingStats {
     pub blocks: usize,
     pub records: u64,
-    /// Memory held, bytes.
+    /// Memory held, bytes: the compressed blocks and the records not yet sealed.
     pub bytes: u64,
+    /// Of which records not yet sealed.
+    pub pending_bytes: u64,
     pub first_ns: Option<u64>,
     pub last_ns: Option<u64>,
     /// Blocks dropped so far for age, and for the byte bound.
@@ -115,10 +120,12 @@ impl LogRing {
     }
 
     pub fn stats(&self) -> RingStats {
+        let pending_bytes: u64 = self.pending.iter().map(|r| (r.payload.capacity() + PENDING_OVERHEAD) as u64).sum();
         RingStats {
+            pending_bytes,
             blocks: self.blocks.len(),
             records: self.blocks.iter().map(|b| u64::from(b.records)).sum(),
-            bytes: self.bytes,
+            bytes: self.bytes + pending_bytes,
             first_ns: self.blocks.iter().map(|b| b.first_ns).min(),
             last_ns: self.blocks.iter().map(|b| b.last_ns).max(),
             dropped_for_age: self.dropped_for_age,

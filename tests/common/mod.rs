@@ -13,6 +13,8 @@ pub const BIN: &str = env!("CARGO_BIN_EXE_touchline");
 pub struct Scratch {
     pub dir: PathBuf,
     pub domain: String,
+    /// Where the team file puts the station.
+    pub station: std::net::SocketAddr,
 }
 
 impl Scratch {
@@ -30,7 +32,8 @@ impl Scratch {
             base + 1
         );
         std::fs::write(dir.join("team.toml"), team).unwrap();
-        Scratch { dir, domain }
+        let station = std::net::SocketAddr::from(([127, 0, 0, 1], base));
+        Scratch { dir, domain, station }
     }
 
     pub fn spawn(&self, args: &[&str]) -> Child {

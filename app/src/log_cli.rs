@@ -1,0 +1,98 @@
+//! `touchline log info|recover|figures`: the match-log tools (thesis
+//! §6.1.1; issue 5 item 4).
+
+use crate::tools::ToolError;
+use clap::Subcommand;
+use std::path::PathBuf;
+use touchline_net::log_figures::measure;
+use touchline_net::log_reader::{LogInfo, LogReader};
+use touchline_net::log_recorder::RecorderParams;
+use touchline_net::log_recover::{RecoverError, RecoverReport, recover};
+
+#[derive(Subcommand, Debug)]
+pub enum LogAction {
+    /// Duration, channels with their message counts, and robots of a log file.
+    Info {
+        file: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Rebuild one valid log from a recorder directory's segments (or from
+    /// one damaged file), after a crash.
+    Recover {
+        dir: PathBuf,
+        #[arg(short = 'o', long = "out")]
+        out: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Measure the logging figures on a synthetic five-robot match.
+    Figures {
+        /// Length of the simulated match, minutes.
+        #[arg(long, default_value_t = 60.0)]
+        minutes: f64,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Scratch directory for its segments and file (default: a temporary one).
+        #[arg(long)]
+        dir: Option<PathBuf>,
+    },
+}
+
+fn json<T: serde::Serialize>(v: &T) -> Result<String, ToolError> {
+    serde_json::to_string(v).map_err(|e| ToolError::Runtime(e.into()))
+}
+
+/// Runs the command and returns what to print.
+pub fn run(action: &LogAction) -> Result<String, ToolError> {
+    match action {
+        LogAction::Info { file, json: as_json } => {
+            let reader = LogReader::open(file).map_err(|e| ToolError::Usage(format!("{}: {e}", file.display())))?;
+            let info = reader.info();
+            if *as_json { json(&info) } else { Ok(info_text(&info)) }
+        }
+        LogAction::Recover { dir, out, json: as_json } => {
+            let params = RecorderParams::builtin();
+            let report = recover(dir, out, params.merged_options()).map_err(|e| match e {
+                RecoverError::Write(_) => ToolError::Runtime(anyhow::anyhow!("{}: {e}", out.display())),
+                RecoverError::Io { ref path, .. } if path != &dir.display().to_string() => {
+                    ToolError::Runtime(e.into())
+                }
+                other => ToolError::Usage(other.to_string()),
+            })?;
+            if *as_json { json(&report) } else { Ok(recover_text(&report)) }
+        }
+        LogAction::Figures { minutes, seed, dir } => {
+            if !(minutes.is_finite() && *minutes > 0.0 && *minutes <= 600.0) {
+                return Err(ToolError::Usage(format!("--minutes {minutes} is not in (0, 600]")));
+            }
+            let scratch = dir.clone().unwrap_or_else(|| {
+                std::env::temp_dir().join(format!("touchline-log-figures-{}", std::process::id()))
+            });
+            let figures = measure(*minutes, &scratch, *seed).map_err(|e| ToolError::Runtime(e.into()));
+            if dir.is_none() {
+                let _ = std::fs::remove_dir_all(&scratch);
+            }
+            json(&figures?)
+        }
+    }
+}
+
+fn info_text(info: &LogInfo) -> String {
+    let mut s = format!("{:.1} s, {} messages, robots {:?}\n", info.duration_s, info.messages, info.robots);
+    for c in &info.channels {
+        s += &format!("  {:<22} {}\n", c.topic, c.messages);
+    }
+    s.trim_end().to_string()
+}
+
+fn recover_text(r: &RecoverReport) -> String {
+    format!(
+        "{} messages from {} segments ({} torn, {} unreadable) into {}",
+        r.messages,
+        r.segments,
+        r.torn_segments,
+        r.unreadable.len(),
+        r.output
+    )
+}
