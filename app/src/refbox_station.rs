@@ -169,13 +169,10 @@ pub fn run_headless_with_refbox(
     refbox: &mut RefBoxStation,
     seconds: f64,
 ) -> HeadlessRefBoxReport {
-    let end = Instant::now() + std::time::Duration::from_secs_f64(seconds.max(0.0));
-    while let Some(left) = end.checked_duration_since(Instant::now()) {
-        if left.is_zero() {
-            break;
-        }
-        // Short waits, so the RefBox is served well above its 10 Hz.
-        station.poll(left.min(POLL));
+    let end = crate::station::headless_end(seconds);
+    // Short waits, so the RefBox is served well above its 10 Hz.
+    while let Some(wait) = crate::station::headless_wait(end, POLL) {
+        station.poll(wait);
         refbox.tick(station);
     }
     HeadlessRefBoxReport { station: station.report(), refbox: refbox.report() }

@@ -292,14 +292,24 @@ pub struct StationReport {
     pub log: Option<LogSummary>,
 }
 
-/// Listens for `seconds` and reports.
+/// When a headless run of `seconds` ends; `None` (never) for an infinite one.
+pub fn headless_end(seconds: f64) -> Option<Instant> {
+    Duration::try_from_secs_f64(seconds.max(0.0)).ok().and_then(|d| Instant::now().checked_add(d))
+}
+
+/// The wait left before `end` (`None` once it has come), at most `poll`.
+pub fn headless_wait(end: Option<Instant>, poll: Duration) -> Option<Duration> {
+    match end {
+        None => Some(poll),
+        Some(end) => end.checked_duration_since(Instant::now()).filter(|d| !d.is_zero()).map(|d| d.min(poll)),
+    }
+}
+
+/// Listens for `seconds` (for ever when infinite) and reports.
 pub fn run_headless(station: &mut Station, seconds: f64) -> StationReport {
-    let end = Instant::now() + Duration::from_secs_f64(seconds.max(0.0));
-    while let Some(left) = end.checked_duration_since(Instant::now()) {
-        if left.is_zero() {
-            break;
-        }
-        station.poll(left.min(POLL));
+    let end = headless_end(seconds);
+    while let Some(wait) = headless_wait(end, POLL) {
+        station.poll(wait);
     }
     station.report()
 }
@@ -339,6 +349,15 @@ mod tests {
         stop.store(true, std::sync::atomic::Ordering::Relaxed);
         robot.join().unwrap();
         assert!(live.is_some());
+    }
+
+    #[test]
+    fn an_endless_headless_run_has_no_end_and_a_spent_one_stops() {
+        assert_eq!(headless_end(f64::INFINITY), None);
+        assert_eq!(headless_wait(None, POLL), Some(POLL));
+        assert_eq!(headless_wait(headless_end(0.0), POLL), None);
+        let w = headless_wait(headless_end(10.0), POLL).unwrap();
+        assert!(w <= POLL && !w.is_zero());
     }
 
     #[test]

@@ -403,7 +403,9 @@ pub(crate) mod tests {
         }
         let st = rec.ring().stats();
         let span = st.last_ns.unwrap() - st.first_ns.unwrap();
-        assert!(span <= 600 * S && span >= 590 * S, "{st:?}");
+        // The span, give or take the one block it drops or keeps whole.
+        let block = RecorderParams::ns_of(rec.params().ring_block_s);
+        assert!(span <= 600 * S + block && span >= 600 * S - block, "{st:?}");
         assert!(st.bytes <= rec.params().ring_max_bytes);
         drop(rec);
         std::fs::remove_dir_all(&dir).unwrap();
