@@ -54,7 +54,12 @@ fn json_of(out: &Output) -> Value {
 }
 
 fn count(info: &Value, topic: &str) -> u64 {
-    info["channels"].as_array().unwrap().iter().find(|c| c["topic"] == topic).map_or(0, |c| c["messages"].as_u64().unwrap())
+    info["channels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["topic"] == topic)
+        .map_or(0, |c| c["messages"].as_u64().unwrap())
 }
 
 fn unix_ns() -> u64 {
@@ -110,7 +115,10 @@ fn headless_station_logs_everything_it_receives() {
     let junk = scratch.dir.join("junk.mcap");
     std::fs::write(&junk, b"not a log").unwrap();
     assert_eq!(touchline(&["log", "info", junk.to_str().unwrap(), "--json"]).status.code(), Some(2));
-    assert_eq!(touchline(&["log", "recover", scratch.dir.join("none").to_str().unwrap(), "-o", "x.mcap"]).status.code(), Some(2));
+    assert_eq!(
+        touchline(&["log", "recover", scratch.dir.join("none").to_str().unwrap(), "-o", "x.mcap"]).status.code(),
+        Some(2)
+    );
 }
 
 #[test]
@@ -132,7 +140,8 @@ fn kill_9_loses_at_most_the_last_second() {
     robots.join().unwrap();
 
     let out = scratch.dir.join("recovered.mcap");
-    let report = json_of(&touchline(&["log", "recover", logs.to_str().unwrap(), "-o", out.to_str().unwrap(), "--json"]));
+    let report =
+        json_of(&touchline(&["log", "recover", logs.to_str().unwrap(), "-o", out.to_str().unwrap(), "--json"]));
     assert_eq!(report["torn_segments"], 1, "{report}");
     let info = json_of(&touchline(&["log", "info", out.to_str().unwrap(), "--json"]));
     assert_eq!(info["messages"], report["messages"], "{info} {report}");

@@ -55,9 +55,7 @@ pub fn run(action: &LogAction) -> Result<String, ToolError> {
             let params = RecorderParams::builtin();
             let report = recover(dir, out, params.merged_options()).map_err(|e| match e {
                 RecoverError::Write(_) => ToolError::Runtime(anyhow::anyhow!("{}: {e}", out.display())),
-                RecoverError::Io { ref path, .. } if path != &dir.display().to_string() => {
-                    ToolError::Runtime(e.into())
-                }
+                RecoverError::Io { ref path, .. } if path != &dir.display().to_string() => ToolError::Runtime(e.into()),
                 other => ToolError::Usage(other.to_string()),
             })?;
             if *as_json { json(&report) } else { Ok(recover_text(&report)) }
@@ -66,9 +64,9 @@ pub fn run(action: &LogAction) -> Result<String, ToolError> {
             if !(minutes.is_finite() && *minutes > 0.0 && *minutes <= 600.0) {
                 return Err(ToolError::Usage(format!("--minutes {minutes} is not in (0, 600]")));
             }
-            let scratch = dir.clone().unwrap_or_else(|| {
-                std::env::temp_dir().join(format!("touchline-log-figures-{}", std::process::id()))
-            });
+            let scratch = dir
+                .clone()
+                .unwrap_or_else(|| std::env::temp_dir().join(format!("touchline-log-figures-{}", std::process::id())));
             let figures = measure(*minutes, &scratch, *seed).map_err(|e| ToolError::Runtime(e.into()));
             if dir.is_none() {
                 let _ = std::fs::remove_dir_all(&scratch);

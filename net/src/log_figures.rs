@@ -3,10 +3,10 @@
 //! ring, measured on a synthetic team ([`crate::log_synth`]) recorded
 //! exactly as the station records.
 
+use crate::log_message::LogRecord;
 use crate::log_reader::{LogReadError, LogReader};
 use crate::log_recorder::{LogRecorder, RecorderError, RecorderParams};
 use crate::log_synth::{SynthParams, SyntheticMatch};
-use crate::log_message::LogRecord;
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
@@ -48,6 +48,9 @@ pub struct LogFigures {
     /// Recording cost on this machine: wall time of the station's side
     /// (JSON, segments, ring) per message, µs.
     pub record_us_per_message: f64,
+    /// The normal exit's merge of every segment into the match file, s.
+    pub merge_s: f64,
+    pub merged_zstd_level: u32,
 }
 
 fn quantile(sorted: &[f64], q: f64) -> f64 {
@@ -82,7 +85,9 @@ pub fn measure(minutes: f64, dir: &Path, seed: u64) -> Result<LogFigures, Figure
         record_s += started.elapsed().as_secs_f64();
     }
     let out = dir.join("figures.mcap");
+    let merge_started = Instant::now();
     let finished = recorder.finish(Some(&out))?;
+    let merge_s = merge_started.elapsed().as_secs_f64();
     let ring = finished.ring;
     let file_bytes = std::fs::metadata(&out).map_err(|e| FiguresError::Other(e.to_string()))?.len();
     if finished.merged.map(|m| m.messages) != Some(messages) {
@@ -135,6 +140,8 @@ pub fn measure(minutes: f64, dir: &Path, seed: u64) -> Result<LogFigures, Figure
         ring_records: ring.records,
         ring_span_s: ring.last_ns.zip(ring.first_ns).map_or(0.0, |(l, f)| (l - f) as f64 / 1e9),
         record_us_per_message: record_s * 1e6 / messages.max(1) as f64,
+        merge_s,
+        merged_zstd_level: params.merged_zstd_level,
     })
 }
 
@@ -160,6 +167,15 @@ mod tests {
     }
 
     /// The figures: `cargo test -p touchline-net --release log_figures -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn log_figures_ten_minutes() {
+        let dir = scratch("ten");
+        let f = measure(10.0, &dir, 1).unwrap();
+        println!("{}", serde_json::to_string(&f).unwrap());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
     #[test]
     #[ignore]
     fn log_figures_one_hour_five_robots() {

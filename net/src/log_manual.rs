@@ -10,9 +10,15 @@ use std::path::{Path, PathBuf};
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum ManualState {
     Idle,
-    Recording { path: PathBuf, messages: u64 },
+    Recording {
+        path: PathBuf,
+        messages: u64,
+    },
     /// Stopped and complete at `path`, waiting to be saved.
-    Stopped { path: PathBuf, messages: u64 },
+    Stopped {
+        path: PathBuf,
+        messages: u64,
+    },
 }
 
 #[derive(Debug, thiserror::Error)]

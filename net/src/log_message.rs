@@ -144,11 +144,15 @@ impl LogRecord {
     pub fn decode(&self) -> Result<TeamMessage, LogMessageError> {
         let json = |source| LogMessageError::Json { topic: self.topic.name(), source };
         let message = match self.topic {
-            Topic::Shared(_) => TeamMessage::Shared(serde_json::from_slice::<SharedState>(&self.payload).map_err(json)?),
+            Topic::Shared(_) => {
+                TeamMessage::Shared(serde_json::from_slice::<SharedState>(&self.payload).map_err(json)?)
+            }
             Topic::Detail(_) => {
                 TeamMessage::Detail(serde_json::from_slice::<WorldModelDetail>(&self.payload).map_err(json)?)
             }
-            Topic::Referee => TeamMessage::Referee(serde_json::from_slice::<RefereeRelay>(&self.payload).map_err(json)?),
+            Topic::Referee => {
+                TeamMessage::Referee(serde_json::from_slice::<RefereeRelay>(&self.payload).map_err(json)?)
+            }
             Topic::Coach => TeamMessage::Coach(serde_json::from_slice::<CoachMessage>(&self.payload).map_err(json)?),
         };
         if Topic::of(&message) != self.topic {
@@ -159,10 +163,10 @@ impl LogRecord {
 }
 
 /// Decimals kept of a number that crossed the wire as an `f32` (positions m,
-/// velocities m/s, angles rad, battery and quality): 0.1 mm, far below what
-/// any of the robots' sensors resolve, and the noise digits below it would
-/// otherwise make up most of the log (docs/LOG_FORMAT.md).
-pub const WIRE_DECIMALS: i32 = 4;
+/// velocities m/s, angles rad, battery and quality): 1 mm, below what any of
+/// the robots' sensors resolve; the noise digits below it would otherwise
+/// make up most of the log (docs/LOG_FORMAT.md).
+pub const WIRE_DECIMALS: i32 = 3;
 
 /// JSON of a message. A number that is exactly an `f32` (the codec carries
 /// every measured quantity as one) is written with [`WIRE_DECIMALS`]
@@ -244,12 +248,11 @@ pub(crate) mod tests {
         if !(types.contains(&kind) || (kind == "integer" && types.contains(&"number"))) {
             return Err(format!("{path}: {kind} where {types:?} expected"));
         }
-        if let Some(n) = value.as_f64() {
-            if schema.get("minimum").and_then(Value::as_f64).is_some_and(|m| n < m)
-                || schema.get("maximum").and_then(Value::as_f64).is_some_and(|m| n > m)
-            {
-                return Err(format!("{path}: {n} out of range"));
-            }
+        if let Some(n) = value.as_f64()
+            && (schema.get("minimum").and_then(Value::as_f64).is_some_and(|m| n < m)
+                || schema.get("maximum").and_then(Value::as_f64).is_some_and(|m| n > m))
+        {
+            return Err(format!("{path}: {n} out of range"));
         }
         if let Value::Array(items) = value {
             for (i, item) in items.iter().enumerate() {
@@ -320,17 +323,17 @@ pub(crate) mod tests {
     #[test]
     fn wire_values_keep_their_decimals_and_times_every_digit() {
         let v: f64 = f64::from(1.234_567_8_f32);
-        assert_eq!(String::from_utf8(to_json(&v)).unwrap(), "1.2346");
-        assert_eq!(String::from_utf8(to_json(&f64::from(-0.000_01_f32))).unwrap(), "0.0");
+        assert_eq!(String::from_utf8(to_json(&v)).unwrap(), "1.235");
+        assert_eq!(String::from_utf8(to_json(&f64::from(-0.000_1_f32))).unwrap(), "0.0");
         assert_eq!(String::from_utf8(to_json(&0.8_f32)).unwrap(), "0.8");
         // A time keeps every digit of its f64.
-        let t = 1234.000_001_f64;
+        let t = 1_234.000_001_f64;
         assert_eq!(serde_json::from_slice::<f64>(&to_json(&t)).unwrap(), t);
         assert_eq!(String::from_utf8(to_json(&3.0_f64)).unwrap(), "3.0");
         // Within half a decimal of what was received.
-        for x in [-8.765_432_f32, 0.000_06, 5.5, 123.456_79] {
+        for x in [-8.765_432_f32, 0.000_6, 5.5, 123.456_79] {
             let back: f64 = serde_json::from_slice(&to_json(&f64::from(x))).unwrap();
-            assert!((back - f64::from(x)).abs() <= 0.5e-4 + 1e-12, "{x} -> {back}");
+            assert!((back - f64::from(x)).abs() <= 0.5e-3 + 1e-9, "{x} -> {back}");
         }
     }
 

@@ -269,8 +269,8 @@ mod tests {
 
     /// Two robots' shares and details at 10 Hz for `seconds`, in small chunks.
     fn log(seconds: u64) -> (Vec<u8>, Vec<LogRecord>) {
-        let mut w = LogWriter::new(Cursor::new(Vec::new()), WriterOptions { zstd_level: 3, chunk_bytes: 16 << 10 })
-            .unwrap();
+        let mut w =
+            LogWriter::new(Cursor::new(Vec::new()), WriterOptions { zstd_level: 3, chunk_bytes: 16 << 10 }).unwrap();
         let mut all = Vec::new();
         for i in 0..seconds * 10 {
             let t = T0 + i * S / 10;
@@ -309,7 +309,7 @@ mod tests {
         for probe in [T0, T0 + 5 * S + S / 20, T0 + 13 * S, T0 + 19 * S + 9 * S / 10 + 100, T0 + 100 * S] {
             let frame = reader.seek(probe).unwrap();
             for topic in reader.topics() {
-                let expect = all.iter().filter(|r| r.topic == topic && r.log_time_ns <= probe).last();
+                let expect = all.iter().rfind(|r| r.topic == topic && r.log_time_ns <= probe);
                 let got = frame.latest.iter().find(|r| r.topic == topic);
                 assert_eq!(got, expect, "{} at {probe}", topic.name());
             }

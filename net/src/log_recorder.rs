@@ -58,7 +58,10 @@ impl RecorderParams {
             return Err(invalid(source, format!("ring_max_bytes {} is below 1 MiB", p.ring_max_bytes)));
         }
         if !(1 << 12..=crate::log_recover::MAX_CHUNK_BYTES / 2).contains(&p.merged_chunk_bytes) {
-            return Err(invalid(source, format!("merged_chunk_bytes {} is not in 4 KiB..=128 MiB", p.merged_chunk_bytes)));
+            return Err(invalid(
+                source,
+                format!("merged_chunk_bytes {} is not in 4 KiB..=128 MiB", p.merged_chunk_bytes),
+            ));
         }
         Ok(p)
     }
@@ -307,7 +310,10 @@ impl LogRecorder {
         for p in &paths {
             std::fs::remove_file(p).map_err(io_error(p))?;
         }
-        Ok(FinishReport { merged: Some(RecoverReport { output: out.display().to_string(), ..report }), ring: self.ring.stats() })
+        Ok(FinishReport {
+            merged: Some(RecoverReport { output: out.display().to_string(), ..report }),
+            ring: self.ring.stats(),
+        })
     }
 }
 

@@ -95,7 +95,9 @@ impl LogRing {
         for r in &self.pending {
             put_record(&mut raw, r);
         }
-        let compressed = zstd::bulk::compress(&raw, self.limits.zstd_level).unwrap_or_default();
+        let mut compressed = zstd::bulk::compress(&raw, self.limits.zstd_level).unwrap_or_default();
+        // The compressor allocates its worst case; keep only what is used.
+        compressed.shrink_to_fit();
         let first_ns = self.pending.iter().map(|r| r.log_time_ns).min().unwrap_or(0);
         let last_ns = self.pending.iter().map(|r| r.log_time_ns).max().unwrap_or(0);
         let records = u32::try_from(self.pending.len()).unwrap_or(u32::MAX);
