@@ -3,6 +3,7 @@
 
 use crate::manual_referee::{ManualReferee, RefereeCall};
 use crate::match_run::quantile;
+use crate::station_log::{LogSummary, StationLog};
 use crate::station_view::{RobotEntry, StationView};
 use crate::team_control::{ControlCommand, TeamControl};
 use serde::Serialize;
@@ -47,6 +48,8 @@ pub struct Station {
     setups_sent: u64,
     /// The operator's referee buttons, once one is pressed.
     referee: Option<ManualReferee>,
+    /// Everything received and sent, when logging.
+    log: Option<StationLog>,
 }
 
 /// The coach speaks as often as the robots share.
@@ -67,7 +70,27 @@ impl Station {
             control: TeamControl::default(),
             setups_sent: 0,
             referee: None,
+            log: None,
         }
+    }
+
+    /// Logs everything the station receives and sends (thesis §6.1.1).
+    pub fn with_log(mut self, log: StationLog) -> Self {
+        self.log = Some(log);
+        self
+    }
+
+    pub fn log(&self) -> Option<&StationLog> {
+        self.log.as_ref()
+    }
+
+    pub fn log_mut(&mut self) -> Option<&mut StationLog> {
+        self.log.as_mut()
+    }
+
+    /// A normal exit of a logging station: the segments merged into one file.
+    pub fn finish_log(&mut self, to: Option<&std::path::Path>) -> Option<LogSummary> {
+        self.log.take().map(|log| log.finish(to))
     }
 
     /// Runs the coach (§4.5.4) on what the robots send, and sends each robot its cover duty.
@@ -94,7 +117,12 @@ impl Station {
         let assignments = coach_duties(params, &mates);
         let peers: Vec<SocketAddr> = self.robot_addrs.values().copied().collect();
         // A lost datagram is repaired by the next period's.
-        let _ = self.socket.send_coach(&CoachMessage { assignments: assignments.clone() }, &peers);
+        let message = CoachMessage { assignments: assignments.clone() };
+        if self.socket.send_coach(&message, &peers).is_ok()
+            && let Some(log) = self.log.as_mut()
+        {
+            log.record_sent(&TeamMessage::Coach(message));
+        }
         self.view.coach = assignments;
     }
 
@@ -121,18 +149,26 @@ impl Station {
 
     /// Relays a referee call to one robot.
     pub fn send_referee(&mut self, relay: &touchline_net::codec::RefereeRelay, to: SocketAddr) -> std::io::Result<()> {
-        self.socket.send_referee(relay, to)
+        self.socket.send_referee(relay, to)?;
+        if let Some(log) = self.log.as_mut() {
+            log.record_sent(&TeamMessage::Referee(*relay));
+        }
+        Ok(())
     }
 
     /// Waits up to `timeout` for one datagram and takes it in; `false` if none came.
     pub fn poll(&mut self, timeout: Duration) -> bool {
-        match self.socket.recv_message(timeout) {
+        let got = match self.socket.recv_message(timeout) {
             Some(r) => {
                 self.take(r);
                 true
             }
             None => false,
+        };
+        if let Some(log) = self.log.as_mut() {
+            log.tick();
         }
+        got
     }
 
     /// Takes in everything already waiting, without blocking, and lets the
@@ -163,11 +199,17 @@ impl Station {
         if !referee.due(Instant::now()) {
             return;
         }
-        for (id, addr) in &self.robot_addrs {
-            let team = self.view.robots.get(id).map_or(TeamColour::Cyan, |e| e.shared.robot.team);
-            let relay = RefereeRelay { robot: *id, signal: referee.signal_for(team, *id) };
+        let relays: Vec<(RefereeRelay, SocketAddr)> = self
+            .robot_addrs
+            .iter()
+            .map(|(id, addr)| {
+                let team = self.view.robots.get(id).map_or(TeamColour::Cyan, |e| e.shared.robot.team);
+                (RefereeRelay { robot: *id, signal: referee.signal_for(team, *id) }, *addr)
+            })
+            .collect();
+        for (relay, addr) in relays {
             // A lost datagram is repaired by the next period's.
-            let _ = self.socket.send_referee(&relay, *addr);
+            let _ = self.send_referee(&relay, addr);
         }
     }
 
@@ -197,11 +239,19 @@ impl Station {
             // A lost datagram is repaired by the next repetition.
             if self.socket.send_setup(&setup, *addr).is_ok() {
                 self.setups_sent += 1;
+                if let Some(log) = self.log.as_mut() {
+                    log.record_sent(&TeamMessage::Setup(setup));
+                }
             }
         }
     }
 
     fn take(&mut self, r: ReceivedMessage) {
+        if let Some(log) = self.log.as_mut()
+            && matches!(r.message, TeamMessage::Shared(_) | TeamMessage::Detail(_))
+        {
+            log.record(&r.message, r.received_unix_us.saturating_mul(1000), r.sent_unix_us.saturating_mul(1000));
+        }
         let latency_ms = r.latency_us() as f64 / 1000.0;
         let state = match r.message {
             TeamMessage::Shared(state) => state,
@@ -272,6 +322,7 @@ impl Station {
             max_staleness_ms: max_staleness,
             latency_ms_p50: quantile(&self.latencies_ms, 0.5),
             latency_ms_p99: quantile(&self.latencies_ms, 0.99),
+            log: None,
             per_robot: view
                 .robots
                 .iter()
@@ -319,16 +370,29 @@ pub struct StationReport {
     pub latency_ms_p50: f64,
     pub latency_ms_p99: f64,
     pub per_robot: BTreeMap<String, RobotReport>,
+    /// With `--log-dir` only: what was logged, and the merged file.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub log: Option<LogSummary>,
 }
 
-/// Listens for `seconds` and reports.
+/// When a headless run of `seconds` ends; `None` (never) for an infinite one.
+pub fn headless_end(seconds: f64) -> Option<Instant> {
+    Duration::try_from_secs_f64(seconds.max(0.0)).ok().and_then(|d| Instant::now().checked_add(d))
+}
+
+/// The wait left before `end` (`None` once it has come), at most `poll`.
+pub fn headless_wait(end: Option<Instant>, poll: Duration) -> Option<Duration> {
+    match end {
+        None => Some(poll),
+        Some(end) => end.checked_duration_since(Instant::now()).filter(|d| !d.is_zero()).map(|d| d.min(poll)),
+    }
+}
+
+/// Listens for `seconds` (for ever when infinite) and reports.
 pub fn run_headless(station: &mut Station, seconds: f64) -> StationReport {
-    let end = Instant::now() + Duration::from_secs_f64(seconds.max(0.0));
-    while let Some(left) = end.checked_duration_since(Instant::now()) {
-        if left.is_zero() {
-            break;
-        }
-        station.poll(left.min(POLL));
+    let end = headless_end(seconds);
+    while let Some(wait) = headless_wait(end, POLL) {
+        station.poll(wait);
     }
     station.report()
 }
@@ -368,6 +432,15 @@ mod tests {
         stop.store(true, std::sync::atomic::Ordering::Relaxed);
         robot.join().unwrap();
         assert!(live.is_some());
+    }
+
+    #[test]
+    fn an_endless_headless_run_has_no_end_and_a_spent_one_stops() {
+        assert_eq!(headless_end(f64::INFINITY), None);
+        assert_eq!(headless_wait(None, POLL), Some(POLL));
+        assert_eq!(headless_wait(headless_end(0.0), POLL), None);
+        let w = headless_wait(headless_end(10.0), POLL).unwrap();
+        assert!(w <= POLL && !w.is_zero());
     }
 
     #[test]

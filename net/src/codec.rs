@@ -243,7 +243,7 @@ pub enum Body {
 
 /// The referee's call as the basestation relays it to one robot (§3.2.1.5):
 /// the team-wide call with that robot's own `penalized`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RefereeRelay {
     /// The robot it is meant for; a robot ignores a relay for another.
     pub robot: RobotId,
@@ -254,7 +254,7 @@ pub struct RefereeRelay {
 /// team colour, the goal it defends, the virtual ON/OFF switch and a role
 /// fixed for tests. The station repeats it, so `sequence` lets a robot
 /// keep only the newest.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RobotSetup {
     /// The robot it is meant for; [`ALL_ROBOTS`] for every robot.
     pub robot: RobotId,
@@ -270,7 +270,7 @@ pub struct RobotSetup {
 pub const ALL_ROBOTS: RobotId = 0;
 
 /// The coach's cover duties as the basestation sends them (§4.5.4).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CoachMessage {
     pub assignments: Vec<CoverAssignment>,
 }
