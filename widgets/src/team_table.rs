@@ -119,6 +119,13 @@ impl Default for TeamTableStyle {
     }
 }
 
+impl TeamTableStyle {
+    /// Faults in the warning colour, the operator's own choices in a quiet one.
+    pub fn anomaly_colour(&self, anomaly: Anomaly, ui: &Ui) -> Color32 {
+        if anomaly.is_fault() { self.poor_localization } else { ui.visuals().weak_text_color() }
+    }
+}
+
 /// The team table widget.
 pub struct TeamTable<'a> {
     rows: &'a [TeamRow<'a>],
@@ -192,7 +199,7 @@ impl<'a> TeamTable<'a> {
         ui.label(if row.is_stale() { age.color(self.style.stale).strong() } else { age });
         ui.horizontal(|ui| {
             for a in anomalies(row, &self.style) {
-                let colour = if a.is_fault() { self.style.poor_localization } else { ui.visuals().weak_text_color() };
+                let colour = self.style.anomaly_colour(a, ui);
                 ui.label(RichText::new(a.tag()).color(colour)).on_hover_text(a.explanation());
             }
         });

@@ -22,7 +22,7 @@ pub fn show(ui: &mut Ui, entry: &RobotEntry) -> bool {
     let row = TeamRow { state: s, staleness_ms: entry.staleness_ms };
     let style = TeamTableStyle::default();
     for a in anomalies(&row, &style) {
-        let colour = if a.is_fault() { style.poor_localization } else { ui.visuals().weak_text_color() };
+        let colour = style.anomaly_colour(a, ui);
         ui.label(RichText::new(a.explanation()).color(colour));
     }
     egui::ScrollArea::vertical().show(ui, |ui| {
