@@ -32,6 +32,13 @@ pub struct Cli {
     /// `sonar`, the sonar lab file (the built-in assets/sonar/lab.toml otherwise).
     #[arg(long, global = true)]
     config: Option<PathBuf>,
+    /// Where the GUI records (segment files, merged into match-<start>.mcap
+    /// on exit): $TOUCHLINE_LOG_DIR, or touchline/logs in the XDG data directory.
+    #[arg(long, value_name = "DIR")]
+    log_dir: Option<PathBuf>,
+    /// Record nothing (the GUI's log player then has no last hour).
+    #[arg(long)]
+    no_log: bool,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -287,6 +294,42 @@ fn refbox_params(addr: &str) -> Result<RefBoxParams, Failure> {
     Ok(params)
 }
 
+/// The GUI's always-on log: in `dir`, or the default directory; none when
+/// told so. A default directory that cannot be made is reported, not fatal.
+fn gui_log(dir: Option<&std::path::Path>, off: bool) -> Result<Option<StationLog>, Failure> {
+    if off {
+        return Ok(None);
+    }
+    let (dir, explicit) = match dir {
+        Some(d) => (d.to_path_buf(), true),
+        None => match crate::station_log::default_log_dir() {
+            Some(d) => (d, false),
+            None => {
+                eprintln!("no log directory (set TOUCHLINE_LOG_DIR or --log-dir): recording nothing");
+                return Ok(None);
+            }
+        },
+    };
+    match StationLog::open(&dir, RecorderParams::builtin()) {
+        Ok(log) => {
+            eprintln!("recording into {}", dir.display());
+            Ok(Some(log))
+        }
+        Err(e) if explicit => Err(Failure::Usage(format!("--log-dir {}: {e}", dir.display()))),
+        Err(e) => {
+            eprintln!("not recording: {}: {e}", dir.display());
+            Ok(None)
+        }
+    }
+}
+
+fn with_log(station: Station, log: Option<StationLog>) -> Station {
+    match log {
+        Some(log) => station.with_log(log),
+        None => station,
+    }
+}
+
 fn print_json<T: Serialize>(value: &T) -> Result<(), Failure> {
     println!("{}", serde_json::to_string(value).map_err(anyhow::Error::from)?);
     Ok(())
@@ -304,15 +347,16 @@ fn run(cli: Cli) -> Result<(), Failure> {
         return Ok(());
     }
     let setup = Setup::load(cli.config.as_deref())?;
+    let open_gui_log = || gui_log(cli.log_dir.as_deref(), cli.no_log);
     match cli.command {
         None => {
             // Robots already talking on the team port: be their station.
             let live = Station::listen_for_team(setup.team.network.station, setup.profile.clone(), PROBE_FOR_ROBOTS);
             let source: Box<dyn ViewSource> = match live {
-                Some(station) => Box::new(LiveStation { station, refbox: None }),
+                Some(station) => Box::new(LiveStation { station: with_log(station, open_gui_log()?), refbox: None }),
                 None => {
                     setup.check_simulated_team()?;
-                    Box::new(EmbeddedMatch::start(&setup, 1)?)
+                    Box::new(EmbeddedMatch::start_with_log(&setup, 1, open_gui_log()?)?)
                 }
             };
             run_gui(source)?;
@@ -324,6 +368,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 let log = StationLog::open(dir, RecorderParams::builtin())
                     .map_err(|e| Failure::Usage(format!("--log-dir {}: {e}", dir.display())))?;
                 station = station.with_log(log);
+            } else if !headless {
+                // The GUI station always records.
+                station = with_log(station, open_gui_log()?);
             }
             if let Some(addr) = refbox.as_deref().filter(|_| !headless) {
                 let link = RefBoxStation::new(&refbox_params(addr)?, setup.team.team);

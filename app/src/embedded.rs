@@ -9,6 +9,7 @@ use crate::refbox_station::RefBoxStation;
 use crate::runtime::{SimReferee, SimWatch, StationCall, StopWhen, TeamLinks, run_agent, run_sim_with};
 use crate::setup::Setup;
 use crate::station::Station;
+use crate::station_log::StationLog;
 use crate::station_view::StationView;
 use crate::team_control::ControlCommand;
 use std::net::SocketAddr;
@@ -16,8 +17,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use touchline_agent::agent::Agent;
+use touchline_agent::messages::RefereeSignal;
 use touchline_agent::sim::Simulator;
-use touchline_net::team::TeamSocket;
+use touchline_net::codec::RefereeRelay;
+use touchline_net::team::{TeamMessage, TeamSocket};
+
+/// The robot number of a relay meant for the whole team.
+const ALL_ROBOTS: u8 = 0;
 
 pub struct EmbeddedMatch {
     station: Station,
@@ -27,6 +33,8 @@ pub struct EmbeddedMatch {
     stop: Arc<AtomicBool>,
     threads: Vec<JoinHandle<()>>,
     domain: String,
+    /// The hosted referee's call last written to the log.
+    logged_referee: Option<RefereeSignal>,
 }
 
 /// Any free loopback port.
@@ -37,8 +45,17 @@ impl EmbeddedMatch {
     /// is bound to a free loopback port first, so nothing clashes with a real
     /// team on the league ports.
     pub fn start(setup: &Setup, seed: u64) -> anyhow::Result<Self> {
+        Self::start_with_log(setup, seed, None)
+    }
+
+    /// As [`Self::start`], recording the station's traffic, and the hosted
+    /// referee's calls, into `log`.
+    pub fn start_with_log(setup: &Setup, seed: u64, log: Option<StationLog>) -> anyhow::Result<Self> {
         let any: SocketAddr = EPHEMERAL.parse()?;
-        let station = Station::bind(any, setup.profile.clone())?;
+        let mut station = Station::bind(any, setup.profile.clone())?;
+        if let Some(log) = log {
+            station = station.with_log(log);
+        }
         let station_addr = station.local_addr()?;
         let mut sockets = Vec::new();
         for &id in &setup.team.robots {
@@ -75,7 +92,7 @@ impl EmbeddedMatch {
                 }
             })?);
         }
-        Ok(EmbeddedMatch { station, call, watch, stop, threads, domain })
+        Ok(EmbeddedMatch { station, call, watch, stop, threads, domain, logged_referee: None })
     }
 }
 
@@ -89,6 +106,14 @@ impl ViewSource for EmbeddedMatch {
             let view = self.station.view_mut();
             view.truth = Some(w.truth.clone());
             view.referee = Some(w.referee);
+            // The hosted referee is what a RefBox is to a live station: its
+            // calls (and so the goals) belong in the log.
+            if self.logged_referee != Some(w.referee)
+                && let Some(log) = self.station.log_mut()
+            {
+                log.record_sent(&TeamMessage::Referee(RefereeRelay { robot: ALL_ROBOTS, signal: w.referee }));
+                self.logged_referee = Some(w.referee);
+            }
         }
         self.station.view_mut().source = "embedded simulated match".into();
         self.station.view().clone()
@@ -96,6 +121,10 @@ impl ViewSource for EmbeddedMatch {
 
     fn command(&mut self, command: ControlCommand) {
         self.station.command(command);
+    }
+
+    fn last_hour(&mut self) -> Result<Vec<u8>, String> {
+        self.station.last_hour()
     }
 
     fn referee(&mut self, call: RefereeCall) -> Result<(), String> {
@@ -152,6 +181,10 @@ impl ViewSource for LiveStation {
             return Err("the RefBox calls this game".into());
         }
         self.station.referee_call(call).map(|_| ()).map_err(|e| e.to_string())
+    }
+
+    fn last_hour(&mut self) -> Result<Vec<u8>, String> {
+        self.station.last_hour()
     }
 }
 

@@ -7,6 +7,8 @@ pub mod gamecontroller_agent;
 pub mod gui;
 pub mod kick_cli;
 pub mod log_cli;
+pub mod log_player;
+pub mod log_replay;
 pub mod manual_referee;
 pub mod match_run;
 pub mod refbox_sim;

@@ -52,6 +52,20 @@ pub struct Station {
     log: Option<StationLog>,
 }
 
+impl Drop for Station {
+    /// However the station ends (a window closed, a panic unwinding), a log
+    /// still running is merged; a station that finished its log explicitly has none left.
+    fn drop(&mut self) {
+        if let Some(summary) = self.finish_log(None) {
+            match (&summary.merged, &summary.last_error) {
+                (Some(file), _) => eprintln!("match log written: {file}"),
+                (None, Some(e)) => eprintln!("the match log was not merged: {e}"),
+                (None, None) => {}
+            }
+        }
+    }
+}
+
 /// The coach speaks as often as the robots share.
 const COACH_PERIOD: Duration = Duration::from_millis(100);
 
@@ -86,6 +100,12 @@ impl Station {
 
     pub fn log_mut(&mut self) -> Option<&mut StationLog> {
         self.log.as_mut()
+    }
+
+    /// The last hour the log holds, as an MCAP; why not, without a log.
+    pub fn last_hour(&self) -> Result<Vec<u8>, String> {
+        let log = self.log.as_ref().ok_or("this station keeps no log (started with --no-log?)")?;
+        log.last_hour().map_err(|e| e.to_string())
     }
 
     /// A normal exit of a logging station: the segments merged into one file.

@@ -10,6 +10,15 @@ use touchline_net::log_recorder::{LogRecorder, RecorderError, RecorderParams};
 use touchline_net::log_ring::{LogRing, RingStats};
 use touchline_net::team::{TeamMessage, unix_now_us};
 
+/// Where the GUI station records when not told: `$TOUCHLINE_LOG_DIR`, or
+/// `touchline/logs` in the XDG data directory (`~/.local/share` by default).
+pub fn default_log_dir() -> Option<PathBuf> {
+    let var = |name: &str| std::env::var_os(name).filter(|v| !v.is_empty()).map(PathBuf::from);
+    var("TOUCHLINE_LOG_DIR")
+        .or_else(|| var("XDG_DATA_HOME").map(|d| d.join("touchline/logs")))
+        .or_else(|| var("HOME").map(|h| h.join(".local/share/touchline/logs")))
+}
+
 pub struct StationLog {
     recorder: LogRecorder,
     pub manual: ManualRecorder,
@@ -74,6 +83,11 @@ impl StationLog {
     /// The last hour in memory, for the log player.
     pub fn ring(&self) -> &LogRing {
         self.recorder.ring()
+    }
+
+    /// The last hour as a complete MCAP, for the log player.
+    pub fn last_hour(&self) -> Result<Vec<u8>, touchline_net::log_ring::RingError> {
+        self.recorder.ring().to_mcap(self.recorder.params().merged_options())
     }
 
     pub fn start_manual(&mut self, work_path: &Path) -> Result<(), ManualError> {

@@ -62,6 +62,21 @@ impl TeamControl {
         self.last_sent = None;
     }
 
+    /// The team control that sent `setups` (each robot's newest): what a log
+    /// replay shows, as if the operator had set every field it carries.
+    pub fn replayed(setups: &[RobotSetup]) -> TeamControl {
+        let Some(newest) = setups.iter().max_by_key(|s| s.sequence) else { return TeamControl::default() };
+        TeamControl {
+            sequence: newest.sequence.max(1),
+            team: Some(newest.team),
+            goal: Some(newest.goal),
+            all_running: None,
+            running: setups.iter().map(|s| (s.robot, s.running)).collect(),
+            roles: setups.iter().map(|s| (s.robot, s.forced_role)).collect(),
+            last_sent: None,
+        }
+    }
+
     /// Whether the operator has set anything yet: until then the station stays silent.
     pub fn is_active(&self) -> bool {
         self.sequence > 0
@@ -127,6 +142,20 @@ mod tests {
         assert_eq!((s.team, s.goal, s.running, s.forced_role), (TeamColour::Cyan, GoalColour::Blue, true, None));
         assert!(!c.taken(&record(2)));
         assert!(c.taken(&RobotRecord { goal: GoalColour::Blue, ..record(2) }));
+    }
+
+    #[test]
+    fn a_replayed_control_sends_each_robot_what_the_log_says_it_was_sent() {
+        let mut live = TeamControl::default();
+        live.apply(ControlCommand::Goal(GoalColour::Blue));
+        live.apply(ControlCommand::Running { robot: Some(2), on: false });
+        live.apply(ControlCommand::ForcedRole { robot: 3, role: Some(Role::Goalie) });
+        let sent: Vec<RobotSetup> = [2, 3].map(|id| live.setup_for(&record(id))).to_vec();
+        let replayed = TeamControl::replayed(&sent);
+        for id in [2, 3] {
+            assert_eq!(replayed.setup_for(&record(id)), live.setup_for(&record(id)));
+        }
+        assert!(!TeamControl::replayed(&[]).is_active());
     }
 
     #[test]

@@ -5,6 +5,7 @@
 mod field_panel;
 mod inspector;
 mod lob_analyzer;
+mod player_panel;
 mod referee_menu;
 mod render;
 mod settings;
@@ -15,6 +16,7 @@ mod top_bar;
 
 pub use field_panel::FieldPanel;
 pub use lob_analyzer::{LobAnalyzerPanel, kick_label};
+pub use player_panel::{PlayerPanel, time_label};
 pub use render::{
     basestation_harness, lob_analyzer_harness, render_basestation_png, render_tool_png, sonar_lab_harness,
 };
@@ -42,6 +44,10 @@ pub trait ViewSource: Send {
     fn referee(&mut self, call: RefereeCall) -> Result<(), String> {
         let _ = call;
         Err("this source has no robots to referee".into())
+    }
+    /// The last hour this source recorded, as an MCAP for the log player.
+    fn last_hour(&mut self) -> Result<Vec<u8>, String> {
+        Err("this source keeps no log".into())
     }
 }
 
@@ -74,6 +80,8 @@ pub struct Basestation {
     pub team: TeamTablePanel,
     pub control: TeamControlPanel,
     pub referee: referee_menu::RefereeMenu,
+    /// The log player: while it replays, every panel draws its view.
+    pub player: PlayerPanel,
     /// The robot the inspector showed last frame.
     inspected: Option<touchline_agent::worldstate::RobotId>,
     /// The tool shown instead of the field and team; `None` for the field.
@@ -87,10 +95,14 @@ impl Basestation {
     pub fn show(&mut self, ui: &mut egui::Ui, view: &StationView) {
         egui::Panel::top("basestation_top_bar").show(ui, |ui| {
             top_bar::show(ui, &mut self.field.layers, &mut self.field.focus, view);
+            let live = !self.player.is_replaying();
             ui.horizontal(|ui| {
                 top_bar::tools(ui, &mut self.tool);
                 ui.separator();
-                self.referee.ui(ui, view);
+                self.player.menu_ui(ui, &view.league);
+                ui.separator();
+                // A replay shows the past: nothing to command or referee in it.
+                ui.add_enabled_ui(live, |ui| self.referee.ui(ui, view));
                 ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| top_bar::status(ui, view));
             });
         });
@@ -99,6 +111,9 @@ impl Basestation {
             Some(Tool::LobAnalyzer) => Some(&mut self.lob_analyzer),
             None => None,
         };
+        if self.player.is_replaying() {
+            egui::Panel::bottom("basestation_player").show(ui, |ui| self.player.ui(ui));
+        }
         if let Some(panel) = tool {
             egui::CentralPanel::default_margins().show(ui, |ui| panel.ui(ui, view));
             return;
@@ -115,7 +130,8 @@ impl Basestation {
                         panel_with_title(ui, &mut self.team, view);
                     });
                     ui.separator();
-                    ui.vertical(|ui| panel_with_title(ui, &mut self.control, view));
+                    let live = !self.player.is_replaying();
+                    ui.vertical(|ui| ui.add_enabled_ui(live, |ui| panel_with_title(ui, &mut self.control, view)));
                 });
             },
         );
@@ -141,13 +157,28 @@ impl Basestation {
 
 impl Basestation {
     /// One frame: the source's view drawn, then the operator's commands carried out.
+    /// While the player replays, the live source still runs (and records),
+    /// so going back to live needs no restart.
     pub fn frame(&mut self, ui: &mut egui::Ui, source: &mut dyn ViewSource) {
-        let view = source.snapshot();
+        let live = source.snapshot();
+        if self.player.take_last_hour_request() {
+            match source.last_hour() {
+                Ok(bytes) => self.player.open_bytes(bytes, "the last hour", live.league.clone()),
+                Err(e) => self.player.message = Some(e),
+            }
+        }
+        let wall_s = f64::from(ui.input(|i| i.stable_dt));
+        let view = self.player.view(wall_s).unwrap_or(live);
         self.show(ui, &view);
-        for command in self.control.take_commands() {
+        let commands = self.control.take_commands();
+        let calls = self.referee.take_calls();
+        if self.player.is_replaying() {
+            return;
+        }
+        for command in commands {
             source.command(command);
         }
-        for call in self.referee.take_calls() {
+        for call in calls {
             self.referee.last_error = source.referee(call).err();
         }
     }

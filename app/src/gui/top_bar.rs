@@ -3,7 +3,7 @@
 
 use super::Tool;
 use crate::station_view::StationView;
-use touchline_agent::messages::RefereeSignal;
+use crate::station_view::referee_text;
 use touchline_agent::worldstate::RobotId;
 use touchline_widgets::FieldLayers;
 
@@ -77,30 +77,4 @@ pub(super) fn tools(ui: &mut egui::Ui, tool: &mut Option<Tool>) {
 /// "All robots" or "Robot 3".
 fn focus_text(focus: Option<RobotId>) -> String {
     focus.map_or_else(|| "All robots".to_string(), |id| format!("Robot {id}"))
-}
-
-/// "Cyan 1 : 0 Magenta · Play · KickOff (Cyan)".
-pub(super) fn referee_text(s: &RefereeSignal) -> String {
-    let kicker = s.kicker.map_or_else(String::new, |k| format!(" ({k:?})"));
-    format!("Cyan {} : {} Magenta · {:?} · {:?}{kicker}", s.score_cyan, s.score_magenta, s.phase, s.set_piece)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use touchline_agent::messages::{RefereePhase, SetPiece};
-    use touchline_agent::worldstate::TeamColour;
-
-    #[test]
-    fn referee_text_shows_score_phase_and_kicker() {
-        let s = RefereeSignal {
-            phase: RefereePhase::Play,
-            set_piece: SetPiece::KickOff,
-            kicker: Some(TeamColour::Cyan),
-            score_cyan: 1,
-            score_magenta: 0,
-            penalized: false,
-        };
-        assert_eq!(referee_text(&s), "Cyan 1 : 0 Magenta · Play · KickOff (Cyan)");
-    }
 }

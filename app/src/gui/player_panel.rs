@@ -1,0 +1,392 @@
+//! The log player (thesis §6.1.1): open a file or the station's last hour,
+//! play, pause, step and scrub, jump to markers, and cut a clip. While it
+//! plays, every panel draws the replayed view exactly as it draws a live one;
+//! the live source keeps running, so going back to live needs no restart.
+
+use crate::log_player::{PlayClock, Step, clock_text};
+use crate::log_replay::{LogReplay, Marker, MarkerKind, PlayerParams};
+use crate::station_view::StationView;
+use egui::containers::menu::{MenuButton, MenuConfig};
+use egui::{Color32, Key, PopupCloseBehavior, Sense, Stroke};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, channel};
+use touchline_agent::league::LeagueProfile;
+use touchline_net::log_reader::LogReader;
+
+const TIMELINE_HEIGHT: f32 = 28.0;
+/// How near the pointer must be to a marker to pick it, points.
+const MARKER_PICK: f32 = 5.0;
+const NS_PER_S: f64 = 1e9;
+
+/// The label of the time shown, which tests find it by: "0:01.5 / 0:03.0".
+pub fn time_label(clock: &PlayClock) -> String {
+    format!("{} / {}", clock_text(clock.elapsed_s()), clock_text(clock.duration_s()))
+}
+
+struct Replaying {
+    replay: LogReplay,
+    clock: PlayClock,
+    markers: Vec<Marker>,
+    /// The markers, while a thread still reads the whole log for them.
+    pending_markers: Option<Receiver<Result<Vec<Marker>, String>>>,
+    /// The view at the cursor it was built for.
+    view: Option<(u64, StationView)>,
+}
+
+pub struct PlayerPanel {
+    params: PlayerParams,
+    replaying: Option<Replaying>,
+    /// The log file to open, as typed.
+    pub path: String,
+    /// Where a clip is exported, as typed.
+    pub clip_path: String,
+    /// What the last open or export did, or why it failed.
+    pub message: Option<String>,
+    wants_last_hour: bool,
+}
+
+impl Default for PlayerPanel {
+    fn default() -> Self {
+        PlayerPanel {
+            params: PlayerParams::builtin(),
+            replaying: None,
+            path: String::new(),
+            clip_path: "clip.mcap".into(),
+            message: None,
+            wants_last_hour: false,
+        }
+    }
+}
+
+impl PlayerPanel {
+    pub fn is_replaying(&self) -> bool {
+        self.replaying.is_some()
+    }
+
+    pub fn clock(&self) -> Option<&PlayClock> {
+        self.replaying.as_ref().map(|r| &r.clock)
+    }
+
+    pub fn markers(&self) -> &[Marker] {
+        self.replaying.as_ref().map_or(&[], |r| &r.markers)
+    }
+
+    /// Whether the operator asked for the last hour since the last call.
+    pub fn take_last_hour_request(&mut self) -> bool {
+        std::mem::take(&mut self.wants_last_hour)
+    }
+
+    /// Opens a log file for replay; the markers follow from a thread.
+    pub fn open_file(&mut self, path: PathBuf, league: Arc<LeagueProfile>) {
+        match LogReplay::open(&path, league) {
+            Ok(replay) => {
+                let params = self.params.clone();
+                let markers = spawn_markers(move || LogReader::open(&path).map_err(|e| e.to_string()), params);
+                self.start(replay, markers);
+            }
+            Err(e) => self.message = Some(format!("cannot open {}: {e}", path.display())),
+        }
+    }
+
+    /// Opens an MCAP held in memory, such as the station's last hour.
+    pub fn open_bytes(&mut self, bytes: Vec<u8>, name: &str, league: Arc<LeagueProfile>) {
+        let copy = bytes.clone();
+        match LogReplay::from_bytes(bytes, name, league) {
+            Ok(replay) => {
+                let params = self.params.clone();
+                let markers = spawn_markers(move || LogReader::from_bytes(copy).map_err(|e| e.to_string()), params);
+                self.start(replay, markers);
+            }
+            Err(e) => self.message = Some(format!("cannot replay {name}: {e}")),
+        }
+    }
+
+    fn start(&mut self, replay: LogReplay, markers: Receiver<Result<Vec<Marker>, String>>) {
+        let clock = PlayClock::new(self.params.clone(), replay.start_ns(), replay.end_ns());
+        self.message = Some(format!("replaying {} ({})", replay.name(), clock_text(clock.duration_s())));
+        self.replaying =
+            Some(Replaying { replay, clock, markers: Vec::new(), pending_markers: Some(markers), view: None });
+    }
+
+    /// Back to the live source.
+    pub fn close(&mut self) {
+        self.replaying = None;
+        self.message = None;
+    }
+
+    /// The replayed view after `wall_s` seconds of the operator's time;
+    /// `None` when live.
+    pub fn view(&mut self, wall_s: f64) -> Option<StationView> {
+        let r = self.replaying.as_mut()?;
+        if let Some(rx) = &r.pending_markers
+            && let Ok(found) = rx.try_recv()
+        {
+            match found {
+                Ok(m) => r.markers = m,
+                Err(e) => self.message = Some(format!("no markers: {e}")),
+            }
+            r.pending_markers = None;
+        }
+        r.clock.advance(wall_s);
+        let at = r.clock.cursor_ns();
+        if r.view.as_ref().is_none_or(|(t, _)| *t != at) {
+            match r.replay.view_at(at) {
+                Ok(view) => r.view = Some((at, view)),
+                Err(e) => {
+                    self.message = Some(format!("replay stopped: {e}"));
+                    r.clock.playing = false;
+                }
+            }
+        }
+        r.view.as_ref().map(|(_, v)| v.clone())
+    }
+
+    /// The top bar's "Log" menu: open a file or the last hour, or go back to live.
+    pub fn menu_ui(&mut self, ui: &mut egui::Ui, league: &Arc<LeagueProfile>) {
+        // Typing a path must not close the menu, so only a click outside does.
+        let config = MenuConfig::new().close_behavior(PopupCloseBehavior::CloseOnClickOutside);
+        MenuButton::new("Log").config(config).ui(ui, |ui| {
+            ui.horizontal(|ui| {
+                let label = ui.label("Log file");
+                ui.add(egui::TextEdit::singleline(&mut self.path).hint_text("match.mcap").desired_width(260.0))
+                    .labelled_by(label.id);
+                if ui.button("Open").clicked() && !self.path.trim().is_empty() {
+                    self.open_file(PathBuf::from(self.path.trim()), league.clone());
+                    ui.close();
+                }
+            });
+            if ui.button("The last hour").on_hover_text("Replay what this station recorded in the last hour").clicked()
+            {
+                self.wants_last_hour = true;
+                ui.close();
+            }
+            if ui.add_enabled(self.is_replaying(), egui::Button::new("Back to live")).clicked() {
+                self.close();
+                ui.close();
+            }
+        });
+        if let Some(m) = &self.message {
+            ui.weak(m);
+        }
+    }
+
+    /// The transport bar and timeline, and the keyboard shortcuts.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        let typing = ui.ctx().egui_wants_keyboard_input();
+        let Some(r) = self.replaying.as_mut() else { return };
+        if !typing {
+            shortcuts(ui, &mut r.clock, &r.markers);
+        }
+        let clock = &mut r.clock;
+        ui.horizontal(|ui| {
+            ui.strong("Replay");
+            for (label, step, forward, keys) in [
+                ("−10 s", Step::Long, false, "Ctrl+←"),
+                ("−1 s", Step::Short, false, "Shift+←"),
+                ("−100 ms", Step::Frame, false, "←"),
+            ] {
+                if ui.button(label).on_hover_text(keys).clicked() {
+                    clock.step(step, forward);
+                }
+            }
+            let play = if clock.playing { "Pause" } else { "Play" };
+            if ui.button(play).on_hover_text("Space").clicked() {
+                clock.toggle_play();
+            }
+            for (label, step, forward, keys) in [
+                ("+100 ms", Step::Frame, true, "→"),
+                ("+1 s", Step::Short, true, "Shift+→"),
+                ("+10 s", Step::Long, true, "Ctrl+→"),
+            ] {
+                if ui.button(label).on_hover_text(keys).clicked() {
+                    clock.step(step, forward);
+                }
+            }
+            ui.separator();
+            let mut speed = clock.speed_index();
+            egui::ComboBox::from_label("speed (− +)").selected_text(speed_text(clock.speed())).show_ui(ui, |ui| {
+                for (i, s) in clock.speeds().iter().enumerate() {
+                    ui.selectable_value(&mut speed, i, speed_text(*s));
+                }
+            });
+            clock.set_speed_index(speed);
+            ui.separator();
+            ui.monospace(time_label(clock));
+            ui.separator();
+            marker_menu(ui, clock, &r.markers, r.pending_markers.is_some());
+        });
+        timeline(ui, clock, &r.markers);
+        ui.horizontal(|ui| {
+            ui.strong("Clip");
+            if ui.button("In").on_hover_text("Mark the clip's start here (I)").clicked() {
+                clock.mark_in();
+            }
+            if ui.button("Out").on_hover_text("Mark the clip's end here (O)").clicked() {
+                clock.mark_out();
+            }
+            let mark = |t: Option<u64>| t.map_or("–".to_string(), |t| clock_text(since(clock.start_ns(), t)));
+            ui.monospace(format!("{} → {}", mark(clock.in_ns()), mark(clock.out_ns())));
+            let clip = clock.clip();
+            if ui
+                .add_enabled(clip.is_some(), egui::Button::new("Preview"))
+                .on_hover_text("Play the clip in a loop (P)")
+                .clicked()
+            {
+                clock.start_preview();
+            }
+            if ui.add_enabled(clock.in_ns().is_some() || clock.out_ns().is_some(), egui::Button::new("Clear")).clicked()
+            {
+                clock.clear_marks();
+            }
+        });
+    }
+}
+
+fn since(start_ns: u64, t: u64) -> f64 {
+    t.saturating_sub(start_ns) as f64 / NS_PER_S
+}
+
+fn speed_text(speed: f64) -> String {
+    format!("×{speed}")
+}
+
+fn spawn_markers(
+    open: impl FnOnce() -> Result<LogReader, String> + Send + 'static,
+    params: PlayerParams,
+) -> Receiver<Result<Vec<Marker>, String>> {
+    let (tx, rx) = channel();
+    let work = move || {
+        let found = open().and_then(|mut reader| LogReplay::markers(&mut reader, &params).map_err(|e| e.to_string()));
+        // The player may have been closed meanwhile; nobody is left to tell.
+        let _ = tx.send(found);
+    };
+    if let Err(e) = std::thread::Builder::new().name("log-markers".into()).spawn(work) {
+        let (tx, rx) = channel();
+        let _ = tx.send(Err(format!("cannot start the marker scan: {e}")));
+        return rx;
+    }
+    rx
+}
+
+fn marker_colour(kind: MarkerKind, ui: &egui::Ui) -> Color32 {
+    match kind {
+        MarkerKind::Goal => Color32::GOLD,
+        MarkerKind::Referee => ui.visuals().hyperlink_color,
+        MarkerKind::Anomaly => ui.visuals().warn_fg_color,
+    }
+}
+
+/// The markers as a menu: each one a button that jumps to it.
+fn marker_menu(ui: &mut egui::Ui, clock: &mut PlayClock, markers: &[Marker], scanning: bool) {
+    let title = if scanning { "Markers (reading…)".to_string() } else { format!("Markers ({})", markers.len()) };
+    ui.menu_button(title, |ui| {
+        egui::ScrollArea::vertical().max_height(320.0).show(ui, |ui| {
+            for m in markers {
+                let text = format!("{}  {}", clock_text(since(clock.start_ns(), m.time_ns)), m.text);
+                let colour = marker_colour(m.kind, ui);
+                if ui.button(egui::RichText::new(text).color(colour)).clicked() {
+                    clock.playing = false;
+                    clock.seek(m.time_ns);
+                    ui.close();
+                }
+            }
+        });
+    });
+}
+
+/// The timeline: the log from start to end, the clip, the markers and the
+/// cursor. Click or drag to scrub; click a marker to jump to it.
+fn timeline(ui: &mut egui::Ui, clock: &mut PlayClock, markers: &[Marker]) {
+    let size = egui::vec2(ui.available_width(), TIMELINE_HEIGHT);
+    let (rect, response) = ui.allocate_exact_size(size, Sense::click_and_drag());
+    let start = clock.start_ns();
+    let span = (clock.end_ns() - start).max(1) as f64;
+    let x_of = |t: u64| rect.left() + (t.saturating_sub(start) as f64 / span) as f32 * rect.width();
+    let t_of = |x: f32| start + (((x - rect.left()) / rect.width()).clamp(0.0, 1.0) as f64 * span) as u64;
+    let near = |x: f32| {
+        markers
+            .iter()
+            .map(|m| (m, (x_of(m.time_ns) - x).abs()))
+            .filter(|(_, d)| *d <= MARKER_PICK)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(m, _)| m)
+    };
+    let hovered = response.hover_pos().and_then(|p| near(p.x));
+    if let Some(pos) = response.interact_pointer_pos() {
+        let picked = if response.clicked() { near(pos.x).map(|m| m.time_ns) } else { None };
+        clock.seek(picked.unwrap_or_else(|| t_of(pos.x)));
+    }
+    let visuals = ui.visuals();
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 3.0, visuals.extreme_bg_color);
+    if let Some((from, until)) = clock.clip() {
+        let clip = egui::Rect::from_x_y_ranges(x_of(from)..=x_of(until), rect.y_range());
+        painter.rect_filled(clip, 0.0, visuals.selection.bg_fill.gamma_multiply(0.5));
+    }
+    for m in markers {
+        let x = x_of(m.time_ns);
+        let colour = marker_colour(m.kind, ui);
+        painter.line_segment(
+            [egui::pos2(x, rect.top() + 2.0), egui::pos2(x, rect.bottom() - 2.0)],
+            Stroke::new(2.0, colour),
+        );
+    }
+    let x = x_of(clock.cursor_ns());
+    painter.line_segment(
+        [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
+        Stroke::new(2.5, visuals.strong_text_color()),
+    );
+    let response = match hovered {
+        Some(m) => response.on_hover_text_at_pointer(format!("{}: {}", clock_text(since(start, m.time_ns)), m.text)),
+        None => response.on_hover_text_at_pointer("Click or drag to scrub; click a marker to jump to it"),
+    };
+    let value = clock.elapsed_s();
+    response.widget_info(|| egui::WidgetInfo::slider(true, value, "Timeline"));
+}
+
+/// Space play/pause; ← → a frame, with Shift a second, with Ctrl ten;
+/// Home and End; − and + the speed; I, O and P the clip; [ and ] the markers.
+fn shortcuts(ui: &egui::Ui, clock: &mut PlayClock, markers: &[Marker]) {
+    let keys: Vec<(Key, egui::Modifiers)> = ui.input(|i| {
+        i.events
+            .iter()
+            .filter_map(|e| match e {
+                egui::Event::Key { key, pressed: true, modifiers, .. } => Some((*key, *modifiers)),
+                _ => None,
+            })
+            .collect()
+    });
+    for (key, m) in keys {
+        let step = if m.command || m.ctrl {
+            Step::Long
+        } else if m.shift {
+            Step::Short
+        } else {
+            Step::Frame
+        };
+        match key {
+            Key::Space => clock.toggle_play(),
+            Key::ArrowRight => clock.step(step, true),
+            Key::ArrowLeft => clock.step(step, false),
+            Key::Home => clock.seek(clock.start_ns()),
+            Key::End => clock.seek(clock.end_ns()),
+            Key::Minus => clock.slower(),
+            Key::Plus | Key::Equals => clock.faster(),
+            Key::I => clock.mark_in(),
+            Key::O => clock.mark_out(),
+            Key::P => clock.start_preview(),
+            Key::OpenBracket => {
+                if let Some(m) = markers.iter().rev().find(|m| m.time_ns < clock.cursor_ns()) {
+                    clock.seek(m.time_ns);
+                }
+            }
+            Key::CloseBracket => {
+                if let Some(m) = markers.iter().find(|m| m.time_ns > clock.cursor_ns()) {
+                    clock.seek(m.time_ns);
+                }
+            }
+            _ => {}
+        }
+    }
+}
