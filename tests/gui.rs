@@ -367,3 +367,28 @@ fn embedded_match_shows_its_five_robots() {
     image.save(&out).unwrap();
     drop(harness);
 }
+
+#[test]
+fn the_view_menu_undocks_panels_resets_the_layout_and_switches_the_theme() {
+    let mut source = DemoSource::new();
+    let mut harness = basestation_harness(&mut source, SIZE);
+    harness.get_by_label("View").click();
+    harness.run_steps(2);
+    harness.get_by_label("Show team control").click();
+    harness.run_steps(2);
+    assert!(!harness.state().layout.team_control);
+    assert!(harness.query_by_label("All OFF").is_none());
+    // The team table still shows, across the whole dock.
+    harness.get_by_label("Robot 3");
+    harness.get_by_label("Light").click();
+    harness.run_steps(3);
+    assert_eq!(harness.ctx.theme(), egui::Theme::Light);
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("light_theme.png");
+    harness.render().unwrap().save(&out).unwrap();
+    harness.get_by_label("Reset layout").click();
+    harness.run_steps(3);
+    assert!(harness.state().layout.team_control);
+    harness.get_by_label("All OFF");
+    // A reset puts the docks back; the theme is a preference, not layout.
+    assert_eq!(harness.ctx.theme(), egui::Theme::Light);
+}

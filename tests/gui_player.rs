@@ -107,6 +107,13 @@ fn open_file(harness: &mut egui_kittest::Harness<'_, Basestation>, path: &Path) 
     harness.run_steps(3);
 }
 
+fn open_last_hour(harness: &mut egui_kittest::Harness<'_, Basestation>) {
+    harness.get_by_label("Log").click();
+    harness.run_steps(2);
+    harness.get_by_label("The last hour").click();
+    harness.run_steps(3);
+}
+
 #[test]
 fn a_frame_step_changes_the_time_shown_by_button_and_by_key() {
     let dir = temp_dir("step");
@@ -170,10 +177,7 @@ fn a_crashed_runs_recovered_log_opens_in_the_player() {
 fn the_last_hour_replays_and_a_marker_click_jumps_to_the_goal() {
     let mut live = Live::new();
     let mut harness = basestation_harness(&mut live, SIZE);
-    harness.get_by_label("Log").click();
-    harness.run_steps(2);
-    harness.get_by_label("The last hour").click();
-    harness.run_steps(3);
+    open_last_hour(&mut harness);
     harness.get_by_label("the last hour");
     // The markers come from a thread reading the whole log.
     for _ in 0..200 {
@@ -202,10 +206,7 @@ fn the_last_hour_replays_and_a_marker_click_jumps_to_the_goal() {
 fn team_control_is_off_in_a_replay_and_back_on_live() {
     let mut live = Live::new();
     let mut harness = basestation_harness(&mut live, SIZE);
-    harness.get_by_label("Log").click();
-    harness.run_steps(2);
-    harness.get_by_label("The last hour").click();
-    harness.run_steps(3);
+    open_last_hour(&mut harness);
     // A disabled switch sends nothing.
     harness.get_by_label("All OFF").click();
     harness.run_steps(2);

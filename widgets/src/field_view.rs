@@ -106,7 +106,9 @@ impl<'a> FieldScene<'a> {
 /// Colours and sizes of the field view.
 #[derive(Clone, Debug)]
 pub struct FieldStyle {
+    /// Around the field, in the dark theme and in the light one.
     pub background: Color32,
+    pub background_light: Color32,
     pub carpet: Color32,
     pub line: Color32,
     pub yellow_goal: Color32,
@@ -161,6 +163,7 @@ impl Default for FieldStyle {
     fn default() -> Self {
         Self {
             background: Color32::from_rgb(40, 44, 40),
+            background_light: Color32::from_rgb(214, 220, 214),
             carpet: Color32::from_rgb(34, 120, 54),
             line: Color32::from_rgb(245, 245, 240),
             yellow_goal: Color32::from_rgb(240, 200, 40),
@@ -308,7 +311,8 @@ impl<'a> FieldView<'a> {
         let t = FieldToScreen::fit(rect, extent, view);
 
         let mut p = Canvas { painter, t, style: &self.style, hover: Vec::new() };
-        p.painter.rect_filled(rect, 0.0, self.style.background);
+        let background = if ui.visuals().dark_mode { self.style.background } else { self.style.background_light };
+        p.painter.rect_filled(rect, 0.0, background);
         p.field(league, self.scene.team().1);
         if self.layers.obstacles {
             p.obstacles(self.scene, self.layers.labels, self.layers.robots);

@@ -4,6 +4,7 @@
 
 mod field_panel;
 mod inspector;
+mod layout;
 mod lob_analyzer;
 mod player_panel;
 mod referee_menu;
@@ -15,6 +16,7 @@ mod team_panel;
 mod top_bar;
 
 pub use field_panel::FieldPanel;
+pub use layout::{Layout, Theme};
 pub use lob_analyzer::{LobAnalyzerPanel, kick_label};
 pub use player_panel::{PlayerPanel, time_label};
 pub use render::{
@@ -57,9 +59,6 @@ pub trait Panel {
     fn ui(&mut self, ui: &mut egui::Ui, view: &StationView);
 }
 
-/// Height the team table starts with: a header and a full MSL team.
-const TEAM_PANEL_DEFAULT_HEIGHT: f32 = 180.0;
-const INSPECTOR_DEFAULT_WIDTH: f32 = 320.0;
 /// Room for the team-control panel beside the team table.
 const TEAM_CONTROL_WIDTH: f32 = 360.0;
 const WINDOW_SIZE: [f32; 2] = [1280.0, 800.0];
@@ -82,6 +81,10 @@ pub struct Basestation {
     pub referee: referee_menu::RefereeMenu,
     /// The log player: while it replays, every panel draws its view.
     pub player: PlayerPanel,
+    pub layout: Layout,
+    pub theme: Theme,
+    /// The theme last handed to egui.
+    applied_theme: Option<Theme>,
     /// The robot the inspector showed last frame.
     inspected: Option<touchline_agent::worldstate::RobotId>,
     /// The tool shown instead of the field and team; `None` for the field.
@@ -93,12 +96,17 @@ pub struct Basestation {
 impl Basestation {
     /// Top bar, team table at the bottom, field view in the rest (or the chosen tool).
     pub fn show(&mut self, ui: &mut egui::Ui, view: &StationView) {
+        if self.applied_theme != Some(self.theme) {
+            ui.ctx().set_theme(self.theme.preference());
+            self.applied_theme = Some(self.theme);
+        }
         egui::Panel::top("basestation_top_bar").show(ui, |ui| {
             top_bar::show(ui, &mut self.field.layers, &mut self.field.focus, view);
             let live = !self.player.is_replaying();
             ui.horizontal(|ui| {
                 top_bar::tools(ui, &mut self.tool);
                 ui.separator();
+                self.layout.menu_ui(ui, &mut self.theme);
                 self.player.menu_ui(ui, &view.league);
                 ui.separator();
                 // A replay shows the past: nothing to command or referee in it.
@@ -118,31 +126,22 @@ impl Basestation {
             egui::CentralPanel::default_margins().show(ui, |ui| panel.ui(ui, view));
             return;
         }
-        egui::Panel::bottom("basestation_team").resizable(true).default_size(TEAM_PANEL_DEFAULT_HEIGHT).show(
-            ui,
-            |ui| {
-                ui.horizontal_top(|ui| {
-                    // The team table takes what team control leaves, and scrolls.
-                    let table_width = (ui.available_width() - TEAM_CONTROL_WIDTH).max(TEAM_CONTROL_WIDTH);
-                    let size = egui::vec2(table_width, ui.available_height());
-                    ui.allocate_ui_with_layout(size, egui::Layout::top_down(egui::Align::Min), |ui| {
-                        ui.set_width(table_width);
-                        panel_with_title(ui, &mut self.team, view);
-                    });
-                    ui.separator();
-                    let live = !self.player.is_replaying();
-                    ui.vertical(|ui| ui.add_enabled_ui(live, |ui| panel_with_title(ui, &mut self.control, view)));
-                });
-            },
-        );
-        let inspected = self.team.selected.and_then(|id| view.robots.get(&id));
-        if let Some(entry) = inspected {
-            let closed = egui::Panel::right("basestation_inspector")
+        let layout = self.layout;
+        if layout.team_table || layout.team_control {
+            let dock = egui::Panel::bottom(layout.dock_id("basestation_team"))
                 .resizable(true)
-                .default_size(INSPECTOR_DEFAULT_WIDTH)
-                .show(ui, |ui| inspector::show(ui, entry))
-                .inner;
-            if closed {
+                .default_size(layout.team_dock_height)
+                .show(ui, |ui| self.team_dock(ui, view));
+            Layout::remember(&mut self.layout.team_dock_height, dock.response.rect.height());
+        }
+        let inspected = self.team.selected.filter(|_| layout.inspector).and_then(|id| view.robots.get(&id));
+        if let Some(entry) = inspected {
+            let dock = egui::Panel::right(layout.dock_id("basestation_inspector"))
+                .resizable(true)
+                .default_size(layout.inspector_width)
+                .show(ui, |ui| inspector::show(ui, entry));
+            Layout::remember(&mut self.layout.inspector_width, dock.response.rect.width());
+            if dock.inner {
                 self.team.selected = None;
             }
         }
@@ -156,6 +155,33 @@ impl Basestation {
 }
 
 impl Basestation {
+    /// The team table and, beside it, team control: whichever are docked.
+    fn team_dock(&mut self, ui: &mut egui::Ui, view: &StationView) {
+        let live = !self.player.is_replaying();
+        let (table, control) = (self.layout.team_table, self.layout.team_control);
+        ui.horizontal_top(|ui| {
+            if table {
+                // The team table takes what team control leaves, and scrolls.
+                let table_width = if control {
+                    (ui.available_width() - TEAM_CONTROL_WIDTH).max(TEAM_CONTROL_WIDTH)
+                } else {
+                    ui.available_width()
+                };
+                let size = egui::vec2(table_width, ui.available_height());
+                ui.allocate_ui_with_layout(size, egui::Layout::top_down(egui::Align::Min), |ui| {
+                    ui.set_width(table_width);
+                    panel_with_title(ui, &mut self.team, view);
+                });
+            }
+            if table && control {
+                ui.separator();
+            }
+            if control {
+                ui.vertical(|ui| ui.add_enabled_ui(live, |ui| panel_with_title(ui, &mut self.control, view)));
+            }
+        });
+    }
+
     /// One frame: the source's view drawn, then the operator's commands carried out.
     /// While the player replays, the live source still runs (and records),
     /// so going back to live needs no restart.
@@ -210,13 +236,20 @@ impl BasestationApp {
         };
         let mut station = Basestation::default();
         station.field.layers = saved.layers;
+        station.layout = saved.layout;
+        station.theme = saved.theme;
         Self { source, station, settings_path, saved }
     }
 
-    /// Saves the settings when the operator changed them.
-    fn remember(&mut self) {
-        let now = settings::GuiSettings { layers: self.station.field.layers };
-        if now == self.saved {
+    /// Saves the settings when the operator changed them (a dock being
+    /// dragged is saved once let go).
+    fn remember(&mut self, ctx: &egui::Context) {
+        let now = settings::GuiSettings {
+            layers: self.station.field.layers,
+            layout: self.station.layout,
+            theme: self.station.theme,
+        };
+        if now == self.saved || ctx.input(|i| i.pointer.any_down()) {
             return;
         }
         if let Some(path) = &self.settings_path
@@ -231,7 +264,7 @@ impl BasestationApp {
 impl eframe::App for BasestationApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.station.frame(ui, self.source.as_mut());
-        self.remember();
+        self.remember(ui.ctx());
         // A live view: the data changes whether or not the user does anything.
         ui.ctx().request_repaint();
     }

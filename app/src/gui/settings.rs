@@ -1,4 +1,5 @@
-//! What the basestation remembers between runs: the field layers shown. A
+//! What the basestation remembers between runs: the field layers shown, the
+//! docked layout and the theme. A
 //! TOML file in the user's configuration folder (or `$TOUCHLINE_GUI_SETTINGS`),
 //! written whenever the choice changes, so a crash does not lose it.
 
@@ -10,6 +11,8 @@ use touchline_widgets::FieldLayers;
 #[serde(default)]
 pub struct GuiSettings {
     pub layers: FieldLayers,
+    pub layout: super::Layout,
+    pub theme: super::Theme,
 }
 
 /// Where the settings live: `$TOUCHLINE_GUI_SETTINGS`, else
@@ -57,6 +60,9 @@ mod tests {
         let mut settings = GuiSettings::default();
         settings.layers.ground_truth = false;
         settings.layers.line_points = true;
+        settings.layout.team_control = false;
+        settings.layout.team_dock_height = 240.0;
+        settings.theme = crate::gui::Theme::Light;
         save(&path, &settings).unwrap();
         assert_eq!(load(&path).unwrap(), settings);
         // A file from an older build, without some layers, keeps their defaults.
