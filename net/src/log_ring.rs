@@ -148,11 +148,12 @@ impl LogRing {
         Ok(out)
     }
 
-    /// The ring as a complete MCAP in memory: "the last hour" for the log player.
+    /// The ring as a complete MCAP in memory: "the last hour" for the log
+    /// player, up to the newest record (the block not yet sealed included).
     pub fn to_mcap(&self, options: WriterOptions) -> Result<Vec<u8>, RingError> {
         let mut w = LogWriter::new(Cursor::new(Vec::new()), options)?;
-        for r in self.records()? {
-            w.write(&r)?;
+        for r in self.records()?.iter().chain(&self.pending) {
+            w.write(r)?;
         }
         Ok(w.finish()?.into_inner())
     }
@@ -209,7 +210,7 @@ mod tests {
     }
 
     #[test]
-    fn keeps_records_in_order_and_unsealed_ones_out() {
+    fn keeps_records_in_order_and_the_last_hour_includes_the_unsealed_ones() {
         let mut ring = LogRing::new(limits(3600, u64::MAX));
         let all: Vec<LogRecord> = (1..=20).map(|i| record(i * S / 10, 40)).collect();
         for (i, r) in all.iter().enumerate() {
@@ -222,7 +223,7 @@ mod tests {
         assert_eq!(ring.records().unwrap(), all);
         assert_eq!(ring.stats().records, 20);
         let bytes = ring.to_mcap(crate::log_writer::WriterOptions { zstd_level: 3, chunk_bytes: 1 << 20 }).unwrap();
-        assert_eq!(mcap::MessageStream::new(&bytes).unwrap().count(), 20);
+        assert_eq!(mcap::MessageStream::new(&bytes).unwrap().count(), 21);
     }
 
     #[test]
