@@ -376,6 +376,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 let link = RefBoxStation::new(&refbox_params(addr)?, setup.team.team);
                 run_gui(Box::new(LiveStation { station, refbox: Some(link) }))?;
             } else if let Some(addr) = refbox {
+                crate::station::stop_on_termination()?;
                 let params = refbox_params(&addr)?;
                 let mut link = RefBoxStation::new(&params, setup.team.team);
                 let limit = seconds(s)?.map_or(f64::INFINITY, |d| d.as_secs_f64());
@@ -393,6 +394,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     );
                 }
             } else if headless {
+                crate::station::stop_on_termination()?;
                 let limit = seconds(s)?.map_or(f64::INFINITY, |d| d.as_secs_f64());
                 let mut report = run_headless(&mut station, limit);
                 report.log = station.finish_log(None);

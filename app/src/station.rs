@@ -400,8 +400,29 @@ pub fn headless_end(seconds: f64) -> Option<Instant> {
     Duration::try_from_secs_f64(seconds.max(0.0)).ok().and_then(|d| Instant::now().checked_add(d))
 }
 
-/// The wait left before `end` (`None` once it has come), at most `poll`.
+/// Set by SIGTERM or SIGINT once [`stop_on_termination`] has run.
+static TERMINATION: std::sync::OnceLock<Arc<std::sync::atomic::AtomicBool>> = std::sync::OnceLock::new();
+
+/// Lets SIGTERM and SIGINT end a headless station's wait, so that it
+/// reports and merges its log as on a normal exit, instead of dying.
+pub fn stop_on_termination() -> std::io::Result<()> {
+    let flag = TERMINATION.get_or_init(Default::default);
+    for signal in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGINT] {
+        signal_hook::flag::register(signal, flag.clone())?;
+    }
+    Ok(())
+}
+
+fn termination_requested() -> bool {
+    TERMINATION.get().is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+}
+
+/// The wait left before `end` (`None` once it has come, or once the process
+/// was told to terminate), at most `poll`.
 pub fn headless_wait(end: Option<Instant>, poll: Duration) -> Option<Duration> {
+    if termination_requested() {
+        return None;
+    }
     match end {
         None => Some(poll),
         Some(end) => end.checked_duration_since(Instant::now()).filter(|d| !d.is_zero()).map(|d| d.min(poll)),
