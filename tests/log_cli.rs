@@ -151,3 +151,58 @@ fn kill_9_loses_at_most_the_last_second() {
     // Some 2.5 s of both robots at 10 Hz are there, less at most that second.
     assert!(count(&info, "/robot/1/shared") >= 15, "{info}");
 }
+
+/// A 10 s synthetic log with a foreign camera channel, cut by `log clip`.
+#[test]
+fn log_clip_cuts_a_range_with_its_starting_state() {
+    use touchline_net::log_message::LogRecord;
+    use touchline_net::log_synth::{SynthParams, SyntheticMatch};
+    use touchline_net::log_writer::{LogWriter, WriterOptions};
+    let scratch = Scratch::new("logclip", 29000);
+    let source = scratch.dir.join("source.mcap");
+    let t0 = 1_765_000_000_000_000_000u64;
+    let file = std::io::BufWriter::new(std::fs::File::create(&source).unwrap());
+    let mut w = LogWriter::new(file, WriterOptions { zstd_level: 3, chunk_bytes: 64 << 10 }).unwrap();
+    let camera = mcap::Channel {
+        id: 0,
+        topic: "camera/robot2".into(),
+        schema: None,
+        message_encoding: "jpeg".into(),
+        metadata: Default::default(),
+    };
+    let cam = w.add_foreign_channel(&camera).unwrap();
+    let mut team = SyntheticMatch::new(SynthParams::MSL_FIVE, 9);
+    for step in 0..100u64 {
+        let t = t0 + step * 100_000_000;
+        for m in team.step() {
+            w.write(&LogRecord::new(&m, t, t)).unwrap();
+        }
+        w.write_foreign(cam, t + 5, t + 5, &[0xff, 0xd8, step as u8]).unwrap();
+    }
+    w.finish().unwrap();
+
+    let clip = scratch.dir.join("clip.mcap");
+    let (src, out) = (source.to_str().unwrap(), clip.to_str().unwrap());
+    // From 2.05 s (between two cycles) to 5 s: cycles 21..=50, the state of
+    // cycle 20, and the frames of cycles 21..=49 (each 5 ns after its cycle).
+    let report = json_of(&touchline(&["log", "clip", src, "--from", "2.05", "--to", "5", "-o", out, "--json"]));
+    assert_eq!(report["carried"], 10, "{report}");
+    assert_eq!(report["messages"], 31 * 10 + 29, "{report}");
+    assert_eq!(report["from_ns"], t0 + 2_050_000_000, "{report}");
+    let camera = report["channels"].as_array().unwrap().iter().find(|c| c["topic"] == "camera/robot2").unwrap();
+    assert_eq!((camera["messages"].as_u64(), camera["foreign"].as_bool()), (Some(29), Some(true)), "{report}");
+    let info = json_of(&touchline(&["log", "info", out, "--json"]));
+    assert_eq!(info["foreign_channels"], serde_json::json!(["camera/robot2"]), "{info}");
+    assert_eq!(count(&info, "/robot/3/detail"), 31, "{info}");
+    assert_eq!(info["start_ns"], t0 + 2_050_000_000, "{info}");
+    assert_eq!(info["end_ns"], t0 + 5_000_000_000, "{info}");
+    // The plain text names the output.
+    let text = touchline(&["log", "clip", src, "--from", "0", "--to", "1", "-o", out]);
+    assert!(text.status.success() && String::from_utf8_lossy(&text.stdout).contains(out));
+
+    // Out before in, a range with no message, and a bad time: status 2.
+    for args in [["--from", "5", "--to", "2"], ["--from", "50", "--to", "60"], ["--from", "-1", "--to", "2"]] {
+        let bad = touchline(&["log", "clip", src, args[0], args[1], args[2], args[3], "-o", out]);
+        assert_eq!(bad.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&bad.stderr));
+    }
+}

@@ -1,9 +1,10 @@
-//! `touchline log info|recover|figures`: the match-log tools (thesis
-//! §6.1.1; issue 5 item 4).
+//! `touchline log info|recover|clip|figures`: the match-log tools (thesis
+//! §6.1.1; issue 5 items 4 and 6).
 
 use crate::tools::ToolError;
 use clap::Subcommand;
 use std::path::PathBuf;
+use touchline_net::log_clip::{ClipError, ClipReport, export_clip};
 use touchline_net::log_figures::measure;
 use touchline_net::log_reader::{LogInfo, LogReader};
 use touchline_net::log_recorder::RecorderParams;
@@ -21,6 +22,22 @@ pub enum LogAction {
     /// one damaged file), after a crash.
     Recover {
         dir: PathBuf,
+        #[arg(short = 'o', long = "out")]
+        out: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Cut the part of a log between two times into a new, complete log:
+    /// every channel's messages in range (other writers' too) and the state
+    /// at its start.
+    Clip {
+        file: PathBuf,
+        /// In time, seconds from the log's first message.
+        #[arg(long)]
+        from: f64,
+        /// Out time, seconds from the log's first message.
+        #[arg(long)]
+        to: f64,
         #[arg(short = 'o', long = "out")]
         out: PathBuf,
         #[arg(long)]
@@ -60,6 +77,10 @@ pub fn run(action: &LogAction) -> Result<String, ToolError> {
             })?;
             if *as_json { json(&report) } else { Ok(recover_text(&report)) }
         }
+        LogAction::Clip { file, from, to, out, json: as_json } => {
+            let report = clip(file, *from, *to, out)?;
+            if *as_json { json(&report) } else { Ok(clip_text(&report)) }
+        }
         LogAction::Figures { minutes, seed, dir } => {
             if !(minutes.is_finite() && *minutes > 0.0 && *minutes <= 600.0) {
                 return Err(ToolError::Usage(format!("--minutes {minutes} is not in (0, 600]")));
@@ -74,6 +95,44 @@ pub fn run(action: &LogAction) -> Result<String, ToolError> {
             json(&figures?)
         }
     }
+}
+
+/// Seconds from the log's start, as a log time.
+fn at_seconds(start_ns: u64, s: f64, name: &str) -> Result<u64, ToolError> {
+    if !(s.is_finite() && s >= 0.0) {
+        return Err(ToolError::Usage(format!("--{name} {s} is not a time in seconds from the log's start")));
+    }
+    let ns = (s * 1e9).round();
+    if ns >= (u64::MAX - start_ns) as f64 {
+        return Err(ToolError::Usage(format!("--{name} {s} s is too far")));
+    }
+    Ok(start_ns + ns as u64)
+}
+
+fn clip(file: &std::path::Path, from: f64, to: f64, out: &std::path::Path) -> Result<ClipReport, ToolError> {
+    let mut reader = LogReader::open(file).map_err(|e| ToolError::Usage(format!("{}: {e}", file.display())))?;
+    let start =
+        reader.start_ns().ok_or_else(|| ToolError::Usage(format!("{}: the log has no messages", file.display())))?;
+    let (from_ns, to_ns) = (at_seconds(start, from, "from")?, at_seconds(start, to, "to")?);
+    export_clip(&mut reader, from_ns, to_ns, out).map_err(|e| match e {
+        ClipError::Reversed { .. } | ClipError::Empty { .. } => {
+            ToolError::Usage(format!("{}: --from {from} --to {to}: {e}", file.display()))
+        }
+        ClipError::Read(_) => ToolError::Usage(format!("{}: {e}", file.display())),
+        ClipError::Write(_) | ClipError::Io { .. } => ToolError::Runtime(anyhow::anyhow!("{}: {e}", out.display())),
+    })
+}
+
+fn clip_text(r: &ClipReport) -> String {
+    format!(
+        "{} messages ({} of them the state at the in time) on {} channels, {:.1} s, {} bytes into {}",
+        r.messages,
+        r.carried,
+        r.channels.len(),
+        r.duration_s,
+        r.bytes,
+        r.output
+    )
 }
 
 fn info_text(info: &LogInfo) -> String {

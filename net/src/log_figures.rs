@@ -3,11 +3,12 @@
 //! ring, measured on a synthetic team ([`crate::log_synth`]) recorded
 //! exactly as the station records.
 
-use crate::log_message::LogRecord;
+use crate::log_message::{LogRecord, Topic};
 use crate::log_reader::{LogReadError, LogReader};
 use crate::log_recorder::{LogRecorder, RecorderError, RecorderParams};
 use crate::log_synth::{SynthParams, SyntheticMatch};
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
@@ -21,6 +22,53 @@ pub enum FiguresError {
     Other(String),
 }
 
+/// What one kind of message costs in the log: its JSON, and that JSON
+/// compressed alone in chunks like the merged file's.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct KindBytes {
+    /// `shared`, `detail`, `referee`, `coach` or `setup`.
+    pub kind: &'static str,
+    pub messages: u64,
+    pub json_bytes: u64,
+    pub zstd_bytes: u64,
+    pub json_bytes_per_message: f64,
+    pub zstd_bytes_per_message: f64,
+}
+
+/// A kind's payloads, compressed a chunk at a time as they come.
+struct KindMeter {
+    bytes: KindBytes,
+    pending: Vec<u8>,
+}
+
+impl KindMeter {
+    fn add(&mut self, payload: &[u8], chunk_bytes: usize, level: i32) -> Result<(), FiguresError> {
+        self.bytes.messages += 1;
+        self.bytes.json_bytes += payload.len() as u64;
+        self.pending.extend_from_slice(payload);
+        if self.pending.len() >= chunk_bytes { self.compress(level) } else { Ok(()) }
+    }
+
+    fn compress(&mut self, level: i32) -> Result<(), FiguresError> {
+        if !self.pending.is_empty() {
+            let z = zstd::bulk::compress(&self.pending, level).map_err(|e| FiguresError::Other(e.to_string()))?;
+            self.bytes.zstd_bytes += z.len() as u64;
+            self.pending.clear();
+        }
+        Ok(())
+    }
+}
+
+fn kind_name(topic: Topic) -> &'static str {
+    match topic {
+        Topic::Shared(_) => "shared",
+        Topic::Detail(_) => "detail",
+        Topic::Referee => "referee",
+        Topic::Coach => "coach",
+        Topic::Setup => "setup",
+    }
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct LogFigures {
     pub match_minutes: f64,
@@ -31,6 +79,12 @@ pub struct LogFigures {
     pub file_bytes: u64,
     pub file_mb: f64,
     pub bytes_per_message: f64,
+    /// Of the file: the compressed chunks (every message, with its record
+    /// header), and the message indexes beside them (16 bytes a message).
+    pub chunk_bytes: u64,
+    pub message_index_bytes: u64,
+    /// What each kind of message costs, before and after compression.
+    pub kinds: Vec<KindBytes>,
     /// Opening and indexing the file (read, summary, message indexes), ms:
     /// median of `open_runs`.
     pub open_index_ms: f64,
@@ -72,17 +126,40 @@ pub fn measure(minutes: f64, dir: &Path, seed: u64) -> Result<LogFigures, Figure
     let period_ns = (synth.period_s * 1e9) as u64;
     let mut messages = 0u64;
     let mut record_s = 0.0;
+    let chunk_len = usize::try_from(params.merged_chunk_bytes).unwrap_or(usize::MAX);
+    let level = params.merged_zstd_level as i32;
+    let mut meter_s = 0.0;
+    let mut meters: BTreeMap<&'static str, KindMeter> = BTreeMap::new();
     for step in 0..steps {
         let batch = team.step();
         let started = Instant::now();
         for (k, m) in batch.iter().enumerate() {
             // Datagrams arrive spread over the period, a few ms late.
             let t = t0 + step * period_ns + k as u64 * 7_000_000;
-            recorder.record(LogRecord::new(m, t, t - 2_000_000))?;
+            let record = LogRecord::new(m, t, t - 2_000_000);
+            let kind = kind_name(record.topic);
+            let meter = meters.entry(kind).or_insert_with(|| KindMeter {
+                bytes: KindBytes { kind, ..KindBytes::default() },
+                pending: Vec::with_capacity(chunk_len),
+            });
+            // The meter is the figures' own work, not the station's.
+            let metering = Instant::now();
+            meter.add(&record.payload, chunk_len, level)?;
+            meter_s += metering.elapsed().as_secs_f64();
+            recorder.record(record)?;
             messages += 1;
         }
         recorder.tick(t0 + step * period_ns + period_ns - 1)?;
-        record_s += started.elapsed().as_secs_f64();
+        record_s += started.elapsed().as_secs_f64() - meter_s;
+        meter_s = 0.0;
+    }
+    let mut kinds = Vec::new();
+    for (_, mut meter) in meters {
+        meter.compress(level)?;
+        let n = meter.bytes.messages.max(1) as f64;
+        meter.bytes.json_bytes_per_message = meter.bytes.json_bytes as f64 / n;
+        meter.bytes.zstd_bytes_per_message = meter.bytes.zstd_bytes as f64 / n;
+        kinds.push(meter.bytes);
     }
     let out = dir.join("figures.mcap");
     let merge_started = Instant::now();
@@ -93,6 +170,14 @@ pub fn measure(minutes: f64, dir: &Path, seed: u64) -> Result<LogFigures, Figure
     if finished.merged.map(|m| m.messages) != Some(messages) {
         return Err(FiguresError::Other("the merged file lost messages".into()));
     }
+
+    let bytes = std::fs::read(&out).map_err(|e| FiguresError::Other(e.to_string()))?;
+    let summary = mcap::Summary::read(&bytes)
+        .map_err(|e| FiguresError::Other(e.to_string()))?
+        .ok_or_else(|| FiguresError::Other("the merged file has no summary".into()))?;
+    let chunk_bytes = summary.chunk_indexes.iter().map(|c| c.chunk_length).sum();
+    let message_index_bytes = summary.chunk_indexes.iter().map(|c| c.message_index_length).sum();
+    drop(bytes);
 
     let open_runs = 5;
     let mut opens = Vec::new();
@@ -129,6 +214,9 @@ pub fn measure(minutes: f64, dir: &Path, seed: u64) -> Result<LogFigures, Figure
         file_bytes,
         file_mb: file_bytes as f64 / 1e6,
         bytes_per_message: file_bytes as f64 / messages.max(1) as f64,
+        chunk_bytes,
+        message_index_bytes,
+        kinds,
         open_index_ms: quantile(&opens, 0.5),
         open_runs,
         seek_ms_median: quantile(&times, 0.5),

@@ -9,6 +9,7 @@
 //! inside the payload.
 
 use crate::codec::{CoachMessage, RefereeRelay, RobotSetup};
+use crate::log_json::{AsLogged, FromLogged};
 use crate::team::TeamMessage;
 use serde::Serialize;
 use std::io;
@@ -132,7 +133,7 @@ pub struct LogRecord {
     pub log_time_ns: u64,
     /// The sender's wall clock stamp, ns since the UNIX epoch.
     pub publish_time_ns: u64,
-    /// The message as JSON (see [`to_json`]).
+    /// The message as JSON (see [`to_json`] and [`crate::log_json`]).
     pub payload: Vec<u8>,
 }
 
@@ -140,10 +141,10 @@ impl LogRecord {
     /// The record of a team message received or sent at `log_time_ns`.
     pub fn new(message: &TeamMessage, log_time_ns: u64, publish_time_ns: u64) -> LogRecord {
         let payload = match message {
-            TeamMessage::Shared(s) => to_json(s),
-            TeamMessage::Detail(d) => to_json(d),
+            TeamMessage::Shared(s) => to_json(&AsLogged(s)),
+            TeamMessage::Detail(d) => to_json(&AsLogged(d)),
             TeamMessage::Referee(r) => to_json(r),
-            TeamMessage::Coach(c) => to_json(c),
+            TeamMessage::Coach(c) => to_json(&AsLogged(c)),
             TeamMessage::Setup(s) => to_json(s),
         };
         LogRecord { topic: Topic::of(message), log_time_ns, publish_time_ns, payload }
@@ -154,15 +155,17 @@ impl LogRecord {
         let json = |source| LogMessageError::Json { topic: self.topic.name(), source };
         let message = match self.topic {
             Topic::Shared(_) => {
-                TeamMessage::Shared(serde_json::from_slice::<SharedState>(&self.payload).map_err(json)?)
+                TeamMessage::Shared(serde_json::from_slice::<FromLogged<SharedState>>(&self.payload).map_err(json)?.0)
             }
-            Topic::Detail(_) => {
-                TeamMessage::Detail(serde_json::from_slice::<WorldModelDetail>(&self.payload).map_err(json)?)
-            }
+            Topic::Detail(_) => TeamMessage::Detail(
+                serde_json::from_slice::<FromLogged<WorldModelDetail>>(&self.payload).map_err(json)?.0,
+            ),
             Topic::Referee => {
                 TeamMessage::Referee(serde_json::from_slice::<RefereeRelay>(&self.payload).map_err(json)?)
             }
-            Topic::Coach => TeamMessage::Coach(serde_json::from_slice::<CoachMessage>(&self.payload).map_err(json)?),
+            Topic::Coach => {
+                TeamMessage::Coach(serde_json::from_slice::<FromLogged<CoachMessage>>(&self.payload).map_err(json)?.0)
+            }
             Topic::Setup => TeamMessage::Setup(serde_json::from_slice::<RobotSetup>(&self.payload).map_err(json)?),
         };
         if Topic::of(&message) != self.topic {
@@ -265,6 +268,12 @@ pub(crate) mod tests {
             return Err(format!("{path}: {n} out of range"));
         }
         if let Value::Array(items) = value {
+            let n = items.len() as u64;
+            if schema.get("minItems").and_then(Value::as_u64).is_some_and(|m| n < m)
+                || schema.get("maxItems").and_then(Value::as_u64).is_some_and(|m| n > m)
+            {
+                return Err(format!("{path}: {n} items"));
+            }
             for (i, item) in items.iter().enumerate() {
                 check_schema(&schema["items"], item, root, &format!("{path}[{i}]"))?;
             }

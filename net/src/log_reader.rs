@@ -9,6 +9,7 @@ use mcap::records::Record;
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
+use std::sync::Arc;
 use touchline_agent::worldstate::RobotId;
 
 const OP_CHUNK: u8 = 0x06;
@@ -31,6 +32,22 @@ struct ChannelIndex {
     at: Vec<(u32, u64)>,
 }
 
+/// A channel of another writer (camera frames, say): never decoded, but
+/// indexed like ours so that a clip can carry it through as it is.
+struct ForeignIndex {
+    channel: Arc<mcap::Channel<'static>>,
+    times: Vec<u64>,
+    at: Vec<(u32, u64)>,
+}
+
+/// One message of a foreign channel, as stored.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RawMessage {
+    pub log_time_ns: u64,
+    pub publish_time_ns: u64,
+    pub data: Vec<u8>,
+}
+
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 pub struct ChannelInfo {
     pub topic: String,
@@ -48,7 +65,7 @@ pub struct LogInfo {
     pub channels: Vec<ChannelInfo>,
     pub robots: Vec<RobotId>,
     pub chunks: usize,
-    /// Channels of other writers, skipped.
+    /// Channels of other writers: indexed (a clip carries them), never decoded.
     pub foreign_channels: Vec<String>,
 }
 
@@ -65,7 +82,7 @@ pub struct LogReader {
     /// Start offset and length of every chunk record.
     chunks: Vec<(u64, u64)>,
     channels: Vec<ChannelIndex>,
-    foreign: Vec<String>,
+    foreign: Vec<ForeignIndex>,
     cache: Option<(u32, Vec<u8>)>,
 }
 
@@ -83,7 +100,7 @@ impl LogReader {
             Ok(None) => return Err(LogReadError::NotIndexed("no summary".into())),
             Err(e) => return Err(LogReadError::NotIndexed(e.to_string())),
         };
-        let mut by_id: BTreeMap<u16, usize> = BTreeMap::new();
+        let mut by_id: BTreeMap<u16, Slot> = BTreeMap::new();
         let mut channels = Vec::new();
         let mut foreign = Vec::new();
         let mut ids: Vec<_> = summary.channels.iter().collect();
@@ -91,10 +108,13 @@ impl LogReader {
         for (&id, ch) in ids {
             match Topic::parse(&ch.topic) {
                 Some(topic) => {
-                    by_id.insert(id, channels.len());
+                    by_id.insert(id, Slot::Ours(channels.len()));
                     channels.push(ChannelIndex { topic, times: Vec::new(), at: Vec::new() });
                 }
-                None => foreign.push(ch.topic.clone()),
+                None => {
+                    by_id.insert(id, Slot::Foreign(foreign.len()));
+                    foreign.push(ForeignIndex { channel: ch.clone(), times: Vec::new(), at: Vec::new() });
+                }
             }
         }
         let mut chunk_indexes = summary.chunk_indexes.clone();
@@ -107,19 +127,32 @@ impl LogReader {
                 let Some(&slot) = by_id.get(&channel_id) else { continue };
                 let entries = message_index(&bytes, offset)
                     .ok_or_else(|| LogReadError::Damaged(format!("message index at {offset}")))?;
-                let ch = &mut channels[slot];
-                for (time, at) in entries {
-                    ch.times.push(time);
-                    ch.at.push((ci, at));
+                let (times, at) = match slot {
+                    Slot::Ours(i) => {
+                        let c = &mut channels[i];
+                        (&mut c.times, &mut c.at)
+                    }
+                    Slot::Foreign(i) => {
+                        let c = &mut foreign[i];
+                        (&mut c.times, &mut c.at)
+                    }
+                };
+                for (time, offset) in entries {
+                    times.push(time);
+                    at.push((ci, offset));
                 }
             }
         }
-        for ch in &mut channels {
+        for (times, at) in channels
+            .iter_mut()
+            .map(|c| (&mut c.times, &mut c.at))
+            .chain(foreign.iter_mut().map(|c| (&mut c.times, &mut c.at)))
+        {
             // Chunks follow each other in time; a stable sort keeps the file's order of equal times.
-            if !ch.times.is_sorted() {
-                let mut pairs: Vec<(u64, (u32, u64))> = ch.times.iter().copied().zip(ch.at.iter().copied()).collect();
+            if !times.is_sorted() {
+                let mut pairs: Vec<(u64, (u32, u64))> = times.iter().copied().zip(at.iter().copied()).collect();
                 pairs.sort_by_key(|p| p.0);
-                (ch.times, ch.at) = pairs.into_iter().unzip();
+                (*times, *at) = pairs.into_iter().unzip();
             }
         }
         Ok(LogReader { bytes, chunks, channels, foreign, cache: None })
@@ -164,7 +197,7 @@ impl LogReader {
             channels,
             robots: self.robots(),
             chunks: self.chunks.len(),
-            foreign_channels: self.foreign.clone(),
+            foreign_channels: self.foreign.iter().map(|f| f.channel.topic.clone()).collect(),
         }
     }
 
@@ -198,7 +231,31 @@ impl LogReader {
         Ok(LogFrame { time_ns, latest })
     }
 
+    /// The channels of other writers, in channel id order: their topic,
+    /// schema, message encoding and metadata as the file has them.
+    pub fn foreign_channels(&self) -> Vec<Arc<mcap::Channel<'static>>> {
+        self.foreign.iter().map(|f| f.channel.clone()).collect()
+    }
+
+    /// Log times of the `channel`th foreign channel's messages, in order.
+    pub fn foreign_times(&self, channel: usize) -> &[u64] {
+        self.foreign.get(channel).map_or(&[], |f| &f.times)
+    }
+
+    /// The `i`th message of the `channel`th foreign channel, as stored.
+    pub fn foreign_message(&mut self, channel: usize, i: usize) -> Result<Option<RawMessage>, LogReadError> {
+        let Some(&(chunk, offset)) = self.foreign.get(channel).and_then(|f| f.at.get(i)) else { return Ok(None) };
+        let (header, data) = self.raw(chunk, offset)?;
+        Ok(Some(RawMessage { log_time_ns: header.log_time, publish_time_ns: header.publish_time, data }))
+    }
+
     fn load(&mut self, chunk: u32, offset: u64, topic: Topic) -> Result<LogRecord, LogReadError> {
+        let (header, payload) = self.raw(chunk, offset)?;
+        Ok(LogRecord { topic, log_time_ns: header.log_time, publish_time_ns: header.publish_time, payload })
+    }
+
+    /// The message record at `offset` in `chunk`: its header and data.
+    fn raw(&mut self, chunk: u32, offset: u64) -> Result<(mcap::records::MessageHeader, Vec<u8>), LogReadError> {
         if self.cache.as_ref().is_none_or(|(c, _)| *c != chunk) {
             let raw = self.chunk(chunk)?;
             self.cache = Some((chunk, raw));
@@ -210,12 +267,7 @@ impl LogReader {
             return Err(damaged());
         }
         match mcap::parse_record(op, body) {
-            Ok(Record::Message { header, data }) => Ok(LogRecord {
-                topic,
-                log_time_ns: header.log_time,
-                publish_time_ns: header.publish_time,
-                payload: data.into_owned(),
-            }),
+            Ok(Record::Message { header, data }) => Ok((header, data.into_owned())),
             _ => Err(damaged()),
         }
     }
@@ -232,6 +284,13 @@ impl LogReader {
             _ => Err(damaged()),
         }
     }
+}
+
+/// Where a channel id's messages go while indexing.
+#[derive(Clone, Copy)]
+enum Slot {
+    Ours(usize),
+    Foreign(usize),
 }
 
 /// A message index record's entries: log time and offset in its chunk.

@@ -87,6 +87,37 @@ impl<W: Write + Seek> LogWriter<W> {
         Ok(())
     }
 
+    /// A channel of another writer (camera frames, say), with its schema,
+    /// message encoding and metadata as they are: its id for [`Self::write_foreign`].
+    pub fn add_foreign_channel(&mut self, channel: &mcap::Channel<'_>) -> Result<u16, LogWriteError> {
+        let schema_id = match &channel.schema {
+            // The writer reuses the id of an identical schema.
+            Some(s) => self.inner.add_schema(&s.name, &s.encoding, &s.data)?,
+            None => 0,
+        };
+        Ok(self.inner.add_channel(schema_id, &channel.topic, &channel.message_encoding, &channel.metadata)?)
+    }
+
+    /// A message of a channel from [`Self::add_foreign_channel`], its bytes as they are.
+    pub fn write_foreign(
+        &mut self,
+        channel_id: u16,
+        log_time_ns: u64,
+        publish_time_ns: u64,
+        data: &[u8],
+    ) -> Result<(), LogWriteError> {
+        self.sequence = self.sequence.wrapping_add(1);
+        let header = MessageHeader { channel_id, sequence: self.sequence, log_time: log_time_ns, publish_time: publish_time_ns };
+        self.inner.write_to_known_channel(&header, data)?;
+        self.messages += 1;
+        Ok(())
+    }
+
+    /// A metadata record: named string pairs about the whole file.
+    pub fn write_metadata(&mut self, name: &str, metadata: BTreeMap<String, String>) -> Result<(), LogWriteError> {
+        Ok(self.inner.write_metadata(&mcap::records::Metadata { name: name.to_string(), metadata })?)
+    }
+
     /// Closes the open chunk and hands its bytes to `W`: everything written
     /// so far survives a crash from here on.
     pub fn flush(&mut self) -> Result<(), LogWriteError> {

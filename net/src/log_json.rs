@@ -1,0 +1,382 @@
+//! The JSON form of each logged message (thesis §6.1.1; docs/LOG_FORMAT.md):
+//! the agent types' own fields and names, except that a point or vector is
+//! an array — `[x, y]`, or `[x, y, z]` for a trajectory sample — instead of
+//! an `{"x": …, "y": …}` object. A detail message is mostly line points, and
+//! their keys were a fifth of the compressed log.
+//!
+//! The shapes are serde "remote" definitions of the agent types, so a field
+//! added to one of them fails to compile here until its log form (and the
+//! schema in `assets/log/`) is decided. Reading also takes the object form
+//! of points, which logs written before this change use.
+
+use crate::codec::CoachMessage;
+use serde::de::{self, SeqAccess, Visitor};
+use serde::ser::SerializeTuple;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use std::fmt;
+use touchline_agent::coach::CoverAssignment;
+use touchline_agent::detail::{ObstacleOutline, WorldModelDetail};
+use touchline_agent::frames::{Field, Frame, Point2, Point3, Pose2, Robot, Vec2};
+use touchline_agent::worldstate::{
+    Behaviour, BallRecord, Coordination, FieldVelocity, GoalColour, ObstacleRecord, RobotFlags, RobotId, RobotRecord,
+    Role, SharedState, TeamColour,
+};
+
+/// A 2D point or vector of any frame.
+pub trait Xy: Sized {
+    fn xy(&self) -> [f64; 2];
+    fn from_xy(xy: [f64; 2]) -> Self;
+}
+
+impl<F: Frame> Xy for Point2<F> {
+    fn xy(&self) -> [f64; 2] {
+        [self.x, self.y]
+    }
+    fn from_xy([x, y]: [f64; 2]) -> Self {
+        Point2::new(x, y)
+    }
+}
+
+impl<F: Frame> Xy for Vec2<F> {
+    fn xy(&self) -> [f64; 2] {
+        [self.x, self.y]
+    }
+    fn from_xy([x, y]: [f64; 2]) -> Self {
+        Vec2::new(x, y)
+    }
+}
+
+/// `[x, y]` (or `[x, y, z]`): a point as it is logged; reads the object form too.
+struct Coords<const N: usize>([f64; N]);
+
+impl<const N: usize> Serialize for Coords<N> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut t = s.serialize_tuple(N)?;
+        for v in &self.0 {
+            t.serialize_element(v)?;
+        }
+        t.end()
+    }
+}
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+impl<'de, const N: usize> Deserialize<'de> for Coords<N> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<const N: usize>;
+        impl<'de, const N: usize> Visitor<'de> for V<N> {
+            type Value = Coords<N>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                write!(f, "an array of {N} numbers")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Coords<N>, A::Error> {
+                let mut out = [0.0; N];
+                for (i, slot) in out.iter_mut().enumerate() {
+                    *slot = seq.next_element()?.ok_or_else(|| de::Error::invalid_length(i, &self))?;
+                }
+                if seq.next_element::<de::IgnoredAny>()?.is_some() {
+                    return Err(de::Error::invalid_length(N + 1, &self));
+                }
+                Ok(Coords(out))
+            }
+            // The object form of the first logs: {"x": …, "y": …}.
+            fn visit_map<A: de::MapAccess<'de>>(self, mut map: A) -> Result<Coords<N>, A::Error> {
+                let mut out = [None; N];
+                while let Some(key) = map.next_key::<String>()? {
+                    let i = AXES[..N].iter().position(|a| *a == key).ok_or_else(|| de::Error::unknown_field(&key, &AXES[..N]))?;
+                    out[i] = Some(map.next_value::<f64>()?);
+                }
+                let mut coords = [0.0; N];
+                for (i, v) in out.into_iter().enumerate() {
+                    coords[i] = v.ok_or_else(|| de::Error::missing_field(AXES[i]))?;
+                }
+                Ok(Coords(coords))
+            }
+        }
+        d.deserialize_any(V::<N>)
+    }
+}
+
+/// A point field as `[x, y]`.
+pub mod xy {
+    use super::*;
+    pub fn serialize<P: Xy, S: Serializer>(p: &P, s: S) -> Result<S::Ok, S::Error> {
+        Coords(p.xy()).serialize(s)
+    }
+    pub fn deserialize<'de, P: Xy, D: Deserializer<'de>>(d: D) -> Result<P, D::Error> {
+        Coords::<2>::deserialize(d).map(|c| P::from_xy(c.0))
+    }
+}
+
+/// A list of points as `[[x, y], …]`.
+pub mod xy_list {
+    use super::*;
+    pub fn serialize<P: Xy, S: Serializer>(v: &[P], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(v.iter().map(|p| Coords(p.xy())))
+    }
+    pub fn deserialize<'de, P: Xy, D: Deserializer<'de>>(d: D) -> Result<Vec<P>, D::Error> {
+        Vec::<Coords<2>>::deserialize(d).map(|v| v.into_iter().map(|c| P::from_xy(c.0)).collect())
+    }
+}
+
+/// An optional point as `[x, y]` or `null`.
+pub mod xy_option {
+    use super::*;
+    pub fn serialize<P: Xy, S: Serializer>(p: &Option<P>, s: S) -> Result<S::Ok, S::Error> {
+        p.as_ref().map(|p| Coords(p.xy())).serialize(s)
+    }
+    pub fn deserialize<'de, P: Xy, D: Deserializer<'de>>(d: D) -> Result<Option<P>, D::Error> {
+        Option::<Coords<2>>::deserialize(d).map(|o| o.map(|c| P::from_xy(c.0)))
+    }
+}
+
+/// A list of 3D points as `[[x, y, z], …]`.
+pub mod xyz_list {
+    use super::*;
+    pub fn serialize<S: Serializer>(v: &[Point3<Field>], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(v.iter().map(|p| Coords([p.x, p.y, p.z])))
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Point3<Field>>, D::Error> {
+        Vec::<Coords<3>>::deserialize(d).map(|v| v.into_iter().map(|Coords([x, y, z])| Point3::new(x, y, z)).collect())
+    }
+}
+
+/// A `with` module for a list of a remote-derived type.
+macro_rules! remote_list {
+    ($module:ident, $ty:ty, $def:ident) => {
+        pub mod $module {
+            use super::*;
+            struct Out<'a>(&'a $ty);
+            impl Serialize for Out<'_> {
+                fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                    $def::serialize(self.0, s)
+                }
+            }
+            struct In($ty);
+            impl<'de> Deserialize<'de> for In {
+                fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                    $def::deserialize(d).map(In)
+                }
+            }
+            pub fn serialize<S: Serializer>(v: &[$ty], s: S) -> Result<S::Ok, S::Error> {
+                s.collect_seq(v.iter().map(Out))
+            }
+            pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<$ty>, D::Error> {
+                Vec::<In>::deserialize(d).map(|v| v.into_iter().map(|i| i.0).collect())
+            }
+        }
+    };
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(remote = "Pose2", deny_unknown_fields)]
+pub struct Pose2Json {
+    #[serde(with = "xy")]
+    position: Point2<Field>,
+    heading: f64,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(remote = "FieldVelocity", deny_unknown_fields)]
+pub struct FieldVelocityJson {
+    #[serde(with = "xy")]
+    linear: Vec2<Field>,
+    angular: f64,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(remote = "RobotRecord", deny_unknown_fields)]
+pub struct RobotRecordJson {
+    id: RobotId,
+    role: Role,
+    behaviour: Behaviour,
+    team: TeamColour,
+    goal: GoalColour,
+    #[serde(with = "Pose2Json")]
+    pose: Pose2,
+    #[serde(with = "FieldVelocityJson")]
+    velocity: FieldVelocity,
+    flags: RobotFlags,
+    battery: f32,
+    localization_quality: f32,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(remote = "BallRecord", deny_unknown_fields)]
+pub struct BallRecordJson {
+    #[serde(with = "xy")]
+    position: Point2<Field>,
+    #[serde(with = "xy")]
+    relative: Point2<Robot>,
+    #[serde(with = "xy")]
+    velocity: Vec2<Field>,
+    visible: bool,
+    engaged: bool,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(remote = "ObstacleRecord", deny_unknown_fields)]
+pub struct ObstacleRecordJson {
+    #[serde(with = "xy")]
+    position: Point2<Field>,
+    id: u16,
+    radius: f64,
+    seen: bool,
+}
+
+remote_list!(obstacle_records, ObstacleRecord, ObstacleRecordJson);
+
+#[derive(Serialize, Deserialize)]
+#[serde(remote = "SharedState", deny_unknown_fields)]
+pub struct SharedStateJson {
+    #[serde(with = "RobotRecordJson")]
+    robot: RobotRecord,
+    #[serde(with = "BallRecordJson")]
+    ball: BallRecord,
+    #[serde(with = "obstacle_records")]
+    obstacles: Vec<ObstacleRecord>,
+    agent_time: f64,
+    cycle: u32,
+    coordination: Coordination,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(remote = "ObstacleOutline", deny_unknown_fields)]
+pub struct ObstacleOutlineJson {
+    #[serde(with = "xy")]
+    left: Point2<Field>,
+    #[serde(with = "xy")]
+    right: Point2<Field>,
+    id: u16,
+}
+
+remote_list!(obstacle_outlines, ObstacleOutline, ObstacleOutlineJson);
+
+#[derive(Serialize, Deserialize)]
+#[serde(remote = "WorldModelDetail", deny_unknown_fields)]
+pub struct WorldModelDetailJson {
+    robot: RobotId,
+    agent_time: f64,
+    #[serde(with = "xy_list")]
+    line_points: Vec<Point2<Robot>>,
+    #[serde(with = "xy_list")]
+    ball_measurements: Vec<Point2<Robot>>,
+    #[serde(with = "obstacle_outlines")]
+    obstacles: Vec<ObstacleOutline>,
+    #[serde(with = "xyz_list")]
+    trajectory: Vec<Point3<Field>>,
+    #[serde(with = "xy_option")]
+    crossing: Option<Point2<Field>>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(remote = "CoverAssignment", deny_unknown_fields)]
+pub struct CoverAssignmentJson {
+    robot: RobotId,
+    track: u16,
+    #[serde(with = "xy")]
+    opponent: Point2<Field>,
+    #[serde(with = "xy")]
+    cover_at: Point2<Field>,
+}
+
+remote_list!(cover_assignments, CoverAssignment, CoverAssignmentJson);
+
+#[derive(Serialize, Deserialize)]
+#[serde(remote = "CoachMessage", deny_unknown_fields)]
+pub struct CoachMessageJson {
+    #[serde(with = "cover_assignments")]
+    assignments: Vec<CoverAssignment>,
+}
+
+/// A message in its log form, for serializing.
+pub struct AsLogged<'a, T>(pub &'a T);
+
+/// A message read back from its log form.
+pub struct FromLogged<T>(pub T);
+
+macro_rules! logged {
+    ($ty:ty, $def:ident) => {
+        impl Serialize for AsLogged<'_, $ty> {
+            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                $def::serialize(self.0, s)
+            }
+        }
+        impl<'de> Deserialize<'de> for FromLogged<$ty> {
+            fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                $def::deserialize(d).map(FromLogged)
+            }
+        }
+    };
+}
+
+logged!(SharedState, SharedStateJson);
+logged!(WorldModelDetail, WorldModelDetailJson);
+logged!(CoachMessage, CoachMessageJson);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::codec::tests::{sample_detail, sample_shared_state};
+    use serde_json::Value;
+
+    fn logged<T>(v: &T) -> Value
+    where
+        for<'a> AsLogged<'a, T>: Serialize,
+    {
+        serde_json::to_value(AsLogged(v)).unwrap()
+    }
+
+    #[test]
+    fn points_are_arrays_and_everything_else_keeps_its_name() {
+        let s = sample_shared_state();
+        let v = logged(&s);
+        let p = s.robot.pose.position;
+        assert_eq!(v["robot"]["pose"]["position"], serde_json::json!([p.x, p.y]));
+        assert_eq!(v["ball"]["velocity"], serde_json::json!([s.ball.velocity.x, s.ball.velocity.y]));
+        // The plain serde form, with every point an object, has the same keys otherwise.
+        let plain = serde_json::to_value(&s).unwrap();
+        assert_eq!(plain["robot"]["flags"], v["robot"]["flags"]);
+        assert_eq!(plain["coordination"], v["coordination"]);
+        let keys = |v: &Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+        assert_eq!(keys(&plain), keys(&v));
+        assert_eq!(keys(&plain["robot"]), keys(&v["robot"]));
+        let d = sample_detail();
+        let v = logged(&d);
+        assert_eq!(v["trajectory"][1], serde_json::json!([0.1, 0.0, 0.5]));
+        assert_eq!(v["crossing"], serde_json::json!([-9.0, 0.4]));
+        assert_eq!(v["line_points"].as_array().unwrap().len(), d.line_points.len());
+        let back: FromLogged<WorldModelDetail> = serde_json::from_value(v).unwrap();
+        assert_eq!(back.0, d);
+    }
+
+    #[test]
+    fn the_object_form_of_the_first_logs_still_reads() {
+        let d = sample_detail();
+        let old = serde_json::to_vec(&d).unwrap();
+        assert_eq!(serde_json::from_slice::<FromLogged<WorldModelDetail>>(&old).unwrap().0, d);
+        let s = sample_shared_state();
+        let old = serde_json::to_vec(&s).unwrap();
+        assert_eq!(serde_json::from_slice::<FromLogged<SharedState>>(&old).unwrap().0, s);
+    }
+
+    #[test]
+    fn malformed_points_are_errors() {
+        let mut v = logged(&sample_detail());
+        for bad in [
+            serde_json::json!([1.0]),
+            serde_json::json!([1.0, 2.0, 3.0]),
+            serde_json::json!({"x": 1.0}),
+            serde_json::json!({"x": 1.0, "y": 2.0, "w": 3.0}),
+            serde_json::json!("1,2"),
+        ] {
+            v["crossing"] = bad.clone();
+            assert!(serde_json::from_value::<FromLogged<WorldModelDetail>>(v.clone()).is_err(), "{bad}");
+        }
+        v["crossing"] = Value::Null;
+        assert_eq!(serde_json::from_value::<FromLogged<WorldModelDetail>>(v.clone()).unwrap().0.crossing, None);
+        // A field the type does not have.
+        v["extra"] = serde_json::json!(1);
+        assert!(serde_json::from_value::<FromLogged<WorldModelDetail>>(v).is_err());
+    }
+}
