@@ -1,8 +1,11 @@
 //! The JSON form of each logged message (thesis §6.1.1; docs/LOG_FORMAT.md):
 //! the agent types' own fields and names, except that a point or vector is
 //! an array — `[x, y]`, or `[x, y, z]` for a trajectory sample — instead of
-//! an `{"x": …, "y": …}` object. A detail message is mostly line points, and
-//! their keys were a fifth of the compressed log.
+//! an `{"x": …, "y": …}` object.
+//!
+//! The robot's own vision measurements in a detail message (line points,
+//! ball measurements, obstacle borders) keep [`VISION_DECIMALS`]; every
+//! other wire number keeps [`crate::log_message::WIRE_DECIMALS`].
 //!
 //! The shapes are serde "remote" definitions of the agent types, so a field
 //! added to one of them fails to compile here until its log form (and the
@@ -21,6 +24,24 @@ use touchline_agent::worldstate::{
     Behaviour, BallRecord, Coordination, FieldVelocity, GoalColour, ObstacleRecord, RobotFlags, RobotId, RobotRecord,
     Role, SharedState, TeamColour,
 };
+
+/// Decimals kept of a point the robot's vision measured, m: 1 cm. Line
+/// points, ball measurements and obstacle borders are pixels projected on
+/// the ground through the distance map (§4.1, figure 4.2), and a pixel
+/// covers ever more ground with distance — well over a centimetre across
+/// most of what the robot sees — so the millimetre digit is noise. Line
+/// points are most of a log, and that digit was a sixth of it.
+pub const VISION_DECIMALS: i32 = 2;
+
+/// `v` to `decimals` decimals (no "-0.0"); huge values stay as they are.
+fn rounded(v: f64, decimals: i32) -> f64 {
+    let scale = 10f64.powi(decimals);
+    if v.abs() >= 1e9 {
+        return v;
+    }
+    let r = (v * scale).round() / scale;
+    if r == 0.0 { 0.0 } else { r }
+}
 
 /// A 2D point or vector of any frame.
 pub trait Xy: Sized {
@@ -106,6 +127,24 @@ pub mod xy {
     pub fn deserialize<'de, P: Xy, D: Deserializer<'de>>(d: D) -> Result<P, D::Error> {
         Coords::<2>::deserialize(d).map(|c| P::from_xy(c.0))
     }
+}
+
+/// A vision measurement as `[x, y]`, to [`VISION_DECIMALS`].
+pub mod vision {
+    use super::*;
+    pub fn serialize<P: Xy, S: Serializer>(p: &P, s: S) -> Result<S::Ok, S::Error> {
+        Coords(p.xy().map(|v| rounded(v, VISION_DECIMALS))).serialize(s)
+    }
+    pub use super::xy::deserialize;
+}
+
+/// A list of vision measurements as `[[x, y], …]`, to [`VISION_DECIMALS`].
+pub mod vision_list {
+    use super::*;
+    pub fn serialize<P: Xy, S: Serializer>(v: &[P], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(v.iter().map(|p| Coords(p.xy().map(|v| rounded(v, VISION_DECIMALS)))))
+    }
+    pub use super::xy_list::deserialize;
 }
 
 /// A list of points as `[[x, y], …]`.
@@ -243,9 +282,9 @@ pub struct SharedStateJson {
 #[derive(Serialize, Deserialize)]
 #[serde(remote = "ObstacleOutline", deny_unknown_fields)]
 pub struct ObstacleOutlineJson {
-    #[serde(with = "xy")]
+    #[serde(with = "vision")]
     left: Point2<Field>,
-    #[serde(with = "xy")]
+    #[serde(with = "vision")]
     right: Point2<Field>,
     id: u16,
 }
@@ -257,9 +296,9 @@ remote_list!(obstacle_outlines, ObstacleOutline, ObstacleOutlineJson);
 pub struct WorldModelDetailJson {
     robot: RobotId,
     agent_time: f64,
-    #[serde(with = "xy_list")]
+    #[serde(with = "vision_list")]
     line_points: Vec<Point2<Robot>>,
-    #[serde(with = "xy_list")]
+    #[serde(with = "vision_list")]
     ball_measurements: Vec<Point2<Robot>>,
     #[serde(with = "obstacle_outlines")]
     obstacles: Vec<ObstacleOutline>,
@@ -341,13 +380,35 @@ mod tests {
         let keys = |v: &Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
         assert_eq!(keys(&plain), keys(&v));
         assert_eq!(keys(&plain["robot"]), keys(&v["robot"]));
-        let d = sample_detail();
+        let mut d = sample_detail();
+        // On the centimetre grid of vision points, so that they read back exactly.
+        d.line_points = (0..50).map(|i| Point2::new(f64::from(i) / 100.0, -1.5)).collect();
         let v = logged(&d);
         assert_eq!(v["trajectory"][1], serde_json::json!([0.1, 0.0, 0.5]));
         assert_eq!(v["crossing"], serde_json::json!([-9.0, 0.4]));
         assert_eq!(v["line_points"].as_array().unwrap().len(), d.line_points.len());
         let back: FromLogged<WorldModelDetail> = serde_json::from_value(v).unwrap();
         assert_eq!(back.0, d);
+    }
+
+    #[test]
+    fn vision_points_keep_a_centimetre_and_the_rest_a_millimetre() {
+        let mut d = sample_detail();
+        let p = Point2::new(f64::from(1.234_567_f32), f64::from(-0.004_9_f32));
+        d.line_points = vec![p];
+        d.ball_measurements = vec![p];
+        d.obstacles[0].left = Point2::new(p.x, p.y);
+        d.crossing = Some(Point2::new(p.x, p.y));
+        d.trajectory = vec![Point3::new(p.x, p.y, p.x)];
+        let json = String::from_utf8(crate::log_message::to_json(&AsLogged(&d))).unwrap();
+        assert!(json.contains(r#""line_points":[[1.23,0.0]]"#), "{json}");
+        assert!(json.contains(r#""ball_measurements":[[1.23,0.0]]"#), "{json}");
+        assert!(json.contains(r#""left":[1.23,0.0]"#), "{json}");
+        assert!(json.contains(r#""crossing":[1.235,-0.005]"#), "{json}");
+        assert!(json.contains(r#""trajectory":[[1.235,-0.005,1.235]]"#), "{json}");
+        // Read back and written again: the same text.
+        let back: FromLogged<WorldModelDetail> = serde_json::from_str(&json).unwrap();
+        assert_eq!(crate::log_message::to_json(&AsLogged(&back.0)), json.as_bytes());
     }
 
     #[test]
