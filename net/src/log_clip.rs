@@ -127,61 +127,73 @@ pub fn export_clip_with(
         move |source| ClipError::Io { path, source }
     };
     let file = File::create(&partial).map_err(io(&partial))?;
-    let mut w = LogWriter::new(BufWriter::new(file), options)?;
-    let stamp = |v: Option<u64>| v.map_or_else(String::new, |t| t.to_string());
-    w.write_metadata(
-        CLIP_METADATA,
-        BTreeMap::from([
-            ("from_ns".to_string(), from_ns.to_string()),
-            ("to_ns".to_string(), to_ns.to_string()),
-            ("source_start_ns".to_string(), stamp(reader.start_ns())),
-            ("source_end_ns".to_string(), stamp(reader.end_ns())),
-            ("carried_state_stamped_at".to_string(), "from_ns".to_string()),
-        ]),
-    )?;
-    let mut counts: BTreeMap<Source, ClipChannel> = BTreeMap::new();
-    let mut count = |source: Source, name: String, carried: bool| {
-        let c = counts.entry(source).or_insert_with(|| ClipChannel {
-            topic: name,
-            messages: 0,
-            carried: false,
-            foreign: matches!(source, Source::Foreign(_)),
-        });
-        c.messages += 1;
-        c.carried |= carried;
-    };
-    for r in &carried {
-        w.write(r)?;
-        count(Source::Ours(r.topic), r.topic.name(), true);
-    }
-    let mut foreign_ids: BTreeMap<usize, u16> = BTreeMap::new();
-    let damaged = |what: String| ClipError::Read(LogReadError::Damaged(what));
-    for &(_, source, i) in &plan {
-        match source {
-            Source::Ours(topic) => {
-                let r = reader.message(topic, i)?.ok_or_else(|| damaged(format!("{} message {i}", topic.name())))?;
-                w.write(&r)?;
-                count(source, topic.name(), false);
-            }
-            Source::Foreign(k) => {
-                let id = match foreign_ids.get(&k) {
-                    Some(&id) => id,
-                    None => {
-                        let id = w.add_foreign_channel(&foreign[k])?;
-                        foreign_ids.insert(k, id);
-                        id
-                    }
-                };
-                let m = reader
-                    .foreign_message(k, i)?
-                    .ok_or_else(|| damaged(format!("{} message {i}", foreign[k].topic)))?;
-                w.write_foreign(id, m.log_time_ns, m.publish_time_ns, &m.data)?;
-                count(source, foreign[k].topic.clone(), false);
+    // A clip that fails half-way leaves nothing behind.
+    let written = (|| -> Result<(u64, BTreeMap<Source, ClipChannel>), ClipError> {
+        let mut w = LogWriter::new(BufWriter::new(file), options)?;
+        let stamp = |v: Option<u64>| v.map_or_else(String::new, |t| t.to_string());
+        w.write_metadata(
+            CLIP_METADATA,
+            BTreeMap::from([
+                ("from_ns".to_string(), from_ns.to_string()),
+                ("to_ns".to_string(), to_ns.to_string()),
+                ("source_start_ns".to_string(), stamp(reader.start_ns())),
+                ("source_end_ns".to_string(), stamp(reader.end_ns())),
+                ("carried_state_stamped_at".to_string(), "from_ns".to_string()),
+            ]),
+        )?;
+        let mut counts: BTreeMap<Source, ClipChannel> = BTreeMap::new();
+        let mut count = |source: Source, name: String, carried: bool| {
+            let c = counts.entry(source).or_insert_with(|| ClipChannel {
+                topic: name,
+                messages: 0,
+                carried: false,
+                foreign: matches!(source, Source::Foreign(_)),
+            });
+            c.messages += 1;
+            c.carried |= carried;
+        };
+        for r in &carried {
+            w.write(r)?;
+            count(Source::Ours(r.topic), r.topic.name(), true);
+        }
+        let mut foreign_ids: BTreeMap<usize, u16> = BTreeMap::new();
+        let damaged = |what: String| ClipError::Read(LogReadError::Damaged(what));
+        for &(_, source, i) in &plan {
+            match source {
+                Source::Ours(topic) => {
+                    let r =
+                        reader.message(topic, i)?.ok_or_else(|| damaged(format!("{} message {i}", topic.name())))?;
+                    w.write(&r)?;
+                    count(source, topic.name(), false);
+                }
+                Source::Foreign(k) => {
+                    let id = match foreign_ids.get(&k) {
+                        Some(&id) => id,
+                        None => {
+                            let id = w.add_foreign_channel(&foreign[k])?;
+                            foreign_ids.insert(k, id);
+                            id
+                        }
+                    };
+                    let m = reader
+                        .foreign_message(k, i)?
+                        .ok_or_else(|| damaged(format!("{} message {i}", foreign[k].topic)))?;
+                    w.write_foreign(id, m.log_time_ns, m.publish_time_ns, &m.data)?;
+                    count(source, foreign[k].topic.clone(), false);
+                }
             }
         }
-    }
-    let messages = w.messages();
-    w.finish()?;
+        let messages = w.messages();
+        w.finish()?;
+        Ok((messages, counts))
+    })();
+    let (messages, counts) = match written {
+        Ok(w) => w,
+        Err(e) => {
+            let _ = std::fs::remove_file(&partial);
+            return Err(e);
+        }
+    };
     std::fs::rename(&partial, out).map_err(io(out))?;
     let bytes = std::fs::metadata(out).map_err(io(out))?.len();
 
@@ -206,10 +218,10 @@ pub fn export_clip_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::codec::RefereeRelay;
     use crate::log_recorder::tests::S;
     use crate::log_synth::{SynthParams, SyntheticMatch};
     use crate::team::TeamMessage;
-    use crate::codec::RefereeRelay;
     use std::io::Cursor;
 
     const T0: u64 = 1_765_000_000 * S;
@@ -246,7 +258,11 @@ mod tests {
                 ours.push(r);
             }
             if step == 20 {
-                let r = LogRecord::new(&TeamMessage::Referee(RefereeRelay { robot: 2, ..Default::default() }), t + 50, t + 50);
+                let r = LogRecord::new(
+                    &TeamMessage::Referee(RefereeRelay { robot: 2, ..Default::default() }),
+                    t + 50,
+                    t + 50,
+                );
                 w.write(&r).unwrap();
                 ours.push(r);
             }
@@ -367,6 +383,10 @@ mod tests {
             assert!(matches!(err, ClipError::Empty { .. }), "{err}");
         }
         assert!(!out.exists());
+        // An output that cannot be written.
+        let nowhere = dir.join("missing").join("clip.mcap");
+        let err = export_clip_with(&mut reader, T0, T0 + S, &nowhere, options()).unwrap_err();
+        assert!(matches!(err, ClipError::Io { .. }), "{err}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

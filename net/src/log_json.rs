@@ -21,7 +21,7 @@ use touchline_agent::coach::CoverAssignment;
 use touchline_agent::detail::{ObstacleOutline, WorldModelDetail};
 use touchline_agent::frames::{Field, Frame, Point2, Point3, Pose2, Robot, Vec2};
 use touchline_agent::worldstate::{
-    Behaviour, BallRecord, Coordination, FieldVelocity, GoalColour, ObstacleRecord, RobotFlags, RobotId, RobotRecord,
+    BallRecord, Behaviour, Coordination, FieldVelocity, GoalColour, ObstacleRecord, RobotFlags, RobotId, RobotRecord,
     Role, SharedState, TeamColour,
 };
 
@@ -104,7 +104,10 @@ impl<'de, const N: usize> Deserialize<'de> for Coords<N> {
             fn visit_map<A: de::MapAccess<'de>>(self, mut map: A) -> Result<Coords<N>, A::Error> {
                 let mut out = [None; N];
                 while let Some(key) = map.next_key::<String>()? {
-                    let i = AXES[..N].iter().position(|a| *a == key).ok_or_else(|| de::Error::unknown_field(&key, &AXES[..N]))?;
+                    let i = AXES[..N]
+                        .iter()
+                        .position(|a| *a == key)
+                        .ok_or_else(|| de::Error::unknown_field(&key, &AXES[..N]))?;
                     out[i] = Some(map.next_value::<f64>()?);
                 }
                 let mut coords = [0.0; N];

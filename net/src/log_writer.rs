@@ -107,7 +107,8 @@ impl<W: Write + Seek> LogWriter<W> {
         data: &[u8],
     ) -> Result<(), LogWriteError> {
         self.sequence = self.sequence.wrapping_add(1);
-        let header = MessageHeader { channel_id, sequence: self.sequence, log_time: log_time_ns, publish_time: publish_time_ns };
+        let header =
+            MessageHeader { channel_id, sequence: self.sequence, log_time: log_time_ns, publish_time: publish_time_ns };
         self.inner.write_to_known_channel(&header, data)?;
         self.messages += 1;
         Ok(())
