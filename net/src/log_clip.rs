@@ -233,7 +233,10 @@ mod tests {
 
     /// 20 s of the synthetic five-robot team at 10 Hz, a referee call at
     /// 2 s, and robot 1's camera at 5 Hz on a foreign channel of binary frames.
-    fn source() -> (Vec<u8>, Vec<LogRecord>, Vec<(u64, Vec<u8>)>) {
+    /// The file, our records, and the camera frames with their log times.
+    type Fixture = (Vec<u8>, Vec<LogRecord>, Vec<(u64, Vec<u8>)>);
+
+    fn source() -> Fixture {
         let mut w = LogWriter::new(Cursor::new(Vec::new()), options()).unwrap();
         let camera = mcap::Channel {
             id: 0,
