@@ -221,3 +221,36 @@ fn team_control_is_off_in_a_replay_and_back_on_live() {
     drop(harness);
     assert_eq!(live.commands, [ControlCommand::Running { robot: None, on: false }]);
 }
+
+#[test]
+fn a_marked_clip_previews_and_exports_as_a_new_log() {
+    let dir = temp_dir("clip");
+    let file = dir.join("match.mcap");
+    std::fs::write(&file, mcap_bytes()).unwrap();
+    let out = dir.join("clip.mcap");
+    let mut live = Live::new();
+    let mut harness = basestation_harness(&mut live, SIZE);
+    open_file(&mut harness, &file);
+    harness.key_press_modifiers(egui::Modifiers::SHIFT, Key::ArrowRight);
+    harness.run_steps(1);
+    harness.get_by_label("In").click();
+    harness.run_steps(1);
+    harness.key_press_modifiers(egui::Modifiers::SHIFT, Key::ArrowRight);
+    harness.run_steps(1);
+    harness.get_by_label("Out").click();
+    harness.run_steps(1);
+    harness.get_by_label("0:01.0 → 0:02.0");
+    harness.get_by_label("Preview").click();
+    harness.run_steps(1);
+    assert!(harness.state().player.clock().is_some_and(|c| c.preview && c.playing));
+    harness.state_mut().player.clip_path = out.display().to_string();
+    harness.get_by_label("Export clip").click();
+    harness.run_steps(2);
+    let message = harness.state().player.message.clone().unwrap_or_default();
+    assert!(message.starts_with("clip written"), "{message}");
+    drop(harness);
+    let clip = touchline_net::log_reader::LogReader::open(&out).unwrap();
+    assert_eq!(clip.robots(), [1, 2]);
+    assert!((clip.duration_s() - 1.0).abs() < 1e-6, "{}", clip.duration_s());
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -12,6 +12,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, channel};
 use touchline_agent::league::LeagueProfile;
+use touchline_net::log_clip::export_clip;
 use touchline_net::log_reader::LogReader;
 
 const TIMELINE_HEIGHT: f32 = 28.0;
@@ -238,6 +239,22 @@ impl PlayerPanel {
             if ui.add_enabled(clock.in_ns().is_some() || clock.out_ns().is_some(), egui::Button::new("Clear")).clicked()
             {
                 clock.clear_marks();
+            }
+            ui.separator();
+            let label = ui.label("Clip file");
+            ui.add(egui::TextEdit::singleline(&mut self.clip_path).desired_width(220.0)).labelled_by(label.id);
+            let can_export = clip.is_some() && !self.clip_path.trim().is_empty();
+            if ui.add_enabled(can_export, egui::Button::new("Export clip")).clicked()
+                && let Some((from, to)) = clip
+            {
+                let out = PathBuf::from(self.clip_path.trim());
+                self.message = Some(match export_clip(r.replay.reader_mut(), from, to, &out) {
+                    Ok(report) => format!(
+                        "clip written: {} ({} messages, {:.1} s)",
+                        report.output, report.messages, report.duration_s
+                    ),
+                    Err(e) => format!("clip not written: {e}"),
+                });
             }
         });
     }
