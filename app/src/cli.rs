@@ -3,7 +3,9 @@
 
 use crate::embedded::{EmbeddedMatch, LiveStation};
 use crate::gamecontroller_agent::{GameControllerAgent, SplIdentity, default_listen};
-use crate::gui::{FieldLayers, ViewSource, render_basestation_png, run_gui};
+use crate::gui::{
+    FieldLayers, ScreenshotRequest, ViewSource, render_basestation_png, run_gui, run_gui_with_screenshot,
+};
 use crate::match_run::{run_kidnap_match, run_lob, run_match};
 use crate::refbox_sim::SimRefBox;
 use crate::refbox_station::{RefBoxStation, run_headless_with_refbox};
@@ -32,6 +34,13 @@ pub struct Cli {
     /// `sonar`, the sonar lab file (the built-in assets/sonar/lab.toml otherwise).
     #[arg(long, global = true)]
     config: Option<PathBuf>,
+    /// Where the GUI opens: photograph the window after --screenshot-after
+    /// seconds, write it to this PNG file and close (a smoke test of the real window).
+    #[arg(long, global = true, value_name = "FILE")]
+    screenshot: Option<PathBuf>,
+    /// Seconds the window shows its source before the --screenshot.
+    #[arg(long, global = true, value_name = "SECONDS", default_value_t = 3.0)]
+    screenshot_after: f64,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -287,12 +296,31 @@ fn refbox_params(addr: &str) -> Result<RefBoxParams, Failure> {
     Ok(params)
 }
 
+/// The basestation window; with a screenshot request it photographs itself and closes.
+fn open_gui(source: Box<dyn ViewSource>, shot: Option<ScreenshotRequest>) -> Result<(), Failure> {
+    match shot {
+        None => Ok(run_gui(source)?),
+        Some(request) => run_gui_with_screenshot(source, request).map_err(|e| Failure::Runtime(e.into())),
+    }
+}
+
 fn print_json<T: Serialize>(value: &T) -> Result<(), Failure> {
     println!("{}", serde_json::to_string(value).map_err(anyhow::Error::from)?);
     Ok(())
 }
 
 fn run(cli: Cli) -> Result<(), Failure> {
+    let shot = match &cli.screenshot {
+        Some(out) => {
+            Some(ScreenshotRequest::new(out.clone(), cli.screenshot_after).map_err(|e| Failure::Usage(e.to_string()))?)
+        }
+        None => None,
+    };
+    if shot.is_some() && !matches!(cli.command, None | Some(Command::Station { headless: false, .. })) {
+        return Err(Failure::Usage(
+            "--screenshot is for the GUI: touchline, or touchline station without --headless".into(),
+        ));
+    }
     // The sonar lab takes `--config` for its lab file, not a team set-up.
     if let Some(Command::Sonar(args)) = &cli.command {
         println!("{}", crate::sonar_cli::run(args, cli.config.as_deref())?);
@@ -315,7 +343,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     Box::new(EmbeddedMatch::start(&setup, 1)?)
                 }
             };
-            run_gui(source)?;
+            open_gui(source, shot)?;
         }
         Some(Command::Station { headless, seconds: s, json, refbox, log_dir }) => {
             let mut station = Station::bind(setup.team.network.station, setup.profile.clone())
@@ -327,7 +355,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
             if let Some(addr) = refbox.as_deref().filter(|_| !headless) {
                 let link = RefBoxStation::new(&refbox_params(addr)?, setup.team.team);
-                run_gui(Box::new(LiveStation { station, refbox: Some(link) }))?;
+                open_gui(Box::new(LiveStation { station, refbox: Some(link) }), shot)?;
             } else if let Some(addr) = refbox {
                 let params = refbox_params(&addr)?;
                 let mut link = RefBoxStation::new(&params, setup.team.team);
@@ -358,7 +386,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     );
                 }
             } else {
-                run_gui(Box::new(LiveStation { station, refbox: None }))?;
+                open_gui(Box::new(LiveStation { station, refbox: None }), shot)?;
             }
         }
         Some(Command::Agent { robot, seconds: s, json, gamecontroller }) => {

@@ -7,6 +7,7 @@ mod inspector;
 mod lob_analyzer;
 mod referee_menu;
 mod render;
+mod screenshot;
 mod settings;
 mod sonar_lab;
 mod team_control_panel;
@@ -18,6 +19,7 @@ pub use lob_analyzer::{LobAnalyzerPanel, kick_label};
 pub use render::{
     basestation_harness, lob_analyzer_harness, render_basestation_png, render_tool_png, sonar_lab_harness,
 };
+pub use screenshot::{ScreenshotError, ScreenshotRequest, run_gui_with_screenshot, write_png};
 pub use sonar_lab::{EditMode, SonarLabPanel};
 pub use team_control_panel::TeamControlPanel;
 pub use team_panel::TeamTablePanel;
@@ -164,6 +166,8 @@ pub struct BasestationApp {
     station: Basestation,
     settings_path: Option<std::path::PathBuf>,
     saved: settings::GuiSettings,
+    /// `--screenshot`: takes the picture and closes the window.
+    photographer: Option<screenshot::Photographer>,
 }
 
 impl BasestationApp {
@@ -179,7 +183,7 @@ impl BasestationApp {
         };
         let mut station = Basestation::default();
         station.field.layers = saved.layers;
-        Self { source, station, settings_path, saved }
+        Self { source, station, settings_path, saved, photographer: None }
     }
 
     /// Saves the settings when the operator changed them.
@@ -201,6 +205,9 @@ impl eframe::App for BasestationApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.station.frame(ui, self.source.as_mut());
         self.remember();
+        if let Some(p) = &mut self.photographer {
+            p.frame(ui.ctx());
+        }
         // A live view: the data changes whether or not the user does anything.
         ui.ctx().request_repaint();
     }
@@ -208,11 +215,15 @@ impl eframe::App for BasestationApp {
 
 /// Opens the basestation window (wgpu renderer) and runs until it is closed.
 pub fn run_gui(source: Box<dyn ViewSource>) -> anyhow::Result<()> {
+    run_window(BasestationApp::new(source))
+}
+
+fn run_window(app: BasestationApp) -> anyhow::Result<()> {
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
         viewport: egui::ViewportBuilder::default().with_title(APP_NAME).with_inner_size(WINDOW_SIZE),
         ..Default::default()
     };
-    eframe::run_native(APP_NAME, options, Box::new(|_cc| Ok(Box::new(BasestationApp::new(source)))))
+    eframe::run_native(APP_NAME, options, Box::new(|_cc| Ok(Box::new(app))))
         .map_err(|e| anyhow::anyhow!("the basestation window failed: {e}"))
 }

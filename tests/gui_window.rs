@@ -1,0 +1,210 @@
+//! Smoke test of the real basestation window (issue 5): `touchline
+//! --screenshot` under Xvfb opens the eframe window on an embedded match,
+//! photographs it and exits; the picture must show the field with robots.
+//! The screenshot stays at target/gui-window.png for a human to look at.
+//!
+//! Needs Xvfb (CI installs it); without it the test fails, unless
+//! TOUCHLINE_SKIP_XVFB=1 says to skip it.
+
+mod common;
+
+use common::{BIN, Scratch};
+use image::RgbaImage;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+/// The window's inner size (gui/mod.rs), at one pixel per point.
+const WINDOW: (u32, u32) = (1280, 800);
+/// Bigger than the window, so nothing clips it.
+const SCREEN: &str = "1600x1000x24";
+/// Seconds of the match shown before the picture.
+const SHOW_S: &str = "3";
+/// Bounds on waits that only fail when something hangs: the X server's
+/// start, and the window's whole run on a software renderer (debug build,
+/// two shared cores).
+const XVFB_START: Duration = Duration::from_secs(30);
+const WINDOW_RUN: Duration = Duration::from_secs(240);
+const POLL: Duration = Duration::from_millis(100);
+/// The field's carpet (FieldStyle::default) and the home team's cyan.
+const CARPET: [u8; 3] = [34, 120, 54];
+const CYAN: [u8; 3] = [40, 200, 220];
+/// Per-channel slack for "this colour", for anti-aliasing and blending.
+const COLOUR_SLACK: u8 = 12;
+
+/// Where the screenshot is kept: target/gui-window.png.
+fn kept_png() -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR")).parent().expect("target/tmp is inside target/").join("gui-window.png")
+}
+
+fn on_path(program: &str) -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path).map(|d| d.join(program)).find(|p| p.is_file())
+}
+
+/// Ends a child by its own pid: SIGTERM first, so an X server removes its
+/// lock and socket, then SIGKILL if it lingers.
+fn end(child: &mut Child) {
+    if child.try_wait().ok().flatten().is_some() {
+        return;
+    }
+    let _ = Command::new("kill").arg("-TERM").arg(child.id().to_string()).status();
+    let until = Instant::now() + Duration::from_secs(5);
+    while Instant::now() < until {
+        if child.try_wait().ok().flatten().is_some() {
+            return;
+        }
+        std::thread::sleep(POLL);
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+}
+
+/// An Xvfb server on a display it chose itself; stopped on drop.
+struct Xvfb {
+    child: Child,
+    display: String,
+}
+
+impl Xvfb {
+    fn start(program: &Path) -> Xvfb {
+        // -displayfd 1: Xvfb picks a free display and writes its number to stdout.
+        let mut child = Command::new(program)
+            .args(["-displayfd", "1", "-screen", "0", SCREEN, "-nolisten", "tcp"])
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("start Xvfb");
+        let stdout = child.stdout.take().expect("Xvfb's stdout");
+        let (tx, rx) = mpsc::channel();
+        std::thread::spawn(move || {
+            let mut line = String::new();
+            let _ = BufReader::new(stdout).read_line(&mut line);
+            let _ = tx.send(line);
+        });
+        let line = match rx.recv_timeout(XVFB_START) {
+            Ok(line) => line,
+            Err(_) => {
+                end(&mut child);
+                panic!("Xvfb did not report a display within {XVFB_START:?}");
+            }
+        };
+        let number = line.trim();
+        if number.is_empty() || !number.bytes().all(|b| b.is_ascii_digit()) {
+            end(&mut child);
+            panic!("Xvfb reported no display number: {line:?}");
+        }
+        Xvfb { child, display: format!(":{number}") }
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        end(&mut self.child);
+    }
+}
+
+fn near(pixel: &image::Rgba<u8>, colour: [u8; 3]) -> bool {
+    pixel.0[..3].iter().zip(colour).all(|(&p, c)| p.abs_diff(c) <= COLOUR_SLACK)
+}
+
+/// Colours (to 5 bits a channel) that cover at least `min_pixels` pixels.
+fn distinct_colours(image: &RgbaImage, min_pixels: usize) -> usize {
+    let mut counts = std::collections::HashMap::<[u8; 3], usize>::new();
+    for p in image.pixels() {
+        *counts.entry([p.0[0] >> 3, p.0[1] >> 3, p.0[2] >> 3]).or_default() += 1;
+    }
+    counts.values().filter(|&&n| n >= min_pixels).count()
+}
+
+#[test]
+fn the_real_window_shows_the_embedded_match_and_photographs_itself() {
+    let Some(xvfb) = on_path("Xvfb") else {
+        if std::env::var("TOUCHLINE_SKIP_XVFB").as_deref() == Ok("1") {
+            eprintln!("\n*** SKIPPED the real-window smoke test: Xvfb is not installed (TOUCHLINE_SKIP_XVFB=1) ***\n");
+            return;
+        }
+        panic!(
+            "Xvfb is not installed, so the real window cannot be tested: install the xvfb package \
+             (.ci/run does), or set TOUCHLINE_SKIP_XVFB=1 to skip this test"
+        );
+    };
+    let scratch = Scratch::new("guiwin", 33000);
+    // The demo team's five robots, on this run's own ports.
+    let team = scratch.dir.join("team.toml");
+    let text = std::fs::read_to_string(&team).unwrap().replace("robots = [1, 2]", "robots = [1, 2, 3, 4, 5]");
+    std::fs::write(&team, text).unwrap();
+    let png = kept_png();
+    let _ = std::fs::remove_file(&png);
+    let (out_log, err_log) = (scratch.dir.join("stdout.txt"), scratch.dir.join("stderr.txt"));
+
+    let server = Xvfb::start(&xvfb);
+    let mut window = Command::new(BIN)
+        .arg("--config")
+        .arg(&team)
+        .arg("--screenshot")
+        .arg(&png)
+        .args(["--screenshot-after", SHOW_S])
+        .env("DISPLAY", &server.display)
+        .env_remove("WAYLAND_DISPLAY")
+        // Saved GUI settings must not change what the window shows.
+        .env("TOUCHLINE_GUI_SETTINGS", scratch.dir.join("gui.toml"))
+        .env("WINIT_X11_SCALE_FACTOR", "1")
+        .stdin(Stdio::null())
+        .stdout(std::fs::File::create(&out_log).unwrap())
+        .stderr(std::fs::File::create(&err_log).unwrap())
+        .spawn()
+        .expect("start touchline");
+    let pid = window.id();
+    let until = Instant::now() + WINDOW_RUN;
+    let status = loop {
+        if let Some(status) = window.try_wait().unwrap() {
+            break Some(status);
+        }
+        if Instant::now() > until {
+            end(&mut window);
+            break None;
+        }
+        std::thread::sleep(POLL);
+    };
+    drop(server);
+    let stderr = std::fs::read_to_string(&err_log).unwrap_or_default();
+    let status = status.unwrap_or_else(|| panic!("the window did not close itself within {WINDOW_RUN:?}: {stderr}"));
+    assert!(status.success(), "touchline --screenshot exited with {status}: {stderr}");
+
+    // The embedded match's shared memory went with it.
+    let leftovers = touchline_net::rtdb::remove_domain_files(&format!("embedded-{pid}-1")).unwrap();
+    assert_eq!(leftovers, 0, "the embedded match left {leftovers} RTDB files behind");
+
+    let shot = image::open(&png).unwrap_or_else(|e| panic!("no screenshot at {}: {e}", png.display())).to_rgba8();
+    assert_eq!(shot.dimensions(), WINDOW, "the screenshot is not the window's size");
+    // The field view fills the middle of the window: mostly carpet there.
+    let (w, h) = shot.dimensions();
+    let (x0, x1, y0, y1) = (w / 3, 2 * w / 3, h * 3 / 10, h * 6 / 10);
+    let middle = (x0..x1).flat_map(|x| (y0..y1).map(move |y| (x, y)));
+    let (mut green, mut all) = (0usize, 0usize);
+    for (x, y) in middle {
+        all += 1;
+        green += usize::from(near(shot.get_pixel(x, y), CARPET));
+    }
+    assert!(green * 2 > all, "only {green} of {all} pixels in the middle are the field's green");
+    // The home team is drawn: a robot's disc is a few hundred pixels.
+    let cyan = shot.pixels().filter(|p| near(p, CYAN)).count();
+    assert!(cyan >= 300, "only {cyan} cyan pixels: no robots drawn");
+    // Panels, text, field, robots, ball and layers: many colours, not a blank frame.
+    let colours = distinct_colours(&shot, 50);
+    assert!(colours >= 8, "only {colours} distinct colours in the screenshot");
+}
+
+#[test]
+fn a_screenshot_needs_the_gui() {
+    let out = Command::new(BIN).args(["--screenshot", "x.png", "match", "--seconds", "1"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--screenshot is for the GUI"), "{out:?}");
+    let out = Command::new(BIN).args(["--screenshot", "x.png", "--screenshot-after=-1"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("non-negative"), "{out:?}");
+}
