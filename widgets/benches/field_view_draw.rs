@@ -116,7 +116,10 @@ impl Team {
                 0 => Coordination { pass_line: PassLine::Free, ..Default::default() },
                 1 => Coordination { pass_line: PassLine::Occupied, ..Default::default() },
                 2 => Coordination { pass_to: Some(id % ROBOTS as u8 + 1), ..Default::default() },
-                _ => Coordination { covering: Some(FIRST_NON_TEAMMATE_ID + (i % OPPONENTS) as u16), ..Default::default() },
+                _ => Coordination {
+                    covering: Some(FIRST_NON_TEAMMATE_ID + (i % OPPONENTS) as u16),
+                    ..Default::default()
+                },
             };
             let (trajectory, crossing) = if i == 0 {
                 // The goalkeeper follows a lob: eleven samples and where it crosses the goal line.
@@ -198,15 +201,15 @@ impl Team {
 
 /// One frame: the widget drawn into a central panel, then tessellated.
 fn frame(ctx: &egui::Context, scene: &FieldScene<'_>, view: &mut FieldViewState) -> Vec<egui::ClippedPrimitive> {
-    let input = egui::RawInput {
-        screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, WINDOW)),
-        ..Default::default()
-    };
-    let output = ctx.run_ui(input, |ui| {
+    let input =
+        egui::RawInput { screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, WINDOW)), ..Default::default() };
+    let mut output = ctx.run_ui(input, |ui| {
         egui::CentralPanel::default_margins().show(ui, |ui| {
             FieldView::new(scene, FieldLayers::all()).show(ui, view);
         });
     });
+    // The font texture goes to no GPU here.
+    output.textures_delta.clear();
     ctx.tessellate(output.shapes, output.pixels_per_point)
 }
 

@@ -178,7 +178,9 @@ mod tests {
     /// One frame at `time` seconds; the viewport commands it sent.
     fn frame(ctx: &egui::Context, p: &mut Photographer, time: f64) -> Vec<egui::ViewportCommand> {
         let input = egui::RawInput { time: Some(time), ..Default::default() };
-        let out = ctx.run_ui(input, |ui| p.frame(ui.ctx()));
+        let mut out = ctx.run_ui(input, |ui| p.frame(ui.ctx()));
+        // No renderer here takes the font texture.
+        out.textures_delta.clear();
         out.viewport_output.into_values().flat_map(|v| v.commands).collect()
     }
 
