@@ -3,11 +3,14 @@
 //! pass over a 1280×800 central panel holding the view, then tessellation
 //! into triangles, as eframe does before it hands a frame to the GPU. No GPU.
 //!
+//! Two measures of the same frame: wall time, and the thread's CPU time
+//! (Linux), which is the figure and holds on a loaded machine.
 //! `cargo bench -p touchline-widgets --bench field_view_draw`; criterion
-//! keeps its estimates in target/criterion/field_view_draw/.
+//! keeps its estimates in target/criterion/.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
+use std::time::Duration;
 use touchline_agent::detail::{ObstacleOutline, WorldModelDetail};
 use touchline_agent::frames::{Field, Point2, Point3, Pose2, Robot, Vec2};
 use touchline_agent::league::{LeagueProfile, LineFeature};
@@ -226,6 +229,24 @@ fn field_view_draw(c: &mut Criterion) {
     c.bench_function("field_view_draw/all_layers_10_robots_1500_line_points", |b| {
         b.iter(|| black_box(frame(&ctx, &scene, &mut view)))
     });
+    // The figure is CPU time: on a shared machine wall time also counts the
+    // time other processes hold the core.
+    c.bench_function("field_view_draw/cpu_time/all_layers_10_robots_1500_line_points", |b| {
+        b.iter_custom(|iters| {
+            let start = thread_cpu_ns();
+            for _ in 0..iters {
+                black_box(frame(&ctx, &scene, &mut view));
+            }
+            Duration::from_nanos(thread_cpu_ns().saturating_sub(start))
+        })
+    });
+}
+
+/// CPU time this thread has run, ns: the first field of Linux's
+/// /proc/thread-self/schedstat (the scheduler's exact run time).
+fn thread_cpu_ns() -> u64 {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").expect("Linux's /proc/thread-self/schedstat");
+    text.split_whitespace().next().and_then(|t| t.parse().ok()).expect("a run time in ns")
 }
 
 criterion_group!(benches, field_view_draw);
