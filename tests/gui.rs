@@ -289,6 +289,44 @@ fn a_referee_button_sends_its_call() {
     assert_eq!(source.calls, [RefereeCall::both(Command::DROP_BALL)]);
 }
 
+/// In an SPL game the menu holds the GameController's buttons instead of the RefBox's.
+#[test]
+fn an_spl_station_shows_the_gamecontroller_buttons() {
+    use touchline_agent::league::League;
+    use touchline_app::spl_referee::SplCall;
+    use touchline_net::gamecontroller::{Penalty, State};
+    let mut demo = DemoSource::new();
+    demo.view.league = Arc::new(LeagueProfile { league: League::Spl, ..(*demo.view.league).clone() });
+    let mut source = Commanded { demo, commands: Vec::new(), calls: Vec::new() };
+    let mut harness = basestation_harness(&mut source, SIZE);
+    harness.get_by_label("Referee").click();
+    harness.run_steps(2);
+    for label in ["Initial", "Standby", "Ready", "Set", "Playing", "Finished", "First half", "Second half"] {
+        harness.get_by_label(label);
+    }
+    assert!(harness.query_by_label("Dropped ball").is_none(), "an MSL call in an SPL game");
+    harness.get_by_label("Playing").click();
+    harness.run_steps(2);
+    // A robot's penalty, two menus down.
+    harness.get_by_label("Referee").click();
+    harness.run_steps(2);
+    harness.get_by_label("Magenta team").hover();
+    harness.run_steps(2);
+    harness.get_by_label("Penalty kick");
+    harness.get_by_label("Magenta robot 2").hover();
+    harness.run_steps(2);
+    harness.get_by_label("Player pushing").click();
+    harness.run_steps(2);
+    drop(harness);
+    assert_eq!(
+        source.calls,
+        [
+            RefereeCall::spl(SplCall::State(State::PLAYING)),
+            RefereeCall::spl(SplCall::Penalise { team: TeamColour::Magenta, robot: 2, penalty: Penalty::PLAYER_PUSHING }),
+        ]
+    );
+}
+
 #[test]
 fn the_on_switch_and_team_buttons_send_their_commands() {
     let mut source = Commanded { demo: DemoSource::new(), commands: Vec::new(), calls: Vec::new() };
@@ -300,6 +338,10 @@ fn the_on_switch_and_team_buttons_send_their_commands() {
     harness.run_steps(2);
     harness.get_by_label("Blue").click();
     harness.run_steps(2);
+    harness.get_by_label("Formation").click();
+    harness.run_steps(2);
+    harness.get_by_label("attacking 1-2").click();
+    harness.run_steps(2);
     drop(harness);
     assert_eq!(
         source.commands,
@@ -307,6 +349,7 @@ fn the_on_switch_and_team_buttons_send_their_commands() {
             ControlCommand::Running { robot: None, on: false },
             ControlCommand::Running { robot: Some(3), on: false },
             ControlCommand::Goal(GoalColour::Blue),
+            ControlCommand::Formation(touchline_agent::formation::FormationName::new("attacking 1-2").unwrap()),
         ]
     );
 }

@@ -2,6 +2,7 @@
 //! the agents of an embedded match, and their own records show they took it.
 
 use std::time::{Duration, Instant};
+use touchline_agent::formation::FormationName;
 use touchline_agent::worldstate::{GoalColour, Role};
 use touchline_app::embedded::EmbeddedMatch;
 use touchline_app::gui::ViewSource;
@@ -41,6 +42,16 @@ fn robots_take_the_switch_the_fixed_role_and_the_goal_side() {
         v.robots.values().all(|e| v.control.taken(&e.shared.robot))
     });
     assert!(view.robots.values().all(|e| e.shared.robot.flags.running && e.shared.robot.goal == GoalColour::Blue));
+    // The whole team into the defensive shape: every record names it.
+    assert!(view.robots.values().all(|e| view.control.formation_of(&e.shared.robot) == Some("2-1 diamond")));
+    source.command(ControlCommand::Formation(FormationName::new("defensive 3-back").unwrap()));
+    let view = wait_for(&mut source, "the team to take the defensive formation", |v| {
+        v.robots.values().all(|e| v.control.taken(&e.shared.robot))
+    });
+    for e in view.robots.values() {
+        assert_eq!(view.control.formation_of(&e.shared.robot), Some("defensive 3-back"));
+        assert_eq!(e.shared.robot.formation, 1);
+    }
 }
 
 #[test]

@@ -9,6 +9,7 @@ use crate::behaviours::{BehaviourContext, run_behaviour};
 use crate::charge_limit::limit_charge;
 use crate::coach::{CoverAssignment, UNTRACKED, cover_point};
 use crate::detail::{ObstacleOutline, WorldModelDetail};
+use crate::formation::FormationName;
 use crate::game_state::{GameState, GameStateTracker};
 use crate::head::{HeadCommand, head_control};
 use crate::kick_power::KickModel;
@@ -36,6 +37,8 @@ pub struct RobotConfig {
     pub goal: GoalColour,
     pub running: bool,
     pub forced_role: Option<Role>,
+    /// The formation to play, by name; `None` keeps the one it plays.
+    pub formation: Option<FormationName>,
 }
 
 pub struct CycleInput<'a> {
@@ -89,6 +92,8 @@ pub struct Agent {
     was_penalized: bool,
     /// This robot's own kick table (§6.1.5).
     kick: Option<KickModel>,
+    /// Index of `params.formation` in `params.formations`, shared in the record.
+    formation_index: u8,
 }
 
 /// The freshest ball a team mate saw, as this robot's belief, moved on by
@@ -115,7 +120,10 @@ fn team_ball(mates: &[&TeamMate], pose: crate::frames::Pose2, time: f64) -> Opti
 const MAX_KICK_SPEED: f64 = 12.0;
 
 impl Agent {
-    pub fn new(id: RobotId, profile: Arc<LeagueProfile>, params: AgentParams, config: RobotConfig) -> Self {
+    pub fn new(id: RobotId, profile: Arc<LeagueProfile>, mut params: AgentParams, config: RobotConfig) -> Self {
+        // The formation it starts with is one it can be switched back to; a
+        // library that cannot take it (full, or a bad name) leaves it unshared as 0.
+        let formation_index = params.formations.insert(params.formation.clone()).unwrap_or(0);
         let world = WorldState {
             me: RobotRecord {
                 id,
@@ -126,12 +134,13 @@ impl Agent {
                     role_forced: config.forced_role.is_some(),
                     ..Default::default()
                 },
+                formation: formation_index,
                 ..Default::default()
             },
             ..Default::default()
         };
         let kick = params.kick.for_robot(id);
-        Agent {
+        let mut agent = Agent {
             id,
             localization: Localization::new(&params.localization, &profile, id as u64),
             own_velocity: OwnVelocity::new(params.own_velocity.clone()),
@@ -153,7 +162,10 @@ impl Agent {
             coordination: Coordination::default(),
             was_penalized: false,
             kick,
-        }
+            formation_index,
+        };
+        agent.switch_formation(config.formation);
+        agent
     }
 
     pub fn id(&self) -> RobotId {
@@ -173,6 +185,25 @@ impl Agent {
             self.localization.force_global();
         }
         self.config = config;
+        self.switch_formation(config.formation);
+    }
+
+    /// Plays the library's formation `name`; an unknown name changes nothing,
+    /// and the shared record keeps showing the formation played.
+    fn switch_formation(&mut self, name: Option<FormationName>) {
+        let Some(name) = name else { return };
+        if let Some(index) = self.params.formations.index_of(name.as_str())
+            && let Some(formation) = self.params.formations.get(index)
+        {
+            self.params.formation = formation.clone();
+            self.formation_index = index;
+            self.world.me.formation = index;
+        }
+    }
+
+    /// The formation played now, and its index in the library.
+    pub fn formation(&self) -> (&crate::formation::Formation, u8) {
+        (&self.params.formation, self.formation_index)
     }
     /// Stage 3's state: its estimate and the line points it used.
     pub fn localization(&self) -> &Localization {
@@ -498,6 +529,7 @@ impl Agent {
             },
             battery: body.battery,
             localization_quality: estimate.quality as f32,
+            formation: self.formation_index,
         };
         self.world.ball = ball;
         self.world.airborne = airborne;
@@ -533,5 +565,53 @@ impl Agent {
             crossing: self.world.airborne.goal_crossing.map(|c| c.point.ground()),
         });
         CycleOutput { command, share, detail, head, game }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::formation::FormationName;
+    use crate::frames::Point2;
+    use crate::league::tests::msl;
+    use crate::params::tests::agent_params;
+
+    #[test]
+    fn a_setup_switches_the_formation_and_the_free_play_slots_move() {
+        let profile = Arc::new(msl());
+        let params = agent_params();
+        let config = RobotConfig { running: true, ..Default::default() };
+        let mut agent = Agent::new(2, profile.clone(), params.clone(), config);
+        let ball = Point2::new(1.0, -2.0);
+        let slots =
+            |a: &Agent| strategic_positions(&params.strategy, a.formation().0, &profile, GameState::FreePlay, ball);
+        let depth = |s: &[Point2<crate::frames::Field>]| s.iter().map(|p| p.x).sum::<f64>();
+        let before = slots(&agent);
+        assert_eq!(agent.formation().1, 0);
+        assert_eq!(agent.world().me.formation, 0);
+        agent.configure(RobotConfig { formation: Some(FormationName::new("defensive 3-back").unwrap()), ..config });
+        let after = slots(&agent);
+        assert_eq!(agent.formation().0.name, "defensive 3-back");
+        assert_ne!(before, after);
+        assert!(depth(&after) < depth(&before) - 1.0, "{before:?} → {after:?}");
+        // Its shared record shows the formation it took.
+        let frame = SensorFrame { robot: 2, ..Default::default() };
+        agent.cycle(CycleInput { time: 0.0, sensors: &frame, team_mates: &[], coach: &[] });
+        assert_eq!(agent.world().me.formation, 1);
+        // A name its library lacks changes nothing; no name keeps the formation too.
+        agent.configure(RobotConfig { formation: Some(FormationName::new("wall").unwrap()), ..config });
+        agent.configure(config);
+        assert_eq!((agent.formation().0.name.as_str(), agent.formation().1), ("defensive 3-back", 1));
+        agent.configure(RobotConfig { formation: Some(FormationName::new("attacking 1-2").unwrap()), ..config });
+        assert!(depth(&slots(&agent)) > depth(&before) + 1.0);
+    }
+
+    #[test]
+    fn a_team_formation_outside_the_library_joins_it() {
+        let mut params = agent_params();
+        params.formation.name = "wall".into();
+        let agent = Agent::new(1, Arc::new(msl()), params, RobotConfig::default());
+        assert_eq!(agent.formation().1, 3);
+        assert_eq!(agent.world().me.formation, 3);
     }
 }

@@ -39,6 +39,10 @@ pub struct AgentParams {
     /// From its own file (`assets/formations/`); the team file may name another.
     #[serde(skip, default = "crate::formation::Formation::builtin")]
     pub formation: crate::formation::Formation,
+    /// The formations team control may switch to (`assets/formations/`);
+    /// `formation` joins them when it is not one of them.
+    #[serde(skip, default = "crate::formation::FormationLibrary::builtin")]
+    pub formations: crate::formation::FormationLibrary,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -168,6 +168,8 @@ pub struct RobotRecord {
     pub battery: f32,
     /// How well the pose fits the seen lines, 0 (lost) .. 1.
     pub localization_quality: f32,
+    /// Index of the formation it plays in its formation library (team control).
+    pub formation: u8,
 }
 
 /// The ball as one robot believes it is.

@@ -1,11 +1,15 @@
 //! The basestation as the referee (issue "basestation": a button for every
-//! referee signal, so that any game situation can be simulated). The
-//! operator's calls are MSL RefBox commands folded by the same
+//! referee signal of both leagues, so that any game situation can be
+//! simulated). A call is a RefBox command in the MSL and a GameController
+//! action in the SPL ([`crate::spl_referee`]). The operator's MSL calls are
+//! RefBox commands folded by the same
 //! [`RefBoxRelay`] a real RefBox's go through, and relayed to each robot
 //! with its own penalty, repeated so that a robot that missed one, or
 //! joined late, hears the current call.
 
+use crate::spl_referee::SplCall;
 use std::time::{Duration, Instant};
+use touchline_agent::league::League;
 use touchline_agent::messages::RefereeSignal;
 use touchline_agent::worldstate::{RobotId, TeamColour};
 use touchline_net::refbox::{Command, RefBoxCommand};
@@ -15,15 +19,15 @@ use touchline_net::referee_signal::{RefBoxRelay, RelayError};
 /// The relay is repeated this often, as a RefBox relay is.
 pub const RELAY_PERIOD: Duration = Duration::from_millis(100);
 
-/// One referee button: a RefBox command, for a team and a robot where it needs them.
+/// One MSL referee button: a RefBox command, for a team and a robot where it needs them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct RefereeCall {
+pub struct RefBoxCall {
     pub command: Command,
     pub team: Option<TeamColour>,
     pub robot: Option<RobotId>,
 }
 
-impl RefereeCall {
+impl RefBoxCall {
     pub fn both(command: Command) -> Self {
         Self { command, team: None, robot: None }
     }
@@ -32,6 +36,37 @@ impl RefereeCall {
     }
     pub fn robot(command: Command, team: TeamColour, robot: RobotId) -> Self {
         Self { command, team: Some(team), robot: Some(robot) }
+    }
+}
+
+/// One referee button of either league.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RefereeCall {
+    /// MSL: a RefBox command.
+    RefBox(RefBoxCall),
+    /// SPL: a GameController action.
+    GameController(SplCall),
+}
+
+impl RefereeCall {
+    pub fn both(command: Command) -> Self {
+        Self::RefBox(RefBoxCall::both(command))
+    }
+    pub fn team(command: Command, team: TeamColour) -> Self {
+        Self::RefBox(RefBoxCall::team(command, team))
+    }
+    pub fn robot(command: Command, team: TeamColour, robot: RobotId) -> Self {
+        Self::RefBox(RefBoxCall::robot(command, team, robot))
+    }
+    pub fn spl(call: SplCall) -> Self {
+        Self::GameController(call)
+    }
+    /// The league whose referee makes this call.
+    pub fn league(&self) -> League {
+        match self {
+            Self::RefBox(_) => League::Msl,
+            Self::GameController(_) => League::Spl,
+        }
     }
 }
 
@@ -49,7 +84,7 @@ impl ManualReferee {
     }
 
     /// Takes one call; it goes out at once.
-    pub fn call(&mut self, call: RefereeCall) -> Result<RefereeSignal, RelayError> {
+    pub fn call(&mut self, call: RefBoxCall) -> Result<RefereeSignal, RelayError> {
         let teams = &self.params.teams;
         let mut command = match call.team {
             Some(TeamColour::Cyan) => RefBoxCommand::team(call.command, &teams.cyan),
@@ -98,21 +133,21 @@ mod tests {
     fn calls_fold_into_the_signal_each_robot_hears() {
         let mut r = ManualReferee::new(RefBoxParams::builtin());
         assert_eq!(r.signal().phase, RefereePhase::Stop);
-        r.call(RefereeCall::team(Command::CORNER, TeamColour::Magenta)).unwrap();
+        r.call(RefBoxCall::team(Command::CORNER, TeamColour::Magenta)).unwrap();
         let s = r.signal();
         assert_eq!(
             (s.phase, s.set_piece, s.kicker),
             (RefereePhase::Prepare, SetPiece::CornerKick, Some(TeamColour::Magenta))
         );
-        r.call(RefereeCall::robot(Command::YELLOW_CARD, TeamColour::Cyan, 3)).unwrap();
+        r.call(RefBoxCall::robot(Command::YELLOW_CARD, TeamColour::Cyan, 3)).unwrap();
         assert!(r.signal_for(TeamColour::Cyan, 3).penalized);
         assert!(!r.signal_for(TeamColour::Cyan, 2).penalized);
         assert_eq!(r.sent_off(), [(TeamColour::Cyan, 3)]);
-        r.call(RefereeCall::team(Command::GOAL, TeamColour::Cyan)).unwrap();
-        r.call(RefereeCall::both(Command::START)).unwrap();
+        r.call(RefBoxCall::team(Command::GOAL, TeamColour::Cyan)).unwrap();
+        r.call(RefBoxCall::both(Command::START)).unwrap();
         assert_eq!((r.signal().phase, r.signal().score_cyan), (RefereePhase::Play, 1));
         // A card needs its robot.
-        assert!(r.call(RefereeCall::team(Command::RED_CARD, TeamColour::Cyan)).is_err());
+        assert!(r.call(RefBoxCall::team(Command::RED_CARD, TeamColour::Cyan)).is_err());
         assert_eq!(r.calls, ["CORNER", "YELLOW_CARD", "GOAL", "START"]);
     }
 
@@ -123,7 +158,7 @@ mod tests {
         assert!(r.due(t0));
         assert!(!r.due(t0 + Duration::from_millis(50)));
         assert!(r.due(t0 + Duration::from_millis(100)));
-        r.call(RefereeCall::both(Command::STOP)).unwrap();
+        r.call(RefBoxCall::both(Command::STOP)).unwrap();
         assert!(r.due(t0 + Duration::from_millis(110)));
     }
 }

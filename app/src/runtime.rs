@@ -253,6 +253,7 @@ pub fn run_agent_with(
                         goal: s.goal,
                         running: s.running,
                         forced_role: s.forced_role,
+                        formation: s.formation,
                     });
                     setups_taken += 1;
                 }

@@ -104,6 +104,8 @@ impl Setup {
         if let Some(rel) = &team.formation {
             let full = base.join(rel);
             agent.formation = Formation::from_toml(&read(&full)?, &full.display().to_string())?;
+            // Team control can switch back to it, by its name.
+            agent.formations.insert(agent.formation.clone()).map_err(|e| ConfigError { source_name: full.display().to_string(), ..e })?;
         }
         if let Some(rel) = &team.kick_tables {
             agent.kick.tables = load_kick_tables(&base.join(rel), &team.robots)?;
@@ -130,6 +132,7 @@ impl Setup {
             goal: self.team.goal,
             running: self.agent.team.start_running,
             forced_role: None,
+            formation: None,
         }
     }
 }

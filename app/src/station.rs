@@ -2,6 +2,7 @@
 //! [`StationView`] up to date and the figures `station --headless` reports.
 
 use crate::manual_referee::{ManualReferee, RefereeCall};
+use crate::spl_referee::{SplReferee, SplRefereeError, is_unicast};
 use crate::match_run::quantile;
 use crate::station_log::{LogSummary, StationLog};
 use crate::station_view::{RobotEntry, StationView};
@@ -12,16 +13,28 @@ use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use touchline_agent::coach::CoachParams;
-use touchline_agent::league::LeagueProfile;
+use touchline_agent::league::{League, LeagueProfile};
 use touchline_agent::messages::RefereeSignal;
 use touchline_agent::sim::team_match::coach_duties;
 use touchline_agent::worldstate::TeamColour;
 use touchline_agent::worldstate::{RobotId, TeamMate};
 use touchline_net::codec::CoachMessage;
 use touchline_net::codec::RefereeRelay;
+use touchline_net::gamecontroller_link::GameControllerParams;
 use touchline_net::refbox_link::RefBoxParams;
 use touchline_net::referee_signal::RelayError;
 use touchline_net::team::{ReceivedMessage, TeamMessage, TeamSocket};
+
+/// Why the station could not make a referee call.
+#[derive(Debug, thiserror::Error)]
+pub enum RefereeCallError {
+    #[error(transparent)]
+    RefBox(#[from] RelayError),
+    #[error(transparent)]
+    GameController(#[from] SplRefereeError),
+    #[error("this is an {} game: its referee has no {} call", .station.name().to_uppercase(), .call.name().to_uppercase())]
+    OtherLeague { call: League, station: League },
+}
 
 /// A robot silent for longer than this is left out of the coach's plan, ms.
 const STALE_FOR_COACH_MS: f64 = 500.0;
@@ -46,8 +59,15 @@ pub struct Station {
     next_coach: Instant,
     control: TeamControl,
     setups_sent: u64,
-    /// The operator's referee buttons, once one is pressed.
+    /// The operator's referee buttons, once one is pressed (MSL).
     referee: Option<ManualReferee>,
+    /// The operator's GameController, once a button is pressed (SPL).
+    spl: Option<SplReferee>,
+    /// How the SPL GameController is set up, and our team's number and colour in it.
+    spl_params: (GameControllerParams, Option<(u8, TeamColour)>),
+    /// Robots' GameController ports given by configuration, instead of
+    /// their host's listener port plus their number.
+    gamecontroller_addrs: BTreeMap<RobotId, SocketAddr>,
     /// Everything received and sent, when logging.
     log: Option<StationLog>,
 }
@@ -70,8 +90,28 @@ impl Station {
             control: TeamControl::default(),
             setups_sent: 0,
             referee: None,
+            spl: None,
+            spl_params: (GameControllerParams::builtin(), None),
+            gamecontroller_addrs: BTreeMap::new(),
             log: None,
         }
+    }
+
+    /// In the SPL, the GameController the station runs: its parameters, and
+    /// our team's GameController number and colour (else the parameters' first team, cyan).
+    pub fn with_gamecontroller(mut self, params: GameControllerParams, team: Option<(u8, TeamColour)>) -> Self {
+        self.spl_params = (params, team);
+        self
+    }
+
+    /// Robot `robot`'s GameController port, from configuration; it then gets
+    /// control packets whether heard or not. Only one host's unicast port.
+    pub fn set_gamecontroller_addr(&mut self, robot: RobotId, addr: SocketAddr) -> Result<(), SplRefereeError> {
+        if !is_unicast(addr) {
+            return Err(SplRefereeError::NotUnicast(addr));
+        }
+        self.gamecontroller_addrs.insert(robot, addr);
+        Ok(())
     }
 
     /// Logs everything the station receives and sends (thesis §6.1.1).
@@ -180,20 +220,44 @@ impl Station {
         self.run_referee();
     }
 
-    /// The operator's referee call: relayed to the robots at once, and repeated.
-    pub fn referee_call(&mut self, call: RefereeCall) -> Result<RefereeSignal, RelayError> {
-        let referee = self.referee.get_or_insert_with(|| ManualReferee::new(RefBoxParams::builtin()));
-        let signal = referee.call(call)?;
+    /// The operator's referee call: relayed to the robots at once, and
+    /// repeated. A call of the other league's referee is refused.
+    pub fn referee_call(&mut self, call: RefereeCall) -> Result<RefereeSignal, RefereeCallError> {
+        let league = self.view.league.league;
+        if call.league() != league {
+            return Err(RefereeCallError::OtherLeague { call: call.league(), station: league });
+        }
+        let signal = match call {
+            RefereeCall::RefBox(c) => {
+                self.referee.get_or_insert_with(|| ManualReferee::new(RefBoxParams::builtin())).call(c)?
+            }
+            RefereeCall::GameController(c) => {
+                let spl = match self.spl.take() {
+                    Some(spl) => spl,
+                    None => match &self.spl_params {
+                        (params, Some((number, colour))) => SplReferee::for_team(params, *number, *colour)?,
+                        (params, None) => SplReferee::new(params)?,
+                    },
+                };
+                self.spl.insert(spl).call(c).map_err(SplRefereeError::from)?
+            }
+        };
         self.run_referee();
         Ok(signal)
     }
 
-    /// The operator's referee, once a button was pressed.
+    /// The operator's referee, once a button was pressed (MSL).
     pub fn manual_referee(&self) -> Option<&ManualReferee> {
         self.referee.as_ref()
     }
 
+    /// The operator's GameController, once a button was pressed (SPL).
+    pub fn spl_referee(&self) -> Option<&SplReferee> {
+        self.spl.as_ref()
+    }
+
     fn run_referee(&mut self) {
+        self.run_gamecontroller();
         let Some(referee) = &mut self.referee else { return };
         self.view.referee = Some(referee.signal());
         if !referee.due(Instant::now()) {
@@ -210,6 +274,38 @@ impl Station {
         for (relay, addr) in relays {
             // A lost datagram is repaired by the next period's.
             let _ = self.send_referee(&relay, addr);
+        }
+    }
+
+    /// The SPL GameController: its packet to every robot's control port, at
+    /// once after a call and then every period; what each robot reads from
+    /// it is logged on the referee channel.
+    fn run_gamecontroller(&mut self) {
+        let Some(spl) = &mut self.spl else { return };
+        self.view.referee = Some(spl.signal());
+        if !spl.due(Instant::now()) {
+            return;
+        }
+        let mut robots: BTreeMap<RobotId, SocketAddr> =
+            self.robot_addrs.iter().map(|(&id, from)| (id, spl.control_port(from.ip(), id))).collect();
+        robots.extend(self.gamecontroller_addrs.iter().map(|(&id, &a)| (id, a)));
+        let to: Vec<SocketAddr> = robots.values().copied().collect();
+        // Every address is unicast (checked when configured, or a robot's own
+        // host), and a lost datagram is repaired by the next period's.
+        if spl.send(&to).is_err() {
+            return;
+        }
+        let relays: Vec<RefereeRelay> = robots
+            .keys()
+            .map(|&id| {
+                let team = self.view.robots.get(&id).map_or(TeamColour::Cyan, |e| e.shared.robot.team);
+                RefereeRelay { robot: id, signal: spl.signal_for(team, id) }
+            })
+            .collect();
+        if let Some(log) = self.log.as_mut() {
+            for relay in relays {
+                log.record_sent(&TeamMessage::Referee(relay));
+            }
         }
     }
 
@@ -498,5 +594,69 @@ mod tests {
         assert!(setup.running);
         assert_eq!(setup.goal, GoalColour::Yellow);
         assert!(!station.control().taken(&s.robot));
+    }
+
+    #[test]
+    fn in_the_spl_the_buttons_reach_each_robot_as_gamecontroller_packets() {
+        use crate::spl_referee::SplCall;
+        use touchline_net::gamecontroller::{Penalty, State};
+        use touchline_net::gamecontroller_link::{GameControllerListener, ListenerParams};
+        use touchline_net::referee_signal::spl_penalty;
+        let spl = Arc::new(LeagueProfile { league: League::Spl, ..(*league()).clone() });
+        let mut station = Station::bind("127.0.0.1:0".parse().unwrap(), spl).unwrap();
+        let to = station.local_addr().unwrap();
+        let mut robot = TeamSocket::bind("127.0.0.1:0".parse().unwrap()).unwrap();
+        let mut s = SharedState::default();
+        s.robot.id = 3;
+        robot.send_shared(&s, &[to]).unwrap();
+        let end = Instant::now() + Duration::from_secs(5);
+        while station.robot_addrs().is_empty() {
+            assert!(Instant::now() < end, "the robot was never heard");
+            station.poll(Duration::from_millis(50));
+        }
+        let mut listener =
+            GameControllerListener::bind(&ListenerParams { bind: "127.0.0.1:0".parse().unwrap(), max_per_poll: 64 })
+                .unwrap();
+        station.set_gamecontroller_addr(3, listener.local_addr().unwrap()).unwrap();
+        assert!(station.set_gamecontroller_addr(4, "255.255.255.255:3842".parse().unwrap()).is_err());
+        // The MSL RefBox's calls are not this game's.
+        let e = station.referee_call(RefereeCall::both(touchline_net::refbox::Command::START)).unwrap_err();
+        assert!(e.to_string().contains("SPL"), "{e}");
+        station.referee_call(RefereeCall::spl(SplCall::State(State::PLAYING))).unwrap();
+        let pushing = SplCall::Penalise { team: TeamColour::Cyan, robot: 3, penalty: Penalty::PLAYER_PUSHING };
+        station.referee_call(RefereeCall::spl(pushing)).unwrap();
+        let number = station.spl_referee().unwrap().team_number(TeamColour::Cyan);
+        let mut wait_for = |what: &str, done: &dyn Fn(&touchline_net::gamecontroller::ControlPacket) -> bool| {
+            let end = Instant::now() + Duration::from_secs(5);
+            loop {
+                station.drain();
+                if let Some(p) = listener.poll().into_iter().find(|p| done(p)) {
+                    return p;
+                }
+                assert!(Instant::now() < end, "no packet with {what} arrived");
+                std::thread::sleep(Duration::from_millis(20));
+            }
+        };
+        let p = wait_for("robot 3 pushing", &|p| {
+            p.state == State::PLAYING && spl_penalty(p, number, 3) == Some(Penalty::PLAYER_PUSHING)
+        });
+        // Robot 3 alone is off: its team mates and the other team play.
+        assert_eq!(spl_penalty(&p, number, 2), None);
+        assert!(p.teams.iter().filter(|t| t.team_number != number).all(|t| t.players[2].penalty == Penalty::NONE));
+        let first = p.packet_number;
+        // Repeated while nothing changes, with the packet number moving on.
+        wait_for("a repetition", &|p| p.packet_number != first && p.state == State::PLAYING);
+        station.referee_call(RefereeCall::spl(SplCall::Unpenalise { team: TeamColour::Cyan, robot: 3 })).unwrap();
+        station.referee_call(RefereeCall::spl(SplCall::State(State::FINISHED))).unwrap();
+        let end = Instant::now() + Duration::from_secs(5);
+        loop {
+            station.drain();
+            if listener.poll().iter().any(|p| p.state == State::FINISHED && spl_penalty(p, number, 3).is_none()) {
+                break;
+            }
+            assert!(Instant::now() < end, "the unpenalised robot never heard the end");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        assert_eq!(station.view().referee.map(|r| r.phase), Some(touchline_agent::messages::RefereePhase::Stop));
     }
 }

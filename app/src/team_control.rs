@@ -1,11 +1,12 @@
 //! Team control from the basestation (thesis §6.1.1): the team colour, the
-//! goal side, the virtual ON/OFF switch of each robot and a role fixed for
-//! tests. What the operator has set is sent to every robot it concerns, and
+//! goal side, the formation (§3.2.1.4), the virtual ON/OFF switch of each
+//! robot and a role fixed for tests. What the operator has set is sent to every robot it concerns, and
 //! repeated, so a robot that missed a datagram or restarted converges; a
 //! field the operator never touched keeps what the robot reports itself.
 
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
+use touchline_agent::formation::{FormationLibrary, FormationName};
 use touchline_agent::worldstate::{GoalColour, RobotId, RobotRecord, Role, TeamColour};
 use touchline_net::codec::RobotSetup;
 
@@ -27,13 +28,18 @@ pub enum ControlCommand {
         robot: RobotId,
         role: Option<Role>,
     },
+    /// The whole team plays this formation of the library.
+    Formation(FormationName),
 }
 
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct TeamControl {
     sequence: u32,
     team: Option<TeamColour>,
     goal: Option<GoalColour>,
+    formation: Option<FormationName>,
+    /// The robots' formation library by index: what their records' formation means.
+    formations: Vec<String>,
     /// ON/OFF for every robot, until a robot is switched on its own.
     all_running: Option<bool>,
     running: BTreeMap<RobotId, bool>,
@@ -41,11 +47,43 @@ pub struct TeamControl {
     last_sent: Option<Instant>,
 }
 
+impl Default for TeamControl {
+    fn default() -> Self {
+        Self::with_formations(FormationLibrary::builtin().names())
+    }
+}
+
 impl TeamControl {
+    /// Team control of robots whose formation library holds `formations`, in order.
+    pub fn with_formations(formations: Vec<String>) -> Self {
+        TeamControl {
+            sequence: 0,
+            team: None,
+            goal: None,
+            formation: None,
+            formations,
+            all_running: None,
+            running: BTreeMap::new(),
+            roles: BTreeMap::new(),
+            last_sent: None,
+        }
+    }
+
+    /// The formations the operator can pick, in the robots' library order.
+    pub fn formations(&self) -> &[String] {
+        &self.formations
+    }
+
+    /// The formation a robot's record says it plays, by name.
+    pub fn formation_of(&self, record: &RobotRecord) -> Option<&str> {
+        self.formations.get(usize::from(record.formation)).map(String::as_str)
+    }
+
     pub fn apply(&mut self, command: ControlCommand) {
         match command {
             ControlCommand::Team(t) => self.team = Some(t),
             ControlCommand::Goal(g) => self.goal = Some(g),
+            ControlCommand::Formation(f) => self.formation = Some(f),
             ControlCommand::Running { robot: None, on } => {
                 self.all_running = Some(on);
                 self.running.clear();
@@ -79,6 +117,9 @@ impl TeamControl {
             goal: self.goal.unwrap_or(record.goal),
             running: self.running.get(&id).copied().or(self.all_running).unwrap_or(record.flags.running),
             forced_role: self.roles.get(&id).copied().unwrap_or(own_role),
+            formation: self
+                .formation
+                .or_else(|| self.formation_of(record).and_then(|name| FormationName::new(name).ok())),
         }
     }
 
@@ -89,7 +130,12 @@ impl TeamControl {
             Some(role) => record.flags.role_forced && record.role == role,
             None => !record.flags.role_forced,
         };
-        record.team == want.team && record.goal == want.goal && record.flags.running == want.running && role_ok
+        let formation_ok = want.formation.is_none_or(|f| self.formation_of(record) == Some(f.as_str()));
+        record.team == want.team
+            && record.goal == want.goal
+            && record.flags.running == want.running
+            && role_ok
+            && formation_ok
     }
 
     /// Whether the set-up is due now: after a change, then every resend period.
@@ -148,6 +194,23 @@ mod tests {
             ..record(3)
         };
         assert!(c.taken(&took));
+    }
+
+    #[test]
+    fn a_formation_goes_by_name_and_is_taken_when_the_record_plays_it() {
+        let mut c = TeamControl::default();
+        assert_eq!(c.formations()[..3], ["2-1 diamond", "defensive 3-back", "attacking 1-2"]);
+        // Untouched, the robot is told the formation it says it plays.
+        c.apply(ControlCommand::Goal(GoalColour::Yellow));
+        assert_eq!(c.setup_for(&record(2)).formation.map(|f| f.to_string()).as_deref(), Some("2-1 diamond"));
+        assert!(c.taken(&record(2)));
+        c.apply(ControlCommand::Formation(FormationName::new("attacking 1-2").unwrap()));
+        assert_eq!(c.setup_for(&record(2)).formation.unwrap().as_str(), "attacking 1-2");
+        assert!(!c.taken(&record(2)));
+        assert!(c.taken(&RobotRecord { formation: 2, ..record(2) }));
+        // A name the robots' library lacks is never shown as taken.
+        c.apply(ControlCommand::Formation(FormationName::new("wall").unwrap()));
+        assert!((0..=255).all(|i| !c.taken(&RobotRecord { formation: i, ..record(2) })));
     }
 
     #[test]

@@ -22,6 +22,7 @@
 
 use touchline_agent::coach::CoverAssignment;
 use touchline_agent::detail::{ObstacleOutline, WorldModelDetail};
+use touchline_agent::formation::{FormationName, MAX_FORMATION_NAME};
 use touchline_agent::frames::{Point2, Point3, Pose2, Robot, Twist2, Vec2};
 use touchline_agent::messages::{ActuatorCommand, FrontalBlob, RefereePhase, RefereeSignal, SensorFrame, SetPiece};
 use touchline_agent::worldstate::{
@@ -32,7 +33,7 @@ use touchline_agent::worldstate::{
 /// First four bytes of every datagram.
 pub const MAGIC: [u8; 4] = *b"TLNT";
 /// The format version this build writes and reads.
-pub const VERSION: u8 = 4;
+pub const VERSION: u8 = 5;
 /// Bytes before the payload.
 pub const HEADER_LEN: usize = 16;
 /// The largest datagram either side accepts: below a 1500-byte Ethernet MTU
@@ -73,7 +74,7 @@ const U32: usize = 4;
 const POINT_F32: usize = 2 * F32;
 
 /// id, role, behaviour, team, goal, flags; pose (3), velocity (3), battery, quality.
-const ROBOT_RECORD_LEN: usize = 6 * U8 + 8 * F32;
+const ROBOT_RECORD_LEN: usize = 7 * U8 + 8 * F32;
 /// flags; position, relative, velocity.
 const BALL_RECORD_LEN: usize = U8 + 3 * POINT_F32;
 /// id (u16), flags, position, radius.
@@ -264,6 +265,8 @@ pub struct RobotSetup {
     pub goal: GoalColour,
     pub running: bool,
     pub forced_role: Option<Role>,
+    /// The formation to play, by name; `None` keeps the robot's own.
+    pub formation: Option<FormationName>,
 }
 
 /// [`RobotSetup::robot`] for a set-up meant for the whole team.
@@ -317,6 +320,7 @@ pub fn encode_shared_state(s: &SharedState, sent_unix_us: u64) -> Vec<u8> {
     w.f32(r.velocity.angular);
     w.f32_raw(r.battery);
     w.f32_raw(r.localization_quality);
+    w.u8(r.formation);
 
     let b = &s.ball;
     w.u8(bit(b.visible, BALL_FLAG_VISIBLE) | bit(b.engaged, BALL_FLAG_ENGAGED));
@@ -496,6 +500,12 @@ pub fn encode_setup(setup: &RobotSetup, sent_unix_us: u64) -> Vec<u8> {
     w.u8(goal_code(setup.goal));
     w.u8(bit(setup.running, SETUP_FLAG_RUNNING));
     w.u8(setup.forced_role.map_or(SETUP_NO_ROLE, Role::code));
+    // Length-prefixed UTF-8; length 0 is "keep your own".
+    let name = setup.formation.as_ref().map_or("", FormationName::as_str);
+    w.u8(name.len() as u8);
+    for &b in name.as_bytes() {
+        w.u8(b);
+    }
     w.finish()
 }
 
@@ -509,7 +519,22 @@ fn read_setup(r: &mut Reader<'_>) -> Result<RobotSetup, DecodeError> {
         SETUP_NO_ROLE => None,
         code => Some(Role::from_code(code).ok_or(DecodeError::InvalidField("setup.forced_role"))?),
     };
-    Ok(RobotSetup { robot, sequence, team, goal, running: flags & SETUP_FLAG_RUNNING != 0, forced_role })
+    let len = usize::from(r.u8("setup.formation")?);
+    if len > MAX_FORMATION_NAME {
+        return Err(DecodeError::InvalidField("setup.formation"));
+    }
+    let mut name = Vec::with_capacity(len);
+    for _ in 0..len {
+        name.push(r.u8("setup.formation")?);
+    }
+    let formation = match len {
+        0 => None,
+        _ => {
+            let text = std::str::from_utf8(&name).map_err(|_| DecodeError::InvalidField("setup.formation"))?;
+            Some(FormationName::new(text).map_err(|_| DecodeError::InvalidField("setup.formation"))?)
+        }
+    };
+    Ok(RobotSetup { robot, sequence, team, goal, running: flags & SETUP_FLAG_RUNNING != 0, forced_role, formation })
 }
 
 /// The team-wide part of a referee signal; `penalized` travels in the flags.
@@ -611,6 +636,7 @@ fn read_shared_state(r: &mut Reader<'_>) -> Result<SharedState, DecodeError> {
     let angular = r.f32("robot.velocity")?;
     let battery = r.f32_raw("robot.battery")?;
     let localization_quality = r.f32_raw("robot.localization_quality")?;
+    let formation = r.u8("robot.formation")?;
     let robot = RobotRecord {
         id,
         role,
@@ -631,6 +657,7 @@ fn read_shared_state(r: &mut Reader<'_>) -> Result<SharedState, DecodeError> {
         },
         battery,
         localization_quality,
+        formation,
     };
 
     let ball_flags = r.flags("ball.flags", BALL_FLAGS_KNOWN)?;
@@ -965,6 +992,7 @@ pub(crate) mod tests {
                 flags: RobotFlags { running: true, coached: true, lost: true, ..Default::default() },
                 battery: 0.8,
                 localization_quality: 0.95,
+                formation: 2,
             },
             ball: BallRecord {
                 position: Point2::new(3.1, 0.4),
@@ -1048,6 +1076,7 @@ pub(crate) mod tests {
         assert!(close(g.velocity.linear.x, w.velocity.linear.x) && close(g.velocity.linear.y, w.velocity.linear.y));
         assert!(close(g.velocity.angular, w.velocity.angular));
         assert_eq!((g.battery, g.localization_quality), (w.battery, w.localization_quality));
+        assert_eq!(g.formation, w.formation);
         let (gb, wb) = (&got.ball, &want.ball);
         assert!(close_pt(gb.position, wb.position) && close_pt(gb.relative, wb.relative));
         assert!(close(gb.velocity.x, wb.velocity.x) && close(gb.velocity.y, wb.velocity.y));
@@ -1240,6 +1269,36 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn a_setup_carries_its_formation_by_name_and_refuses_a_bad_one() {
+        let name = FormationName::new(&"f".repeat(MAX_FORMATION_NAME)).unwrap();
+        let setup = RobotSetup {
+            robot: 2,
+            sequence: 9,
+            team: TeamColour::Cyan,
+            goal: GoalColour::Yellow,
+            running: true,
+            forced_role: None,
+            formation: Some(name),
+        };
+        let good = encode_setup(&setup, STAMP);
+        assert_eq!(decode(&good).unwrap().body, Body::Setup(setup));
+        // The name's length byte follows the 9 bytes before it.
+        let at = HEADER_LEN + 9;
+        let mut b = good.clone();
+        b[at] = (MAX_FORMATION_NAME + 1) as u8;
+        b.push(b'f');
+        fix_length(&mut b);
+        assert_eq!(decode(&b), Err(DecodeError::InvalidField("setup.formation")));
+        let mut b = good.clone();
+        b[at + 1] = 0xFF;
+        assert_eq!(decode(&b), Err(DecodeError::InvalidField("setup.formation")));
+        // A set-up of the version before formations is refused, not misread.
+        let mut b = good;
+        b[VERSION_OFFSET] = 4;
+        assert_eq!(decode(&b), Err(DecodeError::UnsupportedVersion { got: 4 }));
+    }
+
+    #[test]
     fn header_checks_name_the_fault() {
         let good = encode_actuator_command(&sample_actuator_command(), STAMP);
         assert_eq!(decode(&good[..HEADER_LEN - 1]), Err(DecodeError::TooShort { len: HEADER_LEN - 1 }));
@@ -1400,6 +1459,7 @@ pub(crate) mod tests {
             .prop_map(|(id, role, behaviour, team, (x, y, h), flags, (ball, rel), obstacles, (t, cycle))| {
                 let mut s = SharedState::default();
                 s.robot.id = id;
+                s.robot.formation = cycle as u8;
                 s.robot.role = Role::ALL[role];
                 s.robot.behaviour = Behaviour::ALL[behaviour];
                 s.robot.team = team;
@@ -1488,14 +1548,16 @@ pub(crate) mod tests {
             any::<bool>(),
             any::<bool>(),
             proptest::option::of(prop::sample::select(Role::ALL.to_vec())),
+            proptest::option::of("[a-z0-9 é-]{1,16}"),
         )
-            .prop_map(|(robot, sequence, magenta, blue, running, forced_role)| RobotSetup {
+            .prop_map(|(robot, sequence, magenta, blue, running, forced_role, formation)| RobotSetup {
                 robot,
                 sequence,
                 team: if magenta { TeamColour::Magenta } else { TeamColour::Cyan },
                 goal: if blue { GoalColour::Blue } else { GoalColour::Yellow },
                 running,
                 forced_role,
+                formation: formation.map(|n| FormationName::new(&n).unwrap()),
             })
     }
 
@@ -1548,7 +1610,7 @@ pub(crate) mod tests {
         }
 
         #[test]
-        fn random_setup_payloads_are_refused_or_valid(payload in proptest::collection::vec(any::<u8>(), 0..16)) {
+        fn random_setup_payloads_are_refused_or_valid(payload in proptest::collection::vec(any::<u8>(), 0..48)) {
             let setup = RobotSetup {
                 robot: 0,
                 sequence: 0,
@@ -1556,6 +1618,7 @@ pub(crate) mod tests {
                 goal: GoalColour::Yellow,
                 running: false,
                 forced_role: None,
+                formation: None,
             };
             let mut b = encode_setup(&setup, 0);
             b.truncate(HEADER_LEN);

@@ -106,6 +106,15 @@ pub enum SimCommand {
     },
     /// Turns auto mode on or off.
     SetAuto(bool),
+    /// Names the team that kicks off (or takes the set play) next.
+    KickingTeam {
+        team: usize,
+    },
+    /// Restarts the first or the second half from INITIAL with its full
+    /// clock, the scores kept; a half already under way starts again.
+    Half {
+        first: bool,
+    },
 }
 
 /// Why the simulator refused a command or its parameters.
@@ -217,8 +226,10 @@ impl GameSimParams {
             }
         };
         match *c {
-            SimCommand::SetState(_) | SimCommand::SetAuto(_) => Ok(()),
-            SimCommand::Goal { team: t } | SimCommand::SetPlay { team: t, .. } => team(t),
+            SimCommand::SetState(_) | SimCommand::SetAuto(_) | SimCommand::Half { .. } => Ok(()),
+            SimCommand::Goal { team: t } | SimCommand::SetPlay { team: t, .. } | SimCommand::KickingTeam { team: t } => {
+                team(t)
+            }
             SimCommand::Penalise { team: t, player: p, penalty } => {
                 team(t)?;
                 player(p)?;
@@ -316,7 +327,7 @@ impl GameControllerSimulator {
     /// Applies an operator's command at the current time.
     pub fn command(&mut self, c: &SimCommand) -> Result<(), SimError> {
         self.params.check_command(c)?;
-        if self.game_over() && !matches!(c, SimCommand::SetAuto(_)) {
+        if self.game_over() && !matches!(c, SimCommand::SetAuto(_) | SimCommand::Half { .. }) {
             return Err(SimError::GameOver);
         }
         let state = self.state;
@@ -357,6 +368,9 @@ impl GameControllerSimulator {
             SimCommand::Unpenalise { team, player } => {
                 self.slots[team][usize::from(player - 1)] = Slot { penalty: Penalty::NONE, left_ms: 0 };
             }
+            SimCommand::KickingTeam { team } => self.kicking = Some(team),
+            SimCommand::Half { first: false } => self.start_second_half(),
+            SimCommand::Half { first: true } => self.start_first_half(),
         }
         self.settle();
         Ok(())
@@ -543,6 +557,17 @@ impl GameControllerSimulator {
         }
     }
 
+    fn start_first_half(&mut self) {
+        self.first_half = true;
+        self.half_left_ms = ms(self.params.half_duration);
+        self.half_elapsed_ms = 0;
+        self.half_started = false;
+        self.set_play = SetPlay::NONE;
+        self.kicking = Some(self.params.first_kickoff);
+        self.next_script = 0;
+        self.enter(State::INITIAL);
+    }
+
     fn start_second_half(&mut self) {
         self.first_half = false;
         self.half_left_ms = ms(self.params.half_duration);
@@ -574,6 +599,28 @@ mod tests {
 
     fn manual() -> GameControllerSimulator {
         GameControllerSimulator::new(&GameSimParams { auto: false, script: Vec::new(), ..game() }).unwrap()
+    }
+
+    #[test]
+    fn the_operator_names_the_kicking_team_and_picks_the_half() {
+        let mut sim = manual();
+        sim.advance(0.0);
+        sim.command(&SimCommand::KickingTeam { team: 1 }).unwrap();
+        assert_eq!(sim.packet().kicking_team, Some(game().teams[1].number));
+        assert_eq!(sim.command(&SimCommand::KickingTeam { team: 2 }), Err(SimError::NoSuchTeam(2)));
+        sim.command(&SimCommand::SetState(State::PLAYING)).unwrap();
+        sim.advance(30.0);
+        sim.command(&SimCommand::Half { first: false }).unwrap();
+        let p = sim.packet();
+        assert_eq!((p.state, p.first_half), (State::INITIAL, false));
+        assert_eq!(i64::from(p.secs_remaining), game().half_duration as i64);
+        // The second half is kicked off by the other team.
+        assert_eq!(p.kicking_team, Some(game().teams[1 - game().first_kickoff].number));
+        sim.command(&SimCommand::SetState(State::FINISHED)).unwrap();
+        assert!(sim.game_over());
+        // Even a finished game can be played again from its first half.
+        sim.command(&SimCommand::Half { first: true }).unwrap();
+        assert_eq!((sim.state(), sim.packet().first_half), (State::INITIAL, true));
     }
 
     /// (state, set play, first half) each time one of them changes.

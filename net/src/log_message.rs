@@ -323,6 +323,7 @@ pub(crate) mod tests {
                 goal: touchline_agent::worldstate::GoalColour::Blue,
                 running: true,
                 forced_role: Some(touchline_agent::worldstate::Role::Goalie),
+                formation: Some(touchline_agent::formation::FormationName::new("defensive 3-back").unwrap()),
             }),
             TeamMessage::Setup(RobotSetup {
                 robot: 0,
@@ -331,6 +332,7 @@ pub(crate) mod tests {
                 goal: touchline_agent::worldstate::GoalColour::Yellow,
                 running: false,
                 forced_role: None,
+                formation: None,
             }),
         ]
     }

@@ -68,6 +68,7 @@ impl TeamMatch {
             goal: GoalColour::Yellow,
             running: agent_params.team.start_running,
             forced_role: None,
+            formation: None,
         };
         let localization = LocalizationComparison::new(profile.clone(), &agent_params, config.goal);
         let agents: Vec<Agent> =

@@ -1,5 +1,5 @@
 //! Team control (thesis §6.1.1): the team colour, the goal side, the
-//! virtual ON/OFF switch of each robot and of all, and a role fixed for
+//! formation (§3.2.1.4), the virtual ON/OFF switch of each robot and of all, and a role fixed for
 //! tests. The panel only asks; each row says whether the robot's own record
 //! shows it took what was asked.
 
@@ -7,6 +7,7 @@ use super::Panel;
 use crate::station_view::StationView;
 use crate::team_control::ControlCommand;
 use egui::{Color32, RichText};
+use touchline_agent::formation::FormationName;
 use touchline_agent::worldstate::{GoalColour, Role, TeamColour};
 // egui's Role names widget kinds; the robot's Role is the worldstate one.
 use egui::Role as WidgetRole;
@@ -57,6 +58,20 @@ impl Panel for TeamControlPanel {
                     self.commands.push(ControlCommand::Goal(g));
                 }
             }
+        });
+        ui.horizontal(|ui| {
+            ui.label("formation");
+            let playing = first.and_then(|r| view.control.formation_of(&r)).unwrap_or("—").to_string();
+            let combo = egui::ComboBox::from_id_salt("formation").selected_text(&playing).show_ui(ui, |ui| {
+                for name in view.control.formations() {
+                    if ui.selectable_label(*name == playing, name).clicked()
+                        && let Ok(f) = FormationName::new(name)
+                    {
+                        self.commands.push(ControlCommand::Formation(f));
+                    }
+                }
+            });
+            combo.response.widget_info(|| egui::WidgetInfo::labeled(WidgetRole::ComboBox, true, "Formation"));
         });
         if view.robots.is_empty() {
             ui.label("No robots heard yet.");
