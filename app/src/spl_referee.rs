@@ -57,6 +57,8 @@ pub enum SplRefereeError {
     Game(#[from] SimError),
     #[error("GameController socket on {addr}: {source}")]
     Socket { addr: SocketAddr, source: std::io::Error },
+    #[error("simulator.period {0} s is not a period")]
+    Period(f64),
     #[error("{0} is not one robot's unicast address: the GameController never broadcasts")]
     NotUnicast(SocketAddr),
 }
@@ -105,7 +107,8 @@ impl SplReferee {
         let sim = GameControllerSimulator::new(&game)?;
         let addr = SocketAddr::new(params.simulator.bind.ip(), 0);
         let socket = UdpSocket::bind(addr).map_err(|source| SplRefereeError::Socket { addr, source })?;
-        let period = Duration::try_from_secs_f64(params.simulator.period).unwrap_or(Duration::from_millis(500));
+        let period = Duration::try_from_secs_f64(params.simulator.period)
+            .map_err(|_| SplRefereeError::Period(params.simulator.period))?;
         let mut referee = SplReferee {
             params: GameControllerParams { game, ..params.clone() },
             sim,

@@ -62,9 +62,9 @@ impl Panel for TeamControlPanel {
         ui.horizontal(|ui| {
             ui.label("formation");
             let playing = first.and_then(|r| view.control.formation_of(&r)).unwrap_or("—").to_string();
-            let combo = egui::ComboBox::from_id_salt("formation").selected_text(&playing).show_ui(ui, |ui| {
+            let combo = egui::ComboBox::from_id_salt("formation").selected_text(playing.as_str()).show_ui(ui, |ui| {
                 for name in view.control.formations() {
-                    if ui.selectable_label(*name == playing, name).clicked()
+                    if ui.selectable_label(*name == playing, name.as_str()).clicked()
                         && let Ok(f) = FormationName::new(name)
                     {
                         self.commands.push(ControlCommand::Formation(f));
