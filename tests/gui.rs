@@ -322,7 +322,11 @@ fn an_spl_station_shows_the_gamecontroller_buttons() {
         source.calls,
         [
             RefereeCall::spl(SplCall::State(State::PLAYING)),
-            RefereeCall::spl(SplCall::Penalise { team: TeamColour::Magenta, robot: 2, penalty: Penalty::PLAYER_PUSHING }),
+            RefereeCall::spl(SplCall::Penalise {
+                team: TeamColour::Magenta,
+                robot: 2,
+                penalty: Penalty::PLAYER_PUSHING
+            }),
         ]
     );
 }

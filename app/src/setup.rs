@@ -105,7 +105,10 @@ impl Setup {
             let full = base.join(rel);
             agent.formation = Formation::from_toml(&read(&full)?, &full.display().to_string())?;
             // Team control can switch back to it, by its name.
-            agent.formations.insert(agent.formation.clone()).map_err(|e| ConfigError { source_name: full.display().to_string(), ..e })?;
+            agent
+                .formations
+                .insert(agent.formation.clone())
+                .map_err(|e| ConfigError { source_name: full.display().to_string(), ..e })?;
         }
         if let Some(rel) = &team.kick_tables {
             agent.kick.tables = load_kick_tables(&base.join(rel), &team.robots)?;

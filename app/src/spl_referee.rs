@@ -24,14 +24,26 @@ pub enum SplCall {
     /// A game state: INITIAL, READY, SET, PLAYING, FINISHED or STANDBY.
     State(State),
     /// A set play for a team (NONE ends the one under way).
-    SetPlay { team: TeamColour, set_play: SetPlay },
+    SetPlay {
+        team: TeamColour,
+        set_play: SetPlay,
+    },
     /// The team that kicks off next.
     KickingTeam(TeamColour),
     Goal(TeamColour),
     /// The first or the second half, from its start.
-    Half { first: bool },
-    Penalise { team: TeamColour, robot: RobotId, penalty: Penalty },
-    Unpenalise { team: TeamColour, robot: RobotId },
+    Half {
+        first: bool,
+    },
+    Penalise {
+        team: TeamColour,
+        robot: RobotId,
+        penalty: Penalty,
+    },
+    Unpenalise {
+        team: TeamColour,
+        robot: RobotId,
+    },
 }
 
 impl SplCall {
@@ -127,7 +139,11 @@ impl SplReferee {
     /// [`SplReferee::new`] with our team, `team_number` in `colour`; the
     /// other team keeps its number, or takes ours' from the parameters when
     /// the two would be the same.
-    pub fn for_team(params: &GameControllerParams, team_number: u8, colour: TeamColour) -> Result<Self, SplRefereeError> {
+    pub fn for_team(
+        params: &GameControllerParams,
+        team_number: u8,
+        colour: TeamColour,
+    ) -> Result<Self, SplRefereeError> {
         let mut params = params.clone();
         let (ours, theirs) = (index(colour), 1 - index(colour));
         if params.game.teams[theirs].number == team_number {
@@ -243,7 +259,10 @@ mod tests {
         assert_eq!((s.phase, s.kicker), (RefereePhase::Prepare, Some(TeamColour::Magenta)));
         r.call(SplCall::State(State::PLAYING)).unwrap();
         let s = r.call(SplCall::SetPlay { team: TeamColour::Cyan, set_play: SetPlay::CORNER_KICK }).unwrap();
-        assert_eq!((s.phase, s.set_piece, s.kicker), (RefereePhase::Play, SetPiece::CornerKick, Some(TeamColour::Cyan)));
+        assert_eq!(
+            (s.phase, s.set_piece, s.kicker),
+            (RefereePhase::Play, SetPiece::CornerKick, Some(TeamColour::Cyan))
+        );
         r.call(SplCall::Penalise { team: TeamColour::Magenta, robot: 2, penalty: Penalty::PLAYER_PUSHING }).unwrap();
         assert!(r.signal_for(TeamColour::Magenta, 2).penalized);
         assert!(!r.signal_for(TeamColour::Cyan, 2).penalized && !r.signal_for(TeamColour::Magenta, 3).penalized);

@@ -2,8 +2,8 @@
 //! [`StationView`] up to date and the figures `station --headless` reports.
 
 use crate::manual_referee::{ManualReferee, RefereeCall};
-use crate::spl_referee::{SplReferee, SplRefereeError, is_unicast};
 use crate::match_run::quantile;
+use crate::spl_referee::{SplReferee, SplRefereeError, is_unicast};
 use crate::station_log::{LogSummary, StationLog};
 use crate::station_view::{RobotEntry, StationView};
 use crate::team_control::{ControlCommand, TeamControl};

@@ -227,9 +227,9 @@ impl GameSimParams {
         };
         match *c {
             SimCommand::SetState(_) | SimCommand::SetAuto(_) | SimCommand::Half { .. } => Ok(()),
-            SimCommand::Goal { team: t } | SimCommand::SetPlay { team: t, .. } | SimCommand::KickingTeam { team: t } => {
-                team(t)
-            }
+            SimCommand::Goal { team: t }
+            | SimCommand::SetPlay { team: t, .. }
+            | SimCommand::KickingTeam { team: t } => team(t),
             SimCommand::Penalise { team: t, player: p, penalty } => {
                 team(t)?;
                 player(p)?;

@@ -157,7 +157,8 @@ fn play(
 ) -> Played {
     let p = &sim.lob_scenario;
     let mut world = setup(profile, sim, shot.seed, agent_params.map(|_| keeper));
-    let config = RobotConfig { team: HOME_TEAM, goal: GoalColour::Yellow, running: true, forced_role: None, formation: None };
+    let config =
+        RobotConfig { team: HOME_TEAM, goal: GoalColour::Yellow, running: true, forced_role: None, formation: None };
     let mut agent = agent_params.map(|a| Agent::new(keeper, profile.clone(), a.clone(), config));
     world.place_ball(shot.spot);
     let kick_at = world.time() + p.settle_time;
