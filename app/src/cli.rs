@@ -332,6 +332,16 @@ fn gui_log(dir: Option<&std::path::Path>, off: bool) -> Result<Option<StationLog
     }
 }
 
+/// In the SPL, the station's referee buttons drive a GameController that
+/// knows our team's number and colour.
+fn for_league(station: Station, setup: &Setup) -> Station {
+    if setup.profile.league == touchline_agent::league::League::Spl {
+        station.with_gamecontroller(GameControllerParams::builtin(), Some((setup.team.team_number, setup.team.team)))
+    } else {
+        station
+    }
+}
+
 fn with_log(station: Station, log: Option<StationLog>) -> Station {
     match log {
         Some(log) => station.with_log(log),
@@ -381,7 +391,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
             // Robots already talking on the team port: be their station.
             let live = Station::listen_for_team(setup.team.network.station, setup.profile.clone(), PROBE_FOR_ROBOTS);
             let source: Box<dyn ViewSource> = match live {
-                Some(station) => Box::new(LiveStation { station: with_log(station, open_gui_log()?), refbox: None }),
+                Some(station) => {
+                    let station = for_league(with_log(station, open_gui_log()?), &setup);
+                    Box::new(LiveStation { station, refbox: None })
+                }
                 None => {
                     setup.check_simulated_team()?;
                     Box::new(EmbeddedMatch::start_with_log(&setup, 1, open_gui_log()?)?)
@@ -390,8 +403,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
             open_gui(source, shot)?;
         }
         Some(Command::Station { headless, seconds: s, json, refbox, log_dir }) => {
-            let mut station = Station::bind(setup.team.network.station, setup.profile.clone())
+            let station = Station::bind(setup.team.network.station, setup.profile.clone())
                 .map_err(|e| anyhow::anyhow!("cannot listen on {}: {e}", setup.team.network.station))?;
+            let mut station = for_league(station, &setup);
             if let Some(dir) = &log_dir {
                 let log = StationLog::open(dir, RecorderParams::builtin())
                     .map_err(|e| Failure::Usage(format!("--log-dir {}: {e}", dir.display())))?;

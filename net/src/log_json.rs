@@ -241,6 +241,9 @@ pub struct RobotRecordJson {
     flags: RobotFlags,
     battery: f32,
     localization_quality: f32,
+    /// Logs from before the formation command lack it: the first formation.
+    #[serde(default)]
+    formation: u8,
 }
 
 #[derive(Serialize, Deserialize)]

@@ -332,6 +332,7 @@ pub(crate) mod tests {
                 goal: touchline_agent::worldstate::GoalColour::Blue,
                 running: true,
                 forced_role: Some(touchline_agent::worldstate::Role::Goalie),
+                formation: Some(touchline_agent::formation::FormationName::new("defensive 3-back").unwrap()),
             }),
             TeamMessage::Setup(RobotSetup {
                 robot: 0,
@@ -340,6 +341,7 @@ pub(crate) mod tests {
                 goal: touchline_agent::worldstate::GoalColour::Yellow,
                 running: false,
                 forced_role: None,
+                formation: None,
             }),
         ]
     }
