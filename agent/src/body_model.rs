@@ -92,6 +92,9 @@ pub struct FixedFrame {
     pub link: LinkId,
     /// The frame in its link's frame.
     pub transform: Isometry3<f64>,
+    /// Its rotation as [roll, pitch, yaw] (Rz(yaw)·Ry(pitch)·Rx(roll)), as
+    /// written in the file: camera calibration offsets add to these.
+    pub rpy: [f64; 3],
 }
 
 /// A validated body model. Joints are ordered so that a joint's parent link
@@ -290,7 +293,7 @@ impl BodyModel {
                 Translation3::from(Vector3::from(f.translation)),
                 UnitQuaternion::from_euler_angles(roll, pitch, yaw),
             );
-            frames.push(FixedFrame { name: f.name.clone(), link, transform });
+            frames.push(FixedFrame { name: f.name.clone(), link, transform, rpy: f.rpy });
         }
         let find_frame = |name: &str, key: &str| {
             frame_index
