@@ -78,10 +78,7 @@ pub struct Joint {
 impl Joint {
     /// The child link's frame in the parent's at joint angle `angle` (rad).
     pub fn transform(&self, angle: f64) -> Isometry3<f64> {
-        Isometry3::from_parts(
-            Translation3::from(self.translation),
-            UnitQuaternion::from_axis_angle(&self.axis, angle),
-        )
+        Isometry3::from_parts(Translation3::from(self.translation), UnitQuaternion::from_axis_angle(&self.axis, angle))
     }
 }
 
@@ -183,7 +180,8 @@ impl BodyModel {
     /// Parses and validates a body model file (`source_name` names it in errors).
     pub fn from_toml(text: &str, source_name: &str) -> Result<Self, ConfigError> {
         let file: BodyModelFile = parse_toml(text, source_name)?;
-        let err = |key: &str, value: &str, n: usize, message: String| located(text, source_name, key, value, n, message);
+        let err =
+            |key: &str, value: &str, n: usize, message: String| located(text, source_name, key, value, n, message);
 
         let mut link_index: HashMap<&str, usize> = HashMap::new();
         let mut links = Vec::with_capacity(file.link.len());
@@ -220,14 +218,24 @@ impl BodyModel {
             }
             if let Some(other) = parent_joint[child.0] {
                 let other = &file.joint[other].name;
-                return Err(err("name", &j.name, 0, format!("{owner}: link `{}` is already the child of `{other}`", j.child)));
+                return Err(err(
+                    "name",
+                    &j.name,
+                    0,
+                    format!("{owner}: link `{}` is already the child of `{other}`", j.child),
+                ));
             }
             parent_joint[child.0] = Some(i);
             if !(j.min.is_finite() && j.max.is_finite()) {
                 return Err(err("name", &j.name, 0, format!("{owner}: limits must be finite")));
             }
             if j.min > j.max {
-                return Err(err("name", &j.name, 0, format!("{owner}: limits inverted (min {} > max {})", j.min, j.max)));
+                return Err(err(
+                    "name",
+                    &j.name,
+                    0,
+                    format!("{owner}: limits inverted (min {} > max {})", j.min, j.max),
+                ));
             }
             if j.translation.iter().any(|v| !v.is_finite()) {
                 return Err(err("name", &j.name, 0, format!("{owner}: translation must be finite")));

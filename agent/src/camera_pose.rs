@@ -92,7 +92,7 @@ pub fn ccd_angles(r: &UnitQuaternion<f64>) -> Result<CcdAngles, CameraPoseError>
     let x_ccd = r * ref_xx;
     let y_vert = ref_zz.cross(&x_ccd);
     let horizontal = y_vert.norm();
-    if !(horizontal > VERTICAL_EPSILON) {
+    if horizontal.is_nan() || horizontal <= VERTICAL_EPSILON {
         return Err(CameraPoseError::FocalAxisVertical);
     }
     let y_vert = y_vert / horizontal;
@@ -181,16 +181,10 @@ pub fn extract_camera_pose(input: CameraPoseInput<'_>) -> Result<CameraPose, Cam
     let angles = ccd_angles(&cam.rotation)?;
     let t = cam.translation.vector;
     let height = t.z + torso_height(model, body, imu)?;
-    if !(height > 0.0) {
+    if height.is_nan() || height <= 0.0 {
         return Err(CameraPoseError::NotAboveGround { height });
     }
-    Ok(CameraPose {
-        height,
-        position: Point2::new(t.x, t.y),
-        roll: angles.roll,
-        pitch: angles.pitch,
-        yaw: angles.yaw,
-    })
+    Ok(CameraPose { height, position: Point2::new(t.x, t.y), roll: angles.roll, pitch: angles.pitch, yaw: angles.yaw })
 }
 
 #[cfg(test)]
@@ -223,7 +217,10 @@ mod tests {
             for pitch in [-1.4, -0.5, 0.0, 0.02, 0.7, 1.5] {
                 for yaw in [-3.0, -1.0, 0.0, 0.4, FRAC_PI_2, 2.9] {
                     let a = ccd_angles(&UnitQuaternion::from_euler_angles(roll, pitch, yaw)).unwrap();
-                    assert!(near(a.roll, roll) && near(a.pitch, pitch) && near(a.yaw, yaw), "{roll} {pitch} {yaw}: {a:?}");
+                    assert!(
+                        near(a.roll, roll) && near(a.pitch, pitch) && near(a.yaw, yaw),
+                        "{roll} {pitch} {yaw}: {a:?}"
+                    );
                 }
             }
         }
@@ -307,18 +304,15 @@ mod tests {
     #[test]
     fn the_lowest_sole_is_the_ground() {
         // The right leg bent: the straight left leg stands, the height is unchanged.
-        let p = pose_of(&[("RKneePitch", 1.0)], ImuAngles::default(), CameraId::Top, CameraCalibration::default())
-            .unwrap();
+        let p =
+            pose_of(&[("RKneePitch", 1.0)], ImuAngles::default(), CameraId::Top, CameraCalibration::default()).unwrap();
         assert!(near(p.height, SOLE + 0.1265 + 0.06364), "{p:?}");
     }
 
     #[test]
     fn bad_input_gets_clear_errors() {
         let imu = ImuAngles { roll: f64::NAN, pitch: 0.0 };
-        assert_eq!(
-            pose_of(&[], imu, CameraId::Top, CameraCalibration::default()),
-            Err(CameraPoseError::NonFiniteImu)
-        );
+        assert_eq!(pose_of(&[], imu, CameraId::Top, CameraCalibration::default()), Err(CameraPoseError::NonFiniteImu));
         // Upside down: the robot's head is below its feet.
         let imu = ImuAngles { roll: std::f64::consts::PI, pitch: 0.0 };
         assert!(matches!(

@@ -224,7 +224,9 @@ mod tests {
         let e = JointAngles::from_vec(&m, vec![0.0; 3]).unwrap_err();
         assert_eq!(e, KinematicsError::WrongCount { expected: 24, got: 3 });
         let a = JointAngles::from_named(&m, &[("HeadYaw", f64::NAN)]).unwrap();
-        assert!(matches!(forward_kinematics(&m, &a), Err(KinematicsError::NonFinite { joint, .. }) if joint == "HeadYaw"));
+        assert!(
+            matches!(forward_kinematics(&m, &a), Err(KinematicsError::NonFinite { joint, .. }) if joint == "HeadYaw")
+        );
         assert!(matches!(JointAngles::from_named(&m, &[("Tail", 0.0)]), Err(KinematicsError::UnknownJoint(_))));
         let a = JointAngles::from_named(&m, &[("HeadPitch", 0.6)]).unwrap();
         assert!(matches!(a.check_limits(&m), Err(KinematicsError::OutOfLimits { joint, .. }) if joint == "HeadPitch"));

@@ -227,7 +227,8 @@ mod tests {
     fn turning(history: &mut PoseHistory, from: f64, cycles: usize) {
         for k in 0..cycles {
             let t = from + k as f64 * 0.01;
-            let pose = CameraPose { height: 0.5, position: Point2::new(0.05, 0.0), roll: 0.0, pitch: 0.3, yaw: 0.5 * t };
+            let pose =
+                CameraPose { height: 0.5, position: Point2::new(0.05, 0.0), roll: 0.0, pitch: 0.3, yaw: 0.5 * t };
             history.push(t, pose).unwrap();
         }
     }

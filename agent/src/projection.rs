@@ -255,7 +255,7 @@ impl Projector {
         let ang_n = alpha - x.atan2(h);
         let x_diag = h.hypot(x);
         let depth = x_diag * ang_n.cos(); // along the focal axis
-        if !(depth > 0.0) {
+        if depth.is_nan() || depth <= 0.0 {
             return Err(ProjectionError::BehindCamera { x: point.x, y: point.y });
         }
         let n = ang_n.tan() * f / s;
@@ -265,7 +265,11 @@ impl Projector {
         let m0 = cr * m - sr * n;
         let n0 = sr * m + cr * n;
         let p = Pixel::new(self.ccd_centre[0] - m0, self.ccd_centre[1] + n0);
-        if p.u.is_finite() && p.v.is_finite() { Ok(p) } else { Err(ProjectionError::BehindCamera { x: point.x, y: point.y }) }
+        if p.u.is_finite() && p.v.is_finite() {
+            Ok(p)
+        } else {
+            Err(ProjectionError::BehindCamera { x: point.x, y: point.y })
+        }
     }
 }
 
@@ -339,8 +343,8 @@ mod tests {
             config.calibration = CameraCalibration { roll: 0.03, pitch: -0.02, yaw: 0.01, focal_length_error: -0.01 };
             let cal = config.calibration;
             let pr = Projector::new(&config);
-            let pose =
-                extract_camera_pose(CameraPoseInput { model: &m, body: &body, camera, calibration: &cal, imu }).unwrap();
+            let pose = extract_camera_pose(CameraPoseInput { model: &m, body: &body, camera, calibration: &cal, imu })
+                .unwrap();
             let cam = camera_in_gravity(&m, &body, camera, &cal, imu).unwrap();
             let ground_z = -torso_height(&m, &body, imu).unwrap();
             for (u, v) in [(320.0, 240.0), (10.0, 470.0), (600.0, 300.0), (200.0, 420.0)] {
