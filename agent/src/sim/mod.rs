@@ -18,6 +18,7 @@ pub mod mov2d_sweep;
 pub mod opponents;
 pub mod params;
 pub mod perception_figures;
+pub mod pose_sync;
 pub mod referee;
 pub mod rng;
 pub mod sensors;
