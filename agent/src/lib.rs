@@ -15,6 +15,7 @@ pub mod ball_filter;
 pub mod ball_trajectory;
 pub mod behaviours;
 pub mod body_model;
+pub mod camera_calibration;
 pub mod camera_pose;
 pub mod charge_limit;
 pub mod coach;
