@@ -3,6 +3,7 @@
 //! opposing team, with ground truth beside every belief.
 
 pub mod ball_flight;
+pub mod camera_calibration_scenario;
 pub mod frontal_camera_fit;
 pub mod geometry;
 pub mod goalkeeper_sensors;
