@@ -26,6 +26,7 @@ pub mod formation;
 pub mod frames;
 pub mod frontal_ball_distance;
 pub mod game_state;
+pub mod ground_overlay;
 pub mod hard_deviation;
 pub mod head;
 pub mod heading_check;

@@ -236,6 +236,35 @@ impl Projector {
         if p.is_finite() { Ok(p) } else { Err(ProjectionError::AboveHorizon { u: pixel.u, v: pixel.v }) }
     }
 
+    /// How far a ground point lies in front of the camera, along its focal
+    /// axis, m (negative behind it). Affine along a ground segment, so a
+    /// segment can be clipped to the part in front before projecting.
+    pub fn depth(&self, point: Point2<Robot>, pose: &CameraPose) -> f64 {
+        let (sy, cy) = pose.yaw.sin_cos();
+        let x = cy * (point.x - pose.position.x) + sy * (point.y - pose.position.y);
+        let (sp, cp) = pose.pitch.sin_cos();
+        x * cp + pose.height * sp
+    }
+
+    /// The horizon's pixel coordinate across the roll-corrected image: the
+    /// pixels whose ray is level have `pixel_n = −tan(pitch)·f/s` once the
+    /// roll is undone. Returns two points on the horizon line (not clipped).
+    pub fn horizon(&self, pose: &CameraPose) -> [Pixel; 2] {
+        let n = -pose.pitch.tan() * self.focal_length / self.pixel_size;
+        let half = f64::from(self.image_size[0].max(self.image_size[1]));
+        let (sr, cr) = pose.roll.sin_cos();
+        [-half, half].map(|m| {
+            let m0 = cr * m - sr * n;
+            let n0 = sr * m + cr * n;
+            Pixel::new(self.ccd_centre[0] - m0, self.ccd_centre[1] + n0)
+        })
+    }
+
+    /// [width, height], px.
+    pub fn image_size(&self) -> [u32; 2] {
+        self.image_size
+    }
+
     /// The pixel where a ground point appears (eq. 5.6 and 5.8 solved for
     /// the pixel). It may lie outside the image: see [`Projector::contains`].
     pub fn ground_to_pixel(&self, point: Point2<Robot>, pose: &CameraPose) -> Result<Pixel, ProjectionError> {
@@ -419,6 +448,36 @@ mod tests {
         assert!(g.distance(Point2::new(0.05, 1.0)) < 1e-12, "{g:?}");
         let back = pr.ground_to_pixel(Point2::new(0.05, 1.0), &yawed).unwrap();
         assert!((back.u - 320.0).abs() < 1e-9 && (back.v - 240.0).abs() < 1e-9, "{back:?}");
+    }
+
+    #[test]
+    fn depth_and_horizon_agree_with_the_projection() {
+        let pr = top();
+        for p in poses() {
+            for (x, y) in [(1.0, 0.2), (0.3, -0.5), (2.5, 1.0), (-0.5, 0.3)] {
+                let g = Point2::new(x, y);
+                let d = pr.depth(g, &p);
+                // The point in the camera's heading frame, against the focal axis.
+                let (dx, dy) = (x - p.position.x, y - p.position.y);
+                let along = Vector3::new(dx * p.yaw.cos() + dy * p.yaw.sin(), 0.0, -p.height);
+                let axis = Vector3::new(p.pitch.cos(), 0.0, -p.pitch.sin());
+                assert!((d - along.dot(&axis)).abs() < 1e-12);
+                assert_eq!(d > 0.0, pr.ground_to_pixel(g, &p).is_ok(), "{g:?} {p:?}");
+            }
+            // Just below the horizon the ground is far; just above there is none.
+            let [a, b] = pr.horizon(&p);
+            let (du, dv) = (b.u - a.u, b.v - a.v);
+            let len = du.hypot(dv);
+            let (nu, nv) = (-dv / len, du / len); // unit normal
+            let mid = Pixel::new((a.u + b.u) / 2.0, (a.v + b.v) / 2.0);
+            let side = |k: f64| Pixel::new(mid.u + k * nu, mid.v + k * nv);
+            let (below, above) = if pr.pixel_to_ground(side(1e-3), &p).is_ok() { (1e-3, -1e-3) } else { (-1e-3, 1e-3) };
+            if pr.contains(mid) {
+                assert!(pr.pixel_to_ground(side(above), &p).is_err(), "{p:?}");
+                let far = pr.pixel_to_ground(side(below), &p).unwrap();
+                assert!(far.distance(p.position) > 100.0, "{p:?}: {far:?}");
+            }
+        }
     }
 
     #[test]
