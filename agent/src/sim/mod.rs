@@ -20,6 +20,7 @@ pub mod opponents;
 pub mod params;
 pub mod perception_figures;
 pub mod pose_sync;
+pub mod projection_error;
 pub mod referee;
 pub mod rng;
 pub mod sensors;
