@@ -30,6 +30,7 @@ pub mod ground_overlay;
 pub mod hard_deviation;
 pub mod head;
 pub mod heading_check;
+pub mod humanoid_body;
 pub mod kalman;
 pub mod kick_power;
 pub mod kinematics;
