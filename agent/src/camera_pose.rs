@@ -79,7 +79,7 @@ pub enum CameraPoseError {
 /// Below this horizontal length of the focal axis, the axis is vertical.
 const VERTICAL_EPSILON: f64 = 1e-9;
 
-/// The signed-free angle between two vectors, rad in [0, π].
+/// The unsigned angle between two vectors, rad in [0, π].
 fn angle_between(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
     a.cross(b).norm().atan2(a.dot(b))
 }

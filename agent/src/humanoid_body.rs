@@ -65,7 +65,7 @@ fn slot(camera: CameraId) -> usize {
 impl HumanoidBody {
     pub fn new(model: BodyModel, cameras: CameraParams, history: PoseHistoryParams) -> Result<Self, HumanoidBodyError> {
         cameras.validate().map_err(HumanoidBodyError::Params)?;
-        let history = PoseHistory::new(history).map_err(HumanoidBodyError::Params)?;
+        let history = PoseHistory::new(history)?;
         let projectors = CameraId::ALL.map(|c| Projector::new(cameras.camera(c)));
         Ok(Self { model, cameras, projectors, histories: [history.clone(), history] })
     }

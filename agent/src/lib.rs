@@ -6,6 +6,11 @@
 //! [`perception`], [`localization`], [`own_velocity`], [`ball_filter`] and
 //! [`airborne_ball`], [`obstacles`], [`game_state`], [`strategy`], [`roles`],
 //! [`behaviours`], [`head`], [`actuation`]; [`agent`] runs them.
+//!
+//! The humanoid's body and cameras (thesis §5.1.1.1, §5.2): [`body_model`],
+//! [`kinematics`], [`camera_pose`], [`pose_history`] and [`projection`],
+//! run together each cycle by [`humanoid_body`]; calibrating the cameras:
+//! [`camera_calibration`] and [`ground_overlay`].
 
 pub mod actions;
 pub mod actuation;

@@ -96,6 +96,8 @@ pub struct SyncedPose {
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PoseHistoryError {
+    #[error("pose history parameters: {0}")]
+    InvalidParams(String),
     #[error("time {0} is not finite")]
     NonFiniteTime(f64),
     #[error("pose at {time} s is not after the last one at {last} s")]
@@ -115,8 +117,8 @@ pub struct PoseHistory {
 }
 
 impl PoseHistory {
-    pub fn new(params: PoseHistoryParams) -> Result<Self, String> {
-        params.validate()?;
+    pub fn new(params: PoseHistoryParams) -> Result<Self, PoseHistoryError> {
+        params.validate().map_err(PoseHistoryError::InvalidParams)?;
         let capacity = params.capacity();
         Ok(Self { params, capacity, poses: VecDeque::with_capacity(capacity) })
     }

@@ -102,8 +102,6 @@ pub enum PoseSyncError {
     CameraPose(#[from] CameraPoseError),
     #[error(transparent)]
     History(#[from] PoseHistoryError),
-    #[error("pose history parameters: {0}")]
-    HistoryParams(String),
     #[error("no frame of the scenario gave a ground point")]
     NoPoints,
 }
@@ -137,10 +135,8 @@ pub fn pose_sync_figure(
         Ok(extract_camera_pose(input)?)
     };
     let projector = Projector::new(camera);
-    let mut nearest = PoseHistory::new(PoseHistoryParams { mode: SyncMode::Nearest, ..history.clone() })
-        .map_err(PoseSyncError::HistoryParams)?;
-    let mut interpolated = PoseHistory::new(PoseHistoryParams { mode: SyncMode::Interpolated, ..history.clone() })
-        .map_err(PoseSyncError::HistoryParams)?;
+    let mut nearest = PoseHistory::new(PoseHistoryParams { mode: SyncMode::Nearest, ..history.clone() })?;
+    let mut interpolated = PoseHistory::new(PoseHistoryParams { mode: SyncMode::Interpolated, ..history.clone() })?;
 
     let [w, h] = camera.intrinsics.image_size;
     let step = scenario.pixel_step;
