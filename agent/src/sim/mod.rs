@@ -4,6 +4,7 @@
 
 pub mod ball_flight;
 pub mod camera_calibration_scenario;
+pub mod camera_render;
 pub mod frontal_camera_fit;
 pub mod geometry;
 pub mod goalkeeper_sensors;
