@@ -6,6 +6,11 @@
 //! [`perception`], [`localization`], [`own_velocity`], [`ball_filter`] and
 //! [`airborne_ball`], [`obstacles`], [`game_state`], [`strategy`], [`roles`],
 //! [`behaviours`], [`head`], [`actuation`]; [`agent`] runs them.
+//!
+//! The humanoid's body and cameras (thesis §5.1.1.1, §5.2): [`body_model`],
+//! [`kinematics`], [`camera_pose`], [`pose_history`] and [`projection`],
+//! run together each cycle by [`humanoid_body`]; calibrating the cameras:
+//! [`camera_calibration`] and [`ground_overlay`].
 
 pub mod actions;
 pub mod actuation;
@@ -14,6 +19,9 @@ pub mod airborne_ball;
 pub mod ball_filter;
 pub mod ball_trajectory;
 pub mod behaviours;
+pub mod body_model;
+pub mod camera_calibration;
+pub mod camera_pose;
 pub mod charge_limit;
 pub mod coach;
 pub mod config;
@@ -23,11 +31,14 @@ pub mod formation;
 pub mod frames;
 pub mod frontal_ball_distance;
 pub mod game_state;
+pub mod ground_overlay;
 pub mod hard_deviation;
 pub mod head;
 pub mod heading_check;
+pub mod humanoid_body;
 pub mod kalman;
 pub mod kick_power;
+pub mod kinematics;
 pub mod league;
 pub mod lob_analyzer;
 pub mod localization;
@@ -43,6 +54,8 @@ pub mod particle_filter;
 pub mod pass_coordination;
 pub mod perception;
 pub mod polynomial_fit;
+pub mod pose_history;
+pub mod projection;
 pub mod proprioception;
 pub mod regression;
 pub mod roles;

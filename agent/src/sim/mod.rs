@@ -3,6 +3,8 @@
 //! opposing team, with ground truth beside every belief.
 
 pub mod ball_flight;
+pub mod camera_calibration_scenario;
+pub mod camera_render;
 pub mod frontal_camera_fit;
 pub mod geometry;
 pub mod goalkeeper_sensors;
@@ -18,6 +20,8 @@ pub mod mov2d_sweep;
 pub mod opponents;
 pub mod params;
 pub mod perception_figures;
+pub mod pose_sync;
+pub mod projection_error;
 pub mod referee;
 pub mod rng;
 pub mod sensors;
