@@ -407,6 +407,17 @@ mod tests {
     }
 
     #[test]
+    fn a_file_that_is_no_log_is_refused_with_the_reason() {
+        let garbage = b"not an mcap file at all".to_vec();
+        assert!(matches!(LogReplay::from_bytes(garbage, "g", league()), Err(ReplayError::Read(_))));
+        let mut truncated = log();
+        truncated.truncate(truncated.len() / 2);
+        assert!(LogReplay::from_bytes(truncated, "t", league()).is_err());
+        let missing = LogReplay::open(Path::new("/nonexistent/touchline.mcap"), league());
+        assert!(missing.err().is_some_and(|e| e.to_string().contains("touchline.mcap")));
+    }
+
+    #[test]
     fn an_empty_log_is_refused() {
         let w = LogWriter::new(std::io::Cursor::new(Vec::new()), options()).unwrap();
         assert!(matches!(
