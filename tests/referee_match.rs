@@ -160,6 +160,10 @@ fn spl_gamecontroller_reaches_each_agent_and_hears_its_returns() {
         assert!(f(&g["penalized_cycles"]) > 0.0, "agent {} was never penalised: {a}", i + 1);
         assert!(f(&a["referee"]["cycles_from_gamecontroller"]) > 100.0, "{a}");
         assert!(f(&g["returns_sent"]) >= 0.8 * f(&gc["seconds"]) - 2.0, "{a} {gc}");
+        // An SPL robot shares within the league's 128-byte team message.
+        let m = &a["team_messages"];
+        assert_eq!(m["limit_bytes"], 128, "{a}");
+        assert!(f(&m["largest_bytes"]) > 0.0 && f(&m["largest_bytes"]) <= 128.0, "{a}");
     }
     let robots = gc["robots"].as_array().unwrap();
     assert_eq!(robots.len(), 2, "{gc}");

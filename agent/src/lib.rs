@@ -42,6 +42,7 @@ pub mod kinematics;
 pub mod league;
 pub mod lob_analyzer;
 pub mod localization;
+pub mod message_budget;
 pub mod messages;
 pub mod mov2d;
 pub mod obstacle_builder;

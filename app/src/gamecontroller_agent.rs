@@ -6,6 +6,7 @@
 
 use serde::Serialize;
 use std::net::SocketAddr;
+use touchline_agent::message_budget::BudgetState;
 use touchline_agent::messages::RefereeSignal;
 use touchline_agent::worldstate::{RobotId, SharedState, TeamColour};
 use touchline_net::gamecontroller::{ControlPacket, Penalty, State};
@@ -85,6 +86,19 @@ impl GameControllerAgent {
         let penalty = spl_penalty(p, self.me.team_number, self.me.player);
         let penalized = penalty.is_some_and(|p| p != Penalty::NONE);
         Some(RefereeSignal { penalized, ..spl_signal(p, self.me.team_number, self.me.colour) })
+    }
+
+    /// The team's message budget as the latest packet gives it, and the
+    /// players a team fields (who share it); `None` before any packet.
+    pub fn budget(&self) -> Option<(BudgetState, usize)> {
+        let p = self.latest.as_ref()?;
+        let team = p.teams.iter().find(|t| t.team_number == self.me.team_number)?;
+        let state = BudgetState {
+            remaining: team.message_budget,
+            secs_remaining: f64::from(p.secs_remaining),
+            first_half: p.first_half,
+        };
+        Some((state, usize::from(p.players_per_team.max(1))))
     }
 
     /// Counts one agent cycle under `signal`.

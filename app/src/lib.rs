@@ -24,4 +24,5 @@ pub mod station;
 pub mod station_log;
 pub mod station_view;
 pub mod team_control;
+pub mod team_message_meter;
 pub mod tools;

@@ -11,6 +11,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use touchline_agent::agent::{Agent, CycleInput, RobotConfig};
 use touchline_agent::coach::CoverAssignment;
+use touchline_agent::message_budget::{MessageBudgetParams, MessageRation};
 use touchline_agent::sim::{GroundTruth, HOME_TEAM, Simulator};
 use touchline_agent::worldstate::{RobotId, TeamMate, record_team_mate};
 use touchline_net::codec::ALL_ROBOTS;
@@ -192,6 +193,18 @@ pub struct AgentReport {
     /// With `--gamecontroller` only.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gamecontroller: Option<GameControllerReport>,
+    /// SPL only: the team-message budget's effect on this robot.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub team_messages: Option<TeamMessageReport>,
+}
+
+/// How an SPL robot kept within the league's team-message rules.
+#[derive(Clone, Debug, Serialize)]
+pub struct TeamMessageReport {
+    /// Shares the budget held back.
+    pub withheld: u64,
+    pub largest_bytes: usize,
+    pub limit_bytes: usize,
 }
 
 /// How often the agent looks for a new sensor frame.
@@ -237,6 +250,9 @@ pub fn run_agent_with(
     let mut longest_without_body = Duration::ZERO;
     let mut interrupted = false;
     let mut setups_taken = 0;
+    // An SPL robot (it has a GameController) rations its team's messages.
+    let mut ration = gamecontroller.as_ref().map(|_| MessageRation::new(MessageBudgetParams::builtin()));
+    let mut largest_team_message = 0;
     while !stop.due(started) {
         while let Some(m) = team.socket.recv_message(Duration::ZERO) {
             match m.message {
@@ -295,9 +311,25 @@ pub fn run_agent_with(
             link.publish_command(&out.command)?;
             tally.cycle(source, &frame.referee, &out.command, out.share.as_ref().map(|s| s.robot.role));
             if let Some(share) = out.share {
-                // A lost datagram is the network's business, not a reason to stop.
-                let _ = team.socket.send_shared(&share, &team.peers);
-                shared_sent += 1;
+                match (&mut ration, gamecontroller.as_ref()) {
+                    // SPL: within the league's size, and only as often as the team's budget lasts.
+                    (Some(ration), Some(gc)) => {
+                        let budget = gc.budget();
+                        let team_size = budget.map_or(1, |(_, n)| n);
+                        if ration.take(frame.time, budget.as_ref().map(|(b, _)| b), team_size) {
+                            let limit = ration.params().max_bytes;
+                            if let Ok(bytes) = team.socket.send_shared_within(&share, &team.peers, limit) {
+                                largest_team_message = largest_team_message.max(bytes);
+                                shared_sent += 1;
+                            }
+                        }
+                    }
+                    _ => {
+                        // A lost datagram is the network's business, not a reason to stop.
+                        let _ = team.socket.send_shared(&share, &team.peers);
+                        shared_sent += 1;
+                    }
+                }
                 if share.ball.visible {
                     ball_seen_at = Some(frame.time);
                 }
@@ -333,5 +365,10 @@ pub fn run_agent_with(
         referee: tally.figures(),
         setups_taken,
         gamecontroller: gamecontroller.as_ref().map(GameControllerAgent::report),
+        team_messages: ration.map(|r| TeamMessageReport {
+            withheld: r.withheld(),
+            largest_bytes: largest_team_message,
+            limit_bytes: r.params().max_bytes,
+        }),
     })
 }

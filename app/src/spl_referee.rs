@@ -160,6 +160,16 @@ impl SplReferee {
 
     /// Where robot `robot` on `host` listens for control packets: the
     /// listener's port plus the robot's number, as `agent --gamecontroller` does.
+    /// Counts `count` team messages heard from `team` against its budget.
+    pub fn hear_team_messages(&mut self, team: TeamColour, count: u64) {
+        self.sim.hear_messages(index(team), count);
+    }
+
+    /// Team messages `team` may still send, as its packets say.
+    pub fn message_budget(&self, team: TeamColour) -> u16 {
+        self.sim.message_budget(index(team))
+    }
+
     pub fn control_port(&self, host: IpAddr, robot: RobotId) -> SocketAddr {
         SocketAddr::new(host, self.params.listener.bind.port().saturating_add(u16::from(robot)))
     }

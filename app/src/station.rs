@@ -7,6 +7,7 @@ use crate::spl_referee::{SplReferee, SplRefereeError, is_unicast};
 use crate::station_log::{LogSummary, StationLog};
 use crate::station_view::{RobotEntry, StationView};
 use crate::team_control::{ControlCommand, TeamControl};
+use crate::team_message_meter::TeamMessageMeter;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
@@ -14,6 +15,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 use touchline_agent::coach::CoachParams;
 use touchline_agent::league::{League, LeagueProfile};
+use touchline_agent::message_budget::MessageBudgetParams;
 use touchline_agent::messages::RefereeSignal;
 use touchline_agent::sim::team_match::coach_duties;
 use touchline_agent::worldstate::TeamColour;
@@ -91,9 +93,15 @@ const COACH_PERIOD: Duration = Duration::from_millis(100);
 
 impl Station {
     pub fn new(socket: TeamSocket, league: Arc<LeagueProfile>) -> Self {
+        let spl_params = GameControllerParams::builtin();
+        let mut view = StationView::empty(league);
+        if view.league.league == League::Spl {
+            let limit = MessageBudgetParams::builtin().max_bytes;
+            view.team_messages = Some(TeamMessageMeter::new(limit, spl_params.game.message_budget));
+        }
         Station {
             socket,
-            view: StationView::empty(league),
+            view,
             started: Instant::now(),
             heard: BTreeMap::new(),
             latencies_ms: Vec::new(),
@@ -105,7 +113,7 @@ impl Station {
             setups_sent: 0,
             referee: None,
             spl: None,
-            spl_params: (GameControllerParams::builtin(), None),
+            spl_params: (spl_params, None),
             gamecontroller_addrs: BTreeMap::new(),
             log: None,
         }
@@ -114,6 +122,9 @@ impl Station {
     /// In the SPL, the GameController the station runs: its parameters, and
     /// our team's GameController number and colour (else the parameters' first team, cyan).
     pub fn with_gamecontroller(mut self, params: GameControllerParams, team: Option<(u8, TeamColour)>) -> Self {
+        if let Some(meter) = self.view.team_messages.as_mut() {
+            meter.budget = params.game.message_budget;
+        }
         self.spl_params = (params, team);
         self
     }
@@ -259,7 +270,16 @@ impl Station {
                         (params, None) => SplReferee::new(params)?,
                     },
                 };
-                self.spl.insert(spl).call(c).map_err(SplRefereeError::from)?
+                let spl = self.spl.insert(spl);
+                if let Some(meter) = &self.view.team_messages
+                    && spl.calls.is_empty()
+                {
+                    // A GameController started mid-game still charges what was sent before.
+                    for team in [TeamColour::Cyan, TeamColour::Magenta] {
+                        spl.hear_team_messages(team, meter.team(team).heard);
+                    }
+                }
+                spl.call(c).map_err(SplRefereeError::from)?
             }
         };
         self.run_referee();
@@ -382,6 +402,14 @@ impl Station {
                 return;
             }
         };
+        if let Some(meter) = self.view.team_messages.as_mut() {
+            let team = state.robot.team;
+            meter.hear(team, r.bytes);
+            if let Some(spl) = self.spl.as_mut() {
+                spl.hear_team_messages(team, 1);
+                meter.set_budget_left(team, spl.message_budget(team));
+            }
+        }
         let now = Instant::now();
         self.latencies_ms.push(latency_ms);
         let id = state.robot.id;
@@ -635,6 +663,63 @@ mod tests {
         assert!(setup.running);
         assert_eq!(setup.goal, GoalColour::Yellow);
         assert!(!station.control().taken(&s.robot));
+    }
+
+    #[test]
+    fn in_the_spl_team_messages_are_counted_and_charged_to_the_teams_budget() {
+        use crate::spl_referee::SplCall;
+        use touchline_net::gamecontroller::State;
+        use touchline_net::gamecontroller_link::{GameControllerListener, ListenerParams};
+        let spl = Arc::new(LeagueProfile { league: League::Spl, ..(*league()).clone() });
+        let mut station = Station::bind("127.0.0.1:0".parse().unwrap(), spl).unwrap();
+        let to = station.local_addr().unwrap();
+        let mut robot = TeamSocket::bind("127.0.0.1:0".parse().unwrap()).unwrap();
+        let mut s = SharedState::default();
+        s.robot.id = 2;
+        let heard = |station: &mut Station, n: u64| {
+            let end = Instant::now() + Duration::from_secs(5);
+            while station.view().team_messages.as_ref().unwrap().team(TeamColour::Cyan).heard < n {
+                assert!(Instant::now() < end, "only some messages were heard");
+                station.poll(Duration::from_millis(20));
+            }
+        };
+        let first = robot.send_shared_within(&s, &[to], 128).unwrap();
+        robot.send_shared_within(&s, &[to], 128).unwrap();
+        heard(&mut station, 2);
+        let meter = station.view().team_messages.clone().unwrap();
+        assert_eq!(meter.team(TeamColour::Cyan).largest_bytes, first);
+        assert_eq!(meter.team(TeamColour::Magenta).heard, 0);
+        let full = GameControllerParams::builtin().game.message_budget;
+        // The GameController, started later, charges the two already sent, then each one heard.
+        let mut listener =
+            GameControllerListener::bind(&ListenerParams { bind: "127.0.0.1:0".parse().unwrap(), max_per_poll: 64 })
+                .unwrap();
+        station.set_gamecontroller_addr(2, listener.local_addr().unwrap()).unwrap();
+        station.referee_call(RefereeCall::spl(SplCall::State(State::READY))).unwrap();
+        robot.send_shared_within(&s, &[to], 128).unwrap();
+        heard(&mut station, 3);
+        let number = station.spl_referee().unwrap().team_number(TeamColour::Cyan);
+        let meter = station.view().team_messages.clone().unwrap();
+        assert_eq!(meter.team(TeamColour::Cyan).budget_left, Some(full - 3));
+        let end = Instant::now() + Duration::from_secs(5);
+        loop {
+            station.drain();
+            let packets = listener.poll();
+            let ours = |p: &touchline_net::gamecontroller::ControlPacket| {
+                p.teams.iter().find(|t| t.team_number == number).map(|t| t.message_budget)
+            };
+            if packets.iter().any(|p| ours(p) == Some(full - 3)) {
+                break;
+            }
+            assert!(Instant::now() < end, "no packet told the robots their budget");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    #[test]
+    fn an_msl_station_keeps_no_team_message_budget() {
+        let mut station = Station::bind("127.0.0.1:0".parse().unwrap(), league()).unwrap();
+        assert!(station.view().team_messages.is_none());
     }
 
     #[test]

@@ -47,6 +47,8 @@ pub struct StationView {
     pub control: crate::team_control::TeamControl,
     /// Where the view comes from, for the status corner (live, embedded, a log).
     pub source: String,
+    /// The SPL's team-message budget as heard; `None` in the MSL.
+    pub team_messages: Option<crate::team_message_meter::TeamMessageMeter>,
 }
 
 impl StationView {
@@ -62,6 +64,7 @@ impl StationView {
             time: 0.0,
             coach: Vec::new(),
             control: Default::default(),
+            team_messages: None,
             source: String::new(),
         }
     }

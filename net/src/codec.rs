@@ -345,6 +345,36 @@ pub fn encode_shared_state(s: &SharedState, sent_unix_us: u64) -> Vec<u8> {
     w.finish()
 }
 
+/// A shared state that cannot fit a league's team-message limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("a shared state needs {needed} bytes without obstacles; the limit is {limit}")]
+pub struct TooLarge {
+    pub needed: usize,
+    pub limit: usize,
+}
+
+/// Encodes a shared state within `max_bytes` (the SPL's 128-byte team
+/// message, DESIGN.md "Team network"): when the whole state is larger, the
+/// obstacles farthest from the robot stay home, since team mates mostly
+/// need the ones near the sender.
+pub fn encode_shared_state_within(s: &SharedState, sent_unix_us: u64, max_bytes: usize) -> Result<Vec<u8>, TooLarge> {
+    let whole = encode_shared_state(s, sent_unix_us);
+    if whole.len() <= max_bytes {
+        return Ok(whole);
+    }
+    let mut nearest = s.clone();
+    let at = s.robot.pose.position;
+    nearest.obstacles.sort_by(|a, b| a.position.distance(at).total_cmp(&b.position.distance(at)));
+    while !nearest.obstacles.is_empty() {
+        nearest.obstacles.pop();
+        let bytes = encode_shared_state(&nearest, sent_unix_us);
+        if bytes.len() <= max_bytes {
+            return Ok(bytes);
+        }
+    }
+    Err(TooLarge { needed: encode_shared_state(&nearest, sent_unix_us).len(), limit: max_bytes })
+}
+
 /// Encodes a sensor frame. Point lists longer than their cap are thinned by
 /// taking evenly spaced points, so that a radial scan keeps its whole angular
 /// coverage rather than losing one sector.
@@ -1118,6 +1148,30 @@ pub(crate) mod tests {
         assert_eq!(d.sent_unix_us, STAMP);
         let Body::SharedState(got) = d.body else { panic!("wrong kind {:?}", d.body.kind()) };
         assert_shared_close(&got, &s);
+    }
+
+    #[test]
+    fn a_shared_state_keeps_within_the_spl_limit_by_leaving_far_obstacles_home() {
+        let s = sample_shared_state();
+        let whole = encode_shared_state(&s, STAMP);
+        assert!(whole.len() > 128, "the sample must be too large for the test to mean anything");
+        let bytes = encode_shared_state_within(&s, STAMP, 128).unwrap();
+        assert!(bytes.len() <= 128, "{} bytes", bytes.len());
+        let Body::SharedState(got) = decode(&bytes).unwrap().body else { panic!("wrong kind") };
+        assert!(!got.obstacles.is_empty() && got.obstacles.len() < s.obstacles.len());
+        // The nearest to the robot at (1.25, -2.5) are the ones kept.
+        let far = |o: &ObstacleRecord| o.position.distance(s.robot.pose.position);
+        let kept_worst = got.obstacles.iter().map(far).fold(0.0, f64::max);
+        let dropped_best = s
+            .obstacles
+            .iter()
+            .filter(|o| !got.obstacles.iter().any(|g| g.id == o.id))
+            .map(far)
+            .fold(f64::INFINITY, f64::min);
+        assert!(kept_worst <= dropped_best + 1e-6);
+        // One that fits goes whole; a limit below the fixed part is refused.
+        assert_eq!(encode_shared_state_within(&s, STAMP, whole.len()).unwrap(), whole);
+        assert!(matches!(encode_shared_state_within(&s, STAMP, 40), Err(TooLarge { limit: 40, .. })));
     }
 
     #[test]

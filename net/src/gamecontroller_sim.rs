@@ -160,6 +160,8 @@ pub struct GameControllerSimulator {
     state_left_ms: i64,
     slots: [[Slot; MAX_PLAYERS]; 2],
     score: [u8; 2],
+    /// Team messages each team has sent, as heard.
+    messages_heard: [u64; 2],
     now_ms: Option<i64>,
     packet_number: u8,
     next_script: usize,
@@ -267,6 +269,7 @@ impl GameControllerSimulator {
             state_left_ms: ms(params.initial_duration),
             slots: [row; 2],
             score: [0; 2],
+            messages_heard: [0; 2],
             now_ms: None,
             packet_number: 0,
             next_script: 0,
@@ -376,6 +379,21 @@ impl GameControllerSimulator {
         Ok(())
     }
 
+    /// Counts team messages heard from team `team` (0 or 1); the real
+    /// GameController listens on the team ports and does the same.
+    pub fn hear_messages(&mut self, team: usize, count: u64) {
+        if let Some(n) = self.messages_heard.get_mut(team) {
+            *n = n.saturating_add(count);
+        }
+    }
+
+    /// Team messages team `team` may still send.
+    pub fn message_budget(&self, team: usize) -> u16 {
+        let heard = self.messages_heard.get(team).copied().unwrap_or(0);
+        let left = u64::from(self.params.message_budget).saturating_sub(heard);
+        u16::try_from(left).unwrap_or(u16::MAX)
+    }
+
     /// The control packet of the current state, with the current packet number.
     pub fn packet(&self) -> ControlPacket {
         let team = |i: usize| {
@@ -393,7 +411,7 @@ impl GameControllerSimulator {
                 score: self.score[i],
                 penalty_shot: 0,
                 single_shots: 0,
-                message_budget: self.params.message_budget,
+                message_budget: self.message_budget(i),
                 players,
             }
         };
@@ -621,6 +639,21 @@ mod tests {
         // Even a finished game can be played again from its first half.
         sim.command(&SimCommand::Half { first: true }).unwrap();
         assert_eq!((sim.state(), sim.packet().first_half), (State::INITIAL, true));
+    }
+
+    #[test]
+    fn each_team_message_heard_comes_off_that_teams_budget_only() {
+        let mut sim = manual();
+        let full = game().message_budget;
+        sim.hear_messages(0, 7);
+        sim.hear_messages(0, 3);
+        sim.hear_messages(5, 1000);
+        let p = sim.packet();
+        assert_eq!(p.teams[0].message_budget, full - 10);
+        assert_eq!(p.teams[1].message_budget, full);
+        // A budget spent stays at zero.
+        sim.hear_messages(1, u64::from(full) + 50);
+        assert_eq!(sim.packet().teams[1].message_budget, 0);
     }
 
     /// (state, set play, first half) each time one of them changes.

@@ -69,6 +69,8 @@ pub struct ReceivedMessage {
     pub message: TeamMessage,
     pub sent_unix_us: u64,
     pub received_unix_us: u64,
+    /// Size of the datagram as it arrived, bytes.
+    pub bytes: usize,
 }
 
 impl Received {
@@ -116,6 +118,20 @@ impl TeamSocket {
     /// fails does not stop the others; the first error is returned.
     pub fn send_shared(&mut self, state: &SharedState, peers: &[SocketAddr]) -> io::Result<()> {
         self.send_bytes(&codec::encode_shared_state(state, unix_now_us()), peers)
+    }
+
+    /// Sends a shared state within a league's team-message limit (the SPL's
+    /// 128 bytes): the bytes sent, or why it cannot fit.
+    pub fn send_shared_within(
+        &mut self,
+        state: &SharedState,
+        peers: &[SocketAddr],
+        max_bytes: usize,
+    ) -> io::Result<usize> {
+        let bytes = codec::encode_shared_state_within(state, unix_now_us(), max_bytes)
+            .map_err(|e| io::Error::new(io::ErrorKind::InvalidInput, e))?;
+        self.send_bytes(&bytes, peers)?;
+        Ok(bytes.len())
     }
 
     /// Sends a world-model detail to every peer (normally the basestation only).
@@ -224,7 +240,7 @@ impl TeamSocket {
                         }
                     };
                     self.stats.received += 1;
-                    return Some(ReceivedMessage { from, message, sent_unix_us, received_unix_us });
+                    return Some(ReceivedMessage { from, message, sent_unix_us, received_unix_us, bytes: len });
                 }
                 _ => self.stats.decode_errors += 1,
             }

@@ -35,6 +35,16 @@ pub(super) fn show(ui: &mut egui::Ui, layers: &mut FieldLayers, focus: &mut Opti
         };
         ui.separator();
         ui.label(format!("Messages: {}", view.messages));
+        if let Some(meter) = &view.team_messages {
+            // Ours: the team the robots say they play for.
+            let team = view.robots.values().next().map_or(Default::default(), |e| e.shared.robot.team);
+            let text = meter.text(team);
+            if meter.alarming(team) {
+                ui.colored_label(ui.visuals().warn_fg_color, text);
+            } else {
+                ui.label(text);
+            }
+        }
         let errors = format!("Decode errors: {}", view.decode_errors);
         if view.decode_errors > 0 {
             ui.colored_label(ui.visuals().warn_fg_color, errors)
