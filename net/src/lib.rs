@@ -18,6 +18,7 @@
 //! counted and dropped.
 
 pub mod codec;
+pub mod command_auth;
 pub mod gamecontroller;
 pub mod gamecontroller_link;
 pub mod gamecontroller_sim;
