@@ -62,6 +62,7 @@ pub mod regression;
 pub mod roles;
 pub mod shared_obstacles;
 pub mod sim;
+pub mod slot_behaviour;
 pub mod sonar;
 pub mod strategy;
 pub mod teammate_identification;
