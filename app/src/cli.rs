@@ -24,6 +24,7 @@ use touchline_agent::agent::Agent;
 use touchline_agent::sim::Simulator;
 use touchline_net::gamecontroller_link::GameControllerParams;
 use touchline_net::log_recorder::RecorderParams;
+use touchline_net::netem::NetemParams;
 use touchline_net::refbox_link::RefBoxParams;
 use touchline_net::team::TeamSocket;
 
@@ -73,6 +74,10 @@ enum Command {
         /// into match-<start>.mcap there on a normal exit).
         #[arg(long, value_name = "DIR")]
         log_dir: Option<PathBuf>,
+        /// Inject network faults into this process's team-network sends,
+        /// e.g. `loss=30%,delay=50,jitter=20,reorder=10%,duplicate=5%`.
+        #[arg(long, value_name = "FAULTS")]
+        netem: Option<NetemParams>,
     },
     /// A headless robot agent between its body and the team network.
     Agent {
@@ -86,6 +91,10 @@ enum Command {
         /// listener port of gamecontroller.toml plus the robot number).
         #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "")]
         gamecontroller: Option<String>,
+        /// Inject network faults into this process's team-network sends,
+        /// e.g. `loss=30%,delay=50,jitter=20,reorder=10%,duplicate=5%`.
+        #[arg(long, value_name = "FAULTS")]
+        netem: Option<NetemParams>,
     },
     /// The simulator, serving the configured robots' bodies in real time.
     Sim {
@@ -402,10 +411,13 @@ fn run(cli: Cli) -> Result<(), Failure> {
             };
             open_gui(source, shot)?;
         }
-        Some(Command::Station { headless, seconds: s, json, refbox, log_dir }) => {
+        Some(Command::Station { headless, seconds: s, json, refbox, log_dir, netem }) => {
             let station = Station::bind(setup.team.network.station, setup.profile.clone())
                 .map_err(|e| anyhow::anyhow!("cannot listen on {}: {e}", setup.team.network.station))?;
             let mut station = for_league(station, &setup);
+            if let Some(faults) = netem {
+                station.set_netem(faults);
+            }
             if let Some(dir) = &log_dir {
                 let log = StationLog::open(dir, RecorderParams::builtin())
                     .map_err(|e| Failure::Usage(format!("--log-dir {}: {e}", dir.display())))?;
@@ -452,15 +464,19 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 open_gui(Box::new(LiveStation { station, refbox: None }), shot)?;
             }
         }
-        Some(Command::Agent { robot, seconds: s, json, gamecontroller }) => {
+        Some(Command::Agent { robot, seconds: s, json, gamecontroller, netem }) => {
             if !setup.team.robots.contains(&robot) {
                 return Err(Failure::Usage(format!(
                     "robot {robot} is not in the team's robots {:?}",
                     setup.team.robots
                 )));
             }
-            let socket = TeamSocket::bind(setup.team.robot_addr(robot))
+            let mut socket = TeamSocket::bind(setup.team.robot_addr(robot))
                 .map_err(|e| anyhow::anyhow!("cannot listen on {}: {e}", setup.team.robot_addr(robot)))?;
+            if let Some(faults) = netem {
+                // Each robot draws its own faults.
+                socket.set_netem(faults, u64::from(robot));
+            }
             let mut peers = vec![setup.team.network.station];
             peers.extend(setup.team.robots.iter().filter(|&&r| r != robot).map(|&r| setup.team.robot_addr(r)));
             let gc = match gamecontroller {

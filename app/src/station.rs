@@ -349,6 +349,11 @@ impl Station {
         }
     }
 
+    /// Injects network faults into everything the station sends (`--netem`).
+    pub fn set_netem(&mut self, faults: touchline_net::netem::NetemParams) {
+        self.socket.set_netem(faults, 0);
+    }
+
     /// The operator's team control: applied at once, repeated every second.
     pub fn command(&mut self, command: ControlCommand) {
         self.control.apply(command);

@@ -33,6 +33,7 @@ pub mod log_recover;
 pub mod log_ring;
 pub mod log_synth;
 pub mod log_writer;
+pub mod netem;
 pub mod refbox;
 pub mod refbox_link;
 pub mod referee_signal;

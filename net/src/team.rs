@@ -12,6 +12,7 @@ use touchline_agent::detail::WorldModelDetail;
 use touchline_agent::worldstate::SharedState;
 
 use crate::codec::{self, Body, MAX_DATAGRAM};
+use crate::netem::{Netem, NetemParams, NetemStats};
 
 /// Room for one byte more than any valid datagram, so that an oversized one
 /// is seen as oversized rather than silently cut to a valid-looking length.
@@ -97,13 +98,36 @@ pub struct TeamSocket {
     socket: UdpSocket,
     buf: Box<[u8; RECV_BUFFER_LEN]>,
     stats: TeamStats,
+    /// Faults injected into this socket's sends (`--netem`).
+    netem: Option<Netem>,
 }
 
 impl TeamSocket {
     /// Binds a UDP socket; port 0 picks a free port (see [`Self::local_addr`]).
     pub fn bind(addr: SocketAddr) -> io::Result<Self> {
         let socket = UdpSocket::bind(addr)?;
-        Ok(Self { socket, buf: Box::new([0; RECV_BUFFER_LEN]), stats: TeamStats::default() })
+        Ok(Self { socket, buf: Box::new([0; RECV_BUFFER_LEN]), stats: TeamStats::default(), netem: None })
+    }
+
+    /// Passes every later send through a faulty network (`--netem`); the
+    /// datagrams held leave as later sends and receives come by.
+    pub fn set_netem(&mut self, params: NetemParams, seed: u64) {
+        self.netem = Some(Netem::new(params, seed));
+    }
+
+    pub fn netem_stats(&self) -> Option<NetemStats> {
+        self.netem.as_ref().map(Netem::stats)
+    }
+
+    /// Sends the datagrams the fault injector holds that are due now.
+    pub fn pump(&mut self) {
+        let Some(netem) = self.netem.as_mut() else { return };
+        for (to, bytes) in netem.due(Instant::now()) {
+            match self.socket.send_to(&bytes, to) {
+                Ok(_) => self.stats.sent += 1,
+                Err(_) => self.stats.io_errors += 1,
+            }
+        }
     }
 
     pub fn local_addr(&self) -> io::Result<SocketAddr> {
@@ -140,6 +164,14 @@ impl TeamSocket {
     }
 
     fn send_bytes(&mut self, bytes: &[u8], peers: &[SocketAddr]) -> io::Result<()> {
+        if let Some(netem) = self.netem.as_mut() {
+            let now = Instant::now();
+            for &peer in peers {
+                netem.offer(now, peer, bytes);
+            }
+            self.pump();
+            return Ok(());
+        }
         let mut first_error = None;
         for peer in peers {
             match self.socket.send_to(bytes, peer) {
@@ -198,7 +230,15 @@ impl TeamSocket {
     pub fn recv_message(&mut self, timeout: Duration) -> Option<ReceivedMessage> {
         let deadline = Instant::now() + timeout;
         loop {
-            let remaining = deadline.saturating_duration_since(Instant::now());
+            self.pump();
+            let now = Instant::now();
+            let mut remaining = deadline.saturating_duration_since(now);
+            // Wake for the fault injector's next datagram; a spurious
+            // timeout then only goes round the loop again.
+            if let Some(due) = self.netem.as_ref().and_then(Netem::next_due) {
+                let until = due.saturating_duration_since(now).max(Duration::from_micros(100));
+                remaining = remaining.min(until);
+            }
             // std refuses a zero read timeout, so a spent wait polls instead.
             let armed = if remaining.is_zero() {
                 self.socket.set_nonblocking(true)
@@ -212,6 +252,10 @@ impl TeamSocket {
             let (len, from) = match self.socket.recv_from(&mut self.buf[..]) {
                 Ok(got) => got,
                 Err(e) if matches!(e.kind(), io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut) => {
+                    if Instant::now() < deadline {
+                        continue;
+                    }
+                    self.pump();
                     return None;
                 }
                 Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
@@ -282,6 +326,32 @@ mod tests {
         assert!(got.latency_us() >= 0);
         assert_eq!(robot.stats(), TeamStats { sent: 1, ..Default::default() });
         assert_eq!(station.stats(), TeamStats { received: 1, ..Default::default() });
+    }
+
+    #[test]
+    fn a_faulty_network_holds_datagrams_back_and_drops_the_lost() {
+        let mut robot = loopback_socket();
+        let mut station = loopback_socket();
+        let to = station.local_addr().unwrap();
+        robot.set_netem("delay=200".parse().unwrap(), 1);
+        robot.send_shared(&sample_shared_state(), &[to]).unwrap();
+        // Held by the sender: nothing has left yet.
+        assert_eq!(robot.netem_stats().unwrap().delivered, 0);
+        assert!(station.recv(Duration::ZERO).is_none());
+        // The sender's own receive loop lets it go when due.
+        let end = Instant::now() + WAIT;
+        while robot.netem_stats().unwrap().delivered == 0 {
+            assert!(Instant::now() < end, "the held datagram never left");
+            let _ = robot.recv_message(Duration::from_millis(20));
+        }
+        assert!(station.recv(WAIT).is_some());
+        let mut lossy = loopback_socket();
+        lossy.set_netem("loss=100%".parse().unwrap(), 1);
+        for _ in 0..10 {
+            lossy.send_shared(&sample_shared_state(), &[to]).unwrap();
+        }
+        assert_eq!(lossy.netem_stats().unwrap().lost, 10);
+        assert!(station.recv(Duration::from_millis(200)).is_none());
     }
 
     #[test]
