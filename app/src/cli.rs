@@ -341,9 +341,11 @@ fn gui_log(dir: Option<&std::path::Path>, off: bool) -> Result<Option<StationLog
     }
 }
 
-/// In the SPL, the station's referee buttons drive a GameController that
-/// knows our team's number and colour.
-fn for_league(station: Station, setup: &Setup) -> Station {
+/// The station of this team: it signs its commands with the team key, and
+/// in the SPL its referee buttons drive a GameController that knows our
+/// team's number and colour.
+fn for_team(mut station: Station, setup: &Setup) -> Station {
+    station.set_signer(setup.team.command_signer());
     if setup.profile.league == touchline_agent::league::League::Spl {
         station.with_gamecontroller(GameControllerParams::builtin(), Some((setup.team.team_number, setup.team.team)))
     } else {
@@ -401,7 +403,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let live = Station::listen_for_team(setup.team.network.station, setup.profile.clone(), PROBE_FOR_ROBOTS);
             let source: Box<dyn ViewSource> = match live {
                 Some(station) => {
-                    let station = for_league(with_log(station, open_gui_log()?), &setup);
+                    let station = for_team(with_log(station, open_gui_log()?), &setup);
                     Box::new(LiveStation { station, refbox: None })
                 }
                 None => {
@@ -414,7 +416,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Station { headless, seconds: s, json, refbox, log_dir, netem }) => {
             let station = Station::bind(setup.team.network.station, setup.profile.clone())
                 .map_err(|e| anyhow::anyhow!("cannot listen on {}: {e}", setup.team.network.station))?;
-            let mut station = for_league(station, &setup);
+            let mut station = for_team(station, &setup);
             if let Some(faults) = netem {
                 station.set_netem(faults);
             }
@@ -477,6 +479,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 // Each robot draws its own faults.
                 socket.set_netem(faults, u64::from(robot));
             }
+            socket.set_verifier(setup.team.command_verifier());
             let mut peers = vec![setup.team.network.station];
             peers.extend(setup.team.robots.iter().filter(|&&r| r != robot).map(|&r| setup.team.robot_addr(r)));
             let gc = match gamecontroller {

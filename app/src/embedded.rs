@@ -53,13 +53,15 @@ impl EmbeddedMatch {
     pub fn start_with_log(setup: &Setup, seed: u64, log: Option<StationLog>) -> anyhow::Result<Self> {
         let any: SocketAddr = EPHEMERAL.parse()?;
         let mut station = Station::bind(any, setup.profile.clone())?;
+        station.set_signer(setup.team.command_signer());
         if let Some(log) = log {
             station = station.with_log(log);
         }
         let station_addr = station.local_addr()?;
         let mut sockets = Vec::new();
         for &id in &setup.team.robots {
-            let s = TeamSocket::bind(any)?;
+            let mut s = TeamSocket::bind(any)?;
+            s.set_verifier(setup.team.command_verifier());
             let addr = s.local_addr()?;
             sockets.push((id, s, addr));
         }

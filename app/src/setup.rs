@@ -13,6 +13,7 @@ use touchline_agent::league::LeagueProfile;
 use touchline_agent::params::AgentParams;
 use touchline_agent::sim::SimParams;
 use touchline_agent::worldstate::{GoalColour, RobotId, TeamColour};
+use touchline_net::command_auth::{AuthParams, CommandSigner, CommandVerifier, TeamKey};
 
 pub const BUILTIN_TEAM: &str = include_str!("../../assets/team/demo.toml");
 pub const BUILTIN_LEAGUE: &str = include_str!("../../assets/leagues/msl.toml");
@@ -45,6 +46,29 @@ pub struct TeamConfig {
     pub formation: Option<PathBuf>,
     /// A folder with each robot's kick table, `robot<N>.toml` (`assets/kick/` format).
     pub kick_tables: Option<PathBuf>,
+    pub security: SecurityConfig,
+}
+
+/// The command channel's secret (DESIGN.md "Commands"). It prints hidden
+/// and is never serialised, so it reaches no log or report.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SecurityConfig {
+    /// HMAC-SHA256 key shared by the station and the team's robots, hex.
+    pub key: TeamKey,
+}
+
+impl TeamConfig {
+    /// The station's signer: sequences start at its wall clock, so a
+    /// restarted station is ahead of what each robot last took.
+    pub fn command_signer(&self) -> CommandSigner {
+        CommandSigner::new(self.team_number, self.security.key.clone(), touchline_net::team::unix_now_us())
+    }
+
+    /// A robot's verifier: only this team's station is obeyed.
+    pub fn command_verifier(&self) -> CommandVerifier {
+        CommandVerifier::new(self.team_number, self.security.key.clone(), AuthParams::builtin())
+    }
 }
 
 impl TeamConfig {
@@ -183,6 +207,29 @@ lowercase_enum!(goal_colour, GoalColour, "yellow" => GoalColour::Yellow, "blue" 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_team_key_is_required_checked_and_never_printed() {
+        let dir = std::env::temp_dir().join(format!("touchline-setup-key-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("team.toml");
+        let load = |text: &str| {
+            std::fs::write(&path, text).unwrap();
+            Setup::load(Some(&path)).map_err(|e| e.to_string())
+        };
+        let without = BUILTIN_TEAM.split("[security]").next().unwrap().to_string();
+        assert!(load(&without).unwrap_err().contains("security"));
+        let short = format!("{without}[security]\nkey = \"abcd\"\n");
+        assert!(load(&short).unwrap_err().contains("at least"));
+        let s = load(BUILTIN_TEAM).unwrap();
+        let shown = format!("{:?}", s.team);
+        assert!(shown.contains("TeamKey(hidden)") && !shown.contains("8c1f4e7a"), "{shown}");
+        // The station's signature checks at the team's robots, and nowhere else.
+        let mut signer = s.team.command_signer();
+        let signed = signer.sign(b"x", touchline_net::team::unix_now_us());
+        assert!(s.team.command_verifier().verify(&signed, touchline_net::team::unix_now_us()).is_ok());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn builtin_setup_loads_on_loopback() {

@@ -349,6 +349,11 @@ impl Station {
         }
     }
 
+    /// Signs every command the station sends with the team key.
+    pub fn set_signer(&mut self, signer: touchline_net::command_auth::CommandSigner) {
+        self.socket.set_signer(signer);
+    }
+
     /// Injects network faults into everything the station sends (`--netem`).
     pub fn set_netem(&mut self, faults: touchline_net::netem::NetemParams) {
         self.socket.set_netem(faults, 0);

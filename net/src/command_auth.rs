@@ -54,6 +54,14 @@ pub enum KeyError {
     TooShort { got: usize, min: usize },
 }
 
+impl<'de> Deserialize<'de> for TeamKey {
+    /// From the team config's hexadecimal text.
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(d)?;
+        TeamKey::from_hex(&text).map_err(serde::de::Error::custom)
+    }
+}
+
 /// Shorter keys can be guessed; HMAC-SHA256 wants 32 bytes.
 pub const MIN_KEY_BYTES: usize = 16;
 

@@ -12,6 +12,7 @@ use touchline_agent::detail::WorldModelDetail;
 use touchline_agent::worldstate::SharedState;
 
 use crate::codec::{self, Body, MAX_DATAGRAM};
+use crate::command_auth::{self, CommandSigner, CommandVerifier, RejectionCounts};
 use crate::netem::{Netem, NetemParams, NetemStats};
 
 /// Room for one byte more than any valid datagram, so that an oversized one
@@ -35,6 +36,11 @@ pub struct TeamStats {
     pub sent: u64,
     /// Socket errors on send or receive (other than timeouts).
     pub io_errors: u64,
+    /// Commands refused by a robot that checks signatures: forged,
+    /// replayed, stale, another team's, or not signed at all.
+    pub commands_rejected: u64,
+    /// Signed commands that checked.
+    pub commands_accepted: u64,
 }
 
 /// A shared state as it arrived.
@@ -100,13 +106,26 @@ pub struct TeamSocket {
     stats: TeamStats,
     /// Faults injected into this socket's sends (`--netem`).
     netem: Option<Netem>,
+    /// The station signs its commands…
+    signer: Option<CommandSigner>,
+    /// …and a robot obeys only commands that check.
+    verifier: Option<CommandVerifier>,
+    unsigned_commands: u64,
 }
 
 impl TeamSocket {
     /// Binds a UDP socket; port 0 picks a free port (see [`Self::local_addr`]).
     pub fn bind(addr: SocketAddr) -> io::Result<Self> {
         let socket = UdpSocket::bind(addr)?;
-        Ok(Self { socket, buf: Box::new([0; RECV_BUFFER_LEN]), stats: TeamStats::default(), netem: None })
+        Ok(Self {
+            socket,
+            buf: Box::new([0; RECV_BUFFER_LEN]),
+            stats: TeamStats::default(),
+            netem: None,
+            signer: None,
+            verifier: None,
+            unsigned_commands: 0,
+        })
     }
 
     /// Passes every later send through a faulty network (`--netem`); the
@@ -117,6 +136,31 @@ impl TeamSocket {
 
     pub fn netem_stats(&self) -> Option<NetemStats> {
         self.netem.as_ref().map(Netem::stats)
+    }
+
+    /// Signs every command this socket sends (the station's side).
+    pub fn set_signer(&mut self, signer: CommandSigner) {
+        self.signer = Some(signer);
+    }
+
+    /// Takes only commands signed with the team key (a robot's side);
+    /// unsigned ones are refused from then on.
+    pub fn set_verifier(&mut self, verifier: CommandVerifier) {
+        self.verifier = Some(verifier);
+    }
+
+    /// Why commands were refused, when this socket checks them; and how
+    /// many arrived unsigned.
+    pub fn command_rejections(&self) -> Option<(RejectionCounts, u64)> {
+        self.verifier.as_ref().map(|v| (v.rejected(), self.unsigned_commands))
+    }
+
+    /// A command datagram as it goes out: signed when the socket signs.
+    fn command_bytes(&mut self, datagram: Vec<u8>) -> Vec<u8> {
+        match self.signer.as_mut() {
+            Some(signer) => signer.sign(&datagram, unix_now_us()),
+            None => datagram,
+        }
     }
 
     /// Sends the datagrams the fault injector holds that are due now.
@@ -189,17 +233,20 @@ impl TeamSocket {
     /// that probe how peers handle bad input.
     /// Sends the coach's duties to every robot in `peers`.
     pub fn send_coach(&mut self, coach: &codec::CoachMessage, peers: &[SocketAddr]) -> io::Result<()> {
-        self.send_bytes(&codec::encode_coach(coach, unix_now_us()), peers)
+        let bytes = self.command_bytes(codec::encode_coach(coach, unix_now_us()));
+        self.send_bytes(&bytes, peers)
     }
 
     /// Sends one robot its relayed referee call.
     pub fn send_referee(&mut self, relay: &codec::RefereeRelay, peer: SocketAddr) -> io::Result<()> {
-        self.send_bytes(&codec::encode_referee(relay, unix_now_us()), &[peer])
+        let bytes = self.command_bytes(codec::encode_referee(relay, unix_now_us()));
+        self.send_bytes(&bytes, &[peer])
     }
 
     /// The basestation's set-up, to one robot.
     pub fn send_setup(&mut self, setup: &codec::RobotSetup, peer: SocketAddr) -> io::Result<()> {
-        self.send_bytes(&codec::encode_setup(setup, unix_now_us()), &[peer])
+        let bytes = self.command_bytes(codec::encode_setup(setup, unix_now_us()));
+        self.send_bytes(&bytes, &[peer])
     }
 
     pub fn send_raw(&mut self, bytes: &[u8], peer: SocketAddr) -> io::Result<()> {
@@ -270,8 +317,32 @@ impl TeamSocket {
                 }
             };
             let received_unix_us = unix_now_us();
-            match self.buf.get(..len).map(codec::decode) {
+            let datagram = &self.buf[..len];
+            let signed = datagram.starts_with(&command_auth::MAGIC);
+            let inner = match (signed, self.verifier.as_mut()) {
+                (true, Some(v)) => match v.verify(datagram, received_unix_us) {
+                    Ok(ok) => Some(ok.command),
+                    Err(_) => {
+                        self.stats.commands_rejected += 1;
+                        continue;
+                    }
+                },
+                // Only robots check signatures; nobody else is sent commands.
+                (true, None) => None,
+                (false, _) => Some(datagram),
+            };
+            match inner.map(codec::decode) {
                 Some(Ok(codec::Datagram { sent_unix_us, body })) => {
+                    let command = matches!(body, Body::Coach(_) | Body::Referee(_) | Body::Setup(_));
+                    if command && self.verifier.is_some() {
+                        if signed {
+                            self.stats.commands_accepted += 1;
+                        } else {
+                            self.unsigned_commands += 1;
+                            self.stats.commands_rejected += 1;
+                            continue;
+                        }
+                    }
                     let message = match body {
                         Body::SharedState(state) => TeamMessage::Shared(state),
                         Body::Detail(detail) => TeamMessage::Detail(detail),
@@ -385,6 +456,42 @@ mod tests {
         let got = robot.recv_message(WAIT).expect("nothing received");
         assert_eq!(got.from, station.local_addr().unwrap());
         assert_eq!(got.message, TeamMessage::Referee(relay));
+    }
+
+    #[test]
+    fn a_robot_that_checks_signatures_obeys_only_its_own_stations_commands() {
+        use crate::command_auth::{AuthParams, CommandSigner, CommandVerifier, TeamKey};
+        let key = || TeamKey::from_hex(&"5a".repeat(32)).unwrap();
+        let mut station = loopback_socket();
+        station.set_signer(CommandSigner::new(1, key(), unix_now_us()));
+        let mut robot = loopback_socket();
+        robot.set_verifier(CommandVerifier::new(1, key(), AuthParams::builtin()));
+        let to = robot.local_addr().unwrap();
+        let relay = crate::codec::RefereeRelay { robot: 2, signal: Default::default() };
+        station.send_referee(&relay, to).unwrap();
+        assert_eq!(robot.recv_message(WAIT).unwrap().message, TeamMessage::Referee(relay));
+        // A stranger's command, unsigned or signed with another key, never arrives as a message.
+        let mut stranger = loopback_socket();
+        stranger.send_referee(&relay, to).unwrap();
+        stranger.set_signer(CommandSigner::new(1, TeamKey::from_hex(&"77".repeat(32)).unwrap(), unix_now_us()));
+        stranger.send_referee(&relay, to).unwrap();
+        // A replay of the station's datagram, byte for byte.
+        let mut replayer = loopback_socket();
+        let mut signer = CommandSigner::new(1, key(), 1);
+        let old = signer.sign(&crate::codec::encode_referee(&relay, unix_now_us()), unix_now_us());
+        replayer.send_raw(&old, to).unwrap();
+        replayer.send_raw(&old, to).unwrap();
+        // Shared states are not commands: team mates' arrive as ever.
+        stranger.send_shared(&sample_shared_state(), &[to]).unwrap();
+        let got = robot.recv_message(WAIT).unwrap();
+        assert!(matches!(got.message, TeamMessage::Shared(_)), "{got:?}");
+        let (why, unsigned) = robot.command_rejections().unwrap();
+        assert_eq!(unsigned, 1);
+        assert_eq!(why.forged, 1);
+        // The replayer's first copy is older than what the robot took; its second, a replay.
+        assert_eq!(why.out_of_order + why.replayed, 2, "{why:?}");
+        assert_eq!(robot.stats().commands_rejected, 4);
+        assert_eq!(robot.stats().commands_accepted, 1);
     }
 
     #[test]

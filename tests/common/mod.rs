@@ -8,6 +8,9 @@ use std::process::{Child, Command, Output, Stdio};
 
 pub const BIN: &str = env!("CARGO_BIN_EXE_touchline");
 
+/// The scratch team's command key (a test key, hex).
+pub const TEST_KEY: &str = "00112233445566778899aabbccddeeff00112233445566778899aabbccddeeff";
+
 /// A scratch directory with a team file whose ports and RTDB domain belong
 /// to this test run alone.
 pub struct Scratch {
@@ -27,9 +30,11 @@ impl Scratch {
         let base = port_base + (pid % 500) as u16 * 20;
         let team = format!(
             "team_number = 1\nteam = \"cyan\"\ngoal = \"yellow\"\nrobots = [1, 2]\ndomain = \"{domain}\"\n\n\
-             [network]\nstation = \"127.0.0.1:{}\"\nrobot_port_base = {}\nrobot_host = \"127.0.0.1\"\n",
+             [network]\nstation = \"127.0.0.1:{}\"\nrobot_port_base = {}\nrobot_host = \"127.0.0.1\"\n\n\
+             [security]\nkey = \"{}\"\n",
             base,
-            base + 1
+            base + 1,
+            TEST_KEY
         );
         std::fs::write(dir.join("team.toml"), team).unwrap();
         let station = std::net::SocketAddr::from(([127, 0, 0, 1], base));
