@@ -46,6 +46,8 @@ fn sim_agents_and_station_as_processes() {
     for a in &agent_reports {
         assert!(a["cycles"].as_u64().unwrap() > 100, "{a}");
         assert_eq!(a["team_decode_errors"], 0, "{a}");
+        // The robots check the station's signatures; nothing of theirs was refused.
+        assert_eq!(a["commands"]["rejected"], 0, "{a}");
     }
     assert!(sim_report["commands_received"].as_u64().unwrap() > 100, "{sim_report}");
     let leftovers = touchline_net::rtdb::leftover_service_files(&scratch.domain);

@@ -193,9 +193,21 @@ pub struct AgentReport {
     /// With `--gamecontroller` only.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gamecontroller: Option<GameControllerReport>,
+    /// Commands from the station: taken, and refused by reason.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub commands: Option<CommandReport>,
     /// SPL only: the team-message budget's effect on this robot.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub team_messages: Option<TeamMessageReport>,
+}
+
+/// What the robot made of the commands it was sent.
+#[derive(Clone, Debug, Serialize)]
+pub struct CommandReport {
+    pub accepted: u64,
+    pub rejected: u64,
+    pub unsigned: u64,
+    pub by_reason: touchline_net::command_auth::RejectionCounts,
 }
 
 /// How an SPL robot kept within the league's team-message rules.
@@ -365,6 +377,12 @@ pub fn run_agent_with(
         referee: tally.figures(),
         setups_taken,
         gamecontroller: gamecontroller.as_ref().map(GameControllerAgent::report),
+        commands: team.socket.command_rejections().map(|(by_reason, unsigned)| CommandReport {
+            accepted: stats.commands_accepted,
+            rejected: stats.commands_rejected,
+            unsigned,
+            by_reason,
+        }),
         team_messages: ration.map(|r| TeamMessageReport {
             withheld: r.withheld(),
             largest_bytes: largest_team_message,
