@@ -25,6 +25,7 @@ pub mod camera_pose;
 pub mod charge_limit;
 pub mod coach;
 pub mod config;
+pub mod cursor;
 pub mod detail;
 pub mod distance_map;
 pub mod formation;
