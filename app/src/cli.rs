@@ -125,6 +125,8 @@ enum Command {
         #[command(subcommand)]
         action: crate::kick_cli::KickAction,
     },
+    /// Automatic camera calibration of a simulated NAO (thesis §5.2.1.2).
+    Calibrate(crate::calibrate_cli::CalibrateArgs),
     /// Match-log tools: info, recover, figures.
     Log {
         #[command(subcommand)]
@@ -221,6 +223,8 @@ enum PanelArg {
     SonarLab,
     /// The lob analyzer, after the calibration capture.
     LobAnalyzer,
+    /// The camera calibration panel on the simulated robot, auto-calibrated.
+    CameraCalibration,
 }
 
 /// How long the GUI listens for real robots before it hosts a match itself.
@@ -382,6 +386,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
     // The log tools need no team set-up.
     if let Some(Command::Log { action }) = &cli.command {
         println!("{}", crate::log_cli::run(action)?);
+        return Ok(());
+    }
+    // Nor does the camera calibration.
+    if let Some(Command::Calibrate(args)) = &cli.command {
+        println!("{}", crate::calibrate_cli::run(args)?);
         return Ok(());
     }
     let setup = Setup::load(cli.config.as_deref())?;
@@ -641,12 +650,13 @@ fn run(cli: Cli) -> Result<(), Failure> {
         // Handled above, before the set-up is loaded.
         Some(Command::Sonar(args)) => println!("{}", crate::sonar_cli::run(&args, cli.config.as_deref())?),
         Some(Command::Log { action }) => println!("{}", crate::log_cli::run(&action)?),
+        Some(Command::Calibrate(args)) => println!("{}", crate::calibrate_cli::run(&args)?),
         Some(Command::Kick { action }) => {
             let lab = crate::tools::KickLab::new(&setup.profile, &setup.sim)?;
             println!("{}", crate::kick_cli::run(&action, lab)?);
         }
         Some(Command::Render {
-            panel: panel @ (PanelArg::SonarLab | PanelArg::LobAnalyzer),
+            panel: panel @ (PanelArg::SonarLab | PanelArg::LobAnalyzer | PanelArg::CameraCalibration),
             out,
             width,
             height,
@@ -654,6 +664,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }) => {
             let tool = match panel {
                 PanelArg::SonarLab => crate::gui::Tool::SonarLab,
+                PanelArg::CameraCalibration => crate::gui::Tool::CameraCalibration,
                 _ => crate::gui::Tool::LobAnalyzer,
             };
             crate::gui::render_tool_png(tool, &setup, (width, height), &out)?;

@@ -1,6 +1,7 @@
 //! The Touchline application: the CLI, the eframe basestation, and the
 //! real-time loops of the headless station, agent and simulator.
 
+pub mod calibrate_cli;
 pub mod cli;
 pub mod embedded;
 pub mod gamecontroller_agent;

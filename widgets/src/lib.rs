@@ -1,6 +1,7 @@
 //! Reusable egui widgets that draw `touchline-agent` types. They know
 //! nothing of sockets or files: the app hands them the data to draw.
 
+pub mod camera_view;
 pub mod field_view;
 pub mod lob_view;
 pub mod plot_frame;

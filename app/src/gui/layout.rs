@@ -89,7 +89,9 @@ impl Layout {
     }
 
     /// The "View" menu: the docks shown, the theme, and the reset.
-    pub fn menu_ui(&mut self, ui: &mut egui::Ui, theme: &mut Theme) {
+    /// The View menu; its last entry opens the camera calibration tool
+    /// (a menu entry, so the top bar's row stays as it was).
+    pub fn menu_ui(&mut self, ui: &mut egui::Ui, theme: &mut Theme, tool: &mut Option<super::Tool>) {
         // Several switches in a row: only a click outside closes the menu.
         let config = MenuConfig::new().close_behavior(PopupCloseBehavior::CloseOnClickOutside);
         MenuButton::new("View").config(config).ui(ui, |ui| {
@@ -107,6 +109,12 @@ impl Layout {
                 .clicked()
             {
                 self.reset();
+                ui.close();
+            }
+            ui.separator();
+            if ui.button("Camera calibration").on_hover_text("Open the camera calibration tool in place of the field").clicked()
+            {
+                *tool = Some(super::Tool::CameraCalibration);
                 ui.close();
             }
         });

@@ -2,6 +2,7 @@
 //! one window, fed by a [`ViewSource`] (live network, embedded simulated
 //! match or log player).
 
+pub mod calibration_panel;
 mod field_panel;
 mod inspector;
 mod layout;
@@ -16,12 +17,13 @@ mod team_control_panel;
 mod team_panel;
 mod top_bar;
 
+pub use calibration_panel::{CAMERA_VIEW_LABEL, CalibrationPanel};
 pub use field_panel::FieldPanel;
 pub use layout::{Layout, Theme};
 pub use lob_analyzer::{LobAnalyzerPanel, kick_label};
 pub use player_panel::{PlayerPanel, time_label};
 pub use render::{
-    basestation_harness, lob_analyzer_harness, render_basestation_png, render_tool_png, sonar_lab_harness,
+    basestation_harness, calibration_panel_harness, lob_analyzer_harness, render_basestation_png, render_tool_png, sonar_lab_harness,
 };
 pub use screenshot::{ScreenshotError, ScreenshotRequest, run_gui_with_screenshot, write_png};
 pub use sonar_lab::{EditMode, SonarLabPanel};
@@ -71,6 +73,7 @@ const APP_NAME: &str = "Touchline";
 pub enum Tool {
     SonarLab,
     LobAnalyzer,
+    CameraCalibration,
 }
 
 /// The basestation's panels and layout, without a source: the eframe app and
@@ -93,6 +96,7 @@ pub struct Basestation {
     pub tool: Option<Tool>,
     pub sonar_lab: SonarLabPanel,
     pub lob_analyzer: LobAnalyzerPanel,
+    pub calibration: CalibrationPanel,
 }
 
 impl Basestation {
@@ -108,7 +112,7 @@ impl Basestation {
             ui.horizontal(|ui| {
                 top_bar::tools(ui, &mut self.tool);
                 ui.separator();
-                self.layout.menu_ui(ui, &mut self.theme);
+                self.layout.menu_ui(ui, &mut self.theme, &mut self.tool);
                 self.player.menu_ui(ui, &view.league);
                 ui.separator();
                 // A replay shows the past: nothing to command or referee in it.
@@ -119,6 +123,7 @@ impl Basestation {
         let tool: Option<&mut dyn Panel> = match self.tool {
             Some(Tool::SonarLab) => Some(&mut self.sonar_lab),
             Some(Tool::LobAnalyzer) => Some(&mut self.lob_analyzer),
+            Some(Tool::CameraCalibration) => Some(&mut self.calibration),
             None => None,
         };
         if self.player.is_replaying() {

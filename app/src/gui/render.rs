@@ -1,7 +1,7 @@
 //! Offscreen rendering of the basestation through egui_kittest's wgpu
 //! renderer: `touchline render`, docs and GUI tests; the tools alone too.
 
-use super::{Basestation, FieldLayers, LobAnalyzerPanel, SonarLabPanel, Tool, ViewSource};
+use super::{Basestation, CalibrationPanel, FieldLayers, LobAnalyzerPanel, SonarLabPanel, Tool, ViewSource};
 use crate::setup::Setup;
 use crate::tools::{KickLab, ToolError};
 use egui_kittest::Harness;
@@ -61,6 +61,20 @@ pub fn lob_analyzer_harness(panel: LobAnalyzerPanel, size: (u32, u32)) -> Harnes
     harness
 }
 
+/// A harness showing the camera calibration `panel` alone at `size`
+/// points, in the dark theme.
+pub fn calibration_panel_harness(panel: CalibrationPanel, size: (u32, u32)) -> Harness<'static, CalibrationPanel> {
+    let mut harness = Harness::builder().with_size(egui::vec2(size.0 as f32, size.1 as f32)).wgpu().build_ui_state(
+        |ui, panel: &mut CalibrationPanel| {
+            egui::CentralPanel::default_margins().show(ui, |ui| panel.show(ui));
+        },
+        panel,
+    );
+    harness.ctx.set_theme(egui::Theme::Dark);
+    harness.run_steps(SETTLE_FRAMES);
+    harness
+}
+
 /// Renders `tool` alone to `out` (PNG): the sonar lab after playing its
 /// default scenario with the sections shown, the lob analyzer after the
 /// calibration capture with `setup`'s ball and flight.
@@ -81,6 +95,12 @@ pub fn render_tool_png(tool: Tool, setup: &Setup, size: (u32, u32), out: &Path) 
             // A mid-power kick: a long flight in the scan view.
             panel.select_kick(panel.kicks().len() / 2);
             lob_analyzer_harness(panel, size).render()
+        }
+        Tool::CameraCalibration => {
+            // The bottom camera, calibrated: the grid lies on the chessboard.
+            let mut panel = CalibrationPanel::default();
+            panel.auto_calibrate();
+            calibration_panel_harness(panel, size).render()
         }
     }
     .map_err(|e| anyhow::anyhow!("offscreen render failed: {e}"))?;

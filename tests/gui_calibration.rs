@@ -1,0 +1,137 @@
+//! The camera calibration panel (thesis §6.2.2) driven by egui_kittest:
+//! an angle moves the drawn overlay, "Auto calibrate" finds the simulated
+//! robot's hidden offsets, "Save" writes a config that loads back, image
+//! files are opened, the View menu opens the tool, and a rendered snapshot
+//! of the calibrated panel (grid on the chessboard) under tests/snapshots/.
+
+use egui_kittest::SnapshotOptions;
+use egui_kittest::kittest::Queryable;
+use std::path::PathBuf;
+use std::sync::Arc;
+use touchline_agent::body_model::CameraId;
+use touchline_agent::league::LeagueProfile;
+use touchline_agent::projection::CameraParams;
+use touchline_app::gui::calibration_panel::FrameSourceKind;
+use touchline_app::gui::{
+    CAMERA_VIEW_LABEL, CalibrationPanel, Tool, ViewSource, basestation_harness, calibration_panel_harness,
+};
+use touchline_app::station_view::StationView;
+
+const SIZE: (u32, u32) = (1280, 800);
+/// As tests/gui.rs: software and GPU rasterisers differ a little on edges.
+const SNAPSHOT_THRESHOLD: f32 = 2.0;
+const SNAPSHOT_MAX_FAILED_PIXELS: usize = 50;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("gui-calibration-{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn differing_pixels(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
+    assert_eq!(a.dimensions(), b.dimensions());
+    a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count()
+}
+
+#[test]
+fn changing_an_angle_moves_the_drawn_overlay() {
+    let mut panel = CalibrationPanel::default();
+    // The overlay alone: the image would not change with the angle anyway.
+    panel.layers.points = false;
+    let mut harness = calibration_panel_harness(panel, SIZE);
+    harness.get_by_label(CAMERA_VIEW_LABEL);
+    let before = harness.render().unwrap();
+    harness.run_steps(2);
+    assert_eq!(differing_pixels(&before, &harness.render().unwrap()), 0, "a still panel draws the same");
+    harness.state_mut().params.bottom.calibration.yaw += 2f64.to_radians();
+    harness.run_steps(2);
+    let after = harness.render().unwrap();
+    // The yaw field's text and the grid lines over the image changed.
+    assert!(differing_pixels(&before, &after) > 2000, "{}", differing_pixels(&before, &after));
+}
+
+#[test]
+fn auto_calibrate_finds_the_hidden_offsets_and_save_writes_a_loadable_config() {
+    let dir = scratch("save");
+    let path = dir.join("camera_robot1.toml");
+    let mut panel = CalibrationPanel::default();
+    panel.save_path = path.display().to_string();
+    let mut harness = calibration_panel_harness(panel, SIZE);
+    harness.get_by_label("Auto calibrate").click();
+    harness.run_steps(2);
+    let p = harness.state();
+    let hidden = p.simulated_robot().unwrap().hidden(CameraId::Bottom);
+    let got = p.params.bottom.calibration;
+    for (name, a, b) in [("roll", got.roll, hidden.roll), ("pitch", got.pitch, hidden.pitch), ("yaw", got.yaw, hidden.yaw)]
+    {
+        assert!((a - b).abs().to_degrees() < 0.2, "{name}: {got:?} vs hidden {hidden:?}");
+    }
+    assert_eq!(p.params.top, CameraParams::builtin().top, "only the shown camera is fitted");
+    harness.get_by_label("Save").click();
+    harness.run_steps(2);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let back = CameraParams::from_toml(&text, &path.display().to_string()).unwrap();
+    assert_eq!(back, harness.state().params);
+    assert!(matches!(&harness.state().status, Some((true, m)) if m.contains("saved")));
+}
+
+#[test]
+fn image_files_are_shown_and_auto_calibrate_needs_detections() {
+    let dir = scratch("files");
+    for (i, shade) in [30u8, 200].into_iter().enumerate() {
+        let img = image::RgbImage::from_pixel(640, 480, image::Rgb([shade, shade, shade]));
+        img.save(dir.join(format!("frame{i}.png"))).unwrap();
+    }
+    let mut harness = calibration_panel_harness(CalibrationPanel::default(), SIZE);
+    harness.get_by_label("Image files").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().source, FrameSourceKind::ImageFiles);
+    harness.state_mut().files_path = dir.display().to_string();
+    harness.get_by_label("Open images").click();
+    harness.run_steps(3);
+    let p = harness.state();
+    assert_eq!(p.frame_count(), 2);
+    assert_eq!(p.frame_error, None);
+    // Group (a) is editable for files; there is nothing detected to fit.
+    assert!(p.can_auto_calibrate().is_err());
+    assert!(!p.overlay().unwrap().grid.is_empty());
+    harness.get_by_label(CAMERA_VIEW_LABEL);
+}
+
+struct Empty(StationView);
+
+impl ViewSource for Empty {
+    fn snapshot(&mut self) -> StationView {
+        self.0.clone()
+    }
+}
+
+#[test]
+fn the_view_menu_opens_the_tool() {
+    let league = LeagueProfile::from_toml(include_str!("../assets/leagues/msl.toml"), "msl.toml").unwrap();
+    let mut source = Empty(StationView::empty(Arc::new(league)));
+    let mut harness = basestation_harness(&mut source, SIZE);
+    assert!(harness.query_by_label(CAMERA_VIEW_LABEL).is_none());
+    harness.get_by_label("View").click();
+    harness.run_steps(2);
+    harness.get_by_label("Camera calibration").click();
+    harness.run_steps(3);
+    assert_eq!(harness.state().tool, Some(Tool::CameraCalibration));
+    harness.get_by_label(CAMERA_VIEW_LABEL);
+    harness.get_by_label("Auto calibrate");
+    harness.get_by_label("Field").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().tool, None);
+}
+
+#[test]
+fn calibrated_panel_matches_snapshot() {
+    let mut panel = CalibrationPanel::default();
+    panel.auto_calibrate();
+    panel.save_path = "camera_robot1.toml".into();
+    let mut harness = calibration_panel_harness(panel, SIZE);
+    harness.get_by_label(CAMERA_VIEW_LABEL);
+    let options = SnapshotOptions::new().threshold(SNAPSHOT_THRESHOLD).max_failed_pixels(SNAPSHOT_MAX_FAILED_PIXELS);
+    harness.snapshot_options("camera_calibration", &options);
+}
