@@ -35,10 +35,10 @@ pub struct CameraViewStyle {
 impl Default for CameraViewStyle {
     fn default() -> Self {
         Self {
-            grid: Stroke::new(1.2, Color32::from_rgb(255, 60, 200)),
+            grid: Stroke::new(1.8, Color32::from_rgb(255, 40, 190)),
             field_lines: Stroke::new(2.0, Color32::from_rgb(40, 200, 255)),
             point: Color32::from_rgb(255, 210, 0),
-            point_radius: 2.5,
+            point_radius: 2.0,
             background: Color32::from_gray(20),
             note: Color32::WHITE,
         }

@@ -347,9 +347,18 @@ impl CalibrationPanel {
         let projector = Projector::new(self.params.camera(self.camera));
         Ok(Overlay {
             grid: if self.layers.grid { self.grid.project(&projector, &pose) } else { Vec::new() },
-            field_lines: if self.layers.field_lines { self.field_line_pixels(&projector, &pose) } else { Vec::new() },
+            field_lines: if self.layers.field_lines && self.shows_field() {
+                self.field_line_pixels(&projector, &pose)
+            } else {
+                Vec::new()
+            },
             points: if self.layers.points { self.detected() } else { Vec::new() },
         })
+    }
+
+    /// Whether the robot stands on the field: not before the simulated chessboard.
+    pub fn shows_field(&self) -> bool {
+        !(self.live() && self.sim_scene == SimScene::Chessboard)
     }
 
     /// Whether "Auto calibrate" has views with detected points to fit.
@@ -381,7 +390,7 @@ impl CalibrationPanel {
                 self.status = Some((
                     true,
                     format!(
-                        "{}: fitted over {} views, {} points: {:.2} → {:.2} px rms in {} iterations",
+                        "{}: fitted over {} views, {} points: {:.2} px rms down to {:.2} px rms in {} iterations",
                         camera_name(camera),
                         robot.views(camera).len(),
                         fit.points,
@@ -586,7 +595,7 @@ impl CalibrationPanel {
             let button = ui.add_enabled(can.is_ok(), egui::Button::new("Auto calibrate"));
             let button = match can {
                 Err(why) => button.on_disabled_hover_text(why),
-                Ok(()) => button.on_hover_text("Levenberg–Marquardt over the robot's views of the chessboard"),
+                Ok(()) => button.on_hover_text("Levenberg-Marquardt over the robot's views of the chessboard"),
             };
             if button.clicked() {
                 self.auto_calibrate();
@@ -632,16 +641,16 @@ impl CalibrationPanel {
         egui::Grid::new("calibration_grid").num_columns(2).show(ui, |ui| {
             scaled(ui, "Grid cell", &mut self.grid.cell, 1e3, "mm", 1, true);
             scaled(ui, "First row ahead", &mut self.grid.first_row, 1e3, "mm", 1, true);
-            let l = ui.label("Rows × columns");
-            ui.horizontal(|ui| {
-                ui.add(DragValue::new(&mut self.grid.rows).range(1..=200)).labelled_by(l.id);
-                ui.add(DragValue::new(&mut self.grid.columns).range(1..=200));
-            });
-            ui.end_row();
+            for (label, cells) in [("Grid rows", &mut self.grid.rows), ("Grid columns", &mut self.grid.columns)] {
+                let l = ui.label(label);
+                ui.add(DragValue::new(cells).range(1..=200)).labelled_by(l.id);
+                ui.end_row();
+            }
         });
+        let place = if self.shows_field() { "" } else { " (not before the chessboard)" };
         ui.label(
             RichText::new(format!(
-                "field lines with the robot at ({:.2} m, {:.2} m, {:.0}°)",
+                "field lines with the robot at ({:.2} m, {:.2} m, {:.0}°){place}",
                 self.field_pose.position.x,
                 self.field_pose.position.y,
                 self.field_pose.heading.to_degrees()
@@ -807,6 +816,36 @@ mod tests {
         assert!(mean_v(&after) < mean_v(&before) - 5.0, "{} vs {}", mean_v(&after), mean_v(&before));
         p.layers = OverlayLayers { grid: false, field_lines: false, points: false };
         assert_eq!(p.overlay().unwrap(), Overlay::default());
+    }
+
+    #[test]
+    fn with_the_true_offsets_the_field_lines_lie_on_the_rendered_lines() {
+        let mut p = CalibrationPanel::default();
+        p.sim_scene = SimScene::Field;
+        let line = touchline_agent::sim::camera_render::RenderColours::builtin().line;
+        let mut checked = 0;
+        for camera in CameraId::ALL {
+            p.select_camera(camera);
+            let robot = p.sim.as_ref().unwrap();
+            let img = robot.frame(&p.model, camera, 1, SimScene::Field, &p.league, p.field_pose).unwrap();
+            p.params.camera_mut(camera).calibration = robot.hidden(camera);
+            p.frame = 1;
+            let o = p.overlay().unwrap();
+            assert!(!o.field_lines.is_empty(), "{camera:?} sees a field line");
+            assert!(o.points.is_empty(), "no corners detected on the field");
+            for [a, b] in &o.field_lines {
+                for t in [0.25, 0.5, 0.75] {
+                    let (u, v) = (a.u + t * (b.u - a.u), a.v + t * (b.v - a.v));
+                    let (u, v) = (u.clamp(0.0, 639.0) as u32, v.clamp(0.0, 479.0) as u32);
+                    assert_eq!(img.pixel(u, v), Some(line), "{camera:?} at ({u}, {v})");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked >= 6, "{checked}");
+        // Before the chessboard, no field lines are drawn.
+        p.sim_scene = SimScene::Chessboard;
+        assert!(p.overlay().unwrap().field_lines.is_empty());
     }
 
     #[test]
