@@ -46,8 +46,11 @@ fn simulated_calibration_recovers_the_hidden_offsets() {
 
 #[test]
 fn bad_usage_exits_2_with_a_message() {
-    for args in [&["calibrate", "--seed", "1"][..], &["calibrate", "--sim", "--seed", "minus"], &["calibrate", "--sim", "--frobnicate"]]
-    {
+    for args in [
+        &["calibrate", "--seed", "1"][..],
+        &["calibrate", "--sim", "--seed", "minus"],
+        &["calibrate", "--sim", "--frobnicate"],
+    ] {
         let out = touchline(args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         assert!(!out.stderr.is_empty(), "{args:?}: a message on stderr");

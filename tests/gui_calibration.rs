@@ -63,7 +63,8 @@ fn auto_calibrate_finds_the_hidden_offsets_and_save_writes_a_loadable_config() {
     let p = harness.state();
     let hidden = p.simulated_robot().unwrap().hidden(CameraId::Bottom);
     let got = p.params.bottom.calibration;
-    for (name, a, b) in [("roll", got.roll, hidden.roll), ("pitch", got.pitch, hidden.pitch), ("yaw", got.yaw, hidden.yaw)]
+    for (name, a, b) in
+        [("roll", got.roll, hidden.roll), ("pitch", got.pitch, hidden.pitch), ("yaw", got.yaw, hidden.yaw)]
     {
         assert!((a - b).abs().to_degrees() < 0.2, "{name}: {got:?} vs hidden {hidden:?}");
     }
@@ -123,6 +124,19 @@ fn the_view_menu_opens_the_tool() {
     harness.get_by_label("Field").click();
     harness.run_steps(2);
     assert_eq!(harness.state().tool, None);
+}
+
+#[test]
+fn the_field_scene_shows_the_field_lines_overlay() {
+    let mut panel = CalibrationPanel::default();
+    panel.select_camera(CameraId::Top);
+    let mut harness = calibration_panel_harness(panel, SIZE);
+    harness.get_by_label("Field scene").click();
+    harness.run_steps(3);
+    assert!(!harness.state().overlay().unwrap().field_lines.is_empty());
+    assert!(harness.state().overlay().unwrap().points.is_empty(), "corners are the chessboard's");
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("camera_calibration_field.png");
+    harness.render().unwrap().save(&out).unwrap();
 }
 
 #[test]

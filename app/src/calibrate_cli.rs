@@ -44,14 +44,9 @@ pub fn run(args: &CalibrateArgs) -> Result<String, ToolError> {
 pub fn simulated_figure(seed: u64) -> Result<CalibrationFigure, ToolError> {
     let scenario = CalibrationScenario::builtin();
     let model = BodyModel::builtin_nao();
-    let figure = calibration_figure(
-        &scenario,
-        &model,
-        &CameraParams::builtin(),
-        &AutoCalibrationParams::builtin(),
-        seed,
-    )
-    .map_err(|e| ToolError::Runtime(anyhow::anyhow!("calibration failed: {e}")))?;
+    let figure =
+        calibration_figure(&scenario, &model, &CameraParams::builtin(), &AutoCalibrationParams::builtin(), seed)
+            .map_err(|e| ToolError::Runtime(anyhow::anyhow!("calibration failed: {e}")))?;
     Ok(figure)
 }
 

@@ -316,7 +316,8 @@ impl CalibrationPanel {
         let robot = self.field_pose;
         let mut out = Vec::new();
         let mut add = |a: Point2<_>, b: Point2<_>| {
-            if let Some(s) = project_segment(projector, pose, robot.to_robot(a), robot.to_robot(b), self.grid.min_depth) {
+            if let Some(s) = project_segment(projector, pose, robot.to_robot(a), robot.to_robot(b), self.grid.min_depth)
+            {
                 out.push(s);
             }
         };
@@ -535,7 +536,7 @@ impl CalibrationPanel {
                 }
                 ui.separator();
                 ui.selectable_value(&mut self.sim_scene, SimScene::Chessboard, "Chessboard");
-                ui.selectable_value(&mut self.sim_scene, SimScene::Field, "Field lines");
+                ui.selectable_value(&mut self.sim_scene, SimScene::Field, "Field scene");
                 ui.separator();
                 ui.weak("hidden camera offsets of up to 3°, frames rendered from the true pose");
             }
@@ -647,16 +648,17 @@ impl CalibrationPanel {
                 ui.end_row();
             }
         });
-        let place = if self.shows_field() { "" } else { " (not before the chessboard)" };
-        ui.label(
-            RichText::new(format!(
-                "field lines with the robot at ({:.2} m, {:.2} m, {:.0}°){place}",
+        let place = if self.shows_field() {
+            format!(
+                "field lines: the robot at ({:.2} m, {:.2} m, {:.0}°)",
                 self.field_pose.position.x,
                 self.field_pose.position.y,
                 self.field_pose.heading.to_degrees()
-            ))
-            .weak(),
-        );
+            )
+        } else {
+            "field lines: none before the chessboard".to_string()
+        };
+        ui.label(RichText::new(place).weak());
     }
 
     fn save_group(&mut self, ui: &mut Ui) {
@@ -712,7 +714,14 @@ impl CalibrationPanel {
                 );
                 let drawn = CameraOverlay { grid: &grid, field_lines: &lines, points: &points, note: &note };
                 let height = (size.y - 110.0).max(150.0);
-                show_camera_view(ui, texture, image_size, &drawn, &CameraViewStyle::default(), egui::vec2(image_w, height));
+                show_camera_view(
+                    ui,
+                    texture,
+                    image_size,
+                    &drawn,
+                    &CameraViewStyle::default(),
+                    egui::vec2(image_w, height),
+                );
                 if let Err(e) = &overlay {
                     ui.colored_label(ui.visuals().error_fg_color, format!("no overlay: {e}"));
                 }
@@ -749,7 +758,10 @@ fn scaled(ui: &mut Ui, label: &str, value: &mut f64, scale: f64, unit: &str, dec
     let mut shown = *value * scale;
     let speed = 10f64.powi(-(decimals as i32));
     let r = ui
-        .add_enabled(enabled, DragValue::new(&mut shown).speed(speed).fixed_decimals(decimals).suffix(format!(" {unit}")))
+        .add_enabled(
+            enabled,
+            DragValue::new(&mut shown).speed(speed).fixed_decimals(decimals).suffix(format!(" {unit}")),
+        )
         .labelled_by(l.id);
     if r.changed() && shown.is_finite() {
         *value = shown / scale;
@@ -761,9 +773,8 @@ fn scaled(ui: &mut Ui, label: &str, value: &mut f64, scale: f64, unit: &str, dec
 fn degrees(ui: &mut Ui, label: &str, rad: &mut f64, enabled: bool) {
     let l = ui.label(label);
     let mut shown = rad.to_degrees();
-    let r = ui
-        .add_enabled(enabled, DragValue::new(&mut shown).speed(0.02).fixed_decimals(2).suffix("°"))
-        .labelled_by(l.id);
+    let r =
+        ui.add_enabled(enabled, DragValue::new(&mut shown).speed(0.02).fixed_decimals(2).suffix("°")).labelled_by(l.id);
     if r.changed() && shown.is_finite() {
         *rad = shown.to_radians();
     }
@@ -820,8 +831,7 @@ mod tests {
 
     #[test]
     fn with_the_true_offsets_the_field_lines_lie_on_the_rendered_lines() {
-        let mut p = CalibrationPanel::default();
-        p.sim_scene = SimScene::Field;
+        let mut p = CalibrationPanel { sim_scene: SimScene::Field, ..Default::default() };
         let line = touchline_agent::sim::camera_render::RenderColours::builtin().line;
         let mut checked = 0;
         for camera in CameraId::ALL {
@@ -850,8 +860,7 @@ mod tests {
 
     #[test]
     fn file_mode_uses_the_edited_head_and_live_mode_the_agents() {
-        let mut p = CalibrationPanel::default();
-        p.frame = 2;
+        let mut p = CalibrationPanel { frame: 2, ..Default::default() };
         let robot = p.simulated_robot().unwrap();
         let neck = robot.neck(CameraId::Bottom, 2).unwrap();
         assert_eq!([p.head_geometry().neck_yaw, p.head_geometry().neck_pitch], neck);

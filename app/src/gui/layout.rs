@@ -112,7 +112,10 @@ impl Layout {
                 ui.close();
             }
             ui.separator();
-            if ui.button("Camera calibration").on_hover_text("Open the camera calibration tool in place of the field").clicked()
+            if ui
+                .button("Camera calibration")
+                .on_hover_text("Open the camera calibration tool in place of the field")
+                .clicked()
             {
                 *tool = Some(super::Tool::CameraCalibration);
                 ui.close();

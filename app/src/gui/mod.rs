@@ -23,7 +23,8 @@ pub use layout::{Layout, Theme};
 pub use lob_analyzer::{LobAnalyzerPanel, kick_label};
 pub use player_panel::{PlayerPanel, time_label};
 pub use render::{
-    basestation_harness, calibration_panel_harness, lob_analyzer_harness, render_basestation_png, render_tool_png, sonar_lab_harness,
+    basestation_harness, calibration_panel_harness, lob_analyzer_harness, render_basestation_png, render_tool_png,
+    sonar_lab_harness,
 };
 pub use screenshot::{ScreenshotError, ScreenshotRequest, run_gui_with_screenshot, write_png};
 pub use sonar_lab::{EditMode, SonarLabPanel};

@@ -67,7 +67,8 @@ impl LogFrames {
         let foreign = reader.foreign_channels();
         let Some(channel) = foreign.iter().position(|c| c.topic.starts_with(CAMERA_TOPIC_PREFIX)) else {
             let others: Vec<String> = foreign.iter().map(|c| c.topic.clone()).collect();
-            let also = if others.is_empty() { String::new() } else { format!(" (other channels: {})", others.join(", ")) };
+            let also =
+                if others.is_empty() { String::new() } else { format!(" (other channels: {})", others.join(", ")) };
             return Err(format!(
                 "{} has no camera-frame channel: no topic starts with \"{CAMERA_TOPIC_PREFIX}\"{also}",
                 path.display()
@@ -159,8 +160,7 @@ impl SimulatedRobot {
     /// The camera's true pose in view `frame`.
     fn true_pose(&self, model: &BodyModel, camera: CameraId, frame: usize) -> Result<CameraPose, String> {
         let view = self.views(camera).get(frame).ok_or_else(|| format!("no frame {}", frame + 1))?;
-        let body =
-            touchline_agent::kinematics::forward_kinematics(model, &view.joints).map_err(|e| e.to_string())?;
+        let body = touchline_agent::kinematics::forward_kinematics(model, &view.joints).map_err(|e| e.to_string())?;
         let calibration = self.hidden(camera);
         let input = CameraPoseInput { model, body: &body, camera, calibration: &calibration, imu: view.imu };
         extract_camera_pose(input).map_err(|e| e.to_string())
@@ -210,8 +210,9 @@ mod tests {
     /// A log with a foreign channel `topic` holding `frames` PNG frames.
     fn log_with(path: &Path, topic: &str, frames: usize) {
         let file = std::fs::File::create(path).unwrap();
-        let mut w = LogWriter::new(std::io::BufWriter::new(file), WriterOptions { zstd_level: 1, chunk_bytes: 1 << 16 })
-            .unwrap();
+        let mut w =
+            LogWriter::new(std::io::BufWriter::new(file), WriterOptions { zstd_level: 1, chunk_bytes: 1 << 16 })
+                .unwrap();
         let channel = mcap::Channel {
             id: 0,
             topic: topic.into(),
@@ -275,6 +276,8 @@ mod tests {
             assert!(img.rgb.chunks(3).filter(|c| *c == dark).count() > 1000, "{camera:?}: the board shows");
         }
         assert_ne!(robot.hidden(CameraId::Top), robot.hidden(CameraId::Bottom));
-        assert!(robot.frame(&model, CameraId::Top, 99, SimScene::Chessboard, &league, Pose2::new(0.0, 0.0, 0.0)).is_err());
+        assert!(
+            robot.frame(&model, CameraId::Top, 99, SimScene::Chessboard, &league, Pose2::new(0.0, 0.0, 0.0)).is_err()
+        );
     }
 }

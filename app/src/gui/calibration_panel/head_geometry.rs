@@ -95,7 +95,8 @@ impl HeadGeometry {
         }
         let head = UnitQuaternion::from_euler_angles(0.0, self.neck_pitch, self.neck_yaw);
         let [r, p, y] = self.mount_rpy;
-        let on_head = UnitQuaternion::from_euler_angles(r + calibration.roll, p + calibration.pitch, y + calibration.yaw);
+        let on_head =
+            UnitQuaternion::from_euler_angles(r + calibration.roll, p + calibration.pitch, y + calibration.yaw);
         let [ox, oy, oz] = self.ccd_offset;
         let at = Vector3::new(0.0, 0.0, self.head_height) + head * Vector3::new(ox, oy, oz);
         if at.z <= 0.0 {
@@ -126,8 +127,13 @@ mod tests {
                 let g = HeadGeometry::from_model(&model, camera, yaw, pitch).unwrap();
                 let joints = JointAngles::from_named(&model, &[(NECK_YAW, yaw), (NECK_PITCH, pitch)]).unwrap();
                 let body = forward_kinematics(&model, &joints).unwrap();
-                let input =
-                    CameraPoseInput { model: &model, body: &body, camera, calibration: &calibration, imu: ImuAngles::default() };
+                let input = CameraPoseInput {
+                    model: &model,
+                    body: &body,
+                    camera,
+                    calibration: &calibration,
+                    imu: ImuAngles::default(),
+                };
                 let want = extract_camera_pose(input).unwrap();
                 let got = g.camera_pose(&calibration).unwrap();
                 for (a, b) in [
