@@ -98,6 +98,14 @@ fn image_files_are_shown_and_auto_calibrate_needs_detections() {
     assert!(p.can_auto_calibrate().is_err());
     assert!(!p.overlay().unwrap().grid.is_empty());
     harness.get_by_label(CAMERA_VIEW_LABEL);
+    // An image of another size than the intrinsics' is shown, and the panel says so.
+    image::RgbImage::from_pixel(320, 240, image::Rgb([90, 90, 90])).save(dir.join("frame2.png")).unwrap();
+    harness.get_by_label("Open images").click();
+    harness.run_steps(2);
+    harness.state_mut().frame = 2;
+    harness.run_steps(2);
+    let e = harness.state().frame_error.clone().unwrap_or_default();
+    assert!(e.contains("320 × 240") && e.contains("640 × 480"), "{e}");
 }
 
 struct Empty(StationView);
