@@ -8,9 +8,13 @@
 use crate::tools::ToolError;
 use clap::Args;
 use touchline_agent::body_model::BodyModel;
+use touchline_agent::body_model::CameraId;
 use touchline_agent::camera_calibration::AutoCalibrationParams;
+use touchline_agent::pose_history::PoseHistoryParams;
 use touchline_agent::projection::CameraParams;
 use touchline_agent::sim::camera_calibration_scenario::{CalibrationFigure, CalibrationScenario, calibration_figure};
+use touchline_agent::sim::pose_sync::{PoseSyncFigure, PoseSyncScenario, pose_sync_figure};
+use touchline_agent::sim::projection_error::{ProjectionErrorFigure, ProjectionErrorScenario, projection_error_figure};
 
 #[derive(Args, Debug)]
 pub struct CalibrateArgs {
@@ -23,6 +27,43 @@ pub struct CalibrateArgs {
     /// Print the figure as one JSON object.
     #[arg(long)]
     json: bool,
+    /// Instead, the projection figures: ground error by distance with the
+    /// true, the uncorrected and the fitted calibration, and the pose
+    /// synchronisation (Algorithm 10) while the head turns.
+    #[arg(long)]
+    figures: bool,
+}
+
+/// `calibrate --sim --figures`: what the projection model and the pose
+/// synchronisation are worth on the simulated robot.
+#[derive(serde::Serialize)]
+pub struct ProjectionFigures {
+    pub projection_error: ProjectionErrorFigure,
+    pub pose_sync: PoseSyncFigure,
+}
+
+/// The projection figures for `seed`, from the built-in scenarios.
+pub fn projection_figures(seed: u64) -> Result<ProjectionFigures, ToolError> {
+    let model = BodyModel::builtin_nao();
+    let cameras = CameraParams::builtin();
+    let failed = |what: &str, e: String| ToolError::Runtime(anyhow::anyhow!("{what}: {e}"));
+    let projection_error = projection_error_figure(
+        &ProjectionErrorScenario::builtin(),
+        &CalibrationScenario::builtin(),
+        &model,
+        &cameras,
+        &AutoCalibrationParams::builtin(),
+        seed,
+    )
+    .map_err(|e| failed("projection error", e.to_string()))?;
+    let pose_sync = pose_sync_figure(
+        &PoseSyncScenario::builtin(),
+        &model,
+        cameras.camera(CameraId::Top),
+        &PoseHistoryParams::builtin(),
+    )
+    .map_err(|e| failed("pose synchronisation", e.to_string()))?;
+    Ok(ProjectionFigures { projection_error, pose_sync })
 }
 
 /// Runs the command and returns what to print.
@@ -31,6 +72,10 @@ pub fn run(args: &CalibrateArgs) -> Result<String, ToolError> {
         return Err(ToolError::Usage(
             "calibrate needs --sim: there is no camera hardware, only the simulated robot".into(),
         ));
+    }
+    if args.figures {
+        let figures = projection_figures(args.seed)?;
+        return serde_json::to_string(&figures).map_err(|e| ToolError::Runtime(e.into()));
     }
     let figure = simulated_figure(args.seed)?;
     if args.json {
@@ -80,14 +125,32 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_projection_figures_meet_the_issues_targets_with_the_true_calibration() {
+        let text = run(&CalibrateArgs { sim: true, seed: 1, json: true, figures: true }).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let at = |d: f64| {
+            v["projection_error"]["true_calibration"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|e| e["distance_m"].as_f64() == Some(d))
+                .map(|e| e["median_m"].as_f64().unwrap())
+                .unwrap()
+        };
+        assert!(at(1.0) <= 0.01 && at(3.0) <= 0.03, "{text}");
+        let sync = &v["pose_sync"];
+        assert!(sync["nearest"]["median_m"].as_f64() < sync["without_sync"]["median_m"].as_f64(), "{text}");
+    }
+
+    #[test]
     fn without_sim_it_is_bad_usage() {
-        let e = run(&CalibrateArgs { sim: false, seed: 1, json: true }).unwrap_err();
+        let e = run(&CalibrateArgs { sim: false, seed: 1, json: true, figures: false }).unwrap_err();
         assert!(matches!(e, ToolError::Usage(ref m) if m.contains("--sim")), "{e}");
     }
 
     #[test]
     fn text_names_both_cameras_and_the_worst_error() {
-        let text = run(&CalibrateArgs { sim: true, seed: 2, json: false }).unwrap();
+        let text = run(&CalibrateArgs { sim: true, seed: 2, json: false, figures: false }).unwrap();
         assert!(text.contains("Top camera") && text.contains("Bottom camera"), "{text}");
         let f = simulated_figure(2).unwrap();
         assert!(text.contains(&format!("max angle error {:.3}°", f.max_abs_error_deg)), "{text}");
