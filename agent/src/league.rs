@@ -244,6 +244,27 @@ pub(crate) mod tests {
         assert_eq!(p.team_size, 5);
     }
 
+    pub(crate) fn spl() -> LeagueProfile {
+        LeagueProfile::from_toml(include_str!("../../assets/leagues/spl.toml"), "spl.toml").unwrap()
+    }
+
+    #[test]
+    fn spl_profile_is_9_by_6_with_five_a_side() {
+        let p = spl();
+        assert_eq!(p.league, League::Spl);
+        assert_eq!((p.field.length, p.field.width, p.team_size), (9.0, 6.0, 5));
+        assert_eq!((p.field.goal_width, p.field.line_width, p.field.border), (1.5, 0.05, 0.7));
+        assert!(p.robot.max_speed <= 0.3);
+        let lines = p.line_features();
+        // Centre circle Ø 1.5 m, penalty box 1.65 m deep and 4 m wide, goal box 0.6 × 2.2 m.
+        for q in [(0.75, 0.0), (0.0, -0.75), (4.5 - 1.65, 2.0), (-4.5 + 0.6, -1.1), (4.5, 3.0)] {
+            let d = p.distance_to_lines(&lines, Point2::new(q.0, q.1));
+            assert!(d < 1e-9, "{q:?} is {d} m off the markings");
+        }
+        // No corner arcs on an SPL field.
+        assert!(p.distance_to_lines(&lines, Point2::new(4.5 - 0.53, 3.0 - 0.53)) > 0.4);
+    }
+
     #[test]
     fn markings_pass_through_known_points() {
         let p = msl();
