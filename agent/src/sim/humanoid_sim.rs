@@ -241,6 +241,10 @@ impl HumanoidSim {
         self.pose = pose;
         self.velocity = Twist2::ZERO;
     }
+    /// Moves the robot without stopping it (pushed aside in a collision).
+    pub fn set_pose_keep_motion(&mut self, pose: Pose2) {
+        self.pose = pose;
+    }
     /// Actual velocity, robot frame.
     pub fn velocity(&self) -> Twist2 {
         self.velocity

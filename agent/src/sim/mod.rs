@@ -28,6 +28,7 @@ pub mod referee;
 pub mod rng;
 pub mod sensors;
 pub mod sonar_lab;
+pub mod spl_match;
 pub mod statistics;
 pub mod truth;
 pub mod world;
