@@ -102,3 +102,32 @@ fn same_seed_same_summary() {
     let c = without_timings(run_match("8", "15"));
     assert_ne!(a, c, "a different seed should play a different match");
 }
+
+/// `match --league spl`: five humanoids localize by look-around; the summary
+/// carries the SPL figures and the hidden-offsets comparison.
+#[test]
+fn spl_match_reports_look_around_localization() {
+    let s = touchline(&["match", "--league", "spl", "--seconds", "30", "--seed", "2", "--json"]);
+    assert_eq!(s["league"], "spl");
+    assert!(s["agent_cycles"].as_u64().unwrap() >= 5 * 3000 - 5, "{s}");
+    assert!(s["look_arounds"].as_u64().unwrap() >= 5, "{s}");
+    assert!(s["loc_err_m_median"].as_f64().unwrap() <= 0.15, "{s}");
+    assert!(s["agent_cycle_us_p99"].as_f64().unwrap() > 0.0, "{s}");
+    for key in ["falls", "penalties", "vision_fps", "localizer_us_p50"] {
+        assert!(s.get(key).is_some(), "summary lacks {key}: {s}");
+    }
+    let h = &s["hidden_offsets"];
+    let uncorrected = h["uncorrected"]["loc_err_m_median"].as_f64().unwrap();
+    let automatic = h["automatic"]["loc_err_m_median"].as_f64().unwrap();
+    assert!(automatic < uncorrected, "{h}");
+    assert_eq!(s["robots"].as_array().unwrap().len(), 5);
+}
+
+#[test]
+fn spl_rejects_msl_scenarios() {
+    let out = Command::new(env!("CARGO_BIN_EXE_touchline"))
+        .args(["match", "--league", "spl", "--scenario", "lob", "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+}

@@ -83,7 +83,7 @@ impl SplAgentParams {
         if !(q.smoothing > 0.0 && q.smoothing <= 1.0 && q.error_width > 0.0 && q.min_interval >= 0.0) {
             return Err(invalid(source_name, "quality: need 0 < smoothing <= 1, error_width > 0, min_interval >= 0"));
         }
-        if !(q.max_interval > q.min_interval) {
+        if q.max_interval.is_nan() || q.max_interval <= q.min_interval {
             return Err(invalid(source_name, "quality.max_interval must exceed quality.min_interval"));
         }
         let pl = &p.play;
@@ -171,8 +171,14 @@ fn relative(a: Pose2, b: Pose2) -> Pose2 {
 
 /// `a` followed by the relative pose `rel`.
 fn compose(a: Pose2, rel: Pose2) -> Pose2 {
-    Pose2 { position: a.to_field(Point2::new(rel.position.x, rel.position.y)), heading: wrap_angle(a.heading + rel.heading) }
+    Pose2 {
+        position: a.to_field(Point2::new(rel.position.x, rel.position.y)),
+        heading: wrap_angle(a.heading + rel.heading),
+    }
 }
+
+/// A frame on the ground: capture time, odometry pose then, line points and posts (robot frame then).
+type ProjectedView = (f64, Pose2, Vec<Point2<Robot>>, Vec<Point2<Robot>>);
 
 enum Localizing {
     /// Nothing under way.
@@ -216,6 +222,7 @@ pub struct SplAgent {
 impl SplAgent {
     /// Robot `id` (1-based) with its own camera calibration `cameras`, its
     /// belief starting at `prior` (where the robot is set down).
+    #[allow(clippy::too_many_arguments)] // each is one file's content or one robot's fact
     pub fn new(
         id: u8,
         params: SplAgentParams,
@@ -324,10 +331,7 @@ impl SplAgent {
     pub fn cycle(&mut self, input: SplAgentInput<'_>) -> Result<SplAgentOutput, SplAgentError> {
         let t = input.time;
         self.body.cycle(HumanoidBodyInput { time: t, joints: input.joints, imu: input.imu, fallen: input.fallen })?;
-        let head = [
-            input.joints.get(self.head_yaw).unwrap_or(0.0),
-            input.joints.get(self.head_pitch).unwrap_or(0.0),
-        ];
+        let head = [input.joints.get(self.head_yaw).unwrap_or(0.0), input.joints.get(self.head_pitch).unwrap_or(0.0)];
         // Odometry: the belief and the dead-reckoning pose move alike.
         if !input.fallen {
             self.pose = self.pose.moved_by(input.odometry);
@@ -338,7 +342,7 @@ impl SplAgent {
         self.odometry_history.retain(|e| e.0 >= keep_from);
 
         // Perception: each frame's pixels through its capture-time pose.
-        let mut views: Vec<(f64, Pose2, Vec<Point2<Robot>>, Vec<Point2<Robot>>)> = Vec::new();
+        let mut views: Vec<ProjectedView> = Vec::new();
         for f in input.frames {
             let Ok(lines) = self.body.project_frame(f.camera, f.capture_time, &f.line_pixels) else { continue };
             let lines: Vec<Point2<Robot>> = lines.into_iter().filter_map(Result::ok).collect();
@@ -407,8 +411,7 @@ impl SplAgent {
                     let cloud = la.into_cloud();
                     let id = self.next_request;
                     self.next_request += 1;
-                    let request =
-                        LocalizationRequest { lines: cloud.lines, posts: cloud.posts, prior: self.pose, id };
+                    let request = LocalizationRequest { lines: cloud.lines, posts: cloud.posts, prior: self.pose, id };
                     // An aborted request's start flag was lowered, so this one is taken.
                     if self.localizer.request(request).is_ok() {
                         self.localizing = Localizing::Waiting { id, origin, coverage_deg: cloud.coverage_deg };
@@ -481,7 +484,7 @@ impl SplAgent {
     }
 
     /// The fit of each frame's line points at the believed pose, smoothed.
-    fn monitor_quality(&mut self, views: &[(f64, Pose2, Vec<Point2<Robot>>, Vec<Point2<Robot>>)]) {
+    fn monitor_quality(&mut self, views: &[ProjectedView]) {
         let q = &self.params.quality;
         let c2 = q.error_width.powi(2);
         for (_, odo, lines, _) in views {

@@ -85,7 +85,10 @@ impl SplLocalizerParams {
             return Err(invalid(source_name, "localizer: need increase > 1 and 0 < decrease < 1"));
         }
         if self.poll_period_cycles == 0 || self.candidates == 0 || self.score_points == 0 || self.max_points == 0 {
-            return Err(invalid(source_name, "localizer: poll_period_cycles, candidates and point counts must be >= 1"));
+            return Err(invalid(
+                source_name,
+                "localizer: poll_period_cycles, candidates and point counts must be >= 1",
+            ));
         }
         if !(self.post_weight >= 0.0 && self.tie_quality >= 0.0 && self.prior_heading_weight >= 0.0) {
             return Err(invalid(source_name, "localizer: post_weight, tie_quality, prior_heading_weight must be >= 0"));

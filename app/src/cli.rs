@@ -6,7 +6,7 @@ use crate::gamecontroller_agent::{GameControllerAgent, SplIdentity, default_list
 use crate::gui::{
     FieldLayers, ScreenshotRequest, ViewSource, render_basestation_png, run_gui, run_gui_with_screenshot,
 };
-use crate::match_run::{run_kidnap_match, run_lob, run_match};
+use crate::match_run::{run_kidnap_match, run_lob, run_match, run_spl_match};
 use crate::refbox_sim::SimRefBox;
 use crate::refbox_station::{RefBoxStation, run_headless_with_refbox};
 use crate::referee::decode_packet;
@@ -151,6 +151,7 @@ enum Command {
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum LeagueArg {
     Msl,
+    Spl,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -541,6 +542,30 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     f.kidnap_recovery_s_p95.unwrap_or(f64::NAN)
                 );
             }
+        }
+        Some(Command::Match { league: LeagueArg::Spl, seconds: s, seed, scenario: ScenarioArg::Match, json }) => {
+            let limit = seconds(Some(s))?.map_or(0.0, |d| d.as_secs_f64());
+            let summary = run_spl_match(limit, seed).map_err(|e| anyhow::anyhow!("SPL match: {e}"))?;
+            if json {
+                print_json(&summary)?;
+            } else {
+                let f = &summary.figures;
+                println!(
+                    "{} s simulated in {:.2} s: {} - {}; localization error after look-arounds median {:.3} m ({} look-arounds, {} falls); agent cycle p50 {:.1} µs, p99 {:.1} µs",
+                    summary.sim_seconds,
+                    summary.wall_seconds,
+                    summary.score.cyan,
+                    summary.score.magenta,
+                    f.loc_err_m_median.unwrap_or(f64::NAN),
+                    f.look_arounds,
+                    f.falls,
+                    summary.agent_cycle_us_p50,
+                    summary.agent_cycle_us_p99
+                );
+            }
+        }
+        Some(Command::Match { league: LeagueArg::Spl, scenario, .. }) => {
+            return Err(Failure::Usage(format!("--scenario {scenario:?} is for --league msl only")));
         }
         Some(Command::Match { league: LeagueArg::Msl, seconds: s, seed, scenario: ScenarioArg::Match, json }) => {
             let limit = seconds(Some(s))?.map_or(0.0, |d| d.as_secs_f64());

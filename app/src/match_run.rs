@@ -3,13 +3,17 @@
 
 use crate::setup::Setup;
 use serde::Serialize;
+use std::sync::Arc;
 use std::time::Instant;
+use touchline_agent::league::LeagueProfile;
 use touchline_agent::localization::LocalizationMethod;
+use touchline_agent::sim::hidden_offsets::{HiddenOffsetsFigure, HiddenOffsetsParams, hidden_offsets_figure};
 use touchline_agent::sim::kidnap::{KidnapFigures, run_kidnap};
 use touchline_agent::sim::lob_scenario::{LobFigures, run_lob_scenario};
 use touchline_agent::sim::localization_comparison::LocalizationFigures;
 use touchline_agent::sim::match_events::MatchFigures;
 use touchline_agent::sim::perception_figures::PerceptionFigures;
+use touchline_agent::sim::spl_match::{SplKit, SplMatch, SplMatchFigures, SplMatchParams, SplTimer};
 use touchline_agent::sim::statistics;
 use touchline_agent::sim::team_match::{CycleTimer, TeamMatch, Untimed};
 
@@ -147,6 +151,114 @@ pub fn run_match(setup: &Setup, seconds: f64, seed: u64) -> MatchSummary {
         events: m.match_figures(),
         robots,
     }
+}
+
+/// Times the SPL agent cycles and the localizer process's runs, wall clock.
+#[derive(Default)]
+pub struct SplWallTimer {
+    pub cycle_us: Vec<f64>,
+    pub localizer_us: Vec<f64>,
+}
+
+impl SplTimer for SplWallTimer {
+    fn time_cycle<R>(&mut self, cycle: impl FnOnce() -> R) -> R {
+        timed(&mut self.cycle_us, cycle)
+    }
+    fn time_localizer(&mut self, step: impl FnOnce() -> bool) -> bool {
+        let start = Instant::now();
+        let ran = step();
+        if ran {
+            self.localizer_us.push(start.elapsed().as_secs_f64() * 1e6);
+        }
+        ran
+    }
+}
+
+/// One home robot at the end of an SPL match.
+#[derive(Debug, Serialize, PartialEq)]
+pub struct SplRobotSummary {
+    pub id: u8,
+    pub mode: String,
+    pub x: f64,
+    pub y: f64,
+    pub true_x: f64,
+    pub true_y: f64,
+    pub look_arounds: usize,
+    pub falls: usize,
+}
+
+/// The summary `match --league spl --json` prints.
+#[derive(Debug, Serialize)]
+pub struct SplMatchSummary {
+    pub league: String,
+    pub seed: u64,
+    pub sim_seconds: f64,
+    pub wall_seconds: f64,
+    pub score: Score,
+    pub agent_cycles: usize,
+    /// The SPL agent cycle (10 ms period), without the localizer process.
+    pub agent_cycle_us_p50: f64,
+    pub agent_cycle_us_p99: f64,
+    /// One run of the localizer process (the separate process of §5.2.3).
+    pub localizer_us_p50: f64,
+    pub localizer_us_max: f64,
+    #[serde(flatten)]
+    pub figures: SplMatchFigures,
+    /// Localization with the cameras' hidden offsets uncorrected, after a
+    /// manual and after the automatic calibration.
+    pub hidden_offsets: HiddenOffsetsFigure,
+    pub robots: Vec<SplRobotSummary>,
+}
+
+/// The SPL league profile built in.
+pub const BUILTIN_SPL_LEAGUE: &str = include_str!("../../assets/leagues/spl.toml");
+
+/// Five SPL humanoids against five scripted opponents, then the hidden-offsets figure.
+pub fn run_spl_match(seconds: f64, seed: u64) -> anyhow::Result<SplMatchSummary> {
+    let profile = Arc::new(LeagueProfile::from_toml(BUILTIN_SPL_LEAGUE, "assets/leagues/spl.toml")?);
+    let kit = SplKit::builtin(profile.clone());
+    let params = SplMatchParams::builtin();
+    let mut m = SplMatch::new(kit.clone(), params.clone(), seed)?;
+    let mut timer = SplWallTimer::default();
+    let start = Instant::now();
+    while m.time() < seconds - 1e-9 {
+        m.step(&mut timer);
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let hidden_offsets = hidden_offsets_figure(&kit, &HiddenOffsetsParams::builtin(), &params, seed)?;
+    let [home, away] = m.score();
+    let robots = m
+        .home()
+        .iter()
+        .map(|r| {
+            let (b, t) = (r.agent.pose(), r.body.pose());
+            SplRobotSummary {
+                id: r.agent.id(),
+                mode: format!("{:?}", r.agent.mode()),
+                x: b.position.x,
+                y: b.position.y,
+                true_x: t.position.x,
+                true_y: t.position.y,
+                look_arounds: r.agent.look_arounds(),
+                falls: r.body.falls(),
+            }
+        })
+        .collect();
+    Ok(SplMatchSummary {
+        league: profile.league.name().to_string(),
+        seed,
+        sim_seconds: m.time(),
+        wall_seconds: wall,
+        score: Score { cyan: u8::try_from(home).unwrap_or(u8::MAX), magenta: u8::try_from(away).unwrap_or(u8::MAX) },
+        agent_cycles: timer.cycle_us.len(),
+        agent_cycle_us_p50: quantile(&timer.cycle_us, 0.5),
+        agent_cycle_us_p99: quantile(&timer.cycle_us, 0.99),
+        localizer_us_p50: quantile(&timer.localizer_us, 0.5),
+        localizer_us_max: timer.localizer_us.iter().copied().fold(0.0, f64::max),
+        figures: m.figures(),
+        hidden_offsets,
+        robots,
+    })
 }
 
 /// The summary `match --scenario kidnap --json` prints.

@@ -364,8 +364,11 @@ impl HumanoidSim {
         let throw = Vec2::from_angle(rng.range(-std::f64::consts::PI, std::f64::consts::PI))
             * rng.range(0.0, f.fall_displacement);
         let turn = rng.range(-f.fall_turn, f.fall_turn);
-        self.pose = Pose2 { position: self.pose.position + throw, heading: self.pose.heading }
-            .moved_by(Twist2 { vx: 0.0, vy: 0.0, omega: turn });
+        self.pose = Pose2 { position: self.pose.position + throw, heading: self.pose.heading }.moved_by(Twist2 {
+            vx: 0.0,
+            vy: 0.0,
+            omega: turn,
+        });
         self.velocity = Twist2::ZERO;
         self.phase = 0.0;
         self.state = BodyState::Lying { until: self.time + f.lie_time };

@@ -73,9 +73,11 @@ pub fn line_samples(profile: &LeagueProfile, spacing: f64) -> Vec<Point2<Field>>
             }
             LineFeature::Arc { centre, radius, start, sweep } => {
                 let n = (radius * sweep / spacing).ceil().max(1.0) as usize;
-                out.extend((0..n).map(|i| {
-                    centre + crate::frames::Vec2::from_angle(start + sweep * i as f64 / n as f64) * radius
-                }));
+                out.extend(
+                    (0..n).map(|i| {
+                        centre + crate::frames::Vec2::from_angle(start + sweep * i as f64 / n as f64) * radius
+                    }),
+                );
             }
         }
     }
@@ -129,8 +131,11 @@ pub fn capture(
         .filter_map(|&p| see(projector, &pose, robot, p, params.max_line_range, noise, rng))
         .collect();
     let ball = scene.ball.and_then(|b| see(projector, &pose, robot, b, params.max_object_range, noise, rng));
-    let posts =
-        scene.posts.iter().filter_map(|&p| see(projector, &pose, robot, p, params.max_object_range, noise, rng)).collect();
+    let posts = scene
+        .posts
+        .iter()
+        .filter_map(|&p| see(projector, &pose, robot, p, params.max_object_range, noise, rng))
+        .collect();
     Some(VisionFrame { camera, capture_time: time, line_pixels, ball, posts })
 }
 
@@ -227,10 +232,10 @@ pub fn render_view(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::camera_calibration_scenario::{CalibrationScenario, hidden_calibration};
-    use crate::sim::humanoid_sim::{HumanoidSim, HumanoidSimParams};
     use crate::body_model::BodyModel;
     use crate::projection::CameraParams;
+    use crate::sim::camera_calibration_scenario::{CalibrationScenario, hidden_calibration};
+    use crate::sim::humanoid_sim::{HumanoidSim, HumanoidSimParams};
 
     fn spl() -> LeagueProfile {
         LeagueProfile::from_toml(include_str!("../../../assets/leagues/spl.toml"), "spl.toml").unwrap()

@@ -9,6 +9,7 @@ pub mod frontal_camera_fit;
 pub mod geometry;
 pub mod goalkeeper_sensors;
 pub mod heading_sensor;
+pub mod hidden_offsets;
 pub mod humanoid_sim;
 pub mod humanoid_vision;
 pub mod kick_calibration;

@@ -21,7 +21,9 @@ use crate::frames::{Field, Point2, Pose2, Vec2, wrap_angle};
 use crate::league::LeagueProfile;
 use crate::pose_history::PoseHistoryParams;
 use crate::projection::{CameraCalibration, CameraConfig, CameraParams};
-use crate::spl_agent::{LocalizationUpdate, SplAgent, SplAgentError, SplAgentInput, SplAgentParams, SplMode, SplShared};
+use crate::spl_agent::{
+    LocalizationUpdate, SplAgent, SplAgentError, SplAgentInput, SplAgentParams, SplMode, SplShared,
+};
 use crate::walk_primitives::WalkCommand;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -147,9 +149,7 @@ pub fn agent_cameras(
                 let true_config = CameraConfig { calibration: *truth, ..start.clone() };
                 chessboard_views(&kit.calibration, &kit.model, camera, &true_config, rng)
                     .ok()
-                    .and_then(|views| {
-                        calibrate_camera(&kit.model, camera, start, &views, &kit.auto_calibration).ok()
-                    })
+                    .and_then(|views| calibrate_camera(&kit.model, camera, start, &views, &kit.auto_calibration).ok())
                     .map_or(CameraCalibration::default(), |fit| fit.calibration)
             }
         };
@@ -355,7 +355,8 @@ impl SplMatch {
         for (i, start) in params.away_starts.iter().enumerate() {
             let mut r = rng.fork(200 + i as u64);
             let hidden = [CameraCalibration::default(); 2];
-            let body = HumanoidSim::new(kit.body.clone(), kit.model.clone(), &kit.nominal, hidden, pose_of(start), &mut r)?;
+            let body =
+                HumanoidSim::new(kit.body.clone(), kit.model.clone(), &kit.nominal, hidden, pose_of(start), &mut r)?;
             away.push(Opponent { body, rng: r });
         }
         let scene = VisionScene::new(&kit.profile, &kit.vision);
@@ -534,7 +535,7 @@ impl SplMatch {
         let speed = self.ball_velocity.norm();
         if speed > 0.0 {
             let slower = (speed - profile.ball.rolling_deceleration * dt).max(0.0);
-            self.ball = self.ball + self.ball_velocity * dt;
+            self.ball += self.ball_velocity * dt;
             self.ball_velocity = self.ball_velocity * (slower / speed);
         }
         let (hl, hw) = (profile.half_length(), profile.half_width());
