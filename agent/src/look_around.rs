@@ -39,7 +39,8 @@ impl LookAroundParams {
             return bad("head_yaws must be a non-empty list of finite angles");
         }
         let times = [self.stop_time, self.settle_time, self.head_tolerance];
-        if times.iter().any(|v| !(v.is_finite() && *v >= 0.0)) || self.pose_timeout.is_nan() || self.pose_timeout <= 0.0 {
+        if times.iter().any(|v| !(v.is_finite() && *v >= 0.0)) || self.pose_timeout.is_nan() || self.pose_timeout <= 0.0
+        {
             return bad("stop_time, settle_time and head_tolerance must be >= 0, pose_timeout > 0");
         }
         if self.frames_per_pose == 0 {

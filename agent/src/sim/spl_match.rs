@@ -316,6 +316,8 @@ pub struct SplMatch {
     goals: [u32; 2],
     /// Pairs already in contact (a collision counts once).
     touching: Vec<(usize, usize)>,
+    /// Robots touching the ball (a kick counts once per touch).
+    ball_contacts: Vec<usize>,
 }
 
 fn pose_of(a: &[f64; 3]) -> Pose2 {
@@ -380,6 +382,7 @@ impl SplMatch {
             kicks: 0,
             goals: [0, 0],
             touching: Vec::new(),
+            ball_contacts: Vec::new(),
             params,
             kit,
         })
@@ -508,6 +511,7 @@ impl SplMatch {
     fn move_ball(&mut self, dt: f64) {
         let profile = self.kit.profile.clone();
         let reach = profile.robot.radius + profile.ball.radius;
+        let mut contacts = Vec::new();
         for i in 0..self.home.len() + self.away.len() {
             let body = self.body(i);
             if body.fallen() {
@@ -521,7 +525,8 @@ impl SplMatch {
             }
             let v = body.velocity();
             let forward = pose.vec_to_field(Vec2::new(1.0, 0.0));
-            if local.x > 0.0 && v.vx > 0.02 {
+            contacts.push(i);
+            if local.x > 0.0 && v.vx > 0.02 && !self.ball_contacts.contains(&i) {
                 // Walking into it: the kick.
                 let speed = self.params.kick_speed * (v.vx / body.params().walk.max_forward).min(1.0);
                 let spread = self.rng.gaussian(0.1);
@@ -532,6 +537,7 @@ impl SplMatch {
             let out = if dist > 1e-9 { local.coords() * (reach / dist) } else { Vec2::new(reach, 0.0) };
             self.ball = pose.to_field(Point2::new(out.x, out.y));
         }
+        self.ball_contacts = contacts;
         let speed = self.ball_velocity.norm();
         if speed > 0.0 {
             let slower = (speed - profile.ball.rolling_deceleration * dt).max(0.0);
