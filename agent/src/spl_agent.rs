@@ -213,6 +213,8 @@ pub struct SplAgent {
     quality: f64,
     was_fallen: bool,
     was_penalised: bool,
+    /// Back from a penalty: only the own half is known (the robot re-enters at its sideline).
+    own_half_prior: bool,
     ball: Option<(Point2<Field>, f64)>,
     look_arounds: usize,
     updates: Vec<LocalizationUpdate>,
@@ -260,6 +262,7 @@ impl SplAgent {
             quality: 1.0,
             was_fallen: false,
             was_penalised: false,
+            own_half_prior: false,
             ball: None,
             look_arounds: 0,
             updates: Vec::new(),
@@ -370,7 +373,11 @@ impl SplAgent {
             self.was_penalised |= input.penalised;
             return Ok(SplAgentOutput { walk: WalkCommand::STAND, head: [0.0, 0.0], mode: self.mode });
         }
-        if std::mem::take(&mut self.was_fallen) | std::mem::take(&mut self.was_penalised) {
+        if std::mem::take(&mut self.was_penalised) {
+            self.own_half_prior = true;
+            self.due = true;
+        }
+        if std::mem::take(&mut self.was_fallen) {
             self.due = true;
         }
         let playing = matches!(self.localizing, Localizing::Idle);
@@ -411,7 +418,13 @@ impl SplAgent {
                     let cloud = la.into_cloud();
                     let id = self.next_request;
                     self.next_request += 1;
-                    let request = LocalizationRequest { lines: cloud.lines, posts: cloud.posts, prior: self.pose, id };
+                    let (prior, prior_heading) = if std::mem::take(&mut self.own_half_prior) {
+                        (Pose2::new(-self.profile.half_length() / 2.0, 0.0, 0.0), false)
+                    } else {
+                        (self.pose, true)
+                    };
+                    let request =
+                        LocalizationRequest { lines: cloud.lines, posts: cloud.posts, prior, prior_heading, id };
                     // An aborted request's start flag was lowered, so this one is taken.
                     if self.localizer.request(request).is_ok() {
                         self.localizing = Localizing::Waiting { id, origin, coverage_deg: cloud.coverage_deg };

@@ -105,6 +105,9 @@ pub struct LocalizationRequest {
     pub posts: Vec<Point2<Robot>>,
     /// The agent's belief, to break the field's symmetry.
     pub prior: Pose2,
+    /// Whether the prior's heading means anything (not after a penalty, when
+    /// only the half the robot re-enters on is known).
+    pub prior_heading: bool,
     /// The agent's tag, returned with the result.
     pub id: u64,
 }
@@ -385,9 +388,9 @@ impl SplLocalizer {
             }
         }
         let prior = request.prior;
+        let heading_weight = if request.prior_heading { p.prior_heading_weight } else { 0.0 };
         let cost = |pose: &Pose2| {
-            pose.position.distance(prior.position)
-                + p.prior_heading_weight * wrap_angle(pose.heading - prior.heading).abs()
+            pose.position.distance(prior.position) + heading_weight * wrap_angle(pose.heading - prior.heading).abs()
         };
         let (quality, pose) =
             ties.iter().copied().min_by(|a, b| cost(&a.1).total_cmp(&cost(&b.1))).expect("at least the best");
@@ -428,15 +431,31 @@ mod tests {
         for truth in [Pose2::new(-2.0, 1.0, 0.4), Pose2::new(1.2, -2.2, 2.5), Pose2::new(-3.6, -0.5, -0.3)] {
             let (lines, posts) = cloud(&profile, truth, 3.0);
             let prior = Pose2::new(truth.position.x + 0.8, truth.position.y - 0.5, truth.heading + 0.5);
-            let r = loc.localize(&LocalizationRequest { lines: lines.clone(), posts: posts.clone(), prior, id: 1 });
+            let r = loc.localize(&LocalizationRequest {
+                lines: lines.clone(),
+                posts: posts.clone(),
+                prior,
+                prior_heading: true,
+                id: 1,
+            });
             let pose = r.pose.unwrap();
             assert!(pose.position.distance(truth.position) < 0.03, "{truth:?} -> {pose:?} ({r:?})");
             assert!(wrap_angle(pose.heading - truth.heading).abs() < 0.02, "{truth:?} -> {pose:?}");
             assert!(r.quality > 0.9, "{r:?}");
             // A prior on the other half picks the mirror image.
-            let mirrored = loc.localize(&LocalizationRequest { lines, posts, prior: prior.mirrored(), id: 2 });
+            let mirrored = loc.localize(&LocalizationRequest {
+                lines: lines.clone(),
+                posts: posts.clone(),
+                prior: prior.mirrored(),
+                prior_heading: true,
+                id: 2,
+            });
             let m = mirrored.pose.unwrap();
             assert!(m.position.distance(truth.mirrored().position) < 0.03, "{m:?}");
+            // Knowing only the half (after a penalty) picks the pose on that half.
+            let half = Pose2::new(truth.position.x.signum() * 2.25, 0.0, truth.heading + 3.0);
+            let r = loc.localize(&LocalizationRequest { lines, posts, prior: half, prior_heading: false, id: 3 });
+            assert!(r.pose.unwrap().position.distance(truth.position) < 0.03, "{r:?}");
         }
     }
 
@@ -449,7 +468,7 @@ mod tests {
             assert!(!loc.step(), "nothing to do without a request");
         }
         assert!(!loc.ready() && loc.take_result().is_none());
-        loc.request(LocalizationRequest { lines, posts, prior: truth, id: 7 }).unwrap();
+        loc.request(LocalizationRequest { lines, posts, prior: truth, prior_heading: true, id: 7 }).unwrap();
         assert!(loc.request(LocalizationRequest::default()).is_err(), "one at a time");
         let p = SplAgentParams::builtin().localizer;
         let mut cycles = 0;
