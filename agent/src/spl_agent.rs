@@ -219,6 +219,8 @@ pub struct SplAgent {
     look_arounds: usize,
     updates: Vec<LocalizationUpdate>,
     mode: SplMode,
+    /// The newest frame's line points, robot frame: the station's layer.
+    last_lines: Vec<Point2<Robot>>,
 }
 
 impl SplAgent {
@@ -267,6 +269,7 @@ impl SplAgent {
             look_arounds: 0,
             updates: Vec::new(),
             mode: SplMode::LookingAround,
+            last_lines: Vec::new(),
         })
     }
 
@@ -280,6 +283,11 @@ impl SplAgent {
     pub fn ball(&self) -> Option<Point2<Field>> {
         self.ball.map(|b| b.0)
     }
+    /// The line points of the newest frame, robot frame (for the station).
+    pub fn line_points(&self) -> &[Point2<Robot>] {
+        &self.last_lines
+    }
+
     pub fn mode(&self) -> SplMode {
         self.mode
     }
@@ -362,6 +370,7 @@ impl SplAgent {
             {
                 self.ball = Some((at_capture.to_field(*b), f.capture_time));
             }
+            self.last_lines.clone_from(&lines);
             views.push((f.capture_time, odo, lines, posts));
         }
 

@@ -13,6 +13,7 @@ use crate::referee::decode_packet;
 use crate::referee_serve::{BUILTIN_MSL_SCRIPT, MslServe, fast_gamecontroller, parse_msl_script, serve_msl, serve_spl};
 use crate::runtime::{SimReferee, StopWhen, TeamLinks, run_agent_with, run_sim_with};
 use crate::setup::{Setup, SetupError};
+use crate::spl_embedded::SplEmbedded;
 use crate::station::{Station, run_headless};
 use crate::station_log::StationLog;
 use clap::{Parser, Subcommand, ValueEnum};
@@ -42,6 +43,10 @@ pub struct Cli {
     /// Record nothing (the GUI's log player then has no last hour).
     #[arg(long)]
     no_log: bool,
+    /// With no robots on the network, host a simulated SPL match (five
+    /// NAOs localizing by look-around) on the SPL field instead of the MSL one.
+    #[arg(long)]
+    spl: bool,
     /// Where the GUI opens: photograph the window after --screenshot-after
     /// seconds, write it to this PNG file and close (a smoke test of the real window).
     #[arg(long, global = true, value_name = "FILE")]
@@ -156,6 +161,9 @@ enum Command {
         height: u32,
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// The basestation on a hosted SPL match instead of the MSL one.
+        #[arg(long)]
+        spl: bool,
     },
 }
 
@@ -235,6 +243,15 @@ enum PanelArg {
     LobAnalyzer,
     /// The camera calibration panel on the simulated robot, auto-calibrated.
     CameraCalibration,
+}
+
+/// The built-in SPL field (`assets/leagues/spl.toml`).
+fn spl_profile() -> anyhow::Result<std::sync::Arc<touchline_agent::league::LeagueProfile>> {
+    let p = touchline_agent::league::LeagueProfile::from_toml(
+        crate::match_run::BUILTIN_SPL_LEAGUE,
+        "assets/leagues/spl.toml",
+    )?;
+    Ok(std::sync::Arc::new(p))
 }
 
 /// How long the GUI listens for real robots before it hosts a match itself.
@@ -416,6 +433,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     let station = for_team(with_log(station, open_gui_log()?), &setup);
                     Box::new(LiveStation { station, refbox: None })
                 }
+                None if cli.spl => Box::new(SplEmbedded::start(spl_profile()?, 1, open_gui_log()?)?),
                 None => {
                     setup.check_simulated_team()?;
                     Box::new(EmbeddedMatch::start_with_log(&setup, 1, open_gui_log()?)?)
@@ -714,10 +732,14 @@ fn run(cli: Cli) -> Result<(), Failure> {
             crate::gui::render_tool_png(tool, &setup, (width, height), &out)?;
             eprintln!("rendered {}", out.display());
         }
-        Some(Command::Render { panel, out, warmup, width, height, seed }) => {
+        Some(Command::Render { panel, out, warmup, width, height, seed, spl }) => {
             let wait = seconds(Some(warmup))?.unwrap_or_default();
-            setup.check_simulated_team()?;
-            let mut source = EmbeddedMatch::start(&setup, seed)?;
+            let mut source: Box<dyn ViewSource> = if spl {
+                Box::new(SplEmbedded::start(spl_profile()?, seed, None)?)
+            } else {
+                setup.check_simulated_team()?;
+                Box::new(EmbeddedMatch::start(&setup, seed)?)
+            };
             // Keep taking the team's datagrams while the match warms up, as the
             // GUI does every frame; a full socket buffer would keep only old ones.
             let end = std::time::Instant::now() + wait;
@@ -725,9 +747,15 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 source.snapshot();
                 std::thread::sleep(RENDER_WARMUP_POLL);
             }
-            let layers =
-                if matches!(panel, PanelArg::WorldModel) { FieldLayers::all() } else { FieldLayers::default() };
-            render_basestation_png(&mut source, (width, height), layers, &out)?;
+            let layers = if matches!(panel, PanelArg::WorldModel) {
+                FieldLayers::all()
+            } else if spl {
+                // The SPL basestation's point: each robot's line points.
+                FieldLayers { line_points: true, ..FieldLayers::default() }
+            } else {
+                FieldLayers::default()
+            };
+            render_basestation_png(source.as_mut(), (width, height), layers, &out)?;
             eprintln!("rendered {}", out.display());
         }
     }

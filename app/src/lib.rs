@@ -20,6 +20,7 @@ pub mod referee_serve;
 pub mod runtime;
 pub mod setup;
 pub mod sonar_cli;
+pub mod spl_embedded;
 pub mod spl_referee;
 pub mod station;
 pub mod station_log;

@@ -56,23 +56,24 @@ impl TeamMessageMeter {
         &self.teams[slot(team)]
     }
 
-    /// One line for the status bar: heard of the budget, what is left, the
-    /// largest against the limit.
+    /// One line for the status bar: heard of the budget and what is left
+    /// (while a GameController keeps the budget), the largest against the limit.
     pub fn text(&self, team: TeamColour) -> String {
         let t = self.team(team);
-        let left = t.budget_left.map_or(String::new(), |l| format!(" · {l} left"));
+        let budget = match t.budget_left {
+            Some(left) => format!(" / {} · {left} left", self.budget),
+            None => " · no GameController".to_string(),
+        };
         let over =
             if t.oversize > 0 { format!(" · {} over {} B", t.oversize, self.limit_bytes) } else { String::new() };
-        format!(
-            "Team messages {} / {}{left} · largest {} of {} B{over}",
-            t.heard, self.budget, t.largest_bytes, self.limit_bytes
-        )
+        format!("Team messages {}{budget} · largest {} of {} B{over}", t.heard, t.largest_bytes, self.limit_bytes)
     }
 
-    /// Whether the team is in trouble: a message over the limit, or the budget spent.
+    /// Whether the team is in trouble: a message over the limit, or the
+    /// GameController's budget spent.
     pub fn alarming(&self, team: TeamColour) -> bool {
         let t = self.team(team);
-        t.oversize > 0 || t.heard >= u64::from(self.budget)
+        t.oversize > 0 || t.budget_left == Some(0)
     }
 }
 
@@ -93,17 +94,26 @@ mod tests {
         assert_eq!(m.team(TeamColour::Magenta).oversize, 1);
         assert!(!m.alarming(TeamColour::Cyan));
         assert!(m.alarming(TeamColour::Magenta));
+        assert_eq!(m.text(TeamColour::Cyan), "Team messages 2 · no GameController · largest 120 of 128 B");
         m.set_budget_left(TeamColour::Cyan, 1198);
         assert_eq!(m.text(TeamColour::Cyan), "Team messages 2 / 1200 · 1198 left · largest 120 of 128 B");
-        assert_eq!(m.text(TeamColour::Magenta), "Team messages 1 / 1200 · largest 130 of 128 B · 1 over 128 B");
+        assert_eq!(
+            m.text(TeamColour::Magenta),
+            "Team messages 1 · no GameController · largest 130 of 128 B · 1 over 128 B"
+        );
     }
 
     #[test]
-    fn a_spent_budget_alarms() {
+    fn a_spent_budget_alarms_once_a_gamecontroller_keeps_it() {
         let mut m = TeamMessageMeter::new(128, 2);
         m.hear(TeamColour::Cyan, 50);
-        assert!(!m.alarming(TeamColour::Cyan));
         m.hear(TeamColour::Cyan, 50);
+        m.hear(TeamColour::Cyan, 50);
+        // In the lab, with no GameController, the budget is not in force.
+        assert!(!m.alarming(TeamColour::Cyan));
+        m.set_budget_left(TeamColour::Cyan, 1);
+        assert!(!m.alarming(TeamColour::Cyan));
+        m.set_budget_left(TeamColour::Cyan, 0);
         assert!(m.alarming(TeamColour::Cyan));
     }
 }
