@@ -6,6 +6,7 @@
 //! - [`gamecontroller_sim`]: the SPL referee simulator's game;
 //! - [`log_message`], [`log_writer`], [`log_recorder`], [`log_ring`],
 //!   [`log_manual`], [`log_recover`], [`log_reader`]: the MCAP match logs;
+//!   [`log_schema`] and [`log_proto`]: their protobuf schema and messages;
 //! - [`referee_signal`]: either referee's calls as the agent's referee signal;
 //! - [`refbox`]: the MSL RefBox's commands, world state and framing;
 //! - [`refbox_link`]: the RefBox's TCP client and the MSL referee simulator;
@@ -26,10 +27,12 @@ pub mod log_figures;
 pub mod log_json;
 pub mod log_manual;
 pub mod log_message;
+pub mod log_proto;
 pub mod log_reader;
 pub mod log_recorder;
 pub mod log_recover;
 pub mod log_ring;
+pub mod log_schema;
 pub mod log_synth;
 pub mod log_writer;
 pub mod refbox;

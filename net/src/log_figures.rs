@@ -22,39 +22,61 @@ pub enum FiguresError {
     Other(String),
 }
 
-/// What one kind of message costs in the log: its JSON, and that JSON
-/// compressed alone in chunks like the merged file's.
+/// What one kind of message costs in the log: its protobuf payloads, and
+/// those compressed alone in chunks like the merged file's.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct KindBytes {
     /// `shared`, `detail`, `referee`, `coach` or `setup`.
     pub kind: &'static str,
     pub messages: u64,
-    pub json_bytes: u64,
+    pub payload_bytes: u64,
     pub zstd_bytes: u64,
-    pub json_bytes_per_message: f64,
+    pub payload_bytes_per_message: f64,
     pub zstd_bytes_per_message: f64,
+    /// The same messages as the JSON of the logs before protobuf, for
+    /// comparison: raw, and compressed alike.
+    pub json_bytes: u64,
+    pub json_zstd_bytes: u64,
+    pub json_bytes_per_message: f64,
+    pub json_zstd_bytes_per_message: f64,
 }
 
 /// A kind's payloads, compressed a chunk at a time as they come.
 struct KindMeter {
     bytes: KindBytes,
     pending: Vec<u8>,
+    pending_json: Vec<u8>,
+}
+
+/// Compresses `pending` once it holds a chunk (or `now`), adding the size to `total`.
+fn compress(pending: &mut Vec<u8>, total: &mut u64, chunk_bytes: usize, level: i32, now: bool) -> Result<(), FiguresError> {
+    if !pending.is_empty() && (now || pending.len() >= chunk_bytes) {
+        let z = zstd::bulk::compress(pending, level).map_err(|e| FiguresError::Other(e.to_string()))?;
+        *total += z.len() as u64;
+        pending.clear();
+    }
+    Ok(())
 }
 
 impl KindMeter {
-    fn add(&mut self, payload: &[u8], chunk_bytes: usize, level: i32) -> Result<(), FiguresError> {
+    fn add(&mut self, payload: &[u8], json: &[u8], chunk_bytes: usize, level: i32) -> Result<(), FiguresError> {
         self.bytes.messages += 1;
-        self.bytes.json_bytes += payload.len() as u64;
+        self.bytes.payload_bytes += payload.len() as u64;
+        self.bytes.json_bytes += json.len() as u64;
         self.pending.extend_from_slice(payload);
-        if self.pending.len() >= chunk_bytes { self.compress(level) } else { Ok(()) }
+        self.pending_json.extend_from_slice(json);
+        compress(&mut self.pending, &mut self.bytes.zstd_bytes, chunk_bytes, level, false)?;
+        compress(&mut self.pending_json, &mut self.bytes.json_zstd_bytes, chunk_bytes, level, false)
     }
 
-    fn compress(&mut self, level: i32) -> Result<(), FiguresError> {
-        if !self.pending.is_empty() {
-            let z = zstd::bulk::compress(&self.pending, level).map_err(|e| FiguresError::Other(e.to_string()))?;
-            self.bytes.zstd_bytes += z.len() as u64;
-            self.pending.clear();
-        }
+    fn finish(&mut self, level: i32) -> Result<(), FiguresError> {
+        compress(&mut self.pending, &mut self.bytes.zstd_bytes, 0, level, true)?;
+        compress(&mut self.pending_json, &mut self.bytes.json_zstd_bytes, 0, level, true)?;
+        let n = self.bytes.messages.max(1) as f64;
+        self.bytes.payload_bytes_per_message = self.bytes.payload_bytes as f64 / n;
+        self.bytes.zstd_bytes_per_message = self.bytes.zstd_bytes as f64 / n;
+        self.bytes.json_bytes_per_message = self.bytes.json_bytes as f64 / n;
+        self.bytes.json_zstd_bytes_per_message = self.bytes.json_zstd_bytes as f64 / n;
         Ok(())
     }
 }
@@ -100,7 +122,7 @@ pub struct LogFigures {
     pub ring_records: u64,
     pub ring_span_s: f64,
     /// Recording cost on this machine: wall time of the station's side
-    /// (JSON, segments, ring) per message, µs.
+    /// (encoding, segments, ring) per message, µs.
     pub record_us_per_message: f64,
     /// The normal exit's merge of every segment into the match file, s.
     pub merge_s: f64,
@@ -141,10 +163,11 @@ pub fn measure(minutes: f64, dir: &Path, seed: u64) -> Result<LogFigures, Figure
             let meter = meters.entry(kind).or_insert_with(|| KindMeter {
                 bytes: KindBytes { kind, ..KindBytes::default() },
                 pending: Vec::with_capacity(chunk_len),
+                pending_json: Vec::with_capacity(chunk_len),
             });
             // The meter is the figures' own work, not the station's.
             let metering = Instant::now();
-            meter.add(&record.payload, chunk_len, level)?;
+            meter.add(&record.payload, &crate::log_json::legacy_payload(m), chunk_len, level)?;
             meter_s += metering.elapsed().as_secs_f64();
             recorder.record(record)?;
             messages += 1;
@@ -155,10 +178,7 @@ pub fn measure(minutes: f64, dir: &Path, seed: u64) -> Result<LogFigures, Figure
     }
     let mut kinds = Vec::new();
     for (_, mut meter) in meters {
-        meter.compress(level)?;
-        let n = meter.bytes.messages.max(1) as f64;
-        meter.bytes.json_bytes_per_message = meter.bytes.json_bytes as f64 / n;
-        meter.bytes.zstd_bytes_per_message = meter.bytes.zstd_bytes as f64 / n;
+        meter.finish(level)?;
         kinds.push(meter.bytes);
     }
     let out = dir.join("figures.mcap");

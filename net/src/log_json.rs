@@ -1,22 +1,26 @@
-//! The JSON form of each logged message (thesis §6.1.1; docs/LOG_FORMAT.md):
+//! The JSON form of each logged message in logs written before protobuf
+//! (thesis §6.1.1; docs/LOG_FORMAT.md): Touchline still reads them
+//! ([`crate::log_message::LogRecord::decode`]) and writes them only in
+//! tests. The form:
 //! the agent types' own fields and names, except that a point or vector is
 //! an array — `[x, y]`, or `[x, y, z]` for a trajectory sample — instead of
 //! an `{"x": …, "y": …}` object.
 //!
 //! The robot's own vision measurements in a detail message (line points,
 //! ball measurements, obstacle borders) keep [`VISION_DECIMALS`]; every
-//! other wire number keeps [`crate::log_message::WIRE_DECIMALS`].
+//! other wire number keeps [`WIRE_DECIMALS`].
 //!
 //! The shapes are serde "remote" definitions of the agent types, so a field
-//! added to one of them fails to compile here until its log form (and the
-//! schema in `assets/log/`) is decided. Reading also takes the object form
-//! of points, which logs written before this change use.
+//! added to one of them fails to compile here until its reading is
+//! decided. Reading also takes the object form of points, which the very
+//! first logs use.
 
 use crate::codec::CoachMessage;
 use serde::de::{self, SeqAccess, Visitor};
 use serde::ser::SerializeTuple;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::fmt;
+use std::io;
 use touchline_agent::coach::CoverAssignment;
 use touchline_agent::detail::{ObstacleOutline, WorldModelDetail};
 use touchline_agent::frames::{Field, Frame, Point2, Point3, Pose2, Robot, Vec2};
@@ -334,6 +338,69 @@ pub struct CoachMessageJson {
     assignments: Vec<CoverAssignment>,
 }
 
+/// Decimals kept of a number that crossed the wire as an `f32` (positions m,
+/// velocities m/s, angles rad, battery and quality): 1 mm, below what any of
+/// the robots' sensors resolve; the noise digits below it would otherwise
+/// make up most of the log (docs/LOG_FORMAT.md).
+pub const WIRE_DECIMALS: i32 = 3;
+
+/// JSON of a message. A number that is exactly an `f32` (the codec carries
+/// every measured quantity as one) is written with [`WIRE_DECIMALS`]
+/// decimals; any other number (times) keeps every digit of its `f64`.
+pub fn to_json<T: Serialize>(value: &T) -> Vec<u8> {
+    let mut out = Vec::with_capacity(512);
+    let mut ser = serde_json::Serializer::with_formatter(&mut out, WireFormatter);
+    // Our message types have string keys and no fallible Serialize impls,
+    // and writing to a Vec cannot fail.
+    if value.serialize(&mut ser).is_err() {
+        out.clear();
+        out.extend_from_slice(b"null");
+    }
+    out
+}
+
+struct WireFormatter;
+
+/// Beyond this magnitude rounding to decimals would lose the integer part's precision.
+const ROUNDABLE: f64 = 1e9;
+
+fn round_wire(value: f64) -> f64 {
+    let scale = 10f64.powi(WIRE_DECIMALS);
+    if f64::from(value as f32) == value && value.abs() < ROUNDABLE {
+        let r = (value * scale).round() / scale;
+        // No "-0.0" for a value that rounds to nothing.
+        if r == 0.0 { 0.0 } else { r }
+    } else {
+        value
+    }
+}
+
+impl serde_json::ser::Formatter for WireFormatter {
+    fn write_f64<W: ?Sized + io::Write>(&mut self, writer: &mut W, value: f64) -> io::Result<()> {
+        // serde_json only hands finite values to the formatter. Debug prints
+        // the shortest round-trip digits, with an exponent where it is shorter.
+        write!(writer, "{:?}", round_wire(value))
+    }
+
+    fn write_f32<W: ?Sized + io::Write>(&mut self, writer: &mut W, value: f32) -> io::Result<()> {
+        write!(writer, "{:?}", round_wire(f64::from(value)))
+    }
+}
+
+
+/// A team message as the JSON payload of the logs before protobuf (for
+/// tests, and the figures' comparison).
+pub fn legacy_payload(message: &crate::team::TeamMessage) -> Vec<u8> {
+    use crate::team::TeamMessage;
+    match message {
+        TeamMessage::Shared(s) => to_json(&AsLogged(s)),
+        TeamMessage::Detail(d) => to_json(&AsLogged(d)),
+        TeamMessage::Referee(r) => to_json(r),
+        TeamMessage::Coach(c) => to_json(&AsLogged(c)),
+        TeamMessage::Setup(s) => to_json(s),
+    }
+}
+
 /// A message in its log form, for serializing.
 pub struct AsLogged<'a, T>(pub &'a T);
 
@@ -406,7 +473,7 @@ mod tests {
         d.obstacles[0].left = Point2::new(p.x, p.y);
         d.crossing = Some(Point2::new(p.x, p.y));
         d.trajectory = vec![Point3::new(p.x, p.y, p.x)];
-        let json = String::from_utf8(crate::log_message::to_json(&AsLogged(&d))).unwrap();
+        let json = String::from_utf8(to_json(&AsLogged(&d))).unwrap();
         assert!(json.contains(r#""line_points":[[1.23,0.0]]"#), "{json}");
         assert!(json.contains(r#""ball_measurements":[[1.23,0.0]]"#), "{json}");
         assert!(json.contains(r#""left":[1.23,0.0]"#), "{json}");
@@ -414,7 +481,7 @@ mod tests {
         assert!(json.contains(r#""trajectory":[[1.235,-0.005,1.235]]"#), "{json}");
         // Read back and written again: the same text.
         let back: FromLogged<WorldModelDetail> = serde_json::from_str(&json).unwrap();
-        assert_eq!(crate::log_message::to_json(&AsLogged(&back.0)), json.as_bytes());
+        assert_eq!(to_json(&AsLogged(&back.0)), json.as_bytes());
     }
 
     #[test]

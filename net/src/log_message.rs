@@ -1,47 +1,61 @@
 //! What a Touchline match log holds (thesis §6.1.1; DESIGN.md "Files and
 //! formats" → Logs): every team message the station receives or sends, as
-//! JSON with a JSON Schema per channel, so that any MCAP reader can decode it
-//! (docs/LOG_FORMAT.md).
+//! protobuf, each channel's schema a `google.protobuf.FileDescriptorSet`,
+//! so that any MCAP reader can decode it (docs/LOG_FORMAT.md; the schema is
+//! [`crate::log_schema`], the message forms [`crate::log_proto`]).
 //!
 //! Channels: `/robot/<N>/shared`, `/robot/<N>/detail`, `/station/referee`,
 //! `/station/coach` and `/station/setup`. Log time is the station's wall clock, ns since the
 //! UNIX epoch; publish time is the sender's stamp; the agent's own time stays
 //! inside the payload.
+//!
+//! Logs written before protobuf hold JSON payloads (`crate::log_json`):
+//! they still decode, told apart by their first byte, `{`, which no
+//! payload of this schema starts with (it would be field 15 of the
+//! group wire type, which proto3 has not).
 
 use crate::codec::{CoachMessage, RefereeRelay, RobotSetup};
-use crate::log_json::{AsLogged, FromLogged};
+use crate::log_json::FromLogged;
+use crate::log_proto::{
+    CoachMessagePb, OutOfRange, RefereeRelayPb, RobotSetupPb, SetupError, SharedStatePb, WorldModelDetailPb,
+};
 use crate::team::TeamMessage;
+use prost::Message as _;
 use serde::Serialize;
-use std::io;
 use touchline_agent::detail::WorldModelDetail;
 use touchline_agent::worldstate::{RobotId, SharedState};
 
 /// The MCAP schema encoding of every channel.
-pub const SCHEMA_ENCODING: &str = "jsonschema";
+pub const SCHEMA_ENCODING: &str = "protobuf";
 /// The MCAP message encoding of every channel.
-pub const MESSAGE_ENCODING: &str = "json";
+pub const MESSAGE_ENCODING: &str = "protobuf";
 /// The MCAP profile Touchline writes.
 pub const PROFILE: &str = "touchline";
 
-/// One channel's schema: its MCAP name and its JSON Schema text.
+/// One channel's schema: its MCAP name, the fully-qualified protobuf
+/// message name; its data is [`crate::log_schema::descriptor_set_bytes`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct LogSchema {
     pub name: &'static str,
-    pub text: &'static str,
 }
 
-pub const SHARED_SCHEMA: LogSchema =
-    LogSchema { name: "touchline.SharedState", text: include_str!("../../assets/log/shared_state.schema.json") };
-pub const DETAIL_SCHEMA: LogSchema = LogSchema {
-    name: "touchline.WorldModelDetail",
-    text: include_str!("../../assets/log/world_model_detail.schema.json"),
-};
-pub const REFEREE_SCHEMA: LogSchema =
-    LogSchema { name: "touchline.RefereeRelay", text: include_str!("../../assets/log/referee_relay.schema.json") };
-pub const COACH_SCHEMA: LogSchema =
-    LogSchema { name: "touchline.CoachMessage", text: include_str!("../../assets/log/coach_message.schema.json") };
-pub const SETUP_SCHEMA: LogSchema =
-    LogSchema { name: "touchline.RobotSetup", text: include_str!("../../assets/log/robot_setup.schema.json") };
+impl LogSchema {
+    /// The schema record's data: the serialized FileDescriptorSet.
+    pub fn data(self) -> &'static [u8] {
+        crate::log_schema::descriptor_set_bytes()
+    }
+
+    /// The message's short name in [`crate::log_schema::MESSAGES`].
+    pub fn message(self) -> &'static str {
+        self.name.rsplit('.').next().unwrap_or(self.name)
+    }
+}
+
+pub const SHARED_SCHEMA: LogSchema = LogSchema { name: "touchline.log.SharedState" };
+pub const DETAIL_SCHEMA: LogSchema = LogSchema { name: "touchline.log.WorldModelDetail" };
+pub const REFEREE_SCHEMA: LogSchema = LogSchema { name: "touchline.log.RefereeRelay" };
+pub const COACH_SCHEMA: LogSchema = LogSchema { name: "touchline.log.CoachMessage" };
+pub const SETUP_SCHEMA: LogSchema = LogSchema { name: "touchline.log.RobotSetup" };
 
 /// A log channel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
@@ -120,12 +134,18 @@ impl Topic {
 #[derive(Debug, thiserror::Error)]
 pub enum LogMessageError {
     #[error("{topic}: the payload is not a valid message: {source}")]
+    Protobuf { topic: String, source: prost::DecodeError },
+    #[error("{topic}: {source}")]
+    Value { topic: String, source: OutOfRange },
+    #[error("{topic}: {source}")]
+    Setup { topic: String, source: SetupError },
+    #[error("{topic}: the payload is not a valid message (JSON of an older log): {source}")]
     Json { topic: String, source: serde_json::Error },
     #[error("{0}: the payload names another robot than its channel")]
     WrongRobot(String),
 }
 
-/// One logged message: its channel, times and JSON payload.
+/// One logged message: its channel, times and protobuf payload.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct LogRecord {
     pub topic: Topic,
@@ -133,7 +153,8 @@ pub struct LogRecord {
     pub log_time_ns: u64,
     /// The sender's wall clock stamp, ns since the UNIX epoch.
     pub publish_time_ns: u64,
-    /// The message as JSON (see [`to_json`] and [`crate::log_json`]).
+    /// The message as protobuf (see [`crate::log_proto`]); JSON in logs of
+    /// older versions.
     pub payload: Vec<u8>,
 }
 
@@ -141,86 +162,75 @@ impl LogRecord {
     /// The record of a team message received or sent at `log_time_ns`.
     pub fn new(message: &TeamMessage, log_time_ns: u64, publish_time_ns: u64) -> LogRecord {
         let payload = match message {
-            TeamMessage::Shared(s) => to_json(&AsLogged(s)),
-            TeamMessage::Detail(d) => to_json(&AsLogged(d)),
-            TeamMessage::Referee(r) => to_json(r),
-            TeamMessage::Coach(c) => to_json(&AsLogged(c)),
-            TeamMessage::Setup(s) => to_json(s),
+            TeamMessage::Shared(s) => SharedStatePb::from(s).encode_to_vec(),
+            TeamMessage::Detail(d) => WorldModelDetailPb::from(d).encode_to_vec(),
+            TeamMessage::Referee(r) => RefereeRelayPb::from(r).encode_to_vec(),
+            TeamMessage::Coach(c) => CoachMessagePb::from(c).encode_to_vec(),
+            TeamMessage::Setup(s) => RobotSetupPb::from(s).encode_to_vec(),
         };
         LogRecord { topic: Topic::of(message), log_time_ns, publish_time_ns, payload }
     }
 
+    /// The payload is the JSON of a log written before protobuf.
+    pub fn is_legacy_json(&self) -> bool {
+        self.payload.first() == Some(&b'{')
+    }
+
     /// The team message back; an error for a payload that does not fit its channel.
     pub fn decode(&self) -> Result<TeamMessage, LogMessageError> {
-        let json = |source| LogMessageError::Json { topic: self.topic.name(), source };
-        let message = match self.topic {
-            Topic::Shared(_) => {
-                TeamMessage::Shared(serde_json::from_slice::<FromLogged<SharedState>>(&self.payload).map_err(json)?.0)
-            }
-            Topic::Detail(_) => TeamMessage::Detail(
-                serde_json::from_slice::<FromLogged<WorldModelDetail>>(&self.payload).map_err(json)?.0,
-            ),
-            Topic::Referee => {
-                TeamMessage::Referee(serde_json::from_slice::<RefereeRelay>(&self.payload).map_err(json)?)
-            }
-            Topic::Coach => {
-                TeamMessage::Coach(serde_json::from_slice::<FromLogged<CoachMessage>>(&self.payload).map_err(json)?.0)
-            }
-            Topic::Setup => TeamMessage::Setup(serde_json::from_slice::<RobotSetup>(&self.payload).map_err(json)?),
-        };
+        let message = if self.is_legacy_json() { self.decode_json()? } else { self.decode_protobuf()? };
         if Topic::of(&message) != self.topic {
             return Err(LogMessageError::WrongRobot(self.topic.name()));
         }
         Ok(message)
     }
-}
 
-/// Decimals kept of a number that crossed the wire as an `f32` (positions m,
-/// velocities m/s, angles rad, battery and quality): 1 mm, below what any of
-/// the robots' sensors resolve; the noise digits below it would otherwise
-/// make up most of the log (docs/LOG_FORMAT.md).
-pub const WIRE_DECIMALS: i32 = 3;
-
-/// JSON of a message. A number that is exactly an `f32` (the codec carries
-/// every measured quantity as one) is written with [`WIRE_DECIMALS`]
-/// decimals; any other number (times) keeps every digit of its `f64`.
-pub fn to_json<T: Serialize>(value: &T) -> Vec<u8> {
-    let mut out = Vec::with_capacity(512);
-    let mut ser = serde_json::Serializer::with_formatter(&mut out, WireFormatter);
-    // Our message types have string keys and no fallible Serialize impls,
-    // and writing to a Vec cannot fail.
-    if value.serialize(&mut ser).is_err() {
-        out.clear();
-        out.extend_from_slice(b"null");
-    }
-    out
-}
-
-struct WireFormatter;
-
-/// Beyond this magnitude rounding to decimals would lose the integer part's precision.
-const ROUNDABLE: f64 = 1e9;
-
-fn round_wire(value: f64) -> f64 {
-    let scale = 10f64.powi(WIRE_DECIMALS);
-    if f64::from(value as f32) == value && value.abs() < ROUNDABLE {
-        let r = (value * scale).round() / scale;
-        // No "-0.0" for a value that rounds to nothing.
-        if r == 0.0 { 0.0 } else { r }
-    } else {
-        value
-    }
-}
-
-impl serde_json::ser::Formatter for WireFormatter {
-    fn write_f64<W: ?Sized + io::Write>(&mut self, writer: &mut W, value: f64) -> io::Result<()> {
-        // serde_json only hands finite values to the formatter. Debug prints
-        // the shortest round-trip digits, with an exponent where it is shorter.
-        write!(writer, "{:?}", round_wire(value))
+    fn decode_protobuf(&self) -> Result<TeamMessage, LogMessageError> {
+        let topic = || self.topic.name();
+        let wire = |source| LogMessageError::Protobuf { topic: topic(), source };
+        let value = |source| LogMessageError::Value { topic: topic(), source };
+        let bytes = &self.payload[..];
+        Ok(match self.topic {
+            Topic::Shared(_) => {
+                TeamMessage::Shared(SharedStatePb::decode(bytes).map_err(wire)?.try_into().map_err(value)?)
+            }
+            Topic::Detail(_) => {
+                TeamMessage::Detail(WorldModelDetailPb::decode(bytes).map_err(wire)?.try_into().map_err(value)?)
+            }
+            Topic::Referee => {
+                TeamMessage::Referee(RefereeRelayPb::decode(bytes).map_err(wire)?.try_into().map_err(value)?)
+            }
+            Topic::Coach => TeamMessage::Coach(CoachMessagePb::decode(bytes).map_err(wire)?.try_into().map_err(value)?),
+            Topic::Setup => TeamMessage::Setup(
+                RobotSetupPb::decode(bytes)
+                    .map_err(wire)?
+                    .try_into()
+                    .map_err(|source| LogMessageError::Setup { topic: topic(), source })?,
+            ),
+        })
     }
 
-    fn write_f32<W: ?Sized + io::Write>(&mut self, writer: &mut W, value: f32) -> io::Result<()> {
-        write!(writer, "{:?}", round_wire(f64::from(value)))
+    fn decode_json(&self) -> Result<TeamMessage, LogMessageError> {
+        let json = |source| LogMessageError::Json { topic: self.topic.name(), source };
+        let p = &self.payload[..];
+        Ok(match self.topic {
+            Topic::Shared(_) => TeamMessage::Shared(serde_json::from_slice::<FromLogged<SharedState>>(p).map_err(json)?.0),
+            Topic::Detail(_) => {
+                TeamMessage::Detail(serde_json::from_slice::<FromLogged<WorldModelDetail>>(p).map_err(json)?.0)
+            }
+            Topic::Referee => TeamMessage::Referee(serde_json::from_slice::<RefereeRelay>(p).map_err(json)?),
+            Topic::Coach => TeamMessage::Coach(serde_json::from_slice::<FromLogged<CoachMessage>>(p).map_err(json)?.0),
+            Topic::Setup => TeamMessage::Setup(serde_json::from_slice::<RobotSetup>(p).map_err(json)?),
+        })
+    }
+
+    /// This record in the current encoding: a JSON one of an older log
+    /// decoded and written as protobuf, a protobuf one as it is.
+    pub fn to_current(&self) -> Result<LogRecord, LogMessageError> {
+        if !self.is_legacy_json() {
+            return Ok(self.clone());
+        }
+        Ok(LogRecord::new(&self.decode()?, self.log_time_ns, self.publish_time_ns))
     }
 }
 
@@ -228,78 +238,12 @@ impl serde_json::ser::Formatter for WireFormatter {
 pub(crate) mod tests {
     use super::*;
     use crate::codec::tests::{sample_detail, sample_shared_state};
-    use serde_json::Value;
+    use crate::log_json::legacy_payload;
+    use crate::log_schema::{MESSAGES, walk};
+    use std::collections::BTreeSet;
+    use touchline_agent::frames::{Point2, Point3};
 
-    /// A small JSON Schema checker for the subset the log schemas use, so a
-    /// test fails when a type and its schema drift apart.
-    pub(crate) fn check_schema(schema: &Value, value: &Value, root: &Value, path: &str) -> Result<(), String> {
-        if let Some(r) = schema.get("$ref").and_then(Value::as_str) {
-            let name = r.strip_prefix("#/$defs/").ok_or(format!("{path}: unsupported $ref {r}"))?;
-            return check_schema(&root["$defs"][name], value, root, path);
-        }
-        if let Some(options) = schema.get("oneOf").and_then(Value::as_array) {
-            let fits = options.iter().filter(|o| check_schema(o, value, root, path).is_ok()).count();
-            return if fits == 1 { Ok(()) } else { Err(format!("{path}: {fits} of oneOf fit {value}")) };
-        }
-        if let Some(options) = schema.get("enum").and_then(Value::as_array) {
-            return if options.contains(value) { Ok(()) } else { Err(format!("{path}: {value} not in {options:?}")) };
-        }
-        let types: Vec<&str> = match &schema["type"] {
-            Value::String(t) => vec![t.as_str()],
-            Value::Array(ts) => ts.iter().filter_map(Value::as_str).collect(),
-            _ => return Err(format!("{path}: schema without a type")),
-        };
-        let kind = match value {
-            Value::Null => "null",
-            Value::Bool(_) => "boolean",
-            Value::Number(n) if n.is_u64() || n.is_i64() => "integer",
-            Value::Number(_) => "number",
-            Value::String(_) => "string",
-            Value::Array(_) => "array",
-            Value::Object(_) => "object",
-        };
-        if !(types.contains(&kind) || (kind == "integer" && types.contains(&"number"))) {
-            return Err(format!("{path}: {kind} where {types:?} expected"));
-        }
-        if let Some(n) = value.as_f64()
-            && (schema.get("minimum").and_then(Value::as_f64).is_some_and(|m| n < m)
-                || schema.get("maximum").and_then(Value::as_f64).is_some_and(|m| n > m))
-        {
-            return Err(format!("{path}: {n} out of range"));
-        }
-        if let Value::Array(items) = value {
-            let n = items.len() as u64;
-            if schema.get("minItems").and_then(Value::as_u64).is_some_and(|m| n < m)
-                || schema.get("maxItems").and_then(Value::as_u64).is_some_and(|m| n > m)
-            {
-                return Err(format!("{path}: {n} items"));
-            }
-            for (i, item) in items.iter().enumerate() {
-                check_schema(&schema["items"], item, root, &format!("{path}[{i}]"))?;
-            }
-        }
-        if let Value::Object(fields) = value {
-            let props = schema["properties"].as_object().ok_or(format!("{path}: object without properties"))?;
-            for req in schema["required"].as_array().into_iter().flatten().filter_map(Value::as_str) {
-                if !fields.contains_key(req) {
-                    return Err(format!("{path}: missing {req}"));
-                }
-            }
-            for (k, v) in fields {
-                let sub = props.get(k).ok_or(format!("{path}: {k} is not in the schema"))?;
-                check_schema(sub, v, root, &format!("{path}.{k}"))?;
-            }
-        }
-        Ok(())
-    }
-
-    pub(crate) fn conforms(record: &LogRecord) -> Result<(), String> {
-        let schema: Value = serde_json::from_str(record.topic.schema().text).map_err(|e| e.to_string())?;
-        let value: Value = serde_json::from_slice(&record.payload).map_err(|e| e.to_string())?;
-        check_schema(&schema, &value, &schema, "$")
-    }
-
-    fn samples() -> Vec<TeamMessage> {
+    pub(crate) fn samples() -> Vec<TeamMessage> {
         let mut detail = sample_detail();
         detail.crossing = Some(touchline_agent::frames::Point2::new(-9.0, 0.25));
         let relay = RefereeRelay {
@@ -318,8 +262,30 @@ pub(crate) mod tests {
                 cover_at: touchline_agent::frames::Point2::new(0.5, -1.0),
             }],
         };
+        // The flags and values the first sample leaves at their defaults.
+        let mut other = sample_shared_state();
+        other.robot.flags = touchline_agent::worldstate::RobotFlags {
+            role_forced: true,
+            fallen: true,
+            heading_mismatch: true,
+            ..Default::default()
+        };
+        other.ball.engaged = true;
+        let called = RefereeRelay {
+            robot: 5,
+            signal: touchline_agent::messages::RefereeSignal {
+                phase: touchline_agent::messages::RefereePhase::Prepare,
+                set_piece: touchline_agent::messages::SetPiece::CornerKick,
+                kicker: Some(touchline_agent::worldstate::TeamColour::Cyan),
+                score_cyan: 0,
+                score_magenta: 3,
+                penalized: true,
+            },
+        };
         vec![
             TeamMessage::Shared(sample_shared_state()),
+            TeamMessage::Shared(other),
+            TeamMessage::Referee(called),
             TeamMessage::Detail(detail),
             TeamMessage::Detail(sample_detail()),
             TeamMessage::Referee(relay),
@@ -347,31 +313,130 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn every_kind_round_trips_and_fits_its_schema() {
+    fn every_kind_round_trips() {
         for m in samples() {
             let r = LogRecord::new(&m, 5, 4);
-            conforms(&r).unwrap_or_else(|e| panic!("{}: {e}", r.topic.name()));
             let back = r.decode().unwrap();
-            // f32-exact numbers come back at f32 precision: the same JSON.
-            assert_eq!(LogRecord::new(&back, 5, 4), r);
+            // Read back at the log's precision and written again: the same bytes.
+            assert_eq!(LogRecord::new(&back, 5, 4), r, "{}", r.topic.name());
+            assert!(!r.is_legacy_json());
+        }
+    }
+
+    /// The encoding of every kind fits the schema table, and the samples
+    /// write every field of the table: the descriptor each file embeds
+    /// (and assets/log/touchline.proto) describes exactly these bytes.
+    #[test]
+    fn every_field_written_is_in_the_schema_and_every_schema_field_is_written() {
+        let mut seen = BTreeSet::new();
+        for m in samples() {
+            let r = LogRecord::new(&m, 5, 4);
+            walk(r.topic.schema().message(), &r.payload, &mut seen).unwrap_or_else(|e| panic!("{e}"));
+        }
+        let all: BTreeSet<String> =
+            MESSAGES.iter().flat_map(|m| m.fields.iter().map(move |f| format!("{}.{}", m.name, f.name))).collect();
+        let unwritten: Vec<_> = all.difference(&seen).collect();
+        assert!(unwritten.is_empty(), "no sample writes {unwritten:?}");
+        // Every channel's schema names a message of the table.
+        for t in [Topic::Shared(1), Topic::Detail(1), Topic::Referee, Topic::Coach, Topic::Setup] {
+            assert!(crate::log_schema::message_def(t.schema().message()).is_some());
+            assert!(t.schema().name.starts_with("touchline.log."));
         }
     }
 
     #[test]
-    fn wire_values_keep_their_decimals_and_times_every_digit() {
-        let v: f64 = f64::from(1.234_567_8_f32);
-        assert_eq!(String::from_utf8(to_json(&v)).unwrap(), "1.235");
-        assert_eq!(String::from_utf8(to_json(&f64::from(-0.000_1_f32))).unwrap(), "0.0");
-        assert_eq!(String::from_utf8(to_json(&0.8_f32)).unwrap(), "0.8");
-        // A time keeps every digit of its f64.
-        let t = 1_234.000_001_f64;
-        assert_eq!(serde_json::from_slice::<f64>(&to_json(&t)).unwrap(), t);
-        assert_eq!(String::from_utf8(to_json(&3.0_f64)).unwrap(), "3.0");
-        // Within half a decimal of what was received.
-        for x in [-8.765_432_f32, 0.000_6, 5.5, 123.456_79] {
-            let back: f64 = serde_json::from_slice(&to_json(&f64::from(x))).unwrap();
-            assert!((back - f64::from(x)).abs() <= 0.5e-3 + 1e-9, "{x} -> {back}");
+    fn vision_points_keep_a_centimetre_and_the_rest_a_millimetre() {
+        let mut d = sample_detail();
+        let p = Point2::new(f64::from(1.234_567_f32), f64::from(-0.004_9_f32));
+        d.line_points = vec![p];
+        d.ball_measurements = vec![p];
+        d.obstacles[0].left = Point2::new(p.x, p.y);
+        d.crossing = Some(Point2::new(p.x, p.y));
+        d.trajectory = vec![Point3::new(p.x, p.y, p.x)];
+        d.agent_time = 12.345_678_9;
+        let TeamMessage::Detail(back) = LogRecord::new(&TeamMessage::Detail(d), 1, 1).decode().unwrap() else {
+            panic!("not a detail")
+        };
+        assert_eq!(back.line_points, vec![Point2::new(1.23, 0.0)]);
+        assert_eq!(back.ball_measurements, vec![Point2::new(1.23, 0.0)]);
+        assert_eq!(back.obstacles[0].left, Point2::new(1.23, 0.0));
+        assert_eq!(back.crossing, Some(Point2::new(1.235, -0.005)));
+        assert_eq!(back.trajectory, vec![Point3::new(1.235, -0.005, 1.235)]);
+        assert_eq!(back.agent_time, 12.345_679);
+        let mut s = sample_shared_state();
+        s.robot.pose.heading = f64::from(-3.141_592_7_f32);
+        s.robot.battery = 0.123_456;
+        s.robot.velocity.angular = 0.000_4;
+        s.ball.velocity.x = -2.000_6;
+        let TeamMessage::Shared(back) = LogRecord::new(&TeamMessage::Shared(s.clone()), 1, 1).decode().unwrap() else {
+            panic!("not a share")
+        };
+        assert_eq!(back.robot.pose.heading, -3.142);
+        assert_eq!(back.robot.battery, 0.123);
+        assert_eq!(back.robot.velocity.angular, 0.0);
+        assert_eq!(back.ball.velocity.x, -2.001);
+        assert_eq!(back.robot.pose.position, s.robot.pose.position);
+        assert_eq!(back.agent_time, s.agent_time);
+    }
+
+    /// Every number within half its coarsest unit (1 cm), everything else
+    /// exactly, walking the plain serde form of the agent types.
+    fn close(a: &serde_json::Value, b: &serde_json::Value, path: &str) -> Result<(), String> {
+        use serde_json::Value;
+        match (a, b) {
+            (Value::Number(x), Value::Number(y)) => {
+                let (x, y) = (x.as_f64().unwrap_or(f64::NAN), y.as_f64().unwrap_or(f64::NAN));
+                if (x - y).abs() <= 0.005 + 1e-9 { Ok(()) } else { Err(format!("{path}: {x} vs {y}")) }
+            }
+            (Value::Array(x), Value::Array(y)) if x.len() == y.len() => {
+                x.iter().zip(y).enumerate().try_for_each(|(i, (x, y))| close(x, y, &format!("{path}[{i}]")))
+            }
+            (Value::Object(x), Value::Object(y)) if x.len() == y.len() => {
+                x.iter().try_for_each(|(k, v)| close(v, y.get(k).unwrap_or(&Value::Null), &format!("{path}.{k}")))
+            }
+            _ if a == b => Ok(()),
+            _ => Err(format!("{path}: {a} vs {b}")),
         }
+    }
+
+    /// The plain serde form of a message, every field by name.
+    fn plain(m: &TeamMessage) -> serde_json::Value {
+        match m {
+            TeamMessage::Shared(s) => serde_json::to_value(s),
+            TeamMessage::Detail(d) => serde_json::to_value(d),
+            TeamMessage::Referee(r) => serde_json::to_value(r),
+            TeamMessage::Coach(c) => serde_json::to_value(c),
+            TeamMessage::Setup(s) => serde_json::to_value(s),
+        }
+        .unwrap()
+    }
+
+    #[test]
+    fn every_field_a_replay_needs_survives() {
+        for m in samples() {
+            let back = LogRecord::new(&m, 1, 1).decode().unwrap();
+            close(&plain(&m), &plain(&back), "$").unwrap();
+        }
+        // The check itself tells a changed field.
+        let mut s = sample_shared_state();
+        let a = serde_json::to_value(&s).unwrap();
+        s.robot.flags.fallen = !s.robot.flags.fallen;
+        s.ball.position.x += 0.01;
+        assert!(close(&a, &serde_json::to_value(&s).unwrap(), "$").is_err());
+    }
+
+    #[test]
+    fn the_json_of_older_logs_still_reads_and_is_rewritten_as_protobuf() {
+        for m in samples() {
+            let payload = legacy_payload(&m);
+            let old = LogRecord { topic: Topic::of(&m), log_time_ns: 9, publish_time_ns: 8, payload };
+            assert!(old.is_legacy_json());
+            close(&plain(&old.decode().unwrap()), &plain(&m), "$").unwrap();
+            assert_eq!(old.to_current().unwrap(), LogRecord::new(&m, 9, 8));
+        }
+        let torn = LogRecord { payload: b"{\"robot\":".to_vec(), ..LogRecord::new(&samples()[0], 1, 1) };
+        assert!(matches!(torn.decode(), Err(LogMessageError::Json { .. })));
+        assert!(torn.to_current().is_err());
     }
 
     #[test]
@@ -387,12 +452,27 @@ pub(crate) mod tests {
     #[test]
     fn a_payload_that_does_not_fit_its_channel_is_an_error() {
         let shared = LogRecord::new(&TeamMessage::Shared(sample_shared_state()), 1, 1);
-        let wrong_kind = LogRecord { topic: Topic::Coach, ..shared.clone() };
-        assert!(matches!(wrong_kind.decode(), Err(LogMessageError::Json { .. })));
         let wrong_robot = LogRecord { topic: Topic::Shared(shared_id() + 1), ..shared.clone() };
         assert!(matches!(wrong_robot.decode(), Err(LogMessageError::WrongRobot(_))));
-        let garbage = LogRecord { payload: b"{\"robot\":".to_vec(), ..shared };
-        assert!(garbage.decode().is_err());
+        // Protobuf does not name the message type: the channel's schema does.
+        // A payload cut short is an error, wherever it is cut.
+        for cut in 1..shared.payload.len() {
+            let torn = LogRecord { payload: shared.payload[..cut].to_vec(), ..shared.clone() };
+            if let Ok(TeamMessage::Shared(s)) = torn.decode() {
+                // Only a cut between two top-level fields reads, as less.
+                assert_ne!(s, sample_shared_state(), "cut at {cut}");
+            }
+        }
+        let torn = LogRecord { payload: shared.payload[..shared.payload.len() - 1].to_vec(), ..shared.clone() };
+        assert!(matches!(torn.decode(), Err(LogMessageError::Protobuf { .. })));
+        // A value out of its range: role 200.
+        let mut pb = SharedStatePb::from(&sample_shared_state());
+        pb.robot.as_mut().unwrap().role = 200;
+        let bad = LogRecord { payload: pb.encode_to_vec(), ..shared.clone() };
+        assert!(matches!(bad.decode(), Err(LogMessageError::Value { .. })), "{:?}", bad.decode());
+        let setup = RobotSetupPb { formation: Some(String::new()), ..Default::default() };
+        let bad = LogRecord { topic: Topic::Setup, payload: setup.encode_to_vec(), ..shared };
+        assert!(matches!(bad.decode(), Err(LogMessageError::Setup { .. })));
     }
 
     fn shared_id() -> RobotId {

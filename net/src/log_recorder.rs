@@ -374,7 +374,10 @@ pub(crate) mod tests {
         assert_eq!(merged.messages, 350);
         assert!(merged.output.ends_with("match-1765000000.mcap"), "{}", merged.output);
         let bytes = std::fs::read(&merged.output).unwrap();
-        assert_eq!(scan_bytes(&bytes, "m").unwrap().records, sent);
+        // Grouped by channel within each chunk; in time order within a channel.
+        let mut records = scan_bytes(&bytes, "m").unwrap().records;
+        records.sort_by_key(|r| r.log_time_ns);
+        assert_eq!(records, sent);
         assert!(segment_files(&dir).unwrap().is_empty());
         std::fs::remove_dir_all(&dir).unwrap();
     }

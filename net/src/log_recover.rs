@@ -241,9 +241,7 @@ pub fn rebuild(sources: &[PathBuf], out: &Path, options: WriterOptions) -> Resul
     let io = |source| RecoverError::Io { path: partial.display().to_string(), source };
     let file = File::create(&partial).map_err(io)?;
     let mut w = LogWriter::new(BufWriter::new(file), options)?;
-    for r in &records {
-        w.write(r)?;
-    }
+    w.write_grouped(&records)?;
     w.finish()?;
     std::fs::rename(&partial, out).map_err(|source| RecoverError::Io { path: out.display().to_string(), source })?;
     Ok(report)
@@ -281,6 +279,8 @@ mod tests {
 
     const OPTIONS: WriterOptions = WriterOptions { zstd_level: 3, chunk_bytes: 1 << 20 };
     const MS: u64 = 1_000_000;
+    /// Opcode, length, summary start, summary offset start, summary CRC.
+    const FOOTER_RECORD: usize = 1 + 8 + 8 + 8 + 4;
 
     fn record(i: u64) -> LogRecord {
         let mut s = sample_shared_state();
@@ -319,6 +319,9 @@ mod tests {
         for &e in &ends {
             cuts.extend([e as usize - 1, e as usize, e as usize + 1]);
         }
+        // A cut inside the end magic leaves the footer whole: that file is not torn.
+        let footer_at = bytes.len() - MAGIC.len() - FOOTER_RECORD;
+        cuts.retain(|&c| c < footer_at);
         for cut in cuts {
             let scan = scan_bytes(&bytes[..cut], "cut").unwrap();
             let whole_chunks = ends.iter().filter(|&&e| e as usize <= cut).count();
@@ -327,7 +330,7 @@ mod tests {
             // What is lost is at most the second being written (plus what was not yet written).
             let written_before_cut = 10 * (whole_chunks + 1).min(5);
             assert!(written_before_cut - scan.records.len() <= 10, "cut at {cut}");
-            assert!(scan.torn);
+            assert!(scan.torn, "cut at {cut} of {}", bytes.len());
         }
     }
 
