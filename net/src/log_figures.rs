@@ -253,6 +253,55 @@ pub fn measure(minutes: f64, dir: &Path, seed: u64) -> Result<LogFigures, Figure
     })
 }
 
+/// What grouping each chunk's messages by channel saves in a merged file.
+#[derive(Clone, Debug, Serialize)]
+pub struct GroupingFigures {
+    pub match_minutes: f64,
+    pub messages: u64,
+    /// The merged file written in arrival order, and grouped by channel within each chunk.
+    pub arrival_order_bytes: u64,
+    pub grouped_bytes: u64,
+    /// `grouped_bytes / arrival_order_bytes - 1`, negative when grouping saves.
+    pub change: f64,
+}
+
+/// Writes `minutes` of the synthetic five-robot match as a merged file
+/// both ways, in memory, and compares the sizes.
+pub fn grouping_gain(minutes: f64, seed: u64) -> Result<GroupingFigures, FiguresError> {
+    let synth = SynthParams::MSL_FIVE;
+    let options = RecorderParams::builtin().merged_options();
+    let mut team = SyntheticMatch::new(synth, seed);
+    let t0: u64 = 1_765_000_000_000_000_000;
+    let period_ns = (synth.period_s * 1e9) as u64;
+    let steps = (minutes * 60.0 / synth.period_s).round() as u64;
+    let mut records = Vec::new();
+    for step in 0..steps {
+        for (k, m) in team.step().iter().enumerate() {
+            let t = t0 + step * period_ns + k as u64 * 7_000_000;
+            records.push(LogRecord::new(m, t, t - 2_000_000));
+        }
+    }
+    let write = |grouped: bool| -> Result<u64, FiguresError> {
+        let mut w = crate::log_writer::LogWriter::new(std::io::Cursor::new(Vec::new()), options)
+            .map_err(|e| FiguresError::Other(e.to_string()))?;
+        let written = if grouped {
+            w.write_grouped(&records)
+        } else {
+            records.iter().try_for_each(|r| w.write(r))
+        };
+        written.map_err(|e| FiguresError::Other(e.to_string()))?;
+        Ok(w.finish().map_err(|e| FiguresError::Other(e.to_string()))?.into_inner().len() as u64)
+    };
+    let (arrival_order_bytes, grouped_bytes) = (write(false)?, write(true)?);
+    Ok(GroupingFigures {
+        match_minutes: minutes,
+        messages: records.len() as u64,
+        arrival_order_bytes,
+        grouped_bytes,
+        change: grouped_bytes as f64 / arrival_order_bytes.max(1) as f64 - 1.0,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -271,6 +320,13 @@ mod tests {
         assert_eq!(f.messages, 300 * 10);
         assert_eq!(f.ring_records, f.messages);
         assert!(f.file_bytes > 0 && f.ring_bytes > 0);
+        // Both kinds measured, each smaller as protobuf than as the JSON it replaced.
+        assert_eq!(f.kinds.iter().map(|k| k.kind).collect::<Vec<_>>(), ["detail", "shared"]);
+        for k in &f.kinds {
+            assert_eq!(k.messages, 1500);
+            assert!(k.payload_bytes < k.json_bytes && k.zstd_bytes < k.json_zstd_bytes, "{k:?}");
+            assert!(k.zstd_bytes < k.payload_bytes);
+        }
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
@@ -282,6 +338,21 @@ mod tests {
         let f = measure(10.0, &dir, 1).unwrap();
         println!("{}", serde_json::to_string(&f).unwrap());
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// `cargo test -p touchline-net --release log_grouping_figures -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn log_grouping_figures() {
+        let f = grouping_gain(6.0, 1).unwrap();
+        println!("{}", serde_json::to_string(&f).unwrap());
+    }
+
+    #[test]
+    fn grouping_is_measured_on_the_same_messages() {
+        let f = grouping_gain(0.2, 3).unwrap();
+        assert_eq!(f.messages, 120 * 10);
+        assert!(f.arrival_order_bytes > 0 && f.grouped_bytes > 0);
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! The JSON form of each logged message in logs written before protobuf
 //! (thesis §6.1.1; docs/LOG_FORMAT.md): Touchline still reads them
-//! ([`crate::log_message::LogRecord::decode`]) and writes them only in
-//! tests. The form:
+//! ([`crate::log_message::LogRecord::decode`]) and writes them only for
+//! tests and the figures' size comparison. The form:
 //! the agent types' own fields and names, except that a point or vector is
 //! an array — `[x, y]`, or `[x, y, z]` for a trajectory sample — instead of
 //! an `{"x": …, "y": …}` object.
