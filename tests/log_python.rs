@@ -8,6 +8,10 @@ use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
+use touchline_agent::coach::CoverAssignment;
+use touchline_agent::frames::Point2;
+use touchline_agent::messages::RefereeSignal;
+use touchline_agent::worldstate::TeamColour;
 use touchline_net::codec::{CoachMessage, RefereeRelay};
 use touchline_net::log_message::LogRecord;
 use touchline_net::log_reader::LogReader;
@@ -15,10 +19,6 @@ use touchline_net::log_recorder::{LogRecorder, RecorderParams};
 use touchline_net::log_recover::recover;
 use touchline_net::log_synth::{SynthParams, SyntheticMatch};
 use touchline_net::team::TeamMessage;
-use touchline_agent::coach::CoverAssignment;
-use touchline_agent::frames::Point2;
-use touchline_agent::messages::RefereeSignal;
-use touchline_agent::worldstate::TeamColour;
 
 /// Decodes every message with `mcap-protobuf-support` (the schema each
 /// file embeds), checks the time order across channels, and prints the
@@ -130,7 +130,10 @@ fn own_fields(m: &TeamMessage) -> Value {
             json!([r.robot, r.signal.phase as u8, kicker, r.signal.score_cyan])
         }
         TeamMessage::Coach(c) => json!(
-            c.assignments.iter().map(|a| json!([a.robot, a.track, mm(a.opponent.x), mm(a.cover_at.y)])).collect::<Vec<_>>()
+            c.assignments
+                .iter()
+                .map(|a| json!([a.robot, a.track, mm(a.opponent.x), mm(a.cover_at.y)]))
+                .collect::<Vec<_>>()
         ),
         TeamMessage::Setup(_) => unreachable!("the test logs no setup"),
     }

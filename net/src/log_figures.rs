@@ -49,7 +49,13 @@ struct KindMeter {
 }
 
 /// Compresses `pending` once it holds a chunk (or `now`), adding the size to `total`.
-fn compress(pending: &mut Vec<u8>, total: &mut u64, chunk_bytes: usize, level: i32, now: bool) -> Result<(), FiguresError> {
+fn compress(
+    pending: &mut Vec<u8>,
+    total: &mut u64,
+    chunk_bytes: usize,
+    level: i32,
+    now: bool,
+) -> Result<(), FiguresError> {
     if !pending.is_empty() && (now || pending.len() >= chunk_bytes) {
         let z = zstd::bulk::compress(pending, level).map_err(|e| FiguresError::Other(e.to_string()))?;
         *total += z.len() as u64;
@@ -284,11 +290,7 @@ pub fn grouping_gain(minutes: f64, seed: u64) -> Result<GroupingFigures, Figures
     let write = |grouped: bool| -> Result<u64, FiguresError> {
         let mut w = crate::log_writer::LogWriter::new(std::io::Cursor::new(Vec::new()), options)
             .map_err(|e| FiguresError::Other(e.to_string()))?;
-        let written = if grouped {
-            w.write_grouped(&records)
-        } else {
-            records.iter().try_for_each(|r| w.write(r))
-        };
+        let written = if grouped { w.write_grouped(&records) } else { records.iter().try_for_each(|r| w.write(r)) };
         written.map_err(|e| FiguresError::Other(e.to_string()))?;
         Ok(w.finish().map_err(|e| FiguresError::Other(e.to_string()))?.into_inner().len() as u64)
     };

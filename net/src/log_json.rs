@@ -387,7 +387,6 @@ impl serde_json::ser::Formatter for WireFormatter {
     }
 }
 
-
 /// A team message as the JSON payload of the logs before protobuf (for
 /// tests, and the figures' comparison).
 pub fn legacy_payload(message: &crate::team::TeamMessage) -> Vec<u8> {

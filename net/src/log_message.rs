@@ -214,7 +214,9 @@ impl LogRecord {
         let json = |source| LogMessageError::Json { topic: self.topic.name(), source };
         let p = &self.payload[..];
         Ok(match self.topic {
-            Topic::Shared(_) => TeamMessage::Shared(serde_json::from_slice::<FromLogged<SharedState>>(p).map_err(json)?.0),
+            Topic::Shared(_) => {
+                TeamMessage::Shared(serde_json::from_slice::<FromLogged<SharedState>>(p).map_err(json)?.0)
+            }
             Topic::Detail(_) => {
                 TeamMessage::Detail(serde_json::from_slice::<FromLogged<WorldModelDetail>>(p).map_err(json)?.0)
             }
@@ -364,14 +366,14 @@ pub(crate) mod tests {
         assert_eq!(back.trajectory, vec![Point3::new(1.235, -0.005, 1.235)]);
         assert_eq!(back.agent_time, 12.345_679);
         let mut s = sample_shared_state();
-        s.robot.pose.heading = f64::from(-3.141_592_7_f32);
+        s.robot.pose.heading = f64::from(-2.345_678_9_f32);
         s.robot.battery = 0.123_456;
         s.robot.velocity.angular = 0.000_4;
         s.ball.velocity.x = -2.000_6;
         let TeamMessage::Shared(back) = LogRecord::new(&TeamMessage::Shared(s.clone()), 1, 1).decode().unwrap() else {
             panic!("not a share")
         };
-        assert_eq!(back.robot.pose.heading, -3.142);
+        assert_eq!(back.robot.pose.heading, -2.346);
         assert_eq!(back.robot.battery, 0.123);
         assert_eq!(back.robot.velocity.angular, 0.0);
         assert_eq!(back.ball.velocity.x, -2.001);

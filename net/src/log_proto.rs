@@ -162,7 +162,7 @@ fn flat<F: Frame>(points: &[Point2<F>], scale: f64) -> Vec<i32> {
 }
 
 fn unflat<F: Frame>(field: &'static str, v: &[i32], scale: f64) -> Result<Vec<Point2<F>>, OutOfRange> {
-    if v.len() % 2 != 0 {
+    if !v.len().is_multiple_of(2) {
         return Err(OutOfRange { field, value: v.len() as i64 });
     }
     Ok(v.chunks_exact(2).map(|c| Point2::new(unfixed(c[0], scale), unfixed(c[1], scale))).collect())
@@ -514,7 +514,14 @@ impl TryFrom<SharedStatePb> for SharedState {
             pass_to: c.pass_to.map(|v| narrow("coordination.pass_to", v)).transpose()?,
             covering: c.covering.map(|v| narrow("coordination.covering", v)).transpose()?,
         };
-        Ok(SharedState { robot, ball, obstacles, agent_time: unmicros(pb.agent_time_us), cycle: pb.cycle, coordination })
+        Ok(SharedState {
+            robot,
+            ball,
+            obstacles,
+            agent_time: unmicros(pb.agent_time_us),
+            cycle: pb.cycle,
+            coordination,
+        })
     }
 }
 
@@ -545,7 +552,7 @@ impl From<&WorldModelDetail> for WorldModelDetailPb {
 impl TryFrom<WorldModelDetailPb> for WorldModelDetail {
     type Error = OutOfRange;
     fn try_from(pb: WorldModelDetailPb) -> Result<Self, OutOfRange> {
-        if pb.trajectory_mm.len() % 3 != 0 {
+        if !pb.trajectory_mm.len().is_multiple_of(3) {
             return Err(OutOfRange { field: "trajectory_mm (length)", value: pb.trajectory_mm.len() as i64 });
         }
         Ok(WorldModelDetail {
@@ -732,7 +739,10 @@ mod tests {
             assert_eq!(goal(goal_code(g)), Ok(g));
         }
         for p in PassLine::ALL {
-            assert_eq!(enum_values("PassLine")[usize::from(p.code())], format!("PASS_LINE_{}", screaming(&format!("{p:?}"))));
+            assert_eq!(
+                enum_values("PassLine")[usize::from(p.code())],
+                format!("PASS_LINE_{}", screaming(&format!("{p:?}")))
+            );
             assert_eq!(pass_line(i32::from(p.code())), Ok(p));
         }
         for p in [RefereePhase::Stop, RefereePhase::Prepare, RefereePhase::Play] {
@@ -789,10 +799,7 @@ mod tests {
         assert!(matches!(RobotSetup::try_from(pb), Err(SetupError::Formation(_))));
         let pb = CoachMessagePb { assignments: vec![CoverAssignmentPb { track: 70_000, ..Default::default() }] };
         assert!(CoachMessage::try_from(pb).is_err());
-        let pb = RefereeRelayPb {
-            robot: 1,
-            signal: Some(RefereeSignalPb { score_cyan: 300, ..Default::default() }),
-        };
+        let pb = RefereeRelayPb { robot: 1, signal: Some(RefereeSignalPb { score_cyan: 300, ..Default::default() }) };
         assert!(RefereeRelay::try_from(pb).is_err());
         // Absent sub-messages are their defaults, as proto3 reads them.
         let empty = SharedState::try_from(SharedStatePb::default()).unwrap();

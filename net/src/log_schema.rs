@@ -121,7 +121,12 @@ pub const MESSAGES: &[MessageDef] = &[
             f("flags", 12, Message("RobotFlags"), "Its internal flags."),
             f("battery_permille", 13, Uint32, "Battery charge, 0..1000 (1/1000)."),
             f("localization_quality_permille", 14, Uint32, "How well its pose fits the seen lines, 0 (lost)..1000."),
-            f("formation", 15, Uint32, "Index of its formation in its library (0 2-1 diamond, 1 defensive 3-back, 2 attacking 1-2)."),
+            f(
+                "formation",
+                15,
+                Uint32,
+                "Index of its formation in its library (0 2-1 diamond, 1 defensive 3-back, 2 attacking 1-2).",
+            ),
         ],
     },
     MessageDef {
@@ -179,7 +184,12 @@ pub const MESSAGES: &[MessageDef] = &[
             rep("line_points_cm", 3, Sint32, "Line points the localization used, robot frame, cm: x0, y0, x1, y1, ..."),
             rep("ball_measurements_cm", 4, Sint32, "This cycle's raw ball measurements, robot frame, cm: x0, y0, ..."),
             rep("obstacles", 5, Message("ObstacleOutline"), "Obstacles as the robot built them."),
-            rep("trajectory_mm", 6, Sint32, "The airborne ball's predicted trajectory, field frame, mm: x0, y0, z0, x1, ..."),
+            rep(
+                "trajectory_mm",
+                6,
+                Sint32,
+                "The airborne ball's predicted trajectory, field frame, mm: x0, y0, z0, x1, ...",
+            ),
             f("crossing", 7, Message("PointMm"), "Where the flying ball crosses the own goal line; absent if none."),
         ],
     },
@@ -284,7 +294,11 @@ pub const ENUMS: &[EnumDef] = &[
             "BEHAVIOUR_RELOCALIZE",
         ],
     },
-    EnumDef { name: "TeamColour", doc: "MSL team marker colour.", values: &["TEAM_COLOUR_CYAN", "TEAM_COLOUR_MAGENTA"] },
+    EnumDef {
+        name: "TeamColour",
+        doc: "MSL team marker colour.",
+        values: &["TEAM_COLOUR_CYAN", "TEAM_COLOUR_MAGENTA"],
+    },
     EnumDef {
         name: "GoalColour",
         doc: "The goal a team defends, by colour.",
@@ -381,12 +395,7 @@ pub fn file_descriptor() -> FileDescriptorProto {
         .map(|m| {
             let mut oneofs = Vec::new();
             let field = m.fields.iter().map(|f| field_proto(f, &mut oneofs)).collect();
-            DescriptorProto {
-                name: Some(m.name.to_string()),
-                field,
-                oneof_decl: oneofs,
-                ..DescriptorProto::default()
-            }
+            DescriptorProto { name: Some(m.name.to_string()), field, oneof_decl: oneofs, ..DescriptorProto::default() }
         })
         .collect();
     let enum_type = ENUMS
@@ -545,11 +554,7 @@ const WIRE_LEN: u8 = 2;
 /// once; nested messages are walked too. Collects `Message.field` of each
 /// field found into `seen`, so that a set of samples can show every field
 /// of the table is written.
-pub fn walk(
-    message: &str,
-    bytes: &[u8],
-    seen: &mut std::collections::BTreeSet<String>,
-) -> Result<(), WireMismatch> {
+pub fn walk(message: &str, bytes: &[u8], seen: &mut std::collections::BTreeSet<String>) -> Result<(), WireMismatch> {
     let def = message_def(message).ok_or_else(|| WireMismatch::NoSuchMessage(message.to_string()))?;
     let truncated = |at| WireMismatch::Truncated { message: message.to_string(), at };
     let mut at = 0;
@@ -569,7 +574,12 @@ pub fn walk(
             _ => WIRE_VARINT,
         };
         if wire != expected {
-            return Err(WireMismatch::WireType { message: message.to_string(), field: field.name, found: wire, expected });
+            return Err(WireMismatch::WireType {
+                message: message.to_string(),
+                field: field.name,
+                found: wire,
+                expected,
+            });
         }
         if field.card != Card::Repeated && !once.insert(field.number) {
             return Err(WireMismatch::Twice { message: message.to_string(), field: field.name });
@@ -677,6 +687,9 @@ mod tests {
         assert!(matches!(walk("PointMm", &[0x08, 0x82], &mut seen), Err(WireMismatch::Truncated { .. })));
         assert!(matches!(walk("Nothing", &[], &mut seen), Err(WireMismatch::NoSuchMessage(_))));
         // A nested message is walked too.
-        assert!(matches!(walk("WorldModelDetail", &[0x3a, 0x02, 0x18, 0x00], &mut seen), Err(WireMismatch::UnknownField { .. })));
+        assert!(matches!(
+            walk("WorldModelDetail", &[0x3a, 0x02, 0x18, 0x00], &mut seen),
+            Err(WireMismatch::UnknownField { .. })
+        ));
     }
 }
