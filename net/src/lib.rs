@@ -13,7 +13,7 @@
 //! - [`schedule`]: fixed-rate sending with time as an input;
 //! - [`team`]: the UDP team network carrying each robot's shared state;
 //! - [`rtdb`]: the local RTDB between a robot's body and its agent, over
-//!   iceoryx2 shared memory.
+//!   iceoryx2 shared memory; [`heartbeat`]: each agent's cycle heartbeat on it.
 //!
 //! Nothing here panics on bad input: malformed data is an error value, or is
 //! counted and dropped.
@@ -23,6 +23,7 @@ pub mod command_auth;
 pub mod gamecontroller;
 pub mod gamecontroller_link;
 pub mod gamecontroller_sim;
+pub mod heartbeat;
 pub mod log_clip;
 pub mod log_figures;
 pub mod log_json;

@@ -81,7 +81,7 @@ pub enum RtdbError {
 }
 
 /// Maps an iceoryx2 error to [`RtdbError::Ipc`], naming what we were doing.
-fn ipc_error<E: std::fmt::Debug>(action: &'static str) -> impl FnOnce(E) -> RtdbError {
+pub(crate) fn ipc_error<E: std::fmt::Debug>(action: &'static str) -> impl FnOnce(E) -> RtdbError {
     move |e| RtdbError::Ipc { action, detail: format!("{e:?}") }
 }
 
@@ -119,7 +119,52 @@ fn domain_config(domain: &str) -> Result<Config, RtdbError> {
     let prefix = domain_prefix(domain)?;
     let mut config = Config::default();
     config.global.prefix = FileName::new(prefix.as_bytes()).map_err(ipc_error("name files"))?;
+    // A process killed with SIGKILL leaves its node behind, and with it its
+    // publisher, which with one publisher per robot would lock its restart
+    // out. [`create_node`] removes dead nodes itself (so it can count them);
+    // opening a service removes any still left.
+    config.global.node.cleanup_dead_nodes_on_creation = false;
+    config.global.service.cleanup_dead_nodes_on_open = true;
     Ok(config)
+}
+
+/// A node of one robot in `domain`, named `touchline-{role}-{team}-{id}`,
+/// after removing the dead nodes of killed processes in the domain; also
+/// returns how many it removed.
+pub(crate) fn create_node(
+    domain: &str,
+    team: TeamColour,
+    id: RobotId,
+    role: &str,
+) -> Result<(Node<ipc::Service>, u64), RtdbError> {
+    let config = domain_config(domain)?;
+    let node_name =
+        NodeName::new(&format!("touchline-{role}-{}-{id}", team_name(team))).map_err(ipc_error("name the node"))?;
+    let node = NodeBuilder::new()
+        .name(&node_name)
+        .config(&config)
+        .create::<ipc::Service>()
+        .map_err(ipc_error("create a node"))?;
+    let cleaned = node.try_cleanup_dead_nodes();
+    Ok((node, cleaned.cleanups))
+}
+
+/// Records that a signal ended (or will end) a wait.
+pub(crate) fn note_shutdown() {
+    SHUTDOWN.store(true, Ordering::Relaxed);
+}
+
+/// Sleeps on `node` for `period`; `Err(Shutdown)` once SIGINT or SIGTERM arrived.
+pub(crate) fn wait_on(node: &Node<ipc::Service>, period: Duration) -> Result<(), Shutdown> {
+    if SHUTDOWN.load(Ordering::Relaxed) {
+        return Err(Shutdown);
+    }
+    // Both failures (SIGINT interrupting the sleep, SIGTERM seen after it)
+    // mean the same to us.
+    node.wait(period).map_err(|_| {
+        note_shutdown();
+        Shutdown
+    })
 }
 
 fn team_name(team: TeamColour) -> &'static str {
@@ -154,6 +199,7 @@ struct Endpoint {
     _subscribed: ByteService,
     node: Node<ipc::Service>,
     rejected: u64,
+    stale_nodes_removed: u64,
 }
 
 impl Endpoint {
@@ -165,14 +211,7 @@ impl Endpoint {
         publish_to: Channel,
         subscribe_to: Channel,
     ) -> Result<Self, RtdbError> {
-        let config = domain_config(domain)?;
-        let node_name =
-            NodeName::new(&format!("touchline-{role}-{}-{id}", team_name(team))).map_err(ipc_error("name the node"))?;
-        let node = NodeBuilder::new()
-            .name(&node_name)
-            .config(&config)
-            .create::<ipc::Service>()
-            .map_err(ipc_error("create a node"))?;
+        let (node, stale_nodes_removed) = create_node(domain, team, id, role)?;
         let published = open_service(&node, &service_name(domain, team, id, publish_to.name), publish_to.buffer)?;
         let subscribed = open_service(&node, &service_name(domain, team, id, subscribe_to.name), subscribe_to.buffer)?;
         let publisher = published
@@ -184,9 +223,17 @@ impl Endpoint {
         // iceoryx2 installs its SIGINT/SIGTERM handlers on the first wait;
         // do it now, so a signal before the first cycle is not fatal.
         if node.wait(Duration::ZERO).is_err() {
-            SHUTDOWN.store(true, Ordering::Relaxed);
+            note_shutdown();
         }
-        Ok(Self { publisher, subscriber, _published: published, _subscribed: subscribed, node, rejected: 0 })
+        Ok(Self {
+            publisher,
+            subscriber,
+            _published: published,
+            _subscribed: subscribed,
+            node,
+            rejected: 0,
+            stale_nodes_removed,
+        })
     }
 
     fn publish(&self, bytes: &[u8]) -> Result<(), RtdbError> {
@@ -209,15 +256,7 @@ impl Endpoint {
     }
 
     fn wait(&self, period: Duration) -> Result<(), Shutdown> {
-        if SHUTDOWN.load(Ordering::Relaxed) {
-            return Err(Shutdown);
-        }
-        // Both failures (SIGINT interrupting the sleep, SIGTERM seen after it)
-        // mean the same to us.
-        self.node.wait(period).map_err(|_| {
-            SHUTDOWN.store(true, Ordering::Relaxed);
-            Shutdown
-        })
+        wait_on(&self.node, period)
     }
 }
 
@@ -272,6 +311,11 @@ impl BodyLink {
         self.endpoint.rejected
     }
 
+    /// Dead nodes (of killed processes) removed when this link opened.
+    pub fn stale_nodes_removed(&self) -> u64 {
+        self.endpoint.stale_nodes_removed
+    }
+
     /// Sleeps for `period`; `Err(Shutdown)` once SIGINT or SIGTERM arrived.
     pub fn wait(&self, period: Duration) -> Result<(), Shutdown> {
         self.endpoint.wait(period)
@@ -310,6 +354,11 @@ impl AgentLink {
     /// Samples dropped because they did not decode to a sensor frame.
     pub fn rejected(&self) -> u64 {
         self.endpoint.rejected
+    }
+
+    /// Dead nodes (of killed processes) removed when this link opened.
+    pub fn stale_nodes_removed(&self) -> u64 {
+        self.endpoint.stale_nodes_removed
     }
 
     /// Sleeps for `period`; `Err(Shutdown)` once SIGINT or SIGTERM arrived.
@@ -557,6 +606,61 @@ mod tests {
             }
         }
         panic!("no shutdown signal arrived");
+    }
+
+    /// Environment variable that turns [`killed_child`] from a no-op into the
+    /// child process of [`a_killed_agent_can_be_restarted`].
+    const KILLED_DOMAIN_ENV: &str = "TOUCHLINE_NET_KILLED_CHILD_DOMAIN";
+
+    /// Run only as a child process by [`a_killed_agent_can_be_restarted`]:
+    /// opens robot 9's agent end and waits to be killed.
+    #[test]
+    #[ignore = "child process of a_killed_agent_can_be_restarted"]
+    fn killed_child() {
+        let Ok(domain) = std::env::var(KILLED_DOMAIN_ENV) else {
+            return;
+        };
+        let agent = AgentLink::open(&domain, TeamColour::Cyan, 9).unwrap();
+        let _heart = crate::heartbeat::HeartbeatPublisher::open(&domain, TeamColour::Cyan, 9).unwrap();
+        println!("{CHILD_READY}");
+        for _ in 0..CHILD_MAX_CYCLES {
+            let _ = agent.wait(CHILD_PERIOD);
+        }
+    }
+
+    #[test]
+    fn a_killed_agent_can_be_restarted() {
+        use std::io::{BufRead, BufReader};
+        use std::process::{Command, Stdio};
+        let domain = unique_domain("killed");
+        {
+            // The body outlives the agent, as the simulator does.
+            let body = BodyLink::open(&domain, TeamColour::Cyan, 9).unwrap();
+            let mut child = Command::new(std::env::current_exe().unwrap())
+                .args(["--exact", "rtdb::tests::killed_child", "--ignored", "--nocapture", "--test-threads=1"])
+                .env(KILLED_DOMAIN_ENV, &domain)
+                .stdout(Stdio::piped())
+                .spawn()
+                .unwrap();
+            let mut stdout = BufReader::new(child.stdout.take().unwrap());
+            let mut line = String::new();
+            while !line.contains(CHILD_READY) {
+                line.clear();
+                assert!(stdout.read_line(&mut line).unwrap() > 0, "child exited before it was ready");
+            }
+            // While it lives, the robot's one publisher slot is taken.
+            assert!(AgentLink::open(&domain, TeamColour::Cyan, 9).is_err());
+            child.kill().unwrap(); // SIGKILL: no clean-up of its own
+            child.wait().unwrap();
+            let mut agent = AgentLink::open(&domain, TeamColour::Cyan, 9).unwrap();
+            assert!(agent.stale_nodes_removed() >= 1, "the dead agent's nodes were removed");
+            let heart = crate::heartbeat::HeartbeatPublisher::open(&domain, TeamColour::Cyan, 9);
+            assert!(heart.is_ok(), "{:?}", heart.err());
+            // And the restarted agent talks to the body that stayed.
+            body.publish_sensors(&SensorFrame { time: 3.0, ..Default::default() }).unwrap();
+            assert_eq!(agent.latest_sensors().unwrap().map(|f| f.time), Some(3.0));
+        }
+        remove_domain_files(&domain).unwrap();
     }
 
     #[test]
