@@ -205,6 +205,11 @@ impl Agent {
     pub fn formation(&self) -> (&crate::formation::Formation, u8) {
         (&self.params.formation, self.formation_index)
     }
+    /// Resumes localization from `pose` (field frame): a restarted agent's
+    /// last shared pose, handed over by the monitor.
+    pub fn resume_from(&mut self, pose: crate::frames::Pose2) {
+        self.localization.resume_from(pose);
+    }
     /// Stage 3's state: its estimate and the line points it used.
     pub fn localization(&self) -> &Localization {
         &self.localization
@@ -604,6 +609,86 @@ mod tests {
         assert_eq!((agent.formation().0.name.as_str(), agent.formation().1), ("defensive 3-back", 1));
         agent.configure(RobotConfig { formation: Some(FormationName::new("attacking 1-2").unwrap()), ..config });
         assert!(depth(&slots(&agent)) > depth(&before) + 1.0);
+    }
+
+    /// Issue 8: when team mates go quiet (a lossy network), the robot falls
+    /// back on its own perception instead of their last word.
+    #[test]
+    fn a_quiet_team_mate_is_no_longer_believed() {
+        use crate::worldstate::{BallRecord, SharedState};
+        let profile = Arc::new(msl());
+        let params = agent_params();
+        let timeout = params.team.team_mate_timeout;
+        let config = RobotConfig { running: true, ..Default::default() };
+        let mut heard = Agent::new(2, profile.clone(), params.clone(), config);
+        let mut alone = Agent::new(2, profile, params, config);
+        let team_ball = Point2::new(2.5, 1.5);
+        let mut shared = SharedState::default();
+        shared.robot.id = 1;
+        shared.ball = BallRecord { position: team_ball, visible: true, ..Default::default() };
+        let mates = [TeamMate { shared, received_at: 0.0 }];
+        // The robot sees no ball itself.
+        let frame = SensorFrame { robot: 2, ..Default::default() };
+        let cycle = |a: &mut Agent, time: f64, mates: &[TeamMate]| {
+            a.cycle(CycleInput { time, sensors: &frame, team_mates: mates, coach: &[] });
+            a.world().ball
+        };
+        let fresh = cycle(&mut heard, 0.1, &mates);
+        cycle(&mut alone, 0.1, &[]);
+        assert!((fresh.position - team_ball).norm() < 1e-9, "a fresh mate's ball is played: {fresh:?}");
+        // Past the timeout the mate's word is dropped: the same as never hearing it.
+        let late = 0.1 + timeout + 0.05;
+        let quiet = cycle(&mut heard, late, &mates);
+        let own = cycle(&mut alone, late, &[]);
+        assert!((quiet.position - team_ball).norm() > 0.1, "a quiet mate's ball is still played: {quiet:?}");
+        assert_eq!(quiet.position, own.position);
+    }
+
+    /// Issue 8 / thesis §3.2.1.2: an agent restarted by the monitor with its
+    /// last shared pose is localized from its first cycle, without a global search.
+    #[test]
+    fn a_restarted_agent_resumes_from_its_last_pose() {
+        use crate::sim::world::tests::simulator;
+        use crate::sim::{HOME_TEAM, Simulator};
+        use crate::worldstate::GoalColour;
+        let mut sim = simulator(5);
+        let profile = sim.profile.clone();
+        let config = RobotConfig { team: HOME_TEAM, goal: GoalColour::Yellow, running: true, ..Default::default() };
+        let id = 3;
+        let mut first = Agent::new(id, profile.clone(), agent_params(), config);
+        let error = |sim: &Simulator, a: &Agent| {
+            let truth = sim.truth();
+            let me = truth.robot(HOME_TEAM, id).unwrap().pose;
+            a.world().me.pose.position.distance(me.position)
+        };
+        // Play until it has localized and moved about.
+        let cycle = |sim: &mut Simulator, a: &mut Agent| loop {
+            sim.step();
+            if sim.frame_due() {
+                let frame = sim.sense(HOME_TEAM, id).unwrap();
+                let out = a.cycle(CycleInput { time: frame.time, sensors: &frame, team_mates: &[], coach: &[] });
+                sim.command(HOME_TEAM, id, out.command);
+                return;
+            }
+        };
+        for _ in 0..150 {
+            cycle(&mut sim, &mut first);
+        }
+        assert!(error(&sim, &first) < 0.2, "the first agent is localized: {} m", error(&sim, &first));
+        let last_pose = first.world().me.pose;
+        // It dies; its successor starts from the pose it shared.
+        let mut resumed = Agent::new(id, profile, agent_params(), config);
+        resumed.resume_from(last_pose);
+        cycle(&mut sim, &mut resumed);
+        let resumed_err = error(&sim, &resumed);
+        assert!(resumed_err < 0.2, "resumed agent's first cycle is {resumed_err} m off");
+        assert!(resumed.localization().estimate().is_some_and(|e| !e.relocalized), "no global search was needed");
+        // Tracking, it stays put as well.
+        for _ in 0..30 {
+            cycle(&mut sim, &mut resumed);
+        }
+        assert!(error(&sim, &resumed) < 0.2, "{} m", error(&sim, &resumed));
+        eprintln!("first cycle after restart: {resumed_err:.3} m off");
     }
 
     #[test]

@@ -126,6 +126,15 @@ impl Localization {
         }
     }
 
+    /// Resumes tracking from a known pose instead of localizing globally:
+    /// an agent restarted by the monitor takes its last shared pose (§3.2.1.2).
+    pub fn resume_from(&mut self, pose: Pose2) {
+        match &mut self.method {
+            Method::Tribots(t) => t.reset_to(pose),
+            Method::ParticleFilter(p) => p.reset_to(pose),
+        }
+    }
+
     pub fn method(&self) -> LocalizationMethod {
         match self.method {
             Method::Tribots(_) => LocalizationMethod::Tribots,

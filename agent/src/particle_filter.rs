@@ -121,6 +121,17 @@ impl ParticleFilter {
         Particle { pose: Pose2::new(x, y, h), weight: 0.0 }
     }
 
+    /// Starts from `pose` (every particle there; the motion noise spreads
+    /// them), as a restarted agent does from its last shared pose.
+    pub fn reset_to(&mut self, pose: Pose2) {
+        self.particles.clear();
+        let weight = 1.0 / self.params.particles.max(1) as f64;
+        self.particles.resize(self.params.particles, Particle { pose, weight });
+        self.last_pose = pose;
+        self.poor_cycles = 0;
+        self.check.reset();
+    }
+
     /// Forgets the pose: the next cycle spreads the particles over the field again.
     pub fn forget(&mut self) {
         self.particles.clear();

@@ -100,6 +100,29 @@ enum Command {
         /// e.g. `loss=30%,delay=50,jitter=20,reorder=10%,duplicate=5%`.
         #[arg(long, value_name = "FAULTS")]
         netem: Option<NetemParams>,
+        /// Resume localization from this pose (field frame, m, m, rad): the
+        /// monitor hands a restarted agent its last shared pose.
+        #[arg(long, value_name = "X,Y,HEADING", hide = true, allow_hyphen_values = true)]
+        resume_pose: Option<String>,
+    },
+    /// The monitor (thesis §3.2.1.2): starts the robots' agents, restarts a
+    /// dead or hung one, and prints its events as JSON lines.
+    Monitor {
+        /// The robots whose agents to run, e.g. `1,2,3`.
+        #[arg(long, value_name = "LIST")]
+        robots: String,
+        /// Monitor parameters (TOML); the built-in assets/monitor/monitor.toml otherwise.
+        #[arg(long, value_name = "FILE")]
+        params: Option<PathBuf>,
+        /// Supervise this long, then stop the agents and exit.
+        #[arg(long)]
+        seconds: Option<f64>,
+        /// Events and the closing report as JSON lines.
+        #[arg(long)]
+        json: bool,
+        /// Handed to every agent: network faults to inject into its sends.
+        #[arg(long, value_name = "FAULTS")]
+        netem: Option<String>,
     },
     /// The simulator, serving the configured robots' bodies in real time.
     Sim {
@@ -494,7 +517,48 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 open_gui(Box::new(LiveStation { station, refbox: None }), shot)?;
             }
         }
-        Some(Command::Agent { robot, seconds: s, json, gamecontroller, netem }) => {
+        Some(Command::Monitor { robots, params, seconds: s, json, netem }) => {
+            let robots = crate::monitor::parse_robots(&robots).map_err(Failure::Usage)?;
+            if let Some(r) = robots.iter().find(|r| !setup.team.robots.contains(r)) {
+                return Err(Failure::Usage(format!("robot {r} is not in the team's robots {:?}", setup.team.robots)));
+            }
+            let params = crate::monitor_params::MonitorParams::load(params.as_deref())
+                .map_err(|e| Failure::Usage(e.to_string()))?;
+            if let Some(faults) = &netem {
+                faults.parse::<NetemParams>().map_err(|e| Failure::Usage(e.to_string()))?;
+            }
+            let plan = crate::monitor::MonitorPlan {
+                exe: std::env::current_exe().map_err(anyhow::Error::from)?,
+                config: cli.config.clone(),
+                robots,
+                domain: setup.team.domain.clone(),
+                team: setup.team.team,
+                agent_args: netem.map(|n| vec!["--netem".to_string(), n]).unwrap_or_default(),
+            };
+            let mut print = |e: &crate::monitor::MonitorEvent| {
+                if json {
+                    if let Ok(line) = serde_json::to_string(e) {
+                        println!("{line}");
+                    }
+                } else {
+                    println!("{e:?}");
+                }
+            };
+            let monitor = crate::monitor::Monitor::start(plan, params.supervisor, &mut print)
+                .map_err(|e| anyhow::anyhow!("monitor: {e}"))?;
+            let report = monitor
+                .run(StopWhen { after: seconds(s)?, flag: None }, &mut print)
+                .map_err(|e| anyhow::anyhow!("monitor: {e}"))?;
+            if json {
+                print_json(&report)?;
+            } else {
+                println!(
+                    "monitored robots {:?}: {} restarts ({} exits, {} hangs)",
+                    report.robots, report.restarts, report.exits, report.hangs
+                );
+            }
+        }
+        Some(Command::Agent { robot, seconds: s, json, gamecontroller, netem, resume_pose }) => {
             if !setup.team.robots.contains(&robot) {
                 return Err(Failure::Usage(format!(
                     "robot {robot} is not in the team's robots {:?}",
@@ -527,7 +591,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     )
                 }
             };
-            let agent = Agent::new(robot, setup.profile.clone(), setup.agent.clone(), setup.robot_config());
+            let mut agent = Agent::new(robot, setup.profile.clone(), setup.agent.clone(), setup.robot_config());
+            if let Some(text) = resume_pose {
+                agent.resume_from(crate::monitor::parse_resume_pose(&text).map_err(Failure::Usage)?);
+            }
             let report = run_agent_with(
                 agent,
                 &setup.team.domain,

@@ -1,6 +1,8 @@
 //! The Touchline application: the CLI, the eframe basestation, and the
 //! real-time loops of the headless station, agent and simulator.
 
+pub mod agent_heartbeat;
+pub mod body_stop;
 pub mod calibrate_cli;
 pub mod cli;
 pub mod embedded;
@@ -12,6 +14,8 @@ pub mod log_player;
 pub mod log_replay;
 pub mod manual_referee;
 pub mod match_run;
+pub mod monitor;
+pub mod monitor_params;
 pub mod refbox_sim;
 pub mod refbox_station;
 pub mod referee;

@@ -18,6 +18,7 @@ use touchline_net::codec::ALL_ROBOTS;
 use touchline_net::rtdb::{AgentLink, BodyLink, RtdbError};
 use touchline_net::team::{TeamMessage, TeamSocket};
 
+use crate::agent_heartbeat::{AgentHeartbeat, HeartbeatReport};
 use crate::gamecontroller_agent::{GameControllerAgent, GameControllerReport};
 use crate::referee_figures::{RefereeFigures, RefereeSource, RefereeTally};
 use touchline_agent::messages::RefereeSignal;
@@ -31,7 +32,7 @@ pub struct StopWhen {
 }
 
 impl StopWhen {
-    fn due(&self, started: Instant) -> bool {
+    pub fn due(&self, started: Instant) -> bool {
         self.after.is_some_and(|d| started.elapsed() >= d)
             || self.flag.as_ref().is_some_and(|f| f.load(Ordering::Relaxed))
     }
@@ -49,6 +50,8 @@ pub struct SimReport {
     /// With `--refbox` only.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub refbox: Option<crate::refbox_sim::SimRefBoxReport>,
+    /// Bodies their watchdog stopped when commands stopped coming.
+    pub body_stops: Vec<crate::body_stop::BodyStop>,
 }
 
 /// What a viewer hosting the simulator may see of it (embedded mode).
@@ -105,10 +108,12 @@ pub fn run_sim_with(
     let mut next = started;
     let (mut frames, mut commands) = (0u64, 0u64);
     let mut interrupted = false;
+    let mut body_stops = crate::body_stop::BodyStopLog::default();
     'run: while !stop.due(started) {
         for (id, link) in &mut links {
             for cmd in link.take_commands()? {
                 commands += 1;
+                body_stops.command(*id, touchline_net::team::unix_now_us());
                 sim.command(HOME_TEAM, *id, cmd);
             }
         }
@@ -125,6 +130,7 @@ pub fn run_sim_with(
             }
         }
         sim.step();
+        body_stops.observe(&sim, robots, touchline_net::team::unix_now_us());
         if sim.frame_due() {
             for (id, link) in &links {
                 if let Some(frame) = sim.sense(HOME_TEAM, *id) {
@@ -161,6 +167,7 @@ pub fn run_sim_with(
             SimReferee::RefBox(r) => Some(r.report()),
             _ => None,
         },
+        body_stops: body_stops.into_stops(),
     })
 }
 
@@ -199,6 +206,8 @@ pub struct AgentReport {
     /// SPL only: the team-message budget's effect on this robot.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub team_messages: Option<TeamMessageReport>,
+    /// Its heartbeat on the local RTDB, and the body's comings and goings.
+    pub heartbeat: HeartbeatReport,
 }
 
 /// What the robot made of the commands it was sent.
@@ -251,6 +260,8 @@ pub fn run_agent_with(
     let mut last_share: Option<touchline_agent::worldstate::SharedState> = None;
     let mut ball_seen_at: Option<f64> = None;
     let mut link = AgentLink::open(domain, agent.config().team, id)?;
+    let heartbeat_params = crate::monitor_params::MonitorParams::builtin().agent;
+    let mut heart = AgentHeartbeat::open(domain, agent.config().team, id, &heartbeat_params)?;
     let started = Instant::now();
     let mut inbox: Vec<TeamMate> = Vec::new();
     let mut coach: Vec<CoverAssignment> = Vec::new();
@@ -314,6 +325,7 @@ pub fn run_agent_with(
                 (None, None) => RefereeSource::Body,
             };
             let now = Instant::now();
+            heart.frame(now);
             longest_without_body = longest_without_body.max(now - last_frame);
             last_frame = now;
             agent_time = frame.time;
@@ -358,6 +370,8 @@ pub fn run_agent_with(
                 let _ = team.socket.send_detail(&detail, &[team.station]);
             }
         }
+        // Every iteration, body or not: the monitor's sign of life.
+        heart.beat(Instant::now(), agent.localization().estimate().map(|e| e.pose))?;
         if link.wait(AGENT_POLL).is_err() {
             interrupted = true;
             break;
@@ -388,5 +402,6 @@ pub fn run_agent_with(
             largest_bytes: largest_team_message,
             limit_bytes: r.params().max_bytes,
         }),
+        heartbeat: heart.report(),
     })
 }

@@ -490,6 +490,10 @@ impl Station {
                             last_cycle: e.shared.cycle,
                             first_pose: first,
                             last_pose: pose(&e.shared.robot.pose),
+                            max_staleness_ms: self
+                                .heard
+                                .get(id)
+                                .map_or(0.0, |h| h.worst_gap.max(now - h.last).as_secs_f64() * 1000.0),
                         },
                     )
                 })
@@ -506,6 +510,9 @@ pub struct RobotReport {
     /// Pose (x m, y m, heading rad) in its first and last message.
     pub first_pose: [f64; 3],
     pub last_pose: [f64; 3],
+    /// Its longest silence up to the end of listening, ms: how stale the
+    /// station's picture of it got.
+    pub max_staleness_ms: f64,
 }
 
 #[derive(Debug, Serialize)]
