@@ -92,6 +92,16 @@ impl Watched {
     }
 }
 
+impl Drop for Watched {
+    /// A failed test still ends the monitor, which ends its agents.
+    fn drop(&mut self) {
+        if matches!(self.child.try_wait(), Ok(None)) {
+            signal(u64::from(self.child.id()), "TERM");
+            let _ = self.child.wait();
+        }
+    }
+}
+
 fn is(event: &str, robot: u64) -> impl Fn(&Value) -> bool + '_ {
     move |v| v["event"] == event && v["robot"] == robot
 }
@@ -133,7 +143,7 @@ fn a_killed_agent_is_restarted_and_its_body_stops() {
     let downtime_ms = beating["downtime_ms"].as_f64().unwrap();
     eprintln!("restart after kill -9: {restart_ms:.1} ms to the first heartbeat ({downtime_ms:.1} ms between beats)");
     // Issue 8's target is 1 s; the bound is looser for a loaded 2-core machine.
-    assert!(restart_ms < 5000.0, "restart took {restart_ms} ms");
+    assert!(restart_ms < 2000.0, "restart took {restart_ms} ms");
     // The new agent drives its body again, from where the old one left it.
     let running = monitor
         .wait_for("the new robot 2 running", |v| is("body", 2)(v) && v["state"] == "running" && v["pid"] == new_pid);
@@ -235,4 +245,11 @@ fn an_unknown_robot_is_a_usage_error() {
     let out = scratch.spawn(&["monitor", "--robots", "1,7"]).wait_with_output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("robot 7"), "{out:?}");
+    // A bad parameter file is named, with its line.
+    let params = scratch.dir.join("monitor.toml");
+    std::fs::write(&params, "[supervisor]\npoll = 1\n").unwrap();
+    let out =
+        scratch.spawn(&["monitor", "--robots", "1", "--params", params.to_str().unwrap()]).wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("monitor.toml:"), "{out:?}");
 }
