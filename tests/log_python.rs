@@ -135,7 +135,7 @@ fn own_fields(m: &TeamMessage) -> Value {
                 .map(|a| json!([a.robot, a.track, mm(a.opponent.x), mm(a.cover_at.y)]))
                 .collect::<Vec<_>>()
         ),
-        TeamMessage::Setup(_) => unreachable!("the test logs no setup"),
+        TeamMessage::Setup(_) | TeamMessage::Cursor(_) => unreachable!("the test logs no setup or cursor"),
     }
 }
 

@@ -30,6 +30,9 @@ pub struct CursorParams {
     pub kick_wait_s: f64,
 }
 
+/// The longest slot-behaviour name a cursor command carries, bytes.
+pub const MAX_SLOT_NAME: usize = 32;
+
 pub const BUILTIN_CURSOR: &str = include_str!("../../assets/agent/cursor.toml");
 
 impl CursorParams {

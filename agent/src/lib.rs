@@ -29,6 +29,7 @@ pub mod cursor;
 pub mod detail;
 pub mod distance_map;
 pub mod formation;
+pub mod grabber;
 pub mod frames;
 pub mod frontal_ball_distance;
 pub mod game_state;

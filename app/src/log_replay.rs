@@ -157,7 +157,7 @@ impl LogReplay {
                 }
                 TeamMessage::Referee(relay) => view.referee = Some(RefereeSignal { penalized: false, ..relay.signal }),
                 TeamMessage::Coach(coach) => view.coach = coach.assignments,
-                TeamMessage::Setup(_) => {}
+                TeamMessage::Setup(_) | TeamMessage::Cursor(_) => {}
             }
         }
         // As live: a detail only adds layers to a robot already heard from.

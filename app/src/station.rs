@@ -402,7 +402,7 @@ impl Station {
         let state = match r.message {
             TeamMessage::Shared(state) => state,
             // Duties and referee calls go from the station to robots, never back.
-            TeamMessage::Coach(_) | TeamMessage::Referee(_) | TeamMessage::Setup(_) => return,
+            TeamMessage::Coach(_) | TeamMessage::Referee(_) | TeamMessage::Setup(_) | TeamMessage::Cursor(_) => return,
             TeamMessage::Detail(detail) => {
                 // A detail only adds layers to a robot already heard from.
                 if let Some(entry) = self.view.robots.get_mut(&detail.robot) {

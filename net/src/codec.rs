@@ -21,9 +21,11 @@
 //! finiteness and every list's count, and it never panics.
 
 use touchline_agent::coach::CoverAssignment;
+use touchline_agent::cursor::{CursorCommand, CursorMotion, MAX_SLOT_NAME, Strike};
 use touchline_agent::detail::{ObstacleOutline, WorldModelDetail};
 use touchline_agent::formation::{FormationName, MAX_FORMATION_NAME};
 use touchline_agent::frames::{Point2, Point3, Pose2, Robot, Twist2, Vec2};
+use touchline_agent::grabber::{GrabberCalibration, GrabberMode};
 use touchline_agent::messages::{ActuatorCommand, FrontalBlob, RefereePhase, RefereeSignal, SensorFrame, SetPiece};
 use touchline_agent::worldstate::{
     BallRecord, Behaviour, Coordination, FieldVelocity, GoalColour, ObstacleRecord, PassLine, RobotFlags, RobotId,
@@ -100,6 +102,12 @@ const MAX_SENSOR_FRAME_PAYLOAD: usize = SENSOR_FIXED_LEN
     + (MAX_FRONTAL_BLOBS + MAX_DEPTH_BALLS) * 3 * F32;
 /// robot, frame time, velocity (3), kick speed, elevation and power, flags, localization heading.
 const ACTUATOR_COMMAND_PAYLOAD: usize = U8 + F64 + 3 * F32 + 3 * F32 + U8 + F32;
+
+/// robot, motion tag and four values, strike tag and power, slot length
+/// and bytes, request, grabber mode, calibration.
+const MAX_CURSOR_PAYLOAD: usize = U8 + U8 + 4 * F32 + U8 + F32 + U8 + MAX_SLOT_NAME + U32 + U8 + U8;
+const _: () = assert!(HEADER_LEN + MAX_CURSOR_PAYLOAD <= MAX_DATAGRAM);
+const _: () = assert!(MAX_SLOT_NAME <= MAX_COUNT);
 
 /// left, right, id.
 const OUTLINE_LEN: usize = 2 * POINT_F32 + 2 * U8;
@@ -185,6 +193,8 @@ pub enum Kind {
     Referee = 6,
     /// The basestation's set-up of one robot or all: colours, ON/OFF, a fixed role.
     Setup = 7,
+    /// The operator's cursor, basestation to one robot (§6.1.2).
+    Cursor = 8,
 }
 
 impl Kind {
@@ -200,6 +210,7 @@ impl Kind {
             5 => Some(Kind::Coach),
             6 => Some(Kind::Referee),
             7 => Some(Kind::Setup),
+            8 => Some(Kind::Cursor),
             _ => None,
         }
     }
@@ -240,6 +251,7 @@ pub enum Body {
     Coach(CoachMessage),
     Referee(RefereeRelay),
     Setup(RobotSetup),
+    Cursor(CursorRequest),
 }
 
 /// The referee's call as the basestation relays it to one robot (§3.2.1.5):
@@ -269,6 +281,28 @@ pub struct RobotSetup {
     pub formation: Option<FormationName>,
 }
 
+/// The operator's cursor as the basestation sends it to one robot (thesis
+/// §6.1.2): the motion, strike and slot of the Cursor role, and the
+/// grabber's mode and calibration, which go to the body as they are. The
+/// station repeats it at a steady rate while the operator drives; the
+/// robot's dead-man stop takes over when it stops coming.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CursorRequest {
+    /// The robot it is meant for (never [`ALL_ROBOTS`]: a cursor drives one robot).
+    pub robot: RobotId,
+    pub command: CursorCommand,
+    pub grabber: GrabberMode,
+    /// Take the arms' present raw positions as their low or high position.
+    pub calibrate: Option<GrabberCalibration>,
+}
+
+/// Why a message cannot be encoded.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum EncodeError {
+    #[error("slot behaviour name of {len} bytes: it must be 1 to {MAX_SLOT_NAME} bytes")]
+    SlotName { len: usize },
+}
+
 /// [`RobotSetup::robot`] for a set-up meant for the whole team.
 pub const ALL_ROBOTS: RobotId = 0;
 
@@ -288,6 +322,7 @@ impl Body {
             Body::Coach(_) => Kind::Coach,
             Body::Referee(_) => Kind::Referee,
             Body::Setup(_) => Kind::Setup,
+            Body::Cursor(_) => Kind::Cursor,
         }
     }
 }
@@ -567,6 +602,103 @@ fn read_setup(r: &mut Reader<'_>) -> Result<RobotSetup, DecodeError> {
     Ok(RobotSetup { robot, sequence, team, goal, running: flags & SETUP_FLAG_RUNNING != 0, forced_role, formation })
 }
 
+const MOTION_WHEELS: u8 = 0;
+const MOTION_WALK: u8 = 1;
+const STRIKE_NONE: u8 = 0;
+const STRIKE_KICK: u8 = 1;
+const STRIKE_PASS: u8 = 2;
+const CALIBRATE_NONE: u8 = 0;
+
+/// Encodes a cursor request; a slot name that is empty or longer than
+/// [`MAX_SLOT_NAME`] bytes is refused rather than cut.
+pub fn encode_cursor(c: &CursorRequest, sent_unix_us: u64) -> Result<Vec<u8>, EncodeError> {
+    let slot = c.command.slot.as_deref().unwrap_or("");
+    if c.command.slot.is_some() && (slot.is_empty() || slot.len() > MAX_SLOT_NAME) {
+        return Err(EncodeError::SlotName { len: slot.len() });
+    }
+    let mut w = Writer::new(Kind::Cursor, sent_unix_us);
+    w.u8(c.robot);
+    match c.command.motion {
+        CursorMotion::Wheels { vx, vy, omega } => {
+            w.u8(MOTION_WHEELS);
+            w.f32(vx);
+            w.f32(vy);
+            w.f32(omega);
+        }
+        CursorMotion::Walk { x, y, theta, step_hz } => {
+            w.u8(MOTION_WALK);
+            w.f32(x);
+            w.f32(y);
+            w.f32(theta);
+            w.f32(step_hz);
+        }
+    }
+    match c.command.strike {
+        None => w.u8(STRIKE_NONE),
+        Some(Strike::Kick { power }) => {
+            w.u8(STRIKE_KICK);
+            w.f32(power);
+        }
+        Some(Strike::Pass { power }) => {
+            w.u8(STRIKE_PASS);
+            w.f32(power);
+        }
+    }
+    // Length-prefixed UTF-8; length 0 is "no slot".
+    w.count(slot.len());
+    for &b in slot.as_bytes() {
+        w.u8(b);
+    }
+    w.u32(c.command.request);
+    w.u8(grabber_code(c.grabber));
+    w.u8(c.calibrate.map_or(CALIBRATE_NONE, calibration_code));
+    Ok(w.finish())
+}
+
+fn read_cursor(r: &mut Reader<'_>) -> Result<CursorRequest, DecodeError> {
+    let robot = r.u8("cursor.robot")?;
+    let motion = match r.u8("cursor.motion")? {
+        MOTION_WHEELS => CursorMotion::Wheels {
+            vx: r.f32("cursor.motion")?,
+            vy: r.f32("cursor.motion")?,
+            omega: r.f32("cursor.motion")?,
+        },
+        MOTION_WALK => CursorMotion::Walk {
+            x: r.f32("cursor.motion")?,
+            y: r.f32("cursor.motion")?,
+            theta: r.f32("cursor.motion")?,
+            step_hz: r.f32("cursor.motion")?,
+        },
+        _ => return Err(DecodeError::InvalidField("cursor.motion")),
+    };
+    let power = |r: &mut Reader<'_>| {
+        let p = r.f32("cursor.strike")?;
+        if (0.0..=1.0).contains(&p) { Ok(p) } else { Err(DecodeError::InvalidField("cursor.strike")) }
+    };
+    let strike = match r.u8("cursor.strike")? {
+        STRIKE_NONE => None,
+        STRIKE_KICK => Some(Strike::Kick { power: power(r)? }),
+        STRIKE_PASS => Some(Strike::Pass { power: power(r)? }),
+        _ => return Err(DecodeError::InvalidField("cursor.strike")),
+    };
+    let len = r.count("cursor.slot", MAX_SLOT_NAME)?;
+    let mut name = Vec::with_capacity(len);
+    for _ in 0..len {
+        name.push(r.u8("cursor.slot")?);
+    }
+    let slot = match len {
+        0 => None,
+        _ => Some(String::from_utf8(name).map_err(|_| DecodeError::InvalidField("cursor.slot"))?),
+    };
+    let request = r.u32("cursor.request")?;
+    let grabber = grabber_from_code(r.u8("cursor.grabber")?).ok_or(DecodeError::InvalidField("cursor.grabber"))?;
+    let calibrate = match r.u8("cursor.calibrate")? {
+        CALIBRATE_NONE => None,
+        code => Some(calibration_from_code(code).ok_or(DecodeError::InvalidField("cursor.calibrate"))?),
+    };
+    Ok(CursorRequest { robot, command: CursorCommand { motion, strike, slot, request }, grabber, calibrate })
+}
+
 /// The team-wide part of a referee signal; `penalized` travels in the flags.
 fn write_referee(w: &mut Writer, r: &RefereeSignal) {
     w.u8(phase_code(r.phase));
@@ -594,9 +726,9 @@ fn read_referee_signal(r: &mut Reader<'_>, penalized: bool) -> Result<RefereeSig
     })
 }
 
-/// Encodes any body.
-pub fn encode(body: &Body, sent_unix_us: u64) -> Vec<u8> {
-    match body {
+/// Encodes any body (only a cursor request can be refused).
+pub fn encode(body: &Body, sent_unix_us: u64) -> Result<Vec<u8>, EncodeError> {
+    Ok(match body {
         Body::SharedState(s) => encode_shared_state(s, sent_unix_us),
         Body::SensorFrame(f) => encode_sensor_frame(f, sent_unix_us),
         Body::ActuatorCommand(c) => encode_actuator_command(c, sent_unix_us),
@@ -604,7 +736,8 @@ pub fn encode(body: &Body, sent_unix_us: u64) -> Vec<u8> {
         Body::Coach(c) => encode_coach(c, sent_unix_us),
         Body::Referee(r) => encode_referee(r, sent_unix_us),
         Body::Setup(r) => encode_setup(r, sent_unix_us),
-    }
+        Body::Cursor(c) => encode_cursor(c, sent_unix_us)?,
+    })
 }
 
 /// Decodes one datagram, checking everything; never panics.
@@ -643,6 +776,7 @@ pub fn decode(bytes: &[u8]) -> Result<Datagram, DecodeError> {
         Kind::Coach => Body::Coach(read_coach(&mut r)?),
         Kind::Referee => Body::Referee(read_referee(&mut r)?),
         Kind::Setup => Body::Setup(read_setup(&mut r)?),
+        Kind::Cursor => Body::Cursor(read_cursor(&mut r)?),
     };
     if !r.rest.is_empty() {
         return Err(DecodeError::TrailingBytes { extra: r.rest.len() });
@@ -885,6 +1019,8 @@ macro_rules! wire_codes {
     };
 }
 wire_codes!(TeamColour, team_code, team_from_code, { Cyan = 0, Magenta = 1 });
+wire_codes!(GrabberMode, grabber_code, grabber_from_code, { Off = 0, Grab = 1, Hold = 2, Release = 3 });
+wire_codes!(GrabberCalibration, calibration_code, calibration_from_code, { Low = 1, High = 2 });
 wire_codes!(GoalColour, goal_code, goal_from_code, { Yellow = 0, Blue = 1 });
 wire_codes!(RefereePhase, phase_code, phase_from_code, { Stop = 0, Prepare = 1, Play = 2 });
 wire_codes!(SetPiece, set_piece_code, set_piece_from_code, {
@@ -1246,7 +1382,7 @@ pub(crate) mod tests {
             Body::Detail(WorldModelDetail::default()),
         ];
         for body in bodies {
-            assert_eq!(decode(&encode(&body, 0)).unwrap().body, body);
+            assert_eq!(decode(&encode(&body, 0).unwrap()).unwrap().body, body);
         }
     }
 
@@ -1322,6 +1458,82 @@ pub(crate) mod tests {
         bytes[LENGTH_RANGE].copy_from_slice(&len.to_le_bytes());
     }
 
+    pub(crate) fn sample_cursor() -> CursorRequest {
+        CursorRequest {
+            robot: 3,
+            command: CursorCommand {
+                motion: CursorMotion::Wheels { vx: 1.25, vy: -0.5, omega: 2.0 },
+                strike: Some(Strike::Pass { power: 0.75 }),
+                slot: None,
+                request: 77,
+            },
+            grabber: GrabberMode::Hold,
+            calibrate: Some(GrabberCalibration::High),
+        }
+    }
+
+    #[test]
+    fn cursor_requests_round_trip_in_every_form() {
+        let walk = CursorMotion::Walk { x: 0.5, y: -0.25, theta: 1.0, step_hz: 2.0 };
+        let mut forms = vec![sample_cursor()];
+        for (motion, strike, slot, grabber, calibrate) in [
+            (CursorMotion::STOP, None, None, GrabberMode::Off, None),
+            (walk, Some(Strike::Kick { power: 1.0 }), Some("kick_left".to_string()), GrabberMode::Grab, None),
+            (walk, None, Some("é".repeat(MAX_SLOT_NAME / 2)), GrabberMode::Release, Some(GrabberCalibration::Low)),
+        ] {
+            forms.push(CursorRequest { robot: 1, command: CursorCommand { motion, strike, slot, request: 0 }, grabber, calibrate });
+        }
+        for c in forms {
+            let bytes = encode_cursor(&c, STAMP).unwrap();
+            assert!(bytes.len() <= HEADER_LEN + MAX_CURSOR_PAYLOAD);
+            let d = decode(&bytes).unwrap();
+            assert_eq!(d.sent_unix_us, STAMP);
+            // Every sample value is exact in f32.
+            assert_eq!(d.body, Body::Cursor(c));
+        }
+    }
+
+    #[test]
+    fn a_cursor_request_with_a_bad_slot_power_or_code_is_refused() {
+        let mut c = sample_cursor();
+        c.command.slot = Some("s".repeat(MAX_SLOT_NAME + 1));
+        assert_eq!(encode_cursor(&c, 0), Err(EncodeError::SlotName { len: MAX_SLOT_NAME + 1 }));
+        c.command.slot = Some(String::new());
+        assert_eq!(encode_cursor(&c, 0), Err(EncodeError::SlotName { len: 0 }));
+        // Offsets in the sample's payload: robot, motion tag, three f32, strike tag, power.
+        const MOTION: usize = HEADER_LEN + U8;
+        const STRIKE: usize = MOTION + U8 + 3 * F32;
+        const POWER: usize = STRIKE + U8;
+        const GRABBER: usize = POWER + F32 + U8 + U32;
+        let good = encode_cursor(&sample_cursor(), 0).unwrap();
+        let mut b = good.clone();
+        b[MOTION] = 2;
+        assert_eq!(decode(&b), Err(DecodeError::InvalidField("cursor.motion")));
+        let mut b = good.clone();
+        b[STRIKE] = 3;
+        assert_eq!(decode(&b), Err(DecodeError::InvalidField("cursor.strike")));
+        for bad in [1.5f32, -0.1, f32::NAN] {
+            let mut b = good.clone();
+            b[POWER..POWER + F32].copy_from_slice(&bad.to_le_bytes());
+            assert_eq!(decode(&b), Err(DecodeError::InvalidField("cursor.strike")));
+        }
+        let mut b = good.clone();
+        b[GRABBER] = 4;
+        assert_eq!(decode(&b), Err(DecodeError::InvalidField("cursor.grabber")));
+        let mut b = good.clone();
+        b[GRABBER + 1] = 3;
+        assert_eq!(decode(&b), Err(DecodeError::InvalidField("cursor.calibrate")));
+        // A slot name that is not UTF-8, or longer than the cap.
+        let mut c = sample_cursor();
+        c.command.slot = Some("ab".into());
+        let mut b = encode_cursor(&c, 0).unwrap();
+        let slot = POWER + F32;
+        b[slot + 1] = 0xFF;
+        assert_eq!(decode(&b), Err(DecodeError::InvalidField("cursor.slot")));
+        b[slot] = (MAX_SLOT_NAME + 1) as u8;
+        assert!(matches!(decode(&b), Err(DecodeError::TooMany { field: "cursor.slot", .. })));
+    }
+
     #[test]
     fn a_setup_carries_its_formation_by_name_and_refuses_a_bad_one() {
         let name = FormationName::new(&"f".repeat(MAX_FORMATION_NAME)).unwrap();
@@ -1366,7 +1578,7 @@ pub(crate) mod tests {
         b[VERSION_OFFSET] = VERSION + 1;
         assert_eq!(decode(&b), Err(DecodeError::UnsupportedVersion { got: VERSION + 1 }));
 
-        for bad_kind in [0u8, 8, 255] {
+        for bad_kind in [0u8, 10, 255] {
             let mut b = good.clone();
             b[KIND_OFFSET] = bad_kind;
             assert_eq!(decode(&b), Err(DecodeError::UnknownKind { got: bad_kind }));
@@ -1575,6 +1787,16 @@ pub(crate) mod tests {
             )),
             arb_detail().prop_map(|d| encode_detail(&d, STAMP)),
             arb_relay().prop_map(|r| encode_referee(&r, STAMP)),
+            (arb_f64(), any::<u32>(), any::<bool>()).prop_map(|(v, request, walk)| {
+                let mut c = sample_cursor();
+                c.command.request = request;
+                c.command.motion = if walk {
+                    CursorMotion::Walk { x: v, y: -v, theta: v, step_hz: 1.0 }
+                } else {
+                    CursorMotion::Wheels { vx: v, vy: -v, omega: v }
+                };
+                encode_cursor(&c, STAMP).unwrap()
+            }),
         ]
     }
 
@@ -1709,7 +1931,7 @@ pub(crate) mod tests {
 
         #[test]
         fn random_payload_behind_a_valid_header_never_panics(
-            kind in 0u8..8,
+            kind in 0u8..12,
             payload in proptest::collection::vec(any::<u8>(), 0..MAX_DATAGRAM - HEADER_LEN),
         ) {
             let mut b = encode_actuator_command(&ActuatorCommand::default(), 0);

@@ -94,6 +94,7 @@ fn kind_name(topic: Topic) -> &'static str {
         Topic::Referee => "referee",
         Topic::Coach => "coach",
         Topic::Setup => "setup",
+        Topic::Cursor => "cursor",
     }
 }
 

@@ -397,6 +397,7 @@ pub fn legacy_payload(message: &crate::team::TeamMessage) -> Vec<u8> {
         TeamMessage::Referee(r) => to_json(r),
         TeamMessage::Coach(c) => to_json(&AsLogged(c)),
         TeamMessage::Setup(s) => to_json(s),
+        TeamMessage::Cursor(c) => to_json(c),
     }
 }
 

@@ -5,7 +5,7 @@
 //! [`crate::log_schema`], the message forms [`crate::log_proto`]).
 //!
 //! Channels: `/robot/<N>/shared`, `/robot/<N>/detail`, `/station/referee`,
-//! `/station/coach` and `/station/setup`. Log time is the station's wall clock, ns since the
+//! `/station/coach`, `/station/setup` and `/station/cursor`. Log time is the station's wall clock, ns since the
 //! UNIX epoch; publish time is the sender's stamp; the agent's own time stays
 //! inside the payload.
 //!
@@ -14,10 +14,10 @@
 //! payload of this schema starts with (it would be field 15 of the
 //! group wire type, which proto3 has not).
 
-use crate::codec::{CoachMessage, RefereeRelay, RobotSetup};
+use crate::codec::{CoachMessage, CursorRequest, RefereeRelay, RobotSetup};
 use crate::log_json::FromLogged;
 use crate::log_proto::{
-    CoachMessagePb, OutOfRange, RefereeRelayPb, RobotSetupPb, SetupError, SharedStatePb, WorldModelDetailPb,
+    CoachMessagePb, CursorRequestPb, OutOfRange, RefereeRelayPb, RobotSetupPb, SetupError, SharedStatePb, WorldModelDetailPb,
 };
 use crate::team::TeamMessage;
 use prost::Message as _;
@@ -56,6 +56,7 @@ pub const DETAIL_SCHEMA: LogSchema = LogSchema { name: "touchline.log.WorldModel
 pub const REFEREE_SCHEMA: LogSchema = LogSchema { name: "touchline.log.RefereeRelay" };
 pub const COACH_SCHEMA: LogSchema = LogSchema { name: "touchline.log.CoachMessage" };
 pub const SETUP_SCHEMA: LogSchema = LogSchema { name: "touchline.log.RobotSetup" };
+pub const CURSOR_SCHEMA: LogSchema = LogSchema { name: "touchline.log.CursorRequest" };
 
 /// A log channel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
@@ -70,6 +71,8 @@ pub enum Topic {
     Coach,
     /// Team control the station sent (to the robot named inside).
     Setup,
+    /// The operator's cursor the station sent (to the robot named inside).
+    Cursor,
 }
 
 impl Topic {
@@ -80,6 +83,7 @@ impl Topic {
             Topic::Referee => "/station/referee".into(),
             Topic::Coach => "/station/coach".into(),
             Topic::Setup => "/station/setup".into(),
+            Topic::Cursor => "/station/cursor".into(),
         }
     }
 
@@ -89,6 +93,7 @@ impl Topic {
             "/station/referee" => return Some(Topic::Referee),
             "/station/coach" => return Some(Topic::Coach),
             "/station/setup" => return Some(Topic::Setup),
+            "/station/cursor" => return Some(Topic::Cursor),
             _ => {}
         }
         let rest = name.strip_prefix("/robot/")?;
@@ -109,6 +114,7 @@ impl Topic {
             Topic::Referee => REFEREE_SCHEMA,
             Topic::Coach => COACH_SCHEMA,
             Topic::Setup => SETUP_SCHEMA,
+            Topic::Cursor => CURSOR_SCHEMA,
         }
     }
 
@@ -116,7 +122,7 @@ impl Topic {
     pub fn robot(self) -> Option<RobotId> {
         match self {
             Topic::Shared(n) | Topic::Detail(n) => Some(n),
-            Topic::Referee | Topic::Coach | Topic::Setup => None,
+            Topic::Referee | Topic::Coach | Topic::Setup | Topic::Cursor => None,
         }
     }
 
@@ -127,6 +133,7 @@ impl Topic {
             TeamMessage::Referee(_) => Topic::Referee,
             TeamMessage::Coach(_) => Topic::Coach,
             TeamMessage::Setup(_) => Topic::Setup,
+            TeamMessage::Cursor(_) => Topic::Cursor,
         }
     }
 }
@@ -167,6 +174,7 @@ impl LogRecord {
             TeamMessage::Referee(r) => RefereeRelayPb::from(r).encode_to_vec(),
             TeamMessage::Coach(c) => CoachMessagePb::from(c).encode_to_vec(),
             TeamMessage::Setup(s) => RobotSetupPb::from(s).encode_to_vec(),
+            TeamMessage::Cursor(c) => CursorRequestPb::from(c).encode_to_vec(),
         };
         LogRecord { topic: Topic::of(message), log_time_ns, publish_time_ns, payload }
     }
@@ -207,6 +215,9 @@ impl LogRecord {
                     .try_into()
                     .map_err(|source| LogMessageError::Setup { topic: topic(), source })?,
             ),
+            Topic::Cursor => {
+                TeamMessage::Cursor(CursorRequestPb::decode(bytes).map_err(wire)?.try_into().map_err(value)?)
+            }
         })
     }
 
@@ -223,6 +234,7 @@ impl LogRecord {
             Topic::Referee => TeamMessage::Referee(serde_json::from_slice::<RefereeRelay>(p).map_err(json)?),
             Topic::Coach => TeamMessage::Coach(serde_json::from_slice::<FromLogged<CoachMessage>>(p).map_err(json)?.0),
             Topic::Setup => TeamMessage::Setup(serde_json::from_slice::<RobotSetup>(p).map_err(json)?),
+            Topic::Cursor => TeamMessage::Cursor(serde_json::from_slice::<CursorRequest>(p).map_err(json)?),
         })
     }
 
@@ -311,6 +323,28 @@ pub(crate) mod tests {
                 forced_role: None,
                 formation: None,
             }),
+            TeamMessage::Cursor(CursorRequest {
+                robot: 3,
+                command: touchline_agent::cursor::CursorCommand {
+                    motion: touchline_agent::cursor::CursorMotion::Wheels { vx: 0.5, vy: -0.25, omega: 1.5 },
+                    strike: Some(touchline_agent::cursor::Strike::Pass { power: 0.6 }),
+                    slot: None,
+                    request: 4,
+                },
+                grabber: touchline_agent::grabber::GrabberMode::Hold,
+                calibrate: Some(touchline_agent::grabber::GrabberCalibration::High),
+            }),
+            TeamMessage::Cursor(CursorRequest {
+                robot: 4,
+                command: touchline_agent::cursor::CursorCommand {
+                    motion: touchline_agent::cursor::CursorMotion::Walk { x: 0.5, y: -0.2, theta: 0.1, step_hz: 2.0 },
+                    strike: Some(touchline_agent::cursor::Strike::Kick { power: 1.0 }),
+                    slot: Some("kick_left".into()),
+                    request: 0,
+                    },
+                grabber: touchline_agent::grabber::GrabberMode::Off,
+                calibrate: None,
+            }),
         ]
     }
 
@@ -340,7 +374,7 @@ pub(crate) mod tests {
         let unwritten: Vec<_> = all.difference(&seen).collect();
         assert!(unwritten.is_empty(), "no sample writes {unwritten:?}");
         // Every channel's schema names a message of the table.
-        for t in [Topic::Shared(1), Topic::Detail(1), Topic::Referee, Topic::Coach, Topic::Setup] {
+        for t in [Topic::Shared(1), Topic::Detail(1), Topic::Referee, Topic::Coach, Topic::Setup, Topic::Cursor] {
             assert!(crate::log_schema::message_def(t.schema().message()).is_some());
             assert!(t.schema().name.starts_with("touchline.log."));
         }
@@ -409,6 +443,7 @@ pub(crate) mod tests {
             TeamMessage::Referee(r) => serde_json::to_value(r),
             TeamMessage::Coach(c) => serde_json::to_value(c),
             TeamMessage::Setup(s) => serde_json::to_value(s),
+            TeamMessage::Cursor(c) => serde_json::to_value(c),
         }
         .unwrap()
     }
@@ -443,7 +478,7 @@ pub(crate) mod tests {
 
     #[test]
     fn topics_name_and_parse_each_other() {
-        for t in [Topic::Shared(1), Topic::Detail(12), Topic::Referee, Topic::Coach, Topic::Setup] {
+        for t in [Topic::Shared(1), Topic::Detail(12), Topic::Referee, Topic::Coach, Topic::Setup, Topic::Cursor] {
             assert_eq!(Topic::parse(&t.name()), Some(t));
         }
         for bad in ["/robot/01/shared", "/robot/1/other", "/robot/300/shared", "/robot/1", "", "/station/x"] {

@@ -259,6 +259,47 @@ pub const MESSAGES: &[MessageDef] = &[
             opt("formation", 7, Kind::String, "The formation to play, by name (1..32 bytes); absent: keep its own."),
         ],
     },
+    MessageDef {
+        name: "CursorRequest",
+        doc: "Channel /station/cursor: the operator's cursor the station sent to one robot (§6.1.2).",
+        fields: &[
+            f("robot", 1, Uint32, "The robot it drives."),
+            f("wheels", 2, Message("CursorWheels"), "Wheeled motion; absent with walk present (both absent: stand still)."),
+            f("walk", 3, Message("CursorWalk"), "Humanoid walk; absent for a wheeled motion."),
+            f("strike", 4, Message("CursorStrike"), "A kick or pass to take once the barrier is active; absent: none."),
+            opt("slot", 5, Kind::String, "A slot behaviour to play, by name (1..32 bytes)."),
+            f("request", 6, Uint32, "Rises with each new strike or slot the operator asks for."),
+            f("grabber", 7, Enum("GrabberMode"), "The grabber motors' mode."),
+            opt("calibrate", 8, Enum("GrabberCalibration"), "Take the arms' present raw positions as low or high."),
+        ],
+    },
+    MessageDef {
+        name: "CursorWheels",
+        doc: "Wanted velocity in the robot frame (x forward, y left).",
+        fields: &[
+            f("vx_mm_s", 1, Sint32, "Forward speed, mm/s."),
+            f("vy_mm_s", 2, Sint32, "Leftward speed, mm/s."),
+            f("omega_mrad_s", 3, Sint32, "Counter-clockwise rotation rate, mrad/s."),
+        ],
+    },
+    MessageDef {
+        name: "CursorWalk",
+        doc: "Omnidirectional walk: fractions of the largest step and the step frequency.",
+        fields: &[
+            f("x_permille", 1, Sint32, "Forward step fraction, -1000..1000."),
+            f("y_permille", 2, Sint32, "Leftward step fraction, -1000..1000."),
+            f("theta_permille", 3, Sint32, "Turning step fraction, -1000..1000."),
+            f("step_mhz", 4, Uint32, "Step frequency, mHz."),
+        ],
+    },
+    MessageDef {
+        name: "CursorStrike",
+        doc: "A kick or a pass with its power.",
+        fields: &[
+            f("pass", 1, Bool, "A pass; false: a kick."),
+            f("power_permille", 2, Uint32, "Power, 0..1000."),
+        ],
+    },
 ];
 
 /// Every enum, values in code order (`Role::code()` and alike).
@@ -326,6 +367,16 @@ pub const ENUMS: &[EnumDef] = &[
             "SET_PIECE_PENALTY",
             "SET_PIECE_DROP_BALL",
         ],
+    },
+    EnumDef {
+        name: "GrabberMode",
+        doc: "How the grabber motors run (§6.1.2.1).",
+        values: &["GRABBER_MODE_OFF", "GRABBER_MODE_GRAB", "GRABBER_MODE_HOLD", "GRABBER_MODE_RELEASE"],
+    },
+    EnumDef {
+        name: "GrabberCalibration",
+        doc: "Which calibrated position of the grabber arms to take from their present raw positions.",
+        values: &["GRABBER_CALIBRATION_LOW", "GRABBER_CALIBRATION_HIGH"],
     },
 ];
 
@@ -472,7 +523,8 @@ fn render(file: &FileDescriptorProto, out: &mut String) -> std::fmt::Result {
     writeln!(out, "// encoding `protobuf`, each channel's schema this file's FileDescriptorSet.")?;
     writeln!(out, "// Generated from net/src/log_schema.rs; a test keeps the two equal.")?;
     writeln!(out, "// Fixed-point units are in the field names: _mm millimetres, _cm centimetres,")?;
-    writeln!(out, "// _mrad milliradians, _s per second, _us microseconds, _permille 1/1000.")?;
+    writeln!(out, "// _mrad milliradians, _s per second, _us microseconds, _permille 1/1000,")?;
+    writeln!(out, "// _mhz millihertz, _mv millivolts, _centi 1/100 of a raw count.")?;
     writeln!(out)?;
     writeln!(out, "syntax = \"{}\";", file.syntax())?;
     writeln!(out)?;
@@ -640,7 +692,7 @@ mod tests {
                 // A unit in the name of every fixed-point number.
                 if matches!(field.kind, Kind::Sint32 | Kind::Sint64) {
                     assert!(
-                        ["_mm", "_cm", "_mrad", "_mm_s", "_mrad_s", "_us"].iter().any(|u| field.name.ends_with(u)),
+                        ["_mm", "_cm", "_mrad", "_mm_s", "_mrad_s", "_us", "_permille", "mv", "_centi"].iter().any(|u| field.name.ends_with(u)),
                         "{}.{}",
                         m.name,
                         field.name

@@ -67,6 +67,8 @@ pub enum TeamMessage {
     Referee(codec::RefereeRelay),
     /// Team control: the basestation's set-up of a robot.
     Setup(codec::RobotSetup),
+    /// The operator's cursor, from the basestation to one robot.
+    Cursor(codec::CursorRequest),
 }
 
 /// A team message as received, with its timing.
@@ -249,6 +251,14 @@ impl TeamSocket {
         self.send_bytes(&bytes, &[peer])
     }
 
+    /// The operator's cursor, to one robot; a slot name that cannot travel
+    /// is an `InvalidInput` error.
+    pub fn send_cursor(&mut self, cursor: &codec::CursorRequest, peer: SocketAddr) -> io::Result<()> {
+        let bytes = codec::encode_cursor(cursor, unix_now_us()).map_err(|e| io::Error::new(io::ErrorKind::InvalidInput, e))?;
+        let bytes = self.command_bytes(bytes);
+        self.send_bytes(&bytes, &[peer])
+    }
+
     pub fn send_raw(&mut self, bytes: &[u8], peer: SocketAddr) -> io::Result<()> {
         self.socket.send_to(bytes, peer).map(|_| ())
     }
@@ -333,7 +343,8 @@ impl TeamSocket {
             };
             match inner.map(codec::decode) {
                 Some(Ok(codec::Datagram { sent_unix_us, body })) => {
-                    let command = matches!(body, Body::Coach(_) | Body::Referee(_) | Body::Setup(_));
+                    let command =
+                        matches!(body, Body::Coach(_) | Body::Referee(_) | Body::Setup(_) | Body::Cursor(_));
                     if command && self.verifier.is_some() {
                         if signed {
                             self.stats.commands_accepted += 1;
@@ -349,6 +360,7 @@ impl TeamSocket {
                         Body::Coach(coach) => TeamMessage::Coach(coach),
                         Body::Referee(relay) => TeamMessage::Referee(relay),
                         Body::Setup(setup) => TeamMessage::Setup(setup),
+                        Body::Cursor(cursor) => TeamMessage::Cursor(cursor),
                         Body::SensorFrame(_) | Body::ActuatorCommand(_) => {
                             self.stats.decode_errors += 1;
                             continue;
@@ -492,6 +504,31 @@ mod tests {
         assert_eq!(why.out_of_order + why.replayed, 2, "{why:?}");
         assert_eq!(robot.stats().commands_rejected, 4);
         assert_eq!(robot.stats().commands_accepted, 1);
+    }
+
+    #[test]
+    fn a_cursor_reaches_a_robot_only_signed_with_its_teams_key() {
+        use crate::command_auth::{AuthParams, CommandSigner, CommandVerifier, TeamKey};
+        let key = || TeamKey::from_hex(&"5a".repeat(32)).unwrap();
+        let mut station = loopback_socket();
+        station.set_signer(CommandSigner::new(1, key(), unix_now_us()));
+        let mut robot = loopback_socket();
+        robot.set_verifier(CommandVerifier::new(1, key(), AuthParams::builtin()));
+        let to = robot.local_addr().unwrap();
+        let cursor = crate::codec::tests::sample_cursor();
+        let mut stranger = loopback_socket();
+        stranger.send_cursor(&cursor, to).unwrap();
+        stranger.set_signer(CommandSigner::new(1, TeamKey::from_hex(&"77".repeat(32)).unwrap(), unix_now_us()));
+        stranger.send_cursor(&cursor, to).unwrap();
+        station.send_cursor(&cursor, to).unwrap();
+        assert_eq!(robot.recv_message(WAIT).unwrap().message, TeamMessage::Cursor(cursor.clone()));
+        assert_eq!(robot.stats().commands_rejected, 2);
+        assert_eq!(robot.stats().commands_accepted, 1);
+        // A name too long to travel is refused at the sender.
+        let mut long = cursor;
+        long.command.slot = Some("s".repeat(touchline_agent::cursor::MAX_SLOT_NAME + 1));
+        let err = station.send_cursor(&long, to).unwrap_err();
+        assert_eq!(err.kind(), io::ErrorKind::InvalidInput);
     }
 
     #[test]
