@@ -135,7 +135,9 @@ fn own_fields(m: &TeamMessage) -> Value {
                 .map(|a| json!([a.robot, a.track, mm(a.opponent.x), mm(a.cover_at.y)]))
                 .collect::<Vec<_>>()
         ),
-        TeamMessage::Setup(_) | TeamMessage::Cursor(_) => unreachable!("the test logs no setup or cursor"),
+        TeamMessage::Setup(_) | TeamMessage::Cursor(_) | TeamMessage::MslTelemetry(_) => {
+            unreachable!("the test logs no setup, cursor or telemetry")
+        }
     }
 }
 

@@ -8,15 +8,21 @@ use crate::ball_filter::{BallEstimate, BallFilter, BallFilterInput};
 use crate::behaviours::{BehaviourContext, run_behaviour};
 use crate::charge_limit::limit_charge;
 use crate::coach::{CoverAssignment, UNTRACKED, cover_point};
+use crate::cursor::{Cursor, CursorCommand, CursorOutput};
+use crate::cursor_actuation::{CursorBody, cursor_actuate};
 use crate::detail::{ObstacleOutline, WorldModelDetail};
 use crate::formation::FormationName;
+use crate::frames::Twist2;
 use crate::game_state::{GameState, GameStateTracker};
+use crate::grabber::{GrabberCalibration, GrabberMode};
 use crate::head::{HeadCommand, head_control};
 use crate::kick_power::KickModel;
 use crate::league::LeagueProfile;
 use crate::localization::{Localization, LocalizationInput};
 use crate::messages::{ActuatorCommand, SensorFrame};
+use crate::msl_telemetry::{CursorState, MslTelemetry};
 use crate::obstacles::{ObstacleStage, ObstacleStageInput, SeenObstacle};
+use crate::odometry_pose::OdometryPose;
 use crate::own_velocity::OwnVelocity;
 use crate::params::AgentParams;
 use crate::pass_coordination::{ReceiverFlag, choose_receiver, evaluate_pass_line};
@@ -39,6 +45,16 @@ pub struct RobotConfig {
     pub forced_role: Option<Role>,
     /// The formation to play, by name; `None` keeps the one it plays.
     pub formation: Option<FormationName>,
+}
+
+/// A cursor command as it reached the robot (thesis §6.1.2).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CursorOrder {
+    pub command: CursorCommand,
+    pub grabber: GrabberMode,
+    pub calibrate: Option<GrabberCalibration>,
+    /// The station's stamp on it, µs since the UNIX epoch.
+    pub stamp_unix_us: u64,
 }
 
 pub struct CycleInput<'a> {
@@ -94,6 +110,19 @@ pub struct Agent {
     kick: Option<KickModel>,
     /// Index of `params.formation` in `params.formations`, shared in the record.
     formation_index: u8,
+    /// The operator's cursor, which sets the robot's own play aside while engaged.
+    cursor: Cursor,
+    cursor_body: CursorBody,
+    cursor_commands: u32,
+    /// The role's output last time it ran.
+    cursor_out: Option<CursorOutput>,
+    /// The robot's own command of the last cycle, and the barrier it saw.
+    own_command: ActuatorCommand,
+    barrier: bool,
+    /// Wheel odometry summed, and the last frame's velocity and time.
+    odometry: OdometryPose,
+    measured: Twist2,
+    last_frame_time: Option<f64>,
 }
 
 /// The freshest ball a team mate saw, as this robot's belief, moved on by
@@ -121,6 +150,7 @@ const MAX_KICK_SPEED: f64 = 12.0;
 
 impl Agent {
     pub fn new(id: RobotId, profile: Arc<LeagueProfile>, mut params: AgentParams, config: RobotConfig) -> Self {
+        let params_cursor = params.cursor.clone();
         // The formation it starts with is one it can be switched back to; a
         // library that cannot take it (full, or a bad name) leaves it unshared as 0.
         let formation_index = params.formations.insert(params.formation.clone()).unwrap_or(0);
@@ -163,9 +193,74 @@ impl Agent {
             was_penalized: false,
             kick,
             formation_index,
+            cursor: Cursor::new(params_cursor),
+            cursor_body: CursorBody::default(),
+            cursor_commands: 0,
+            cursor_out: None,
+            own_command: ActuatorCommand { robot: id, ..Default::default() },
+            barrier: false,
+            odometry: OdometryPose::default(),
+            measured: Twist2::ZERO,
+            last_frame_time: None,
         };
         agent.switch_formation(config.formation);
         agent
+    }
+
+    /// Takes a cursor command at agent time `now` (the body's clock, moved
+    /// on to when it arrived) and returns the body's command at once, so
+    /// that the robot obeys without waiting for its next frame.
+    pub fn cursor(&mut self, now: f64, order: CursorOrder) -> ActuatorCommand {
+        self.cursor.command(now, order.command);
+        self.cursor_body =
+            CursorBody { grabber: order.grabber, calibrate: order.calibrate, stamp_unix_us: order.stamp_unix_us };
+        self.cursor_commands = self.cursor_commands.wrapping_add(1);
+        self.cursor_command(now)
+    }
+
+    /// The cursor's command for the body now; a calibration goes once.
+    fn cursor_command(&mut self, now: f64) -> ActuatorCommand {
+        let out = self.cursor.cycle(now, self.barrier);
+        let command = cursor_actuate(&self.own_command, &out, &self.cursor_body, self.cursor.params());
+        self.cursor_body.calibrate = None;
+        self.cursor_out = Some(out);
+        command
+    }
+
+    /// The cursor steers the robot at agent time `now`.
+    pub fn cursor_engaged(&self, now: f64) -> bool {
+        self.cursor.engaged(now)
+    }
+
+    /// The Cursor role as the robot runs it at agent time `now`.
+    pub fn cursor_state(&self, now: f64) -> CursorState {
+        let engaged = self.cursor.engaged(now);
+        let out = self.cursor_out.as_ref().filter(|_| engaged);
+        CursorState {
+            active: out.is_some_and(|o| !o.deadman),
+            deadman: out.is_some_and(|o| o.deadman),
+            request: self.cursor.last().map_or(0, |(_, c)| c.request),
+            commands: self.cursor_commands,
+            commanded: out.and_then(|o| o.motion.twist()).unwrap_or(Twist2::ZERO),
+            applied: None,
+        }
+    }
+
+    /// What the cursor shows of this robot's body and role, from the frame
+    /// the last cycle ran on.
+    pub fn telemetry(&self, frame: &SensorFrame) -> MslTelemetry {
+        MslTelemetry {
+            robot: self.id,
+            time: frame.time,
+            batteries: frame.batteries.clone(),
+            compass: frame.compass,
+            imu_yaw: frame.heading,
+            odometry: self.odometry,
+            velocity: self.measured,
+            kicker: frame.kicker,
+            grabber: frame.grabber,
+            cursor: CursorState { applied: frame.cursor_applied, ..self.cursor_state(frame.time) },
+        }
     }
 
     pub fn id(&self) -> RobotId {
@@ -509,6 +604,19 @@ impl Agent {
         );
         // The IMU recalibrates against the localization's heading (§4.4.1).
         command.localization_heading = estimate.heading_feedback.map(|h| heading_to_sensor(h, self.config.goal));
+        // The body as the cursor shows it: odometry summed, velocity measured.
+        let step = input.sensors.odometry;
+        self.odometry.add(step);
+        if let Some(dt) = self.last_frame_time.map(|t| time - t).filter(|dt| *dt > 0.0) {
+            self.measured = step.scaled(1.0 / dt);
+        }
+        self.last_frame_time = Some(time);
+        self.own_command = command;
+        self.barrier = input.sensors.grabber.barrier;
+        // While the cursor is engaged the robot obeys only the cursor.
+        if self.cursor.engaged(time) {
+            command = self.cursor_command(time);
+        }
 
         self.cycles = self.cycles.wrapping_add(1);
         self.world.me = RobotRecord {
@@ -604,6 +712,55 @@ mod tests {
         assert_eq!((agent.formation().0.name.as_str(), agent.formation().1), ("defensive 3-back", 1));
         agent.configure(RobotConfig { formation: Some(FormationName::new("attacking 1-2").unwrap()), ..config });
         assert!(depth(&slots(&agent)) > depth(&before) + 1.0);
+    }
+
+    #[test]
+    fn under_the_cursor_the_robot_obeys_at_once_stops_on_the_deadman_and_kicks_only_with_the_barrier() {
+        use crate::cursor::{CursorMotion, Strike};
+        let params = agent_params();
+        let deadman = params.cursor.deadman_s;
+        let mut agent = Agent::new(2, Arc::new(msl()), params, RobotConfig { running: true, ..Default::default() });
+        let frame = |time: f64, barrier: bool| SensorFrame {
+            robot: 2,
+            time,
+            grabber: crate::grabber::GrabberReading { barrier, ..Default::default() },
+            ..Default::default()
+        };
+        let cycle = |agent: &mut Agent, f: &SensorFrame| {
+            agent.cycle(CycleInput { time: f.time, sensors: f, team_mates: &[], coach: &[] }).command
+        };
+        cycle(&mut agent, &frame(0.0, false));
+        let order = |vx, strike, request| CursorOrder {
+            command: CursorCommand {
+                motion: CursorMotion::Wheels { vx, vy: 0.0, omega: 0.0 },
+                strike,
+                slot: None,
+                request,
+            },
+            grabber: GrabberMode::Grab,
+            calibrate: Some(GrabberCalibration::Low),
+            stamp_unix_us: 77,
+        };
+        let now = agent.cursor(0.01, order(0.5, None, 0));
+        assert_eq!(now.velocity.vx, 0.5);
+        assert_eq!(
+            (now.grabber, now.grabber_calibrate, now.cursor_stamp_unix_us),
+            (Some(GrabberMode::Grab), Some(GrabberCalibration::Low), 77)
+        );
+        // The next cycle obeys the cursor too, and the calibration went once.
+        let next = cycle(&mut agent, &frame(0.04, false));
+        assert_eq!((next.velocity.vx, next.grabber_calibrate), (0.5, None));
+        assert!(agent.cursor_state(0.04).active);
+        // No ball in the gap: no kick; with the barrier, one.
+        assert_eq!(agent.cursor(0.05, order(0.0, Some(Strike::Kick { power: 1.0 }), 1)).kick_speed, 0.0);
+        assert!(cycle(&mut agent, &frame(0.08, true)).kick_speed > 0.0);
+        assert_eq!(cycle(&mut agent, &frame(0.12, true)).kick_speed, 0.0);
+        // Silence for longer than the dead-man time: stopped, and it says so.
+        let late = 0.05 + deadman + 0.05;
+        assert_eq!(cycle(&mut agent, &frame(late, false)).velocity, Twist2::ZERO);
+        let state = agent.cursor_state(late);
+        assert!(state.deadman && !state.active);
+        assert_eq!(state.commands, 2);
     }
 
     #[test]

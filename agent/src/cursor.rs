@@ -28,6 +28,16 @@ pub struct CursorParams {
     pub max_step_hz: f64,
     /// A kick asked for this long without a ball in the gap is dropped, s.
     pub kick_wait_s: f64,
+    /// Wheeled: the ball's speed of a full-power kick and pass, m/s.
+    pub kick_speed: f64,
+    pub pass_speed: f64,
+    /// With no command for this long the cursor lets the robot go back to
+    /// its own play; until then the dead-man stop holds it, s.
+    pub release_s: f64,
+    /// The robot's telemetry to the station: this often while the cursor
+    /// is engaged, and this often otherwise, s.
+    pub telemetry_period_s: f64,
+    pub idle_telemetry_period_s: f64,
 }
 
 /// The longest slot-behaviour name a cursor command carries, bytes.
@@ -41,6 +51,18 @@ impl CursorParams {
         let positive = |v: f64| v.is_finite() && v > 0.0;
         if !positive(p.deadman_s) || !positive(p.max_speed) || !positive(p.max_omega) || !positive(p.kick_wait_s) {
             return Err(invalid(source_name, "deadman_s, max_speed, max_omega and kick_wait_s must be positive"));
+        }
+        if !positive(p.kick_speed)
+            || !positive(p.pass_speed)
+            || !(p.release_s.is_finite() && p.release_s >= p.deadman_s)
+        {
+            return Err(invalid(
+                source_name,
+                "kick_speed and pass_speed must be positive, release_s at least deadman_s",
+            ));
+        }
+        if !positive(p.telemetry_period_s) || !positive(p.idle_telemetry_period_s) {
+            return Err(invalid(source_name, "the telemetry periods must be positive"));
         }
         if !(positive(p.min_step_hz) && p.max_step_hz >= p.min_step_hz) {
             return Err(invalid(source_name, "the step frequency range must be positive and ordered"));
@@ -198,6 +220,21 @@ impl Cursor {
         CursorOutput { motion, strike, slot, deadman: false }
     }
 
+    /// The cursor steers the robot at agent time `now`: it has had a command
+    /// within `release_s` (the dead-man stop holds it after `deadman_s`).
+    pub fn engaged(&self, now: f64) -> bool {
+        self.last.as_ref().is_some_and(|(at, _)| now - at <= self.params.release_s)
+    }
+
+    /// The newest command taken, and when.
+    pub fn last(&self) -> Option<&(f64, CursorCommand)> {
+        self.last.as_ref()
+    }
+
+    pub fn params(&self) -> &CursorParams {
+        &self.params
+    }
+
     /// Times the dead-man stop has caught a robot left moving.
     pub fn deadman_stops(&self) -> u64 {
         self.deadman_stops
@@ -226,6 +263,18 @@ mod tests {
         assert_eq!(c.deadman_stops(), 1);
         c.command(1.0, drive(0.5, 0, None));
         assert!(!c.cycle(1.01, false).deadman);
+    }
+
+    #[test]
+    fn the_cursor_lets_the_robot_go_only_after_release_s() {
+        let p = CursorParams::builtin();
+        let mut c = Cursor::new(p.clone());
+        assert!(!c.engaged(0.0));
+        c.command(1.0, drive(1.0, 0, None));
+        assert!(c.engaged(1.0 + p.deadman_s * 2.0) && c.engaged(1.0 + p.release_s));
+        assert!(!c.engaged(1.0 + p.release_s * 1.01));
+        let bad = BUILTIN_CURSOR.replace("release_s = ", "release_s = 0.01 #");
+        assert!(CursorParams::from_toml(&bad, "x.toml").is_err());
     }
 
     #[test]

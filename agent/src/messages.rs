@@ -2,6 +2,7 @@
 //! sensor frames up, actuator commands down.
 
 use crate::frames::{Point2, Point3, Robot, Twist2};
+use crate::grabber::{GrabberCalibration, GrabberMode, GrabberReading};
 use crate::worldstate::{RobotId, TeamColour};
 use serde::{Deserialize, Serialize};
 
@@ -66,6 +67,31 @@ pub struct FrontalBlob {
     pub width: f32,
 }
 
+/// One battery as the body measures it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct BatteryReading {
+    pub volts: f32,
+    /// Charge left, 0..1.
+    pub charge: f32,
+}
+
+/// The kicker's capacitors.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct KickerReading {
+    pub volts: f32,
+    /// Charged enough to kick (the operator's reference, §6.1.2.1).
+    pub ready: bool,
+}
+
+/// A cursor command the body applied: the station's stamp on it and the
+/// body's wall clock when it took it, both µs since the UNIX epoch (one
+/// machine's clock in the simulator, so their difference is the latency).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CursorApplied {
+    pub stamp_unix_us: u64,
+    pub at_unix_us: u64,
+}
+
 /// One sensor frame from the body (or simulator) to the agent.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SensorFrame {
@@ -98,6 +124,13 @@ pub struct SensorFrame {
     pub frontal_blobs: Vec<FrontalBlob>,
     /// Goalkeeper only: flying balls found by the depth sensor, robot frame.
     pub depth_balls: Vec<Point3<Robot>>,
+    /// Wheeled bodies: each battery (a humanoid reports none).
+    pub batteries: Vec<BatteryReading>,
+    pub kicker: KickerReading,
+    /// The grabber arms and the barrier they make (§6.1.2.1).
+    pub grabber: GrabberReading,
+    /// The newest cursor command the body applied, if any.
+    pub cursor_applied: Option<CursorApplied>,
 }
 
 /// One actuator command from the agent to the body.
@@ -120,4 +153,11 @@ pub struct ActuatorCommand {
     /// The heading the localization believes, fed back to the IMU so it can
     /// recalibrate (§4.4.1); `None` signals a discrepancy.
     pub localization_heading: Option<f64>,
+    /// The cursor's grabber mode; `None`: the dribbler flag decides (autonomous play).
+    pub grabber: Option<GrabberMode>,
+    /// Calibrate the grabber arms from their present raw positions.
+    pub grabber_calibrate: Option<GrabberCalibration>,
+    /// The station's stamp of the cursor command this carries, µs since the
+    /// UNIX epoch; 0 when it answers no cursor command.
+    pub cursor_stamp_unix_us: u64,
 }

@@ -43,6 +43,9 @@ pub struct AgentParams {
     /// `formation` joins them when it is not one of them.
     #[serde(skip, default = "crate::formation::FormationLibrary::builtin")]
     pub formations: crate::formation::FormationLibrary,
+    /// The Cursor role's limits (`assets/agent/cursor.toml`).
+    #[serde(skip, default = "crate::cursor::CursorParams::builtin")]
+    pub cursor: crate::cursor::CursorParams,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -158,6 +158,9 @@ impl LogReplay {
                 TeamMessage::Referee(relay) => view.referee = Some(RefereeSignal { penalized: false, ..relay.signal }),
                 TeamMessage::Coach(coach) => view.coach = coach.assignments,
                 TeamMessage::Setup(_) | TeamMessage::Cursor(_) => {}
+                TeamMessage::MslTelemetry(t) => {
+                    view.telemetry.insert(t.robot, t);
+                }
             }
         }
         // As live: a detail only adds layers to a robot already heard from.

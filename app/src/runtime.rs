@@ -9,13 +9,15 @@ use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-use touchline_agent::agent::{Agent, CycleInput, RobotConfig};
+use touchline_agent::agent::{Agent, CursorOrder, CycleInput, RobotConfig};
 use touchline_agent::coach::CoverAssignment;
 use touchline_agent::message_budget::{MessageBudgetParams, MessageRation};
+use touchline_agent::messages::CursorApplied;
 use touchline_agent::sim::{GroundTruth, HOME_TEAM, Simulator};
 use touchline_agent::worldstate::{RobotId, TeamMate, record_team_mate};
 use touchline_net::codec::ALL_ROBOTS;
 use touchline_net::rtdb::{AgentLink, BodyLink, RtdbError};
+use touchline_net::team::unix_now_us;
 use touchline_net::team::{TeamMessage, TeamSocket};
 
 use crate::gamecontroller_agent::{GameControllerAgent, GameControllerReport};
@@ -105,10 +107,17 @@ pub fn run_sim_with(
     let mut next = started;
     let (mut frames, mut commands) = (0u64, 0u64);
     let mut interrupted = false;
+    // Per robot, the newest cursor command its body applied and when, on
+    // this machine's wall clock: echoed in its frames for the latency.
+    let mut applied: Vec<Option<CursorApplied>> = vec![None; links.len()];
     'run: while !stop.due(started) {
-        for (id, link) in &mut links {
+        for (k, (id, link)) in links.iter_mut().enumerate() {
             for cmd in link.take_commands()? {
                 commands += 1;
+                let stamp = cmd.cursor_stamp_unix_us;
+                if stamp != 0 && applied[k].is_none_or(|a| a.stamp_unix_us != stamp) {
+                    applied[k] = Some(CursorApplied { stamp_unix_us: stamp, at_unix_us: unix_now_us() });
+                }
                 sim.command(HOME_TEAM, *id, cmd);
             }
         }
@@ -126,8 +135,9 @@ pub fn run_sim_with(
         }
         sim.step();
         if sim.frame_due() {
-            for (id, link) in &links {
-                if let Some(frame) = sim.sense(HOME_TEAM, *id) {
+            for (k, (id, link)) in links.iter().enumerate() {
+                if let Some(mut frame) = sim.sense(HOME_TEAM, *id) {
+                    frame.cursor_applied = applied[k];
                     link.publish_sensors(&frame)?;
                     frames += 1;
                 }
@@ -190,6 +200,8 @@ pub struct AgentReport {
     pub referee: RefereeFigures,
     /// Team-control set-ups from the station that it took.
     pub setups_taken: u64,
+    /// Cursor commands from the station that it took.
+    pub cursor_taken: u64,
     /// With `--gamecontroller` only.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gamecontroller: Option<GameControllerReport>,
@@ -265,6 +277,10 @@ pub fn run_agent_with(
     // An SPL robot (it has a GameController) rations its team's messages.
     let mut ration = gamecontroller.as_ref().map(|_| MessageRation::new(MessageBudgetParams::builtin()));
     let mut largest_team_message = 0;
+    let verifies = team.socket.command_rejections().is_some();
+    let mut cursor_taken = 0u64;
+    let mut next_telemetry = 0.0;
+    let cursor_params = touchline_agent::cursor::CursorParams::builtin();
     while !stop.due(started) {
         while let Some(m) = team.socket.recv_message(Duration::ZERO) {
             match m.message {
@@ -284,6 +300,20 @@ pub fn run_agent_with(
                         formation: s.formation,
                     });
                     setups_taken += 1;
+                }
+                // The operator's cursor: only the station's, only signed
+                // (the socket verifies when it has the team key), only for
+                // this robot; applied to the body at once.
+                TeamMessage::Cursor(c) if m.from == team.station && c.robot == id && verifies => {
+                    let now = agent_time + last_frame.elapsed().as_secs_f64();
+                    let order = CursorOrder {
+                        command: c.command,
+                        grabber: c.grabber,
+                        calibrate: c.calibrate,
+                        stamp_unix_us: m.sent_unix_us,
+                    };
+                    link.publish_command(&agent.cursor(now, order))?;
+                    cursor_taken += 1;
                 }
                 // The station's relay of the referee, for this robot only.
                 TeamMessage::Referee(r) => {
@@ -357,6 +387,16 @@ pub fn run_agent_with(
             if let Some(detail) = out.detail {
                 let _ = team.socket.send_detail(&detail, &[team.station]);
             }
+            // An MSL body's telemetry: often while the cursor drives, seldom otherwise.
+            if gamecontroller.is_none() && frame.time >= next_telemetry {
+                let period = if agent.cursor_engaged(frame.time) {
+                    cursor_params.telemetry_period_s
+                } else {
+                    cursor_params.idle_telemetry_period_s
+                };
+                next_telemetry = frame.time + period - 1e-6;
+                let _ = team.socket.send_telemetry(&agent.telemetry(&frame), team.station);
+            }
         }
         if link.wait(AGENT_POLL).is_err() {
             interrupted = true;
@@ -376,6 +416,7 @@ pub fn run_agent_with(
         interrupted,
         referee: tally.figures(),
         setups_taken,
+        cursor_taken,
         gamecontroller: gamecontroller.as_ref().map(GameControllerAgent::report),
         commands: team.socket.command_rejections().map(|(by_reason, unsigned)| CommandReport {
             accepted: stats.commands_accepted,

@@ -370,6 +370,22 @@ impl Station {
         &self.control
     }
 
+    /// The operator's cursor to the robot it names, where that robot was
+    /// last heard from; logged as sent.
+    pub fn send_cursor(&mut self, cursor: &touchline_net::codec::CursorRequest) -> std::io::Result<()> {
+        let Some(&addr) = self.robot_addrs.get(&cursor.robot) else {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                format!("robot {} has not been heard from", cursor.robot),
+            ));
+        };
+        self.socket.send_cursor(cursor, addr)?;
+        if let Some(log) = self.log.as_mut() {
+            log.record_sent(&TeamMessage::Cursor(cursor.clone()));
+        }
+        Ok(())
+    }
+
     /// Set-up datagrams sent so far.
     pub fn setups_sent(&self) -> u64 {
         self.setups_sent
@@ -394,7 +410,7 @@ impl Station {
 
     fn take(&mut self, r: ReceivedMessage) {
         if let Some(log) = self.log.as_mut()
-            && matches!(r.message, TeamMessage::Shared(_) | TeamMessage::Detail(_))
+            && matches!(r.message, TeamMessage::Shared(_) | TeamMessage::Detail(_) | TeamMessage::MslTelemetry(_))
         {
             log.record(&r.message, r.received_unix_us.saturating_mul(1000), r.sent_unix_us.saturating_mul(1000));
         }
@@ -403,6 +419,10 @@ impl Station {
             TeamMessage::Shared(state) => state,
             // Duties and referee calls go from the station to robots, never back.
             TeamMessage::Coach(_) | TeamMessage::Referee(_) | TeamMessage::Setup(_) | TeamMessage::Cursor(_) => return,
+            TeamMessage::MslTelemetry(t) => {
+                self.view.telemetry.insert(t.robot, t);
+                return;
+            }
             TeamMessage::Detail(detail) => {
                 // A detail only adds layers to a robot already heard from.
                 if let Some(entry) = self.view.robots.get_mut(&detail.robot) {

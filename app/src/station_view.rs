@@ -49,6 +49,8 @@ pub struct StationView {
     pub source: String,
     /// The SPL's team-message budget as heard; `None` in the MSL.
     pub team_messages: Option<crate::team_message_meter::TeamMessageMeter>,
+    /// Each MSL robot's latest body and cursor state (thesis §6.1.2).
+    pub telemetry: BTreeMap<RobotId, touchline_agent::msl_telemetry::MslTelemetry>,
 }
 
 impl StationView {
@@ -66,6 +68,7 @@ impl StationView {
             control: Default::default(),
             team_messages: None,
             source: String::new(),
+            telemetry: BTreeMap::new(),
         }
     }
 }

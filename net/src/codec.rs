@@ -25,8 +25,13 @@ use touchline_agent::cursor::{CursorCommand, CursorMotion, MAX_SLOT_NAME, Strike
 use touchline_agent::detail::{ObstacleOutline, WorldModelDetail};
 use touchline_agent::formation::{FormationName, MAX_FORMATION_NAME};
 use touchline_agent::frames::{Point2, Point3, Pose2, Robot, Twist2, Vec2};
-use touchline_agent::grabber::{GrabberCalibration, GrabberMode};
-use touchline_agent::messages::{ActuatorCommand, FrontalBlob, RefereePhase, RefereeSignal, SensorFrame, SetPiece};
+use touchline_agent::grabber::{ArmReading, GrabberCalibration, GrabberMode, GrabberReading};
+use touchline_agent::messages::{
+    ActuatorCommand, BatteryReading, CursorApplied, FrontalBlob, KickerReading, RefereePhase, RefereeSignal,
+    SensorFrame, SetPiece,
+};
+use touchline_agent::msl_telemetry::{CursorState, MAX_BATTERIES, MslTelemetry};
+use touchline_agent::odometry_pose::OdometryPose;
 use touchline_agent::worldstate::{
     BallRecord, Behaviour, Coordination, FieldVelocity, GoalColour, ObstacleRecord, PassLine, RobotFlags, RobotId,
     RobotRecord, Role, SharedState, TeamColour,
@@ -35,7 +40,7 @@ use touchline_agent::worldstate::{
 /// First four bytes of every datagram.
 pub const MAGIC: [u8; 4] = *b"TLNT";
 /// The format version this build writes and reads.
-pub const VERSION: u8 = 5;
+pub const VERSION: u8 = 6;
 /// Bytes before the payload.
 pub const HEADER_LEN: usize = 16;
 /// The largest datagram either side accepts: below a 1500-byte Ethernet MTU
@@ -71,7 +76,9 @@ const TIMESTAMP_RANGE: std::ops::Range<usize> = 8..16;
 
 const F32: usize = 4;
 const F64: usize = 8;
+const U64: usize = 8;
 const U8: usize = 1;
+const U16: usize = 2;
 const U32: usize = 4;
 const POINT_F32: usize = 2 * F32;
 
@@ -97,11 +104,21 @@ const REFEREE_LEN: usize = 5 * U8;
 const REFEREE_RELAY_PAYLOAD: usize = 2 * U8 + REFEREE_LEN;
 /// robot, team, time, heading, compass, odometry (3), battery, flags, referee, five counts.
 const SENSOR_FIXED_LEN: usize = 2 * U8 + F64 + 2 * F32 + 3 * F32 + F32 + U8 + REFEREE_LEN + 5 * U8;
+/// The body's hardware: battery count and batteries, kicker volts, flags,
+/// grabber mode, two arms (raw, low, high), an applied cursor stamp pair.
+const MAX_BODY_BLOCK_LEN: usize = U8 + MAX_BATTERIES * 2 * F32 + F32 + U8 + U8 + 2 * 3 * U16 + 2 * U64;
 const MAX_SENSOR_FRAME_PAYLOAD: usize = SENSOR_FIXED_LEN
     + (MAX_LINE_POINTS + MAX_OBSTACLE_POINTS + MAX_BALL_CANDIDATES) * POINT_F32
-    + (MAX_FRONTAL_BLOBS + MAX_DEPTH_BALLS) * 3 * F32;
-/// robot, frame time, velocity (3), kick speed, elevation and power, flags, localization heading.
-const ACTUATOR_COMMAND_PAYLOAD: usize = U8 + F64 + 3 * F32 + 3 * F32 + U8 + F32;
+    + (MAX_FRONTAL_BLOBS + MAX_DEPTH_BALLS) * 3 * F32
+    + MAX_BODY_BLOCK_LEN;
+/// robot, frame time, velocity (3), kick speed, elevation and power, flags,
+/// localization heading, grabber mode, calibration, cursor stamp.
+const ACTUATOR_COMMAND_PAYLOAD: usize = U8 + F64 + 3 * F32 + 3 * F32 + U8 + F32 + 2 * U8 + U64;
+/// robot, time, the body block, compass, yaw, odometry (3), velocity (3),
+/// cursor flags, request, commands, commanded velocity (3).
+const MAX_TELEMETRY_PAYLOAD: usize = U8 + F64 + MAX_BODY_BLOCK_LEN + 2 * F32 + 6 * F32 + U8 + 2 * U32 + 3 * F32;
+const _: () = assert!(HEADER_LEN + MAX_TELEMETRY_PAYLOAD <= MAX_DATAGRAM);
+const _: () = assert!(MAX_BATTERIES <= MAX_COUNT);
 
 /// robot, motion tag and four values, strike tag and power, slot length
 /// and bytes, request, grabber mode, calibration.
@@ -169,6 +186,15 @@ const COMMAND_FLAG_DRIBBLER: u8 = 1 << 0;
 /// The command carries the localization heading for the IMU.
 const COMMAND_FLAG_LOCALIZATION_HEADING: u8 = 1 << 1;
 const COMMAND_FLAGS_KNOWN: u8 = COMMAND_FLAG_DRIBBLER | COMMAND_FLAG_LOCALIZATION_HEADING;
+const BODY_FLAG_KICKER_READY: u8 = 1 << 0;
+const BODY_FLAG_BARRIER: u8 = 1 << 1;
+const BODY_FLAG_CURSOR_APPLIED: u8 = 1 << 2;
+const BODY_FLAG_CURSOR_ACTIVE: u8 = 1 << 3;
+const BODY_FLAG_DEADMAN: u8 = 1 << 4;
+const SENSOR_BODY_FLAGS_KNOWN: u8 = BODY_FLAG_KICKER_READY | BODY_FLAG_BARRIER | BODY_FLAG_CURSOR_APPLIED;
+const TELEMETRY_FLAGS_KNOWN: u8 = SENSOR_BODY_FLAGS_KNOWN | BODY_FLAG_CURSOR_ACTIVE | BODY_FLAG_DEADMAN;
+/// "No grabber mode" in an actuator command: the dribbler flag decides.
+const NO_GRABBER: u8 = 0xFF;
 const RELAY_FLAG_PENALIZED: u8 = 1 << 0;
 const RELAY_FLAGS_KNOWN: u8 = RELAY_FLAG_PENALIZED;
 /// Kicker code for "no team" (a dropped ball).
@@ -195,6 +221,8 @@ pub enum Kind {
     Setup = 7,
     /// The operator's cursor, basestation to one robot (§6.1.2).
     Cursor = 8,
+    /// An MSL robot's body and cursor state, robot to basestation (§6.1.2).
+    MslTelemetry = 9,
 }
 
 impl Kind {
@@ -211,6 +239,7 @@ impl Kind {
             6 => Some(Kind::Referee),
             7 => Some(Kind::Setup),
             8 => Some(Kind::Cursor),
+            9 => Some(Kind::MslTelemetry),
             _ => None,
         }
     }
@@ -252,6 +281,7 @@ pub enum Body {
     Referee(RefereeRelay),
     Setup(RobotSetup),
     Cursor(CursorRequest),
+    MslTelemetry(MslTelemetry),
 }
 
 /// The referee's call as the basestation relays it to one robot (§3.2.1.5):
@@ -323,6 +353,7 @@ impl Body {
             Body::Referee(_) => Kind::Referee,
             Body::Setup(_) => Kind::Setup,
             Body::Cursor(_) => Kind::Cursor,
+            Body::MslTelemetry(_) => Kind::MslTelemetry,
         }
     }
 }
@@ -456,7 +487,146 @@ pub fn encode_sensor_frame(f: &SensorFrame, sent_unix_us: u64) -> Vec<u8> {
         w.f32(p.y);
         w.f32(p.z);
     }
+    write_body_block(&mut w, &f.batteries, f.kicker, &f.grabber, f.cursor_applied, 0);
     w.finish()
+}
+
+/// The body's hardware, as a sensor frame and a telemetry message carry
+/// it; batteries beyond [`MAX_BATTERIES`] stay home. `extra_flags` are the
+/// telemetry's own.
+fn write_body_block(
+    w: &mut Writer,
+    batteries: &[BatteryReading],
+    kicker: KickerReading,
+    grabber: &GrabberReading,
+    applied: Option<CursorApplied>,
+    extra_flags: u8,
+) {
+    let batteries = &batteries[..batteries.len().min(MAX_BATTERIES)];
+    w.count(batteries.len());
+    for b in batteries {
+        w.f32_raw(b.volts);
+        w.f32_raw(b.charge);
+    }
+    w.f32_raw(kicker.volts);
+    w.u8(bit(kicker.ready, BODY_FLAG_KICKER_READY)
+        | bit(grabber.barrier, BODY_FLAG_BARRIER)
+        | bit(applied.is_some(), BODY_FLAG_CURSOR_APPLIED)
+        | extra_flags);
+    w.u8(grabber_code(grabber.mode));
+    // Raw counts, as the grabber's microcontroller reads them.
+    for a in &grabber.arms {
+        w.u16(counts(a.raw));
+        w.u16(counts(a.low));
+        w.u16(counts(a.high));
+    }
+    if let Some(a) = applied {
+        w.u64(a.stamp_unix_us);
+        w.u64(a.at_unix_us);
+    }
+}
+
+/// A raw arm position as a whole count (saturating; NaN is 0).
+fn counts(v: f32) -> u16 {
+    v.round() as u16
+}
+
+/// What [`write_body_block`] wrote, and its flags.
+struct BodyBlock {
+    batteries: Vec<BatteryReading>,
+    kicker: KickerReading,
+    grabber: GrabberReading,
+    applied: Option<CursorApplied>,
+    flags: u8,
+}
+
+fn read_body_block(r: &mut Reader<'_>, known_flags: u8) -> Result<BodyBlock, DecodeError> {
+    let count = r.count("batteries", MAX_BATTERIES)?;
+    let mut batteries = Vec::with_capacity(count);
+    for _ in 0..count {
+        let (volts, charge) = (r.f32_raw("batteries")?, r.f32_raw("batteries")?);
+        if volts < 0.0 || !(0.0..=1.0).contains(&charge) {
+            return Err(DecodeError::InvalidField("batteries"));
+        }
+        batteries.push(BatteryReading { volts, charge });
+    }
+    let volts = r.f32_raw("kicker")?;
+    let flags = r.flags("body.flags", known_flags)?;
+    let mode = grabber_from_code(r.u8("grabber.mode")?).ok_or(DecodeError::InvalidField("grabber.mode"))?;
+    let mut arms = [ArmReading::default(); 2];
+    for a in &mut arms {
+        let mut read = || r.u16("grabber.arms").map(f32::from);
+        *a = ArmReading { raw: read()?, low: read()?, high: read()? };
+    }
+    let applied = if flags & BODY_FLAG_CURSOR_APPLIED != 0 {
+        Some(CursorApplied { stamp_unix_us: r.u64("cursor_applied")?, at_unix_us: r.u64("cursor_applied")? })
+    } else {
+        None
+    };
+    Ok(BodyBlock {
+        batteries,
+        kicker: KickerReading { volts, ready: flags & BODY_FLAG_KICKER_READY != 0 },
+        grabber: GrabberReading { mode, arms, barrier: flags & BODY_FLAG_BARRIER != 0 },
+        applied,
+        flags,
+    })
+}
+
+/// Encodes an MSL robot's telemetry.
+pub fn encode_msl_telemetry(t: &MslTelemetry, sent_unix_us: u64) -> Vec<u8> {
+    let mut w = Writer::new(Kind::MslTelemetry, sent_unix_us);
+    w.u8(t.robot);
+    w.f64(t.time);
+    let c = &t.cursor;
+    let extra = bit(c.active, BODY_FLAG_CURSOR_ACTIVE) | bit(c.deadman, BODY_FLAG_DEADMAN);
+    write_body_block(&mut w, &t.batteries, t.kicker, &t.grabber, c.applied, extra);
+    w.f32(t.compass);
+    w.f32(t.imu_yaw);
+    w.f32(t.odometry.x);
+    w.f32(t.odometry.y);
+    w.f32(t.odometry.theta);
+    w.f32(t.velocity.vx);
+    w.f32(t.velocity.vy);
+    w.f32(t.velocity.omega);
+    w.u32(c.request);
+    w.u32(c.commands);
+    w.f32(c.commanded.vx);
+    w.f32(c.commanded.vy);
+    w.f32(c.commanded.omega);
+    w.finish()
+}
+
+fn read_msl_telemetry(r: &mut Reader<'_>) -> Result<MslTelemetry, DecodeError> {
+    let robot = r.u8("robot")?;
+    let time = r.f64("time")?;
+    let body = read_body_block(r, TELEMETRY_FLAGS_KNOWN)?;
+    let compass = r.f32("compass")?;
+    let imu_yaw = r.f32("imu_yaw")?;
+    let odometry = OdometryPose { x: r.f32("odometry")?, y: r.f32("odometry")?, theta: r.f32("odometry")? };
+    let velocity = Twist2 { vx: r.f32("velocity")?, vy: r.f32("velocity")?, omega: r.f32("velocity")? };
+    let request = r.u32("cursor.request")?;
+    let commands = r.u32("cursor.commands")?;
+    let commanded =
+        Twist2 { vx: r.f32("cursor.commanded")?, vy: r.f32("cursor.commanded")?, omega: r.f32("cursor.commanded")? };
+    Ok(MslTelemetry {
+        robot,
+        time,
+        batteries: body.batteries,
+        compass,
+        imu_yaw,
+        odometry,
+        velocity,
+        kicker: body.kicker,
+        grabber: body.grabber,
+        cursor: CursorState {
+            active: body.flags & BODY_FLAG_CURSOR_ACTIVE != 0,
+            deadman: body.flags & BODY_FLAG_DEADMAN != 0,
+            request,
+            commands,
+            commanded,
+            applied: body.applied,
+        },
+    })
 }
 
 /// Encodes an actuator command.
@@ -473,6 +643,9 @@ pub fn encode_actuator_command(c: &ActuatorCommand, sent_unix_us: u64) -> Vec<u8
     w.u8(bit(c.dribbler, COMMAND_FLAG_DRIBBLER)
         | bit(c.localization_heading.is_some(), COMMAND_FLAG_LOCALIZATION_HEADING));
     w.f32(c.localization_heading.unwrap_or(0.0));
+    w.u8(c.grabber.map_or(NO_GRABBER, grabber_code));
+    w.u8(c.grabber_calibrate.map_or(CALIBRATE_NONE, calibration_code));
+    w.u64(c.cursor_stamp_unix_us);
     w.finish()
 }
 
@@ -737,6 +910,7 @@ pub fn encode(body: &Body, sent_unix_us: u64) -> Result<Vec<u8>, EncodeError> {
         Body::Referee(r) => encode_referee(r, sent_unix_us),
         Body::Setup(r) => encode_setup(r, sent_unix_us),
         Body::Cursor(c) => encode_cursor(c, sent_unix_us)?,
+        Body::MslTelemetry(t) => encode_msl_telemetry(t, sent_unix_us),
     })
 }
 
@@ -777,6 +951,7 @@ pub fn decode(bytes: &[u8]) -> Result<Datagram, DecodeError> {
         Kind::Referee => Body::Referee(read_referee(&mut r)?),
         Kind::Setup => Body::Setup(read_setup(&mut r)?),
         Kind::Cursor => Body::Cursor(read_cursor(&mut r)?),
+        Kind::MslTelemetry => Body::MslTelemetry(read_msl_telemetry(&mut r)?),
     };
     if !r.rest.is_empty() {
         return Err(DecodeError::TrailingBytes { extra: r.rest.len() });
@@ -897,7 +1072,12 @@ fn read_sensor_frame(r: &mut Reader<'_>) -> Result<SensorFrame, DecodeError> {
         let (x, y, z) = (r.f32("depth_balls")?, r.f32("depth_balls")?, r.f32("depth_balls")?);
         depth_balls.push(Point3::new(x, y, z));
     }
+    let body = read_body_block(r, SENSOR_BODY_FLAGS_KNOWN)?;
     Ok(SensorFrame {
+        batteries: body.batteries,
+        kicker: body.kicker,
+        grabber: body.grabber,
+        cursor_applied: body.applied,
         robot,
         team,
         time,
@@ -925,7 +1105,19 @@ fn read_actuator_command(r: &mut Reader<'_>) -> Result<ActuatorCommand, DecodeEr
     let kick_power = r.f32_raw("kick_power")?;
     let flags = r.flags("flags", COMMAND_FLAGS_KNOWN)?;
     let heading = r.f32("localization_heading")?;
+    let grabber = match r.u8("grabber")? {
+        NO_GRABBER => None,
+        code => Some(grabber_from_code(code).ok_or(DecodeError::InvalidField("grabber"))?),
+    };
+    let grabber_calibrate = match r.u8("grabber_calibrate")? {
+        CALIBRATE_NONE => None,
+        code => Some(calibration_from_code(code).ok_or(DecodeError::InvalidField("grabber_calibrate"))?),
+    };
+    let cursor_stamp_unix_us = r.u64("cursor_stamp")?;
     Ok(ActuatorCommand {
+        grabber,
+        grabber_calibrate,
+        cursor_stamp_unix_us,
         robot,
         frame_time,
         velocity,
@@ -1058,6 +1250,9 @@ impl Writer {
     fn u32(&mut self, v: u32) {
         self.buf.extend_from_slice(&v.to_le_bytes());
     }
+    fn u64(&mut self, v: u64) {
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
     /// A metric value narrowed to f32 for compactness.
     fn f32(&mut self, v: f64) {
         self.f32_raw(v as f32);
@@ -1103,6 +1298,9 @@ impl<'a> Reader<'a> {
     }
     fn u32(&mut self, field: &'static str) -> Result<u32, DecodeError> {
         Ok(u32::from_le_bytes(self.take(field)?))
+    }
+    fn u64(&mut self, field: &'static str) -> Result<u64, DecodeError> {
+        Ok(u64::from_le_bytes(self.take(field)?))
     }
     fn f32_raw(&mut self, field: &'static str) -> Result<f32, DecodeError> {
         let v = f32::from_le_bytes(self.take(field)?);
@@ -1205,7 +1403,67 @@ pub(crate) mod tests {
             },
             frontal_blobs: vec![FrontalBlob { u: 320.5, v: 200.0, width: 42.0 }],
             depth_balls: vec![Point3::new(3.0, 0.5, 1.2), Point3::new(2.5, 0.4, 1.0)],
+            batteries: sample_batteries(),
+            kicker: KickerReading { volts: 361.5, ready: true },
+            grabber: sample_grabber(),
+            cursor_applied: Some(CursorApplied { stamp_unix_us: STAMP - 9_000, at_unix_us: STAMP - 2_500 }),
         }
+    }
+
+    fn sample_batteries() -> Vec<BatteryReading> {
+        vec![BatteryReading { volts: 24.5, charge: 0.875 }, BatteryReading { volts: 12.25, charge: 0.5 }]
+    }
+
+    fn sample_grabber() -> GrabberReading {
+        GrabberReading {
+            mode: GrabberMode::Hold,
+            arms: [
+                ArmReading { raw: 700.0, low: 210.0, high: 742.0 },
+                ArmReading { raw: 3.0, low: 245.0, high: 701.0 },
+            ],
+            barrier: true,
+        }
+    }
+
+    pub(crate) fn sample_telemetry() -> MslTelemetry {
+        MslTelemetry {
+            robot: 2,
+            time: 123.456,
+            batteries: sample_batteries(),
+            compass: -1.5,
+            imu_yaw: 2.25,
+            odometry: OdometryPose { x: 1.5, y: -0.25, theta: 7.0 },
+            velocity: Twist2 { vx: 0.5, vy: -0.125, omega: 0.25 },
+            kicker: KickerReading { volts: 120.0, ready: true },
+            grabber: sample_grabber(),
+            cursor: CursorState {
+                active: true,
+                deadman: true,
+                request: 9,
+                commands: 1234,
+                commanded: Twist2 { vx: 0.75, vy: 0.25, omega: -1.0 },
+                applied: Some(CursorApplied { stamp_unix_us: STAMP, at_unix_us: STAMP + 1_234 }),
+            },
+        }
+    }
+
+    #[test]
+    fn telemetry_round_trips_and_refuses_bad_batteries() {
+        let t = sample_telemetry();
+        let bytes = encode_msl_telemetry(&t, STAMP);
+        assert!(bytes.len() <= HEADER_LEN + MAX_TELEMETRY_PAYLOAD);
+        // Every sample value is exact in f32.
+        assert_eq!(decode(&bytes).unwrap().body, Body::MslTelemetry(t.clone()));
+        let quiet =
+            MslTelemetry { cursor: CursorState { applied: None, ..t.cursor }, batteries: Vec::new(), ..t.clone() };
+        assert_eq!(decode(&encode_msl_telemetry(&quiet, 0)).unwrap().body, Body::MslTelemetry(quiet));
+        let mut bad = t.clone();
+        bad.batteries[0].charge = 1.5;
+        assert_eq!(decode(&encode_msl_telemetry(&bad, 0)), Err(DecodeError::InvalidField("batteries")));
+        let mut many = t;
+        many.batteries = vec![BatteryReading { volts: 1.0, charge: 1.0 }; MAX_BATTERIES + 3];
+        let Body::MslTelemetry(got) = decode(&encode_msl_telemetry(&many, 0)).unwrap().body else { panic!() };
+        assert_eq!(got.batteries.len(), MAX_BATTERIES);
     }
 
     pub(crate) fn sample_actuator_command() -> ActuatorCommand {
@@ -1218,6 +1476,9 @@ pub(crate) mod tests {
             kick_elevation: 0.4,
             kick_power: 35.0,
             localization_heading: Some(1.25),
+            grabber: Some(GrabberMode::Release),
+            grabber_calibrate: Some(GrabberCalibration::Low),
+            cursor_stamp_unix_us: STAMP,
         }
     }
 
@@ -1274,6 +1535,8 @@ pub(crate) mod tests {
             assert!(close(g.x, w.x) && close(g.y, w.y) && close(g.z, w.z));
         }
         assert_eq!((got.battery, got.ball_in_gap, got.referee), (want.battery, want.ball_in_gap, want.referee));
+        assert_eq!(got.batteries, want.batteries.iter().copied().take(MAX_BATTERIES).collect::<Vec<_>>());
+        assert_eq!((got.kicker, got.grabber, got.cursor_applied), (want.kicker, want.grabber, want.cursor_applied));
     }
 
     #[test]
@@ -1368,9 +1631,13 @@ pub(crate) mod tests {
         assert_eq!(got.kick_elevation, c.kick_elevation);
         assert_eq!(got.kick_power, c.kick_power);
         assert!(close(got.localization_heading.unwrap(), c.localization_heading.unwrap()));
-        let none = ActuatorCommand { localization_heading: None, ..c };
+        assert_eq!(
+            (got.grabber, got.grabber_calibrate, got.cursor_stamp_unix_us),
+            (c.grabber, c.grabber_calibrate, c.cursor_stamp_unix_us)
+        );
+        let none = ActuatorCommand { localization_heading: None, grabber: None, grabber_calibrate: None, ..c };
         let Body::ActuatorCommand(got) = decode(&encode_actuator_command(&none, STAMP)).unwrap().body else { panic!() };
-        assert_eq!(got.localization_heading, None);
+        assert_eq!((got.localization_heading, got.grabber, got.grabber_calibrate), (None, None, None));
     }
 
     #[test]
@@ -1481,7 +1748,12 @@ pub(crate) mod tests {
             (walk, Some(Strike::Kick { power: 1.0 }), Some("kick_left".to_string()), GrabberMode::Grab, None),
             (walk, None, Some("é".repeat(MAX_SLOT_NAME / 2)), GrabberMode::Release, Some(GrabberCalibration::Low)),
         ] {
-            forms.push(CursorRequest { robot: 1, command: CursorCommand { motion, strike, slot, request: 0 }, grabber, calibrate });
+            forms.push(CursorRequest {
+                robot: 1,
+                command: CursorCommand { motion, strike, slot, request: 0 },
+                grabber,
+                calibrate,
+            });
         }
         for c in forms {
             let bytes = encode_cursor(&c, STAMP).unwrap();
@@ -1787,6 +2059,12 @@ pub(crate) mod tests {
             )),
             arb_detail().prop_map(|d| encode_detail(&d, STAMP)),
             arb_relay().prop_map(|r| encode_referee(&r, STAMP)),
+            (arb_f64(), any::<u32>()).prop_map(|(v, commands)| {
+                let mut t = sample_telemetry();
+                t.odometry.x = v;
+                t.cursor.commands = commands;
+                encode_msl_telemetry(&t, STAMP)
+            }),
             (arb_f64(), any::<u32>(), any::<bool>()).prop_map(|(v, request, walk)| {
                 let mut c = sample_cursor();
                 c.command.request = request;

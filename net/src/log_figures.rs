@@ -91,6 +91,7 @@ fn kind_name(topic: Topic) -> &'static str {
     match topic {
         Topic::Shared(_) => "shared",
         Topic::Detail(_) => "detail",
+        Topic::Telemetry(_) => "telemetry",
         Topic::Referee => "referee",
         Topic::Coach => "coach",
         Topic::Setup => "setup",

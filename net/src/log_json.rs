@@ -398,6 +398,7 @@ pub fn legacy_payload(message: &crate::team::TeamMessage) -> Vec<u8> {
         TeamMessage::Coach(c) => to_json(&AsLogged(c)),
         TeamMessage::Setup(s) => to_json(s),
         TeamMessage::Cursor(c) => to_json(c),
+        TeamMessage::MslTelemetry(t) => to_json(t),
     }
 }
 

@@ -4,7 +4,7 @@
 //! so that any MCAP reader can decode it (docs/LOG_FORMAT.md; the schema is
 //! [`crate::log_schema`], the message forms [`crate::log_proto`]).
 //!
-//! Channels: `/robot/<N>/shared`, `/robot/<N>/detail`, `/station/referee`,
+//! Channels: `/robot/<N>/shared`, `/robot/<N>/detail`, `/robot/<N>/telemetry`, `/station/referee`,
 //! `/station/coach`, `/station/setup` and `/station/cursor`. Log time is the station's wall clock, ns since the
 //! UNIX epoch; publish time is the sender's stamp; the agent's own time stays
 //! inside the payload.
@@ -17,12 +17,14 @@
 use crate::codec::{CoachMessage, CursorRequest, RefereeRelay, RobotSetup};
 use crate::log_json::FromLogged;
 use crate::log_proto::{
-    CoachMessagePb, CursorRequestPb, OutOfRange, RefereeRelayPb, RobotSetupPb, SetupError, SharedStatePb, WorldModelDetailPb,
+    CoachMessagePb, CursorRequestPb, MslTelemetryPb, OutOfRange, RefereeRelayPb, RobotSetupPb, SetupError,
+    SharedStatePb, WorldModelDetailPb,
 };
 use crate::team::TeamMessage;
 use prost::Message as _;
 use serde::Serialize;
 use touchline_agent::detail::WorldModelDetail;
+use touchline_agent::msl_telemetry::MslTelemetry;
 use touchline_agent::worldstate::{RobotId, SharedState};
 
 /// The MCAP schema encoding of every channel.
@@ -57,6 +59,7 @@ pub const REFEREE_SCHEMA: LogSchema = LogSchema { name: "touchline.log.RefereeRe
 pub const COACH_SCHEMA: LogSchema = LogSchema { name: "touchline.log.CoachMessage" };
 pub const SETUP_SCHEMA: LogSchema = LogSchema { name: "touchline.log.RobotSetup" };
 pub const CURSOR_SCHEMA: LogSchema = LogSchema { name: "touchline.log.CursorRequest" };
+pub const TELEMETRY_SCHEMA: LogSchema = LogSchema { name: "touchline.log.MslTelemetry" };
 
 /// A log channel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
@@ -65,6 +68,8 @@ pub enum Topic {
     Shared(RobotId),
     /// A robot's world-model detail, as received.
     Detail(RobotId),
+    /// An MSL robot's body and cursor state, as received.
+    Telemetry(RobotId),
     /// A referee call the station relayed (to the robot named inside).
     Referee,
     /// The coach's cover duties the station sent.
@@ -80,6 +85,7 @@ impl Topic {
         match self {
             Topic::Shared(n) => format!("/robot/{n}/shared"),
             Topic::Detail(n) => format!("/robot/{n}/detail"),
+            Topic::Telemetry(n) => format!("/robot/{n}/telemetry"),
             Topic::Referee => "/station/referee".into(),
             Topic::Coach => "/station/coach".into(),
             Topic::Setup => "/station/setup".into(),
@@ -103,6 +109,7 @@ impl Topic {
         match kind {
             "shared" => Some(Topic::Shared(id)),
             "detail" => Some(Topic::Detail(id)),
+            "telemetry" => Some(Topic::Telemetry(id)),
             _ => None,
         }
     }
@@ -111,6 +118,7 @@ impl Topic {
         match self {
             Topic::Shared(_) => SHARED_SCHEMA,
             Topic::Detail(_) => DETAIL_SCHEMA,
+            Topic::Telemetry(_) => TELEMETRY_SCHEMA,
             Topic::Referee => REFEREE_SCHEMA,
             Topic::Coach => COACH_SCHEMA,
             Topic::Setup => SETUP_SCHEMA,
@@ -121,7 +129,7 @@ impl Topic {
     /// The robot whose channel this is.
     pub fn robot(self) -> Option<RobotId> {
         match self {
-            Topic::Shared(n) | Topic::Detail(n) => Some(n),
+            Topic::Shared(n) | Topic::Detail(n) | Topic::Telemetry(n) => Some(n),
             Topic::Referee | Topic::Coach | Topic::Setup | Topic::Cursor => None,
         }
     }
@@ -130,6 +138,7 @@ impl Topic {
         match message {
             TeamMessage::Shared(s) => Topic::Shared(s.robot.id),
             TeamMessage::Detail(d) => Topic::Detail(d.robot),
+            TeamMessage::MslTelemetry(t) => Topic::Telemetry(t.robot),
             TeamMessage::Referee(_) => Topic::Referee,
             TeamMessage::Coach(_) => Topic::Coach,
             TeamMessage::Setup(_) => Topic::Setup,
@@ -175,6 +184,7 @@ impl LogRecord {
             TeamMessage::Coach(c) => CoachMessagePb::from(c).encode_to_vec(),
             TeamMessage::Setup(s) => RobotSetupPb::from(s).encode_to_vec(),
             TeamMessage::Cursor(c) => CursorRequestPb::from(c).encode_to_vec(),
+            TeamMessage::MslTelemetry(t) => MslTelemetryPb::from(t).encode_to_vec(),
         };
         LogRecord { topic: Topic::of(message), log_time_ns, publish_time_ns, payload }
     }
@@ -218,6 +228,9 @@ impl LogRecord {
             Topic::Cursor => {
                 TeamMessage::Cursor(CursorRequestPb::decode(bytes).map_err(wire)?.try_into().map_err(value)?)
             }
+            Topic::Telemetry(_) => {
+                TeamMessage::MslTelemetry(MslTelemetryPb::decode(bytes).map_err(wire)?.try_into().map_err(value)?)
+            }
         })
     }
 
@@ -235,6 +248,7 @@ impl LogRecord {
             Topic::Coach => TeamMessage::Coach(serde_json::from_slice::<FromLogged<CoachMessage>>(p).map_err(json)?.0),
             Topic::Setup => TeamMessage::Setup(serde_json::from_slice::<RobotSetup>(p).map_err(json)?),
             Topic::Cursor => TeamMessage::Cursor(serde_json::from_slice::<CursorRequest>(p).map_err(json)?),
+            Topic::Telemetry(_) => TeamMessage::MslTelemetry(serde_json::from_slice::<MslTelemetry>(p).map_err(json)?),
         })
     }
 
@@ -341,10 +355,11 @@ pub(crate) mod tests {
                     strike: Some(touchline_agent::cursor::Strike::Kick { power: 1.0 }),
                     slot: Some("kick_left".into()),
                     request: 0,
-                    },
+                },
                 grabber: touchline_agent::grabber::GrabberMode::Off,
                 calibrate: None,
             }),
+            TeamMessage::MslTelemetry(crate::codec::tests::sample_telemetry()),
         ]
     }
 
@@ -374,7 +389,15 @@ pub(crate) mod tests {
         let unwritten: Vec<_> = all.difference(&seen).collect();
         assert!(unwritten.is_empty(), "no sample writes {unwritten:?}");
         // Every channel's schema names a message of the table.
-        for t in [Topic::Shared(1), Topic::Detail(1), Topic::Referee, Topic::Coach, Topic::Setup, Topic::Cursor] {
+        for t in [
+            Topic::Shared(1),
+            Topic::Detail(1),
+            Topic::Referee,
+            Topic::Coach,
+            Topic::Setup,
+            Topic::Cursor,
+            Topic::Telemetry(2),
+        ] {
             assert!(crate::log_schema::message_def(t.schema().message()).is_some());
             assert!(t.schema().name.starts_with("touchline.log."));
         }
@@ -444,6 +467,7 @@ pub(crate) mod tests {
             TeamMessage::Coach(c) => serde_json::to_value(c),
             TeamMessage::Setup(s) => serde_json::to_value(s),
             TeamMessage::Cursor(c) => serde_json::to_value(c),
+            TeamMessage::MslTelemetry(t) => serde_json::to_value(t),
         }
         .unwrap()
     }
@@ -478,7 +502,15 @@ pub(crate) mod tests {
 
     #[test]
     fn topics_name_and_parse_each_other() {
-        for t in [Topic::Shared(1), Topic::Detail(12), Topic::Referee, Topic::Coach, Topic::Setup, Topic::Cursor] {
+        for t in [
+            Topic::Shared(1),
+            Topic::Detail(12),
+            Topic::Telemetry(3),
+            Topic::Referee,
+            Topic::Coach,
+            Topic::Setup,
+            Topic::Cursor,
+        ] {
             assert_eq!(Topic::parse(&t.name()), Some(t));
         }
         for bad in ["/robot/01/shared", "/robot/1/other", "/robot/300/shared", "/robot/1", "", "/station/x"] {

@@ -168,6 +168,7 @@ fn put_record(out: &mut Vec<u8>, r: &LogRecord) {
         Topic::Coach => (3, 0),
         Topic::Setup => (4, 0),
         Topic::Cursor => (5, 0),
+        Topic::Telemetry(n) => (6, n),
     };
     out.extend_from_slice(&[kind, robot]);
     out.extend_from_slice(&r.log_time_ns.to_le_bytes());
@@ -185,6 +186,7 @@ fn take_record(rest: &mut &[u8]) -> Option<LogRecord> {
         3 => Topic::Coach,
         4 => Topic::Setup,
         5 => Topic::Cursor,
+        6 => Topic::Telemetry(head[1]),
         _ => return None,
     };
     let log_time_ns = u64::from_le_bytes(head[2..10].try_into().ok()?);

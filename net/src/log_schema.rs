@@ -264,13 +264,75 @@ pub const MESSAGES: &[MessageDef] = &[
         doc: "Channel /station/cursor: the operator's cursor the station sent to one robot (§6.1.2).",
         fields: &[
             f("robot", 1, Uint32, "The robot it drives."),
-            f("wheels", 2, Message("CursorWheels"), "Wheeled motion; absent with walk present (both absent: stand still)."),
+            f(
+                "wheels",
+                2,
+                Message("CursorWheels"),
+                "Wheeled motion; absent with walk present (both absent: stand still).",
+            ),
             f("walk", 3, Message("CursorWalk"), "Humanoid walk; absent for a wheeled motion."),
             f("strike", 4, Message("CursorStrike"), "A kick or pass to take once the barrier is active; absent: none."),
             opt("slot", 5, Kind::String, "A slot behaviour to play, by name (1..32 bytes)."),
             f("request", 6, Uint32, "Rises with each new strike or slot the operator asks for."),
             f("grabber", 7, Enum("GrabberMode"), "The grabber motors' mode."),
             opt("calibrate", 8, Enum("GrabberCalibration"), "Take the arms' present raw positions as low or high."),
+        ],
+    },
+    MessageDef {
+        name: "MslTelemetry",
+        doc: "Channel /robot/<N>/telemetry: robot N's body and cursor state (§6.1.2).",
+        fields: &[
+            f("robot", 1, Uint32, "The robot."),
+            f("time_us", 2, Sint64, "Body clock of the frame it describes, µs."),
+            rep("batteries", 3, Message("Battery"), "Each battery."),
+            f("compass_mrad", 4, Sint32, "The raw electronic compass, mrad."),
+            f("imu_yaw_mrad", 5, Sint32, "The IMU's yaw, mrad."),
+            f("odometry_x_mm", 6, Sint32, "Odometry summed since the agent started: x, mm."),
+            f("odometry_y_mm", 7, Sint32, "Odometry summed: y, mm."),
+            f("odometry_theta_mrad", 8, Sint32, "Odometry summed: turn, mrad, not wrapped."),
+            f("vx_mm_s", 9, Sint32, "Measured velocity, robot frame: forward, mm/s."),
+            f("vy_mm_s", 10, Sint32, "Measured velocity: leftward, mm/s."),
+            f("omega_mrad_s", 11, Sint32, "Measured rotation rate, mrad/s."),
+            f("kicker_mv", 12, Sint32, "The kicker capacitors' voltage, mV."),
+            f("kicker_ready", 13, Bool, "Charged enough to kick."),
+            f("grabber", 14, Enum("GrabberMode"), "The grabber motors' mode."),
+            rep("arms", 15, Message("GrabberArm"), "The left and right grabber arm."),
+            f("barrier", 16, Bool, "Both arms beyond the barrier share of their travel: a ball held."),
+            f("cursor", 17, Message("CursorState"), "The Cursor role as the robot runs it."),
+        ],
+    },
+    MessageDef {
+        name: "Battery",
+        doc: "One battery.",
+        fields: &[f("mv", 1, Sint32, "Voltage, mV."), f("charge_permille", 2, Uint32, "Charge left, 0..1000.")],
+    },
+    MessageDef {
+        name: "GrabberArm",
+        doc: "One grabber arm: its raw position and calibration, in hundredths of a raw count.",
+        fields: &[
+            f("raw_centi", 1, Sint32, "Raw position."),
+            f("low_centi", 2, Sint32, "Calibrated rest position."),
+            f("high_centi", 3, Sint32, "Calibrated ball-inside position."),
+        ],
+    },
+    MessageDef {
+        name: "CursorState",
+        doc: "The robot's Cursor role.",
+        fields: &[
+            f("active", 1, Bool, "Fresh cursor commands steer the robot."),
+            f("deadman", 2, Bool, "The dead-man stop holds it: the commands stopped."),
+            f("request", 3, Uint32, "The newest strike or slot request taken."),
+            f("commands", 4, Uint32, "Cursor commands taken so far."),
+            f("commanded_vx_mm_s", 5, Sint32, "The velocity it asks of its body: forward, mm/s."),
+            f("commanded_vy_mm_s", 6, Sint32, "Leftward, mm/s."),
+            f("commanded_omega_mrad_s", 7, Sint32, "Rotation rate, mrad/s."),
+            opt(
+                "applied_stamp_us",
+                8,
+                Sint64,
+                "The station's stamp of the newest command the body applied, µs since the epoch.",
+            ),
+            opt("applied_at_us", 9, Sint64, "The body's wall clock when it applied it, µs since the epoch."),
         ],
     },
     MessageDef {
@@ -295,10 +357,7 @@ pub const MESSAGES: &[MessageDef] = &[
     MessageDef {
         name: "CursorStrike",
         doc: "A kick or a pass with its power.",
-        fields: &[
-            f("pass", 1, Bool, "A pass; false: a kick."),
-            f("power_permille", 2, Uint32, "Power, 0..1000."),
-        ],
+        fields: &[f("pass", 1, Bool, "A pass; false: a kick."), f("power_permille", 2, Uint32, "Power, 0..1000.")],
     },
 ];
 
@@ -692,7 +751,9 @@ mod tests {
                 // A unit in the name of every fixed-point number.
                 if matches!(field.kind, Kind::Sint32 | Kind::Sint64) {
                     assert!(
-                        ["_mm", "_cm", "_mrad", "_mm_s", "_mrad_s", "_us", "_permille", "mv", "_centi"].iter().any(|u| field.name.ends_with(u)),
+                        ["_mm", "_cm", "_mrad", "_mm_s", "_mrad_s", "_us", "_permille", "mv", "_centi"]
+                            .iter()
+                            .any(|u| field.name.ends_with(u)),
                         "{}.{}",
                         m.name,
                         field.name

@@ -69,6 +69,8 @@ pub enum TeamMessage {
     Setup(codec::RobotSetup),
     /// The operator's cursor, from the basestation to one robot.
     Cursor(codec::CursorRequest),
+    /// An MSL robot's body and cursor state, to the basestation.
+    MslTelemetry(touchline_agent::msl_telemetry::MslTelemetry),
 }
 
 /// A team message as received, with its timing.
@@ -251,10 +253,20 @@ impl TeamSocket {
         self.send_bytes(&bytes, &[peer])
     }
 
+    /// An MSL robot's telemetry, to the basestation.
+    pub fn send_telemetry(
+        &mut self,
+        telemetry: &touchline_agent::msl_telemetry::MslTelemetry,
+        peer: SocketAddr,
+    ) -> io::Result<()> {
+        self.send_bytes(&codec::encode_msl_telemetry(telemetry, unix_now_us()), &[peer])
+    }
+
     /// The operator's cursor, to one robot; a slot name that cannot travel
     /// is an `InvalidInput` error.
     pub fn send_cursor(&mut self, cursor: &codec::CursorRequest, peer: SocketAddr) -> io::Result<()> {
-        let bytes = codec::encode_cursor(cursor, unix_now_us()).map_err(|e| io::Error::new(io::ErrorKind::InvalidInput, e))?;
+        let bytes =
+            codec::encode_cursor(cursor, unix_now_us()).map_err(|e| io::Error::new(io::ErrorKind::InvalidInput, e))?;
         let bytes = self.command_bytes(bytes);
         self.send_bytes(&bytes, &[peer])
     }
@@ -343,8 +355,7 @@ impl TeamSocket {
             };
             match inner.map(codec::decode) {
                 Some(Ok(codec::Datagram { sent_unix_us, body })) => {
-                    let command =
-                        matches!(body, Body::Coach(_) | Body::Referee(_) | Body::Setup(_) | Body::Cursor(_));
+                    let command = matches!(body, Body::Coach(_) | Body::Referee(_) | Body::Setup(_) | Body::Cursor(_));
                     if command && self.verifier.is_some() {
                         if signed {
                             self.stats.commands_accepted += 1;
@@ -361,6 +372,7 @@ impl TeamSocket {
                         Body::Referee(relay) => TeamMessage::Referee(relay),
                         Body::Setup(setup) => TeamMessage::Setup(setup),
                         Body::Cursor(cursor) => TeamMessage::Cursor(cursor),
+                        Body::MslTelemetry(t) => TeamMessage::MslTelemetry(t),
                         Body::SensorFrame(_) | Body::ActuatorCommand(_) => {
                             self.stats.decode_errors += 1;
                             continue;

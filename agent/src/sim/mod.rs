@@ -20,6 +20,7 @@ pub mod lob_scenario;
 pub mod localization_comparison;
 pub mod match_events;
 pub mod mov2d_sweep;
+pub mod msl_body;
 pub mod opponents;
 pub mod params;
 pub mod perception_figures;

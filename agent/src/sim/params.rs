@@ -25,6 +25,8 @@ pub struct SimParams {
     pub goalkeeper_sensors: super::goalkeeper_sensors::GoalkeeperSensorParams,
     pub lob_scenario: super::lob_scenario::LobScenarioParams,
     pub kidnap: super::kidnap::KidnapParams,
+    /// Batteries, kicker capacitors and grabber arms (what the cursor shows).
+    pub msl_body: super::msl_body::MslBodyParams,
 }
 
 /// One home robot's own kicker: the exit speed it tends to and its exit angle.
@@ -172,6 +174,7 @@ impl SimParams {
         if gk.frontal_camera.frame_period <= 0.0 || gk.depth_sensor.frame_period <= 0.0 {
             return Err(invalid(source_name, "goalkeeper_sensors frame periods must be positive"));
         }
+        p.msl_body.validate(source_name)?;
         Ok(p)
     }
 }

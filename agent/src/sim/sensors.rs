@@ -102,6 +102,22 @@ pub fn sense(sim: &mut Simulator, i: usize) -> SensorFrame {
     sim.features = features;
     let (frontal_blobs, depth_balls) = super::goalkeeper_sensors::sense(sim, i);
     let heading = sim.read_heading(i);
+    let depth = if held_here {
+        1.0
+    } else {
+        let rel = me.pose.to_robot(ball.position);
+        super::msl_body::gap_depth(
+            rel.x,
+            rel.y,
+            robot_radius + ball_radius,
+            grabber_half_angle,
+            sim.params.msl_body.arms.entry_depth,
+        )
+    };
+    let body_params = sim.params.msl_body.clone();
+    let body = &mut sim.robot_mut(i).body;
+    let grabber = body.sense_arms(&body_params, depth);
+    let (batteries, kicker) = (body.batteries(&body_params), body.kicker(&body_params));
     let in_gap = held_here || {
         let rel = me.pose.to_robot(ball.position);
         let contact = robot_radius + ball_radius;
@@ -123,6 +139,10 @@ pub fn sense(sim: &mut Simulator, i: usize) -> SensorFrame {
         referee,
         frontal_blobs,
         depth_balls,
+        batteries,
+        kicker,
+        grabber,
+        cursor_applied: None,
     }
 }
 

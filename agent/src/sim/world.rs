@@ -6,6 +6,7 @@
 use super::ball_flight::{self, FlightStep, Vertical};
 use super::goalkeeper_sensors::GoalkeeperSensors;
 use super::heading_sensor::{HeadingReading, ImuState, MagneticField};
+use super::msl_body::MslBody;
 use super::opponents::OpponentTeam;
 use super::params::SimParams;
 use super::referee::{BallEvent, Foul, PenaltyChanges, Referee};
@@ -13,6 +14,7 @@ use super::rng::SimRng;
 use super::sensors;
 use super::truth::{GroundTruth, TruthRobot};
 use crate::frames::{Field, Point2, Pose2, Twist2, Vec2, wrap_angle};
+use crate::grabber::GrabberMode;
 use crate::league::{LeagueProfile, LineFeature};
 use crate::messages::{ActuatorCommand, RefereeSignal, SensorFrame};
 use crate::worldstate::{RobotId, TeamColour};
@@ -26,6 +28,9 @@ const KICK_CLEARANCE: f64 = 0.02;
 /// Salts of the random streams beside the robots' own.
 const OPPONENT_STREAM: u64 = 0x0bb0;
 const GOALKEEPER_STREAM: u64 = 0x6001;
+/// Salt of the bodies' own streams (grabber-arm noise), forked after all the
+/// others so that adding them left every older stream as it was.
+const MSL_BODY_STREAM: u64 = 0xB0D1_0000;
 
 /// The team whose field frame is the world frame: it defends the −x goal.
 pub const HOME_TEAM: TeamColour = TeamColour::Cyan;
@@ -48,6 +53,8 @@ pub struct SimRobot {
     odometry: Twist2,
     pub(crate) imu: ImuState,
     pub(crate) rng: SimRng,
+    /// Batteries, kicker capacitors and grabber arms.
+    pub body: MslBody,
 }
 
 impl SimRobot {
@@ -129,6 +136,7 @@ impl Simulator {
                     odometry: Twist2::ZERO,
                     imu: ImuState::default(),
                     rng: rng.fork(robots.len() as u64 + 1),
+                    body: MslBody::new(&params.msl_body, SimRng::seeded(0)),
                 });
             }
         }
@@ -137,6 +145,9 @@ impl Simulator {
         let referee = Referee::new(params.referee.clone());
         let opponents = OpponentTeam::new(params.opponents.clone(), rng.fork(OPPONENT_STREAM));
         let goalkeeper = GoalkeeperSensors::new(params.goalkeeper_sensors.clone(), rng.fork(GOALKEEPER_STREAM));
+        for (k, r) in robots.iter_mut().enumerate() {
+            r.body = MslBody::new(&params.msl_body, rng.fork(MSL_BODY_STREAM + k as u64));
+        }
         let pairs = robots.len() * robots.len();
         Simulator {
             profile,
@@ -216,9 +227,16 @@ impl Simulator {
     /// until the watchdog times out.
     pub fn command(&mut self, team: TeamColour, id: RobotId, command: ActuatorCommand) {
         if let Some(i) = self.robot_index(team, id) {
-            let cmd = sanitize(command);
-            self.robots[i].command = cmd;
-            self.robots[i].last_command_at = self.time;
+            let mut cmd = sanitize(command);
+            let r = &mut self.robots[i];
+            // The grabber's microcontroller takes the mode and a calibration
+            // as they come; the calibration once, not again every step.
+            r.body.set_mode(cmd.grabber.unwrap_or(if cmd.dribbler { GrabberMode::Grab } else { GrabberMode::Off }));
+            if let Some(which) = cmd.grabber_calibrate.take() {
+                r.body.calibrate(which);
+            }
+            r.command = cmd;
+            r.last_command_at = self.time;
         }
     }
 
@@ -363,6 +381,7 @@ impl Simulator {
             // No command for too long: the motors are cut and the robot stands.
             r.velocity = Vec2::zero();
             r.omega = 0.0;
+            r.body.step(&self.params.msl_body, dt, 0.0);
             return;
         }
         let wanted = r.pose.vec_to_field(r.command.velocity.linear()).clamped(limits.max_speed);
@@ -386,6 +405,7 @@ impl Simulator {
         r.odometry.omega += r.omega * dt * (1.0 + ew);
         let speed_fraction = r.velocity.norm() / limits.max_speed;
         r.battery = (r.battery - self.params.body.battery_drain_per_s * dt * (0.2 + speed_fraction)).max(0.0);
+        r.body.step(&self.params.msl_body, dt, speed_fraction);
     }
 
     fn resolve_robot_collisions(&mut self) {
@@ -441,7 +461,7 @@ impl Simulator {
         if let Some(h) = self.ball.held_by {
             let r = &self.robots[h];
             let kick = r.command.kick_speed as f64;
-            if r.command.dribbler || kick > 0.0 || r.command.kick_power > 0.0 {
+            if grabber_holds(&r.command) || kick > 0.0 || r.command.kick_power > 0.0 {
                 let front = Vec2::from_angle(r.pose.heading);
                 self.ball.position = r.pose.position + front * contact;
                 self.ball.velocity = r.velocity;
@@ -463,6 +483,8 @@ impl Simulator {
                     self.ball.vertical = Vertical { height: 0.0, speed: speed * elevation.sin() };
                 }
                 if power > 0.0 || kick > 0.0 {
+                    let share = (self.ball.velocity - self.robots[h].velocity).norm() / self.params.body.max_kick_speed;
+                    self.robots[h].body.kicked(&self.params.msl_body, share);
                     self.ball.position += front * KICK_CLEARANCE;
                     self.ball.held_by = None;
                     self.ball.last_touch_robot = Some(h);
@@ -479,6 +501,14 @@ impl Simulator {
                     });
                 }
                 return;
+            }
+            let r = &self.robots[h];
+            if r.command.grabber == Some(GrabberMode::Release) {
+                // The rollers push the ball out of the mouth.
+                let front = Vec2::from_angle(r.pose.heading);
+                self.ball.velocity = r.velocity + front * self.params.msl_body.arms.release_speed;
+                self.ball.position += front * KICK_CLEARANCE;
+                self.ball.last_touch_robot = Some(h);
             }
             self.ball.held_by = None;
         }
@@ -520,7 +550,7 @@ impl Simulator {
             self.ball.last_touch_time = self.time;
             if in_mouth
                 && height <= self.params.ball_flight.capture_max_height
-                && (r.command.dribbler || r.command.kick_speed > 0.0)
+                && (grabber_catches(&r.command) || r.command.kick_speed > 0.0)
                 && relative.norm() <= self.params.body.capture_speed
             {
                 self.ball.held_by = Some(i);
@@ -552,6 +582,24 @@ impl Simulator {
             return Some(BallEvent::Out { at: p });
         }
         None
+    }
+}
+
+/// The grabber keeps a ball it holds: the dribbler in autonomous play, or
+/// the cursor's Grab and Hold.
+fn grabber_holds(cmd: &ActuatorCommand) -> bool {
+    match cmd.grabber {
+        None => cmd.dribbler,
+        Some(mode) => matches!(mode, GrabberMode::Grab | GrabberMode::Hold),
+    }
+}
+
+/// The grabber pulls in a ball that reaches its mouth: the dribbler, or
+/// the cursor's Grab (Hold only keeps one it has).
+fn grabber_catches(cmd: &ActuatorCommand) -> bool {
+    match cmd.grabber {
+        None => cmd.dribbler,
+        Some(mode) => mode == GrabberMode::Grab,
     }
 }
 
