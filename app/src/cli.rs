@@ -134,6 +134,30 @@ enum Command {
     },
     /// The sonar analysis tool (thesis §4.6.2.1): a scenario or the table.
     Sonar(crate::sonar_cli::SonarArgs),
+    /// The cursor without its window (thesis §6.1.2): drive one robot with
+    /// signed cursor commands for a while, then stop sending (the robot's
+    /// dead-man stop halts it), and measure from its telemetry.
+    Drive {
+        #[arg(long)]
+        robot: u8,
+        /// Forward speed, m/s.
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        vx: f64,
+        /// Leftward speed, m/s.
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        vy: f64,
+        /// Counter-clockwise rate, rad/s.
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        omega: f64,
+        #[arg(long, default_value_t = 1.0)]
+        seconds: f64,
+        /// Sign with this key (hex) instead of the team config's.
+        #[arg(long)]
+        key: Option<String>,
+        /// Print the figures as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
     /// Kicker tools (thesis §6.1.4–6.1.5).
     Kick {
         #[command(subcommand)]
@@ -713,6 +737,39 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Sonar(args)) => println!("{}", crate::sonar_cli::run(&args, cli.config.as_deref())?),
         Some(Command::Log { action }) => println!("{}", crate::log_cli::run(&action)?),
         Some(Command::Calibrate(args)) => println!("{}", crate::calibrate_cli::run(&args)?),
+        Some(Command::Drive { robot, vx, vy, omega, seconds, key, json }) => {
+            let signer = match key {
+                None => setup.team.command_signer(),
+                Some(k) => touchline_net::command_auth::CommandSigner::new(
+                    setup.team.team_number,
+                    touchline_net::command_auth::TeamKey::from_hex(&k)
+                        .map_err(|e| Failure::Usage(format!("--key: {e}")))?,
+                    touchline_net::team::unix_now_us(),
+                ),
+            };
+            let addr = setup.team.network.station;
+            let mut station = Station::bind(addr, setup.profile.clone())
+                .map_err(|e| anyhow::anyhow!("cannot listen on {addr}: {e}"))?;
+            station.set_signer(signer);
+            let d = crate::drive::Drive { robot, vx, vy, omega, seconds };
+            let figures =
+                crate::drive::drive(&mut station, d, &crate::drive::DriveParams::builtin()).map_err(|e| match e {
+                    crate::drive::DriveError::Bad(m) => Failure::Usage(m),
+                    other => Failure::Runtime(other.into()),
+                })?;
+            if json {
+                print_json(&figures)?;
+            } else {
+                println!(
+                    "{} commands sent, {} accepted; latency p99 {:.1} ms; moved {:.3} m; stopped {:?} ms after the last",
+                    figures.commands_sent,
+                    figures.commands_accepted,
+                    figures.latency_ms_p99,
+                    figures.moved_m,
+                    figures.stop_latency_ms
+                );
+            }
+        }
         Some(Command::Kick { action }) => {
             let lab = crate::tools::KickLab::new(&setup.profile, &setup.sim)?;
             println!("{}", crate::kick_cli::run(&action, lab)?);

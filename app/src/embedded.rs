@@ -98,6 +98,14 @@ impl EmbeddedMatch {
     }
 }
 
+impl EmbeddedMatch {
+    /// The hosted station, for tools that speak to the robots through it
+    /// (the headless cursor).
+    pub fn station_mut(&mut self) -> &mut Station {
+        &mut self.station
+    }
+}
+
 impl ViewSource for EmbeddedMatch {
     fn snapshot(&mut self) -> StationView {
         self.station.drain();

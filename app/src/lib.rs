@@ -3,6 +3,7 @@
 
 pub mod calibrate_cli;
 pub mod cli;
+pub mod drive;
 pub mod embedded;
 pub mod gamecontroller_agent;
 pub mod gui;
