@@ -267,6 +267,8 @@ enum PanelArg {
     LobAnalyzer,
     /// The camera calibration panel on the simulated robot, auto-calibrated.
     CameraCalibration,
+    /// The MSL cursor on robot 1 of an embedded match.
+    Cursor,
 }
 
 /// The built-in SPL field (`assets/leagues/spl.toml`).
@@ -775,7 +777,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             println!("{}", crate::kick_cli::run(&action, lab)?);
         }
         Some(Command::Render {
-            panel: panel @ (PanelArg::SonarLab | PanelArg::LobAnalyzer | PanelArg::CameraCalibration),
+            panel: panel @ (PanelArg::SonarLab | PanelArg::LobAnalyzer | PanelArg::CameraCalibration | PanelArg::Cursor),
             out,
             width,
             height,
@@ -784,6 +786,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let tool = match panel {
                 PanelArg::SonarLab => crate::gui::Tool::SonarLab,
                 PanelArg::CameraCalibration => crate::gui::Tool::CameraCalibration,
+                PanelArg::Cursor => crate::gui::Tool::Cursor,
                 _ => crate::gui::Tool::LobAnalyzer,
             };
             crate::gui::render_tool_png(tool, &setup, (width, height), &out)?;

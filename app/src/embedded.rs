@@ -137,6 +137,10 @@ impl ViewSource for EmbeddedMatch {
         self.station.last_hour()
     }
 
+    fn cursor(&mut self, request: touchline_net::codec::CursorRequest) -> Result<(), String> {
+        self.station.send_cursor(&request).map_err(|e| e.to_string())
+    }
+
     fn referee(&mut self, call: RefereeCall) -> Result<(), String> {
         self.station.referee_call(call).map_err(|e| e.to_string())?;
         // The hosted world obeys the same call as the robots.
@@ -184,6 +188,10 @@ impl ViewSource for LiveStation {
 
     fn command(&mut self, command: ControlCommand) {
         self.station.command(command);
+    }
+
+    fn cursor(&mut self, request: touchline_net::codec::CursorRequest) -> Result<(), String> {
+        self.station.send_cursor(&request).map_err(|e| e.to_string())
     }
 
     fn referee(&mut self, call: RefereeCall) -> Result<(), String> {

@@ -120,6 +120,10 @@ impl Layout {
                 *tool = Some(super::Tool::CameraCalibration);
                 ui.close();
             }
+            if ui.button("Cursor").on_hover_text("Drive one robot and see its body (MSL)").clicked() {
+                *tool = Some(super::Tool::Cursor);
+                ui.close();
+            }
         });
     }
 }

@@ -3,6 +3,7 @@
 //! match or log player).
 
 pub mod calibration_panel;
+pub mod cursor_panel;
 mod field_panel;
 mod inspector;
 mod layout;
@@ -23,8 +24,8 @@ pub use layout::{Layout, Theme};
 pub use lob_analyzer::{LobAnalyzerPanel, kick_label};
 pub use player_panel::{PlayerPanel, time_label};
 pub use render::{
-    basestation_harness, calibration_panel_harness, lob_analyzer_harness, render_basestation_png, render_tool_png,
-    sonar_lab_harness,
+    basestation_harness, calibration_panel_harness, cursor_panel_harness, lob_analyzer_harness, render_basestation_png,
+    render_tool_png, sonar_lab_harness,
 };
 pub use screenshot::{ScreenshotError, ScreenshotRequest, run_gui_with_screenshot, write_png};
 pub use sonar_lab::{EditMode, SonarLabPanel};
@@ -52,6 +53,11 @@ pub trait ViewSource: Send {
         let _ = call;
         Err("this source has no robots to referee".into())
     }
+    /// Sends the operator's cursor to its robot; why not, when the source cannot.
+    fn cursor(&mut self, request: touchline_net::codec::CursorRequest) -> Result<(), String> {
+        let _ = request;
+        Err("this source has no robots to drive".into())
+    }
     /// The last hour this source recorded, as an MCAP for the log player.
     fn last_hour(&mut self) -> Result<Vec<u8>, String> {
         Err("this source keeps no log".into())
@@ -75,6 +81,7 @@ pub enum Tool {
     SonarLab,
     LobAnalyzer,
     CameraCalibration,
+    Cursor,
 }
 
 /// The basestation's panels and layout, without a source: the eframe app and
@@ -98,6 +105,9 @@ pub struct Basestation {
     pub sonar_lab: SonarLabPanel,
     pub lob_analyzer: LobAnalyzerPanel,
     pub calibration: CalibrationPanel,
+    pub cursor: cursor_panel::CursorPanel,
+    /// Why the last cursor command could not go.
+    pub cursor_error: Option<String>,
 }
 
 impl Basestation {
@@ -125,6 +135,7 @@ impl Basestation {
             Some(Tool::SonarLab) => Some(&mut self.sonar_lab),
             Some(Tool::LobAnalyzer) => Some(&mut self.lob_analyzer),
             Some(Tool::CameraCalibration) => Some(&mut self.calibration),
+            Some(Tool::Cursor) => Some(&mut self.cursor),
             None => None,
         };
         if self.player.is_replaying() {
@@ -206,8 +217,12 @@ impl Basestation {
         self.show(ui, &view);
         let commands = self.control.take_commands();
         let calls = self.referee.take_calls();
+        let cursor = self.cursor.take_requests();
         if self.player.is_replaying() {
             return;
+        }
+        for request in cursor {
+            self.cursor_error = source.cursor(request).err();
         }
         for command in commands {
             source.command(command);

@@ -75,6 +75,40 @@ pub fn calibration_panel_harness(panel: CalibrationPanel, size: (u32, u32)) -> H
     harness
 }
 
+/// A harness showing the cursor `panel` alone on `view`.
+pub fn cursor_panel_harness(
+    panel: super::cursor_panel::CursorPanel,
+    view: crate::station_view::StationView,
+    size: (u32, u32),
+) -> Harness<'static, super::cursor_panel::CursorPanel> {
+    use super::Panel;
+    let mut harness = Harness::builder().with_size(egui::vec2(size.0 as f32, size.1 as f32)).wgpu().build_ui_state(
+        move |ui, panel: &mut super::cursor_panel::CursorPanel| {
+            egui::CentralPanel::default_margins().show(ui, |ui| panel.ui(ui, &view));
+        },
+        panel,
+    );
+    harness.run_steps(SETTLE_FRAMES);
+    harness
+}
+
+/// The station's view of an embedded match once `robot` has reported its body.
+fn cursor_view(setup: &Setup, robot: u8) -> Result<crate::station_view::StationView, ToolError> {
+    let mut source = crate::embedded::EmbeddedMatch::start(setup, 1).map_err(ToolError::Runtime)?;
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    loop {
+        let view = source.snapshot();
+        // A second report, so the heading and odometry have moved on from rest.
+        if view.telemetry.get(&robot).is_some_and(|t| t.time > 3.0) {
+            return Ok(view);
+        }
+        if std::time::Instant::now() > deadline {
+            return Err(ToolError::Runtime(anyhow::anyhow!("robot {robot} never reported its body")));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
 /// Renders `tool` alone to `out` (PNG): the sonar lab after playing its
 /// default scenario with the sections shown, the lob analyzer after the
 /// calibration capture with `setup`'s ball and flight.
@@ -101,6 +135,12 @@ pub fn render_tool_png(tool: Tool, setup: &Setup, size: (u32, u32), out: &Path) 
             let mut panel = CalibrationPanel::default();
             panel.auto_calibrate();
             calibration_panel_harness(panel, size).render()
+        }
+        Tool::Cursor => {
+            let view = cursor_view(setup, 1)?;
+            let mut panel = super::cursor_panel::CursorPanel::default();
+            (panel.robot, panel.power) = (Some(1), 0.7);
+            cursor_panel_harness(panel, view, size).render()
         }
     }
     .map_err(|e| anyhow::anyhow!("offscreen render failed: {e}"))?;
