@@ -52,9 +52,7 @@ impl CursorParams {
         if !positive(p.deadman_s) || !positive(p.max_speed) || !positive(p.max_omega) || !positive(p.kick_wait_s) {
             return Err(invalid(source_name, "deadman_s, max_speed, max_omega and kick_wait_s must be positive"));
         }
-        if !positive(p.kick_speed)
-            || !positive(p.pass_speed)
-            || !(p.release_s.is_finite() && p.release_s >= p.deadman_s)
+        if !(positive(p.kick_speed) && positive(p.pass_speed) && p.release_s.is_finite() && p.release_s >= p.deadman_s)
         {
             return Err(invalid(
                 source_name,

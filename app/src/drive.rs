@@ -93,7 +93,7 @@ pub enum DriveError {
 
 /// Drives with `station` (which must sign its commands) and measures.
 pub fn drive(station: &mut Station, d: Drive, p: &DriveParams) -> Result<DriveFigures, DriveError> {
-    if !(d.seconds.is_finite() && d.seconds >= 0.0) || ![d.vx, d.vy, d.omega].iter().all(|v| v.is_finite()) {
+    if !(d.seconds.is_finite() && d.seconds >= 0.0 && [d.vx, d.vy, d.omega].iter().all(|v| v.is_finite())) {
         return Err(DriveError::Bad("velocities and seconds must be finite, seconds not negative".into()));
     }
     let mut f = DriveFigures { robot: d.robot, ..Default::default() };
