@@ -98,6 +98,14 @@ impl EmbeddedMatch {
     }
 }
 
+impl EmbeddedMatch {
+    /// The hosted station, for tools that speak to the robots through it
+    /// (the headless cursor).
+    pub fn station_mut(&mut self) -> &mut Station {
+        &mut self.station
+    }
+}
+
 impl ViewSource for EmbeddedMatch {
     fn snapshot(&mut self) -> StationView {
         self.station.drain();
@@ -127,6 +135,10 @@ impl ViewSource for EmbeddedMatch {
 
     fn last_hour(&mut self) -> Result<Vec<u8>, String> {
         self.station.last_hour()
+    }
+
+    fn cursor(&mut self, request: touchline_net::codec::CursorRequest) -> Result<(), String> {
+        self.station.send_cursor(&request).map_err(|e| e.to_string())
     }
 
     fn referee(&mut self, call: RefereeCall) -> Result<(), String> {
@@ -176,6 +188,10 @@ impl ViewSource for LiveStation {
 
     fn command(&mut self, command: ControlCommand) {
         self.station.command(command);
+    }
+
+    fn cursor(&mut self, request: touchline_net::codec::CursorRequest) -> Result<(), String> {
+        self.station.send_cursor(&request).map_err(|e| e.to_string())
     }
 
     fn referee(&mut self, call: RefereeCall) -> Result<(), String> {
