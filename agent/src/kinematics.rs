@@ -62,6 +62,13 @@ impl JointAngles {
         &self.angles
     }
 
+    /// The same angles brought within each joint's limits (a measured
+    /// angle may overshoot a little; zero is outside some limits).
+    pub fn within_limits(&self, model: &BodyModel) -> Self {
+        let angles = self.angles.iter().zip(model.joints()).map(|(a, j)| a.clamp(j.min, j.max)).collect();
+        Self { angles }
+    }
+
     /// The first joint outside its limits, as an error. Forward kinematics
     /// accepts such angles (a measured angle may overshoot a little); a
     /// command should be checked with this.

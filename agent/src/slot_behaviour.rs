@@ -88,6 +88,29 @@ impl SlotBehaviour {
         ))
     }
 
+    /// A behaviour from captured whole poses (the puppeteer's list), each
+    /// with the time to reach it: the first keyframe names every joint,
+    /// the later ones only the joints that moved (the rest hold).
+    pub fn from_poses(name: &str, model: &BodyModel, poses: &[(f64, JointAngles)]) -> Self {
+        let mut previous: Option<&JointAngles> = None;
+        let keyframes = poses
+            .iter()
+            .map(|(duration_s, pose)| {
+                let joints = model
+                    .joints()
+                    .iter()
+                    .zip(pose.as_slice())
+                    .enumerate()
+                    .filter(|(i, (_, a))| previous.is_none_or(|p| p.as_slice().get(*i) != Some(*a)))
+                    .map(|(_, (j, a))| (j.name.clone(), *a))
+                    .collect();
+                previous = Some(pose);
+                Keyframe { duration_s: *duration_s, joints }
+            })
+            .collect();
+        Self { name: name.to_string(), keyframes }
+    }
+
     /// Time from the start to the last pose, s.
     pub fn duration_s(&self) -> f64 {
         self.keyframes.iter().map(|k| k.duration_s).sum()
@@ -237,6 +260,20 @@ mod tests {
         let j = m.joint_id(b.keyframes[0].joints.keys().next().unwrap()).unwrap();
         let want = b.keyframes[0].joints.values().next().unwrap() / 2.0;
         assert!((half.joints.get(j).unwrap() - want).abs() < 1e-9);
+    }
+
+    #[test]
+    fn captured_poses_name_every_joint_first_then_only_what_moved() {
+        let m = model();
+        let first = JointAngles::from_named(&m, &[("HeadYaw", 0.25), ("LKneePitch", 1.0)]).unwrap().within_limits(&m);
+        let mut second = first.clone();
+        second.set(&m, "LKneePitch", 0.5).unwrap();
+        let b = SlotBehaviour::from_poses("captured", &m, &[(1.0, first.clone()), (0.5, second.clone())]);
+        assert_eq!(b.keyframes[0].joints.len(), m.joints().len());
+        assert_eq!(b.keyframes[1].joints, BTreeMap::from([("LKneePitch".to_string(), 0.5)]));
+        assert_eq!(b.poses(&m, &JointAngles::zeros(&m)), vec![first, second]);
+        let back = SlotBehaviour::from_toml(&b.to_toml().unwrap(), "captured.toml", &m).unwrap();
+        assert_eq!(back, b);
     }
 
     #[test]

@@ -252,6 +252,14 @@ impl HumanoidSim {
     pub fn joints(&self) -> &JointAngles {
         &self.joints
     }
+    /// Each joint's target, rad, body-model order (what the actuators report).
+    pub fn targets(&self) -> &[f64] {
+        &self.targets
+    }
+    /// Each joint's stiffness, 0..1, body-model order.
+    pub fn stiffness(&self) -> &[f64] {
+        &self.stiffness
+    }
     pub fn state(&self) -> BodyState {
         self.state
     }

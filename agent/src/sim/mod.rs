@@ -28,6 +28,7 @@ pub mod projection_error;
 pub mod referee;
 pub mod rng;
 pub mod sensors;
+pub mod slot_accuracy;
 pub mod sonar_lab;
 pub mod spl_match;
 pub mod statistics;

@@ -15,12 +15,16 @@ use super::rng::SimRng;
 use super::statistics::quantile;
 use crate::body_model::{BodyModel, CameraId};
 use crate::camera_calibration::{AutoCalibrationParams, calibrate_camera};
+use crate::camera_pose::ImuAngles;
 use crate::config::{ConfigError, invalid, parse_toml};
+use crate::cursor::CursorParams;
 use crate::distance_map::DistanceMap;
 use crate::frames::{Field, Point2, Pose2, Vec2, wrap_angle};
+use crate::humanoid_remote::{HumanoidRemote, HumanoidRemoteParams, HumanoidTelemetry, JointTelemetry};
 use crate::league::LeagueProfile;
 use crate::pose_history::PoseHistoryParams;
 use crate::projection::{CameraCalibration, CameraConfig, CameraParams};
+use crate::slot_executor::SlotLibrary;
 use crate::spl_agent::{
     LocalizationUpdate, SplAgent, SplAgentError, SplAgentInput, SplAgentParams, SplMode, SplShared,
 };
@@ -101,6 +105,10 @@ pub struct SplKit {
     pub calibration: CalibrationScenario,
     pub auto_calibration: AutoCalibrationParams,
     pub map: Arc<DistanceMap>,
+    /// Remote operation: the puppeteer's and cursor's limits, the known slot behaviours.
+    pub remote: HumanoidRemoteParams,
+    pub cursor: CursorParams,
+    pub slots: SlotLibrary,
 }
 
 impl SplKit {
@@ -108,9 +116,11 @@ impl SplKit {
     pub fn builtin(profile: Arc<LeagueProfile>) -> Self {
         let agent = SplAgentParams::builtin();
         let map = Arc::new(DistanceMap::new(&profile, &agent.map));
+        let model = BodyModel::builtin_nao();
+        let slots = SlotLibrary::builtin(&model).expect("the built-in slot behaviours are valid");
         Self {
             profile,
-            model: BodyModel::builtin_nao(),
+            model,
             nominal: CameraParams::builtin(),
             history: PoseHistoryParams::builtin(),
             body: HumanoidSimParams::builtin(),
@@ -119,6 +129,9 @@ impl SplKit {
             calibration: CalibrationScenario::builtin(),
             auto_calibration: AutoCalibrationParams::builtin(),
             map,
+            remote: HumanoidRemoteParams::builtin(),
+            cursor: CursorParams::builtin(),
+            slots,
         }
     }
 }
@@ -182,8 +195,12 @@ pub struct SplRobot {
     pub body: HumanoidSim,
     pub vision: HumanoidVision,
     pub agent: SplAgent,
+    /// The station's puppeteer and cursor, when they drive it.
+    pub remote: HumanoidRemote,
     pub hidden: [CameraCalibration; 2],
     rng: SimRng,
+    /// What the IMU said this cycle.
+    imu: ImuAngles,
     /// Errors the agent cycle returned (the body then stands).
     pub agent_errors: usize,
 }
@@ -211,7 +228,31 @@ impl SplRobot {
             kit.history.clone(),
             prior,
         )?;
-        Ok(Self { body, vision: HumanoidVision::new(kit.vision.clone(), 0.0), agent, hidden, rng, agent_errors: 0 })
+        let remote = HumanoidRemote::new(kit.remote.clone(), kit.cursor.clone(), kit.model.clone(), kit.slots.clone());
+        Ok(Self {
+            body,
+            vision: HumanoidVision::new(kit.vision.clone(), 0.0),
+            agent,
+            remote,
+            hidden,
+            rng,
+            imu: ImuAngles::default(),
+            agent_errors: 0,
+        })
+    }
+
+    /// What the robot reports to the station at `time` while remote-controlled.
+    pub fn telemetry(&self, time: f64) -> HumanoidTelemetry {
+        let b = &self.body;
+        let joints = b
+            .joints()
+            .as_slice()
+            .iter()
+            .zip(b.targets())
+            .zip(b.stiffness())
+            .map(|((&angle, &target), &stiffness)| JointTelemetry { angle, target, stiffness })
+            .collect();
+        self.remote.telemetry(self.agent.id(), time, joints, self.imu, b.fallen())
     }
 
     /// One 10 ms cycle at `time`: vision, the agent, its localizer, the body.
@@ -226,6 +267,7 @@ impl SplRobot {
     ) -> Vec<LocalizationUpdate> {
         let frames = self.vision.step(time, scene, &self.body, &mut self.rng);
         let imu = self.body.imu(&mut self.rng);
+        self.imu = imu;
         let odometry = self.body.take_odometry();
         let input = SplAgentInput {
             time,
@@ -247,11 +289,25 @@ impl SplRobot {
                 (WalkCommand::STAND, [0.0, 0.0])
             }
         };
+        // The station's puppeteer or cursor, when it drives, overrides the agent.
+        let remote = self.remote.cycle(time, self.body.joints());
+        let walk = remote.walk.unwrap_or(walk);
         // The agent's commands are finite by construction; a bad one stands.
         if self.body.command_walk(walk).is_err() {
             let _ = self.body.command_walk(WalkCommand::STAND);
         }
-        let _ = self.body.set_head(head[0], head[1], 1.0);
+        match remote.joints {
+            Some(drive) => {
+                let names: Vec<String> = self.body.model().joints().iter().map(|j| j.name.clone()).collect();
+                for (name, d) in names.iter().zip(drive) {
+                    // The remote clamped them to the limits already.
+                    let _ = self.body.set_joint(name, d.target, d.stiffness);
+                }
+            }
+            None => {
+                let _ = self.body.set_head(head[0], head[1], 1.0);
+            }
+        }
         let agent = &mut self.agent;
         timer.time_localizer(|| agent.run_localizer());
         self.body.step(dt, &mut self.rng);
@@ -393,6 +449,10 @@ impl SplMatch {
     }
     pub fn home(&self) -> &[SplRobot] {
         &self.home
+    }
+    /// The home robots, for the station's remote commands and hands.
+    pub fn home_mut(&mut self) -> &mut [SplRobot] {
+        &mut self.home
     }
     pub fn ball(&self) -> Point2<Field> {
         self.ball
