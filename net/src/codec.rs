@@ -30,6 +30,19 @@ use touchline_agent::worldstate::{
     RobotRecord, Role, SharedState, TeamColour,
 };
 
+mod humanoid;
+pub use humanoid::{
+    JointsRequest, MAX_COMMAND_DATAGRAM, MAX_JOINTS, MAX_SLOT_NAME, SlotPlayError, SlotPlayRequest,
+    encode_humanoid_telemetry, encode_joints, encode_slot_play,
+};
+
+/// One sample of each humanoid kind, for tests across the crate.
+#[cfg(test)]
+pub(crate) fn humanoid_samples() -> (JointsRequest, SlotPlayRequest, touchline_agent::humanoid_remote::HumanoidTelemetry)
+{
+    (humanoid::tests::sample_joints(), humanoid::tests::kick_request(), humanoid::tests::sample_telemetry())
+}
+
 /// First four bytes of every datagram.
 pub const MAGIC: [u8; 4] = *b"TLNT";
 /// The format version this build writes and reads.
@@ -185,6 +198,12 @@ pub enum Kind {
     Referee = 6,
     /// The basestation's set-up of one robot or all: colours, ON/OFF, a fixed role.
     Setup = 7,
+    /// The joint puppeteer's targets and stiffness for one humanoid (signed).
+    Joints = 10,
+    /// A slot behaviour for one humanoid to play (signed).
+    SlotPlay = 11,
+    /// A remote-controlled humanoid's joints, IMU, walk and slot, to the basestation.
+    HumanoidTelemetry = 12,
 }
 
 impl Kind {
@@ -200,6 +219,9 @@ impl Kind {
             5 => Some(Kind::Coach),
             6 => Some(Kind::Referee),
             7 => Some(Kind::Setup),
+            10 => Some(Kind::Joints),
+            11 => Some(Kind::SlotPlay),
+            12 => Some(Kind::HumanoidTelemetry),
             _ => None,
         }
     }
@@ -240,6 +262,9 @@ pub enum Body {
     Coach(CoachMessage),
     Referee(RefereeRelay),
     Setup(RobotSetup),
+    Joints(JointsRequest),
+    SlotPlay(SlotPlayRequest),
+    HumanoidTelemetry(touchline_agent::humanoid_remote::HumanoidTelemetry),
 }
 
 /// The referee's call as the basestation relays it to one robot (§3.2.1.5):
@@ -288,6 +313,9 @@ impl Body {
             Body::Coach(_) => Kind::Coach,
             Body::Referee(_) => Kind::Referee,
             Body::Setup(_) => Kind::Setup,
+            Body::Joints(_) => Kind::Joints,
+            Body::SlotPlay(_) => Kind::SlotPlay,
+            Body::HumanoidTelemetry(_) => Kind::HumanoidTelemetry,
         }
     }
 }
@@ -604,6 +632,9 @@ pub fn encode(body: &Body, sent_unix_us: u64) -> Vec<u8> {
         Body::Coach(c) => encode_coach(c, sent_unix_us),
         Body::Referee(r) => encode_referee(r, sent_unix_us),
         Body::Setup(r) => encode_setup(r, sent_unix_us),
+        Body::Joints(j) => encode_joints(j, sent_unix_us),
+        Body::SlotPlay(p) => encode_slot_play(p, sent_unix_us),
+        Body::HumanoidTelemetry(t) => encode_humanoid_telemetry(t, sent_unix_us),
     }
 }
 
@@ -643,6 +674,9 @@ pub fn decode(bytes: &[u8]) -> Result<Datagram, DecodeError> {
         Kind::Coach => Body::Coach(read_coach(&mut r)?),
         Kind::Referee => Body::Referee(read_referee(&mut r)?),
         Kind::Setup => Body::Setup(read_setup(&mut r)?),
+        Kind::Joints => Body::Joints(humanoid::read_joints(&mut r)?),
+        Kind::SlotPlay => Body::SlotPlay(humanoid::read_slot_play(&mut r)?),
+        Kind::HumanoidTelemetry => Body::HumanoidTelemetry(humanoid::read_humanoid_telemetry(&mut r)?),
     };
     if !r.rest.is_empty() {
         return Err(DecodeError::TrailingBytes { extra: r.rest.len() });
@@ -1575,6 +1609,9 @@ pub(crate) mod tests {
             )),
             arb_detail().prop_map(|d| encode_detail(&d, STAMP)),
             arb_relay().prop_map(|r| encode_referee(&r, STAMP)),
+            Just(encode_joints(&humanoid::tests::sample_joints(), STAMP)),
+            Just(encode_slot_play(&humanoid::tests::kick_request(), STAMP)),
+            Just(encode_humanoid_telemetry(&humanoid::tests::sample_telemetry(), STAMP)),
         ]
     }
 
@@ -1709,7 +1746,7 @@ pub(crate) mod tests {
 
         #[test]
         fn random_payload_behind_a_valid_header_never_panics(
-            kind in 0u8..8,
+            kind in 0u8..16,
             payload in proptest::collection::vec(any::<u8>(), 0..MAX_DATAGRAM - HEADER_LEN),
         ) {
             let mut b = encode_actuator_command(&ActuatorCommand::default(), 0);

@@ -34,6 +34,8 @@ type HmacSha256 = Hmac<Sha256>;
 pub const MAGIC: [u8; 4] = *b"TLAC";
 pub const MAC_LEN: usize = 32;
 const HEADER_LEN: usize = 23;
+/// Bytes signing adds to a command datagram.
+pub const OVERHEAD: usize = HEADER_LEN + MAC_LEN;
 
 /// A team's secret key. It prints as "TeamKey(hidden)", and it has no
 /// serde form, so it never reaches a log or a report by accident.

@@ -94,6 +94,9 @@ fn kind_name(topic: Topic) -> &'static str {
         Topic::Referee => "referee",
         Topic::Coach => "coach",
         Topic::Setup => "setup",
+        Topic::Humanoid(_) => "humanoid",
+        Topic::Joints => "joints",
+        Topic::Slot => "slot",
     }
 }
 

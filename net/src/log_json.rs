@@ -397,6 +397,10 @@ pub fn legacy_payload(message: &crate::team::TeamMessage) -> Vec<u8> {
         TeamMessage::Referee(r) => to_json(r),
         TeamMessage::Coach(c) => to_json(&AsLogged(c)),
         TeamMessage::Setup(s) => to_json(s),
+        // Never written as JSON: these channels came with protobuf.
+        TeamMessage::HumanoidTelemetry(t) => to_json(t),
+        TeamMessage::Joints(j) => to_json(j),
+        TeamMessage::SlotPlay(p) => to_json(p),
     }
 }
 

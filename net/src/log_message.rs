@@ -17,7 +17,8 @@
 use crate::codec::{CoachMessage, RefereeRelay, RobotSetup};
 use crate::log_json::FromLogged;
 use crate::log_proto::{
-    CoachMessagePb, OutOfRange, RefereeRelayPb, RobotSetupPb, SetupError, SharedStatePb, WorldModelDetailPb,
+    CoachMessagePb, HumanoidTelemetryPb, JointsRequestPb, OutOfRange, RefereeRelayPb, RobotSetupPb, SetupError,
+    SharedStatePb, SlotLogError, SlotPlayRequestPb, WorldModelDetailPb,
 };
 use crate::team::TeamMessage;
 use prost::Message as _;
@@ -56,6 +57,9 @@ pub const DETAIL_SCHEMA: LogSchema = LogSchema { name: "touchline.log.WorldModel
 pub const REFEREE_SCHEMA: LogSchema = LogSchema { name: "touchline.log.RefereeRelay" };
 pub const COACH_SCHEMA: LogSchema = LogSchema { name: "touchline.log.CoachMessage" };
 pub const SETUP_SCHEMA: LogSchema = LogSchema { name: "touchline.log.RobotSetup" };
+pub const HUMANOID_SCHEMA: LogSchema = LogSchema { name: "touchline.log.HumanoidTelemetry" };
+pub const JOINTS_SCHEMA: LogSchema = LogSchema { name: "touchline.log.JointsRequest" };
+pub const SLOT_SCHEMA: LogSchema = LogSchema { name: "touchline.log.SlotPlayRequest" };
 
 /// A log channel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
@@ -70,6 +74,12 @@ pub enum Topic {
     Coach,
     /// Team control the station sent (to the robot named inside).
     Setup,
+    /// A remote-controlled humanoid's telemetry, as received.
+    Humanoid(RobotId),
+    /// The joint puppeteer's commands the station sent (to the robot named inside).
+    Joints,
+    /// Slot behaviours the station sent to play (to the robot named inside).
+    Slot,
 }
 
 impl Topic {
@@ -80,6 +90,9 @@ impl Topic {
             Topic::Referee => "/station/referee".into(),
             Topic::Coach => "/station/coach".into(),
             Topic::Setup => "/station/setup".into(),
+            Topic::Humanoid(n) => format!("/robot/{n}/humanoid"),
+            Topic::Joints => "/station/joints".into(),
+            Topic::Slot => "/station/slot".into(),
         }
     }
 
@@ -89,6 +102,8 @@ impl Topic {
             "/station/referee" => return Some(Topic::Referee),
             "/station/coach" => return Some(Topic::Coach),
             "/station/setup" => return Some(Topic::Setup),
+            "/station/joints" => return Some(Topic::Joints),
+            "/station/slot" => return Some(Topic::Slot),
             _ => {}
         }
         let rest = name.strip_prefix("/robot/")?;
@@ -98,6 +113,7 @@ impl Topic {
         match kind {
             "shared" => Some(Topic::Shared(id)),
             "detail" => Some(Topic::Detail(id)),
+            "humanoid" => Some(Topic::Humanoid(id)),
             _ => None,
         }
     }
@@ -109,14 +125,17 @@ impl Topic {
             Topic::Referee => REFEREE_SCHEMA,
             Topic::Coach => COACH_SCHEMA,
             Topic::Setup => SETUP_SCHEMA,
+            Topic::Humanoid(_) => HUMANOID_SCHEMA,
+            Topic::Joints => JOINTS_SCHEMA,
+            Topic::Slot => SLOT_SCHEMA,
         }
     }
 
     /// The robot whose channel this is.
     pub fn robot(self) -> Option<RobotId> {
         match self {
-            Topic::Shared(n) | Topic::Detail(n) => Some(n),
-            Topic::Referee | Topic::Coach | Topic::Setup => None,
+            Topic::Shared(n) | Topic::Detail(n) | Topic::Humanoid(n) => Some(n),
+            Topic::Referee | Topic::Coach | Topic::Setup | Topic::Joints | Topic::Slot => None,
         }
     }
 
@@ -127,6 +146,9 @@ impl Topic {
             TeamMessage::Referee(_) => Topic::Referee,
             TeamMessage::Coach(_) => Topic::Coach,
             TeamMessage::Setup(_) => Topic::Setup,
+            TeamMessage::HumanoidTelemetry(t) => Topic::Humanoid(t.robot),
+            TeamMessage::Joints(_) => Topic::Joints,
+            TeamMessage::SlotPlay(_) => Topic::Slot,
         }
     }
 }
@@ -141,6 +163,8 @@ pub enum LogMessageError {
     Setup { topic: String, source: SetupError },
     #[error("{topic}: the payload is not a valid message (JSON of an older log): {source}")]
     Json { topic: String, source: serde_json::Error },
+    #[error("{topic}: {source}")]
+    Slot { topic: String, source: SlotLogError },
     #[error("{0}: the payload names another robot than its channel")]
     WrongRobot(String),
 }
@@ -167,6 +191,9 @@ impl LogRecord {
             TeamMessage::Referee(r) => RefereeRelayPb::from(r).encode_to_vec(),
             TeamMessage::Coach(c) => CoachMessagePb::from(c).encode_to_vec(),
             TeamMessage::Setup(s) => RobotSetupPb::from(s).encode_to_vec(),
+            TeamMessage::HumanoidTelemetry(t) => HumanoidTelemetryPb::from(t).encode_to_vec(),
+            TeamMessage::Joints(j) => JointsRequestPb::from(j).encode_to_vec(),
+            TeamMessage::SlotPlay(p) => SlotPlayRequestPb::from(p).encode_to_vec(),
         };
         LogRecord { topic: Topic::of(message), log_time_ns, publish_time_ns, payload }
     }
@@ -207,6 +234,18 @@ impl LogRecord {
                     .try_into()
                     .map_err(|source| LogMessageError::Setup { topic: topic(), source })?,
             ),
+            Topic::Humanoid(_) => TeamMessage::HumanoidTelemetry(
+                HumanoidTelemetryPb::decode(bytes).map_err(wire)?.try_into().map_err(value)?,
+            ),
+            Topic::Joints => {
+                TeamMessage::Joints(JointsRequestPb::decode(bytes).map_err(wire)?.try_into().map_err(value)?)
+            }
+            Topic::Slot => TeamMessage::SlotPlay(
+                SlotPlayRequestPb::decode(bytes)
+                    .map_err(wire)?
+                    .try_into()
+                    .map_err(|source| LogMessageError::Slot { topic: topic(), source })?,
+            ),
         })
     }
 
@@ -223,6 +262,10 @@ impl LogRecord {
             Topic::Referee => TeamMessage::Referee(serde_json::from_slice::<RefereeRelay>(p).map_err(json)?),
             Topic::Coach => TeamMessage::Coach(serde_json::from_slice::<FromLogged<CoachMessage>>(p).map_err(json)?.0),
             Topic::Setup => TeamMessage::Setup(serde_json::from_slice::<RobotSetup>(p).map_err(json)?),
+            // Logs before protobuf had no humanoid channels.
+            Topic::Humanoid(_) | Topic::Joints | Topic::Slot => {
+                return Err(LogMessageError::Json { topic: self.topic.name(), source: no_legacy() });
+            }
         })
     }
 
@@ -234,6 +277,11 @@ impl LogRecord {
         }
         Ok(LogRecord::new(&self.decode()?, self.log_time_ns, self.publish_time_ns))
     }
+}
+
+/// The error of a JSON payload on a channel that only ever held protobuf.
+fn no_legacy() -> serde_json::Error {
+    serde::de::Error::custom("this channel was never written as JSON")
 }
 
 #[cfg(test)]
@@ -284,6 +332,10 @@ pub(crate) mod tests {
                 penalized: true,
             },
         };
+        let (joints, play, telemetry) = crate::codec::humanoid_samples();
+        let mut limp = telemetry.clone();
+        limp.slot = None;
+        limp.mode = touchline_agent::humanoid_remote::RemoteMode::Puppeteer;
         vec![
             TeamMessage::Shared(sample_shared_state()),
             TeamMessage::Shared(other),
@@ -311,6 +363,10 @@ pub(crate) mod tests {
                 forced_role: None,
                 formation: None,
             }),
+            TeamMessage::HumanoidTelemetry(telemetry),
+            TeamMessage::HumanoidTelemetry(limp),
+            TeamMessage::Joints(joints),
+            TeamMessage::SlotPlay(play),
         ]
     }
 
@@ -340,7 +396,16 @@ pub(crate) mod tests {
         let unwritten: Vec<_> = all.difference(&seen).collect();
         assert!(unwritten.is_empty(), "no sample writes {unwritten:?}");
         // Every channel's schema names a message of the table.
-        for t in [Topic::Shared(1), Topic::Detail(1), Topic::Referee, Topic::Coach, Topic::Setup] {
+        for t in [
+            Topic::Shared(1),
+            Topic::Detail(1),
+            Topic::Referee,
+            Topic::Coach,
+            Topic::Setup,
+            Topic::Humanoid(1),
+            Topic::Joints,
+            Topic::Slot,
+        ] {
             assert!(crate::log_schema::message_def(t.schema().message()).is_some());
             assert!(t.schema().name.starts_with("touchline.log."));
         }
@@ -409,6 +474,9 @@ pub(crate) mod tests {
             TeamMessage::Referee(r) => serde_json::to_value(r),
             TeamMessage::Coach(c) => serde_json::to_value(c),
             TeamMessage::Setup(s) => serde_json::to_value(s),
+            TeamMessage::HumanoidTelemetry(t) => serde_json::to_value(t),
+            TeamMessage::Joints(j) => serde_json::to_value(j),
+            TeamMessage::SlotPlay(p) => serde_json::to_value(p),
         }
         .unwrap()
     }
@@ -429,7 +497,11 @@ pub(crate) mod tests {
 
     #[test]
     fn the_json_of_older_logs_still_reads_and_is_rewritten_as_protobuf() {
-        for m in samples() {
+        // Only the channels older logs had.
+        let old_kinds = samples().into_iter().filter(|m| {
+            !matches!(m, TeamMessage::HumanoidTelemetry(_) | TeamMessage::Joints(_) | TeamMessage::SlotPlay(_))
+        });
+        for m in old_kinds {
             let payload = legacy_payload(&m);
             let old = LogRecord { topic: Topic::of(&m), log_time_ns: 9, publish_time_ns: 8, payload };
             assert!(old.is_legacy_json());
@@ -439,11 +511,23 @@ pub(crate) mod tests {
         let torn = LogRecord { payload: b"{\"robot\":".to_vec(), ..LogRecord::new(&samples()[0], 1, 1) };
         assert!(matches!(torn.decode(), Err(LogMessageError::Json { .. })));
         assert!(torn.to_current().is_err());
+        let humanoid = LogRecord::new(&samples().pop().unwrap(), 1, 1);
+        let json = LogRecord { payload: b"{}".to_vec(), ..humanoid };
+        assert!(matches!(json.decode(), Err(LogMessageError::Json { .. })));
     }
 
     #[test]
     fn topics_name_and_parse_each_other() {
-        for t in [Topic::Shared(1), Topic::Detail(12), Topic::Referee, Topic::Coach, Topic::Setup] {
+        for t in [
+            Topic::Shared(1),
+            Topic::Detail(12),
+            Topic::Referee,
+            Topic::Coach,
+            Topic::Setup,
+            Topic::Humanoid(3),
+            Topic::Joints,
+            Topic::Slot,
+        ] {
             assert_eq!(Topic::parse(&t.name()), Some(t));
         }
         for bad in ["/robot/01/shared", "/robot/1/other", "/robot/300/shared", "/robot/1", "", "/station/x"] {

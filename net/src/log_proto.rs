@@ -28,6 +28,12 @@ use touchline_agent::worldstate::{
     Role, SharedState, TeamColour,
 };
 
+mod humanoid;
+pub use humanoid::{
+    HumanoidTelemetryPb, JointSetpointPb, JointTelemetryPb, JointsRequestPb, SlotKeyframePb, SlotLogError,
+    SlotPlayRequestPb,
+};
+
 /// Fixed-point scales: units per metre (or radian, second, whole).
 const MM: f64 = 1e3;
 const CM: f64 = 1e2;
@@ -701,6 +707,7 @@ impl TryFrom<RobotSetupPb> for RobotSetup {
 mod tests {
     use super::*;
     use crate::log_schema::ENUMS;
+    use touchline_agent::humanoid_remote::RemoteMode;
 
     fn enum_values(name: &str) -> &'static [&'static str] {
         crate::log_schema::enum_def(name).unwrap().values
@@ -762,7 +769,13 @@ mod tests {
         assert!(behaviour(Behaviour::ALL.len() as i32).is_err());
         assert!(team(2).is_err() && goal(2).is_err() && phase(3).is_err() && pass_line(3).is_err());
         assert!(set_piece(SetPiece::ALL.len() as i32).is_err() && set_piece(-1).is_err());
-        assert_eq!(ENUMS.len(), 7);
+        for m in [RemoteMode::Autonomous, RemoteMode::Puppeteer, RemoteMode::Cursor] {
+            let name = format!("REMOTE_MODE_{}", screaming(&format!("{m:?}")));
+            assert_eq!(enum_values("RemoteMode")[humanoid::remote_mode_code(m) as usize], name);
+            assert_eq!(humanoid::remote_mode(humanoid::remote_mode_code(m)), Ok(m));
+        }
+        assert!(humanoid::remote_mode(3).is_err());
+        assert_eq!(ENUMS.len(), 8);
     }
 
     #[test]

@@ -167,6 +167,9 @@ fn put_record(out: &mut Vec<u8>, r: &LogRecord) {
         Topic::Referee => (2, 0),
         Topic::Coach => (3, 0),
         Topic::Setup => (4, 0),
+        Topic::Humanoid(n) => (10, n),
+        Topic::Joints => (11, 0),
+        Topic::Slot => (12, 0),
     };
     out.extend_from_slice(&[kind, robot]);
     out.extend_from_slice(&r.log_time_ns.to_le_bytes());
@@ -183,6 +186,9 @@ fn take_record(rest: &mut &[u8]) -> Option<LogRecord> {
         2 => Topic::Referee,
         3 => Topic::Coach,
         4 => Topic::Setup,
+        10 => Topic::Humanoid(head[1]),
+        11 => Topic::Joints,
+        12 => Topic::Slot,
         _ => return None,
     };
     let log_time_ns = u64::from_le_bytes(head[2..10].try_into().ok()?);

@@ -259,6 +259,75 @@ pub const MESSAGES: &[MessageDef] = &[
             opt("formation", 7, Kind::String, "The formation to play, by name (1..32 bytes); absent: keep its own."),
         ],
     },
+    MessageDef {
+        name: "HumanoidTelemetry",
+        doc: "Channel /robot/<N>/humanoid: a remote-controlled humanoid's report (§6.2.1, §6.2.4).",
+        fields: &[
+            f("robot", 1, Uint32, "The robot's number."),
+            f("time_us", 2, Sint64, "Agent time, µs."),
+            f("mode", 3, Enum("RemoteMode"), "Who drives the robot."),
+            f("motors", 4, Bool, "The motors are enabled."),
+            rep("joints", 5, Message("JointTelemetry"), "Every joint, body-model order."),
+            f("roll_mrad", 6, Sint32, "IMU roll, mrad."),
+            f("pitch_mrad", 7, Sint32, "IMU pitch, mrad."),
+            f("fallen", 8, Bool, "The robot is lying or getting up."),
+            f("walk_x_permille", 9, Sint32, "The walk executed: forward fraction, 1/1000."),
+            f("walk_y_permille", 10, Sint32, "The walk executed: left fraction, 1/1000."),
+            f("walk_theta_permille", 11, Sint32, "The walk executed: turn fraction, 1/1000."),
+            f("step_frequency_mhz", 12, Sint32, "The walk executed: step frequency, mHz; 0 stands."),
+            opt("slot", 13, Kind::String, "The slot behaviour playing or played last, by name; absent: none."),
+            f("keyframe", 14, Uint32, "The slot behaviour's keyframe being moved to, 0-based."),
+            f("slot_playing", 15, Bool, "The slot behaviour is playing now."),
+            f("cursor_active", 16, Bool, "The cursor drives the robot."),
+            f("deadman", 17, Bool, "The cursor's dead-man stop holds the robot."),
+        ],
+    },
+    MessageDef {
+        name: "JointTelemetry",
+        doc: "One joint as the robot reports it.",
+        fields: &[
+            f("angle_mrad", 1, Sint32, "Measured angle, mrad."),
+            f("target_mrad", 2, Sint32, "The target it is driven to, mrad."),
+            f("stiffness_permille", 3, Uint32, "Stiffness, 1/1000; 0 is passive."),
+        ],
+    },
+    MessageDef {
+        name: "JointsRequest",
+        doc: "Channel /station/joints: the joint puppeteer's command the station sent (§6.2.1).",
+        fields: &[
+            f("robot", 1, Uint32, "The robot it is meant for."),
+            f("connected", 2, Bool, "False: the station lets the robot go back to its own play."),
+            f("motors", 3, Bool, "The motors' switch."),
+            rep("joints", 4, Message("JointSetpoint"), "Setpoints in body-model order."),
+        ],
+    },
+    MessageDef {
+        name: "JointSetpoint",
+        doc: "One joint's setpoint; a part left out keeps the robot's value.",
+        fields: &[
+            opt("target_mrad", 1, Sint32, "Target angle, mrad."),
+            opt("stiffness_permille", 2, Uint32, "Stiffness as sent, 1/1000 (the robot clamps it to 0..1000)."),
+        ],
+    },
+    MessageDef {
+        name: "SlotPlayRequest",
+        doc: "Channel /station/slot: a slot behaviour the station sent a robot to play.",
+        fields: &[
+            f("robot", 1, Uint32, "The robot it is meant for."),
+            f("request", 2, Uint32, "Request number: the robot plays each once."),
+            f("name", 3, Kind::String, "The behaviour's name; with no keyframes, one the robot knows."),
+            rep("keyframes", 4, Message("SlotKeyframe"), "The poses, in order."),
+        ],
+    },
+    MessageDef {
+        name: "SlotKeyframe",
+        doc: "One pose of a slot behaviour: the joints it moves.",
+        fields: &[
+            f("duration_ms", 1, Uint32, "Time to reach it from the pose before, ms."),
+            rep("joints", 2, Uint32, "Joint indices in the body model."),
+            rep("angles_tenth_mrad", 3, Sint32, "Their angles, 0.1 mrad, in the same order."),
+        ],
+    },
 ];
 
 /// Every enum, values in code order (`Role::code()` and alike).
@@ -326,6 +395,11 @@ pub const ENUMS: &[EnumDef] = &[
             "SET_PIECE_PENALTY",
             "SET_PIECE_DROP_BALL",
         ],
+    },
+    EnumDef {
+        name: "RemoteMode",
+        doc: "Who drives a humanoid: its own play, the joint puppeteer or the cursor.",
+        values: &["REMOTE_MODE_AUTONOMOUS", "REMOTE_MODE_PUPPETEER", "REMOTE_MODE_CURSOR"],
     },
 ];
 
@@ -640,7 +714,9 @@ mod tests {
                 // A unit in the name of every fixed-point number.
                 if matches!(field.kind, Kind::Sint32 | Kind::Sint64) {
                     assert!(
-                        ["_mm", "_cm", "_mrad", "_mm_s", "_mrad_s", "_us"].iter().any(|u| field.name.ends_with(u)),
+                        ["_mm", "_cm", "_mrad", "_mm_s", "_mrad_s", "_us", "_permille", "_mhz"]
+                            .iter()
+                            .any(|u| field.name.ends_with(u)),
                         "{}.{}",
                         m.name,
                         field.name

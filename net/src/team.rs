@@ -67,6 +67,12 @@ pub enum TeamMessage {
     Referee(codec::RefereeRelay),
     /// Team control: the basestation's set-up of a robot.
     Setup(codec::RobotSetup),
+    /// The joint puppeteer's targets and stiffness, from the basestation.
+    Joints(codec::JointsRequest),
+    /// A slot behaviour to play, from the basestation.
+    SlotPlay(codec::SlotPlayRequest),
+    /// A remote-controlled humanoid's report, to the basestation.
+    HumanoidTelemetry(touchline_agent::humanoid_remote::HumanoidTelemetry),
 }
 
 /// A team message as received, with its timing.
@@ -249,6 +255,27 @@ impl TeamSocket {
         self.send_bytes(&bytes, &[peer])
     }
 
+    /// The puppeteer's joint command, to one robot.
+    pub fn send_joints(&mut self, joints: &codec::JointsRequest, peer: SocketAddr) -> io::Result<()> {
+        let bytes = self.command_bytes(codec::encode_joints(joints, unix_now_us()));
+        self.send_bytes(&bytes, &[peer])
+    }
+
+    /// A slot behaviour to play, to one robot.
+    pub fn send_slot_play(&mut self, play: &codec::SlotPlayRequest, peer: SocketAddr) -> io::Result<()> {
+        let bytes = self.command_bytes(codec::encode_slot_play(play, unix_now_us()));
+        self.send_bytes(&bytes, &[peer])
+    }
+
+    /// A humanoid's telemetry, to the basestation.
+    pub fn send_humanoid_telemetry(
+        &mut self,
+        telemetry: &touchline_agent::humanoid_remote::HumanoidTelemetry,
+        peers: &[SocketAddr],
+    ) -> io::Result<()> {
+        self.send_bytes(&codec::encode_humanoid_telemetry(telemetry, unix_now_us()), peers)
+    }
+
     pub fn send_raw(&mut self, bytes: &[u8], peer: SocketAddr) -> io::Result<()> {
         self.socket.send_to(bytes, peer).map(|_| ())
     }
@@ -333,7 +360,10 @@ impl TeamSocket {
             };
             match inner.map(codec::decode) {
                 Some(Ok(codec::Datagram { sent_unix_us, body })) => {
-                    let command = matches!(body, Body::Coach(_) | Body::Referee(_) | Body::Setup(_));
+                    let command = matches!(
+                        body,
+                        Body::Coach(_) | Body::Referee(_) | Body::Setup(_) | Body::Joints(_) | Body::SlotPlay(_)
+                    );
                     if command && self.verifier.is_some() {
                         if signed {
                             self.stats.commands_accepted += 1;
@@ -349,6 +379,9 @@ impl TeamSocket {
                         Body::Coach(coach) => TeamMessage::Coach(coach),
                         Body::Referee(relay) => TeamMessage::Referee(relay),
                         Body::Setup(setup) => TeamMessage::Setup(setup),
+                        Body::Joints(j) => TeamMessage::Joints(j),
+                        Body::SlotPlay(p) => TeamMessage::SlotPlay(p),
+                        Body::HumanoidTelemetry(t) => TeamMessage::HumanoidTelemetry(t),
                         Body::SensorFrame(_) | Body::ActuatorCommand(_) => {
                             self.stats.decode_errors += 1;
                             continue;
@@ -492,6 +525,31 @@ mod tests {
         assert_eq!(why.out_of_order + why.replayed, 2, "{why:?}");
         assert_eq!(robot.stats().commands_rejected, 4);
         assert_eq!(robot.stats().commands_accepted, 1);
+    }
+
+    #[test]
+    fn a_robot_takes_only_signed_joint_and_slot_commands_and_telemetry_reaches_the_station() {
+        use crate::codec::humanoid_samples;
+        use crate::command_auth::{AuthParams, CommandSigner, CommandVerifier, TeamKey};
+        let key = || TeamKey::from_hex(&"5a".repeat(32)).unwrap();
+        let mut station = loopback_socket();
+        station.set_signer(CommandSigner::new(1, key(), unix_now_us()));
+        let mut robot = loopback_socket();
+        robot.set_verifier(CommandVerifier::new(1, key(), AuthParams::builtin()));
+        let to = robot.local_addr().unwrap();
+        let (joints, play, telemetry) = humanoid_samples();
+        // Unsigned first: refused.
+        loopback_socket().send_joints(&joints, to).unwrap();
+        station.send_joints(&joints, to).unwrap();
+        station.send_slot_play(&play, to).unwrap();
+        assert_eq!(robot.recv_message(WAIT).unwrap().message, TeamMessage::Joints(joints));
+        assert_eq!(robot.recv_message(WAIT).unwrap().message, TeamMessage::SlotPlay(play));
+        assert_eq!(robot.command_rejections().unwrap().1, 1);
+        robot.send_humanoid_telemetry(&telemetry, &[station.local_addr().unwrap()]).unwrap();
+        let TeamMessage::HumanoidTelemetry(got) = station.recv_message(WAIT).unwrap().message else {
+            panic!("not telemetry")
+        };
+        assert_eq!(got.robot, telemetry.robot);
     }
 
     #[test]
