@@ -135,7 +135,10 @@ fn own_fields(m: &TeamMessage) -> Value {
                 .map(|a| json!([a.robot, a.track, mm(a.opponent.x), mm(a.cover_at.y)]))
                 .collect::<Vec<_>>()
         ),
-        TeamMessage::Setup(_) => unreachable!("the test logs no setup"),
+        TeamMessage::Setup(_)
+        | TeamMessage::Joints(_)
+        | TeamMessage::SlotPlay(_)
+        | TeamMessage::HumanoidTelemetry(_) => unreachable!("the test logs no setup and no humanoid"),
     }
 }
 

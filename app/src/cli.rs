@@ -243,6 +243,8 @@ enum PanelArg {
     LobAnalyzer,
     /// The camera calibration panel on the simulated robot, auto-calibrated.
     CameraCalibration,
+    /// The joint puppeteer on robot 1 of a hosted SPL match, two poses captured.
+    Puppeteer,
 }
 
 /// The built-in SPL field (`assets/leagues/spl.toml`).
@@ -433,7 +435,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     let station = for_team(with_log(station, open_gui_log()?), &setup);
                     Box::new(LiveStation { station, refbox: None })
                 }
-                None if cli.spl => Box::new(SplEmbedded::start(spl_profile()?, 1, open_gui_log()?)?),
+                None if cli.spl => Box::new(SplEmbedded::start(spl_profile()?, 1, open_gui_log()?, &setup.team)?),
                 None => {
                     setup.check_simulated_team()?;
                     Box::new(EmbeddedMatch::start_with_log(&setup, 1, open_gui_log()?)?)
@@ -732,10 +734,21 @@ fn run(cli: Cli) -> Result<(), Failure> {
             crate::gui::render_tool_png(tool, &setup, (width, height), &out)?;
             eprintln!("rendered {}", out.display());
         }
+        Some(Command::Render { panel: PanelArg::Puppeteer, out, warmup, width, height, seed, .. }) => {
+            let wait = seconds(Some(warmup))?.unwrap_or_default();
+            let mut source = SplEmbedded::start(spl_profile()?, seed, None, &setup.team)?;
+            let end = std::time::Instant::now() + wait;
+            while std::time::Instant::now() < end {
+                source.snapshot();
+                std::thread::sleep(RENDER_WARMUP_POLL);
+            }
+            crate::gui::render_puppeteer_png(&mut source, (width, height), &out)?;
+            eprintln!("rendered {}", out.display());
+        }
         Some(Command::Render { panel, out, warmup, width, height, seed, spl }) => {
             let wait = seconds(Some(warmup))?.unwrap_or_default();
             let mut source: Box<dyn ViewSource> = if spl {
-                Box::new(SplEmbedded::start(spl_profile()?, seed, None)?)
+                Box::new(SplEmbedded::start(spl_profile()?, seed, None, &setup.team)?)
             } else {
                 setup.check_simulated_team()?;
                 Box::new(EmbeddedMatch::start(&setup, seed)?)

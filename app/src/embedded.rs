@@ -178,6 +178,10 @@ impl ViewSource for LiveStation {
         self.station.command(command);
     }
 
+    fn remote(&mut self, command: crate::station::RemoteCommand) -> Result<(), String> {
+        self.station.remote(command).map_err(|e| e.to_string())
+    }
+
     fn referee(&mut self, call: RefereeCall) -> Result<(), String> {
         if self.refbox.is_some() {
             return Err("the RefBox calls this game".into());

@@ -157,7 +157,10 @@ impl LogReplay {
                 }
                 TeamMessage::Referee(relay) => view.referee = Some(RefereeSignal { penalized: false, ..relay.signal }),
                 TeamMessage::Coach(coach) => view.coach = coach.assignments,
-                TeamMessage::Setup(_) => {}
+                TeamMessage::HumanoidTelemetry(t) => {
+                    view.humanoid.insert(t.robot, t);
+                }
+                TeamMessage::Setup(_) | TeamMessage::Joints(_) | TeamMessage::SlotPlay(_) => {}
             }
         }
         // As live: a detail only adds layers to a robot already heard from.

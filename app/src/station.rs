@@ -27,6 +27,31 @@ use touchline_net::refbox_link::RefBoxParams;
 use touchline_net::referee_signal::RelayError;
 use touchline_net::team::{ReceivedMessage, TeamMessage, TeamSocket};
 
+/// A humanoid remote-operation command for one robot (thesis §6.2.1, §6.2.4).
+#[derive(Clone, Debug, PartialEq)]
+pub enum RemoteCommand {
+    Joints(touchline_net::codec::JointsRequest),
+    SlotPlay(touchline_net::codec::SlotPlayRequest),
+}
+
+impl RemoteCommand {
+    pub fn robot(&self) -> RobotId {
+        match self {
+            RemoteCommand::Joints(j) => j.robot,
+            RemoteCommand::SlotPlay(p) => p.robot(),
+        }
+    }
+}
+
+/// Why the station could not send a remote command.
+#[derive(Debug, thiserror::Error)]
+pub enum RemoteSendError {
+    #[error("robot {0} has not been heard yet: there is no address to send to")]
+    Unheard(RobotId),
+    #[error("sending to robot {robot}: {source}")]
+    Io { robot: RobotId, source: std::io::Error },
+}
+
 /// Why the station could not make a referee call.
 #[derive(Debug, thiserror::Error)]
 pub enum RefereeCallError {
@@ -370,6 +395,22 @@ impl Station {
         &self.control
     }
 
+    /// Sends a remote-operation command to its robot, signed like every
+    /// command, and logs it.
+    pub fn remote(&mut self, command: RemoteCommand) -> Result<(), RemoteSendError> {
+        let robot = command.robot();
+        let addr = *self.robot_addrs.get(&robot).ok_or(RemoteSendError::Unheard(robot))?;
+        let (sent, message) = match command {
+            RemoteCommand::Joints(j) => (self.socket.send_joints(&j, addr), TeamMessage::Joints(j)),
+            RemoteCommand::SlotPlay(p) => (self.socket.send_slot_play(&p, addr), TeamMessage::SlotPlay(p)),
+        };
+        sent.map_err(|source| RemoteSendError::Io { robot, source })?;
+        if let Some(log) = self.log.as_mut() {
+            log.record_sent(&message);
+        }
+        Ok(())
+    }
+
     /// Set-up datagrams sent so far.
     pub fn setups_sent(&self) -> u64 {
         self.setups_sent
@@ -394,7 +435,7 @@ impl Station {
 
     fn take(&mut self, r: ReceivedMessage) {
         if let Some(log) = self.log.as_mut()
-            && matches!(r.message, TeamMessage::Shared(_) | TeamMessage::Detail(_))
+            && matches!(r.message, TeamMessage::Shared(_) | TeamMessage::Detail(_) | TeamMessage::HumanoidTelemetry(_))
         {
             log.record(&r.message, r.received_unix_us.saturating_mul(1000), r.sent_unix_us.saturating_mul(1000));
         }
@@ -402,7 +443,17 @@ impl Station {
         let state = match r.message {
             TeamMessage::Shared(state) => state,
             // Duties and referee calls go from the station to robots, never back.
-            TeamMessage::Coach(_) | TeamMessage::Referee(_) | TeamMessage::Setup(_) => return,
+            TeamMessage::Coach(_)
+            | TeamMessage::Referee(_)
+            | TeamMessage::Setup(_)
+            | TeamMessage::Joints(_)
+            | TeamMessage::SlotPlay(_) => return,
+            TeamMessage::HumanoidTelemetry(t) => {
+                // Its socket is where the remote commands go.
+                self.robot_addrs.insert(t.robot, r.from);
+                self.view.humanoid.insert(t.robot, t);
+                return;
+            }
             TeamMessage::Detail(detail) => {
                 // A detail only adds layers to a robot already heard from.
                 if let Some(entry) = self.view.robots.get_mut(&detail.robot) {

@@ -49,6 +49,8 @@ pub struct StationView {
     pub source: String,
     /// The SPL's team-message budget as heard; `None` in the MSL.
     pub team_messages: Option<crate::team_message_meter::TeamMessageMeter>,
+    /// Each remote-controlled humanoid's newest telemetry (§6.2.1, §6.2.4).
+    pub humanoid: BTreeMap<RobotId, touchline_agent::humanoid_remote::HumanoidTelemetry>,
 }
 
 impl StationView {
@@ -66,6 +68,7 @@ impl StationView {
             control: Default::default(),
             team_messages: None,
             source: String::new(),
+            humanoid: BTreeMap::new(),
         }
     }
 }

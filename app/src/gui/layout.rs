@@ -120,6 +120,14 @@ impl Layout {
                 *tool = Some(super::Tool::CameraCalibration);
                 ui.close();
             }
+            if ui
+                .button("Joint puppeteer")
+                .on_hover_text("Set a humanoid's joints and stiffness, capture poses and play them (SPL)")
+                .clicked()
+            {
+                *tool = Some(super::Tool::Puppeteer);
+                ui.close();
+            }
         });
     }
 }

@@ -8,6 +8,7 @@ mod inspector;
 mod layout;
 mod lob_analyzer;
 mod player_panel;
+pub mod puppeteer_panel;
 mod referee_menu;
 mod render;
 mod screenshot;
@@ -22,9 +23,10 @@ pub use field_panel::FieldPanel;
 pub use layout::{Layout, Theme};
 pub use lob_analyzer::{LobAnalyzerPanel, kick_label};
 pub use player_panel::{PlayerPanel, time_label};
+pub use puppeteer_panel::PuppeteerPanel;
 pub use render::{
-    basestation_harness, calibration_panel_harness, lob_analyzer_harness, render_basestation_png, render_tool_png,
-    sonar_lab_harness,
+    basestation_harness, calibration_panel_harness, lob_analyzer_harness, render_basestation_png, render_puppeteer_png,
+    render_tool_png, sonar_lab_harness,
 };
 pub use screenshot::{ScreenshotError, ScreenshotRequest, run_gui_with_screenshot, write_png};
 pub use sonar_lab::{EditMode, SonarLabPanel};
@@ -36,8 +38,10 @@ pub use touchline_widgets::sonar_view::SONAR_VIEW_LABEL;
 pub use touchline_widgets::{FIELD_VIEW_LABEL, FieldLayers, FieldViewState};
 
 use crate::manual_referee::RefereeCall;
+pub use crate::station::RemoteCommand;
 use crate::station_view::StationView;
 use crate::team_control::ControlCommand;
+use touchline_agent::worldstate::RobotId;
 
 /// Where the basestation gets what it draws; asked once per frame.
 pub trait ViewSource: Send {
@@ -55,6 +59,18 @@ pub trait ViewSource: Send {
     /// The last hour this source recorded, as an MCAP for the log player.
     fn last_hour(&mut self) -> Result<Vec<u8>, String> {
         Err("this source keeps no log".into())
+    }
+    /// Sends a humanoid's remote-operation command (the joint puppeteer's);
+    /// why not, when the source cannot.
+    fn remote(&mut self, command: RemoteCommand) -> Result<(), String> {
+        let _ = command;
+        Err("this source has no humanoids to drive".into())
+    }
+    /// The operator's hand on a simulated robot: moves joint `joint` of
+    /// robot `robot` to `angle`, rad.
+    fn push_joint(&mut self, robot: RobotId, joint: &str, angle: f64) -> Result<(), String> {
+        let _ = (robot, joint, angle);
+        Err("only a hosted simulated robot can be moved from here: move a real one by hand".into())
     }
 }
 
@@ -75,6 +91,8 @@ pub enum Tool {
     SonarLab,
     LobAnalyzer,
     CameraCalibration,
+    /// The joint puppeteer (§6.2.1).
+    Puppeteer,
 }
 
 /// The basestation's panels and layout, without a source: the eframe app and
@@ -98,6 +116,7 @@ pub struct Basestation {
     pub sonar_lab: SonarLabPanel,
     pub lob_analyzer: LobAnalyzerPanel,
     pub calibration: CalibrationPanel,
+    pub puppeteer: PuppeteerPanel,
 }
 
 impl Basestation {
@@ -125,6 +144,7 @@ impl Basestation {
             Some(Tool::SonarLab) => Some(&mut self.sonar_lab),
             Some(Tool::LobAnalyzer) => Some(&mut self.lob_analyzer),
             Some(Tool::CameraCalibration) => Some(&mut self.calibration),
+            Some(Tool::Puppeteer) => Some(&mut self.puppeteer),
             None => None,
         };
         if self.player.is_replaying() {
@@ -206,8 +226,20 @@ impl Basestation {
         self.show(ui, &view);
         let commands = self.control.take_commands();
         let calls = self.referee.take_calls();
+        let remote = self.puppeteer.take_commands();
+        let pushes = self.puppeteer.take_pushes();
         if self.player.is_replaying() {
             return;
+        }
+        for command in remote {
+            if let Err(e) = source.remote(command) {
+                self.puppeteer.status = Some((false, e));
+            }
+        }
+        for (robot, joint, angle) in pushes {
+            if let Err(e) = source.push_joint(robot, &joint, angle) {
+                self.puppeteer.status = Some((false, e));
+            }
         }
         for command in commands {
             source.command(command);

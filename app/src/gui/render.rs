@@ -37,6 +37,45 @@ pub fn render_basestation_png(
     image.save(out).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))
 }
 
+/// Renders the joint puppeteer connected to robot 1 of `source` (a hosted
+/// SPL match): once its telemetry arrives, the motors disabled, the left
+/// arm moved by hand between two captured poses; written to `out` as PNG.
+pub fn render_puppeteer_png(source: &mut dyn ViewSource, size: (u32, u32), out: &Path) -> anyhow::Result<()> {
+    let mut harness = basestation_harness(source, size);
+    {
+        let s = harness.state_mut();
+        s.tool = Some(Tool::Puppeteer);
+        s.puppeteer.robot = 1;
+        s.puppeteer.connected = true;
+    }
+    let wait = |harness: &mut Harness<'_, Basestation>, done: &dyn Fn(&Basestation) -> bool| {
+        let end = std::time::Instant::now() + std::time::Duration::from_secs(20);
+        while !done(harness.state()) && std::time::Instant::now() < end {
+            harness.run_steps(1);
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+    };
+    wait(&mut harness, &|s| s.puppeteer.telemetry().is_some());
+    if harness.state().puppeteer.telemetry().is_none() {
+        anyhow::bail!("robot 1 sent no telemetry: is the source a hosted SPL match?");
+    }
+    harness.state_mut().puppeteer.set_motors(false);
+    wait(&mut harness, &|s| s.puppeteer.telemetry().is_some_and(|t| !t.motors));
+    harness.state_mut().puppeteer.capture();
+    let arm = harness.state().puppeteer.model().joint_id("LShoulderPitch").map_or(0, |j| j.index());
+    harness.state_mut().puppeteer.joint = arm;
+    for _ in 0..4 {
+        harness.state_mut().puppeteer.nudge(-1.0);
+        harness.run_steps(1);
+    }
+    let moved = |s: &Basestation| s.puppeteer.telemetry().is_some_and(|t| t.joints[arm].angle < -0.3);
+    wait(&mut harness, &moved);
+    harness.state_mut().puppeteer.capture();
+    harness.run_steps(SETTLE_FRAMES);
+    let image = harness.render().map_err(|e| anyhow::anyhow!("offscreen render failed: {e}"))?;
+    image.save(out).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))
+}
+
 /// A harness showing the sonar lab `panel` alone at `size` points.
 pub fn sonar_lab_harness(panel: SonarLabPanel, size: (u32, u32)) -> Harness<'static, SonarLabPanel> {
     let mut harness = Harness::builder().with_size(egui::vec2(size.0 as f32, size.1 as f32)).wgpu().build_ui_state(
@@ -95,6 +134,9 @@ pub fn render_tool_png(tool: Tool, setup: &Setup, size: (u32, u32), out: &Path) 
             // A mid-power kick: a long flight in the scan view.
             panel.select_kick(panel.kicks().len() / 2);
             lob_analyzer_harness(panel, size).render()
+        }
+        Tool::Puppeteer => {
+            return Err(ToolError::Usage("the joint puppeteer renders with a hosted SPL match".into()));
         }
         Tool::CameraCalibration => {
             // The bottom camera, calibrated: the grid lies on the chessboard.

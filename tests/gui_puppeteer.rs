@@ -1,0 +1,191 @@
+//! The joint puppeteer (thesis §6.2.1) driven by egui_kittest: the View
+//! menu opens it; a stiffness set in the panel reaches the hosted SPL
+//! robot's simulated body; captured poses export to a slot-behaviour file
+//! and import back the same; and a rendered snapshot of the panel.
+
+use egui_kittest::Harness;
+use egui_kittest::SnapshotOptions;
+use egui_kittest::kittest::Queryable;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+use touchline_agent::camera_pose::ImuAngles;
+use touchline_agent::humanoid_remote::{HumanoidTelemetry, JointTelemetry, RemoteMode};
+use touchline_agent::league::LeagueProfile;
+use touchline_agent::slot_behaviour::SlotBehaviour;
+use touchline_app::gui::{Basestation, RemoteCommand, Tool, ViewSource, basestation_harness};
+use touchline_app::setup::Setup;
+use touchline_app::spl_embedded::SplEmbedded;
+use touchline_app::station_view::StationView;
+
+const SIZE: (u32, u32) = (1280, 800);
+/// As tests/gui.rs: software and GPU rasterisers differ a little on edges.
+const SNAPSHOT_THRESHOLD: f32 = 2.0;
+const SNAPSHOT_MAX_FAILED_PIXELS: usize = 50;
+
+fn spl() -> Arc<LeagueProfile> {
+    Arc::new(LeagueProfile::from_toml(include_str!("../assets/leagues/spl.toml"), "spl.toml").unwrap())
+}
+
+/// A fixed view, and the commands the panel sent.
+struct Fixed {
+    view: Arc<Mutex<StationView>>,
+    sent: Arc<Mutex<Vec<RemoteCommand>>>,
+}
+
+impl ViewSource for Fixed {
+    fn snapshot(&mut self) -> StationView {
+        self.view.lock().unwrap().clone()
+    }
+    fn remote(&mut self, command: RemoteCommand) -> Result<(), String> {
+        self.sent.lock().unwrap().push(command);
+        Ok(())
+    }
+}
+
+/// A standing NAO with its arms a little out, puppeteered with the motors off.
+fn telemetry(arm: f64) -> HumanoidTelemetry {
+    let model = touchline_agent::body_model::BodyModel::builtin_nao();
+    let joints = model
+        .joints()
+        .iter()
+        .map(|j| {
+            let angle = match j.name.as_str() {
+                "LShoulderPitch" => arm,
+                "RShoulderPitch" => 1.4,
+                "LShoulderRoll" => 0.25,
+                "RShoulderRoll" => -0.25,
+                "HeadPitch" => 0.1,
+                _ => 0.0,
+            }
+            .clamp(j.min, j.max);
+            JointTelemetry { angle, target: angle, stiffness: 0.0 }
+        })
+        .collect();
+    HumanoidTelemetry {
+        robot: 1,
+        time: 12.0,
+        mode: RemoteMode::Puppeteer,
+        motors: false,
+        joints,
+        imu: ImuAngles { roll: 0.021, pitch: -0.014 },
+        ..HumanoidTelemetry::default()
+    }
+}
+
+fn fixed(arm: f64) -> (Fixed, Arc<Mutex<StationView>>) {
+    let mut view = StationView::empty(spl());
+    view.source = "test".into();
+    view.humanoid.insert(1, telemetry(arm));
+    let view = Arc::new(Mutex::new(view));
+    (Fixed { view: view.clone(), sent: Arc::new(Mutex::new(Vec::new())) }, view)
+}
+
+#[test]
+fn the_view_menu_opens_the_puppeteer() {
+    let (mut source, _) = fixed(0.5);
+    let mut harness = basestation_harness(&mut source, SIZE);
+    harness.get_by_label("View").click();
+    harness.run_steps(2);
+    harness.get_by_label("Joint puppeteer").click();
+    harness.run_steps(3);
+    assert_eq!(harness.state().tool, Some(Tool::Puppeteer));
+    harness.get_by_label("Capture pose");
+    harness.get_by_label("Motors enabled");
+}
+
+/// Runs frames until `done` holds; fails after a long while (a loaded machine runs the match slowly).
+fn wait_until(harness: &mut Harness<'_, Basestation>, what: &str, done: impl Fn(&Basestation) -> bool) {
+    let end = Instant::now() + Duration::from_secs(60);
+    while !done(harness.state()) {
+        assert!(Instant::now() < end, "{what}: never happened");
+        harness.run_steps(1);
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn a_stiffness_change_in_the_panel_reaches_the_simulated_body() {
+    let team = Setup::load(None).unwrap().team;
+    let mut source = SplEmbedded::start(spl(), 3, None, &team).unwrap();
+    let watch = source.body_watch();
+    let mut harness = basestation_harness(&mut source, SIZE);
+    harness.state_mut().tool = Some(Tool::Puppeteer);
+    harness.run_steps(2);
+    harness.get_by_label("Connected").click();
+    wait_until(&mut harness, "robot 1 reports", |s| s.puppeteer.telemetry().is_some());
+    let arm = harness.state().puppeteer.model().joint_id("LShoulderPitch").unwrap().index();
+    harness.state_mut().puppeteer.stiffness[arm] = Some(0.3);
+    wait_until(&mut harness, "stiffness 0.3 on the body", |_| {
+        watch.body(1).is_some_and(|b| (b.stiffness[arm] - 0.3).abs() < 1e-6)
+    });
+    // The robot reports it back, and the panel shows it.
+    wait_until(&mut harness, "the telemetry shows it", |s| {
+        s.puppeteer.telemetry().is_some_and(|t| (t.joints[arm].stiffness - 0.3).abs() < 1e-6)
+    });
+    // Motors off: every joint passive.
+    harness.get_by_label("Motors enabled").click();
+    wait_until(&mut harness, "limp", |_| watch.body(1).is_some_and(|b| b.stiffness.iter().all(|s| *s == 0.0)));
+}
+
+#[test]
+fn captured_poses_export_and_import_back_the_same() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("gui-puppeteer-export");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("wave.toml");
+    let (mut source, view) = fixed(0.5);
+    let mut harness = basestation_harness(&mut source, SIZE);
+    harness.state_mut().tool = Some(Tool::Puppeteer);
+    harness.run_steps(2);
+    for arm in [0.5, -0.8, 1.2] {
+        view.lock().unwrap().humanoid.insert(1, telemetry(arm));
+        harness.run_steps(2);
+        harness.get_by_label("Capture pose").click();
+        harness.run_steps(2);
+    }
+    harness.state_mut().puppeteer.poses[1].duration_s = 0.6;
+    harness.state_mut().puppeteer.name = "wave".into();
+    harness.state_mut().puppeteer.file = file.display().to_string();
+    harness.get_by_label("Export").click();
+    harness.run_steps(2);
+    assert!(matches!(&harness.state().puppeteer.status, Some((true, _))), "{:?}", harness.state().puppeteer.status);
+    let captured = harness.state().puppeteer.poses.clone();
+    // The file is a slot behaviour as the assets hold them.
+    let model = harness.state().puppeteer.model().clone();
+    let b = SlotBehaviour::from_toml(&std::fs::read_to_string(&file).unwrap(), "wave.toml", &model).unwrap();
+    assert_eq!((b.name.as_str(), b.keyframes.len()), ("wave", 3));
+    harness.state_mut().puppeteer.poses.clear();
+    harness.run_steps(1);
+    harness.get_by_label("Import").click();
+    harness.run_steps(2);
+    assert!(
+        matches!(&harness.state().puppeteer.status, Some((true, m)) if m.contains("imported")),
+        "{:?}",
+        harness.state().puppeteer.status
+    );
+    assert_eq!(harness.state().puppeteer.poses, captured);
+}
+
+#[test]
+fn the_puppeteer_matches_snapshot() {
+    let (mut source, view) = fixed(0.5);
+    let mut harness = basestation_harness(&mut source, SIZE);
+    harness.ctx.set_theme(egui::Theme::Dark);
+    {
+        let s = harness.state_mut();
+        s.tool = Some(Tool::Puppeteer);
+        s.puppeteer.connected = true;
+        s.puppeteer.set_motors(false);
+    }
+    harness.run_steps(2);
+    for arm in [0.5, -0.8] {
+        view.lock().unwrap().humanoid.insert(1, telemetry(arm));
+        harness.run_steps(2);
+        harness.state_mut().puppeteer.capture();
+    }
+    harness.state_mut().puppeteer.file = "wave.toml".into();
+    harness.run_steps(4);
+    let options = SnapshotOptions::new().threshold(SNAPSHOT_THRESHOLD).max_failed_pixels(SNAPSHOT_MAX_FAILED_PIXELS);
+    harness.snapshot_options("puppeteer", &options);
+}
