@@ -138,7 +138,8 @@ fn own_fields(m: &TeamMessage) -> Value {
         TeamMessage::Setup(_)
         | TeamMessage::Joints(_)
         | TeamMessage::SlotPlay(_)
-        | TeamMessage::HumanoidTelemetry(_) => unreachable!("the test logs no setup and no humanoid"),
+        | TeamMessage::HumanoidTelemetry(_)
+        | TeamMessage::Cursor(_) => unreachable!("the test logs no setup, cursor or humanoid"),
     }
 }
 

@@ -32,6 +32,7 @@ pub mod formation;
 pub mod frames;
 pub mod frontal_ball_distance;
 pub mod game_state;
+pub mod grabber;
 pub mod ground_overlay;
 pub mod hard_deviation;
 pub mod head;

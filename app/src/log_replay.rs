@@ -160,7 +160,7 @@ impl LogReplay {
                 TeamMessage::HumanoidTelemetry(t) => {
                     view.humanoid.insert(t.robot, t);
                 }
-                TeamMessage::Setup(_) | TeamMessage::Joints(_) | TeamMessage::SlotPlay(_) => {}
+                TeamMessage::Setup(_) | TeamMessage::Joints(_) | TeamMessage::SlotPlay(_) | TeamMessage::Cursor(_) => {}
             }
         }
         // As live: a detail only adds layers to a robot already heard from.

@@ -238,6 +238,7 @@ fn take_commands(r: &mut SplRobot, socket: &mut TeamSocket, station: SocketAddr,
         let id = r.agent.id();
         match m.message {
             TeamMessage::Joints(j) if j.robot == id => r.remote.joints_command(t, &j.command, r.body.joints()),
+            TeamMessage::Cursor(c) if c.robot == id => r.remote.cursor_command(t, c.command, r.body.joints()),
             TeamMessage::SlotPlay(p) if p.robot() == id => {
                 let current = r.body.joints().clone();
                 // A refusal is counted by the remote and shows in its telemetry.

@@ -32,6 +32,8 @@ use touchline_net::team::{ReceivedMessage, TeamMessage, TeamSocket};
 pub enum RemoteCommand {
     Joints(touchline_net::codec::JointsRequest),
     SlotPlay(touchline_net::codec::SlotPlayRequest),
+    /// The SPL cursor's walk and slot buttons (§6.2.4).
+    Cursor(touchline_net::codec::CursorRequest),
 }
 
 impl RemoteCommand {
@@ -39,6 +41,7 @@ impl RemoteCommand {
         match self {
             RemoteCommand::Joints(j) => j.robot,
             RemoteCommand::SlotPlay(p) => p.robot(),
+            RemoteCommand::Cursor(c) => c.robot,
         }
     }
 }
@@ -403,6 +406,7 @@ impl Station {
         let (sent, message) = match command {
             RemoteCommand::Joints(j) => (self.socket.send_joints(&j, addr), TeamMessage::Joints(j)),
             RemoteCommand::SlotPlay(p) => (self.socket.send_slot_play(&p, addr), TeamMessage::SlotPlay(p)),
+            RemoteCommand::Cursor(c) => (self.socket.send_cursor(&c, addr), TeamMessage::Cursor(c)),
         };
         sent.map_err(|source| RemoteSendError::Io { robot, source })?;
         if let Some(log) = self.log.as_mut() {
@@ -447,7 +451,8 @@ impl Station {
             | TeamMessage::Referee(_)
             | TeamMessage::Setup(_)
             | TeamMessage::Joints(_)
-            | TeamMessage::SlotPlay(_) => return,
+            | TeamMessage::SlotPlay(_)
+            | TeamMessage::Cursor(_) => return,
             TeamMessage::HumanoidTelemetry(t) => {
                 // Its socket is where the remote commands go.
                 self.robot_addrs.insert(t.robot, r.from);

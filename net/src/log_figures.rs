@@ -97,6 +97,7 @@ fn kind_name(topic: Topic) -> &'static str {
         Topic::Humanoid(_) => "humanoid",
         Topic::Joints => "joints",
         Topic::Slot => "slot",
+        Topic::Cursor => "cursor",
     }
 }
 

@@ -401,6 +401,7 @@ pub fn legacy_payload(message: &crate::team::TeamMessage) -> Vec<u8> {
         TeamMessage::HumanoidTelemetry(t) => to_json(t),
         TeamMessage::Joints(j) => to_json(j),
         TeamMessage::SlotPlay(p) => to_json(p),
+        TeamMessage::Cursor(c) => to_json(c),
     }
 }
 

@@ -5,7 +5,7 @@
 //! [`crate::log_schema`], the message forms [`crate::log_proto`]).
 //!
 //! Channels: `/robot/<N>/shared`, `/robot/<N>/detail`, `/station/referee`,
-//! `/station/coach` and `/station/setup`. Log time is the station's wall clock, ns since the
+//! `/station/coach`, `/station/setup` and `/station/cursor`. Log time is the station's wall clock, ns since the
 //! UNIX epoch; publish time is the sender's stamp; the agent's own time stays
 //! inside the payload.
 //!
@@ -14,11 +14,11 @@
 //! payload of this schema starts with (it would be field 15 of the
 //! group wire type, which proto3 has not).
 
-use crate::codec::{CoachMessage, RefereeRelay, RobotSetup};
+use crate::codec::{CoachMessage, CursorRequest, RefereeRelay, RobotSetup};
 use crate::log_json::FromLogged;
 use crate::log_proto::{
-    CoachMessagePb, HumanoidTelemetryPb, JointsRequestPb, OutOfRange, RefereeRelayPb, RobotSetupPb, SetupError,
-    SharedStatePb, SlotLogError, SlotPlayRequestPb, WorldModelDetailPb,
+    CoachMessagePb, CursorRequestPb, HumanoidTelemetryPb, JointsRequestPb, OutOfRange, RefereeRelayPb, RobotSetupPb,
+    SetupError, SharedStatePb, SlotLogError, SlotPlayRequestPb, WorldModelDetailPb,
 };
 use crate::team::TeamMessage;
 use prost::Message as _;
@@ -60,6 +60,7 @@ pub const SETUP_SCHEMA: LogSchema = LogSchema { name: "touchline.log.RobotSetup"
 pub const HUMANOID_SCHEMA: LogSchema = LogSchema { name: "touchline.log.HumanoidTelemetry" };
 pub const JOINTS_SCHEMA: LogSchema = LogSchema { name: "touchline.log.JointsRequest" };
 pub const SLOT_SCHEMA: LogSchema = LogSchema { name: "touchline.log.SlotPlayRequest" };
+pub const CURSOR_SCHEMA: LogSchema = LogSchema { name: "touchline.log.CursorRequest" };
 
 /// A log channel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
@@ -80,6 +81,8 @@ pub enum Topic {
     Joints,
     /// Slot behaviours the station sent to play (to the robot named inside).
     Slot,
+    /// The operator's cursor the station sent (to the robot named inside).
+    Cursor,
 }
 
 impl Topic {
@@ -93,6 +96,7 @@ impl Topic {
             Topic::Humanoid(n) => format!("/robot/{n}/humanoid"),
             Topic::Joints => "/station/joints".into(),
             Topic::Slot => "/station/slot".into(),
+            Topic::Cursor => "/station/cursor".into(),
         }
     }
 
@@ -104,6 +108,7 @@ impl Topic {
             "/station/setup" => return Some(Topic::Setup),
             "/station/joints" => return Some(Topic::Joints),
             "/station/slot" => return Some(Topic::Slot),
+            "/station/cursor" => return Some(Topic::Cursor),
             _ => {}
         }
         let rest = name.strip_prefix("/robot/")?;
@@ -128,6 +133,7 @@ impl Topic {
             Topic::Humanoid(_) => HUMANOID_SCHEMA,
             Topic::Joints => JOINTS_SCHEMA,
             Topic::Slot => SLOT_SCHEMA,
+            Topic::Cursor => CURSOR_SCHEMA,
         }
     }
 
@@ -135,7 +141,7 @@ impl Topic {
     pub fn robot(self) -> Option<RobotId> {
         match self {
             Topic::Shared(n) | Topic::Detail(n) | Topic::Humanoid(n) => Some(n),
-            Topic::Referee | Topic::Coach | Topic::Setup | Topic::Joints | Topic::Slot => None,
+            Topic::Referee | Topic::Coach | Topic::Setup | Topic::Joints | Topic::Slot | Topic::Cursor => None,
         }
     }
 
@@ -149,6 +155,7 @@ impl Topic {
             TeamMessage::HumanoidTelemetry(t) => Topic::Humanoid(t.robot),
             TeamMessage::Joints(_) => Topic::Joints,
             TeamMessage::SlotPlay(_) => Topic::Slot,
+            TeamMessage::Cursor(_) => Topic::Cursor,
         }
     }
 }
@@ -194,6 +201,7 @@ impl LogRecord {
             TeamMessage::HumanoidTelemetry(t) => HumanoidTelemetryPb::from(t).encode_to_vec(),
             TeamMessage::Joints(j) => JointsRequestPb::from(j).encode_to_vec(),
             TeamMessage::SlotPlay(p) => SlotPlayRequestPb::from(p).encode_to_vec(),
+            TeamMessage::Cursor(c) => CursorRequestPb::from(c).encode_to_vec(),
         };
         LogRecord { topic: Topic::of(message), log_time_ns, publish_time_ns, payload }
     }
@@ -246,6 +254,9 @@ impl LogRecord {
                     .try_into()
                     .map_err(|source| LogMessageError::Slot { topic: topic(), source })?,
             ),
+            Topic::Cursor => {
+                TeamMessage::Cursor(CursorRequestPb::decode(bytes).map_err(wire)?.try_into().map_err(value)?)
+            }
         })
     }
 
@@ -266,6 +277,7 @@ impl LogRecord {
             Topic::Humanoid(_) | Topic::Joints | Topic::Slot => {
                 return Err(LogMessageError::Json { topic: self.topic.name(), source: no_legacy() });
             }
+            Topic::Cursor => TeamMessage::Cursor(serde_json::from_slice::<CursorRequest>(p).map_err(json)?),
         })
     }
 
@@ -367,6 +379,28 @@ pub(crate) mod tests {
             TeamMessage::HumanoidTelemetry(limp),
             TeamMessage::Joints(joints),
             TeamMessage::SlotPlay(play),
+            TeamMessage::Cursor(CursorRequest {
+                robot: 3,
+                command: touchline_agent::cursor::CursorCommand {
+                    motion: touchline_agent::cursor::CursorMotion::Wheels { vx: 0.5, vy: -0.25, omega: 1.5 },
+                    strike: Some(touchline_agent::cursor::Strike::Pass { power: 0.6 }),
+                    slot: None,
+                    request: 4,
+                },
+                grabber: touchline_agent::grabber::GrabberMode::Hold,
+                calibrate: Some(touchline_agent::grabber::GrabberCalibration::High),
+            }),
+            TeamMessage::Cursor(CursorRequest {
+                robot: 4,
+                command: touchline_agent::cursor::CursorCommand {
+                    motion: touchline_agent::cursor::CursorMotion::Walk { x: 0.5, y: -0.2, theta: 0.1, step_hz: 2.0 },
+                    strike: Some(touchline_agent::cursor::Strike::Kick { power: 1.0 }),
+                    slot: Some("kick_left".into()),
+                    request: 0,
+                },
+                grabber: touchline_agent::grabber::GrabberMode::Off,
+                calibrate: None,
+            }),
         ]
     }
 
@@ -405,6 +439,7 @@ pub(crate) mod tests {
             Topic::Humanoid(1),
             Topic::Joints,
             Topic::Slot,
+            Topic::Cursor,
         ] {
             assert!(crate::log_schema::message_def(t.schema().message()).is_some());
             assert!(t.schema().name.starts_with("touchline.log."));
@@ -477,6 +512,7 @@ pub(crate) mod tests {
             TeamMessage::HumanoidTelemetry(t) => serde_json::to_value(t),
             TeamMessage::Joints(j) => serde_json::to_value(j),
             TeamMessage::SlotPlay(p) => serde_json::to_value(p),
+            TeamMessage::Cursor(c) => serde_json::to_value(c),
         }
         .unwrap()
     }
@@ -511,7 +547,8 @@ pub(crate) mod tests {
         let torn = LogRecord { payload: b"{\"robot\":".to_vec(), ..LogRecord::new(&samples()[0], 1, 1) };
         assert!(matches!(torn.decode(), Err(LogMessageError::Json { .. })));
         assert!(torn.to_current().is_err());
-        let humanoid = LogRecord::new(&samples().pop().unwrap(), 1, 1);
+        let play = samples().into_iter().find(|m| matches!(m, TeamMessage::SlotPlay(_))).unwrap();
+        let humanoid = LogRecord::new(&play, 1, 1);
         let json = LogRecord { payload: b"{}".to_vec(), ..humanoid };
         assert!(matches!(json.decode(), Err(LogMessageError::Json { .. })));
     }
@@ -527,6 +564,7 @@ pub(crate) mod tests {
             Topic::Humanoid(3),
             Topic::Joints,
             Topic::Slot,
+            Topic::Cursor,
         ] {
             assert_eq!(Topic::parse(&t.name()), Some(t));
         }

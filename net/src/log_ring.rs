@@ -170,6 +170,7 @@ fn put_record(out: &mut Vec<u8>, r: &LogRecord) {
         Topic::Humanoid(n) => (10, n),
         Topic::Joints => (11, 0),
         Topic::Slot => (12, 0),
+        Topic::Cursor => (5, 0),
     };
     out.extend_from_slice(&[kind, robot]);
     out.extend_from_slice(&r.log_time_ns.to_le_bytes());
@@ -189,6 +190,7 @@ fn take_record(rest: &mut &[u8]) -> Option<LogRecord> {
         10 => Topic::Humanoid(head[1]),
         11 => Topic::Joints,
         12 => Topic::Slot,
+        5 => Topic::Cursor,
         _ => return None,
     };
     let log_time_ns = u64::from_le_bytes(head[2..10].try_into().ok()?);

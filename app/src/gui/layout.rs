@@ -128,6 +128,14 @@ impl Layout {
                 *tool = Some(super::Tool::Puppeteer);
                 ui.close();
             }
+            if ui
+                .button("SPL cursor")
+                .on_hover_text("Drive a humanoid's walk and play its slot behaviours (SPL)")
+                .clicked()
+            {
+                *tool = Some(super::Tool::SplCursor);
+                ui.close();
+            }
         });
     }
 }

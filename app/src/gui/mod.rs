@@ -14,6 +14,7 @@ mod render;
 mod screenshot;
 mod settings;
 mod sonar_lab;
+pub mod spl_cursor_panel;
 mod team_control_panel;
 mod team_panel;
 mod top_bar;
@@ -30,6 +31,7 @@ pub use render::{
 };
 pub use screenshot::{ScreenshotError, ScreenshotRequest, run_gui_with_screenshot, write_png};
 pub use sonar_lab::{EditMode, SonarLabPanel};
+pub use spl_cursor_panel::SplCursorPanel;
 pub use team_control_panel::TeamControlPanel;
 pub use team_panel::TeamTablePanel;
 // The widget types the panels expose, so users of the app need not name the widgets crate.
@@ -93,6 +95,8 @@ pub enum Tool {
     CameraCalibration,
     /// The joint puppeteer (§6.2.1).
     Puppeteer,
+    /// The NAO cursor (§6.2.4).
+    SplCursor,
 }
 
 /// The basestation's panels and layout, without a source: the eframe app and
@@ -117,6 +121,7 @@ pub struct Basestation {
     pub lob_analyzer: LobAnalyzerPanel,
     pub calibration: CalibrationPanel,
     pub puppeteer: PuppeteerPanel,
+    pub spl_cursor: SplCursorPanel,
 }
 
 impl Basestation {
@@ -145,6 +150,7 @@ impl Basestation {
             Some(Tool::LobAnalyzer) => Some(&mut self.lob_analyzer),
             Some(Tool::CameraCalibration) => Some(&mut self.calibration),
             Some(Tool::Puppeteer) => Some(&mut self.puppeteer),
+            Some(Tool::SplCursor) => Some(&mut self.spl_cursor),
             None => None,
         };
         if self.player.is_replaying() {
@@ -226,14 +232,17 @@ impl Basestation {
         self.show(ui, &view);
         let commands = self.control.take_commands();
         let calls = self.referee.take_calls();
-        let remote = self.puppeteer.take_commands();
+        let mut remote = self.puppeteer.take_commands();
+        remote.extend(self.spl_cursor.take_commands());
         let pushes = self.puppeteer.take_pushes();
         if self.player.is_replaying() {
             return;
         }
         for command in remote {
+            let cursor = matches!(command, RemoteCommand::Cursor(_));
             if let Err(e) = source.remote(command) {
-                self.puppeteer.status = Some((false, e));
+                let status = if cursor { &mut self.spl_cursor.status } else { &mut self.puppeteer.status };
+                *status = Some((false, e));
             }
         }
         for (robot, joint, angle) in pushes {

@@ -135,8 +135,8 @@ pub fn render_tool_png(tool: Tool, setup: &Setup, size: (u32, u32), out: &Path) 
             panel.select_kick(panel.kicks().len() / 2);
             lob_analyzer_harness(panel, size).render()
         }
-        Tool::Puppeteer => {
-            return Err(ToolError::Usage("the joint puppeteer renders with a hosted SPL match".into()));
+        Tool::Puppeteer | Tool::SplCursor => {
+            return Err(ToolError::Usage("the SPL remote tools render with a hosted SPL match".into()));
         }
         Tool::CameraCalibration => {
             // The bottom camera, calibrated: the grid lies on the chessboard.

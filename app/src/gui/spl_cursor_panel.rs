@@ -15,7 +15,9 @@ use egui::{RichText, Slider, Ui};
 use serde::{Deserialize, Serialize};
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
 use touchline_agent::cursor::{CursorCommand, CursorMotion, CursorParams};
+use touchline_agent::grabber::GrabberMode;
 use touchline_agent::worldstate::RobotId;
+use touchline_net::codec::CursorRequest;
 
 /// A button and the slot behaviour it plays.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -63,7 +65,8 @@ impl SplCursorParams {
     }
 
     pub fn builtin() -> Self {
-        Self::from_toml(BUILTIN_SPL_CURSOR, "assets/station/spl_cursor.toml").expect("the built-in spl_cursor.toml is valid")
+        Self::from_toml(BUILTIN_SPL_CURSOR, "assets/station/spl_cursor.toml")
+            .expect("the built-in spl_cursor.toml is valid")
     }
 
     /// The file text: what "Save bindings" writes.
@@ -125,6 +128,16 @@ impl SplCursorPanel {
         std::mem::take(&mut self.outbox)
     }
 
+    /// The command to send now, for the chosen robot (a humanoid has no grabber).
+    fn request(&self) -> RemoteCommand {
+        RemoteCommand::Cursor(CursorRequest {
+            robot: self.robot,
+            command: self.command(),
+            grabber: GrabberMode::Off,
+            calibrate: None,
+        })
+    }
+
     /// The command as the sliders stand.
     pub fn command(&self) -> CursorCommand {
         let motion = CursorMotion::Walk {
@@ -164,18 +177,16 @@ impl SplCursorPanel {
         }
         let due = self.last_sent.is_none_or(|t| now - t >= self.params.repeat_s || now < t);
         if due {
-            self.outbox.push(RemoteCommand::Cursor { robot: self.robot, command: self.command() });
+            self.outbox.push(self.request());
             self.last_sent = Some(now);
         }
     }
 
     /// Writes the bindings file.
     pub fn save_bindings(&mut self) {
-        let saved = self
-            .params
-            .validate()
-            .and_then(|()| self.params.to_toml())
-            .and_then(|t| std::fs::write(&self.bindings_file, t).map_err(|e| format!("cannot write {}: {e}", self.bindings_file)));
+        let saved = self.params.validate().and_then(|()| self.params.to_toml()).and_then(|t| {
+            std::fs::write(&self.bindings_file, t).map_err(|e| format!("cannot write {}: {e}", self.bindings_file))
+        });
         self.status = Some(match saved {
             Ok(()) => (true, format!("bindings saved to {}", self.bindings_file)),
             Err(e) => (false, e),
@@ -213,7 +224,7 @@ impl SplCursorPanel {
             if was && !self.driving {
                 self.stop();
                 // One last command that stands it, then silence.
-                self.outbox.push(RemoteCommand::Cursor { robot: self.robot, command: self.command() });
+                self.outbox.push(self.request());
             }
             ui.label("Robot:");
             for id in Self::robots(view) {
@@ -349,14 +360,14 @@ mod tests {
         p.theta_percent = -25.0;
         p.sync(0.0);
         let sent = p.take_commands();
-        let [RemoteCommand::Cursor { robot: 1, command }] = &sent[..] else { panic!("{sent:?}") };
+        let [RemoteCommand::Cursor(CursorRequest { robot: 1, command, .. })] = &sent[..] else { panic!("{sent:?}") };
         assert_eq!(command.motion, CursorMotion::Walk { x: 0.5, y: 0.0, theta: -0.25, step_hz: p.step_hz });
         p.sync(p.params.repeat_s / 2.0);
         assert!(p.take_commands().is_empty(), "not due yet");
         p.press(1);
         p.sync(p.params.repeat_s / 2.0 + 0.001);
         let sent = p.take_commands();
-        let [RemoteCommand::Cursor { command, .. }] = &sent[..] else { panic!("{sent:?}") };
+        let [RemoteCommand::Cursor(CursorRequest { command, .. })] = &sent[..] else { panic!("{sent:?}") };
         assert_eq!((command.slot.as_deref(), command.request), (Some("kick_right"), 1));
         p.stop();
         assert!(p.command().motion.is_still());

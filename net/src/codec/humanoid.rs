@@ -19,6 +19,8 @@
 
 use super::{DecodeError, Kind, MAX_DATAGRAM, Reader, Writer, bit};
 use touchline_agent::camera_pose::ImuAngles;
+/// At most this many bytes of a slot behaviour's name, as in the cursor's.
+pub use touchline_agent::cursor::MAX_SLOT_NAME;
 use touchline_agent::humanoid_remote::{HumanoidTelemetry, JointTelemetry, JointsCommand, RemoteMode};
 use touchline_agent::joint_control::JointSetpoint;
 use touchline_agent::slot_executor::{IndexedKeyframe, SlotSequence};
@@ -27,8 +29,6 @@ use touchline_agent::worldstate::RobotId;
 
 /// At most this many joints in a body model on the wire.
 pub const MAX_JOINTS: usize = 32;
-/// At most this many bytes of a slot behaviour's name.
-pub const MAX_SLOT_NAME: usize = 32;
 /// The largest command datagram that still fits a datagram once signed.
 pub const MAX_COMMAND_DATAGRAM: usize = MAX_DATAGRAM - crate::command_auth::OVERHEAD;
 /// Slot angles travel in units of 0.1 mrad (0.006°).
