@@ -189,3 +189,57 @@ fn the_puppeteer_matches_snapshot() {
     let options = SnapshotOptions::new().threshold(SNAPSHOT_THRESHOLD).max_failed_pixels(SNAPSHOT_MAX_FAILED_PIXELS);
     harness.snapshot_options("puppeteer", &options);
 }
+
+#[test]
+fn the_spl_cursor_walk_slider_makes_the_simulated_humanoid_walk() {
+    let team = Setup::load(None).unwrap().team;
+    let mut source = SplEmbedded::start(spl(), 4, None, &team).unwrap();
+    let watch = source.body_watch();
+    let mut harness = basestation_harness(&mut source, SIZE);
+    harness.get_by_label("View").click();
+    harness.run_steps(2);
+    harness.get_by_label("SPL cursor").click();
+    harness.run_steps(3);
+    assert_eq!(harness.state().tool, Some(Tool::SplCursor));
+    wait_until(&mut harness, "robot 1 heard", |s| s.spl_cursor.robot == 1 && !s.spl_cursor.driving);
+    harness.get_by_label("Drive").click();
+    harness.state_mut().spl_cursor.x_percent = 80.0;
+    wait_until(&mut harness, "robot 1 walks forward", |_| watch.body(1).is_some_and(|b| b.velocity.vx > 0.1));
+    wait_until(&mut harness, "the telemetry shows the walk", |s| {
+        s.spl_cursor.status.is_none() && harness_view_walk(s).is_some_and(|x| (x - 0.8).abs() < 1e-3)
+    });
+    // Stop: it stands again.
+    harness.get_by_label("Stop").click();
+    wait_until(&mut harness, "robot 1 stands", |_| watch.body(1).is_some_and(|b| b.velocity.vx.abs() < 1e-6));
+}
+
+/// The forward walk fraction robot 1 reports, as the cursor panel last saw it.
+fn harness_view_walk(s: &Basestation) -> Option<f64> {
+    s.spl_cursor.last_telemetry().map(|t| t.walk.x)
+}
+
+#[test]
+fn the_spl_cursor_matches_snapshot() {
+    let (mut source, view) = fixed(0.0);
+    {
+        let mut v = view.lock().unwrap();
+        let t = v.humanoid.get_mut(&1).unwrap();
+        t.mode = RemoteMode::Cursor;
+        t.cursor_active = true;
+        t.motors = true;
+        t.walk = touchline_agent::walk_primitives::WalkCommand { x: 0.6, y: 0.0, theta: -0.2, step_frequency: 2.0 };
+    }
+    let mut harness = basestation_harness(&mut source, SIZE);
+    harness.ctx.set_theme(egui::Theme::Dark);
+    {
+        let s = harness.state_mut();
+        s.tool = Some(Tool::SplCursor);
+        s.spl_cursor.driving = true;
+        s.spl_cursor.x_percent = 60.0;
+        s.spl_cursor.theta_percent = -20.0;
+        s.spl_cursor.editing = true;
+    }
+    harness.run_steps(4);
+    let options = SnapshotOptions::new().threshold(SNAPSHOT_THRESHOLD).max_failed_pixels(SNAPSHOT_MAX_FAILED_PIXELS);
+    harness.snapshot_options("cursor_spl", &options);
+}

@@ -95,6 +95,7 @@ pub struct SplCursorPanel {
     slot: Option<String>,
     last_sent: Option<f64>,
     outbox: Vec<RemoteCommand>,
+    telemetry: Option<touchline_agent::humanoid_remote::HumanoidTelemetry>,
 }
 
 impl Default for SplCursorPanel {
@@ -121,6 +122,7 @@ impl SplCursorPanel {
             slot: None,
             last_sent: None,
             outbox: Vec::new(),
+            telemetry: None,
         }
     }
 
@@ -217,7 +219,13 @@ impl SplCursorPanel {
         ids
     }
 
+    /// The chosen robot's newest telemetry, as the panel last saw it.
+    pub fn last_telemetry(&self) -> Option<&touchline_agent::humanoid_remote::HumanoidTelemetry> {
+        self.telemetry.as_ref()
+    }
+
     pub fn show(&mut self, ui: &mut Ui, view: &StationView) {
+        self.telemetry = view.humanoid.get(&self.robot).cloned();
         ui.horizontal(|ui| {
             let was = self.driving;
             ui.checkbox(&mut self.driving, "Drive").on_hover_text("Send the walk to the chosen robot");
@@ -235,6 +243,7 @@ impl SplCursorPanel {
         ui.columns(2, |cols| {
             let ui = &mut cols[0];
             ui.strong("Walk");
+            ui.spacing_mut().slider_width = 300.0;
             egui::Grid::new("spl_cursor_walk").num_columns(2).spacing([12.0, 8.0]).show(ui, |ui| {
                 ui.label("Forward x");
                 ui.add(Slider::new(&mut self.x_percent, -100.0..=100.0).suffix(" %").fixed_decimals(0));
@@ -251,7 +260,9 @@ impl SplCursorPanel {
                 ui.end_row();
             });
             ui.add_space(8.0);
-            if ui.add_sized([120.0, 32.0], egui::Button::new(RichText::new("Stop").strong())).clicked() {
+            let stop =
+                ui.horizontal(|ui| ui.add_sized([120.0, 32.0], egui::Button::new(RichText::new("Stop").strong())));
+            if stop.inner.clicked() {
                 self.stop();
             }
             ui.add_space(8.0);
@@ -310,8 +321,8 @@ impl SplCursorPanel {
             ui.strong("Slot behaviour");
             ui.end_row();
             for (k, b) in self.params.buttons.iter_mut().enumerate() {
-                ui.add(egui::TextEdit::singleline(&mut b.label).desired_width(140.0));
-                ui.add(egui::TextEdit::singleline(&mut b.slot).desired_width(140.0));
+                ui.add_sized([140.0, 20.0], egui::TextEdit::singleline(&mut b.label));
+                ui.add_sized([140.0, 20.0], egui::TextEdit::singleline(&mut b.slot));
                 if ui.button("Remove").clicked() {
                     remove = Some(k);
                 }
