@@ -245,6 +245,8 @@ enum PanelArg {
     CameraCalibration,
     /// The joint puppeteer on robot 1 of a hosted SPL match, two poses captured.
     Puppeteer,
+    /// The SPL cursor driving robot 1 of a hosted SPL match.
+    CursorSpl,
 }
 
 /// The built-in SPL field (`assets/leagues/spl.toml`).
@@ -734,7 +736,15 @@ fn run(cli: Cli) -> Result<(), Failure> {
             crate::gui::render_tool_png(tool, &setup, (width, height), &out)?;
             eprintln!("rendered {}", out.display());
         }
-        Some(Command::Render { panel: PanelArg::Puppeteer, out, warmup, width, height, seed, .. }) => {
+        Some(Command::Render {
+            panel: panel @ (PanelArg::Puppeteer | PanelArg::CursorSpl),
+            out,
+            warmup,
+            width,
+            height,
+            seed,
+            ..
+        }) => {
             let wait = seconds(Some(warmup))?.unwrap_or_default();
             let mut source = SplEmbedded::start(spl_profile()?, seed, None, &setup.team)?;
             let end = std::time::Instant::now() + wait;
@@ -742,7 +752,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 source.snapshot();
                 std::thread::sleep(RENDER_WARMUP_POLL);
             }
-            crate::gui::render_puppeteer_png(&mut source, (width, height), &out)?;
+            if matches!(panel, PanelArg::Puppeteer) {
+                crate::gui::render_puppeteer_png(&mut source, (width, height), &out)?;
+            } else {
+                crate::gui::render_spl_cursor_png(&mut source, (width, height), &out)?;
+            }
             eprintln!("rendered {}", out.display());
         }
         Some(Command::Render { panel, out, warmup, width, height, seed, spl }) => {

@@ -76,6 +76,32 @@ pub fn render_puppeteer_png(source: &mut dyn ViewSource, size: (u32, u32), out: 
     image.save(out).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))
 }
 
+/// Renders the SPL cursor driving robot 1 of `source` (a hosted SPL match)
+/// forward and turning, once its telemetry shows the walk; PNG to `out`.
+pub fn render_spl_cursor_png(source: &mut dyn ViewSource, size: (u32, u32), out: &Path) -> anyhow::Result<()> {
+    let mut harness = basestation_harness(source, size);
+    {
+        let s = harness.state_mut();
+        s.tool = Some(Tool::SplCursor);
+        s.spl_cursor.robot = 1;
+        s.spl_cursor.driving = true;
+        s.spl_cursor.x_percent = 60.0;
+        s.spl_cursor.theta_percent = -20.0;
+    }
+    let end = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    let walking = |s: &Basestation| s.spl_cursor.last_telemetry().is_some_and(|t| t.walk.x > 0.5);
+    while !walking(harness.state()) && std::time::Instant::now() < end {
+        harness.run_steps(1);
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    if !walking(harness.state()) {
+        anyhow::bail!("robot 1 never reported the walk: is the source a hosted SPL match?");
+    }
+    harness.run_steps(SETTLE_FRAMES);
+    let image = harness.render().map_err(|e| anyhow::anyhow!("offscreen render failed: {e}"))?;
+    image.save(out).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))
+}
+
 /// A harness showing the sonar lab `panel` alone at `size` points.
 pub fn sonar_lab_harness(panel: SonarLabPanel, size: (u32, u32)) -> Harness<'static, SonarLabPanel> {
     let mut harness = Harness::builder().with_size(egui::vec2(size.0 as f32, size.1 as f32)).wgpu().build_ui_state(

@@ -388,8 +388,7 @@ mod tests {
     fn bindings_save_load_and_bad_ones_are_refused() {
         let dir = std::env::temp_dir().join(format!("touchline-spl-cursor-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let mut p = SplCursorPanel::default();
-        p.bindings_file = dir.join("b.toml").display().to_string();
+        let mut p = SplCursorPanel { bindings_file: dir.join("b.toml").display().to_string(), ..Default::default() };
         p.params.buttons.push(SlotBinding { label: "Wave".into(), slot: "wave".into() });
         p.save_bindings();
         assert!(matches!(&p.status, Some((true, _))), "{:?}", p.status);
