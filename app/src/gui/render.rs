@@ -64,10 +64,9 @@ pub fn render_puppeteer_png(source: &mut dyn ViewSource, size: (u32, u32), out: 
     harness.state_mut().puppeteer.capture();
     let arm = harness.state().puppeteer.model().joint_id("LShoulderPitch").map_or(0, |j| j.index());
     harness.state_mut().puppeteer.joint = arm;
-    for _ in 0..4 {
-        harness.state_mut().puppeteer.nudge(-1.0);
-        harness.run_steps(1);
-    }
+    // One push of 25°: each push starts from the angle last reported.
+    harness.state_mut().puppeteer.nudge_deg = 25.0;
+    harness.state_mut().puppeteer.nudge(-1.0);
     let moved = |s: &Basestation| s.puppeteer.telemetry().is_some_and(|t| t.joints[arm].angle < -0.3);
     wait(&mut harness, &moved);
     harness.state_mut().puppeteer.capture();
