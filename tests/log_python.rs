@@ -135,9 +135,12 @@ fn own_fields(m: &TeamMessage) -> Value {
                 .map(|a| json!([a.robot, a.track, mm(a.opponent.x), mm(a.cover_at.y)]))
                 .collect::<Vec<_>>()
         ),
-        TeamMessage::Setup(_) | TeamMessage::Cursor(_) | TeamMessage::MslTelemetry(_) => {
-            unreachable!("the test logs no setup, cursor or telemetry")
-        }
+        TeamMessage::Setup(_)
+        | TeamMessage::Joints(_)
+        | TeamMessage::SlotPlay(_)
+        | TeamMessage::HumanoidTelemetry(_)
+        | TeamMessage::MslTelemetry(_)
+        | TeamMessage::Cursor(_) => unreachable!("the test logs no setup, cursor or telemetry"),
     }
 }
 

@@ -292,6 +292,10 @@ enum PanelArg {
     CameraCalibration,
     /// The MSL cursor on robot 1 of an embedded match.
     Cursor,
+    /// The joint puppeteer on robot 1 of a hosted SPL match, two poses captured.
+    Puppeteer,
+    /// The SPL cursor driving robot 1 of a hosted SPL match.
+    CursorSpl,
 }
 
 /// The built-in SPL field (`assets/leagues/spl.toml`).
@@ -482,7 +486,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     let station = for_team(with_log(station, open_gui_log()?), &setup);
                     Box::new(LiveStation { station, refbox: None })
                 }
-                None if cli.spl => Box::new(SplEmbedded::start(spl_profile()?, 1, open_gui_log()?)?),
+                None if cli.spl => Box::new(SplEmbedded::start(spl_profile()?, 1, open_gui_log()?, &setup.team)?),
                 None => {
                     setup.check_simulated_team()?;
                     Box::new(EmbeddedMatch::start_with_log(&setup, 1, open_gui_log()?)?)
@@ -859,10 +863,33 @@ fn run(cli: Cli) -> Result<(), Failure> {
             crate::gui::render_tool_png(tool, &setup, (width, height), &out)?;
             eprintln!("rendered {}", out.display());
         }
+        Some(Command::Render {
+            panel: panel @ (PanelArg::Puppeteer | PanelArg::CursorSpl),
+            out,
+            warmup,
+            width,
+            height,
+            seed,
+            ..
+        }) => {
+            let wait = seconds(Some(warmup))?.unwrap_or_default();
+            let mut source = SplEmbedded::start(spl_profile()?, seed, None, &setup.team)?;
+            let end = std::time::Instant::now() + wait;
+            while std::time::Instant::now() < end {
+                source.snapshot();
+                std::thread::sleep(RENDER_WARMUP_POLL);
+            }
+            if matches!(panel, PanelArg::Puppeteer) {
+                crate::gui::render_puppeteer_png(&mut source, (width, height), &out)?;
+            } else {
+                crate::gui::render_spl_cursor_png(&mut source, (width, height), &out)?;
+            }
+            eprintln!("rendered {}", out.display());
+        }
         Some(Command::Render { panel, out, warmup, width, height, seed, spl }) => {
             let wait = seconds(Some(warmup))?.unwrap_or_default();
             let mut source: Box<dyn ViewSource> = if spl {
-                Box::new(SplEmbedded::start(spl_profile()?, seed, None)?)
+                Box::new(SplEmbedded::start(spl_profile()?, seed, None, &setup.team)?)
             } else {
                 setup.check_simulated_team()?;
                 Box::new(EmbeddedMatch::start(&setup, seed)?)

@@ -146,7 +146,7 @@ pub fn drive(station: &mut Station, d: Drive, p: &DriveParams) -> Result<DriveFi
     };
     while Instant::now() < end {
         if Instant::now() >= next {
-            if station.send_cursor(&request).is_ok() {
+            if station.remote(crate::station::RemoteCommand::Cursor(request.clone())).is_ok() {
                 f.commands_sent += 1;
                 last_sent = Some(Instant::now());
             }

@@ -137,8 +137,8 @@ impl ViewSource for EmbeddedMatch {
         self.station.last_hour()
     }
 
-    fn cursor(&mut self, request: touchline_net::codec::CursorRequest) -> Result<(), String> {
-        self.station.send_cursor(&request).map_err(|e| e.to_string())
+    fn remote(&mut self, command: crate::station::RemoteCommand) -> Result<(), String> {
+        self.station.remote(command).map_err(|e| e.to_string())
     }
 
     fn referee(&mut self, call: RefereeCall) -> Result<(), String> {
@@ -190,8 +190,8 @@ impl ViewSource for LiveStation {
         self.station.command(command);
     }
 
-    fn cursor(&mut self, request: touchline_net::codec::CursorRequest) -> Result<(), String> {
-        self.station.send_cursor(&request).map_err(|e| e.to_string())
+    fn remote(&mut self, command: crate::station::RemoteCommand) -> Result<(), String> {
+        self.station.remote(command).map_err(|e| e.to_string())
     }
 
     fn referee(&mut self, call: RefereeCall) -> Result<(), String> {

@@ -51,6 +51,8 @@ pub struct StationView {
     pub team_messages: Option<crate::team_message_meter::TeamMessageMeter>,
     /// Each MSL robot's latest body and cursor state (thesis §6.1.2).
     pub telemetry: BTreeMap<RobotId, touchline_agent::msl_telemetry::MslTelemetry>,
+    /// Each remote-controlled humanoid's newest telemetry (§6.2.1, §6.2.4).
+    pub humanoid: BTreeMap<RobotId, touchline_agent::humanoid_remote::HumanoidTelemetry>,
 }
 
 impl StationView {
@@ -69,6 +71,7 @@ impl StationView {
             team_messages: None,
             source: String::new(),
             telemetry: BTreeMap::new(),
+            humanoid: BTreeMap::new(),
         }
     }
 }

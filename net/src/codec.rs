@@ -37,6 +37,19 @@ use touchline_agent::worldstate::{
     RobotRecord, Role, SharedState, TeamColour,
 };
 
+mod humanoid;
+pub use humanoid::{
+    JointsRequest, MAX_COMMAND_DATAGRAM, MAX_JOINTS, SlotPlayError, SlotPlayRequest, encode_humanoid_telemetry,
+    encode_joints, encode_slot_play,
+};
+
+/// One sample of each humanoid kind, for tests across the crate.
+#[cfg(test)]
+pub(crate) fn humanoid_samples() -> (JointsRequest, SlotPlayRequest, touchline_agent::humanoid_remote::HumanoidTelemetry)
+{
+    (humanoid::tests::sample_joints(), humanoid::tests::kick_request(), humanoid::tests::sample_telemetry())
+}
+
 /// First four bytes of every datagram.
 pub const MAGIC: [u8; 4] = *b"TLNT";
 /// The format version this build writes and reads.
@@ -219,6 +232,12 @@ pub enum Kind {
     Referee = 6,
     /// The basestation's set-up of one robot or all: colours, ON/OFF, a fixed role.
     Setup = 7,
+    /// The joint puppeteer's targets and stiffness for one humanoid (signed).
+    Joints = 10,
+    /// A slot behaviour for one humanoid to play (signed).
+    SlotPlay = 11,
+    /// A remote-controlled humanoid's joints, IMU, walk and slot, to the basestation.
+    HumanoidTelemetry = 12,
     /// The operator's cursor, basestation to one robot (§6.1.2).
     Cursor = 8,
     /// An MSL robot's body and cursor state, robot to basestation (§6.1.2).
@@ -238,6 +257,9 @@ impl Kind {
             5 => Some(Kind::Coach),
             6 => Some(Kind::Referee),
             7 => Some(Kind::Setup),
+            10 => Some(Kind::Joints),
+            11 => Some(Kind::SlotPlay),
+            12 => Some(Kind::HumanoidTelemetry),
             8 => Some(Kind::Cursor),
             9 => Some(Kind::MslTelemetry),
             _ => None,
@@ -280,6 +302,9 @@ pub enum Body {
     Coach(CoachMessage),
     Referee(RefereeRelay),
     Setup(RobotSetup),
+    Joints(JointsRequest),
+    SlotPlay(SlotPlayRequest),
+    HumanoidTelemetry(touchline_agent::humanoid_remote::HumanoidTelemetry),
     Cursor(CursorRequest),
     MslTelemetry(MslTelemetry),
 }
@@ -352,6 +377,9 @@ impl Body {
             Body::Coach(_) => Kind::Coach,
             Body::Referee(_) => Kind::Referee,
             Body::Setup(_) => Kind::Setup,
+            Body::Joints(_) => Kind::Joints,
+            Body::SlotPlay(_) => Kind::SlotPlay,
+            Body::HumanoidTelemetry(_) => Kind::HumanoidTelemetry,
             Body::Cursor(_) => Kind::Cursor,
             Body::MslTelemetry(_) => Kind::MslTelemetry,
         }
@@ -909,6 +937,9 @@ pub fn encode(body: &Body, sent_unix_us: u64) -> Result<Vec<u8>, EncodeError> {
         Body::Coach(c) => encode_coach(c, sent_unix_us),
         Body::Referee(r) => encode_referee(r, sent_unix_us),
         Body::Setup(r) => encode_setup(r, sent_unix_us),
+        Body::Joints(j) => encode_joints(j, sent_unix_us),
+        Body::SlotPlay(p) => encode_slot_play(p, sent_unix_us),
+        Body::HumanoidTelemetry(t) => encode_humanoid_telemetry(t, sent_unix_us),
         Body::Cursor(c) => encode_cursor(c, sent_unix_us)?,
         Body::MslTelemetry(t) => encode_msl_telemetry(t, sent_unix_us),
     })
@@ -950,6 +981,9 @@ pub fn decode(bytes: &[u8]) -> Result<Datagram, DecodeError> {
         Kind::Coach => Body::Coach(read_coach(&mut r)?),
         Kind::Referee => Body::Referee(read_referee(&mut r)?),
         Kind::Setup => Body::Setup(read_setup(&mut r)?),
+        Kind::Joints => Body::Joints(humanoid::read_joints(&mut r)?),
+        Kind::SlotPlay => Body::SlotPlay(humanoid::read_slot_play(&mut r)?),
+        Kind::HumanoidTelemetry => Body::HumanoidTelemetry(humanoid::read_humanoid_telemetry(&mut r)?),
         Kind::Cursor => Body::Cursor(read_cursor(&mut r)?),
         Kind::MslTelemetry => Body::MslTelemetry(read_msl_telemetry(&mut r)?),
     };
@@ -1850,7 +1884,7 @@ pub(crate) mod tests {
         b[VERSION_OFFSET] = VERSION + 1;
         assert_eq!(decode(&b), Err(DecodeError::UnsupportedVersion { got: VERSION + 1 }));
 
-        for bad_kind in [0u8, 10, 255] {
+        for bad_kind in [0u8, 13, 255] {
             let mut b = good.clone();
             b[KIND_OFFSET] = bad_kind;
             assert_eq!(decode(&b), Err(DecodeError::UnknownKind { got: bad_kind }));
@@ -2065,6 +2099,9 @@ pub(crate) mod tests {
                 t.cursor.commands = commands;
                 encode_msl_telemetry(&t, STAMP)
             }),
+            Just(encode_joints(&humanoid::tests::sample_joints(), STAMP)),
+            Just(encode_slot_play(&humanoid::tests::kick_request(), STAMP)),
+            Just(encode_humanoid_telemetry(&humanoid::tests::sample_telemetry(), STAMP)),
             (arb_f64(), any::<u32>(), any::<bool>()).prop_map(|(v, request, walk)| {
                 let mut c = sample_cursor();
                 c.command.request = request;
@@ -2209,7 +2246,7 @@ pub(crate) mod tests {
 
         #[test]
         fn random_payload_behind_a_valid_header_never_panics(
-            kind in 0u8..12,
+            kind in 0u8..16,
             payload in proptest::collection::vec(any::<u8>(), 0..MAX_DATAGRAM - HEADER_LEN),
         ) {
             let mut b = encode_actuator_command(&ActuatorCommand::default(), 0);

@@ -17,8 +17,8 @@
 use crate::codec::{CoachMessage, CursorRequest, RefereeRelay, RobotSetup};
 use crate::log_json::FromLogged;
 use crate::log_proto::{
-    CoachMessagePb, CursorRequestPb, MslTelemetryPb, OutOfRange, RefereeRelayPb, RobotSetupPb, SetupError,
-    SharedStatePb, WorldModelDetailPb,
+    CoachMessagePb, CursorRequestPb, HumanoidTelemetryPb, JointsRequestPb, MslTelemetryPb, OutOfRange, RefereeRelayPb,
+    RobotSetupPb, SetupError, SharedStatePb, SlotLogError, SlotPlayRequestPb, WorldModelDetailPb,
 };
 use crate::team::TeamMessage;
 use prost::Message as _;
@@ -58,6 +58,9 @@ pub const DETAIL_SCHEMA: LogSchema = LogSchema { name: "touchline.log.WorldModel
 pub const REFEREE_SCHEMA: LogSchema = LogSchema { name: "touchline.log.RefereeRelay" };
 pub const COACH_SCHEMA: LogSchema = LogSchema { name: "touchline.log.CoachMessage" };
 pub const SETUP_SCHEMA: LogSchema = LogSchema { name: "touchline.log.RobotSetup" };
+pub const HUMANOID_SCHEMA: LogSchema = LogSchema { name: "touchline.log.HumanoidTelemetry" };
+pub const JOINTS_SCHEMA: LogSchema = LogSchema { name: "touchline.log.JointsRequest" };
+pub const SLOT_SCHEMA: LogSchema = LogSchema { name: "touchline.log.SlotPlayRequest" };
 pub const CURSOR_SCHEMA: LogSchema = LogSchema { name: "touchline.log.CursorRequest" };
 pub const TELEMETRY_SCHEMA: LogSchema = LogSchema { name: "touchline.log.MslTelemetry" };
 
@@ -76,6 +79,12 @@ pub enum Topic {
     Coach,
     /// Team control the station sent (to the robot named inside).
     Setup,
+    /// A remote-controlled humanoid's telemetry, as received.
+    Humanoid(RobotId),
+    /// The joint puppeteer's commands the station sent (to the robot named inside).
+    Joints,
+    /// Slot behaviours the station sent to play (to the robot named inside).
+    Slot,
     /// The operator's cursor the station sent (to the robot named inside).
     Cursor,
 }
@@ -89,6 +98,9 @@ impl Topic {
             Topic::Referee => "/station/referee".into(),
             Topic::Coach => "/station/coach".into(),
             Topic::Setup => "/station/setup".into(),
+            Topic::Humanoid(n) => format!("/robot/{n}/humanoid"),
+            Topic::Joints => "/station/joints".into(),
+            Topic::Slot => "/station/slot".into(),
             Topic::Cursor => "/station/cursor".into(),
         }
     }
@@ -99,6 +111,8 @@ impl Topic {
             "/station/referee" => return Some(Topic::Referee),
             "/station/coach" => return Some(Topic::Coach),
             "/station/setup" => return Some(Topic::Setup),
+            "/station/joints" => return Some(Topic::Joints),
+            "/station/slot" => return Some(Topic::Slot),
             "/station/cursor" => return Some(Topic::Cursor),
             _ => {}
         }
@@ -110,6 +124,7 @@ impl Topic {
             "shared" => Some(Topic::Shared(id)),
             "detail" => Some(Topic::Detail(id)),
             "telemetry" => Some(Topic::Telemetry(id)),
+            "humanoid" => Some(Topic::Humanoid(id)),
             _ => None,
         }
     }
@@ -122,6 +137,9 @@ impl Topic {
             Topic::Referee => REFEREE_SCHEMA,
             Topic::Coach => COACH_SCHEMA,
             Topic::Setup => SETUP_SCHEMA,
+            Topic::Humanoid(_) => HUMANOID_SCHEMA,
+            Topic::Joints => JOINTS_SCHEMA,
+            Topic::Slot => SLOT_SCHEMA,
             Topic::Cursor => CURSOR_SCHEMA,
         }
     }
@@ -129,8 +147,8 @@ impl Topic {
     /// The robot whose channel this is.
     pub fn robot(self) -> Option<RobotId> {
         match self {
-            Topic::Shared(n) | Topic::Detail(n) | Topic::Telemetry(n) => Some(n),
-            Topic::Referee | Topic::Coach | Topic::Setup | Topic::Cursor => None,
+            Topic::Shared(n) | Topic::Detail(n) | Topic::Telemetry(n) | Topic::Humanoid(n) => Some(n),
+            Topic::Referee | Topic::Coach | Topic::Setup | Topic::Joints | Topic::Slot | Topic::Cursor => None,
         }
     }
 
@@ -142,6 +160,9 @@ impl Topic {
             TeamMessage::Referee(_) => Topic::Referee,
             TeamMessage::Coach(_) => Topic::Coach,
             TeamMessage::Setup(_) => Topic::Setup,
+            TeamMessage::HumanoidTelemetry(t) => Topic::Humanoid(t.robot),
+            TeamMessage::Joints(_) => Topic::Joints,
+            TeamMessage::SlotPlay(_) => Topic::Slot,
             TeamMessage::Cursor(_) => Topic::Cursor,
         }
     }
@@ -157,6 +178,8 @@ pub enum LogMessageError {
     Setup { topic: String, source: SetupError },
     #[error("{topic}: the payload is not a valid message (JSON of an older log): {source}")]
     Json { topic: String, source: serde_json::Error },
+    #[error("{topic}: {source}")]
+    Slot { topic: String, source: SlotLogError },
     #[error("{0}: the payload names another robot than its channel")]
     WrongRobot(String),
 }
@@ -183,6 +206,9 @@ impl LogRecord {
             TeamMessage::Referee(r) => RefereeRelayPb::from(r).encode_to_vec(),
             TeamMessage::Coach(c) => CoachMessagePb::from(c).encode_to_vec(),
             TeamMessage::Setup(s) => RobotSetupPb::from(s).encode_to_vec(),
+            TeamMessage::HumanoidTelemetry(t) => HumanoidTelemetryPb::from(t).encode_to_vec(),
+            TeamMessage::Joints(j) => JointsRequestPb::from(j).encode_to_vec(),
+            TeamMessage::SlotPlay(p) => SlotPlayRequestPb::from(p).encode_to_vec(),
             TeamMessage::Cursor(c) => CursorRequestPb::from(c).encode_to_vec(),
             TeamMessage::MslTelemetry(t) => MslTelemetryPb::from(t).encode_to_vec(),
         };
@@ -225,6 +251,18 @@ impl LogRecord {
                     .try_into()
                     .map_err(|source| LogMessageError::Setup { topic: topic(), source })?,
             ),
+            Topic::Humanoid(_) => TeamMessage::HumanoidTelemetry(
+                HumanoidTelemetryPb::decode(bytes).map_err(wire)?.try_into().map_err(value)?,
+            ),
+            Topic::Joints => {
+                TeamMessage::Joints(JointsRequestPb::decode(bytes).map_err(wire)?.try_into().map_err(value)?)
+            }
+            Topic::Slot => TeamMessage::SlotPlay(
+                SlotPlayRequestPb::decode(bytes)
+                    .map_err(wire)?
+                    .try_into()
+                    .map_err(|source| LogMessageError::Slot { topic: topic(), source })?,
+            ),
             Topic::Cursor => {
                 TeamMessage::Cursor(CursorRequestPb::decode(bytes).map_err(wire)?.try_into().map_err(value)?)
             }
@@ -247,6 +285,10 @@ impl LogRecord {
             Topic::Referee => TeamMessage::Referee(serde_json::from_slice::<RefereeRelay>(p).map_err(json)?),
             Topic::Coach => TeamMessage::Coach(serde_json::from_slice::<FromLogged<CoachMessage>>(p).map_err(json)?.0),
             Topic::Setup => TeamMessage::Setup(serde_json::from_slice::<RobotSetup>(p).map_err(json)?),
+            // Logs before protobuf had no humanoid channels.
+            Topic::Humanoid(_) | Topic::Joints | Topic::Slot => {
+                return Err(LogMessageError::Json { topic: self.topic.name(), source: no_legacy() });
+            }
             Topic::Cursor => TeamMessage::Cursor(serde_json::from_slice::<CursorRequest>(p).map_err(json)?),
             Topic::Telemetry(_) => TeamMessage::MslTelemetry(serde_json::from_slice::<MslTelemetry>(p).map_err(json)?),
         })
@@ -260,6 +302,11 @@ impl LogRecord {
         }
         Ok(LogRecord::new(&self.decode()?, self.log_time_ns, self.publish_time_ns))
     }
+}
+
+/// The error of a JSON payload on a channel that only ever held protobuf.
+fn no_legacy() -> serde_json::Error {
+    serde::de::Error::custom("this channel was never written as JSON")
 }
 
 #[cfg(test)]
@@ -310,6 +357,10 @@ pub(crate) mod tests {
                 penalized: true,
             },
         };
+        let (joints, play, telemetry) = crate::codec::humanoid_samples();
+        let mut limp = telemetry.clone();
+        limp.slot = None;
+        limp.mode = touchline_agent::humanoid_remote::RemoteMode::Puppeteer;
         vec![
             TeamMessage::Shared(sample_shared_state()),
             TeamMessage::Shared(other),
@@ -337,6 +388,10 @@ pub(crate) mod tests {
                 forced_role: None,
                 formation: None,
             }),
+            TeamMessage::HumanoidTelemetry(telemetry),
+            TeamMessage::HumanoidTelemetry(limp),
+            TeamMessage::Joints(joints),
+            TeamMessage::SlotPlay(play),
             TeamMessage::Cursor(CursorRequest {
                 robot: 3,
                 command: touchline_agent::cursor::CursorCommand {
@@ -397,6 +452,9 @@ pub(crate) mod tests {
             Topic::Setup,
             Topic::Cursor,
             Topic::Telemetry(2),
+            Topic::Humanoid(1),
+            Topic::Joints,
+            Topic::Slot,
         ] {
             assert!(crate::log_schema::message_def(t.schema().message()).is_some());
             assert!(t.schema().name.starts_with("touchline.log."));
@@ -466,6 +524,9 @@ pub(crate) mod tests {
             TeamMessage::Referee(r) => serde_json::to_value(r),
             TeamMessage::Coach(c) => serde_json::to_value(c),
             TeamMessage::Setup(s) => serde_json::to_value(s),
+            TeamMessage::HumanoidTelemetry(t) => serde_json::to_value(t),
+            TeamMessage::Joints(j) => serde_json::to_value(j),
+            TeamMessage::SlotPlay(p) => serde_json::to_value(p),
             TeamMessage::Cursor(c) => serde_json::to_value(c),
             TeamMessage::MslTelemetry(t) => serde_json::to_value(t),
         }
@@ -488,7 +549,11 @@ pub(crate) mod tests {
 
     #[test]
     fn the_json_of_older_logs_still_reads_and_is_rewritten_as_protobuf() {
-        for m in samples() {
+        // Only the channels older logs had.
+        let old_kinds = samples().into_iter().filter(|m| {
+            !matches!(m, TeamMessage::HumanoidTelemetry(_) | TeamMessage::Joints(_) | TeamMessage::SlotPlay(_))
+        });
+        for m in old_kinds {
             let payload = legacy_payload(&m);
             let old = LogRecord { topic: Topic::of(&m), log_time_ns: 9, publish_time_ns: 8, payload };
             assert!(old.is_legacy_json());
@@ -498,6 +563,10 @@ pub(crate) mod tests {
         let torn = LogRecord { payload: b"{\"robot\":".to_vec(), ..LogRecord::new(&samples()[0], 1, 1) };
         assert!(matches!(torn.decode(), Err(LogMessageError::Json { .. })));
         assert!(torn.to_current().is_err());
+        let play = samples().into_iter().find(|m| matches!(m, TeamMessage::SlotPlay(_))).unwrap();
+        let humanoid = LogRecord::new(&play, 1, 1);
+        let json = LogRecord { payload: b"{}".to_vec(), ..humanoid };
+        assert!(matches!(json.decode(), Err(LogMessageError::Json { .. })));
     }
 
     #[test]
@@ -509,6 +578,9 @@ pub(crate) mod tests {
             Topic::Referee,
             Topic::Coach,
             Topic::Setup,
+            Topic::Humanoid(3),
+            Topic::Joints,
+            Topic::Slot,
             Topic::Cursor,
         ] {
             assert_eq!(Topic::parse(&t.name()), Some(t));

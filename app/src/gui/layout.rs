@@ -124,6 +124,22 @@ impl Layout {
                 *tool = Some(super::Tool::Cursor);
                 ui.close();
             }
+            if ui
+                .button("Joint puppeteer")
+                .on_hover_text("Set a humanoid's joints and stiffness, capture poses and play them (SPL)")
+                .clicked()
+            {
+                *tool = Some(super::Tool::Puppeteer);
+                ui.close();
+            }
+            if ui
+                .button("SPL cursor")
+                .on_hover_text("Drive a humanoid's walk and play its slot behaviours (SPL)")
+                .clicked()
+            {
+                *tool = Some(super::Tool::SplCursor);
+                ui.close();
+            }
         });
     }
 }

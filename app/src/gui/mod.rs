@@ -9,11 +9,13 @@ mod inspector;
 mod layout;
 mod lob_analyzer;
 mod player_panel;
+pub mod puppeteer_panel;
 mod referee_menu;
 mod render;
 mod screenshot;
 mod settings;
 mod sonar_lab;
+pub mod spl_cursor_panel;
 mod team_control_panel;
 mod team_panel;
 mod top_bar;
@@ -23,12 +25,14 @@ pub use field_panel::FieldPanel;
 pub use layout::{Layout, Theme};
 pub use lob_analyzer::{LobAnalyzerPanel, kick_label};
 pub use player_panel::{PlayerPanel, time_label};
+pub use puppeteer_panel::PuppeteerPanel;
 pub use render::{
     basestation_harness, calibration_panel_harness, cursor_panel_harness, lob_analyzer_harness, render_basestation_png,
-    render_tool_png, sonar_lab_harness,
+    render_puppeteer_png, render_spl_cursor_png, render_tool_png, sonar_lab_harness,
 };
 pub use screenshot::{ScreenshotError, ScreenshotRequest, run_gui_with_screenshot, write_png};
 pub use sonar_lab::{EditMode, SonarLabPanel};
+pub use spl_cursor_panel::SplCursorPanel;
 pub use team_control_panel::TeamControlPanel;
 pub use team_panel::TeamTablePanel;
 // The widget types the panels expose, so users of the app need not name the widgets crate.
@@ -37,8 +41,10 @@ pub use touchline_widgets::sonar_view::SONAR_VIEW_LABEL;
 pub use touchline_widgets::{FIELD_VIEW_LABEL, FieldLayers, FieldViewState};
 
 use crate::manual_referee::RefereeCall;
+pub use crate::station::RemoteCommand;
 use crate::station_view::StationView;
 use crate::team_control::ControlCommand;
+use touchline_agent::worldstate::RobotId;
 
 /// Where the basestation gets what it draws; asked once per frame.
 pub trait ViewSource: Send {
@@ -53,14 +59,21 @@ pub trait ViewSource: Send {
         let _ = call;
         Err("this source has no robots to referee".into())
     }
-    /// Sends the operator's cursor to its robot; why not, when the source cannot.
-    fn cursor(&mut self, request: touchline_net::codec::CursorRequest) -> Result<(), String> {
-        let _ = request;
-        Err("this source has no robots to drive".into())
-    }
     /// The last hour this source recorded, as an MCAP for the log player.
     fn last_hour(&mut self) -> Result<Vec<u8>, String> {
         Err("this source keeps no log".into())
+    }
+    /// Sends a remote-operation command (the cursors', the joint
+    /// puppeteer's) to its robot; why not, when the source cannot.
+    fn remote(&mut self, command: RemoteCommand) -> Result<(), String> {
+        let _ = command;
+        Err("this source has no robots to drive".into())
+    }
+    /// The operator's hand on a simulated robot: moves joint `joint` of
+    /// robot `robot` to `angle`, rad.
+    fn push_joint(&mut self, robot: RobotId, joint: &str, angle: f64) -> Result<(), String> {
+        let _ = (robot, joint, angle);
+        Err("only a hosted simulated robot can be moved from here: move a real one by hand".into())
     }
 }
 
@@ -82,6 +95,10 @@ pub enum Tool {
     LobAnalyzer,
     CameraCalibration,
     Cursor,
+    /// The joint puppeteer (§6.2.1).
+    Puppeteer,
+    /// The NAO cursor (§6.2.4).
+    SplCursor,
 }
 
 /// The basestation's panels and layout, without a source: the eframe app and
@@ -108,6 +125,8 @@ pub struct Basestation {
     pub cursor: cursor_panel::CursorPanel,
     /// Why the last cursor command could not go.
     pub cursor_error: Option<String>,
+    pub puppeteer: PuppeteerPanel,
+    pub spl_cursor: SplCursorPanel,
 }
 
 impl Basestation {
@@ -136,6 +155,8 @@ impl Basestation {
             Some(Tool::LobAnalyzer) => Some(&mut self.lob_analyzer),
             Some(Tool::CameraCalibration) => Some(&mut self.calibration),
             Some(Tool::Cursor) => Some(&mut self.cursor),
+            Some(Tool::Puppeteer) => Some(&mut self.puppeteer),
+            Some(Tool::SplCursor) => Some(&mut self.spl_cursor),
             None => None,
         };
         if self.player.is_replaying() {
@@ -217,12 +238,28 @@ impl Basestation {
         self.show(ui, &view);
         let commands = self.control.take_commands();
         let calls = self.referee.take_calls();
-        let cursor = self.cursor.take_requests();
+        let mut remote: Vec<RemoteCommand> = self.cursor.take_requests().into_iter().map(RemoteCommand::Cursor).collect();
+        let msl_cursor = remote.len();
+        remote.extend(self.puppeteer.take_commands());
+        remote.extend(self.spl_cursor.take_commands());
+        let pushes = self.puppeteer.take_pushes();
         if self.player.is_replaying() {
             return;
         }
-        for request in cursor {
-            self.cursor_error = source.cursor(request).err();
+        for (k, command) in remote.into_iter().enumerate() {
+            let cursor = matches!(command, RemoteCommand::Cursor(_));
+            let sent = source.remote(command);
+            if k < msl_cursor {
+                self.cursor_error = sent.err();
+            } else if let Err(e) = sent {
+                let status = if cursor { &mut self.spl_cursor.status } else { &mut self.puppeteer.status };
+                *status = Some((false, e));
+            }
+        }
+        for (robot, joint, angle) in pushes {
+            if let Err(e) = source.push_joint(robot, &joint, angle) {
+                self.puppeteer.status = Some((false, e));
+            }
         }
         for command in commands {
             source.command(command);
