@@ -31,6 +31,7 @@ pub mod distance_map;
 pub mod formation;
 pub mod frames;
 pub mod frontal_ball_distance;
+pub mod fuzzing;
 pub mod game_state;
 pub mod ground_overlay;
 pub mod hard_deviation;

@@ -127,6 +127,27 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Load test (issue 8): robots sending to one station over loopback
+    /// while its UI draws; messages, CPU and frame time (assets/station/load_test.toml).
+    Load {
+        #[arg(long)]
+        robots: Option<u8>,
+        /// Shared states (each followed by a detail) per robot per second.
+        #[arg(long)]
+        rate: Option<f64>,
+        #[arg(long)]
+        seconds: Option<f64>,
+        /// Ingest without drawing the UI.
+        #[arg(long)]
+        no_ui: bool,
+        /// Faults on the robots' sends, as for `station --netem`.
+        #[arg(long, value_name = "FAULTS")]
+        netem: Option<NetemParams>,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long)]
+        json: bool,
+    },
     /// Referee protocol tools.
     Referee {
         #[command(subcommand)]
@@ -556,6 +577,32 @@ fn run(cli: Cli) -> Result<(), Failure> {
             )?;
             if json {
                 print_json(&report)?;
+            }
+        }
+        Some(Command::Load { robots, rate, seconds: s, no_ui, netem, seed, json }) => {
+            let base = crate::load_test::LoadParams::builtin();
+            let params = crate::load_test::LoadParams {
+                robots: robots.unwrap_or(base.robots),
+                rate_hz: rate.unwrap_or(base.rate_hz),
+                seconds: s.unwrap_or(base.seconds),
+                ..base
+            };
+            params.validate().map_err(Failure::Usage)?;
+            let r = crate::load_test::run_load(setup.profile.clone(), &params, netem, !no_ui, seed)
+                .map_err(|e| anyhow::anyhow!(e))?;
+            if json {
+                print_json(&r)?;
+            } else {
+                println!(
+                    "{} of {} datagrams received ({} lost), {} decode errors; station CPU {:.1} %; UI frame p50 {:.2} ms, p99 {:.2} ms",
+                    r.shared_received + r.details_received,
+                    r.datagrams_expected,
+                    r.datagrams_lost,
+                    r.decode_errors,
+                    100.0 * r.station_cpu_fraction,
+                    r.ui_frame_ms_p50,
+                    r.ui_frame_ms_p99
+                );
             }
         }
         Some(Command::Match { league: LeagueArg::Msl, seed, scenario: ScenarioArg::Lob, json, .. }) => {

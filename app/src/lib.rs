@@ -7,6 +7,7 @@ pub mod embedded;
 pub mod gamecontroller_agent;
 pub mod gui;
 pub mod kick_cli;
+pub mod load_test;
 pub mod log_cli;
 pub mod log_player;
 pub mod log_replay;

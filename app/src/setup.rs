@@ -59,6 +59,27 @@ pub struct SecurityConfig {
 }
 
 impl TeamConfig {
+    /// Parses and checks a team set-up file's text (the files it names are
+    /// read by [`Setup::load`]).
+    pub fn from_toml(text: &str, source_name: &str) -> Result<Self, ConfigError> {
+        let team: TeamConfig = parse_toml(text, source_name)?;
+        if team.robots.is_empty() || team.robots.contains(&0) {
+            return Err(invalid(source_name, "robots must list robot numbers from 1"));
+        }
+        Ok(team)
+    }
+
+    /// The fuzz entry point (issue 8): any bytes, never a panic.
+    pub fn fuzz(data: &[u8]) {
+        if let Ok(text) = std::str::from_utf8(data)
+            && let Ok(team) = TeamConfig::from_toml(text, "fuzz.toml")
+        {
+            for &r in &team.robots {
+                let _ = team.robot_addr(r);
+            }
+        }
+    }
+
     /// The station's signer: sequences start at its wall clock, so a
     /// restarted station is ahead of what each robot last took.
     pub fn command_signer(&self) -> CommandSigner {
@@ -102,10 +123,7 @@ impl Setup {
             Some(p) => (read(p)?, p.display().to_string(), p.parent().map(Path::to_path_buf).unwrap_or_default()),
             None => (BUILTIN_TEAM.to_string(), "built-in assets/team/demo.toml".to_string(), PathBuf::new()),
         };
-        let team: TeamConfig = parse_toml(&text, &name)?;
-        if team.robots.is_empty() || team.robots.contains(&0) {
-            return Err(invalid(&name, "robots must list robot numbers from 1").into());
-        }
+        let team = TeamConfig::from_toml(&text, &name)?;
         let file = |p: &Option<PathBuf>, builtin: &'static str, what: &str| -> Result<(String, String), SetupError> {
             match p {
                 Some(rel) => {

@@ -13,12 +13,14 @@
 //! - [`schedule`]: fixed-rate sending with time as an input;
 //! - [`team`]: the UDP team network carrying each robot's shared state;
 //! - [`rtdb`]: the local RTDB between a robot's body and its agent, over
-//!   iceoryx2 shared memory.
+//!   iceoryx2 shared memory;
+//! - [`fuzzing`]: one entry point per decoder for the fuzz targets.
 //!
 //! Nothing here panics on bad input: malformed data is an error value, or is
 //! counted and dropped.
 
 pub mod codec;
+pub mod fuzzing;
 pub mod command_auth;
 pub mod gamecontroller;
 pub mod gamecontroller_link;
