@@ -73,7 +73,9 @@ pub fn slot_behaviour(data: &[u8]) {
     static MODEL: std::sync::OnceLock<BodyModel> = std::sync::OnceLock::new();
     let model = MODEL.get_or_init(BodyModel::builtin_nao);
     let Ok(b) = SlotBehaviour::from_toml(t, "fuzz.toml", model) else { return };
-    let rest = JointAngles::zeros(model);
+    // A body at rest within its limits, as a real one always is.
+    let rest: Vec<f64> = model.joints().iter().map(|j| 0.0f64.clamp(j.min, j.max)).collect();
+    let Ok(rest) = JointAngles::from_vec(model, rest) else { return };
     let player = SlotPlayer::start(&b, model, &rest, 0.0);
     let end = b.duration_s();
     for k in 0..=8 {
