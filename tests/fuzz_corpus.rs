@@ -106,7 +106,8 @@ fn every_corpus_file_and_mutations_of_them_pass_without_a_panic() {
         }
         let mut rng = Rng(0x5EED ^ k as u64);
         for _ in 0..mutations {
-            let input = mutate(&mut rng, &files[rng.below(files.len())], &files);
+            let base = rng.below(files.len());
+            let input = mutate(&mut rng, &files[base], &files);
             (target.run)(&input);
         }
     }
