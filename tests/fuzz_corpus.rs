@@ -92,8 +92,7 @@ fn mutate(rng: &mut Rng, input: &[u8], others: &[Vec<u8>]) -> Vec<u8> {
 
 #[test]
 fn every_corpus_file_and_mutations_of_them_pass_without_a_panic() {
-    let mutations: usize =
-        std::env::var("TOUCHLINE_FUZZ_MUTATIONS").ok().and_then(|v| v.parse().ok()).unwrap_or(2000);
+    let mutations: usize = std::env::var("TOUCHLINE_FUZZ_MUTATIONS").ok().and_then(|v| v.parse().ok()).unwrap_or(2000);
     let only = std::env::var("TOUCHLINE_FUZZ_TARGET").ok();
     for (k, target) in targets().iter().enumerate() {
         if only.as_deref().is_some_and(|o| o != target.name) {

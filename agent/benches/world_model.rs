@@ -90,8 +90,11 @@ fn bench(c: &mut Criterion) {
                 n,
                 || (),
                 |(), i| {
-                    let input =
-                        ObstacleBuilderInput { pose: r.steps[i].pose, points: &r.percepts[i].obstacle_points, profile: &profile };
+                    let input = ObstacleBuilderInput {
+                        pose: r.steps[i].pose,
+                        points: &r.percepts[i].obstacle_points,
+                        profile: &profile,
+                    };
                     black_box(build_obstacles(input, &params.obstacles.builder));
                 },
             )
@@ -160,9 +163,14 @@ fn bench(c: &mut Criterion) {
         .collect();
     g.bench_function("mov2d", |b| {
         b.iter_custom(|iters| {
-            replay(iters, mov2d_inputs.len(), || (), |(), i| {
-                let _ = black_box(mov2d_command(&params.mov2d, &mov2d_inputs[i], &limits));
-            })
+            replay(
+                iters,
+                mov2d_inputs.len(),
+                || (),
+                |(), i| {
+                    let _ = black_box(mov2d_command(&params.mov2d, &mov2d_inputs[i], &limits));
+                },
+            )
         })
     });
 
@@ -171,13 +179,20 @@ fn bench(c: &mut Criterion) {
     let projector = Projector::new(&cameras.top);
     let pose = CameraPose { height: 0.52, position: Point2::new(0.06, 0.0), roll: 0.0, pitch: 0.15, yaw: 0.0 };
     let [w, h] = projector.image_size();
-    let pixels: Vec<Pixel> =
-        (0..h).step_by(16).flat_map(|y| (0..w).step_by(16).map(move |x| Pixel { u: f64::from(x), v: f64::from(y) })).collect();
+    let pixels: Vec<Pixel> = (0..h)
+        .step_by(16)
+        .flat_map(|y| (0..w).step_by(16).map(move |x| Pixel { u: f64::from(x), v: f64::from(y) }))
+        .collect();
     g.bench_function("projection_pixel_to_ground", |b| {
         b.iter_custom(|iters| {
-            replay(iters, pixels.len(), || (), |(), i| {
-                let _ = black_box(projector.pixel_to_ground(pixels[i], &pose));
-            })
+            replay(
+                iters,
+                pixels.len(),
+                || (),
+                |(), i| {
+                    let _ = black_box(projector.pixel_to_ground(pixels[i], &pose));
+                },
+            )
         })
     });
     g.finish();

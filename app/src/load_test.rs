@@ -13,9 +13,9 @@
 
 use crate::embedded::LiveStation;
 use crate::gui::{Basestation, ViewSource};
-use crate::station_view::StationView;
 use crate::match_run::quantile;
 use crate::station::Station;
+use crate::station_view::StationView;
 use egui_kittest::Harness;
 use serde::{Deserialize, Serialize};
 use std::net::SocketAddr;

@@ -236,8 +236,10 @@ mod tests {
 
     /// The seed corpus of every target: real encodings of each message kind.
     fn seeds() -> Vec<(&'static str, Vec<Vec<u8>>)> {
-        let mut datagrams: Vec<Vec<u8>> =
-            crate::log_message::tests::samples().iter().map(|m| codec::encode(&body(m), 1_700_000_000_000_000)).collect();
+        let mut datagrams: Vec<Vec<u8>> = crate::log_message::tests::samples()
+            .iter()
+            .map(|m| codec::encode(&body(m), 1_700_000_000_000_000))
+            .collect();
         datagrams.push(codec::encode(&Body::SensorFrame(sample_sensor_frame()), 5));
         datagrams.push(codec::encode(&Body::ActuatorCommand(sample_actuator_command()), 6));
 
@@ -245,7 +247,9 @@ mod tests {
         let signed: Vec<Vec<u8>> = datagrams.iter().take(3).map(|d| signer.sign(d, FUZZ_NOW_US)).collect();
         let mut commands = signed.clone();
         // Replayed, out of order and stale in one stream.
-        commands.push([signed[1].clone(), vec![0xFF, 0xFE], signed[0].clone(), vec![0xFF, 0xFE], signed[1].clone()].concat());
+        commands.push(
+            [signed[1].clone(), vec![0xFF, 0xFE], signed[0].clone(), vec![0xFF, 0xFE], signed[1].clone()].concat(),
+        );
         commands.push(signer.sign(&datagrams[0], FUZZ_NOW_US - 60_000_000));
 
         let params = GameControllerParams::builtin();

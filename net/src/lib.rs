@@ -20,8 +20,8 @@
 //! counted and dropped.
 
 pub mod codec;
-pub mod fuzzing;
 pub mod command_auth;
+pub mod fuzzing;
 pub mod gamecontroller;
 pub mod gamecontroller_link;
 pub mod gamecontroller_sim;

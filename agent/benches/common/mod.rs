@@ -28,7 +28,13 @@ pub fn sim_params() -> SimParams {
 }
 
 pub fn config(params: &AgentParams) -> RobotConfig {
-    RobotConfig { team: HOME_TEAM, goal: GoalColour::Yellow, running: params.team.start_running, forced_role: None, formation: None }
+    RobotConfig {
+        team: HOME_TEAM,
+        goal: GoalColour::Yellow,
+        running: params.team.start_running,
+        forced_role: None,
+        formation: None,
+    }
 }
 
 /// One agent cycle of the recorded robot: its sensor frame, the team mates
@@ -93,7 +99,11 @@ impl CycleTimer for Accumulate {
         self.cycles += 1;
         r
     }
-    fn time_localizer<R>(&mut self, method: touchline_agent::localization::LocalizationMethod, step: impl FnOnce() -> R) -> R {
+    fn time_localizer<R>(
+        &mut self,
+        method: touchline_agent::localization::LocalizationMethod,
+        step: impl FnOnce() -> R,
+    ) -> R {
         if self.localizer != Some(method) {
             return step();
         }
