@@ -14,12 +14,14 @@
 //! - [`team`]: the UDP team network carrying each robot's shared state;
 //! - [`rtdb`]: the local RTDB between a robot's body and its agent, over
 //!   iceoryx2 shared memory; [`heartbeat`]: each agent's cycle heartbeat on it.
+//! - [`fuzzing`]: one entry point per decoder for the fuzz targets.
 //!
 //! Nothing here panics on bad input: malformed data is an error value, or is
 //! counted and dropped.
 
 pub mod codec;
 pub mod command_auth;
+pub mod fuzzing;
 pub mod gamecontroller;
 pub mod gamecontroller_link;
 pub mod gamecontroller_sim;
