@@ -37,9 +37,9 @@ pub const TARGETS: &[Target] = &[
 /// A team datagram (codec.rs): what decodes must encode back to itself.
 pub fn team_datagram(data: &[u8]) {
     if let Ok(d) = codec::decode(data) {
-        let again = codec::encode(&d.body, d.sent_unix_us);
+        let again = codec::encode(&d.body, d.sent_unix_us).expect("what decodes encodes");
         let twice = codec::decode(&again).expect("an encoded datagram decodes");
-        assert_eq!(codec::encode(&twice.body, twice.sent_unix_us), again, "encoding is stable");
+        assert_eq!(codec::encode(&twice.body, twice.sent_unix_us).ok(), Some(again), "encoding is stable");
     }
 }
 
@@ -192,6 +192,11 @@ mod tests {
             TeamMessage::Coach(c) => Body::Coach(c.clone()),
             TeamMessage::Referee(r) => Body::Referee(r.clone()),
             TeamMessage::Setup(s) => Body::Setup(s.clone()),
+            TeamMessage::Joints(j) => Body::Joints(j.clone()),
+            TeamMessage::SlotPlay(p) => Body::SlotPlay(p.clone()),
+            TeamMessage::HumanoidTelemetry(t) => Body::HumanoidTelemetry(t.clone()),
+            TeamMessage::Cursor(c) => Body::Cursor(c.clone()),
+            TeamMessage::MslTelemetry(t) => Body::MslTelemetry(t.clone()),
         }
     }
 
@@ -238,10 +243,10 @@ mod tests {
     fn seeds() -> Vec<(&'static str, Vec<Vec<u8>>)> {
         let mut datagrams: Vec<Vec<u8>> = crate::log_message::tests::samples()
             .iter()
-            .map(|m| codec::encode(&body(m), 1_700_000_000_000_000))
+            .map(|m| codec::encode(&body(m), 1_700_000_000_000_000).unwrap())
             .collect();
-        datagrams.push(codec::encode(&Body::SensorFrame(sample_sensor_frame()), 5));
-        datagrams.push(codec::encode(&Body::ActuatorCommand(sample_actuator_command()), 6));
+        datagrams.push(codec::encode(&Body::SensorFrame(sample_sensor_frame()), 5).unwrap());
+        datagrams.push(codec::encode(&Body::ActuatorCommand(sample_actuator_command()), 6).unwrap());
 
         let mut signer = CommandSigner::new(FUZZ_TEAM, fuzz_key(), 10);
         let signed: Vec<Vec<u8>> = datagrams.iter().take(3).map(|d| signer.sign(d, FUZZ_NOW_US)).collect();
