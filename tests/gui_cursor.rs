@@ -4,6 +4,7 @@
 //! under tests/snapshots/.
 
 use egui_kittest::SnapshotOptions;
+use egui_kittest::kittest::NodeT;
 use egui_kittest::kittest::Queryable;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -52,6 +53,10 @@ fn without_a_ball_in_the_gap_kick_and_pass_do_nothing_and_the_panel_matches_its_
     let mut panel = CursorPanel::default();
     panel.robot = Some(2);
     let mut harness = cursor_panel_harness(panel, view(), SIZE);
+    // With no ball in the gap both buttons are greyed out, and clicking them sends nothing.
+    for label in ["Kick", "Pass"] {
+        assert!(harness.get_by_label(label).accesskit_node().is_disabled(), "{label} should be disabled");
+    }
     harness.get_by_label("Kick").click();
     harness.get_by_label("Pass").click();
     harness.run_steps(2);
@@ -64,6 +69,7 @@ fn without_a_ball_in_the_gap_kick_and_pass_do_nothing_and_the_panel_matches_its_
     let mut panel = CursorPanel::default();
     panel.robot = Some(2);
     let mut armed = cursor_panel_harness(panel, held, SIZE);
+    assert!(!armed.get_by_label("Kick").accesskit_node().is_disabled(), "the barrier enables Kick");
     armed.get_by_label("Kick").click();
     armed.run_steps(2);
     assert!(armed.state_mut().take_requests().iter().any(|r| r.command.strike.is_some()));
@@ -94,7 +100,10 @@ fn the_vx_slider_drives_a_robot_of_the_embedded_match() {
     }
     harness.run();
     let at = harness.state().cursor.shown.clone().expect("robot 3's telemetry").odometry;
-    harness.state_mut().cursor.vx = 0.6;
+    // Move the slider as an assistive tool would: the same path as a drag.
+    harness.get_by_role_and_label(egui::accesskit::Role::Slider, "vx m/s").set_value_accesskit(0.6);
+    harness.run();
+    assert!((harness.state().cursor.vx - 0.6).abs() < 1e-6, "the slider set vx");
     let start = Instant::now();
     let (mut moved, mut taken) = (0.0, 0);
     while start.elapsed() < Duration::from_secs(10) && moved < 0.5 {

@@ -227,6 +227,21 @@ impl Agent {
         command
     }
 
+    /// The dead-man stop is due at agent time `now` and the body has not
+    /// been told yet. The runtime asks between sensor frames, so the robot
+    /// stops on time rather than at its next frame.
+    pub fn cursor_halt_due(&self, now: f64) -> bool {
+        let told = self.cursor_out.as_ref().is_some_and(|o| o.deadman);
+        let silent = self.cursor.last().is_some_and(|(at, _)| now - at > self.cursor.params().deadman_s);
+        self.cursor.engaged(now) && silent && !told
+    }
+
+    /// The body's command for the dead-man stop at agent time `now`: the
+    /// motors cut (`halt`), see [`Agent::cursor_halt_due`].
+    pub fn cursor_halt(&mut self, now: f64) -> ActuatorCommand {
+        self.cursor_command(now)
+    }
+
     /// The cursor steers the robot at agent time `now`.
     pub fn cursor_engaged(&self, now: f64) -> bool {
         self.cursor.engaged(now)
@@ -840,9 +855,16 @@ mod tests {
         assert_eq!(agent.cursor(0.05, order(0.0, Some(Strike::Kick { power: 1.0 }), 1)).kick_speed, 0.0);
         assert!(cycle(&mut agent, &frame(0.08, true)).kick_speed > 0.0);
         assert_eq!(cycle(&mut agent, &frame(0.12, true)).kick_speed, 0.0);
+        // Between frames the halt is due once the dead-man time has passed, and once only.
+        assert!(!agent.cursor_halt_due(0.05 + deadman * 0.9));
+        assert!(agent.cursor_halt_due(0.05 + deadman * 1.1));
+        let halt = agent.cursor_halt(0.05 + deadman * 1.1);
+        assert!(halt.halt && halt.velocity == Twist2::ZERO);
+        assert!(!agent.cursor_halt_due(0.05 + deadman * 1.2));
         // Silence for longer than the dead-man time: stopped, and it says so.
         let late = 0.05 + deadman + 0.05;
-        assert_eq!(cycle(&mut agent, &frame(late, false)).velocity, Twist2::ZERO);
+        let stopped = cycle(&mut agent, &frame(late, false));
+        assert!(stopped.velocity == Twist2::ZERO && stopped.halt);
         let state = agent.cursor_state(late);
         assert!(state.deadman && !state.active);
         assert_eq!(state.commands, 2);

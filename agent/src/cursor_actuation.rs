@@ -47,6 +47,7 @@ pub fn cursor_actuate(
         grabber: Some(body.grabber),
         grabber_calibrate: body.calibrate,
         cursor_stamp_unix_us: body.stamp_unix_us,
+        halt: out.deadman,
     }
 }
 

@@ -160,4 +160,7 @@ pub struct ActuatorCommand {
     /// The station's stamp of the cursor command this carries, µs since the
     /// UNIX epoch; 0 when it answers no cursor command.
     pub cursor_stamp_unix_us: u64,
+    /// The dead-man stop: cut the motors now, as the body's own watchdog
+    /// does, rather than brake at the acceleration limit.
+    pub halt: bool,
 }

@@ -79,9 +79,8 @@ impl LoadParams {
         if !self.window.iter().all(|&w| w.is_finite() && w >= 100.0) {
             return Err("window must be at least 100 x 100 points".into());
         }
-        if ![self.half_length, self.half_width, self.view_m, self.max_speed].into_iter().all(positive)
-            || !(self.noise_m.is_finite() && self.noise_m >= 0.0)
-        {
+        let sizes_ok = [self.half_length, self.half_width, self.view_m, self.max_speed].into_iter().all(positive);
+        if !(sizes_ok && self.noise_m.is_finite() && self.noise_m >= 0.0) {
             return Err("the synthetic field, view, speed and noise must be positive".into());
         }
         Ok(())

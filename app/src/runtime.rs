@@ -410,6 +410,11 @@ pub fn run_agent_with(
                 let _ = team.socket.send_telemetry(&agent.telemetry(&frame), team.station);
             }
         }
+        // The dead-man stop goes to the body the moment it is due, not at the next frame.
+        let now = agent_time + last_frame.elapsed().as_secs_f64();
+        if agent.cursor_halt_due(now) {
+            link.publish_command(&agent.cursor_halt(now))?;
+        }
         // Every iteration, body or not: the monitor's sign of life.
         heart.beat(Instant::now(), agent.localization().estimate().map(|e| e.pose))?;
         if link.wait(AGENT_POLL).is_err() {

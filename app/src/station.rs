@@ -441,7 +441,10 @@ impl Station {
         if let Some(log) = self.log.as_mut()
             && matches!(
                 r.message,
-                TeamMessage::Shared(_) | TeamMessage::Detail(_) | TeamMessage::MslTelemetry(_) | TeamMessage::HumanoidTelemetry(_)
+                TeamMessage::Shared(_)
+                    | TeamMessage::Detail(_)
+                    | TeamMessage::MslTelemetry(_)
+                    | TeamMessage::HumanoidTelemetry(_)
             )
         {
             log.record(&r.message, r.received_unix_us.saturating_mul(1000), r.sent_unix_us.saturating_mul(1000));

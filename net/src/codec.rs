@@ -198,7 +198,9 @@ const SENSOR_FLAGS_KNOWN: u8 = SENSOR_FLAG_BALL_IN_GAP | SENSOR_FLAG_PENALIZED |
 const COMMAND_FLAG_DRIBBLER: u8 = 1 << 0;
 /// The command carries the localization heading for the IMU.
 const COMMAND_FLAG_LOCALIZATION_HEADING: u8 = 1 << 1;
-const COMMAND_FLAGS_KNOWN: u8 = COMMAND_FLAG_DRIBBLER | COMMAND_FLAG_LOCALIZATION_HEADING;
+/// The command is the dead-man stop: the body cuts its motors.
+const COMMAND_FLAG_HALT: u8 = 1 << 2;
+const COMMAND_FLAGS_KNOWN: u8 = COMMAND_FLAG_DRIBBLER | COMMAND_FLAG_LOCALIZATION_HEADING | COMMAND_FLAG_HALT;
 const BODY_FLAG_KICKER_READY: u8 = 1 << 0;
 const BODY_FLAG_BARRIER: u8 = 1 << 1;
 const BODY_FLAG_CURSOR_APPLIED: u8 = 1 << 2;
@@ -669,7 +671,8 @@ pub fn encode_actuator_command(c: &ActuatorCommand, sent_unix_us: u64) -> Vec<u8
     w.f32_raw(c.kick_elevation);
     w.f32_raw(c.kick_power);
     w.u8(bit(c.dribbler, COMMAND_FLAG_DRIBBLER)
-        | bit(c.localization_heading.is_some(), COMMAND_FLAG_LOCALIZATION_HEADING));
+        | bit(c.localization_heading.is_some(), COMMAND_FLAG_LOCALIZATION_HEADING)
+        | bit(c.halt, COMMAND_FLAG_HALT));
     w.f32(c.localization_heading.unwrap_or(0.0));
     w.u8(c.grabber.map_or(NO_GRABBER, grabber_code));
     w.u8(c.grabber_calibrate.map_or(CALIBRATE_NONE, calibration_code));
@@ -1160,6 +1163,7 @@ fn read_actuator_command(r: &mut Reader<'_>) -> Result<ActuatorCommand, DecodeEr
         kick_elevation,
         kick_power,
         localization_heading: (flags & COMMAND_FLAG_LOCALIZATION_HEADING != 0).then_some(heading),
+        halt: flags & COMMAND_FLAG_HALT != 0,
     })
 }
 
@@ -1513,6 +1517,7 @@ pub(crate) mod tests {
             grabber: Some(GrabberMode::Release),
             grabber_calibrate: Some(GrabberCalibration::Low),
             cursor_stamp_unix_us: STAMP,
+            halt: true,
         }
     }
 
@@ -1666,12 +1671,13 @@ pub(crate) mod tests {
         assert_eq!(got.kick_power, c.kick_power);
         assert!(close(got.localization_heading.unwrap(), c.localization_heading.unwrap()));
         assert_eq!(
-            (got.grabber, got.grabber_calibrate, got.cursor_stamp_unix_us),
-            (c.grabber, c.grabber_calibrate, c.cursor_stamp_unix_us)
+            (got.grabber, got.grabber_calibrate, got.cursor_stamp_unix_us, got.halt),
+            (c.grabber, c.grabber_calibrate, c.cursor_stamp_unix_us, true)
         );
-        let none = ActuatorCommand { localization_heading: None, grabber: None, grabber_calibrate: None, ..c };
+        let none =
+            ActuatorCommand { localization_heading: None, grabber: None, grabber_calibrate: None, halt: false, ..c };
         let Body::ActuatorCommand(got) = decode(&encode_actuator_command(&none, STAMP)).unwrap().body else { panic!() };
-        assert_eq!((got.localization_heading, got.grabber, got.grabber_calibrate), (None, None, None));
+        assert_eq!((got.localization_heading, got.grabber, got.grabber_calibrate, got.halt), (None, None, None, false));
     }
 
     #[test]

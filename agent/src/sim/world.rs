@@ -377,8 +377,9 @@ impl Simulator {
         );
         let now = self.time;
         let r = &mut self.robots[i];
-        if r.watchdog_stopped(now, timeout) {
-            // No command for too long: the motors are cut and the robot stands.
+        if r.watchdog_stopped(now, timeout) || r.command.halt {
+            // No command for too long, or the cursor's dead-man stop: the
+            // motors are cut and the robot stands.
             r.velocity = Vec2::zero();
             r.omega = 0.0;
             r.body.step(&self.params.msl_body, dt, 0.0);
@@ -668,6 +669,25 @@ pub(crate) mod tests {
         let still = r.pose;
         sim.step();
         assert_eq!(sim.robots()[i].pose, still);
+    }
+
+    #[test]
+    fn a_halt_cuts_the_motors_at_the_next_step() {
+        let mut sim = simulator(1);
+        let cmd = ActuatorCommand { robot: 2, velocity: Twist2 { vx: 2.0, vy: 0.0, omega: 0.5 }, ..Default::default() };
+        for _ in 0..100 {
+            sim.command(HOME_TEAM, 2, cmd);
+            sim.step();
+        }
+        let i = sim.robot_index(HOME_TEAM, 2).unwrap();
+        assert!(sim.robots()[i].velocity.norm() > 1.0, "the robot should be driving");
+        // A braking command slows at the acceleration limit; a halt stops at once.
+        sim.command(HOME_TEAM, 2, ActuatorCommand { robot: 2, ..Default::default() });
+        sim.step();
+        assert!(sim.robots()[i].velocity.norm() > 1.0);
+        sim.command(HOME_TEAM, 2, ActuatorCommand { robot: 2, halt: true, ..Default::default() });
+        sim.step();
+        assert_eq!((sim.robots()[i].velocity.norm(), sim.robots()[i].omega), (0.0, 0.0));
     }
 
     #[test]

@@ -238,7 +238,8 @@ impl Basestation {
         self.show(ui, &view);
         let commands = self.control.take_commands();
         let calls = self.referee.take_calls();
-        let mut remote: Vec<RemoteCommand> = self.cursor.take_requests().into_iter().map(RemoteCommand::Cursor).collect();
+        let mut remote: Vec<RemoteCommand> =
+            self.cursor.take_requests().into_iter().map(RemoteCommand::Cursor).collect();
         let msl_cursor = remote.len();
         remote.extend(self.puppeteer.take_commands());
         remote.extend(self.spl_cursor.take_commands());
