@@ -648,8 +648,8 @@ pub(crate) mod tests {
         Simulator::new(Arc::new(msl()), sim_params(), seed)
     }
 
-    #[test]
-    fn watchdog_stops_a_body_without_commands() {
+    /// A simulator whose robot 2 has been driving for a second; its index.
+    fn robot_2_driving() -> (Simulator, usize) {
         let mut sim = simulator(1);
         let cmd = ActuatorCommand { robot: 2, velocity: Twist2 { vx: 2.0, vy: 0.0, omega: 0.5 }, ..Default::default() };
         for _ in 0..100 {
@@ -658,6 +658,12 @@ pub(crate) mod tests {
         }
         let i = sim.robot_index(HOME_TEAM, 2).unwrap();
         assert!(sim.robots()[i].velocity.norm() > 1.0, "the robot should be driving");
+        (sim, i)
+    }
+
+    #[test]
+    fn watchdog_stops_a_body_without_commands() {
+        let (mut sim, i) = robot_2_driving();
         // Silence: after the timeout (0.1 s) the body must be at rest.
         let steps = (sim.params.body.command_timeout / sim.params.physics_dt).ceil() as usize + 1;
         for _ in 0..steps {
@@ -673,14 +679,7 @@ pub(crate) mod tests {
 
     #[test]
     fn a_halt_cuts_the_motors_at_the_next_step() {
-        let mut sim = simulator(1);
-        let cmd = ActuatorCommand { robot: 2, velocity: Twist2 { vx: 2.0, vy: 0.0, omega: 0.5 }, ..Default::default() };
-        for _ in 0..100 {
-            sim.command(HOME_TEAM, 2, cmd);
-            sim.step();
-        }
-        let i = sim.robot_index(HOME_TEAM, 2).unwrap();
-        assert!(sim.robots()[i].velocity.norm() > 1.0, "the robot should be driving");
+        let (mut sim, i) = robot_2_driving();
         // A braking command slows at the acceleration limit; a halt stops at once.
         sim.command(HOME_TEAM, 2, ActuatorCommand { robot: 2, ..Default::default() });
         sim.step();
