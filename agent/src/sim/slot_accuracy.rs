@@ -148,13 +148,15 @@ mod tests {
     }
 
     #[test]
-    fn the_built_in_kicks_reach_their_slow_poses() {
+    fn the_built_in_kicks_reach_every_pose_within_a_degree() {
         let kit = kit();
-        let kick = kit.slots.get("kick_left").unwrap().clone();
-        let a = slot_accuracy(&kit, &kick, &JointAngles::zeros(&kit.model), 0.01).unwrap();
-        assert_eq!(a.per_keyframe_deg.len(), kick.keyframes.len());
-        // The first keyframe is slow enough for the servos to follow.
-        assert!(a.per_keyframe_deg[0] < 1.0, "{a:?}");
-        eprintln!("kick_left: {a:?}");
+        for name in ["kick_left", "kick_right"] {
+            let kick = kit.slots.get(name).unwrap().clone();
+            let a = slot_accuracy(&kit, &kick, &JointAngles::zeros(&kit.model), 0.01).unwrap();
+            assert_eq!(a.per_keyframe_deg.len(), kick.keyframes.len());
+            // Their timing suits the servos' speed, so every pose is reached on time.
+            assert!(a.worst_deg < 1.0, "{name}: {a:?}");
+            eprintln!("{name}: {a:?}");
+        }
     }
 }
