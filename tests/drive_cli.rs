@@ -39,6 +39,7 @@ fn a_signed_cursor_drives_the_robot_and_a_forged_one_does_not() {
     assert_eq!(forged["commands_accepted"], 0, "{forged}");
     assert!(forged["moved_m"].as_f64().unwrap() < 0.02, "{forged}");
     assert_eq!(forged["latency_samples"], 0, "{forged}");
+    assert!(forged["stop_latency_ms"].is_null(), "a robot that took nothing has nothing to stop: {forged}");
 
     let signed = drive(&scratch, &["--seconds", "2"]);
     let sent = signed["commands_sent"].as_u64().unwrap();

@@ -12,7 +12,8 @@
 //!   its telemetry; each stamp counts once.
 //! - `stop_latency_ms`: the last command sent to the first telemetry the
 //!   station receives with the measured speed below `stop_speed`; it holds
-//!   the dead-man time, the braking and one telemetry period.
+//!   the dead-man time, the halt, one sensor frame to measure zero speed
+//!   and the telemetry's way back. `null` when the robot took no command.
 //! - `deadman_latency_ms`: the last command sent to the first telemetry
 //!   that shows the dead-man stop holding the robot.
 //! - `moved_m`: the distance between the odometry of the first and the
@@ -160,6 +161,11 @@ pub fn drive(station: &mut Station, d: Drive, p: &DriveParams) -> Result<DriveFi
     while Instant::now() < stopped_by && (f.stop_latency_ms.is_none() || f.deadman_latency_ms.is_none()) {
         let Some(t) = heard(station, Duration::from_millis(5), &mut f) else { continue };
         let since = last_sent.map_or(0.0, |s| s.elapsed().as_secs_f64() * 1000.0);
+        // A robot that took no command never moved for us: nothing to stop.
+        if t.cursor.commands == taken_before {
+            latest = t;
+            continue;
+        }
         if f.deadman_latency_ms.is_none() && t.cursor.deadman {
             f.deadman_latency_ms = Some(since);
         }
