@@ -58,7 +58,10 @@ fn fuzz_key() -> TeamKey {
 /// state is exercised; then a freshly signed command of the last part must
 /// be taken.
 pub fn signed_command(data: &[u8]) {
-    let mut verifier = CommandVerifier::new(FUZZ_TEAM, fuzz_key(), AuthParams::builtin());
+    // Parsed once: re-reading the TOML every run was most of the run's time.
+    static PARAMS: std::sync::OnceLock<AuthParams> = std::sync::OnceLock::new();
+    let params = PARAMS.get_or_init(AuthParams::builtin).clone();
+    let mut verifier = CommandVerifier::new(FUZZ_TEAM, fuzz_key(), params);
     let mut parts = 0;
     for part in split_parts(data) {
         parts += 1;
