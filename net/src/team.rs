@@ -239,8 +239,6 @@ impl TeamSocket {
         first_error.map_or(Ok(()), Err)
     }
 
-    /// Sends raw bytes to one peer, bypassing the codec: for tests and tools
-    /// that probe how peers handle bad input.
     /// Sends the coach's duties to every robot in `peers`.
     pub fn send_coach(&mut self, coach: &codec::CoachMessage, peers: &[SocketAddr]) -> io::Result<()> {
         let bytes = self.command_bytes(codec::encode_coach(coach, unix_now_us()));
@@ -298,6 +296,8 @@ impl TeamSocket {
         self.send_bytes(&bytes, &[peer])
     }
 
+    /// Sends raw bytes to one peer, bypassing the codec: for tests and tools
+    /// that probe how peers handle bad input.
     pub fn send_raw(&mut self, bytes: &[u8], peer: SocketAddr) -> io::Result<()> {
         self.socket.send_to(bytes, peer).map(|_| ())
     }
