@@ -630,24 +630,11 @@ mod tests {
 
     #[test]
     fn a_killed_agent_can_be_restarted() {
-        use std::io::{BufRead, BufReader};
-        use std::process::{Command, Stdio};
         let domain = unique_domain("killed");
         {
             // The body outlives the agent, as the simulator does.
             let body = BodyLink::open(&domain, TeamColour::Cyan, 9).unwrap();
-            let mut child = Command::new(std::env::current_exe().unwrap())
-                .args(["--exact", "rtdb::tests::killed_child", "--ignored", "--nocapture", "--test-threads=1"])
-                .env(KILLED_DOMAIN_ENV, &domain)
-                .stdout(Stdio::piped())
-                .spawn()
-                .unwrap();
-            let mut stdout = BufReader::new(child.stdout.take().unwrap());
-            let mut line = String::new();
-            while !line.contains(CHILD_READY) {
-                line.clear();
-                assert!(stdout.read_line(&mut line).unwrap() > 0, "child exited before it was ready");
-            }
+            let (mut child, _stdout) = spawn_ready_child("rtdb::tests::killed_child", KILLED_DOMAIN_ENV, &domain);
             // While it lives, the robot's one publisher slot is taken.
             assert!(AgentLink::open(&domain, TeamColour::Cyan, 9).is_err());
             child.kill().unwrap(); // SIGKILL: no clean-up of its own
@@ -663,14 +650,18 @@ mod tests {
         remove_domain_files(&domain).unwrap();
     }
 
-    #[test]
-    fn sigterm_ends_wait_and_cleans_up() {
+    /// Runs the ignored test `name` of this binary as a child process with
+    /// `env` = `domain`, and returns it and its output once it says it is ready.
+    fn spawn_ready_child(
+        name: &str,
+        env: &str,
+        domain: &str,
+    ) -> (std::process::Child, std::io::BufReader<std::process::ChildStdout>) {
         use std::io::{BufRead, BufReader};
         use std::process::{Command, Stdio};
-        let domain = unique_domain("sigterm");
         let mut child = Command::new(std::env::current_exe().unwrap())
-            .args(["--exact", "rtdb::tests::signal_child", "--ignored", "--nocapture", "--test-threads=1"])
-            .env(CHILD_DOMAIN_ENV, &domain)
+            .args(["--exact", name, "--ignored", "--nocapture", "--test-threads=1"])
+            .env(env, domain)
             .stdout(Stdio::piped())
             .spawn()
             .unwrap();
@@ -680,8 +671,15 @@ mod tests {
             line.clear();
             assert!(stdout.read_line(&mut line).unwrap() > 0, "child exited before it was ready");
         }
+        (child, stdout)
+    }
+
+    #[test]
+    fn sigterm_ends_wait_and_cleans_up() {
+        let domain = unique_domain("sigterm");
+        let (mut child, mut stdout) = spawn_ready_child("rtdb::tests::signal_child", CHILD_DOMAIN_ENV, &domain);
         assert!(!leftover_service_files(&domain).is_empty());
-        let killed = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+        let killed = std::process::Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
         assert!(killed.success());
         // Keep reading, so the child never writes into a closed pipe.
         std::io::copy(&mut stdout, &mut std::io::sink()).unwrap();
