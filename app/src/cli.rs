@@ -441,7 +441,7 @@ fn gui_log(dir: Option<&std::path::Path>, off: bool) -> Result<Option<StationLog
 /// in the SPL its referee buttons drive a GameController that knows our
 /// team's number and colour.
 fn for_team(mut station: Station, setup: &Setup) -> Station {
-    station.set_signer(setup.team.command_signer());
+    station.serve_team(&setup.team);
     if setup.profile.league == touchline_agent::league::League::Spl {
         station.with_gamecontroller(GameControllerParams::builtin(), Some((setup.team.team_number, setup.team.team)))
     } else {
@@ -685,8 +685,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 ..base
             };
             params.validate().map_err(Failure::Usage)?;
-            let r = crate::load_test::run_load(setup.profile.clone(), &params, netem, !no_ui, seed)
-                .map_err(|e| anyhow::anyhow!(e))?;
+            let r = crate::load_test::run_load(&setup, &params, netem, !no_ui, seed).map_err(|e| anyhow::anyhow!(e))?;
             if json {
                 print_json(&r)?;
             } else {

@@ -53,7 +53,7 @@ impl EmbeddedMatch {
     pub fn start_with_log(setup: &Setup, seed: u64, log: Option<StationLog>) -> anyhow::Result<Self> {
         let any: SocketAddr = EPHEMERAL.parse()?;
         let mut station = Station::bind(any, setup.profile.clone())?;
-        station.set_signer(setup.team.command_signer());
+        station.serve_team(&setup.team);
         if let Some(log) = log {
             station = station.with_log(log);
         }

@@ -14,6 +14,7 @@
 use crate::embedded::LiveStation;
 use crate::gui::{Basestation, ViewSource};
 use crate::match_run::quantile;
+use crate::setup::Setup;
 use crate::station::Station;
 use crate::station_view::StationView;
 use egui_kittest::Harness;
@@ -23,7 +24,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
-use touchline_agent::league::LeagueProfile;
+
 use touchline_net::log_synth::{SynthParams, SyntheticMatch};
 use touchline_net::netem::{NetemParams, NetemStats};
 use touchline_net::team::{TeamMessage, TeamSocket};
@@ -145,6 +146,9 @@ pub struct LoadReport {
     pub ui_frame_cpu_ms_p50: f64,
     pub ui_frame_cpu_ms_p99: f64,
     pub sender_late_periods: u64,
+    /// The station socket's receive queue as granted, bytes (`None`: the
+    /// kernel's default; see `station_receive_buffer` in the team config).
+    pub station_receive_buffer: Option<usize>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -264,14 +268,16 @@ fn send(params: &LoadParams, station: SocketAddr, netem: Option<NetemParams>, se
 /// Runs the load: robots on another thread, the station and (with `ui`) its
 /// basestation UI on this one.
 pub fn run_load(
-    league: Arc<LeagueProfile>,
+    setup: &Setup,
     params: &LoadParams,
     netem: Option<NetemParams>,
     ui: bool,
     seed: u64,
 ) -> Result<LoadReport, LoadError> {
     params.validate().map_err(LoadError::Params)?;
-    let station = Station::bind(SocketAddr::from(([127, 0, 0, 1], 0)), league)?;
+    let mut station = Station::bind(SocketAddr::from(([127, 0, 0, 1], 0)), setup.profile.clone())?;
+    // The station as the team runs it, with the receive queue it configures.
+    let receive_buffer = station.serve_team(&setup.team);
     let addr = station.local_addr()?;
     let done = Arc::new(AtomicBool::new(false));
     let sender = {
@@ -361,6 +367,7 @@ pub fn run_load(
         ui_frame_cpu_ms_p50: quantile(&frame_cpu_ms, 0.5),
         ui_frame_cpu_ms_p99: quantile(&frame_cpu_ms, 0.99),
         sender_late_periods: sent.late_periods,
+        station_receive_buffer: receive_buffer,
     })
 }
 
@@ -372,13 +379,13 @@ mod tests {
         LoadParams { seconds, ..LoadParams::builtin() }
     }
 
-    fn league() -> Arc<LeagueProfile> {
-        crate::setup::Setup::load(None).unwrap().profile
+    fn setup() -> Setup {
+        Setup::load(None).unwrap()
     }
 
     #[test]
     fn ten_robots_at_100_hz_lose_nothing_on_loopback() {
-        let r = run_load(league(), &short(2.0), None, false, 1).unwrap();
+        let r = run_load(&setup(), &short(2.0), None, false, 1).unwrap();
         assert_eq!(r.shared_sent, 10 * 200);
         assert_eq!(r.details_sent, 10 * 200);
         assert_eq!(r.shared_received, r.shared_sent, "{r:?}");
@@ -387,12 +394,13 @@ mod tests {
         assert_eq!(r.decode_errors, 0);
         assert_eq!(r.robots_heard, 10);
         assert!(r.station_cpu_s > 0.0, "the station thread's CPU is measured: {r:?}");
+        assert!(r.station_receive_buffer.is_some(), "the demo team's receive queue is applied: {r:?}");
     }
 
     #[test]
     fn under_netem_only_what_it_drops_is_missing() {
         let netem: NetemParams = "loss=30%,delay=50,jitter=20,reorder=10%,duplicate=5%".parse().unwrap();
-        let r = run_load(league(), &LoadParams { robots: 3, ..short(1.0) }, Some(netem), false, 2).unwrap();
+        let r = run_load(&setup(), &LoadParams { robots: 3, ..short(1.0) }, Some(netem), false, 2).unwrap();
         assert_eq!(r.netem, Some(netem));
         let n = r.datagrams_expected;
         assert!(n < r.shared_sent + r.details_sent, "netem dropped some: {r:?}");
@@ -403,7 +411,7 @@ mod tests {
 
     #[test]
     fn the_ui_draws_frames_while_the_station_ingests() {
-        let r = run_load(league(), &LoadParams { robots: 2, rate_hz: 50.0, ..short(0.5) }, None, true, 3).unwrap();
+        let r = run_load(&setup(), &LoadParams { robots: 2, rate_hz: 50.0, ..short(0.5) }, None, true, 3).unwrap();
         assert!(r.ui_frames >= 10, "{r:?}");
         assert!(r.ui_frame_ms_p50 > 0.0);
         assert_eq!(r.datagrams_lost, 0, "{r:?}");
@@ -417,7 +425,7 @@ mod tests {
             LoadParams { seconds: -1.0, ..LoadParams::builtin() },
         ] {
             assert!(bad.validate().is_err(), "{bad:?}");
-            assert!(matches!(run_load(league(), &bad, None, false, 0), Err(LoadError::Params(_))));
+            assert!(matches!(run_load(&setup(), &bad, None, false, 0), Err(LoadError::Params(_))));
         }
         let text = BUILTIN.replace("robots = 10", "robots = 10\nextra = 1");
         assert!(LoadParams::from_toml(&text, "x.toml").is_err());

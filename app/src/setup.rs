@@ -26,6 +26,11 @@ pub struct NetworkConfig {
     pub station: SocketAddr,
     pub robot_port_base: u16,
     pub robot_host: IpAddr,
+    /// The station socket's receive queue, bytes; the kernel's default when
+    /// absent. Ten robots at 100 Hz fill Linux's default (208 KiB) within a
+    /// fraction of a second when the station stops reading.
+    #[serde(default)]
+    pub station_receive_buffer: Option<usize>,
 }
 
 #[derive(Clone, Debug, Deserialize, PartialEq)]

@@ -154,7 +154,7 @@ impl SplEmbedded {
         team: &TeamConfig,
     ) -> anyhow::Result<Self> {
         let mut station = Station::bind("127.0.0.1:0".parse()?, profile.clone())?;
-        station.set_signer(team.command_signer());
+        station.serve_team(team);
         if let Some(log) = log {
             station = station.with_log(log);
         }

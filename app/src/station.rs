@@ -382,6 +382,27 @@ impl Station {
         self.socket.set_signer(signer);
     }
 
+    /// Serves `team`: signs commands with its key, and takes the receive
+    /// queue its network section asks for. Returns the queue the kernel
+    /// granted; one smaller than asked for (its cap) is reported on stderr,
+    /// since bursts may then be lost.
+    pub fn serve_team(&mut self, team: &crate::setup::TeamConfig) -> Option<usize> {
+        self.set_signer(team.command_signer());
+        let bytes = team.network.station_receive_buffer?;
+        match self.socket.set_receive_buffer(bytes) {
+            Ok(granted) => {
+                if granted < bytes {
+                    eprintln!("station: receive queue {granted} bytes, {bytes} asked for (net.core.rmem_max caps it)");
+                }
+                Some(granted)
+            }
+            Err(e) => {
+                eprintln!("station: cannot set the receive queue: {e}");
+                None
+            }
+        }
+    }
+
     /// Injects network faults into everything the station sends (`--netem`).
     pub fn set_netem(&mut self, faults: touchline_net::netem::NetemParams) {
         self.socket.set_netem(faults, 0);

@@ -138,6 +138,48 @@ impl TeamSocket {
         })
     }
 
+    /// Asks the kernel for a receive queue of `bytes`, so that a burst
+    /// survives a reader that stalls (a station whose UI thread is busy).
+    /// Returns the size granted: Linux caps the request at
+    /// `net.core.rmem_max` and reports twice what it keeps, for its own
+    /// bookkeeping.
+    pub fn set_receive_buffer(&self, bytes: usize) -> io::Result<usize> {
+        use std::os::fd::AsRawFd;
+        let fd = self.socket.as_raw_fd();
+        let requested = libc::c_int::try_from(bytes).unwrap_or(libc::c_int::MAX);
+        let int_len = std::mem::size_of::<libc::c_int>() as libc::socklen_t;
+        // SAFETY: `fd` is this socket's open descriptor, and each option
+        // value points at a live c_int of the length passed.
+        let set = unsafe {
+            libc::setsockopt(
+                fd,
+                libc::SOL_SOCKET,
+                libc::SO_RCVBUF,
+                (&raw const requested).cast::<libc::c_void>(),
+                int_len,
+            )
+        };
+        if set != 0 {
+            return Err(io::Error::last_os_error());
+        }
+        let mut granted: libc::c_int = 0;
+        let mut len = int_len;
+        // SAFETY: as above; `len` says how much room `granted` has.
+        let got = unsafe {
+            libc::getsockopt(
+                fd,
+                libc::SOL_SOCKET,
+                libc::SO_RCVBUF,
+                (&raw mut granted).cast::<libc::c_void>(),
+                &raw mut len,
+            )
+        };
+        if got != 0 {
+            return Err(io::Error::last_os_error());
+        }
+        Ok(usize::try_from(granted).unwrap_or(0))
+    }
+
     /// Passes every later send through a faulty network (`--netem`); the
     /// datagrams held leave as later sends and receives come by.
     pub fn set_netem(&mut self, params: NetemParams, seed: u64) {
@@ -438,6 +480,29 @@ mod tests {
 
     fn loopback_socket() -> TeamSocket {
         TeamSocket::bind(SocketAddr::V4(SocketAddrV4::new(Ipv4Addr::LOCALHOST, 0))).unwrap()
+    }
+
+    /// Sends `count` shared states to `to` before it reads any, then counts
+    /// what it can still read.
+    fn burst_survivors(to: &mut TeamSocket, count: usize) -> usize {
+        let mut robot = loopback_socket();
+        let addr = to.local_addr().unwrap();
+        for _ in 0..count {
+            robot.send_shared(&sample_shared_state(), &[addr]).unwrap();
+        }
+        std::iter::from_fn(|| to.recv(Duration::from_millis(50))).count()
+    }
+
+    #[test]
+    fn the_receive_buffer_asked_for_decides_how_much_of_a_burst_survives() {
+        let burst = 200;
+        let mut small = loopback_socket();
+        let small_granted = small.set_receive_buffer(2048).unwrap();
+        let mut large = loopback_socket();
+        let large_granted = large.set_receive_buffer(1 << 20).unwrap();
+        assert!(large_granted > small_granted, "{large_granted} vs {small_granted}");
+        assert!(burst_survivors(&mut small, burst) < burst, "a 2 KiB queue cannot hold the burst");
+        assert_eq!(burst_survivors(&mut large, burst), burst);
     }
 
     #[test]
