@@ -42,9 +42,9 @@ fn without_timings(mut v: Value) -> Value {
     for key in ["wall_seconds", "agent_cycle_us_p50", "agent_cycle_us_p99"] {
         assert!(obj.remove(key).is_some(), "summary lacks {key}");
     }
-    // Each localization method's CPU time per step.
+    // The agent cycle's and each localization method's CPU time per step.
     let cpu: Vec<String> = obj.keys().filter(|k| k.contains("_cpu_us_")).cloned().collect();
-    assert_eq!(cpu.len(), 4, "{cpu:?}");
+    assert_eq!(cpu.len(), 6, "{cpu:?}");
     for key in cpu {
         obj.remove(&key);
     }
@@ -61,6 +61,8 @@ fn summary_has_the_contract_fields() {
         "score",
         "agent_cycle_us_p50",
         "agent_cycle_us_p99",
+        "agent_cycle_cpu_us_p50",
+        "agent_cycle_cpu_us_p99",
         "robots",
         "loc_err_m_median",
         "loc_err_m_p95",

@@ -763,13 +763,15 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 print_json(&summary)?;
             } else {
                 println!(
-                    "{} s simulated in {:.2} s: cyan {} - {} magenta; agent cycle p50 {:.1} µs, p99 {:.1} µs",
+                    "{} s simulated in {:.2} s: cyan {} - {} magenta; agent cycle p50 {:.1} µs, p99 {:.1} µs (CPU time p50 {:.1} µs, p99 {:.1} µs)",
                     summary.sim_seconds,
                     summary.wall_seconds,
                     summary.score.cyan,
                     summary.score.magenta,
                     summary.agent_cycle_us_p50,
-                    summary.agent_cycle_us_p99
+                    summary.agent_cycle_us_p99,
+                    summary.agent_cycle_cpu_us_p50,
+                    summary.agent_cycle_cpu_us_p99
                 );
             }
         }

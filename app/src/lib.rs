@@ -5,6 +5,7 @@ pub mod agent_heartbeat;
 pub mod body_stop;
 pub mod calibrate_cli;
 pub mod cli;
+pub mod cpu_clock;
 pub mod drive;
 pub mod embedded;
 pub mod gamecontroller_agent;

@@ -161,13 +161,7 @@ pub enum LoadError {
     Sender,
 }
 
-/// CPU time of the calling thread so far, s (Linux; 0 elsewhere).
-pub fn thread_cpu_s() -> f64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next().and_then(|ns| ns.parse::<f64>().ok()))
-        .map_or(0.0, |ns| ns / 1e9)
-}
+use crate::cpu_clock::thread_cpu_s;
 
 /// User plus system CPU time of the whole process so far, s (Linux; 0 elsewhere).
 pub fn process_cpu_s() -> f64 {

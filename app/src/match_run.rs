@@ -1,6 +1,7 @@
 //! `touchline match`: the simulator and the home team in one process, as
 //! fast as it runs, summarised as one JSON object.
 
+use crate::cpu_clock::cpu_timed;
 use crate::setup::Setup;
 use serde::Serialize;
 use std::sync::Arc;
@@ -10,38 +11,39 @@ use touchline_agent::localization::LocalizationMethod;
 use touchline_agent::sim::hidden_offsets::{HiddenOffsetsFigure, HiddenOffsetsParams, hidden_offsets_figure};
 use touchline_agent::sim::kidnap::{KidnapFigures, run_kidnap};
 use touchline_agent::sim::lob_scenario::{LobFigures, run_lob_scenario};
-use touchline_agent::sim::localization_comparison::LocalizationFigures;
+use touchline_agent::sim::localization_comparison::{LocalizationComparison, LocalizationFigures, TwinSample};
 use touchline_agent::sim::match_events::MatchFigures;
 use touchline_agent::sim::perception_figures::PerceptionFigures;
 use touchline_agent::sim::spl_match::{SplKit, SplMatch, SplMatchFigures, SplMatchParams, SplTimer};
 use touchline_agent::sim::statistics;
 use touchline_agent::sim::team_match::{CycleTimer, TeamMatch, Untimed};
 
-/// Measures each agent cycle, and each localizer step of the comparison,
-/// with the wall clock.
+/// Measures each agent cycle by the wall clock and by its thread's CPU
+/// time, and each localizer step of the comparison by CPU time: the twins
+/// share the cores with the match, so their wall time would be mostly waiting.
 #[derive(Default)]
-pub struct WallTimer {
+pub struct MatchTimer {
     pub cycle_us: Vec<f64>,
+    pub cycle_cpu_us: Vec<f64>,
     pub tribots_us: Vec<f64>,
     pub particle_filter_us: Vec<f64>,
 }
 
-fn timed<R>(samples: &mut Vec<f64>, f: impl FnOnce() -> R) -> R {
-    let start = Instant::now();
-    let out = f();
-    samples.push(start.elapsed().as_secs_f64() * 1e6);
-    out
-}
-
-impl CycleTimer for WallTimer {
+impl CycleTimer for MatchTimer {
     fn time_cycle<R>(&mut self, cycle: impl FnOnce() -> R) -> R {
-        timed(&mut self.cycle_us, cycle)
+        let start = Instant::now();
+        let (out, cpu_us) = cpu_timed(cycle);
+        self.cycle_us.push(start.elapsed().as_secs_f64() * 1e6);
+        self.cycle_cpu_us.push(cpu_us);
+        out
     }
     fn time_localizer<R>(&mut self, method: LocalizationMethod, step: impl FnOnce() -> R) -> R {
+        let (out, cpu_us) = cpu_timed(step);
         match method {
-            LocalizationMethod::Tribots => timed(&mut self.tribots_us, step),
-            LocalizationMethod::ParticleFilter => timed(&mut self.particle_filter_us, step),
+            LocalizationMethod::Tribots => self.tribots_us.push(cpu_us),
+            LocalizationMethod::ParticleFilter => self.particle_filter_us.push(cpu_us),
         }
+        out
     }
 }
 
@@ -56,7 +58,7 @@ pub struct LocalizerCpu {
 }
 
 impl LocalizerCpu {
-    fn from(timer: &WallTimer) -> Self {
+    fn from(timer: &MatchTimer) -> Self {
         LocalizerCpu {
             tribots_cpu_us_p50: quantile(&timer.tribots_us, 0.5),
             tribots_cpu_us_p99: quantile(&timer.tribots_us, 0.99),
@@ -93,6 +95,10 @@ pub struct MatchSummary {
     pub agent_cycles: usize,
     pub agent_cycle_us_p50: f64,
     pub agent_cycle_us_p99: f64,
+    /// The same cycles by their thread's CPU time, without the waits for a
+    /// core that the wall clock counts.
+    pub agent_cycle_cpu_us_p50: f64,
+    pub agent_cycle_cpu_us_p99: f64,
     /// The driving method's errors, then each method's in the same run.
     #[serde(flatten)]
     pub localization: LocalizationFigures,
@@ -112,12 +118,56 @@ pub fn quantile(xs: &[f64], q: f64) -> f64 {
     statistics::quantile(xs, q).unwrap_or(0.0)
 }
 
+/// How many frames' twin inputs may wait for a twin thread before the match
+/// waits for it; bounds the memory a slow twin can hold.
+const TWIN_BACKLOG_FRAMES: usize = 256;
+
+/// Plays the match on this thread while each localization method's twins run
+/// on their own, fed the same inputs in the same order, so the figures are
+/// those of running them inline (a test pins it). `wall_seconds` runs until
+/// the twins are done too.
 pub fn run_match(setup: &Setup, seconds: f64, seed: u64) -> MatchSummary {
     let mut m = TeamMatch::new(setup.profile.clone(), setup.sim.clone(), setup.agent.clone(), seed);
-    let mut timer = WallTimer::default();
+    let shares = m.defer_comparison();
+    let mut timer = MatchTimer::default();
     let start = Instant::now();
-    while m.sim.time() < seconds - 1e-9 {
-        m.step(&mut timer);
+    let twins = std::thread::scope(|scope| {
+        let mut queues = Vec::new();
+        let mut workers = Vec::new();
+        for mut share in shares {
+            let (queue, inbox) = std::sync::mpsc::sync_channel::<Arc<Vec<TwinSample>>>(TWIN_BACKLOG_FRAMES);
+            queues.push(queue);
+            workers.push(scope.spawn(move || {
+                let mut timer = MatchTimer::default();
+                for batch in inbox {
+                    batch.iter().for_each(|sample| share.feed(sample, &mut timer));
+                }
+                (share, timer)
+            }));
+        }
+        while m.sim.time() < seconds - 1e-9 {
+            m.step(&mut timer);
+            let batch = m.take_twin_samples();
+            if !batch.is_empty() {
+                let batch = Arc::new(batch);
+                // A twin thread that died has panicked; join reports it.
+                queues.iter().for_each(|q| drop(q.send(batch.clone())));
+            }
+        }
+        drop(queues);
+        workers.into_iter().map(|w| w.join().expect("a localization twin thread panicked")).collect::<Vec<_>>()
+    });
+    let mut merged: Option<LocalizationComparison> = None;
+    for (share, share_timer) in twins {
+        timer.tribots_us.extend(share_timer.tribots_us);
+        timer.particle_filter_us.extend(share_timer.particle_filter_us);
+        match merged.as_mut() {
+            Some(all) => all.absorb(share),
+            None => merged = Some(share),
+        }
+    }
+    if let Some(all) = merged {
+        m.localization = all;
     }
     let wall = start.elapsed().as_secs_f64();
     let signal = m.sim.referee_signal();
@@ -145,12 +195,21 @@ pub fn run_match(setup: &Setup, seconds: f64, seed: u64) -> MatchSummary {
         agent_cycles: timer.cycle_us.len(),
         agent_cycle_us_p50: quantile(&timer.cycle_us, 0.5),
         agent_cycle_us_p99: quantile(&timer.cycle_us, 0.99),
+        agent_cycle_cpu_us_p50: quantile(&timer.cycle_cpu_us, 0.5),
+        agent_cycle_cpu_us_p99: quantile(&timer.cycle_cpu_us, 0.99),
         localization: m.localization_figures(),
         localizer_cpu: LocalizerCpu::from(&timer),
         perception: m.perception_figures(),
         events: m.match_figures(),
         robots,
     }
+}
+
+fn timed<R>(samples: &mut Vec<f64>, f: impl FnOnce() -> R) -> R {
+    let start = Instant::now();
+    let out = f();
+    samples.push(start.elapsed().as_secs_f64() * 1e6);
+    out
 }
 
 /// Times the SPL agent cycles and the localizer process's runs, wall clock.
@@ -333,5 +392,19 @@ mod tests {
         assert!(s.localization.loc_err_m_median.unwrap() < 0.3);
         assert!(s.localizer_cpu.tribots_cpu_us_p50 > 0.0 && s.localizer_cpu.particle_filter_cpu_us_p50 > 0.0);
         assert_eq!(s.robots.len(), 5);
+    }
+
+    #[test]
+    fn twins_on_their_own_threads_give_the_figures_of_twins_inline() {
+        let setup = Setup::load(None).unwrap();
+        let threaded = run_match(&setup, 4.0, 3);
+        let mut inline = TeamMatch::new(setup.profile.clone(), setup.sim.clone(), setup.agent.clone(), 3);
+        let mut timer = MatchTimer::default();
+        while inline.sim.time() < 4.0 - 1e-9 {
+            inline.step(&mut timer);
+        }
+        assert_eq!(threaded.localization, inline.localization_figures());
+        assert_eq!(threaded.localization.particle_filter.cycles, timer.particle_filter_us.len());
+        assert_eq!(threaded.localizer_cpu.tribots_cpu_us_p50 > 0.0, !timer.tribots_us.is_empty());
     }
 }

@@ -63,10 +63,20 @@ pub struct LocalizationFigures {
     pub particle_filter: MethodFigures,
 }
 
-/// The twins of one robot, in [`LocalizationMethod::ALL`] order.
+/// The twins of one robot, in the order of [`LocalizationComparison::methods`].
 struct Twins {
     id: RobotId,
     localizers: Vec<Localization>,
+}
+
+/// What one robot's twins are fed in one cycle: the agent's sensor frame and
+/// the robot's true pose. A match can hand these to another thread, since the
+/// twins only read them.
+#[derive(Clone, Debug)]
+pub struct TwinSample {
+    pub id: RobotId,
+    pub frame: SensorFrame,
+    pub truth: Pose2,
 }
 
 pub struct LocalizationComparison {
@@ -75,13 +85,29 @@ pub struct LocalizationComparison {
     goal: GoalColour,
     profile: Arc<LeagueProfile>,
     map: Arc<DistanceMap>,
+    /// The methods with twins here: all of them, or a share of them when
+    /// the comparison is split across threads.
+    methods: Vec<LocalizationMethod>,
     robots: Vec<Twins>,
+    /// One per entry of `methods`.
     logs: Vec<MethodLog>,
 }
 
 impl LocalizationComparison {
     /// For a team defending `goal`, whose agents run with `params`.
     pub fn new(profile: Arc<LeagueProfile>, params: &AgentParams, goal: GoalColour) -> Self {
+        Self::of_methods(profile, params, goal, &LocalizationMethod::ALL)
+    }
+
+    /// Twins of `methods` only. Comparisons of disjoint methods, fed the same
+    /// samples in the same order and then [`Self::absorb`]ed, give exactly
+    /// the figures of one with all methods: no twin sees another's output.
+    pub fn of_methods(
+        profile: Arc<LeagueProfile>,
+        params: &AgentParams,
+        goal: GoalColour,
+        methods: &[LocalizationMethod],
+    ) -> Self {
         let map = Arc::new(DistanceMap::new(&profile, &params.localization.map));
         LocalizationComparison {
             params: params.localization.clone(),
@@ -89,9 +115,47 @@ impl LocalizationComparison {
             goal,
             profile,
             map,
+            methods: methods.to_vec(),
             robots: Vec::new(),
-            logs: vec![MethodLog::default(); LocalizationMethod::ALL.len()],
+            logs: vec![MethodLog::default(); methods.len()],
         }
+    }
+
+    /// Fresh comparisons of one method each, with these parameters and this
+    /// distance table: the shares of a comparison split across threads.
+    pub fn per_method(&self) -> Vec<LocalizationComparison> {
+        self.methods
+            .iter()
+            .map(|&m| LocalizationComparison {
+                params: self.params.clone(),
+                perception: self.perception.clone(),
+                goal: self.goal,
+                profile: self.profile.clone(),
+                map: self.map.clone(),
+                methods: vec![m],
+                robots: Vec::new(),
+                logs: vec![MethodLog::default()],
+            })
+            .collect()
+    }
+
+    /// Takes over `other`'s methods, twins and logs (one fed the same
+    /// samples, for methods this one lacks).
+    pub fn absorb(&mut self, other: LocalizationComparison) {
+        debug_assert!(other.methods.iter().all(|m| !self.methods.contains(m)), "disjoint methods");
+        self.methods.extend(other.methods);
+        self.logs.extend(other.logs);
+        for theirs in other.robots {
+            match self.robots.iter_mut().find(|mine| mine.id == theirs.id) {
+                Some(mine) => mine.localizers.extend(theirs.localizers),
+                None => self.robots.push(theirs),
+            }
+        }
+    }
+
+    /// [`Self::cycle`] on a queued sample.
+    pub fn feed(&mut self, sample: &TwinSample, timer: &mut impl CycleTimer) {
+        self.cycle(sample.id, &sample.frame, sample.truth, timer);
     }
 
     /// The method that drives the agents.
@@ -108,7 +172,8 @@ impl LocalizationComparison {
         let k = match self.robots.iter().position(|r| r.id == id) {
             Some(k) => k,
             None => {
-                let localizers = LocalizationMethod::ALL
+                let localizers = self
+                    .methods
                     .iter()
                     .map(|&m| Localization::with_method(&self.params, m, self.map.clone(), &self.profile, id as u64))
                     .collect();
@@ -128,9 +193,10 @@ impl LocalizationComparison {
         }
     }
 
+    /// `method`'s errors; empty for a method without twins here.
     pub fn log(&self, method: LocalizationMethod) -> &MethodLog {
-        let k = LocalizationMethod::ALL.iter().position(|&m| m == method).unwrap_or(0);
-        &self.logs[k]
+        static EMPTY: MethodLog = MethodLog { err_m: Vec::new(), err_rad: Vec::new() };
+        self.methods.iter().position(|&m| m == method).map_or(&EMPTY, |k| &self.logs[k])
     }
 
     /// Robot `id`'s twin running `method`.

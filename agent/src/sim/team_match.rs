@@ -2,7 +2,7 @@
 //! their team network as direct calls, stepped as fast as the caller likes.
 //! Shared states reach team mates one frame later, as over a real network.
 
-use super::localization_comparison::{LocalizationComparison, LocalizationFigures};
+use super::localization_comparison::{LocalizationComparison, LocalizationFigures, TwinSample};
 use super::match_events::{MatchEvents, MatchFigures};
 use super::params::SimParams;
 use super::perception_figures::{PerceptionFigures, PerceptionLog};
@@ -49,6 +49,9 @@ pub struct TeamMatch {
     pub accuracy: AccuracyLog,
     /// Both localization methods on every home robot's inputs.
     pub localization: LocalizationComparison,
+    /// When set, the twins' inputs queue here for the caller (see
+    /// [`Self::defer_comparison`]) instead of feeding `localization`.
+    deferred: Option<Vec<TwinSample>>,
     /// Ball and obstacle perception against truth.
     pub perception: PerceptionLog,
     /// Passes, shots, collisions and goals.
@@ -79,6 +82,7 @@ impl TeamMatch {
             inbox: Vec::new(),
             accuracy: AccuracyLog::default(),
             localization,
+            deferred: None,
             perception,
             events: MatchEvents::new(),
             coach_params: agent_params.coach.clone(),
@@ -110,7 +114,10 @@ impl TeamMatch {
                 let me = agent.world().me.pose;
                 self.accuracy.loc_err_m.push(me.position.distance(true_me.pose.position));
                 self.accuracy.loc_err_rad.push(wrap_angle(me.heading - true_me.pose.heading).abs());
-                self.localization.cycle(agent.id(), &frame, true_me.pose, timer);
+                match &mut self.deferred {
+                    Some(queue) => queue.push(TwinSample { id: agent.id(), frame: frame.clone(), truth: true_me.pose }),
+                    None => self.localization.cycle(agent.id(), &frame, true_me.pose, timer),
+                }
             }
             self.perception.record(agent, &truth);
             if let Some(share) = out.share {
@@ -125,6 +132,22 @@ impl TeamMatch {
         if shared_now {
             self.coach = coach_duties(&self.coach_params, &self.inbox);
         }
+    }
+
+    /// From now on the localization comparison's inputs queue up for
+    /// [`Self::take_twin_samples`], so that a caller can run the twins
+    /// elsewhere (on other threads). Returns one fresh comparison per
+    /// method to feed them to; [`LocalizationComparison::absorb`] them into
+    /// one and put it in [`Self::localization`] for the figures. The match
+    /// itself plays the same.
+    pub fn defer_comparison(&mut self) -> Vec<LocalizationComparison> {
+        self.deferred.get_or_insert_with(Vec::new);
+        self.localization.per_method()
+    }
+
+    /// The twins' inputs queued since the last call, in order.
+    pub fn take_twin_samples(&mut self) -> Vec<TwinSample> {
+        self.deferred.as_mut().map(std::mem::take).unwrap_or_default()
     }
 
     /// Whether a set-piece pass is still on its way (not yet judged).
