@@ -44,13 +44,20 @@ pub fn scan_bytes(bytes: &[u8], name: &str) -> Result<Scan, RecoverError> {
     if !bytes.starts_with(MAGIC) {
         return Err(RecoverError::NotMcap(name.to_string()));
     }
-    let reader = mcap::read::LinearReader::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())
-        .map_err(|_| RecoverError::NotMcap(name.to_string()))?;
     let mut scan = Scan { torn: true, ..Scan::default() };
     let mut channels: HashMap<u16, Option<Topic>> = HashMap::new();
-    for record in reader {
+    // Walked here rather than by mcap's LinearReader: its attachment parser
+    // panics on a body too short for its own length fields (found by
+    // fuzzing), and Touchline writes no attachments, so they are skipped.
+    for (_, op, body) in inner_records(&bytes[MAGIC.len()..]) {
+        let record = match body {
+            Some(_) if op == OP_ATTACHMENT => continue,
+            Some(body) => mcap::parse_record(op, body),
+            // Cut short: the rest of the file is the torn tail (or the end magic).
+            None => break,
+        };
         let Ok(record) = record else {
-            // A record cut short or damaged: the rest of the file is the torn tail.
+            // A damaged record: the rest of the file is the torn tail.
             break;
         };
         match record {
@@ -100,6 +107,7 @@ pub fn plausible_chunk(header: &mcap::records::ChunkHeader, data_len: usize) -> 
 const OP_SCHEMA: u8 = 0x03;
 const OP_CHANNEL: u8 = 0x04;
 pub(crate) const OP_MESSAGE: u8 = 0x05;
+const OP_ATTACHMENT: u8 = 0x09;
 
 /// A chunk's records, uncompressed and checked against its CRC; `None` for
 /// a damaged chunk.
@@ -307,6 +315,26 @@ mod tests {
         let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
         let ends = summary.chunk_indexes.iter().map(|c| c.chunk_start_offset + c.chunk_length).collect();
         (bytes, ends)
+    }
+
+    #[test]
+    fn a_malformed_attachment_is_skipped_and_the_messages_around_it_kept() {
+        let (bytes, _) = segment(2);
+        let whole = scan_bytes(&bytes, "whole").unwrap();
+        // An attachment whose body holds its header and data length but not
+        // the CRC after them: mcap's own parser panicked on it (fuzzing).
+        let mut attachment = vec![OP_ATTACHMENT];
+        attachment.extend(32u64.to_le_bytes());
+        attachment.extend([0u8; 32]);
+        let (_, header_body) = record_at(&bytes, MAGIC.len()).unwrap();
+        let after_header = MAGIC.len() + 9 + header_body.len();
+        let mut spliced = bytes[..after_header].to_vec();
+        spliced.extend(&attachment);
+        spliced.extend(&bytes[after_header..]);
+        let scan = scan_bytes(&spliced, "spliced").unwrap();
+        assert_eq!(scan.records, whole.records);
+        assert_eq!(scan.records.len(), 20);
+        assert!(!scan.torn);
     }
 
     #[test]
