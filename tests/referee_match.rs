@@ -188,6 +188,9 @@ fn bad_referee_arguments_are_usage_errors_naming_the_fault() {
     assert!(stderr.contains("script.toml") && stderr.contains("OFFSIDE"), "{stderr}");
     for args in [
         &["sim", "--refbox", "not-an-address", "--seconds", "1"][..],
+        // The simulator's only network link is the RefBox's.
+        &["sim", "--netem", "loss=30%", "--seconds", "1"][..],
+        &["sim", "--refbox", "", "--netem", "loss=lots", "--seconds", "1"][..],
         &["agent", "--robot", "1", "--gamecontroller", "300.0.0.1:1", "--seconds", "1"][..],
         &["referee", "serve", "--league", "spl", "--to", "10.1.2.3:3838", "--seconds", "1"][..],
     ] {

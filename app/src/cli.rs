@@ -135,6 +135,11 @@ enum Command {
         /// Let the MSL RefBox at ADDR call the simulated game.
         #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "")]
         refbox: Option<String>,
+        /// Inject network faults into the RefBox link, the simulator's only
+        /// network connection (needs --refbox); TCP turns loss into
+        /// retransmission waits, e.g. `loss=30%,delay=50,jitter=20`.
+        #[arg(long, value_name = "FAULTS", requires = "refbox")]
+        netem: Option<NetemParams>,
     },
     /// Simulator and team in one process, as fast as it runs.
     Match {
@@ -657,10 +662,16 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 print_json(&report)?;
             }
         }
-        Some(Command::Sim { seconds: s, seed, json, refbox }) => {
+        Some(Command::Sim { seconds: s, seed, json, refbox, netem }) => {
             setup.check_simulated_team()?;
             let referee = match refbox {
-                Some(a) => SimReferee::RefBox(Box::new(SimRefBox::new(&refbox_params(&a)?))),
+                Some(a) => {
+                    let mut link = SimRefBox::new(&refbox_params(&a)?);
+                    if let Some(faults) = netem {
+                        link.set_netem(faults, seed);
+                    }
+                    SimReferee::RefBox(Box::new(link))
+                }
                 None => SimReferee::Own,
             };
             let sim = Simulator::new(setup.profile.clone(), setup.sim.clone(), seed);

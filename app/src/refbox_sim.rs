@@ -17,6 +17,8 @@ pub struct SimRefBoxReport {
     pub commands_applied: u64,
     pub errors: u64,
     pub last_error: Option<String>,
+    /// What `--netem` did to the link, when it was on.
+    pub netem: Option<touchline_net::refbox_link::RefBoxNetemStats>,
 }
 
 pub struct SimRefBox {
@@ -36,6 +38,12 @@ impl SimRefBox {
             refused: 0,
             last_refusal: None,
         }
+    }
+
+    /// Faults on the RefBox link (`sim --netem`), the simulator's only
+    /// network connection.
+    pub fn set_netem(&mut self, faults: touchline_net::netem::NetemParams, seed: u64) {
+        self.client.set_netem(faults, seed);
     }
 
     /// Takes the RefBox's commands and returns the call now. Until the
@@ -68,6 +76,7 @@ impl SimRefBox {
             commands_applied: self.applied,
             errors: s.frame_errors + s.parse_errors + self.refused,
             last_error: self.last_refusal.clone().or(s.last_error),
+            netem: self.client.netem_stats(),
         }
     }
 }

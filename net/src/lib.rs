@@ -45,4 +45,5 @@ pub mod refbox_link;
 pub mod referee_signal;
 pub mod rtdb;
 pub mod schedule;
+pub mod stream_netem;
 pub mod team;

@@ -16,6 +16,16 @@ use std::net::SocketAddr;
 use std::str::FromStr;
 use std::time::{Duration, Instant};
 
+/// Uniform in [0, 1) from a SplitMix64 `state`: the faults' seeded draws.
+pub(crate) fn uniform(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 53) as f64
+}
+
 /// The faults to inject; all zero is a perfect network.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct NetemParams {
@@ -142,14 +152,8 @@ impl Netem {
         self.stats
     }
 
-    /// Uniform in [0, 1) (SplitMix64).
     fn uniform(&mut self) -> f64 {
-        self.state = self.state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
+        uniform(&mut self.state)
     }
 
     fn hold(&mut self, now: Instant, to: SocketAddr, bytes: Vec<u8>) {

@@ -18,11 +18,13 @@ use std::time::{Duration, Instant};
 use serde::{Deserialize, Serialize};
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
 
+use crate::netem::NetemParams;
 use crate::refbox::{
     FrameDecoder, RefBoxCommand, RefBoxError, WorldState, encode_command, encode_worldstate, parse_command,
     parse_worldstate,
 };
 use crate::schedule::Schedule;
+use crate::stream_netem::{RetransmitParams, StreamNetem, StreamNetemStats};
 
 /// The built-in parameters.
 pub const BUILTIN_PARAMS: &str = include_str!("../../assets/referee/refbox.toml");
@@ -51,6 +53,8 @@ pub struct RefBoxClientParams {
     pub max_outbox: usize,
     /// Most bytes read per poll, so a flooding peer cannot hold the caller.
     pub read_budget: usize,
+    /// How a lost segment is retried under `--netem` ([`RefBoxClient::set_netem`]).
+    pub netem_retransmit: RetransmitParams,
 }
 
 /// The MSL referee simulator's listening socket.
@@ -86,6 +90,7 @@ impl RefBoxParams {
             ("client.reconnect_min", c.reconnect_min, 0.001, 60.0),
             ("client.reconnect_max", c.reconnect_max, c.reconnect_min, 600.0),
             ("client.worldstate_period", c.worldstate_period, 0.001, 0.1),
+            ("client.netem_retransmit.timeout_s", c.netem_retransmit.timeout_s, 0.001, 60.0),
         ];
         for (name, v, lo, hi) in seconds {
             if !(v.is_finite() && (lo..=hi).contains(&v)) {
@@ -227,6 +232,20 @@ pub struct RefBoxClient {
     backoff: Duration,
     schedule: Schedule,
     stats: RefBoxClientStats,
+    /// Faults on the link (`--netem`): commands in, world states out.
+    netem: Option<LinkFaults>,
+}
+
+struct LinkFaults {
+    inbound: StreamNetem<RefBoxCommand>,
+    outbound: StreamNetem<Vec<u8>>,
+}
+
+/// What the faults did to each direction of the link.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct RefBoxNetemStats {
+    pub commands: StreamNetemStats,
+    pub worldstates: StreamNetemStats,
 }
 
 impl RefBoxClient {
@@ -240,7 +259,23 @@ impl RefBoxClient {
             backoff: seconds(params.reconnect_min),
             schedule: Schedule::new(params.worldstate_period),
             stats: RefBoxClientStats::default(),
+            netem: None,
         }
+    }
+
+    /// Injects `faults` into both directions of the link, as TCP would see
+    /// them ([`StreamNetem`]): commands reach [`Self::poll_at`]'s caller, and
+    /// world states the RefBox, late but in order.
+    pub fn set_netem(&mut self, faults: NetemParams, seed: u64) {
+        let retransmit = self.params.netem_retransmit;
+        self.netem = Some(LinkFaults {
+            inbound: StreamNetem::new(faults, retransmit, seed),
+            outbound: StreamNetem::new(faults, retransmit, seed.wrapping_add(1)),
+        });
+    }
+
+    pub fn netem_stats(&self) -> Option<RefBoxNetemStats> {
+        self.netem.as_ref().map(|f| RefBoxNetemStats { commands: f.inbound.stats(), worldstates: f.outbound.stats() })
     }
 
     pub fn is_connected(&self) -> bool {
@@ -287,7 +322,20 @@ impl RefBoxClient {
         if !open || flushed.is_err() {
             self.drop_connection(now, "closed by the RefBox");
         }
-        out
+        match self.netem.as_mut() {
+            Some(faults) => {
+                out.into_iter().for_each(|c| faults.inbound.offer(now, c));
+                let due = faults.outbound.due(now);
+                for frame in due {
+                    // A dead connection is dropped there; the rest wait for none.
+                    if self.put_frame(&frame).is_err() {
+                        break;
+                    }
+                }
+                self.netem.as_mut().map_or_else(Vec::new, |f| f.inbound.due(now))
+            }
+            None => out,
+        }
     }
 
     /// Sends a world state now, if connected. Ok(false) when it was dropped
@@ -295,11 +343,20 @@ impl RefBoxClient {
     /// and reconnected later.
     pub fn send_worldstate(&mut self, w: &WorldState) -> Result<bool, RefBoxLinkError> {
         let frame = encode_worldstate(w)?;
+        if let Some(faults) = self.netem.as_mut() {
+            // Held by the faults; it leaves at a later poll, if connected then.
+            faults.outbound.offer(Instant::now(), frame);
+            return Ok(true);
+        }
+        self.put_frame(&frame)
+    }
+
+    fn put_frame(&mut self, frame: &[u8]) -> Result<bool, RefBoxLinkError> {
         let Some(conn) = self.conn.as_mut() else {
             self.stats.worldstates_dropped += 1;
             return Ok(false);
         };
-        match conn.send(&frame, self.params.max_outbox) {
+        match conn.send(frame, self.params.max_outbox) {
             Ok(true) => {
                 self.stats.worldstates_sent += 1;
                 Ok(true)
@@ -580,6 +637,45 @@ mod tests {
         let typo =
             BUILTIN_PARAMS.replace("max_frame = 65536\nmax_outbox", "max_frame = 65536\nmax_inbox = 1\nmax_outbox");
         assert!(RefBoxParams::from_toml(&typo, "refbox.toml").unwrap_err().to_string().contains("max_inbox"));
+    }
+
+    #[test]
+    fn under_netem_commands_arrive_late_but_in_order_and_all_of_them() {
+        let (mut client, mut server) = connected_pair();
+        client.set_netem("loss=30%,delay=50,jitter=20,reorder=10%,duplicate=5%".parse().unwrap(), 5);
+        let sent: Vec<RefBoxCommand> = (0..40)
+            .map(|i| if i % 2 == 0 { RefBoxCommand::both(Command::STOP) } else { RefBoxCommand::both(Command::START) })
+            .collect();
+        let start = Instant::now();
+        for c in &sent {
+            assert_eq!(server.send(c), 1);
+        }
+        let mut first_at = None;
+        let got = pump(&mut client, &mut server, |_, _, got| {
+            if !got.is_empty() {
+                first_at.get_or_insert_with(|| start.elapsed());
+            }
+            got.len() >= sent.len()
+        });
+        assert_eq!(got, sent, "TCP loses, reorders and duplicates nothing; it only waits");
+        assert!(first_at.unwrap() >= Duration::from_millis(30), "held for the delay: {first_at:?}");
+        let stats = client.netem_stats().unwrap();
+        assert_eq!(stats.commands.offered, 40);
+        assert_eq!(stats.commands.delivered, 40);
+        assert!(stats.commands.retransmits > 0, "{stats:?}");
+        // World states are held the same way, then reach the RefBox.
+        for _ in 0..5 {
+            client.send_worldstate(&crate::refbox::tests::sample_worldstate()).unwrap();
+        }
+        let mut heard = 0;
+        let deadline = Instant::now() + WAIT;
+        while heard < 5 && Instant::now() < deadline {
+            client.poll();
+            heard += server.poll().len();
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        assert_eq!(heard, 5);
+        assert_eq!(client.netem_stats().unwrap().worldstates.delivered, 5);
     }
 
     #[test]
