@@ -41,7 +41,11 @@ struct Watched {
 
 impl Watched {
     fn start(scratch: &Scratch, robots: &str) -> Watched {
-        let mut child = scratch.spawn(&["monitor", "--robots", robots, "--json"]);
+        Self::start_with(scratch, &["--robots", robots])
+    }
+
+    fn start_with(scratch: &Scratch, args: &[&str]) -> Watched {
+        let mut child = scratch.spawn(&[&["monitor", "--json"][..], args].concat());
         let stdout = BufReader::new(child.stdout.take().unwrap());
         let (tx, lines) = channel();
         std::thread::spawn(move || {
@@ -73,8 +77,12 @@ impl Watched {
     }
 
     /// SIGTERM, and the closing report once it has stopped its agents.
-    fn stop(mut self) -> (Value, Vec<Value>) {
-        signal(u64::from(self.child.id()), "TERM");
+    fn stop(self) -> (Value, Vec<Value>) {
+        self.stop_by("TERM")
+    }
+
+    fn stop_by(mut self, sig: &str) -> (Value, Vec<Value>) {
+        signal(u64::from(self.child.id()), sig);
         let mut events = std::mem::take(&mut self.seen);
         // The report is the last line; events before it come through the channel.
         let status = self.child.wait().unwrap();
@@ -179,6 +187,37 @@ fn a_killed_agent_is_restarted_and_its_body_stops() {
     );
     // The watchdog counts from the last command, which came before the kill.
     assert!(stop_ms < 500.0, "{stop}");
+    no_leftovers(&scratch);
+}
+
+/// Whether process `pid` still exists (a zombie counts as gone).
+fn alive(pid: u64) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat"))
+        .is_ok_and(|s| s.rsplit_once(')').is_some_and(|(_, rest)| !rest.trim_start().starts_with('Z')))
+}
+
+#[test]
+fn ctrl_c_stops_the_monitor_and_its_agents_which_got_its_netem() {
+    let scratch = Scratch::new("monint", 46000);
+    let sim = scratch.spawn(&["sim", "--json"]);
+    let faults = "loss=10%,delay=20";
+    let mut monitor = Watched::start_with(&scratch, &["--robots", "1,2", "--netem", faults]);
+    let mut agents = Vec::new();
+    for robot in [1, 2] {
+        let started = monitor.wait_for("an agent started", is("started", robot));
+        monitor.wait_for("its heartbeat", is("beating", robot));
+        let cmdline = std::fs::read(format!("/proc/{}/cmdline", pid_of(&started))).unwrap();
+        let args: Vec<String> = cmdline.split(|&b| b == 0).map(|a| String::from_utf8_lossy(a).into_owned()).collect();
+        assert!(args.windows(2).any(|w| w[0] == "--netem" && w[1] == faults), "robot {robot}: {args:?}");
+        agents.push(pid_of(&started));
+    }
+    let (report, events) = monitor.stop_by("INT");
+    assert_eq!(report["restarts"], 0, "{report} {events:#?}");
+    for pid in agents {
+        assert!(!alive(pid), "agent {pid} outlived its monitor");
+    }
+    signal(u64::from(sim.id()), "TERM");
+    finish(sim, "sim");
     no_leftovers(&scratch);
 }
 
