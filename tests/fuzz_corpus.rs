@@ -17,7 +17,11 @@ struct Target {
 fn targets() -> Vec<Target> {
     let net = touchline_net::fuzzing::TARGETS.iter().map(|t| Target { name: t.name, run: t.run });
     let agent = touchline_agent::fuzzing::TARGETS.iter().map(|t| Target { name: t.name, run: t.run });
-    net.chain(agent).chain([Target { name: "team_config", run: TeamConfig::fuzz }]).collect()
+    let app = [
+        Target { name: "team_config", run: TeamConfig::fuzz },
+        Target { name: "app_configs", run: touchline_app::fuzzing::app_configs },
+    ];
+    net.chain(agent).chain(app).collect()
 }
 
 fn corpus(name: &str) -> Vec<Vec<u8>> {
@@ -118,7 +122,8 @@ fn every_target_has_a_cargo_fuzz_target_and_a_corpus() {
     let manifest = std::fs::read_to_string(root.join("Cargo.toml")).unwrap();
     for t in targets() {
         assert!(root.join("corpus").join(t.name).is_dir(), "{}: no corpus", t.name);
-        if t.name != "team_config" {
+        // The station's own parsers get only the stable pass (docs/FUZZING.md).
+        if !["team_config", "app_configs"].contains(&t.name) {
             assert!(manifest.contains(&format!("name = \"{}\"", t.name)), "{}: no cargo-fuzz target", t.name);
         }
     }

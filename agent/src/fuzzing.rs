@@ -1,6 +1,6 @@
 //! Fuzz entry points for the agent's file parsers (issue 8, "Fuzzing"): the
-//! league profile, the agent parameters, the robot (body) model and slot
-//! behaviours. The cargo-fuzz targets in `fuzz/` call these, and a stable
+//! league profile, the agent parameters, the robot (body) model, slot
+//! behaviours, and every other config file a team edits. The cargo-fuzz targets in `fuzz/` call these, and a stable
 //! test replays the kept corpus through them.
 //!
 //! Each entry returns normally for every input: a bad file must be a
@@ -28,7 +28,61 @@ pub const TARGETS: &[Target] = &[
     Target { name: "agent_params", run: agent_params },
     Target { name: "body_model", run: body_model },
     Target { name: "slot_behaviour", run: slot_behaviour },
+    Target { name: "agent_configs", run: agent_configs },
 ];
+
+/// A shipped config file (its path in the repository) and whether a text
+/// parses as that kind of file.
+pub type ConfigParser = (&'static str, fn(&str) -> bool);
+
+/// The other config files a team edits, each with the shipped file that
+/// seeds it: one target for them all, the first input byte picking the
+/// parser, so that the fuzzer learns each grammar from its seed.
+pub const AGENT_CONFIGS: &[ConfigParser] = &[
+    ("assets/sim/msl.toml", |t| crate::sim::params::SimParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/formations/msl.toml", |t| crate::formation::Formation::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/kick/robot1.toml", |t| crate::kick_power::KickTable::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/kick/kick_power.toml", |t| crate::kick_power::KickPowerParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/agent/actions.toml", |t| crate::actions::ActionsConfig::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/agent/mov2d.toml", |t| crate::mov2d::Mov2dParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/agent/walk.toml", |t| crate::walk_primitives::WalkConfig::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/agent/spl.toml", |t| crate::spl_agent::SplAgentParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/agent/cursor.toml", |t| crate::cursor::CursorParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/agent/humanoid_remote.toml", |t| {
+        crate::humanoid_remote::HumanoidRemoteParams::from_toml(t, "fuzz.toml").is_ok()
+    }),
+    ("assets/agent/message_budget.toml", |t| {
+        crate::message_budget::MessageBudgetParams::from_toml(t, "fuzz.toml").is_ok()
+    }),
+    ("assets/robot/camera.toml", |t| crate::projection::CameraParams::from_toml(t, "fuzz.toml").is_ok()),
+];
+
+/// For the tests of a dispatching target (`table` behind `entry`): each
+/// shipped file of the repository parses, and passes through `entry` behind
+/// its dispatch byte. With `TOUCHLINE_WRITE_CORPUS=<dir>` set, those seeds
+/// are written to `<dir>/<target>/seed-<k>`.
+pub fn check_dispatch_seeds(target: &str, table: &[ConfigParser], entry: fn(&[u8])) {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let out = std::env::var("TOUCHLINE_WRITE_CORPUS").ok().map(|d| std::path::Path::new(&d).join(target));
+    for (k, (path, parses)) in table.iter().enumerate() {
+        let text = std::fs::read_to_string(root.join(path)).unwrap_or_else(|e| panic!("{path}: {e}"));
+        assert!(parses(&text), "{path} does not parse");
+        let seed = [&[k as u8][..], text.as_bytes()].concat();
+        entry(&seed);
+        if let Some(dir) = &out {
+            std::fs::create_dir_all(dir).expect("the corpus folder");
+            std::fs::write(dir.join(format!("seed-{k}")), &seed).expect("a seed file");
+        }
+    }
+}
+
+/// The first byte picks one of [`AGENT_CONFIGS`], the rest is its file.
+pub fn agent_configs(data: &[u8]) {
+    let Some((&pick, rest)) = data.split_first() else { return };
+    if let Some(t) = text(rest) {
+        (AGENT_CONFIGS[usize::from(pick) % AGENT_CONFIGS.len()].1)(t);
+    }
+}
 
 /// Config files are text: bytes that are not UTF-8 never reach a parser
 /// (the callers read files with `read_to_string`).
@@ -95,6 +149,11 @@ mod tests {
         agent_params(include_bytes!("../../assets/agent/msl.toml"));
         body_model(include_bytes!("../../assets/robot/nao.toml"));
         slot_behaviour(include_bytes!("../../assets/slot_behaviours/kick_left.toml"));
+    }
+
+    #[test]
+    fn every_shipped_config_parses_through_its_dispatch_byte() {
+        check_dispatch_seeds("agent_configs", AGENT_CONFIGS, agent_configs);
     }
 
     #[test]

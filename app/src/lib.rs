@@ -8,6 +8,7 @@ pub mod cli;
 pub mod cpu_clock;
 pub mod drive;
 pub mod embedded;
+pub mod fuzzing;
 pub mod gamecontroller_agent;
 pub mod gui;
 pub mod kick_cli;

@@ -32,7 +32,27 @@ pub const TARGETS: &[Target] = &[
     Target { name: "refbox_json", run: refbox_json },
     Target { name: "log_reader", run: log_reader },
     Target { name: "log_recover", run: log_recover },
+    Target { name: "net_configs", run: net_configs },
 ];
+
+/// The link and recorder config files, each with the shipped file that
+/// seeds it; the first input byte picks the parser (as `agent_configs`).
+pub const NET_CONFIGS: &[touchline_agent::fuzzing::ConfigParser] = &[
+    ("assets/referee/gamecontroller.toml", |t| {
+        crate::gamecontroller_link::GameControllerParams::from_toml(t, "fuzz.toml").is_ok()
+    }),
+    ("assets/referee/refbox.toml", |t| crate::refbox_link::RefBoxParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/log/recorder.toml", |t| crate::log_recorder::RecorderParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/team/command_auth.toml", |t| AuthParams::from_toml(t, "fuzz.toml").is_ok()),
+];
+
+/// The first byte picks one of [`NET_CONFIGS`], the rest is its file.
+pub fn net_configs(data: &[u8]) {
+    let Some((&pick, rest)) = data.split_first() else { return };
+    if let Ok(t) = std::str::from_utf8(rest) {
+        (NET_CONFIGS[usize::from(pick) % NET_CONFIGS.len()].1)(t);
+    }
+}
 
 /// A team datagram (codec.rs): what decodes must encode back to itself.
 pub fn team_datagram(data: &[u8]) {
@@ -301,13 +321,20 @@ mod tests {
         ]
     }
 
+    #[test]
+    fn every_shipped_link_config_parses_through_its_dispatch_byte() {
+        touchline_agent::fuzzing::check_dispatch_seeds("net_configs", NET_CONFIGS, net_configs);
+    }
+
     /// Every seed goes through its target; with `TOUCHLINE_WRITE_CORPUS=<dir>`
     /// the seeds are also written there (`fuzz/corpus/`) to start fuzzing from.
     #[test]
     fn seeds_pass_through_their_targets() {
         let seeds = seeds();
-        assert_eq!(seeds.len(), TARGETS.len());
-        for ((name, files), target) in seeds.iter().zip(TARGETS) {
+        // `net_configs` seeds from the shipped files, in its own test.
+        let encoded: Vec<&Target> = TARGETS.iter().filter(|t| t.name != "net_configs").collect();
+        assert_eq!(seeds.len(), encoded.len());
+        for ((name, files), target) in seeds.iter().zip(encoded) {
             assert_eq!(*name, target.name);
             assert!(!files.is_empty());
             for f in files {
