@@ -1,6 +1,7 @@
 //! CPU time spent by the calling thread: what a step costs, apart from the
 //! time it waited for a core (wall clocks include preemption, which on a
-//! shared 2-core machine dominates a p99).
+//! shared 2-core machine dominates a p99). And the thread's priority, so
+//! that helper threads can yield the cores to the work being timed.
 
 /// The calling thread's CPU time so far, ns (`CLOCK_THREAD_CPUTIME_ID`).
 pub fn thread_cpu_ns() -> u64 {
@@ -21,6 +22,17 @@ pub fn thread_cpu_s() -> f64 {
     thread_cpu_ns() as f64 / 1e9
 }
 
+/// Lowers the calling thread's priority to `niceness` (Linux threads each
+/// have their own; 0 is the default, 19 the lowest). Raising it back needs
+/// privileges, so this is one-way. Returns whether the kernel took it.
+pub fn lower_thread_priority(niceness: i32) -> bool {
+    // SAFETY: plain syscalls on this thread's own id; no memory is passed.
+    unsafe {
+        let tid = libc::gettid();
+        libc::setpriority(libc::PRIO_PROCESS, tid as libc::id_t, niceness) == 0
+    }
+}
+
 /// Runs `step` and returns its output and the CPU µs this thread spent on it.
 pub fn cpu_timed<R>(step: impl FnOnce() -> R) -> (R, f64) {
     let start = thread_cpu_ns();
@@ -31,6 +43,28 @@ pub fn cpu_timed<R>(step: impl FnOnce() -> R) -> (R, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_thread_lowers_only_its_own_priority() {
+        let niceness = |tid: libc::pid_t| {
+            let stat = std::fs::read_to_string(format!("/proc/self/task/{tid}/stat")).unwrap();
+            let after_name = stat.rsplit_once(')').unwrap().1.to_string();
+            after_name.split_whitespace().nth(16).unwrap().parse::<i32>().unwrap()
+        };
+        // SAFETY: reads this thread's id.
+        let main = unsafe { libc::gettid() };
+        let before = niceness(main);
+        let lower = (before + 5).min(19);
+        let helper = std::thread::spawn(move || {
+            assert!(lower_thread_priority(lower));
+            // SAFETY: as above.
+            niceness(unsafe { libc::gettid() })
+        })
+        .join()
+        .unwrap();
+        assert_eq!(helper, lower);
+        assert_eq!(niceness(main), before, "the caller's thread keeps its priority");
+    }
 
     #[test]
     fn busy_work_costs_cpu_and_sleeping_costs_almost_none() {

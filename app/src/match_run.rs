@@ -122,6 +122,11 @@ pub fn quantile(xs: &[f64], q: f64) -> f64 {
 /// waits for it; bounds the memory a slow twin can hold.
 const TWIN_BACKLOG_FRAMES: usize = 256;
 
+/// The twins' threads run this much nicer than the match, so that on a
+/// machine with fewer cores than busy threads the agents' cycles, which
+/// the match times by the wall clock too, rarely wait for a core.
+const TWIN_THREAD_NICENESS: i32 = 10;
+
 /// Plays the match on this thread while each localization method's twins run
 /// on their own, fed the same inputs in the same order, so the figures are
 /// those of running them inline (a test pins it). `wall_seconds` runs until
@@ -138,6 +143,8 @@ pub fn run_match(setup: &Setup, seconds: f64, seed: u64) -> MatchSummary {
             let (queue, inbox) = std::sync::mpsc::sync_channel::<Arc<Vec<TwinSample>>>(TWIN_BACKLOG_FRAMES);
             queues.push(queue);
             workers.push(scope.spawn(move || {
+                // Best effort: refused, only the wall-clock cycle times suffer.
+                crate::cpu_clock::lower_thread_priority(TWIN_THREAD_NICENESS);
                 let mut timer = MatchTimer::default();
                 for batch in inbox {
                     batch.iter().for_each(|sample| share.feed(sample, &mut timer));
