@@ -7,21 +7,16 @@
 //! 2000); `TOUCHLINE_FUZZ_TARGET=<name>` runs one target only.
 
 use std::path::Path;
+use touchline_agent::fuzzing::Target;
 use touchline_app::setup::TeamConfig;
 
-struct Target {
-    name: &'static str,
-    run: fn(&[u8]),
-}
-
 fn targets() -> Vec<Target> {
-    let net = touchline_net::fuzzing::TARGETS.iter().map(|t| Target { name: t.name, run: t.run });
-    let agent = touchline_agent::fuzzing::TARGETS.iter().map(|t| Target { name: t.name, run: t.run });
     let app = [
         Target { name: "team_config", run: TeamConfig::fuzz },
         Target { name: "app_configs", run: touchline_app::fuzzing::app_configs },
     ];
-    net.chain(agent).chain(app).collect()
+    let (net, agent) = (touchline_net::fuzzing::TARGETS, touchline_agent::fuzzing::TARGETS);
+    net.iter().chain(agent).copied().chain(app).collect()
 }
 
 fn corpus(name: &str) -> Vec<Vec<u8>> {

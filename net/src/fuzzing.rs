@@ -15,13 +15,7 @@ use crate::log_reader::LogReader;
 use crate::log_recover;
 use crate::refbox::{self, FrameDecoder};
 
-/// A fuzz target: its name (also the corpus folder `fuzz/corpus/<name>/`)
-/// and its entry point.
-#[derive(Clone, Copy)]
-pub struct Target {
-    pub name: &'static str,
-    pub run: fn(&[u8]),
-}
+pub use touchline_agent::fuzzing::Target;
 
 /// Every target of this crate.
 pub const TARGETS: &[Target] = &[
