@@ -8,11 +8,11 @@
 //! way the agent uses it, so a file that passes validation but breaks its
 //! user is found too.
 
-use crate::body_model::BodyModel;
-use crate::kinematics::{JointAngles, forward_kinematics};
+use crate::humanoid::body_model::BodyModel;
+use crate::humanoid::kinematics::{JointAngles, forward_kinematics};
+use crate::humanoid::slot_behaviour::{SlotBehaviour, SlotPlayer};
 use crate::league::LeagueProfile;
 use crate::params::AgentParams;
-use crate::slot_behaviour::{SlotBehaviour, SlotPlayer};
 
 /// A fuzz target: its name (also the corpus folder `fuzz/corpus/<name>/`)
 /// and its entry point.
@@ -28,33 +28,33 @@ pub const TARGETS: &[Target] = &[
     Target { name: "agent_params", run: agent_params },
     Target { name: "body_model", run: body_model },
     Target { name: "slot_behaviour", run: slot_behaviour },
-    Target { name: "agent_configs", run: agent_configs },
 ];
 
 /// A shipped config file (its path in the repository) and whether a text
 /// parses as that kind of file.
 pub type ConfigParser = (&'static str, fn(&str) -> bool);
 
-/// The other config files a team edits, each with the shipped file that
-/// seeds it: one target for them all, the first input byte picking the
-/// parser, so that the fuzzer learns each grammar from its seed.
+/// The other config files of this crate a team edits, each with the shipped
+/// file that seeds it. With the simulator's file first, they make the
+/// `agent_configs` target (`touchline_sim::fuzzing`): one target for them
+/// all, the first input byte picking the parser, so that the fuzzer learns
+/// each grammar from its seed.
 pub const AGENT_CONFIGS: &[ConfigParser] = &[
-    ("assets/sim/msl.toml", |t| crate::sim::params::SimParams::from_toml(t, "fuzz.toml").is_ok()),
-    ("assets/formations/msl.toml", |t| crate::formation::Formation::from_toml(t, "fuzz.toml").is_ok()),
-    ("assets/kick/robot1.toml", |t| crate::kick_power::KickTable::from_toml(t, "fuzz.toml").is_ok()),
-    ("assets/kick/kick_power.toml", |t| crate::kick_power::KickPowerParams::from_toml(t, "fuzz.toml").is_ok()),
-    ("assets/agent/actions.toml", |t| crate::actions::ActionsConfig::from_toml(t, "fuzz.toml").is_ok()),
-    ("assets/agent/mov2d.toml", |t| crate::mov2d::Mov2dParams::from_toml(t, "fuzz.toml").is_ok()),
-    ("assets/agent/walk.toml", |t| crate::walk_primitives::WalkConfig::from_toml(t, "fuzz.toml").is_ok()),
-    ("assets/agent/spl.toml", |t| crate::spl_agent::SplAgentParams::from_toml(t, "fuzz.toml").is_ok()),
-    ("assets/agent/cursor.toml", |t| crate::cursor::CursorParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/formations/msl.toml", |t| crate::play::formation::Formation::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/kick/robot1.toml", |t| crate::kick::kick_power::KickTable::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/kick/kick_power.toml", |t| crate::kick::kick_power::KickPowerParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/agent/actions.toml", |t| crate::motion::actions::ActionsConfig::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/agent/mov2d.toml", |t| crate::motion::mov2d::Mov2dParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/agent/walk.toml", |t| crate::motion::walk_primitives::WalkConfig::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/agent/spl.toml", |t| crate::humanoid::spl_agent::SplAgentParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/agent/cursor.toml", |t| crate::remote::cursor::CursorParams::from_toml(t, "fuzz.toml").is_ok()),
     ("assets/agent/humanoid_remote.toml", |t| {
-        crate::humanoid_remote::HumanoidRemoteParams::from_toml(t, "fuzz.toml").is_ok()
+        crate::humanoid::humanoid_remote::HumanoidRemoteParams::from_toml(t, "fuzz.toml").is_ok()
     }),
     ("assets/agent/message_budget.toml", |t| {
-        crate::message_budget::MessageBudgetParams::from_toml(t, "fuzz.toml").is_ok()
+        crate::humanoid::message_budget::MessageBudgetParams::from_toml(t, "fuzz.toml").is_ok()
     }),
-    ("assets/robot/camera.toml", |t| crate::projection::CameraParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/robot/camera.toml", |t| crate::humanoid::projection::CameraParams::from_toml(t, "fuzz.toml").is_ok()),
 ];
 
 /// For the tests of a dispatching target (`table` behind `entry`): each
@@ -76,17 +76,9 @@ pub fn check_dispatch_seeds(target: &str, table: &[ConfigParser], entry: fn(&[u8
     }
 }
 
-/// The first byte picks one of [`AGENT_CONFIGS`], the rest is its file.
-pub fn agent_configs(data: &[u8]) {
-    let Some((&pick, rest)) = data.split_first() else { return };
-    if let Some(t) = text(rest) {
-        (AGENT_CONFIGS[usize::from(pick) % AGENT_CONFIGS.len()].1)(t);
-    }
-}
-
 /// Config files are text: bytes that are not UTF-8 never reach a parser
 /// (the callers read files with `read_to_string`).
-fn text(data: &[u8]) -> Option<&str> {
+pub fn text(data: &[u8]) -> Option<&str> {
     std::str::from_utf8(data).ok()
 }
 
@@ -111,7 +103,7 @@ pub fn body_model(data: &[u8]) {
     let Ok(model) = BodyModel::from_toml(t, "fuzz.toml") else { return };
     let _ = model.total_mass();
     let _ = forward_kinematics(&model, &JointAngles::zeros(&model));
-    for limit in [|j: &crate::body_model::Joint| j.min, |j: &crate::body_model::Joint| j.max] {
+    for limit in [|j: &crate::humanoid::body_model::Joint| j.min, |j: &crate::humanoid::body_model::Joint| j.max] {
         let angles: Vec<f64> = model.joints().iter().map(limit).collect();
         if let Ok(a) = JointAngles::from_vec(&model, angles) {
             let _ = forward_kinematics(&model, &a);
@@ -149,11 +141,6 @@ mod tests {
         agent_params(include_bytes!("../../assets/agent/msl.toml"));
         body_model(include_bytes!("../../assets/robot/nao.toml"));
         slot_behaviour(include_bytes!("../../assets/slot_behaviours/kick_left.toml"));
-    }
-
-    #[test]
-    fn every_shipped_config_parses_through_its_dispatch_byte() {
-        check_dispatch_seeds("agent_configs", AGENT_CONFIGS, agent_configs);
     }
 
     #[test]

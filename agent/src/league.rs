@@ -228,6 +228,30 @@ impl LeagueProfile {
     }
 }
 
+/// Points every `spacing` metres along each painted marking.
+pub fn line_samples(profile: &LeagueProfile, spacing: f64) -> Vec<Point2<Field>> {
+    let mut out = Vec::new();
+    for feature in profile.line_features() {
+        match feature {
+            LineFeature::Segment { a, b } => {
+                let n = (a.distance(b) / spacing).ceil().max(1.0) as usize;
+                out.extend((0..=n).map(|i| a.lerp(b, i as f64 / n as f64)));
+            }
+            LineFeature::Arc { centre, radius, start, sweep } => {
+                let n = (radius * sweep / spacing).ceil().max(1.0) as usize;
+                out.extend((0..n).map(|i| centre + Vec2::from_angle(start + sweep * i as f64 / n as f64) * radius));
+            }
+        }
+    }
+    out
+}
+
+/// The feet of the four goal posts.
+pub fn goal_posts(profile: &LeagueProfile) -> [Point2<Field>; 4] {
+    let (x, y) = (profile.half_length(), profile.field.goal_width / 2.0);
+    [Point2::new(x, y), Point2::new(x, -y), Point2::new(-x, y), Point2::new(-x, -y)]
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;

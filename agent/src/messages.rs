@@ -2,7 +2,7 @@
 //! sensor frames up, actuator commands down.
 
 use crate::frames::{Point2, Point3, Robot, Twist2};
-use crate::grabber::{GrabberCalibration, GrabberMode, GrabberReading};
+use crate::remote::grabber::{GrabberCalibration, GrabberMode, GrabberReading};
 use crate::worldstate::{RobotId, TeamColour};
 use serde::{Deserialize, Serialize};
 

@@ -1,15 +1,15 @@
 //! Agent parameters, loaded from `assets/agent/*.toml`: one section per
 //! stage of the cycle.
 
+use crate::ball::hard_deviation::HardDeviationParams;
+use crate::ball::velocity_regression::VelocityRegressionParams;
 use crate::config::{ConfigError, invalid, parse_toml};
-use crate::hard_deviation::HardDeviationParams;
-use crate::obstacle_builder::ObstacleBuilderParams;
-use crate::obstacle_selection::ObstacleSelectionParams;
-use crate::obstacle_tracker::ObstacleTrackerParams;
-use crate::shared_obstacles::SharedObstacleParams;
-use crate::teammate_identification::TeammateIdentificationParams;
-use crate::velocity_regression::VelocityRegressionParams;
-use crate::vision_noise::NoiseModel;
+use crate::msl::vision_noise::NoiseModel;
+use crate::obstacles::obstacle_builder::ObstacleBuilderParams;
+use crate::obstacles::obstacle_selection::ObstacleSelectionParams;
+use crate::obstacles::obstacle_tracker::ObstacleTrackerParams;
+use crate::obstacles::shared_obstacles::SharedObstacleParams;
+use crate::obstacles::teammate_identification::TeammateIdentificationParams;
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -20,32 +20,32 @@ pub struct AgentParams {
     pub localization: LocalizationParams,
     pub own_velocity: OwnVelocityParams,
     pub ball: BallFilterParams,
-    pub airborne: crate::airborne_ball::AirborneParams,
+    pub airborne: crate::ball::airborne_ball::AirborneParams,
     pub obstacles: ObstacleParams,
     pub game_state: GameStateParams,
     pub strategy: StrategyParams,
     pub roles: RoleParams,
     pub behaviour: BehaviourParams,
-    pub charge_limit: crate::charge_limit::ChargeLimitParams,
-    pub pass_coordination: crate::pass_coordination::PassCoordinationParams,
+    pub charge_limit: crate::play::charge_limit::ChargeLimitParams,
+    pub pass_coordination: crate::play::pass_coordination::PassCoordinationParams,
     /// Run by the station; the team's tuning keeps it beside the robots'.
-    pub coach: crate::coach::CoachParams,
+    pub coach: crate::play::coach::CoachParams,
     /// The trajectory generator (`assets/agent/mov2d.toml`).
-    #[serde(skip, default = "crate::mov2d::Mov2dParams::builtin")]
-    pub mov2d: crate::mov2d::Mov2dParams,
+    #[serde(skip, default = "crate::motion::mov2d::Mov2dParams::builtin")]
+    pub mov2d: crate::motion::mov2d::Mov2dParams,
     /// Each robot's kick table, measured by the laser lob analyzer (`assets/kick/`).
-    #[serde(skip, default = "crate::kick_power::KickModels::builtin")]
-    pub kick: crate::kick_power::KickModels,
+    #[serde(skip, default = "crate::kick::kick_power::KickModels::builtin")]
+    pub kick: crate::kick::kick_power::KickModels,
     /// From its own file (`assets/formations/`); the team file may name another.
-    #[serde(skip, default = "crate::formation::Formation::builtin")]
-    pub formation: crate::formation::Formation,
+    #[serde(skip, default = "crate::play::formation::Formation::builtin")]
+    pub formation: crate::play::formation::Formation,
     /// The formations team control may switch to (`assets/formations/`);
     /// `formation` joins them when it is not one of them.
-    #[serde(skip, default = "crate::formation::FormationLibrary::builtin")]
-    pub formations: crate::formation::FormationLibrary,
+    #[serde(skip, default = "crate::play::formation::FormationLibrary::builtin")]
+    pub formations: crate::play::formation::FormationLibrary,
     /// The Cursor role's limits (`assets/agent/cursor.toml`).
-    #[serde(skip, default = "crate::cursor::CursorParams::builtin")]
-    pub cursor: crate::cursor::CursorParams,
+    #[serde(skip, default = "crate::remote::cursor::CursorParams::builtin")]
+    pub cursor: crate::remote::cursor::CursorParams,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -78,10 +78,10 @@ pub struct LocalizationParams {
     pub min_points: usize,
     /// At most this many line points are fitted, evenly subsampled.
     pub max_points: usize,
-    pub map: crate::distance_map::DistanceMapParams,
-    pub heading: crate::heading_check::HeadingCheckParams,
-    pub tribots: crate::tribots_localization::TribotsParams,
-    pub particle_filter: crate::particle_filter::ParticleFilterParams,
+    pub map: crate::localization::distance_map::DistanceMapParams,
+    pub heading: crate::localization::heading_check::HeadingCheckParams,
+    pub tribots: crate::localization::tribots_localization::TribotsParams,
+    pub particle_filter: crate::localization::particle_filter::ParticleFilterParams,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

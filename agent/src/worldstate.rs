@@ -278,7 +278,7 @@ pub struct WorldState {
     pub team_mates: Vec<TeamMate>,
     pub coach: Coach,
     /// The goalkeeper's flying ball and its trajectory (§4.3.3).
-    pub airborne: crate::airborne_ball::AirborneEstimate,
+    pub airborne: crate::ball::airborne_ball::AirborneEstimate,
 }
 
 #[cfg(test)]
