@@ -1,2 +1,2 @@
 #![no_main]
-libfuzzer_sys::fuzz_target!(|data: &[u8]| touchline_agent::fuzzing::agent_configs(data));
+libfuzzer_sys::fuzz_target!(|data: &[u8]| touchline_sim::fuzzing::agent_configs(data));

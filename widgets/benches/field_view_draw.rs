@@ -14,7 +14,7 @@ use std::time::Duration;
 use touchline_agent::detail::{ObstacleOutline, WorldModelDetail};
 use touchline_agent::frames::{Field, Point2, Point3, Pose2, Robot, Vec2};
 use touchline_agent::league::{LeagueProfile, LineFeature};
-use touchline_agent::sim::{GroundTruth, TruthRobot};
+use touchline_agent::truth::{GroundTruth, TruthRobot};
 use touchline_agent::worldstate::{
     BallRecord, Coordination, FIRST_NON_TEAMMATE_ID, ObstacleRecord, PassLine, RobotRecord, Role, SharedState,
     TeamColour,

@@ -6,7 +6,7 @@
 //! points in the camera's image of `image_size` pixels.
 
 use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Stroke, TextureId, Ui, Vec2, pos2, vec2};
-use touchline_agent::projection::Pixel;
+use touchline_agent::humanoid::projection::Pixel;
 
 /// Accessible label of the image, for tests.
 pub const CAMERA_VIEW_LABEL: &str = "Camera image";

@@ -8,7 +8,7 @@ use std::f64::consts::TAU;
 use touchline_agent::detail::WorldModelDetail;
 use touchline_agent::frames::{Field, Point2, Pose2, Vec2};
 use touchline_agent::league::{LeagueProfile, LineFeature};
-use touchline_agent::sim::GroundTruth;
+use touchline_agent::truth::GroundTruth;
 use touchline_agent::worldstate::{
     BallRecord, FIRST_NON_TEAMMATE_ID, GoalColour, PassLine, RobotId, Role, SharedState, TeamColour,
 };
