@@ -2,7 +2,7 @@
 //! them (protobuf, zstd chunks, indexes), opening a log, and seeking to a
 //! time and decoding every channel's newest message, as the log player's
 //! slider does. The messages are the synthetic five-robot team's
-//! (log_synth.rs), passed through the team codec.
+//! (log/synth.rs), passed through the team codec.
 //!
 //! `cargo bench -p touchline-net --bench log`
 
@@ -10,10 +10,10 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::io::Cursor;
 use std::time::{Duration, Instant};
-use touchline_net::log_message::LogRecord;
-use touchline_net::log_reader::LogReader;
-use touchline_net::log_synth::{SynthParams, SyntheticMatch};
-use touchline_net::log_writer::{LogWriter, WriterOptions};
+use touchline_net::log::message::LogRecord;
+use touchline_net::log::reader::LogReader;
+use touchline_net::log::synth::{SynthParams, SyntheticMatch};
+use touchline_net::log::writer::{LogWriter, WriterOptions};
 
 /// The station's live recording: zstd 3, 1 MiB chunks.
 const OPTIONS: WriterOptions = WriterOptions { zstd_level: 3, chunk_bytes: 1 << 20 };

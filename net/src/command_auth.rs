@@ -13,7 +13,7 @@
 //!      5     8  sequence, u64, strictly increasing per station
 //!     13     8  sender wall clock, µs since the UNIX epoch, u64
 //!     21     2  length n of the command datagram, u16
-//!     23     n  the command datagram (codec.rs)
+//!     23     n  the command datagram (codec/)
 //!   23+n    32  HMAC-SHA256 with the team key over every byte before it
 //! ```
 //!

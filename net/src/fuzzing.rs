@@ -10,10 +10,10 @@
 
 use crate::codec;
 use crate::command_auth::{AuthParams, CommandSigner, CommandVerifier, TeamKey};
-use crate::gamecontroller;
-use crate::log_reader::LogReader;
-use crate::log_recover;
-use crate::refbox::{self, FrameDecoder};
+use crate::log::reader::LogReader;
+use crate::log::recover;
+use crate::referee::gamecontroller;
+use crate::referee::refbox::{self, FrameDecoder};
 
 pub use touchline_agent::fuzzing::Target;
 
@@ -33,10 +33,10 @@ pub const TARGETS: &[Target] = &[
 /// seeds it; the first input byte picks the parser (as `agent_configs`).
 pub const NET_CONFIGS: &[touchline_agent::fuzzing::ConfigParser] = &[
     ("assets/referee/gamecontroller.toml", |t| {
-        crate::gamecontroller_link::GameControllerParams::from_toml(t, "fuzz.toml").is_ok()
+        crate::referee::gamecontroller_link::GameControllerParams::from_toml(t, "fuzz.toml").is_ok()
     }),
-    ("assets/referee/refbox.toml", |t| crate::refbox_link::RefBoxParams::from_toml(t, "fuzz.toml").is_ok()),
-    ("assets/log/recorder.toml", |t| crate::log_recorder::RecorderParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/referee/refbox.toml", |t| crate::referee::refbox_link::RefBoxParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/log/recorder.toml", |t| crate::log::recorder::RecorderParams::from_toml(t, "fuzz.toml").is_ok()),
     ("assets/team/command_auth.toml", |t| AuthParams::from_toml(t, "fuzz.toml").is_ok()),
 ];
 
@@ -48,7 +48,7 @@ pub fn net_configs(data: &[u8]) {
     }
 }
 
-/// A team datagram (codec.rs): what decodes must encode back to itself.
+/// A team datagram (codec/): what decodes must encode back to itself.
 pub fn team_datagram(data: &[u8]) {
     if let Ok(d) = codec::decode(data) {
         let again = codec::encode(&d.body, d.sent_unix_us).expect("what decodes encodes");
@@ -179,7 +179,7 @@ pub fn log_reader(data: &[u8]) {
 
 /// A crashed recording's bytes, scanned for what can be kept.
 pub fn log_recover(data: &[u8]) {
-    if let Ok(scan) = log_recover::scan_bytes(data, "fuzz") {
+    if let Ok(scan) = recover::scan_bytes(data, "fuzz") {
         for record in scan.records.iter().take(64) {
             let _ = record.decode();
         }
@@ -191,13 +191,13 @@ mod tests {
     use super::*;
     use crate::codec::Body;
     use crate::codec::tests::{sample_actuator_command, sample_sensor_frame};
-    use crate::gamecontroller::ReturnPacket;
-    use crate::gamecontroller_link::GameControllerParams;
-    use crate::gamecontroller_sim::GameControllerSimulator;
-    use crate::log_message::{LogRecord, MESSAGE_ENCODING, PROFILE, SCHEMA_ENCODING, Topic};
-    use crate::log_writer::{LogWriter, WriterOptions};
-    use crate::refbox::tests::sample_worldstate;
-    use crate::refbox::{Command, RefBoxCommand};
+    use crate::log::message::{LogRecord, MESSAGE_ENCODING, PROFILE, SCHEMA_ENCODING, Topic};
+    use crate::log::writer::{LogWriter, WriterOptions};
+    use crate::referee::gamecontroller::ReturnPacket;
+    use crate::referee::gamecontroller_link::GameControllerParams;
+    use crate::referee::gamecontroller_sim::GameControllerSimulator;
+    use crate::referee::refbox::tests::sample_worldstate;
+    use crate::referee::refbox::{Command, RefBoxCommand};
     use crate::team::TeamMessage;
     use std::collections::BTreeMap;
     use std::io::Cursor;
@@ -218,7 +218,7 @@ mod tests {
     }
 
     fn records() -> Vec<LogRecord> {
-        let samples = crate::log_message::tests::samples();
+        let samples = crate::log::message::tests::samples();
         (0..12u64).map(|i| LogRecord::new(&samples[i as usize % samples.len()], 1_000 + i * 50, 990 + i * 50)).collect()
     }
 
@@ -258,7 +258,7 @@ mod tests {
 
     /// The seed corpus of every target: real encodings of each message kind.
     fn seeds() -> Vec<(&'static str, Vec<Vec<u8>>)> {
-        let mut datagrams: Vec<Vec<u8>> = crate::log_message::tests::samples()
+        let mut datagrams: Vec<Vec<u8>> = crate::log::message::tests::samples()
             .iter()
             .map(|m| codec::encode(&body(m), 1_700_000_000_000_000).unwrap())
             .collect();
@@ -351,7 +351,7 @@ mod tests {
         for log in [zstd_log(), plain_log()] {
             let reader = LogReader::from_bytes(log.clone()).unwrap();
             assert_eq!(reader.info().messages, 12);
-            assert_eq!(log_recover::scan_bytes(&log, "seed").unwrap().records.len(), 12);
+            assert_eq!(recover::scan_bytes(&log, "seed").unwrap().records.len(), 12);
         }
     }
 

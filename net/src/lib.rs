@@ -1,19 +1,18 @@
 //! Everything of Touchline that crosses a process or machine boundary.
 //!
-//! - [`codec`]: the one compact, versioned, length-checked binary format;
-//! - [`gamecontroller`]: the SPL GameController's control and return packets;
-//! - [`gamecontroller_link`]: their UDP sockets, robot and referee side;
-//! - [`gamecontroller_sim`]: the SPL referee simulator's game;
-//! - [`log_message`], [`log_writer`], [`log_recorder`], [`log_ring`],
-//!   [`log_manual`], [`log_recover`], [`log_reader`]: the MCAP match logs;
-//!   [`log_schema`] and [`log_proto`]: their protobuf schema and messages;
-//! - [`referee_signal`]: either referee's calls as the agent's referee signal;
-//! - [`refbox`]: the MSL RefBox's commands, world state and framing;
-//! - [`refbox_link`]: the RefBox's TCP client and the MSL referee simulator;
-//! - [`schedule`]: fixed-rate sending with time as an input;
-//! - [`team`]: the UDP team network carrying each robot's shared state;
+//! - [`codec`]: the one compact, versioned, length-checked binary format,
+//!   one file per message kind;
+//! - [`command_auth`]: the basestation's signed commands to its robots;
+//! - [`log`]: the MCAP match logs — their messages, protobuf schema and
+//!   forms, writer, recorder, ring, manual recording, recovery, reader,
+//!   clips and figures;
+//! - [`referee`]: the SPL GameController's packets, UDP links and referee
+//!   simulator; the MSL RefBox's protocol, TCP client and referee
+//!   simulator; either referee's calls as the agent's referee signal;
+//! - [`team`]: the UDP team network carrying each robot's shared state,
+//!   the injected network faults (`--netem`) and fixed-rate sending;
 //! - [`rtdb`]: the local RTDB between a robot's body and its agent, over
-//!   iceoryx2 shared memory; [`heartbeat`]: each agent's cycle heartbeat on it.
+//!   iceoryx2 shared memory, and each agent's cycle heartbeat on it;
 //! - [`fuzzing`]: one entry point per decoder for the fuzz targets.
 //!
 //! Nothing here panics on bad input: malformed data is an error value, or is
@@ -22,28 +21,7 @@
 pub mod codec;
 pub mod command_auth;
 pub mod fuzzing;
-pub mod gamecontroller;
-pub mod gamecontroller_link;
-pub mod gamecontroller_sim;
-pub mod heartbeat;
-pub mod log_clip;
-pub mod log_figures;
-pub mod log_json;
-pub mod log_manual;
-pub mod log_message;
-pub mod log_proto;
-pub mod log_reader;
-pub mod log_recorder;
-pub mod log_recover;
-pub mod log_ring;
-pub mod log_schema;
-pub mod log_synth;
-pub mod log_writer;
-pub mod netem;
-pub mod refbox;
-pub mod refbox_link;
-pub mod referee_signal;
+pub mod log;
+pub mod referee;
 pub mod rtdb;
-pub mod schedule;
-pub mod stream_netem;
 pub mod team;

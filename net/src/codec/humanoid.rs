@@ -17,7 +17,8 @@
 //! only name the joints that move) but must fit one signed datagram:
 //! [`SlotPlayRequest::new`] refuses one that does not, saying by how much.
 
-use super::{DecodeError, Kind, MAX_DATAGRAM, Reader, Writer, bit};
+use super::frame::{DecodeError, Kind, MAX_DATAGRAM};
+use super::wire::{Reader, Writer, bit};
 use touchline_agent::camera_pose::ImuAngles;
 /// At most this many bytes of a slot behaviour's name, as in the cursor's.
 pub use touchline_agent::cursor::MAX_SLOT_NAME;
