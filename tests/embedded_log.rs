@@ -4,10 +4,10 @@
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
-use touchline_app::embedded::EmbeddedMatch;
 use touchline_app::gui::ViewSource;
-use touchline_app::log_replay::LogReplay;
-use touchline_app::station_log::StationLog;
+use touchline_app::log::replay::LogReplay;
+use touchline_app::runtime::embedded::EmbeddedMatch;
+use touchline_app::station::log::StationLog;
 use touchline_net::log_message::Topic;
 use touchline_net::log_reader::LogReader;
 use touchline_net::log_recorder::RecorderParams;

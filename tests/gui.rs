@@ -15,9 +15,9 @@ use touchline_agent::worldstate::{
     SharedState, TeamColour,
 };
 use touchline_app::gui::{FIELD_VIEW_LABEL, FieldLayers, ViewSource, basestation_harness, render_basestation_png};
-use touchline_app::manual_referee::RefereeCall;
-use touchline_app::station_view::{RobotEntry, StationView};
-use touchline_app::team_control::ControlCommand;
+use touchline_app::referee::manual::RefereeCall;
+use touchline_app::remote::team_control::ControlCommand;
+use touchline_app::station::view::{RobotEntry, StationView};
 use touchline_net::refbox::Command;
 
 const SIZE: (u32, u32) = (1280, 800);
@@ -293,7 +293,7 @@ fn a_referee_button_sends_its_call() {
 #[test]
 fn an_spl_station_shows_the_gamecontroller_buttons() {
     use touchline_agent::league::League;
-    use touchline_app::spl_referee::SplCall;
+    use touchline_app::referee::spl::SplCall;
     use touchline_net::gamecontroller::{Penalty, State};
     let mut demo = DemoSource::new();
     demo.view.league = Arc::new(LeagueProfile { league: League::Spl, ..(*demo.view.league).clone() });
@@ -396,7 +396,7 @@ fn render_writes_a_png() {
 #[test]
 fn embedded_match_shows_its_five_robots() {
     let setup = touchline_app::setup::Setup::load(None).unwrap();
-    let mut source = touchline_app::embedded::EmbeddedMatch::start(&setup, 5).unwrap();
+    let mut source = touchline_app::runtime::embedded::EmbeddedMatch::start(&setup, 5).unwrap();
     let deadline = std::time::Instant::now() + std::time::Duration::from_secs(20);
     while source.snapshot().robots.len() < 5 {
         assert!(std::time::Instant::now() < deadline, "the embedded team never showed up");

@@ -15,7 +15,7 @@ use touchline_app::gui::calibration_panel::FrameSourceKind;
 use touchline_app::gui::{
     CAMERA_VIEW_LABEL, CalibrationPanel, Tool, ViewSource, basestation_harness, calibration_panel_harness,
 };
-use touchline_app::station_view::StationView;
+use touchline_app::station::view::StationView;
 
 const SIZE: (u32, u32) = (1280, 800);
 /// As tests/gui.rs: software and GPU rasterisers differ a little on edges.

@@ -14,10 +14,10 @@ use touchline_agent::league::LeagueProfile;
 use touchline_agent::messages::{BatteryReading, KickerReading};
 use touchline_agent::msl_telemetry::{CursorState, MslTelemetry};
 use touchline_agent::odometry_pose::OdometryPose;
-use touchline_app::embedded::EmbeddedMatch;
 use touchline_app::gui::cursor_panel::CursorPanel;
 use touchline_app::gui::{Tool, basestation_harness, cursor_panel_harness};
-use touchline_app::station_view::StationView;
+use touchline_app::runtime::embedded::EmbeddedMatch;
+use touchline_app::station::view::StationView;
 
 const SIZE: (u32, u32) = (520, 560);
 

@@ -14,9 +14,9 @@ use touchline_agent::humanoid_remote::{HumanoidTelemetry, JointTelemetry, Remote
 use touchline_agent::league::LeagueProfile;
 use touchline_agent::slot_behaviour::SlotBehaviour;
 use touchline_app::gui::{Basestation, RemoteCommand, Tool, ViewSource, basestation_harness};
+use touchline_app::runtime::spl_embedded::SplEmbedded;
 use touchline_app::setup::Setup;
-use touchline_app::spl_embedded::SplEmbedded;
-use touchline_app::station_view::StationView;
+use touchline_app::station::view::StationView;
 
 const SIZE: (u32, u32) = (1280, 800);
 /// As tests/gui.rs: software and GPU rasterisers differ a little on edges.

@@ -10,7 +10,7 @@ use touchline_app::gui::{
     LOB_PARABOLAS_LABEL, LOB_SCAN_LABEL, LobAnalyzerPanel, SONAR_VIEW_LABEL, SonarLabPanel, Tool, ViewSource,
     basestation_harness, lob_analyzer_harness, sonar_lab_harness,
 };
-use touchline_app::station_view::StationView;
+use touchline_app::station::view::StationView;
 
 const SIZE: (u32, u32) = (1280, 800);
 /// As tests/gui.rs: software and GPU rasterisers differ a little on edges.

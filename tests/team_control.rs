@@ -4,10 +4,10 @@
 use std::time::{Duration, Instant};
 use touchline_agent::formation::FormationName;
 use touchline_agent::worldstate::{GoalColour, Role};
-use touchline_app::embedded::EmbeddedMatch;
 use touchline_app::gui::ViewSource;
-use touchline_app::station_view::StationView;
-use touchline_app::team_control::ControlCommand;
+use touchline_app::remote::team_control::ControlCommand;
+use touchline_app::runtime::embedded::EmbeddedMatch;
+use touchline_app::station::view::StationView;
 
 /// Snapshots until `done` holds, for up to 20 s (only that long when broken).
 fn wait_for(source: &mut EmbeddedMatch, what: &str, done: impl Fn(&StationView) -> bool) -> StationView {
@@ -58,7 +58,7 @@ fn robots_take_the_switch_the_fixed_role_and_the_goal_side() {
 fn the_referee_buttons_call_the_hosted_game_and_the_robots_obey() {
     use touchline_agent::messages::{RefereePhase, SetPiece};
     use touchline_agent::worldstate::TeamColour;
-    use touchline_app::manual_referee::RefereeCall;
+    use touchline_app::referee::manual::RefereeCall;
     use touchline_net::refbox::Command;
     let setup = touchline_app::setup::Setup::load(None).unwrap();
     let mut source = EmbeddedMatch::start(&setup, 8).unwrap();

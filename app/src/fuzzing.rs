@@ -17,10 +17,12 @@ pub const APP_CONFIGS: &[touchline_agent::fuzzing::ConfigParser] = &[
     ("assets/station/puppeteer.toml", |t| {
         crate::gui::puppeteer_panel::PuppeteerParams::from_toml(t, "fuzz.toml").is_ok()
     }),
-    ("assets/station/drive.toml", |t| crate::drive::DriveParams::from_toml(t, "fuzz.toml").is_ok()),
-    ("assets/station/player.toml", |t| crate::log_replay::PlayerParams::from_toml(t, "fuzz.toml").is_ok()),
-    ("assets/station/load_test.toml", |t| crate::load_test::LoadParams::from_toml(t, "fuzz.toml").is_ok()),
-    ("assets/monitor/monitor.toml", |t| crate::monitor_params::MonitorParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/station/drive.toml", |t| crate::remote::drive::DriveParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/station/player.toml", |t| crate::log::replay::PlayerParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/station/load_test.toml", |t| crate::station::load_test::LoadParams::from_toml(t, "fuzz.toml").is_ok()),
+    ("assets/monitor/monitor.toml", |t| {
+        crate::runtime::monitor_params::MonitorParams::from_toml(t, "fuzz.toml").is_ok()
+    }),
 ];
 
 /// The first byte picks one of [`APP_CONFIGS`], the rest is its file.

@@ -17,7 +17,7 @@ pub use frame_source::{CAMERA_TOPIC_PREFIX, LogFrames, SimScene, SimulatedRobot,
 pub use head_geometry::{HeadGeometry, HeadGeometryError};
 
 use super::Panel;
-use crate::station_view::StationView;
+use crate::station::view::StationView;
 use egui::{DragValue, RichText, TextureHandle, Ui};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};

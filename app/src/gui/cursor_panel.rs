@@ -8,7 +8,7 @@
 //! left out.
 
 use super::Panel;
-use crate::station_view::StationView;
+use crate::station::view::StationView;
 use egui::{Color32, RichText};
 use touchline_agent::cursor::{CursorCommand, CursorMotion, Strike};
 use touchline_agent::grabber::{GrabberCalibration, GrabberMode};

@@ -2,7 +2,7 @@
 //! the simulator's ground truth when there is one.
 
 use super::Panel;
-use crate::station_view::StationView;
+use crate::station::view::StationView;
 use touchline_agent::worldstate::RobotId;
 use touchline_widgets::{FieldLayers, FieldScene, FieldView, FieldViewState, SceneRobot, TeamRow};
 

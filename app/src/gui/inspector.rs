@@ -1,7 +1,7 @@
 //! The robot inspector: every field of one robot's record as the station
 //! last heard it, with its anomalies spelled out.
 
-use crate::station_view::RobotEntry;
+use crate::station::view::RobotEntry;
 use egui::{Grid, RichText, Ui};
 use touchline_agent::worldstate::{GoalColour, PassLine, TeamColour};
 use touchline_widgets::team_table::{TeamRow, TeamTableStyle, anomalies};

@@ -7,7 +7,7 @@
 //! unless asked to.
 
 use super::Panel;
-use crate::station_view::StationView;
+use crate::station::view::StationView;
 use crate::tools::KickLab;
 use egui::{RichText, Ui};
 use std::path::PathBuf;

@@ -40,10 +40,10 @@ pub use touchline_widgets::lob_view::{LOB_PARABOLAS_LABEL, LOB_SCAN_LABEL};
 pub use touchline_widgets::sonar_view::SONAR_VIEW_LABEL;
 pub use touchline_widgets::{FIELD_VIEW_LABEL, FieldLayers, FieldViewState};
 
-use crate::manual_referee::RefereeCall;
+use crate::referee::manual::RefereeCall;
+use crate::remote::team_control::ControlCommand;
 pub use crate::station::RemoteCommand;
-use crate::station_view::StationView;
-use crate::team_control::ControlCommand;
+use crate::station::view::StationView;
 use touchline_agent::worldstate::RobotId;
 
 /// Where the basestation gets what it draws; asked once per frame.

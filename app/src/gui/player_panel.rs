@@ -3,9 +3,9 @@
 //! plays, every panel draws the replayed view exactly as it draws a live one;
 //! the live source keeps running, so going back to live needs no restart.
 
-use crate::log_player::{PlayClock, Step, clock_text};
-use crate::log_replay::{LogReplay, Marker, MarkerKind, PlayerParams};
-use crate::station_view::StationView;
+use crate::log::player::{PlayClock, Step, clock_text};
+use crate::log::replay::{LogReplay, Marker, MarkerKind, PlayerParams};
+use crate::station::view::StationView;
 use egui::containers::menu::{MenuButton, MenuConfig};
 use egui::{Color32, Key, PopupCloseBehavior, Sense, Stroke};
 use std::path::PathBuf;

@@ -13,7 +13,7 @@
 
 use super::Panel;
 use crate::station::RemoteCommand;
-use crate::station_view::StationView;
+use crate::station::view::StationView;
 use egui::{DragValue, RichText, Ui};
 use serde::{Deserialize, Serialize};
 use touchline_agent::body_model::BodyModel;

@@ -4,9 +4,9 @@
 //! can be played out with the team or the embedded match. The menu only
 //! asks; the source relays the call to the robots.
 
-use crate::manual_referee::RefereeCall;
-use crate::spl_referee::SplCall;
-use crate::station_view::StationView;
+use crate::referee::manual::RefereeCall;
+use crate::referee::spl::SplCall;
+use crate::station::view::StationView;
 use egui::{Color32, RichText};
 use touchline_agent::league::League;
 use touchline_agent::worldstate::TeamColour;

@@ -142,7 +142,7 @@ pub fn calibration_panel_harness(panel: CalibrationPanel, size: (u32, u32)) -> H
 /// A harness showing the cursor `panel` alone on `view`.
 pub fn cursor_panel_harness(
     panel: super::cursor_panel::CursorPanel,
-    view: crate::station_view::StationView,
+    view: crate::station::view::StationView,
     size: (u32, u32),
 ) -> Harness<'static, super::cursor_panel::CursorPanel> {
     use super::Panel;
@@ -157,8 +157,8 @@ pub fn cursor_panel_harness(
 }
 
 /// The station's view of an embedded match once `robot` has reported its body.
-fn cursor_view(setup: &Setup, robot: u8) -> Result<crate::station_view::StationView, ToolError> {
-    let mut source = crate::embedded::EmbeddedMatch::start(setup, 1).map_err(ToolError::Runtime)?;
+fn cursor_view(setup: &Setup, robot: u8) -> Result<crate::station::view::StationView, ToolError> {
+    let mut source = crate::runtime::embedded::EmbeddedMatch::start(setup, 1).map_err(ToolError::Runtime)?;
     let deadline = std::time::Instant::now() + std::time::Duration::from_secs(20);
     loop {
         let view = source.snapshot();

@@ -9,7 +9,7 @@
 //! shift-drag one moving along the drag; right-click removes the nearest.
 
 use super::Panel;
-use crate::station_view::StationView;
+use crate::station::view::StationView;
 use crate::tools::load_sonar_lab;
 use egui::{Color32, DragValue, RichText, Ui};
 use touchline_agent::frames::{Field, Point2, Pose2, Vec2};

@@ -10,7 +10,7 @@
 
 use super::Panel;
 use crate::station::RemoteCommand;
-use crate::station_view::StationView;
+use crate::station::view::StationView;
 use egui::{RichText, Slider, Ui};
 use serde::{Deserialize, Serialize};
 use touchline_agent::config::{ConfigError, invalid, parse_toml};

@@ -4,8 +4,8 @@
 //! shows it took what was asked.
 
 use super::Panel;
-use crate::station_view::StationView;
-use crate::team_control::ControlCommand;
+use crate::remote::team_control::ControlCommand;
+use crate::station::view::StationView;
 use egui::{Color32, RichText};
 use touchline_agent::formation::FormationName;
 use touchline_agent::worldstate::{GoalColour, Role, TeamColour};

@@ -1,7 +1,7 @@
 //! The team table panel: one row per robot the station has heard.
 
 use super::Panel;
-use crate::station_view::StationView;
+use crate::station::view::StationView;
 use touchline_widgets::{TeamRow, TeamTable};
 
 #[derive(Default)]

@@ -2,8 +2,8 @@
 //! team network's counters, and the tools in place of the field.
 
 use super::Tool;
-use crate::station_view::StationView;
-use crate::station_view::referee_text;
+use crate::station::view::StationView;
+use crate::station::view::referee_text;
 use touchline_agent::worldstate::RobotId;
 use touchline_widgets::FieldLayers;
 

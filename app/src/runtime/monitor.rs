@@ -25,8 +25,8 @@ use touchline_net::heartbeat::{AgentState, Beat, HeartbeatWatch};
 use touchline_net::rtdb::{RtdbError, shutdown_requested};
 use touchline_net::team::unix_now_us;
 
-use crate::monitor_params::SupervisorParams;
 use crate::runtime::StopWhen;
+use crate::runtime::monitor_params::SupervisorParams;
 
 /// What to start and where.
 #[derive(Clone, Debug)]
@@ -455,7 +455,7 @@ pub fn parse_robots(text: &str) -> Result<Vec<RobotId>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::monitor_params::MonitorParams;
+    use crate::runtime::monitor_params::MonitorParams;
 
     #[test]
     fn silence_past_the_limit_is_a_hang() {

@@ -1,13 +1,24 @@
+//! The basestation's station (thesis §6.1): the receiving end of the team
+//! network and what it keeps — the [`StationView`] every panel draws
+//! ([`view`]), its recording ([`log`]), the SPL team-message budget
+//! ([`team_message_meter`]) — and the load test that measures it
+//! ([`load_test`]).
+//!
 //! The basestation's receiving end of the team network: it keeps the
 //! [`StationView`] up to date and the figures `station --headless` reports.
 
-use crate::manual_referee::{ManualReferee, RefereeCall};
-use crate::match_run::quantile;
-use crate::spl_referee::{SplReferee, SplRefereeError, is_unicast};
-use crate::station_log::{LogSummary, StationLog};
-use crate::station_view::{RobotEntry, StationView};
-use crate::team_control::{ControlCommand, TeamControl};
-use crate::team_message_meter::TeamMessageMeter;
+pub mod load_test;
+pub mod log;
+pub mod team_message_meter;
+pub mod view;
+
+use crate::referee::manual::{ManualReferee, RefereeCall};
+use crate::referee::spl::{SplReferee, SplRefereeError, is_unicast};
+use crate::remote::team_control::{ControlCommand, TeamControl};
+use crate::runtime::match_run::quantile;
+use crate::station::log::{LogSummary, StationLog};
+use crate::station::team_message_meter::TeamMessageMeter;
+use crate::station::view::{RobotEntry, StationView};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
@@ -771,7 +782,7 @@ mod tests {
 
     #[test]
     fn in_the_spl_team_messages_are_counted_and_charged_to_the_teams_budget() {
-        use crate::spl_referee::SplCall;
+        use crate::referee::spl::SplCall;
         use touchline_net::gamecontroller::State;
         use touchline_net::gamecontroller_link::{GameControllerListener, ListenerParams};
         let spl = Arc::new(LeagueProfile { league: League::Spl, ..(*league()).clone() });
@@ -828,7 +839,7 @@ mod tests {
 
     #[test]
     fn in_the_spl_the_buttons_reach_each_robot_as_gamecontroller_packets() {
-        use crate::spl_referee::SplCall;
+        use crate::referee::spl::SplCall;
         use touchline_net::gamecontroller::{Penalty, State};
         use touchline_net::gamecontroller_link::{GameControllerListener, ListenerParams};
         use touchline_net::referee_signal::spl_penalty;

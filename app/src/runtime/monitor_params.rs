@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use std::time::Duration;
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
 
-pub const BUILTIN_MONITOR: &str = include_str!("../../assets/monitor/monitor.toml");
+pub const BUILTIN_MONITOR: &str = include_str!("../../../assets/monitor/monitor.toml");
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -12,7 +12,7 @@ use touchline_agent::worldstate::{RobotId, TeamColour};
 use touchline_net::heartbeat::{AgentState, HeartbeatPublisher};
 use touchline_net::rtdb::RtdbError;
 
-use crate::monitor_params::AgentHeartbeatParams;
+use crate::runtime::monitor_params::AgentHeartbeatParams;
 
 /// Whether the body is there: a frame within `no_body_after` of `now`.
 pub fn body_state(last_frame: Option<Instant>, now: Instant, no_body_after: Duration) -> AgentState {

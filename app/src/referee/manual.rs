@@ -1,13 +1,13 @@
 //! The basestation as the referee (issue "basestation": a button for every
 //! referee signal of both leagues, so that any game situation can be
 //! simulated). A call is a RefBox command in the MSL and a GameController
-//! action in the SPL ([`crate::spl_referee`]). The operator's MSL calls are
+//! action in the SPL ([`crate::referee::spl`]). The operator's MSL calls are
 //! RefBox commands folded by the same
 //! [`RefBoxRelay`] a real RefBox's go through, and relayed to each robot
 //! with its own penalty, repeated so that a robot that missed one, or
 //! joined late, hears the current call.
 
-use crate::spl_referee::SplCall;
+use crate::referee::spl::SplCall;
 use std::time::{Duration, Instant};
 use touchline_agent::league::League;
 use touchline_agent::messages::RefereeSignal;

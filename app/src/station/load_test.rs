@@ -11,12 +11,12 @@
 //! thread's (`/proc/thread-self/schedstat`), and the process total is given
 //! beside it.
 
-use crate::embedded::LiveStation;
 use crate::gui::{Basestation, ViewSource};
-use crate::match_run::quantile;
+use crate::runtime::embedded::LiveStation;
+use crate::runtime::match_run::quantile;
 use crate::setup::Setup;
 use crate::station::Station;
-use crate::station_view::StationView;
+use crate::station::view::StationView;
 use egui_kittest::Harness;
 use serde::{Deserialize, Serialize};
 use std::net::SocketAddr;
@@ -29,7 +29,7 @@ use touchline_net::log_synth::{SynthParams, SyntheticMatch};
 use touchline_net::netem::{NetemParams, NetemStats};
 use touchline_net::team::{TeamMessage, TeamSocket};
 
-pub const BUILTIN: &str = include_str!("../../assets/station/load_test.toml");
+pub const BUILTIN: &str = include_str!("../../../assets/station/load_test.toml");
 
 /// `assets/station/load_test.toml`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -161,7 +161,7 @@ pub enum LoadError {
     Sender,
 }
 
-use crate::cpu_clock::thread_cpu_s;
+use crate::runtime::cpu_clock::thread_cpu_s;
 
 /// User plus system CPU time of the whole process so far, s (Linux; 0 elsewhere).
 pub fn process_cpu_s() -> f64 {

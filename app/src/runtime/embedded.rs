@@ -4,14 +4,14 @@
 //! first run shows a live match.
 
 use crate::gui::ViewSource;
-use crate::manual_referee::RefereeCall;
-use crate::refbox_station::RefBoxStation;
+use crate::referee::manual::RefereeCall;
+use crate::referee::refbox_station::RefBoxStation;
+use crate::remote::team_control::ControlCommand;
 use crate::runtime::{SimReferee, SimWatch, StationCall, StopWhen, TeamLinks, run_agent, run_sim_with};
 use crate::setup::Setup;
 use crate::station::Station;
-use crate::station_log::StationLog;
-use crate::station_view::StationView;
-use crate::team_control::ControlCommand;
+use crate::station::log::StationLog;
+use crate::station::view::StationView;
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};

@@ -15,8 +15,8 @@ use touchline_net::gamecontroller_sim::{GameControllerSimulator, SimError};
 use touchline_net::refbox::{Command, RefBoxCommand};
 use touchline_net::refbox_link::{RefBoxServer, RefBoxServerParams};
 
-pub const BUILTIN_MSL_SCRIPT: &str = include_str!("../../assets/referee/msl_script.toml");
-pub const FAST_GAMECONTROLLER: &str = include_str!("../../assets/referee/gamecontroller_fast.toml");
+pub const BUILTIN_MSL_SCRIPT: &str = include_str!("../../../assets/referee/msl_script.toml");
+pub const FAST_GAMECONTROLLER: &str = include_str!("../../../assets/referee/gamecontroller_fast.toml");
 
 /// How often the referee looks at its sockets and its script.
 const SERVE_POLL: Duration = Duration::from_millis(5);

@@ -4,8 +4,8 @@
 //! built it from the datagrams; and the moments an operator jumps to: goals,
 //! referee calls and robots' anomalies.
 
-use crate::station_view::{RobotEntry, StationView};
-use crate::team_control::TeamControl;
+use crate::remote::team_control::TeamControl;
+use crate::station::view::{RobotEntry, StationView};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -20,7 +20,7 @@ use touchline_net::log_reader::{LogReadError, LogReader};
 use touchline_net::team::TeamMessage;
 use touchline_widgets::team_table::{Anomaly, TeamRow, TeamTableStyle, anomalies};
 
-const BUILTIN_PARAMS: &str = include_str!("../../assets/station/player.toml");
+const BUILTIN_PARAMS: &str = include_str!("../../../assets/station/player.toml");
 const NS_PER_S: f64 = 1e9;
 const NS_PER_MS: f64 = 1e6;
 /// Set-up records looked back through for each robot's newest: the station
@@ -240,7 +240,7 @@ fn referee_markers(reader: &mut LogReader) -> Result<Vec<Marker>, ReplayError> {
         let call_changed =
             last.is_none_or(|p| (p.phase, p.set_piece, p.kicker) != (signal.phase, signal.set_piece, signal.kicker));
         if call_changed {
-            let text = format!("Referee: {}", crate::station_view::referee_text(&signal));
+            let text = format!("Referee: {}", crate::station::view::referee_text(&signal));
             markers.push(Marker { time_ns, kind: MarkerKind::Referee, text });
         }
         last = Some(signal);
@@ -306,7 +306,7 @@ mod tests {
     const T0: u64 = 1_700_000_000_000_000_000;
 
     fn league() -> Arc<LeagueProfile> {
-        Arc::new(LeagueProfile::from_toml(include_str!("../../assets/leagues/msl.toml"), "msl.toml").unwrap())
+        Arc::new(LeagueProfile::from_toml(include_str!("../../../assets/leagues/msl.toml"), "msl.toml").unwrap())
     }
 
     fn shared(id: RobotId, x: f64) -> SharedState {

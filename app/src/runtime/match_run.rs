@@ -1,7 +1,7 @@
 //! `touchline match`: the simulator and the home team in one process, as
 //! fast as it runs, summarised as one JSON object.
 
-use crate::cpu_clock::cpu_timed;
+use crate::runtime::cpu_clock::cpu_timed;
 use crate::setup::Setup;
 use serde::Serialize;
 use std::sync::Arc;
@@ -144,7 +144,7 @@ pub fn run_match(setup: &Setup, seconds: f64, seed: u64) -> MatchSummary {
             queues.push(queue);
             workers.push(scope.spawn(move || {
                 // Best effort: refused, only the wall-clock cycle times suffer.
-                crate::cpu_clock::lower_thread_priority(TWIN_THREAD_NICENESS);
+                crate::runtime::cpu_clock::lower_thread_priority(TWIN_THREAD_NICENESS);
                 let mut timer = MatchTimer::default();
                 for batch in inbox {
                     batch.iter().for_each(|sample| share.feed(sample, &mut timer));
@@ -277,7 +277,7 @@ pub struct SplMatchSummary {
 }
 
 /// The SPL league profile built in.
-pub const BUILTIN_SPL_LEAGUE: &str = include_str!("../../assets/leagues/spl.toml");
+pub const BUILTIN_SPL_LEAGUE: &str = include_str!("../../../assets/leagues/spl.toml");
 
 /// Five SPL humanoids against five scripted opponents, then the hidden-offsets figure.
 pub fn run_spl_match(seconds: f64, seed: u64) -> anyhow::Result<SplMatchSummary> {

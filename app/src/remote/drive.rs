@@ -19,7 +19,7 @@
 //! - `moved_m`: the distance between the odometry of the first and the
 //!   last telemetry heard.
 
-use crate::match_run::quantile;
+use crate::runtime::match_run::quantile;
 use crate::station::Station;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
@@ -39,7 +39,7 @@ pub struct DriveParams {
     pub stop_speed: f64,
 }
 
-pub const BUILTIN_DRIVE: &str = include_str!("../../assets/station/drive.toml");
+pub const BUILTIN_DRIVE: &str = include_str!("../../../assets/station/drive.toml");
 
 impl DriveParams {
     pub fn from_toml(text: &str, source_name: &str) -> Result<Self, ConfigError> {

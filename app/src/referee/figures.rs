@@ -103,7 +103,7 @@ impl RefereeTally {
         let mut f = self.figures.clone();
         for (name, speeds) in &self.speeds {
             if let Some(p) = f.phases.get_mut(name) {
-                p.speed_p50 = crate::match_run::quantile(speeds, 0.5);
+                p.speed_p50 = crate::runtime::match_run::quantile(speeds, 0.5);
             }
         }
         f

@@ -1,9 +1,25 @@
+//! The robot-side processes and the loops that run them: the agent and the
+//! simulator in real time (here), the monitor that supervises the agents
+//! (thesis §3.2.1.2: [`monitor`], [`monitor_params`], [`agent_heartbeat`]),
+//! the embedded MSL and SPL matches the basestation hosts ([`embedded`],
+//! [`spl_embedded`]), `touchline match` as fast as it runs ([`match_run`]),
+//! and what they measure with ([`body_stop`], [`cpu_clock`]).
+//!
 //! The real-time loops of the robot-side processes: the simulator serving
 //! bodies over the local RTDB, and an agent between its body and the team
 //! network. `touchline sim` and `touchline agent` run one each; embedded
 //! mode runs them on threads over the same transports.
 
-use crate::match_run::quantile;
+pub mod agent_heartbeat;
+pub mod body_stop;
+pub mod cpu_clock;
+pub mod embedded;
+pub mod match_run;
+pub mod monitor;
+pub mod monitor_params;
+pub mod spl_embedded;
+
+use crate::runtime::match_run::quantile;
 use serde::Serialize;
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -20,9 +36,9 @@ use touchline_net::rtdb::{AgentLink, BodyLink, RtdbError};
 use touchline_net::team::unix_now_us;
 use touchline_net::team::{TeamMessage, TeamSocket};
 
-use crate::agent_heartbeat::{AgentHeartbeat, HeartbeatReport};
-use crate::gamecontroller_agent::{GameControllerAgent, GameControllerReport};
-use crate::referee_figures::{RefereeFigures, RefereeSource, RefereeTally};
+use crate::referee::figures::{RefereeFigures, RefereeSource, RefereeTally};
+use crate::referee::gamecontroller_agent::{GameControllerAgent, GameControllerReport};
+use crate::runtime::agent_heartbeat::{AgentHeartbeat, HeartbeatReport};
 use touchline_agent::messages::RefereeSignal;
 
 /// When a loop ends: after a wall-clock duration, when asked to, or on
@@ -51,9 +67,9 @@ pub struct SimReport {
     pub interrupted: bool,
     /// With `--refbox` only.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub refbox: Option<crate::refbox_sim::SimRefBoxReport>,
+    pub refbox: Option<crate::referee::refbox_sim::SimRefBoxReport>,
     /// Bodies their watchdog stopped when commands stopped coming.
-    pub body_stops: Vec<crate::body_stop::BodyStop>,
+    pub body_stops: Vec<crate::runtime::body_stop::BodyStop>,
 }
 
 /// What a viewer hosting the simulator may see of it (embedded mode).
@@ -87,7 +103,7 @@ pub enum SimReferee {
     /// The simulator's own referee.
     Own,
     /// An outside RefBox.
-    RefBox(Box<crate::refbox_sim::SimRefBox>),
+    RefBox(Box<crate::referee::refbox_sim::SimRefBox>),
     /// The basestation's referee buttons, once pressed (`None` until then).
     Station(Arc<Mutex<Option<StationCall>>>),
 }
@@ -110,7 +126,7 @@ pub fn run_sim_with(
     let mut next = started;
     let (mut frames, mut commands) = (0u64, 0u64);
     let mut interrupted = false;
-    let mut body_stops = crate::body_stop::BodyStopLog::default();
+    let mut body_stops = crate::runtime::body_stop::BodyStopLog::default();
     // Per robot, the newest cursor command its body applied and when, on
     // this machine's wall clock: echoed in its frames for the latency.
     let mut applied: Vec<Option<CursorApplied>> = vec![None; links.len()];
@@ -272,7 +288,7 @@ pub fn run_agent_with(
     let mut last_share: Option<touchline_agent::worldstate::SharedState> = None;
     let mut ball_seen_at: Option<f64> = None;
     let mut link = AgentLink::open(domain, agent.config().team, id)?;
-    let heartbeat_params = crate::monitor_params::MonitorParams::builtin().agent;
+    let heartbeat_params = crate::runtime::monitor_params::MonitorParams::builtin().agent;
     let mut heart = AgentHeartbeat::open(domain, agent.config().team, id, &heartbeat_params)?;
     let started = Instant::now();
     let mut inbox: Vec<TeamMate> = Vec::new();

@@ -11,11 +11,11 @@
 //! robot's passive joints ([`SplEmbedded::push_joint`]).
 
 use crate::gui::ViewSource;
+use crate::remote::team_control::ControlCommand;
 use crate::setup::TeamConfig;
+use crate::station::log::StationLog;
+use crate::station::view::StationView;
 use crate::station::{RemoteCommand, Station};
-use crate::station_log::StationLog;
-use crate::station_view::StationView;
-use crate::team_control::ControlCommand;
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -339,7 +339,7 @@ mod tests {
     use super::*;
 
     fn spl() -> Arc<LeagueProfile> {
-        Arc::new(LeagueProfile::from_toml(crate::match_run::BUILTIN_SPL_LEAGUE, "spl.toml").unwrap())
+        Arc::new(LeagueProfile::from_toml(crate::runtime::match_run::BUILTIN_SPL_LEAGUE, "spl.toml").unwrap())
     }
 
     fn team() -> TeamConfig {

@@ -44,11 +44,11 @@ pub struct StationView {
     /// The coach's latest cover duties.
     pub coach: Vec<touchline_agent::coach::CoverAssignment>,
     /// What the operator has set through team control.
-    pub control: crate::team_control::TeamControl,
+    pub control: crate::remote::team_control::TeamControl,
     /// Where the view comes from, for the status corner (live, embedded, a log).
     pub source: String,
     /// The SPL's team-message budget as heard; `None` in the MSL.
-    pub team_messages: Option<crate::team_message_meter::TeamMessageMeter>,
+    pub team_messages: Option<crate::station::team_message_meter::TeamMessageMeter>,
     /// Each MSL robot's latest body and cursor state (thesis §6.1.2).
     pub telemetry: BTreeMap<RobotId, touchline_agent::msl_telemetry::MslTelemetry>,
     /// Each remote-controlled humanoid's newest telemetry (§6.2.1, §6.2.4).

@@ -2,7 +2,7 @@
 //! is, whether it plays and how fast, the steps, and the in and out marks of
 //! a clip (the thesis' video editor), whose preview plays it in a loop.
 
-use crate::log_replay::PlayerParams;
+use crate::log::replay::PlayerParams;
 
 const NS_PER_S: f64 = 1e9;
 

@@ -1,0 +1,80 @@
+//! `touchline agent`: one headless robot agent between its body and the
+//! team network, optionally on the SPL GameController.
+
+use super::{Failure, print_json, seconds};
+use crate::referee::gamecontroller_agent::{GameControllerAgent, SplIdentity, default_listen};
+use crate::runtime::{StopWhen, TeamLinks, run_agent_with};
+use crate::setup::Setup;
+use touchline_agent::agent::Agent;
+use touchline_net::gamecontroller_link::GameControllerParams;
+use touchline_net::netem::NetemParams;
+use touchline_net::team::TeamSocket;
+
+#[derive(clap::Args, Debug)]
+pub(super) struct AgentArgs {
+    #[arg(long)]
+    robot: u8,
+    #[arg(long)]
+    seconds: Option<f64>,
+    #[arg(long)]
+    json: bool,
+    /// Read the SPL GameController's control packets here (default: the
+    /// listener port of gamecontroller.toml plus the robot number).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "")]
+    gamecontroller: Option<String>,
+    /// Inject network faults into this process's team-network sends,
+    /// e.g. `loss=30%,delay=50,jitter=20,reorder=10%,duplicate=5%`.
+    #[arg(long, value_name = "FAULTS")]
+    netem: Option<NetemParams>,
+    /// Resume localization from this pose (field frame, m, m, rad): the
+    /// monitor hands a restarted agent its last shared pose.
+    #[arg(long, value_name = "X,Y,HEADING", hide = true, allow_hyphen_values = true)]
+    resume_pose: Option<String>,
+}
+
+pub(super) fn run(args: AgentArgs, setup: &Setup) -> Result<(), Failure> {
+    let AgentArgs { robot, seconds: s, json, gamecontroller, netem, resume_pose } = args;
+    if !setup.team.robots.contains(&robot) {
+        return Err(Failure::Usage(format!("robot {robot} is not in the team's robots {:?}", setup.team.robots)));
+    }
+    let mut socket = TeamSocket::bind(setup.team.robot_addr(robot))
+        .map_err(|e| anyhow::anyhow!("cannot listen on {}: {e}", setup.team.robot_addr(robot)))?;
+    if let Some(faults) = netem {
+        // Each robot draws its own faults.
+        socket.set_netem(faults, u64::from(robot));
+    }
+    socket.set_verifier(setup.team.command_verifier());
+    let mut peers = vec![setup.team.network.station];
+    peers.extend(setup.team.robots.iter().filter(|&&r| r != robot).map(|&r| setup.team.robot_addr(r)));
+    let gc = match gamecontroller {
+        None => None,
+        Some(addr) => {
+            let params = GameControllerParams::builtin();
+            let listen = if addr.is_empty() {
+                default_listen(&params.listener, robot)
+            } else {
+                addr.parse().map_err(|e| Failure::Usage(format!("--gamecontroller {addr:?}: {e}")))?
+            };
+            let me = SplIdentity { team_number: setup.team.team_number, colour: setup.team.team, player: robot };
+            Some(
+                GameControllerAgent::bind(&params, listen, me)
+                    .map_err(|e| anyhow::anyhow!("cannot listen on {listen}: {e}"))?,
+            )
+        }
+    };
+    let mut agent = Agent::new(robot, setup.profile.clone(), setup.agent.clone(), setup.robot_config());
+    if let Some(text) = resume_pose {
+        agent.resume_from(crate::runtime::monitor::parse_resume_pose(&text).map_err(Failure::Usage)?);
+    }
+    let report = run_agent_with(
+        agent,
+        &setup.team.domain,
+        TeamLinks { socket, peers, station: setup.team.network.station },
+        StopWhen { after: seconds(s)?, flag: None },
+        gc,
+    )?;
+    if json {
+        print_json(&report)?;
+    }
+    Ok(())
+}

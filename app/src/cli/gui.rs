@@ -1,0 +1,97 @@
+//! `touchline` with no subcommand: the basestation window on the robots
+//! already on the team network, or on a match it hosts itself; and what the
+//! GUI station shares with `touchline station`: its log, its team and its window.
+
+use super::{Failure, spl_profile};
+use crate::gui::{ScreenshotRequest, ViewSource, run_gui, run_gui_with_screenshot};
+use crate::runtime::embedded::{EmbeddedMatch, LiveStation};
+use crate::runtime::spl_embedded::SplEmbedded;
+use crate::setup::Setup;
+use crate::station::Station;
+use crate::station::log::StationLog;
+use std::time::Duration;
+use touchline_net::gamecontroller_link::GameControllerParams;
+use touchline_net::log_recorder::RecorderParams;
+
+/// How long the GUI listens for real robots before it hosts a match itself.
+const PROBE_FOR_ROBOTS: Duration = Duration::from_millis(1500);
+
+/// No subcommand: the basestation window (`spl`: the global `--spl`).
+pub(super) fn run(
+    setup: &Setup,
+    spl: bool,
+    open_gui_log: impl Fn() -> Result<Option<StationLog>, Failure>,
+    shot: Option<ScreenshotRequest>,
+) -> Result<(), Failure> {
+    // Robots already talking on the team port: be their station.
+    let live = Station::listen_for_team(setup.team.network.station, setup.profile.clone(), PROBE_FOR_ROBOTS);
+    let source: Box<dyn ViewSource> = match live {
+        Some(station) => {
+            let station = for_team(with_log(station, open_gui_log()?), setup);
+            Box::new(LiveStation { station, refbox: None })
+        }
+        None if spl => Box::new(SplEmbedded::start(spl_profile()?, 1, open_gui_log()?, &setup.team)?),
+        None => {
+            setup.check_simulated_team()?;
+            Box::new(EmbeddedMatch::start_with_log(setup, 1, open_gui_log()?)?)
+        }
+    };
+    open_gui(source, shot)?;
+    Ok(())
+}
+
+/// The GUI's always-on log: in `dir`, or the default directory; none when
+/// told so. A default directory that cannot be made is reported, not fatal.
+pub(super) fn gui_log(dir: Option<&std::path::Path>, off: bool) -> Result<Option<StationLog>, Failure> {
+    if off {
+        return Ok(None);
+    }
+    let (dir, explicit) = match dir {
+        Some(d) => (d.to_path_buf(), true),
+        None => match crate::station::log::default_log_dir() {
+            Some(d) => (d, false),
+            None => {
+                eprintln!("no log directory (set TOUCHLINE_LOG_DIR or --log-dir): recording nothing");
+                return Ok(None);
+            }
+        },
+    };
+    match StationLog::open(&dir, RecorderParams::builtin()) {
+        Ok(log) => {
+            eprintln!("recording into {}", dir.display());
+            Ok(Some(log))
+        }
+        Err(e) if explicit => Err(Failure::Usage(format!("--log-dir {}: {e}", dir.display()))),
+        Err(e) => {
+            eprintln!("not recording: {}: {e}", dir.display());
+            Ok(None)
+        }
+    }
+}
+
+/// The station of this team: it signs its commands with the team key, and
+/// in the SPL its referee buttons drive a GameController that knows our
+/// team's number and colour.
+pub(super) fn for_team(mut station: Station, setup: &Setup) -> Station {
+    station.serve_team(&setup.team);
+    if setup.profile.league == touchline_agent::league::League::Spl {
+        station.with_gamecontroller(GameControllerParams::builtin(), Some((setup.team.team_number, setup.team.team)))
+    } else {
+        station
+    }
+}
+
+pub(super) fn with_log(station: Station, log: Option<StationLog>) -> Station {
+    match log {
+        Some(log) => station.with_log(log),
+        None => station,
+    }
+}
+
+/// The basestation window; with a screenshot request it photographs itself and closes.
+pub(super) fn open_gui(source: Box<dyn ViewSource>, shot: Option<ScreenshotRequest>) -> Result<(), Failure> {
+    match shot {
+        None => Ok(run_gui(source)?),
+        Some(request) => run_gui_with_screenshot(source, request).map_err(|e| Failure::Runtime(e.into())),
+    }
+}

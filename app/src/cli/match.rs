@@ -1,0 +1,119 @@
+//! `touchline match`: the simulator and the home team in one process, as
+//! fast as it runs: a plain match or a scripted scenario (the work is in
+//! [`crate::runtime::match_run`]).
+
+use super::{Failure, print_json, seconds};
+use crate::runtime::match_run::{run_kidnap_match, run_lob, run_match, run_spl_match};
+use crate::setup::Setup;
+use clap::ValueEnum;
+
+#[derive(clap::Args, Debug)]
+pub(super) struct MatchArgs {
+    #[arg(long, value_enum, default_value_t = LeagueArg::Msl)]
+    league: LeagueArg,
+    #[arg(long, default_value_t = 60.0)]
+    seconds: f64,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// A scripted test of one world-model capability instead of a plain match.
+    #[arg(long, value_enum, default_value_t = ScenarioArg::Match)]
+    scenario: ScenarioArg,
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum LeagueArg {
+    Msl,
+    Spl,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum ScenarioArg {
+    /// A plain match with the world-model accuracy figures.
+    Match,
+    /// Home robots teleported mid-game, unknown to them, 50 times.
+    Kidnap,
+    /// Repeated lob shots at the home goal, with and without airborne detection.
+    Lob,
+}
+
+pub(super) fn run(args: MatchArgs, setup: &Setup) -> Result<(), Failure> {
+    match args {
+        MatchArgs { league: LeagueArg::Msl, seed, scenario: ScenarioArg::Lob, json, .. } => {
+            let summary = run_lob(setup, seed);
+            if json {
+                print_json(&summary)?;
+            } else {
+                let f = &summary.figures;
+                println!(
+                    "{} lobs: crossing error median {:.3} m; saves {:.0} % with airborne detection, {:.0} % without",
+                    f.lobs,
+                    f.crossing_err_m_median.unwrap_or(f64::NAN),
+                    100.0 * f.save_rate_with_airborne,
+                    100.0 * f.save_rate_without_airborne
+                );
+            }
+        }
+        MatchArgs { league: LeagueArg::Msl, seconds: s, seed, scenario: ScenarioArg::Kidnap, json } => {
+            let limit = seconds(Some(s))?.map_or(0.0, |d| d.as_secs_f64());
+            let summary = run_kidnap_match(setup, limit, seed);
+            if json {
+                print_json(&summary)?;
+            } else {
+                let f = &summary.figures;
+                println!(
+                    "{} kidnaps in {} s: {:.0} % recovered, p95 {:.2} s",
+                    f.kidnaps,
+                    summary.sim_seconds,
+                    100.0 * f.kidnap_recovered_fraction,
+                    f.kidnap_recovery_s_p95.unwrap_or(f64::NAN)
+                );
+            }
+        }
+        MatchArgs { league: LeagueArg::Spl, seconds: s, seed, scenario: ScenarioArg::Match, json } => {
+            let limit = seconds(Some(s))?.map_or(0.0, |d| d.as_secs_f64());
+            let summary = run_spl_match(limit, seed).map_err(|e| anyhow::anyhow!("SPL match: {e}"))?;
+            if json {
+                print_json(&summary)?;
+            } else {
+                let f = &summary.figures;
+                println!(
+                    "{} s simulated in {:.2} s: {} - {}; localization error after look-arounds median {:.3} m ({} look-arounds, {} falls); agent cycle p50 {:.1} µs, p99 {:.1} µs",
+                    summary.sim_seconds,
+                    summary.wall_seconds,
+                    summary.score.cyan,
+                    summary.score.magenta,
+                    f.loc_err_m_median.unwrap_or(f64::NAN),
+                    f.look_arounds,
+                    f.falls,
+                    summary.agent_cycle_us_p50,
+                    summary.agent_cycle_us_p99
+                );
+            }
+        }
+        MatchArgs { league: LeagueArg::Spl, scenario, .. } => {
+            return Err(Failure::Usage(format!("--scenario {scenario:?} is for --league msl only")));
+        }
+        MatchArgs { league: LeagueArg::Msl, seconds: s, seed, scenario: ScenarioArg::Match, json } => {
+            let limit = seconds(Some(s))?.map_or(0.0, |d| d.as_secs_f64());
+            let summary = run_match(setup, limit, seed);
+            if json {
+                print_json(&summary)?;
+            } else {
+                println!(
+                    "{} s simulated in {:.2} s: cyan {} - {} magenta; agent cycle p50 {:.1} µs, p99 {:.1} µs (CPU time p50 {:.1} µs, p99 {:.1} µs)",
+                    summary.sim_seconds,
+                    summary.wall_seconds,
+                    summary.score.cyan,
+                    summary.score.magenta,
+                    summary.agent_cycle_us_p50,
+                    summary.agent_cycle_us_p99,
+                    summary.agent_cycle_cpu_us_p50,
+                    summary.agent_cycle_cpu_us_p99
+                );
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,142 @@
+//! `touchline referee decode|serve`: the referee protocols as tools (the
+//! work is in [`crate::referee::decode`] and [`crate::referee::serve`]).
+
+use super::{Failure, print_json, seconds};
+use crate::referee::decode::decode_packet;
+use crate::referee::serve::{
+    BUILTIN_MSL_SCRIPT, MslServe, fast_gamecontroller, parse_msl_script, serve_msl, serve_spl,
+};
+use clap::{Subcommand, ValueEnum};
+use std::path::PathBuf;
+use touchline_net::gamecontroller_link::GameControllerParams;
+use touchline_net::refbox_link::RefBoxParams;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(super) enum RefereeLeague {
+    Msl,
+    Spl,
+}
+
+#[derive(Subcommand, Debug)]
+pub(super) enum RefereeAction {
+    /// Decode a captured SPL GameController packet (version 18 control, or a
+    /// version 4 return packet).
+    Decode {
+        file: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Be the league's referee on 127.0.0.1: an MSL RefBox playing a
+    /// command script, or an SPL GameController playing a whole game.
+    Serve {
+        #[arg(long, value_enum)]
+        league: RefereeLeague,
+        /// MSL: the RefBox port (0 picks a free one; default from refbox.toml).
+        #[arg(long)]
+        port: Option<u16>,
+        /// MSL: the command script (TOML); the built-in sequence otherwise.
+        #[arg(long)]
+        script: Option<PathBuf>,
+        /// MSL: start the script once this many clients are connected.
+        #[arg(long, default_value_t = 1)]
+        wait_clients: usize,
+        /// SPL: the robots' control ports, comma-separated (default from gamecontroller.toml).
+        #[arg(long, value_delimiter = ',')]
+        to: Vec<std::net::SocketAddr>,
+        /// SPL: where return packets arrive (default from gamecontroller.toml; port 0 picks one).
+        #[arg(long)]
+        bind: Option<std::net::SocketAddr>,
+        /// SPL: the compressed game of assets/referee/gamecontroller_fast.toml.
+        #[arg(long)]
+        fast: bool,
+        /// SPL: GameController parameters (TOML) instead of the built-in ones.
+        #[arg(long)]
+        params: Option<PathBuf>,
+        #[arg(long, default_value_t = 60.0)]
+        seconds: f64,
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+pub(super) fn run(action: RefereeAction) -> Result<(), Failure> {
+    match action {
+        RefereeAction::Decode { file, json } => {
+            let bytes = std::fs::read(&file).map_err(|e| Failure::Usage(format!("{}: {e}", file.display())))?;
+            let packet = decode_packet(&bytes).map_err(|e| Failure::Usage(format!("{}: {e}", file.display())))?;
+            if json {
+                print_json(&packet)?;
+            } else {
+                println!("{}", packet.summary());
+            }
+        }
+        RefereeAction::Serve { league, port, script, wait_clients, to, bind, fast, params, seconds: s, json } => {
+            let limit = seconds(Some(s))?.map_or(0.0, |d| d.as_secs_f64());
+            match league {
+                RefereeLeague::Msl => {
+                    let mut server = RefBoxParams::builtin().server;
+                    if let Some(p) = port {
+                        server.bind.set_port(p);
+                    }
+                    let script = match &script {
+                        Some(path) => {
+                            let text = std::fs::read_to_string(path)
+                                .map_err(|e| Failure::Usage(format!("{}: {e}", path.display())))?;
+                            parse_msl_script(&text, &path.display().to_string())
+                        }
+                        None => parse_msl_script(BUILTIN_MSL_SCRIPT, "built-in assets/referee/msl_script.toml"),
+                    }
+                    .map_err(|e| Failure::Usage(e.to_string()))?;
+                    let job = MslServe { server, script, wait_clients, seconds: limit };
+                    let report = serve_msl(&job).map_err(|e| anyhow::anyhow!("RefBox on {}: {e}", job.server.bind))?;
+                    if json {
+                        print_json(&report)?;
+                    } else {
+                        println!(
+                            "{} commands sent; {} world states at {:.1} Hz from robots {:?}",
+                            report.commands_sent.len(),
+                            report.worldstates,
+                            report.worldstate_rate_hz,
+                            report.robots_seen
+                        );
+                    }
+                }
+                RefereeLeague::Spl => {
+                    let gc = match (&params, fast) {
+                        (Some(path), _) => {
+                            let text = std::fs::read_to_string(path)
+                                .map_err(|e| Failure::Usage(format!("{}: {e}", path.display())))?;
+                            GameControllerParams::from_toml(&text, &path.display().to_string())
+                                .map_err(|e| Failure::Usage(e.to_string()))?
+                        }
+                        (None, true) => fast_gamecontroller(),
+                        (None, false) => GameControllerParams::builtin(),
+                    };
+                    let mut link = gc.simulator.clone();
+                    if !to.is_empty() {
+                        if let Some(bad) = to.iter().find(|a| !a.ip().is_loopback() || a.port() == 0) {
+                            return Err(Failure::Usage(format!("--to {bad}: only loopback robots, with a port")));
+                        }
+                        link.to = to;
+                    }
+                    if let Some(b) = bind {
+                        link.bind = b;
+                    }
+                    let report = serve_spl(&gc, &link, limit).map_err(|e| anyhow::anyhow!("GameController: {e}"))?;
+                    if json {
+                        print_json(&report)?;
+                    } else {
+                        println!(
+                            "{} packets, states {:?}; {} return packets from {} robots",
+                            report.packets_sent,
+                            report.states_sent,
+                            report.returns_received,
+                            report.robots.len()
+                        );
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,125 @@
+//! `touchline render`: an offscreen picture of a panel of a running embedded
+//! match, or of a tool.
+
+use super::{Failure, seconds, spl_profile};
+use crate::gui::{FieldLayers, ViewSource, render_basestation_png};
+use crate::runtime::embedded::EmbeddedMatch;
+use crate::runtime::spl_embedded::SplEmbedded;
+use crate::setup::Setup;
+use clap::ValueEnum;
+use std::path::PathBuf;
+use std::time::Duration;
+
+#[derive(clap::Args, Debug)]
+pub(super) struct RenderArgs {
+    #[arg(long, value_enum)]
+    panel: PanelArg,
+    #[arg(long)]
+    out: PathBuf,
+    /// Let the embedded match play this long first, s.
+    #[arg(long, default_value_t = 4.0)]
+    warmup: f64,
+    #[arg(long, default_value_t = 1280)]
+    width: u32,
+    #[arg(long, default_value_t = 800)]
+    height: u32,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// The basestation on a hosted SPL match instead of the MSL one.
+    #[arg(long)]
+    spl: bool,
+}
+
+/// How often `render` takes in the team's datagrams while it waits.
+const RENDER_WARMUP_POLL: Duration = Duration::from_millis(50);
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum PanelArg {
+    /// The basestation with its default layers.
+    Basestation,
+    /// The basestation with every world-model layer on.
+    WorldModel,
+    /// The sonar lab, after running its default scenario.
+    SonarLab,
+    /// The lob analyzer, after the calibration capture.
+    LobAnalyzer,
+    /// The camera calibration panel on the simulated robot, auto-calibrated.
+    CameraCalibration,
+    /// The MSL cursor on robot 1 of an embedded match.
+    Cursor,
+    /// The joint puppeteer on robot 1 of a hosted SPL match, two poses captured.
+    Puppeteer,
+    /// The SPL cursor driving robot 1 of a hosted SPL match.
+    CursorSpl,
+}
+
+pub(super) fn run(args: RenderArgs, setup: &Setup) -> Result<(), Failure> {
+    match args {
+        RenderArgs {
+            panel: panel @ (PanelArg::SonarLab | PanelArg::LobAnalyzer | PanelArg::CameraCalibration | PanelArg::Cursor),
+            out,
+            width,
+            height,
+            ..
+        } => {
+            let tool = match panel {
+                PanelArg::SonarLab => crate::gui::Tool::SonarLab,
+                PanelArg::CameraCalibration => crate::gui::Tool::CameraCalibration,
+                PanelArg::Cursor => crate::gui::Tool::Cursor,
+                _ => crate::gui::Tool::LobAnalyzer,
+            };
+            crate::gui::render_tool_png(tool, &setup, (width, height), &out)?;
+            eprintln!("rendered {}", out.display());
+        }
+        RenderArgs {
+            panel: panel @ (PanelArg::Puppeteer | PanelArg::CursorSpl),
+            out,
+            warmup,
+            width,
+            height,
+            seed,
+            ..
+        } => {
+            let wait = seconds(Some(warmup))?.unwrap_or_default();
+            let mut source = SplEmbedded::start(spl_profile()?, seed, None, &setup.team)?;
+            let end = std::time::Instant::now() + wait;
+            while std::time::Instant::now() < end {
+                source.snapshot();
+                std::thread::sleep(RENDER_WARMUP_POLL);
+            }
+            if matches!(panel, PanelArg::Puppeteer) {
+                crate::gui::render_puppeteer_png(&mut source, (width, height), &out)?;
+            } else {
+                crate::gui::render_spl_cursor_png(&mut source, (width, height), &out)?;
+            }
+            eprintln!("rendered {}", out.display());
+        }
+        RenderArgs { panel, out, warmup, width, height, seed, spl } => {
+            let wait = seconds(Some(warmup))?.unwrap_or_default();
+            let mut source: Box<dyn ViewSource> = if spl {
+                Box::new(SplEmbedded::start(spl_profile()?, seed, None, &setup.team)?)
+            } else {
+                setup.check_simulated_team()?;
+                Box::new(EmbeddedMatch::start(setup, seed)?)
+            };
+            // Keep taking the team's datagrams while the match warms up, as the
+            // GUI does every frame; a full socket buffer would keep only old ones.
+            let end = std::time::Instant::now() + wait;
+            while std::time::Instant::now() < end {
+                source.snapshot();
+                std::thread::sleep(RENDER_WARMUP_POLL);
+            }
+            let layers = if matches!(panel, PanelArg::WorldModel) {
+                FieldLayers::all()
+            } else if spl {
+                // The SPL basestation's point: each robot's line points.
+                FieldLayers { line_points: true, ..FieldLayers::default() }
+            } else {
+                FieldLayers::default()
+            };
+            render_basestation_png(source.as_mut(), (width, height), layers, &out)?;
+            eprintln!("rendered {}", out.display());
+        }
+    }
+    Ok(())
+}

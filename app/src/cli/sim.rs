@@ -1,0 +1,55 @@
+//! `touchline sim`: the simulator serving the configured robots' bodies in
+//! real time, optionally under the MSL RefBox.
+
+use super::{Failure, print_json, refbox_params, seconds};
+use crate::referee::refbox_sim::SimRefBox;
+use crate::runtime::{SimReferee, StopWhen, run_sim_with};
+use crate::setup::Setup;
+use touchline_agent::sim::Simulator;
+use touchline_net::netem::NetemParams;
+
+#[derive(clap::Args, Debug)]
+pub(super) struct SimArgs {
+    #[arg(long)]
+    seconds: Option<f64>,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    #[arg(long)]
+    json: bool,
+    /// Let the MSL RefBox at ADDR call the simulated game.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "")]
+    refbox: Option<String>,
+    /// Inject network faults into the RefBox link, the simulator's only
+    /// network connection (needs --refbox); TCP turns loss into
+    /// retransmission waits, e.g. `loss=30%,delay=50,jitter=20`.
+    #[arg(long, value_name = "FAULTS", requires = "refbox")]
+    netem: Option<NetemParams>,
+}
+
+pub(super) fn run(args: SimArgs, setup: &Setup) -> Result<(), Failure> {
+    let SimArgs { seconds: s, seed, json, refbox, netem } = args;
+    setup.check_simulated_team()?;
+    let referee = match refbox {
+        Some(a) => {
+            let mut link = SimRefBox::new(&refbox_params(&a)?);
+            if let Some(faults) = netem {
+                link.set_netem(faults, seed);
+            }
+            SimReferee::RefBox(Box::new(link))
+        }
+        None => SimReferee::Own,
+    };
+    let sim = Simulator::new(setup.profile.clone(), setup.sim.clone(), seed);
+    let report = run_sim_with(
+        sim,
+        &setup.team.domain,
+        &setup.team.robots,
+        StopWhen { after: seconds(s)?, flag: None },
+        None,
+        referee,
+    )?;
+    if json {
+        print_json(&report)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,100 @@
+//! `touchline station`: the basestation on the team network, with the GUI
+//! or headless, optionally as the MSL RefBox's client.
+
+use super::gui::{for_team, open_gui, with_log};
+use super::{Failure, print_json, refbox_params, seconds};
+use crate::gui::ScreenshotRequest;
+use crate::referee::refbox_station::{RefBoxStation, run_headless_with_refbox};
+use crate::runtime::embedded::LiveStation;
+use crate::setup::Setup;
+use crate::station::log::StationLog;
+use crate::station::{Station, run_headless};
+use std::path::PathBuf;
+use touchline_net::log_recorder::RecorderParams;
+use touchline_net::netem::NetemParams;
+
+#[derive(clap::Args, Debug)]
+pub(super) struct StationArgs {
+    #[arg(long)]
+    pub(super) headless: bool,
+    /// Listen this long, then exit (headless).
+    #[arg(long)]
+    seconds: Option<f64>,
+    /// Print one JSON object when done (headless).
+    #[arg(long)]
+    json: bool,
+    /// Be the MSL RefBox's client: relay its calls to the robots and
+    /// send it the team's world state, with the GUI or headless
+    /// (default port from assets/referee/refbox.toml).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "")]
+    refbox: Option<String>,
+    /// Record everything received and sent into DIR (segment files; merged
+    /// into match-<start>.mcap there on a normal exit).
+    #[arg(long, value_name = "DIR")]
+    log_dir: Option<PathBuf>,
+    /// Inject network faults into this process's team-network sends,
+    /// e.g. `loss=30%,delay=50,jitter=20,reorder=10%,duplicate=5%`.
+    #[arg(long, value_name = "FAULTS")]
+    netem: Option<NetemParams>,
+}
+
+pub(super) fn run(
+    args: StationArgs,
+    setup: &Setup,
+    open_gui_log: impl Fn() -> Result<Option<StationLog>, Failure>,
+    shot: Option<ScreenshotRequest>,
+) -> Result<(), Failure> {
+    let StationArgs { headless, seconds: s, json, refbox, log_dir, netem } = args;
+    let station = Station::bind(setup.team.network.station, setup.profile.clone())
+        .map_err(|e| anyhow::anyhow!("cannot listen on {}: {e}", setup.team.network.station))?;
+    let mut station = for_team(station, &setup);
+    if let Some(faults) = netem {
+        station.set_netem(faults);
+    }
+    if let Some(dir) = &log_dir {
+        let log = StationLog::open(dir, RecorderParams::builtin())
+            .map_err(|e| Failure::Usage(format!("--log-dir {}: {e}", dir.display())))?;
+        station = station.with_log(log);
+    } else if !headless {
+        // The GUI station always records.
+        station = with_log(station, open_gui_log()?);
+    }
+    if let Some(addr) = refbox.as_deref().filter(|_| !headless) {
+        let link = RefBoxStation::new(&refbox_params(addr)?, setup.team.team);
+        open_gui(Box::new(LiveStation { station, refbox: Some(link) }), shot)?;
+    } else if let Some(addr) = refbox {
+        crate::station::stop_on_termination()?;
+        let params = refbox_params(&addr)?;
+        let mut link = RefBoxStation::new(&params, setup.team.team);
+        let limit = seconds(s)?.map_or(f64::INFINITY, |d| d.as_secs_f64());
+        let mut report = run_headless_with_refbox(&mut station, &mut link, limit);
+        report.station.log = station.finish_log(None);
+        if json {
+            print_json(&report)?;
+        } else {
+            println!(
+                "heard robots {:?}; RefBox: {} commands, {} relayed, {} world states sent",
+                report.station.robots_heard,
+                report.refbox.commands_received,
+                report.refbox.commands_relayed,
+                report.refbox.worldstates_sent
+            );
+        }
+    } else if headless {
+        crate::station::stop_on_termination()?;
+        let limit = seconds(s)?.map_or(f64::INFINITY, |d| d.as_secs_f64());
+        let mut report = run_headless(&mut station, limit);
+        report.log = station.finish_log(None);
+        if json {
+            print_json(&report)?;
+        } else {
+            println!(
+                "heard robots {:?}: {} messages, {} decode errors",
+                report.robots_heard, report.messages, report.decode_errors
+            );
+        }
+    } else {
+        open_gui(Box::new(LiveStation { station, refbox: None }), shot)?;
+    }
+    Ok(())
+}
