@@ -55,7 +55,7 @@ fn a_signed_cursor_drives_the_robot_and_a_forged_one_does_not() {
     assert!(p99 > 0.0 && p99 < 200.0, "{signed}");
     // The dead-man stop holds it no sooner than its time, and it stops.
     let deadman = signed["deadman_latency_ms"].as_f64().unwrap();
-    let deadman_ms = touchline_agent::cursor::CursorParams::builtin().deadman_s * 1000.0;
+    let deadman_ms = touchline_agent::remote::cursor::CursorParams::builtin().deadman_s * 1000.0;
     assert!((deadman_ms..deadman_ms + 1200.0).contains(&deadman), "{signed}");
     assert!(signed["stop_latency_ms"].as_f64().unwrap() < 2000.0, "{signed}");
 

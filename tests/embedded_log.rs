@@ -8,9 +8,9 @@ use touchline_app::gui::ViewSource;
 use touchline_app::log::replay::LogReplay;
 use touchline_app::runtime::embedded::EmbeddedMatch;
 use touchline_app::station::log::StationLog;
-use touchline_net::log_message::Topic;
-use touchline_net::log_reader::LogReader;
-use touchline_net::log_recorder::RecorderParams;
+use touchline_net::log::message::Topic;
+use touchline_net::log::reader::LogReader;
+use touchline_net::log::recorder::RecorderParams;
 
 #[test]
 fn the_embedded_match_records_replays_its_last_hour_and_merges_on_exit() {

@@ -15,8 +15,9 @@ fn targets() -> Vec<Target> {
         Target { name: "team_config", run: TeamConfig::fuzz },
         Target { name: "app_configs", run: touchline_app::fuzzing::app_configs },
     ];
-    let (net, agent) = (touchline_net::fuzzing::TARGETS, touchline_agent::fuzzing::TARGETS);
-    net.iter().chain(agent).copied().chain(app).collect()
+    let (net, agent, sim) =
+        (touchline_net::fuzzing::TARGETS, touchline_agent::fuzzing::TARGETS, touchline_sim::fuzzing::TARGETS);
+    net.iter().chain(agent).chain(sim).copied().chain(app).collect()
 }
 
 fn corpus(name: &str) -> Vec<Vec<u8>> {

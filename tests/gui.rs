@@ -9,7 +9,7 @@ use touchline_agent::detail::{ObstacleOutline, WorldModelDetail};
 use touchline_agent::frames::{Field, Point2, Point3, Pose2, Robot, Vec2};
 use touchline_agent::league::{LeagueProfile, LineFeature};
 use touchline_agent::messages::{RefereePhase, RefereeSignal, SetPiece};
-use touchline_agent::sim::{GroundTruth, TruthRobot};
+use touchline_sim::{GroundTruth, TruthRobot};
 use touchline_agent::worldstate::{
     BallRecord, Behaviour, Coordination, GoalColour, ObstacleRecord, PassLine, RobotFlags, RobotRecord, Role,
     SharedState, TeamColour,
@@ -18,7 +18,7 @@ use touchline_app::gui::{FIELD_VIEW_LABEL, FieldLayers, ViewSource, basestation_
 use touchline_app::referee::manual::RefereeCall;
 use touchline_app::remote::team_control::ControlCommand;
 use touchline_app::station::view::{RobotEntry, StationView};
-use touchline_net::refbox::Command;
+use touchline_net::referee::refbox::Command;
 
 const SIZE: (u32, u32) = (1280, 800);
 
@@ -294,7 +294,7 @@ fn a_referee_button_sends_its_call() {
 fn an_spl_station_shows_the_gamecontroller_buttons() {
     use touchline_agent::league::League;
     use touchline_app::referee::spl::SplCall;
-    use touchline_net::gamecontroller::{Penalty, State};
+    use touchline_net::referee::gamecontroller::{Penalty, State};
     let mut demo = DemoSource::new();
     demo.view.league = Arc::new(LeagueProfile { league: League::Spl, ..(*demo.view.league).clone() });
     let mut source = Commanded { demo, commands: Vec::new(), calls: Vec::new() };
@@ -353,7 +353,7 @@ fn the_on_switch_and_team_buttons_send_their_commands() {
             ControlCommand::Running { robot: None, on: false },
             ControlCommand::Running { robot: Some(3), on: false },
             ControlCommand::Goal(GoalColour::Blue),
-            ControlCommand::Formation(touchline_agent::formation::FormationName::new("attacking 1-2").unwrap()),
+            ControlCommand::Formation(touchline_agent::play::formation::FormationName::new("attacking 1-2").unwrap()),
         ]
     );
 }

@@ -14,9 +14,9 @@ use touchline_app::gui::{Basestation, ViewSource, basestation_harness};
 use touchline_app::remote::team_control::ControlCommand;
 use touchline_app::station::view::StationView;
 use touchline_net::codec::RefereeRelay;
-use touchline_net::log_message::LogRecord;
-use touchline_net::log_recorder::{LogRecorder, RecorderParams};
-use touchline_net::log_writer::LogWriter;
+use touchline_net::log::message::LogRecord;
+use touchline_net::log::recorder::{LogRecorder, RecorderParams};
+use touchline_net::log::writer::LogWriter;
 use touchline_net::team::TeamMessage;
 
 const SIZE: (u32, u32) = (1280, 800);
@@ -159,7 +159,7 @@ fn a_crashed_runs_recovered_log_opens_in_the_player() {
     // A crash: the recorder never finishes, so no merged file exists.
     std::mem::forget(recorder);
     let recovered = dir.join("recovered.mcap");
-    touchline_net::log_recover::recover(&segments, &recovered, RecorderParams::builtin().merged_options()).unwrap();
+    touchline_net::log::recover::recover(&segments, &recovered, RecorderParams::builtin().merged_options()).unwrap();
     let mut live = Live::new();
     let mut harness = basestation_harness(&mut live, SIZE);
     open_file(&mut harness, &recovered);
@@ -249,7 +249,7 @@ fn a_marked_clip_previews_and_exports_as_a_new_log() {
     let message = harness.state().player.message.clone().unwrap_or_default();
     assert!(message.starts_with("clip written"), "{message}");
     drop(harness);
-    let clip = touchline_net::log_reader::LogReader::open(&out).unwrap();
+    let clip = touchline_net::log::reader::LogReader::open(&out).unwrap();
     assert_eq!(clip.robots(), [1, 2]);
     assert!((clip.duration_s() - 1.0).abs() < 1e-6, "{}", clip.duration_s());
     let _ = std::fs::remove_dir_all(dir);

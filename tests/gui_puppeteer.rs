@@ -9,10 +9,10 @@ use egui_kittest::kittest::Queryable;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-use touchline_agent::camera_pose::ImuAngles;
-use touchline_agent::humanoid_remote::{HumanoidTelemetry, JointTelemetry, RemoteMode};
+use touchline_agent::humanoid::camera_pose::ImuAngles;
+use touchline_agent::humanoid::humanoid_remote::{HumanoidTelemetry, JointTelemetry, RemoteMode};
 use touchline_agent::league::LeagueProfile;
-use touchline_agent::slot_behaviour::SlotBehaviour;
+use touchline_agent::humanoid::slot_behaviour::SlotBehaviour;
 use touchline_app::gui::{Basestation, RemoteCommand, Tool, ViewSource, basestation_harness};
 use touchline_app::runtime::spl_embedded::SplEmbedded;
 use touchline_app::setup::Setup;
@@ -45,7 +45,7 @@ impl ViewSource for Fixed {
 
 /// A standing NAO with its arms a little out, puppeteered with the motors off.
 fn telemetry(arm: f64) -> HumanoidTelemetry {
-    let model = touchline_agent::body_model::BodyModel::builtin_nao();
+    let model = touchline_agent::humanoid::body_model::BodyModel::builtin_nao();
     let joints = model
         .joints()
         .iter()
@@ -227,7 +227,7 @@ fn the_spl_cursor_matches_snapshot() {
         t.mode = RemoteMode::Cursor;
         t.cursor_active = true;
         t.motors = true;
-        t.walk = touchline_agent::walk_primitives::WalkCommand { x: 0.6, y: 0.0, theta: -0.2, step_frequency: 2.0 };
+        t.walk = touchline_agent::motion::walk_primitives::WalkCommand { x: 0.6, y: 0.0, theta: -0.2, step_frequency: 2.0 };
     }
     let mut harness = basestation_harness(&mut source, SIZE);
     harness.ctx.set_theme(egui::Theme::Dark);

@@ -3,7 +3,7 @@
 
 use serde_json::Value;
 use std::process::Command;
-use touchline_agent::kick_power::KickTable;
+use touchline_agent::kick::kick_power::KickTable;
 
 fn touchline(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_touchline")).args(args).output().unwrap()

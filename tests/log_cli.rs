@@ -155,9 +155,9 @@ fn kill_9_loses_at_most_the_last_second() {
 /// A 10 s synthetic log with a foreign camera channel, cut by `log clip`.
 #[test]
 fn log_clip_cuts_a_range_with_its_starting_state() {
-    use touchline_net::log_message::LogRecord;
-    use touchline_net::log_synth::{SynthParams, SyntheticMatch};
-    use touchline_net::log_writer::{LogWriter, WriterOptions};
+    use touchline_net::log::message::LogRecord;
+    use touchline_net::log::synth::{SynthParams, SyntheticMatch};
+    use touchline_net::log::writer::{LogWriter, WriterOptions};
     let scratch = Scratch::new("logclip", 29000);
     let source = scratch.dir.join("source.mcap");
     let t0 = 1_765_000_000_000_000_000u64;

@@ -8,16 +8,16 @@ use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
-use touchline_agent::coach::CoverAssignment;
+use touchline_agent::play::coach::CoverAssignment;
 use touchline_agent::frames::Point2;
 use touchline_agent::messages::RefereeSignal;
 use touchline_agent::worldstate::TeamColour;
 use touchline_net::codec::{CoachMessage, RefereeRelay};
-use touchline_net::log_message::LogRecord;
-use touchline_net::log_reader::LogReader;
-use touchline_net::log_recorder::{LogRecorder, RecorderParams};
-use touchline_net::log_recover::recover;
-use touchline_net::log_synth::{SynthParams, SyntheticMatch};
+use touchline_net::log::message::LogRecord;
+use touchline_net::log::reader::LogReader;
+use touchline_net::log::recorder::{LogRecorder, RecorderParams};
+use touchline_net::log::recover::recover;
+use touchline_net::log::synth::{SynthParams, SyntheticMatch};
 use touchline_net::team::TeamMessage;
 
 /// Decodes every message with `mcap-protobuf-support` (the schema each

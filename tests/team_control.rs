@@ -2,7 +2,7 @@
 //! the agents of an embedded match, and their own records show they took it.
 
 use std::time::{Duration, Instant};
-use touchline_agent::formation::FormationName;
+use touchline_agent::play::formation::FormationName;
 use touchline_agent::worldstate::{GoalColour, Role};
 use touchline_app::gui::ViewSource;
 use touchline_app::remote::team_control::ControlCommand;
@@ -59,7 +59,7 @@ fn the_referee_buttons_call_the_hosted_game_and_the_robots_obey() {
     use touchline_agent::messages::{RefereePhase, SetPiece};
     use touchline_agent::worldstate::TeamColour;
     use touchline_app::referee::manual::RefereeCall;
-    use touchline_net::refbox::Command;
+    use touchline_net::referee::refbox::Command;
     let setup = touchline_app::setup::Setup::load(None).unwrap();
     let mut source = EmbeddedMatch::start(&setup, 8).unwrap();
     wait_for(&mut source, "five robots", |v| v.robots.len() == 5);

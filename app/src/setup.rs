@@ -5,13 +5,13 @@ use serde::Deserialize;
 use std::net::{IpAddr, SocketAddr};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use touchline_agent::agent::RobotConfig;
+use touchline_agent::msl::agent::RobotConfig;
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
-use touchline_agent::formation::Formation;
-use touchline_agent::kick_power::KickTable;
+use touchline_agent::play::formation::Formation;
+use touchline_agent::kick::kick_power::KickTable;
 use touchline_agent::league::LeagueProfile;
 use touchline_agent::params::AgentParams;
-use touchline_agent::sim::SimParams;
+use touchline_sim::SimParams;
 use touchline_agent::worldstate::{GoalColour, RobotId, TeamColour};
 use touchline_net::command_auth::{AuthParams, CommandSigner, CommandVerifier, TeamKey};
 
@@ -279,9 +279,9 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("touchline-setup-files-{}", std::process::id()));
         let kick = dir.join("kick");
         std::fs::create_dir_all(&kick).unwrap();
-        let formation = touchline_agent::formation::BUILTIN_FORMATION.replace("2-1 diamond", "wall");
+        let formation = touchline_agent::play::formation::BUILTIN_FORMATION.replace("2-1 diamond", "wall");
         std::fs::write(dir.join("wall.toml"), formation).unwrap();
-        for (i, (_, text)) in touchline_agent::kick_power::BUILTIN_KICK_TABLES.iter().enumerate() {
+        for (i, (_, text)) in touchline_agent::kick::kick_power::BUILTIN_KICK_TABLES.iter().enumerate() {
             std::fs::write(kick.join(format!("robot{}.toml", i + 1)), text).unwrap();
         }
         let team = |extra: &str| {

@@ -5,11 +5,11 @@
 use crate::setup::{BUILTIN_LEAGUE, BUILTIN_SIM};
 use std::path::Path;
 use touchline_agent::config::ConfigError;
-use touchline_agent::kick_power::KickPowerParams;
+use touchline_agent::kick::kick_power::KickPowerParams;
 use touchline_agent::league::LeagueProfile;
-use touchline_agent::sim::SimParams;
-use touchline_agent::sim::kick_calibration::{KickCalibrationParams, KickWorld};
-use touchline_agent::sim::sonar_lab::SonarLabConfig;
+use touchline_sim::SimParams;
+use touchline_sim::scenarios::kick_calibration::{KickCalibrationParams, KickWorld};
+use touchline_sim::scenarios::sonar_lab::SonarLabConfig;
 
 pub const BUILTIN_SONAR_LAB: &str = include_str!("../../assets/sonar/lab.toml");
 pub const BUILTIN_KICK_CALIBRATION: &str = include_str!("../../assets/sim/kick_calibration.toml");

@@ -5,9 +5,9 @@ use super::{Failure, print_json, seconds};
 use crate::referee::gamecontroller_agent::{GameControllerAgent, SplIdentity, default_listen};
 use crate::runtime::{StopWhen, TeamLinks, run_agent_with};
 use crate::setup::Setup;
-use touchline_agent::agent::Agent;
-use touchline_net::gamecontroller_link::GameControllerParams;
-use touchline_net::netem::NetemParams;
+use touchline_agent::msl::agent::Agent;
+use touchline_net::referee::gamecontroller_link::GameControllerParams;
+use touchline_net::team::netem::NetemParams;
 use touchline_net::team::TeamSocket;
 
 #[derive(clap::Args, Debug)]

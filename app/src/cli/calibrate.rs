@@ -1,5 +1,5 @@
 //! `touchline calibrate --sim --seed K [--json]`: the automatic camera
-//! calibration (thesis §5.2.1.2, automated: `touchline_agent::camera_calibration`)
+//! calibration (thesis §5.2.1.2, automated: `touchline_agent::humanoid::camera_calibration`)
 //! on a simulated NAO whose cameras have hidden offsets of up to 3°
 //! (`assets/sim/camera_calibration.toml`). It prints the figure of
 //! [`calibration_figure`]: per camera the true and estimated offsets, the
@@ -7,14 +7,14 @@
 
 use crate::tools::ToolError;
 use clap::Args;
-use touchline_agent::body_model::BodyModel;
-use touchline_agent::body_model::CameraId;
-use touchline_agent::camera_calibration::AutoCalibrationParams;
-use touchline_agent::pose_history::PoseHistoryParams;
-use touchline_agent::projection::CameraParams;
-use touchline_agent::sim::camera_calibration_scenario::{CalibrationFigure, CalibrationScenario, calibration_figure};
-use touchline_agent::sim::pose_sync::{PoseSyncFigure, PoseSyncScenario, pose_sync_figure};
-use touchline_agent::sim::projection_error::{ProjectionErrorFigure, ProjectionErrorScenario, projection_error_figure};
+use touchline_agent::humanoid::body_model::BodyModel;
+use touchline_agent::humanoid::body_model::CameraId;
+use touchline_agent::humanoid::camera_calibration::AutoCalibrationParams;
+use touchline_agent::humanoid::pose_history::PoseHistoryParams;
+use touchline_agent::humanoid::projection::CameraParams;
+use touchline_sim::scenarios::camera_calibration_scenario::{CalibrationFigure, CalibrationScenario, calibration_figure};
+use touchline_sim::scenarios::pose_sync::{PoseSyncFigure, PoseSyncScenario, pose_sync_figure};
+use touchline_sim::scenarios::projection_error::{ProjectionErrorFigure, ProjectionErrorScenario, projection_error_figure};
 
 #[derive(Args, Debug)]
 pub struct CalibrateArgs {

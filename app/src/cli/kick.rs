@@ -5,8 +5,8 @@
 use crate::tools::{KickLab, ToolError};
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
-use touchline_agent::kick_power::KickTable;
-use touchline_agent::sim::kick_calibration::{KickCalibration, KickFigures, run_kick_calibration};
+use touchline_agent::kick::kick_power::KickTable;
+use touchline_sim::scenarios::kick_calibration::{KickCalibration, KickFigures, run_kick_calibration};
 
 #[derive(Subcommand, Debug)]
 pub enum KickAction {
@@ -107,7 +107,7 @@ fn calibration_text(c: &KickCalibration) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use touchline_agent::kick_power::KickSetpoint;
+    use touchline_agent::kick::kick_power::KickSetpoint;
 
     #[test]
     fn table_text_lists_each_setpoint() {

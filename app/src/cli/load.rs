@@ -3,7 +3,7 @@
 
 use super::{Failure, print_json};
 use crate::setup::Setup;
-use touchline_net::netem::NetemParams;
+use touchline_net::team::netem::NetemParams;
 
 #[derive(clap::Args, Debug)]
 pub(super) struct LoadArgs {

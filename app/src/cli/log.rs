@@ -4,11 +4,11 @@
 use crate::tools::ToolError;
 use clap::Subcommand;
 use std::path::PathBuf;
-use touchline_net::log_clip::{ClipError, ClipReport, export_clip};
-use touchline_net::log_figures::measure;
-use touchline_net::log_reader::{LogInfo, LogReader};
-use touchline_net::log_recorder::RecorderParams;
-use touchline_net::log_recover::{RecoverError, RecoverReport, recover};
+use touchline_net::log::clip::{ClipError, ClipReport, export_clip};
+use touchline_net::log::figures::measure;
+use touchline_net::log::reader::{LogInfo, LogReader};
+use touchline_net::log::recorder::RecorderParams;
+use touchline_net::log::recover::{RecoverError, RecoverReport, recover};
 
 #[derive(Subcommand, Debug)]
 pub enum LogAction {

@@ -27,7 +27,7 @@ use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
-use touchline_net::refbox_link::RefBoxParams;
+use touchline_net::referee::refbox_link::RefBoxParams;
 
 #[derive(Parser, Debug)]
 #[command(name = "touchline", version, about = "Robot-soccer basestation, robot agent and simulator in one binary")]

@@ -4,7 +4,7 @@ use super::{Failure, print_json, seconds};
 use crate::runtime::StopWhen;
 use crate::setup::Setup;
 use std::path::PathBuf;
-use touchline_net::netem::NetemParams;
+use touchline_net::team::netem::NetemParams;
 
 #[derive(clap::Args, Debug)]
 pub(super) struct MonitorArgs {

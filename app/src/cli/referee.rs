@@ -8,8 +8,8 @@ use crate::referee::serve::{
 };
 use clap::{Subcommand, ValueEnum};
 use std::path::PathBuf;
-use touchline_net::gamecontroller_link::GameControllerParams;
-use touchline_net::refbox_link::RefBoxParams;
+use touchline_net::referee::gamecontroller_link::GameControllerParams;
+use touchline_net::referee::refbox_link::RefBoxParams;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub(super) enum RefereeLeague {

@@ -6,7 +6,7 @@ use crate::tools::{ToolError, load_sonar_lab};
 use clap::Args;
 use serde::Serialize;
 use std::path::Path;
-use touchline_agent::sim::sonar_lab::{SonarFigures, SonarTableRow, run_scenario, sonar_table};
+use touchline_sim::scenarios::sonar_lab::{SonarFigures, SonarTableRow, run_scenario, sonar_table};
 
 #[derive(Args, Debug)]
 pub struct SonarArgs {
@@ -57,7 +57,7 @@ pub struct SonarTable {
 /// Runs the command; `lab_file` is the global `--config`, here the lab file.
 pub fn run(args: &SonarArgs, lab_file: Option<&Path>) -> Result<String, ToolError> {
     let cfg = load_sonar_lab(lab_file)?;
-    let usage = |e: touchline_agent::sim::sonar_lab::SonarLabError| ToolError::Usage(e.to_string());
+    let usage = |e: touchline_sim::scenarios::sonar_lab::SonarLabError| ToolError::Usage(e.to_string());
     if args.table {
         let table = SonarTable { seed: args.seed, rows: sonar_table(&cfg, args.seed).map_err(usage)? };
         return if args.json { to_json(&table) } else { Ok(table_text(&table)) };

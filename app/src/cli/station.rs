@@ -10,8 +10,8 @@ use crate::setup::Setup;
 use crate::station::log::StationLog;
 use crate::station::{Station, run_headless};
 use std::path::PathBuf;
-use touchline_net::log_recorder::RecorderParams;
-use touchline_net::netem::NetemParams;
+use touchline_net::log::recorder::RecorderParams;
+use touchline_net::team::netem::NetemParams;
 
 #[derive(clap::Args, Debug)]
 pub(super) struct StationArgs {

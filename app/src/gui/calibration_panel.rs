@@ -21,15 +21,15 @@ use crate::station::view::StationView;
 use egui::{DragValue, RichText, TextureHandle, Ui};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use touchline_agent::body_model::{BodyModel, CameraId};
-use touchline_agent::camera_calibration::{AutoCalibrationParams, CalibrationResult, calibrate_camera};
-use touchline_agent::camera_pose::CameraPose;
+use touchline_agent::humanoid::body_model::{BodyModel, CameraId};
+use touchline_agent::humanoid::camera_calibration::{AutoCalibrationParams, CalibrationResult, calibrate_camera};
+use touchline_agent::humanoid::camera_pose::CameraPose;
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
 use touchline_agent::frames::{Point2, Pose2};
-use touchline_agent::ground_overlay::{GroundGrid, project_segment};
+use touchline_agent::humanoid::ground_overlay::{GroundGrid, project_segment};
 use touchline_agent::league::{LeagueProfile, LineFeature};
-use touchline_agent::projection::{CameraParams, Pixel, Projector};
-use touchline_agent::sim::camera_render::CameraImage;
+use touchline_agent::humanoid::projection::{CameraParams, Pixel, Projector};
+use touchline_sim::sensors::camera_render::CameraImage;
 use touchline_widgets::camera_view::{CameraOverlay, CameraViewStyle, show_camera_view};
 
 pub use touchline_widgets::camera_view::CAMERA_VIEW_LABEL;
@@ -832,7 +832,7 @@ mod tests {
     #[test]
     fn with_the_true_offsets_the_field_lines_lie_on_the_rendered_lines() {
         let mut p = CalibrationPanel { sim_scene: SimScene::Field, ..Default::default() };
-        let line = touchline_agent::sim::camera_render::RenderColours::builtin().line;
+        let line = touchline_sim::sensors::camera_render::RenderColours::builtin().line;
         let mut checked = 0;
         for camera in CameraId::ALL {
             p.select_camera(camera);

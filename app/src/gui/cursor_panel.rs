@@ -10,9 +10,9 @@
 use super::Panel;
 use crate::station::view::StationView;
 use egui::{Color32, RichText};
-use touchline_agent::cursor::{CursorCommand, CursorMotion, Strike};
-use touchline_agent::grabber::{GrabberCalibration, GrabberMode};
-use touchline_agent::heading_mean::HeadingMean;
+use touchline_agent::remote::cursor::{CursorCommand, CursorMotion, Strike};
+use touchline_agent::remote::grabber::{GrabberCalibration, GrabberMode};
+use touchline_agent::remote::heading_mean::HeadingMean;
 use touchline_agent::worldstate::RobotId;
 use touchline_net::codec::CursorRequest;
 
@@ -44,7 +44,7 @@ pub struct CursorPanel {
     since_sent: f64,
     outgoing: Vec<CursorRequest>,
     /// The chosen robot's telemetry as last shown.
-    pub shown: Option<touchline_agent::msl_telemetry::MslTelemetry>,
+    pub shown: Option<touchline_agent::remote::msl_telemetry::MslTelemetry>,
 }
 
 impl CursorPanel {

@@ -11,9 +11,9 @@ use crate::station::view::StationView;
 use crate::tools::KickLab;
 use egui::{RichText, Ui};
 use std::path::PathBuf;
-use touchline_agent::kick_power::KickTable;
-use touchline_agent::lob_analyzer::LobAnalysis;
-use touchline_agent::sim::kick_calibration::{CalibrationKick, CapturedKick, calibrate, capture_calibration_kicks};
+use touchline_agent::kick::kick_power::KickTable;
+use touchline_agent::kick::lob_analyzer::LobAnalysis;
+use touchline_sim::scenarios::kick_calibration::{CalibrationKick, CapturedKick, calibrate, capture_calibration_kicks};
 use touchline_widgets::lob_view::{LabelledCurve, PlanePoint, ScanCluster, ScanScene, show_parabolas, show_scan};
 
 /// Points along each drawn parabola.
@@ -120,7 +120,7 @@ impl LobAnalyzerPanel {
 
     fn scan_scene(&self, k: &CapturedKick, a: Option<&LobAnalysis>) -> ScanScene {
         let [lx, ly] = k.laser_position;
-        let plane = |p: touchline_agent::frames::Point2<touchline_agent::lob_analyzer::LaserPlane>| -> PlanePoint {
+        let plane = |p: touchline_agent::frames::Point2<touchline_agent::kick::lob_analyzer::LaserPlane>| -> PlanePoint {
             [p.x + lx, p.y + ly]
         };
         let rec = &k.recording;

@@ -12,8 +12,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, channel};
 use touchline_agent::league::LeagueProfile;
-use touchline_net::log_clip::export_clip;
-use touchline_net::log_reader::LogReader;
+use touchline_net::log::clip::export_clip;
+use touchline_net::log::reader::LogReader;
 
 const TIMELINE_HEIGHT: f32 = 28.0;
 /// How near the pointer must be to a marker to pick it, points.

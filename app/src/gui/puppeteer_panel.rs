@@ -16,13 +16,13 @@ use crate::station::RemoteCommand;
 use crate::station::view::StationView;
 use egui::{DragValue, RichText, Ui};
 use serde::{Deserialize, Serialize};
-use touchline_agent::body_model::BodyModel;
+use touchline_agent::humanoid::body_model::BodyModel;
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
-use touchline_agent::humanoid_remote::{HumanoidTelemetry, JointsCommand, RemoteMode};
-use touchline_agent::joint_control::JointSetpoint;
-use touchline_agent::kinematics::JointAngles;
-use touchline_agent::slot_behaviour::SlotBehaviour;
-use touchline_agent::slot_executor::SlotSequence;
+use touchline_agent::humanoid::humanoid_remote::{HumanoidTelemetry, JointsCommand, RemoteMode};
+use touchline_agent::humanoid::joint_control::JointSetpoint;
+use touchline_agent::humanoid::kinematics::JointAngles;
+use touchline_agent::humanoid::slot_behaviour::SlotBehaviour;
+use touchline_agent::humanoid::slot_executor::SlotSequence;
 use touchline_agent::worldstate::RobotId;
 use touchline_net::codec::{JointsRequest, SlotPlayRequest};
 
@@ -551,7 +551,7 @@ mod tests {
         let joints = model
             .joints()
             .iter()
-            .map(|_| touchline_agent::humanoid_remote::JointTelemetry { angle, target: angle, stiffness: 1.0 })
+            .map(|_| touchline_agent::humanoid::humanoid_remote::JointTelemetry { angle, target: angle, stiffness: 1.0 })
             .collect();
         HumanoidTelemetry { robot: 1, mode: RemoteMode::Puppeteer, motors: true, joints, ..Default::default() }
     }

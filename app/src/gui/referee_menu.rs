@@ -10,8 +10,8 @@ use crate::station::view::StationView;
 use egui::{Color32, RichText};
 use touchline_agent::league::League;
 use touchline_agent::worldstate::TeamColour;
-use touchline_net::gamecontroller::{Penalty, SetPlay, State};
-use touchline_net::refbox::Command;
+use touchline_net::referee::gamecontroller::{Penalty, SetPlay, State};
+use touchline_net::referee::refbox::Command;
 
 /// SPL game states, in the GameController's order of play.
 const SPL_STATES: [(State, &str); 6] = [

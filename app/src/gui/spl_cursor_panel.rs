@@ -14,8 +14,8 @@ use crate::station::view::StationView;
 use egui::{RichText, Slider, Ui};
 use serde::{Deserialize, Serialize};
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
-use touchline_agent::cursor::{CursorCommand, CursorMotion, CursorParams};
-use touchline_agent::grabber::GrabberMode;
+use touchline_agent::remote::cursor::{CursorCommand, CursorMotion, CursorParams};
+use touchline_agent::remote::grabber::GrabberMode;
 use touchline_agent::worldstate::RobotId;
 use touchline_net::codec::CursorRequest;
 
@@ -95,7 +95,7 @@ pub struct SplCursorPanel {
     slot: Option<String>,
     last_sent: Option<f64>,
     outbox: Vec<RemoteCommand>,
-    telemetry: Option<touchline_agent::humanoid_remote::HumanoidTelemetry>,
+    telemetry: Option<touchline_agent::humanoid::humanoid_remote::HumanoidTelemetry>,
 }
 
 impl Default for SplCursorPanel {
@@ -220,7 +220,7 @@ impl SplCursorPanel {
     }
 
     /// The chosen robot's newest telemetry, as the panel last saw it.
-    pub fn last_telemetry(&self) -> Option<&touchline_agent::humanoid_remote::HumanoidTelemetry> {
+    pub fn last_telemetry(&self) -> Option<&touchline_agent::humanoid::humanoid_remote::HumanoidTelemetry> {
         self.telemetry.as_ref()
     }
 

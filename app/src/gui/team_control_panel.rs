@@ -7,7 +7,7 @@ use super::Panel;
 use crate::remote::team_control::ControlCommand;
 use crate::station::view::StationView;
 use egui::{Color32, RichText};
-use touchline_agent::formation::FormationName;
+use touchline_agent::play::formation::FormationName;
 use touchline_agent::worldstate::{GoalColour, Role, TeamColour};
 // egui's Role names widget kinds; the robot's Role is the worldstate one.
 use egui::Role as WidgetRole;

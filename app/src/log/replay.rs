@@ -15,8 +15,8 @@ use touchline_agent::league::LeagueProfile;
 use touchline_agent::messages::RefereeSignal;
 use touchline_agent::worldstate::{RobotId, SharedState};
 use touchline_net::codec::RobotSetup;
-use touchline_net::log_message::{LogRecord, Topic};
-use touchline_net::log_reader::{LogReadError, LogReader};
+use touchline_net::log::message::{LogRecord, Topic};
+use touchline_net::log::reader::{LogReadError, LogReader};
 use touchline_net::team::TeamMessage;
 use touchline_widgets::team_table::{Anomaly, TeamRow, TeamTableStyle, anomalies};
 
@@ -295,8 +295,8 @@ mod tests {
     use touchline_agent::messages::{RefereePhase, SetPiece};
     use touchline_agent::worldstate::TeamColour;
     use touchline_net::codec::RefereeRelay;
-    use touchline_net::log_recorder::RecorderParams;
-    use touchline_net::log_writer::{LogWriter, WriterOptions};
+    use touchline_net::log::recorder::RecorderParams;
+    use touchline_net::log::writer::{LogWriter, WriterOptions};
 
     fn options() -> WriterOptions {
         RecorderParams::builtin().merged_options()

@@ -6,14 +6,12 @@
 
 use serde::Serialize;
 use std::net::SocketAddr;
-use touchline_agent::message_budget::BudgetState;
+use touchline_agent::humanoid::message_budget::BudgetState;
 use touchline_agent::messages::RefereeSignal;
 use touchline_agent::worldstate::{RobotId, SharedState, TeamColour};
-use touchline_net::gamecontroller::{ControlPacket, Penalty, State};
-use touchline_net::gamecontroller_link::{
-    GameControllerListener, GameControllerParams, ListenerParams, ReturnSender, return_packet,
-};
-use touchline_net::referee_signal::{spl_penalty, spl_signal};
+use touchline_net::referee::gamecontroller::{ControlPacket, Penalty, State};
+use touchline_net::referee::gamecontroller_link::{GameControllerListener, GameControllerParams, ListenerParams, ReturnSender, return_packet};
+use touchline_net::referee::referee_signal::{spl_penalty, spl_signal};
 
 /// Who the robot is in the GameController's packets.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -138,8 +136,8 @@ impl GameControllerAgent {
 mod tests {
     use super::*;
     use std::time::{Duration, Instant};
-    use touchline_net::gamecontroller::{decode_return, encode_control};
-    use touchline_net::gamecontroller_sim::{GameControllerSimulator, GameSimParams, SimCommand};
+    use touchline_net::referee::gamecontroller::{decode_return, encode_control};
+    use touchline_net::referee::gamecontroller_sim::{GameControllerSimulator, GameSimParams, SimCommand};
 
     fn sim(params: &GameControllerParams) -> GameControllerSimulator {
         GameControllerSimulator::new(&GameSimParams { auto: false, script: Vec::new(), ..params.game.clone() }).unwrap()

@@ -12,9 +12,9 @@ use std::time::{Duration, Instant};
 use touchline_agent::league::League;
 use touchline_agent::messages::RefereeSignal;
 use touchline_agent::worldstate::{RobotId, TeamColour};
-use touchline_net::refbox::{Command, RefBoxCommand};
-use touchline_net::refbox_link::RefBoxParams;
-use touchline_net::referee_signal::{RefBoxRelay, RelayError};
+use touchline_net::referee::refbox::{Command, RefBoxCommand};
+use touchline_net::referee::refbox_link::RefBoxParams;
+use touchline_net::referee::referee_signal::{RefBoxRelay, RelayError};
 
 /// The relay is repeated this often, as a RefBox relay is.
 pub const RELAY_PERIOD: Duration = Duration::from_millis(100);

@@ -5,9 +5,9 @@
 
 use serde::Serialize;
 use touchline_agent::messages::RefereeSignal;
-use touchline_agent::sim::Simulator;
-use touchline_net::refbox_link::{RefBoxClient, RefBoxParams};
-use touchline_net::referee_signal::RefBoxRelay;
+use touchline_sim::Simulator;
+use touchline_net::referee::refbox_link::{RefBoxClient, RefBoxParams};
+use touchline_net::referee::referee_signal::RefBoxRelay;
 
 /// The `refbox` figures of `sim --json`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
@@ -18,7 +18,7 @@ pub struct SimRefBoxReport {
     pub errors: u64,
     pub last_error: Option<String>,
     /// What `--netem` did to the link, when it was on.
-    pub netem: Option<touchline_net::refbox_link::RefBoxNetemStats>,
+    pub netem: Option<touchline_net::referee::refbox_link::RefBoxNetemStats>,
 }
 
 pub struct SimRefBox {
@@ -42,7 +42,7 @@ impl SimRefBox {
 
     /// Faults on the RefBox link (`sim --netem`), the simulator's only
     /// network connection.
-    pub fn set_netem(&mut self, faults: touchline_net::netem::NetemParams, seed: u64) {
+    pub fn set_netem(&mut self, faults: touchline_net::team::netem::NetemParams, seed: u64) {
         self.client.set_netem(faults, seed);
     }
 
@@ -86,9 +86,9 @@ mod tests {
     use super::*;
     use std::time::{Duration, Instant};
     use touchline_agent::messages::RefereePhase;
-    use touchline_agent::sim::world::HOME_TEAM;
-    use touchline_net::refbox::{Command, RefBoxCommand};
-    use touchline_net::refbox_link::{RefBoxClientParams, RefBoxServer};
+    use touchline_sim::world::simulator::HOME_TEAM;
+    use touchline_net::referee::refbox::{Command, RefBoxCommand};
+    use touchline_net::referee::refbox_link::{RefBoxClientParams, RefBoxServer};
 
     #[test]
     fn the_refbox_calls_the_simulated_game() {

@@ -10,9 +10,9 @@ use std::time::Instant;
 use touchline_agent::messages::RefereeSignal;
 use touchline_agent::worldstate::{SharedState, TeamColour};
 use touchline_net::codec::RefereeRelay;
-use touchline_net::refbox::{BallState, ObstacleState, RobotState, WorldState};
-use touchline_net::refbox_link::{RefBoxClient, RefBoxParams};
-use touchline_net::referee_signal::RefBoxRelay;
+use touchline_net::referee::refbox::{BallState, ObstacleState, RobotState, WorldState};
+use touchline_net::referee::refbox_link::{RefBoxClient, RefBoxParams};
+use touchline_net::referee::referee_signal::RefBoxRelay;
 
 /// Robots silent longer than this are left out of the world state, ms.
 const STALE_FOR_WORLDSTATE_MS: f64 = 500.0;
@@ -186,8 +186,8 @@ mod tests {
     use super::*;
     use std::time::Duration;
     use touchline_agent::messages::RefereePhase;
-    use touchline_net::refbox::{Command, RefBoxCommand};
-    use touchline_net::refbox_link::{RefBoxClientParams, RefBoxServer};
+    use touchline_net::referee::refbox::{Command, RefBoxCommand};
+    use touchline_net::referee::refbox_link::{RefBoxClientParams, RefBoxServer};
     use touchline_net::team::{TeamMessage, TeamSocket};
 
     fn league() -> std::sync::Arc<touchline_agent::league::LeagueProfile> {

@@ -9,11 +9,11 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
-use touchline_net::gamecontroller::State;
-use touchline_net::gamecontroller_link::{GameControllerParams, GameControllerSender, SimulatorLinkParams};
-use touchline_net::gamecontroller_sim::{GameControllerSimulator, SimError};
-use touchline_net::refbox::{Command, RefBoxCommand};
-use touchline_net::refbox_link::{RefBoxServer, RefBoxServerParams};
+use touchline_net::referee::gamecontroller::State;
+use touchline_net::referee::gamecontroller_link::{GameControllerParams, GameControllerSender, SimulatorLinkParams};
+use touchline_net::referee::gamecontroller_sim::{GameControllerSimulator, SimError};
+use touchline_net::referee::refbox::{Command, RefBoxCommand};
+use touchline_net::referee::refbox_link::{RefBoxServer, RefBoxServerParams};
 
 pub const BUILTIN_MSL_SCRIPT: &str = include_str!("../../../assets/referee/msl_script.toml");
 pub const FAST_GAMECONTROLLER: &str = include_str!("../../../assets/referee/gamecontroller_fast.toml");
@@ -170,8 +170,8 @@ pub fn serve_msl(job: &MslServe) -> std::io::Result<MslServeReport> {
                     at: t,
                     command: c.command.command.name().to_string(),
                     team: match &c.command.target {
-                        touchline_net::refbox::TeamTarget::Both => None,
-                        touchline_net::refbox::TeamTarget::Team(name) => Some(name.clone()),
+                        touchline_net::referee::refbox::TeamTarget::Both => None,
+                        touchline_net::referee::refbox::TeamTarget::Team(name) => Some(name.clone()),
                     },
                     robot: c.command.robot_id,
                     clients,
@@ -279,7 +279,7 @@ pub fn serve_spl(
             }
             let playing = usize::from(p.players_per_team);
             if p.teams.iter().any(|t| {
-                t.players.iter().take(playing).any(|r| r.penalty != touchline_net::gamecontroller::Penalty::NONE)
+                t.players.iter().take(playing).any(|r| r.penalty != touchline_net::referee::gamecontroller::Penalty::NONE)
             }) {
                 with_penalties += 1;
             }

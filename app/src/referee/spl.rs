@@ -13,10 +13,10 @@ use std::net::{IpAddr, SocketAddr, UdpSocket};
 use std::time::{Duration, Instant};
 use touchline_agent::messages::RefereeSignal;
 use touchline_agent::worldstate::{RobotId, TeamColour};
-use touchline_net::gamecontroller::{ControlPacket, Penalty, SetPlay, State, encode_control};
-use touchline_net::gamecontroller_link::GameControllerParams;
-use touchline_net::gamecontroller_sim::{GameControllerSimulator, GameSimParams, SimCommand, SimError};
-use touchline_net::referee_signal::{spl_penalty, spl_signal};
+use touchline_net::referee::gamecontroller::{ControlPacket, Penalty, SetPlay, State, encode_control};
+use touchline_net::referee::gamecontroller_link::GameControllerParams;
+use touchline_net::referee::gamecontroller_sim::{GameControllerSimulator, GameSimParams, SimCommand, SimError};
+use touchline_net::referee::referee_signal::{spl_penalty, spl_signal};
 
 /// One GameController button.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -254,7 +254,7 @@ impl SplReferee {
 mod tests {
     use super::*;
     use touchline_agent::messages::{RefereePhase, SetPiece};
-    use touchline_net::gamecontroller::decode_control;
+    use touchline_net::referee::gamecontroller::decode_control;
 
     fn referee() -> SplReferee {
         SplReferee::new(&GameControllerParams::builtin()).unwrap()

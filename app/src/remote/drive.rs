@@ -25,8 +25,8 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::time::{Duration, Instant};
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
-use touchline_agent::cursor::{CursorCommand, CursorMotion};
-use touchline_agent::grabber::GrabberMode;
+use touchline_agent::remote::cursor::{CursorCommand, CursorMotion};
+use touchline_agent::remote::grabber::GrabberMode;
 use touchline_agent::worldstate::RobotId;
 use touchline_net::codec::CursorRequest;
 

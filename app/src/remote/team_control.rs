@@ -6,7 +6,7 @@
 
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
-use touchline_agent::formation::{FormationLibrary, FormationName};
+use touchline_agent::play::formation::{FormationLibrary, FormationName};
 use touchline_agent::worldstate::{GoalColour, RobotId, RobotRecord, Role, TeamColour};
 use touchline_net::codec::RobotSetup;
 

@@ -8,7 +8,7 @@
 
 use serde::Serialize;
 use std::collections::BTreeMap;
-use touchline_agent::sim::{HOME_TEAM, Simulator};
+use touchline_sim::{HOME_TEAM, Simulator};
 use touchline_agent::worldstate::RobotId;
 
 /// One body brought to rest by its watchdog while it was moving.

@@ -16,9 +16,9 @@ use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
-use touchline_agent::agent::Agent;
+use touchline_agent::msl::agent::Agent;
 use touchline_agent::messages::RefereeSignal;
-use touchline_agent::sim::Simulator;
+use touchline_sim::Simulator;
 use touchline_net::codec::RefereeRelay;
 use touchline_net::team::{TeamMessage, TeamSocket};
 
@@ -211,8 +211,8 @@ mod tests {
     use super::*;
     use std::time::{Duration, Instant};
     use touchline_agent::messages::RefereePhase;
-    use touchline_net::refbox::{Command, RefBoxCommand};
-    use touchline_net::refbox_link::{RefBoxClientParams, RefBoxParams, RefBoxServer};
+    use touchline_net::referee::refbox::{Command, RefBoxCommand};
+    use touchline_net::referee::refbox_link::{RefBoxClientParams, RefBoxParams, RefBoxServer};
 
     #[test]
     fn the_live_station_shows_the_refbox_call_it_relays() {

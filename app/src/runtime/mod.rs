@@ -25,11 +25,11 @@ use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-use touchline_agent::agent::{Agent, CursorOrder, CycleInput, RobotConfig};
-use touchline_agent::coach::CoverAssignment;
-use touchline_agent::message_budget::{MessageBudgetParams, MessageRation};
+use touchline_agent::msl::agent::{Agent, CursorOrder, CycleInput, RobotConfig};
+use touchline_agent::play::coach::CoverAssignment;
+use touchline_agent::humanoid::message_budget::{MessageBudgetParams, MessageRation};
 use touchline_agent::messages::CursorApplied;
-use touchline_agent::sim::{GroundTruth, HOME_TEAM, Simulator};
+use touchline_sim::{GroundTruth, HOME_TEAM, Simulator};
 use touchline_agent::worldstate::{RobotId, TeamMate, record_team_mate};
 use touchline_net::codec::ALL_ROBOTS;
 use touchline_net::rtdb::{AgentLink, BodyLink, RtdbError};
@@ -307,7 +307,7 @@ pub fn run_agent_with(
     let verifies = team.socket.command_rejections().is_some();
     let mut cursor_taken = 0u64;
     let mut next_telemetry = 0.0;
-    let cursor_params = touchline_agent::cursor::CursorParams::builtin();
+    let cursor_params = touchline_agent::remote::cursor::CursorParams::builtin();
     while !stop.due(started) {
         while let Some(m) = team.socket.recv_message(Duration::ZERO) {
             match m.message {

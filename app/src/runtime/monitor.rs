@@ -6,7 +6,7 @@
 //!
 //! `touchline monitor --robots 1,2,3` starts one `touchline agent --robot N`
 //! per robot and watches two things of each: the child process (has it
-//! exited?) and its heartbeat on the local RTDB ([`touchline_net::heartbeat`]:
+//! exited?) and its heartbeat on the local RTDB ([`touchline_net::rtdb::heartbeat`]:
 //! silent for longer than `hung_after_s` means hung, and the monitor kills
 //! it by its pid). Either way the agent is started again, handed the last
 //! pose its heartbeat carried so that it resumes localization from there.
@@ -21,7 +21,7 @@ use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 use touchline_agent::frames::Pose2;
 use touchline_agent::worldstate::{RobotId, TeamColour};
-use touchline_net::heartbeat::{AgentState, Beat, HeartbeatWatch};
+use touchline_net::rtdb::heartbeat::{AgentState, Beat, HeartbeatWatch};
 use touchline_net::rtdb::{RtdbError, shutdown_requested};
 use touchline_net::team::unix_now_us;
 

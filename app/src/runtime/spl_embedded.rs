@@ -1,6 +1,6 @@
 //! Embedded SPL mode: with an SPL team set-up and no robots on the network,
 //! the basestation hosts a simulated SPL match (five NAOs localizing by
-//! look-around, `touchline_agent::sim::spl_match`) on a thread, in real
+//! look-around, `touchline_sim::matches::spl_match`) on a thread, in real
 //! time. Each robot talks to the station as a real one would: its shared
 //! state over loopback UDP within the league's 128 bytes, as often as its
 //! message ration allows, and its line points in a detail. The station's
@@ -24,11 +24,11 @@ use std::time::{Duration, Instant};
 use touchline_agent::detail::WorldModelDetail;
 use touchline_agent::frames::{Pose2, Twist2};
 use touchline_agent::league::LeagueProfile;
-use touchline_agent::message_budget::{MessageBudgetParams, MessageRation};
-use touchline_agent::sim::GroundTruth;
-use touchline_agent::sim::spl_match::{SplKit, SplMatch, SplMatchParams, SplRobot, Untimed};
-use touchline_agent::sim::truth::TruthRobot;
-use touchline_agent::spl_agent::SplMode;
+use touchline_agent::humanoid::message_budget::{MessageBudgetParams, MessageRation};
+use touchline_sim::GroundTruth;
+use touchline_sim::matches::spl_match::{SplKit, SplMatch, SplMatchParams, SplRobot, Untimed};
+use touchline_agent::truth::TruthRobot;
+use touchline_agent::humanoid::spl_agent::SplMode;
 use touchline_agent::worldstate::RobotId;
 use touchline_agent::worldstate::{
     BallRecord, Behaviour, GoalColour, RobotFlags, RobotRecord, Role, SharedState, TeamColour,
@@ -358,8 +358,8 @@ mod tests {
 
     #[test]
     fn the_puppeteer_drives_a_hosted_robot_and_the_hand_moves_its_passive_joints() {
-        use touchline_agent::humanoid_remote::{JointsCommand, RemoteMode};
-        use touchline_agent::joint_control::JointSetpoint;
+        use touchline_agent::humanoid::humanoid_remote::{JointsCommand, RemoteMode};
+        use touchline_agent::humanoid::joint_control::JointSetpoint;
         use touchline_net::codec::JointsRequest;
         let mut source = SplEmbedded::start(spl(), 2, None, &team()).unwrap();
         wait_for(&mut source, "robot 2 heard", |s| s.snapshot().robots.contains_key(&2));

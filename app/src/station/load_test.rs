@@ -25,8 +25,8 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
 
-use touchline_net::log_synth::{SynthParams, SyntheticMatch};
-use touchline_net::netem::{NetemParams, NetemStats};
+use touchline_net::log::synth::{SynthParams, SyntheticMatch};
+use touchline_net::team::netem::{NetemParams, NetemStats};
 use touchline_net::team::{TeamMessage, TeamSocket};
 
 pub const BUILTIN: &str = include_str!("../../../assets/station/load_test.toml");

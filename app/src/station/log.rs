@@ -4,10 +4,10 @@
 
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-use touchline_net::log_manual::{ManualError, ManualRecorder};
-use touchline_net::log_message::LogRecord;
-use touchline_net::log_recorder::{LogRecorder, RecorderError, RecorderParams};
-use touchline_net::log_ring::{LogRing, RingStats};
+use touchline_net::log::manual::{ManualError, ManualRecorder};
+use touchline_net::log::message::LogRecord;
+use touchline_net::log::recorder::{LogRecorder, RecorderError, RecorderParams};
+use touchline_net::log::ring::{LogRing, RingStats};
 use touchline_net::team::{TeamMessage, unix_now_us};
 
 /// Where the GUI station records when not told: `$TOUCHLINE_LOG_DIR`, or
@@ -86,7 +86,7 @@ impl StationLog {
     }
 
     /// The last hour as a complete MCAP, for the log player.
-    pub fn last_hour(&self) -> Result<Vec<u8>, touchline_net::log_ring::RingError> {
+    pub fn last_hour(&self) -> Result<Vec<u8>, touchline_net::log::ring::RingError> {
         self.recorder.ring().to_mcap(self.recorder.params().merged_options())
     }
 
@@ -97,7 +97,7 @@ impl StationLog {
     /// A normal exit: stops a manual recording (left at its work path) and
     /// merges the segments into `to`, or `match-<start>.mcap` in the log directory.
     pub fn finish(mut self, to: Option<&Path>) -> LogSummary {
-        if matches!(self.manual.state(), touchline_net::log_manual::ManualState::Recording { .. })
+        if matches!(self.manual.state(), touchline_net::log::manual::ManualState::Recording { .. })
             && let Err(e) = self.manual.stop()
         {
             self.failed(e);

@@ -24,18 +24,18 @@ use std::collections::BTreeMap;
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use touchline_agent::coach::CoachParams;
+use touchline_agent::play::coach::CoachParams;
 use touchline_agent::league::{League, LeagueProfile};
-use touchline_agent::message_budget::MessageBudgetParams;
+use touchline_agent::humanoid::message_budget::MessageBudgetParams;
 use touchline_agent::messages::RefereeSignal;
-use touchline_agent::sim::team_match::coach_duties;
+use touchline_sim::matches::team_match::coach_duties;
 use touchline_agent::worldstate::TeamColour;
 use touchline_agent::worldstate::{RobotId, TeamMate};
 use touchline_net::codec::CoachMessage;
 use touchline_net::codec::RefereeRelay;
-use touchline_net::gamecontroller_link::GameControllerParams;
-use touchline_net::refbox_link::RefBoxParams;
-use touchline_net::referee_signal::RelayError;
+use touchline_net::referee::gamecontroller_link::GameControllerParams;
+use touchline_net::referee::refbox_link::RefBoxParams;
+use touchline_net::referee::referee_signal::RelayError;
 use touchline_net::team::{ReceivedMessage, TeamMessage, TeamSocket};
 
 /// A humanoid remote-operation command for one robot (thesis §6.2.1, §6.2.4).
@@ -415,7 +415,7 @@ impl Station {
     }
 
     /// Injects network faults into everything the station sends (`--netem`).
-    pub fn set_netem(&mut self, faults: touchline_net::netem::NetemParams) {
+    pub fn set_netem(&mut self, faults: touchline_net::team::netem::NetemParams) {
         self.socket.set_netem(faults, 0);
     }
 
@@ -783,8 +783,8 @@ mod tests {
     #[test]
     fn in_the_spl_team_messages_are_counted_and_charged_to_the_teams_budget() {
         use crate::referee::spl::SplCall;
-        use touchline_net::gamecontroller::State;
-        use touchline_net::gamecontroller_link::{GameControllerListener, ListenerParams};
+        use touchline_net::referee::gamecontroller::State;
+        use touchline_net::referee::gamecontroller_link::{GameControllerListener, ListenerParams};
         let spl = Arc::new(LeagueProfile { league: League::Spl, ..(*league()).clone() });
         let mut station = Station::bind("127.0.0.1:0".parse().unwrap(), spl).unwrap();
         let to = station.local_addr().unwrap();
@@ -820,7 +820,7 @@ mod tests {
         loop {
             station.drain();
             let packets = listener.poll();
-            let ours = |p: &touchline_net::gamecontroller::ControlPacket| {
+            let ours = |p: &touchline_net::referee::gamecontroller::ControlPacket| {
                 p.teams.iter().find(|t| t.team_number == number).map(|t| t.message_budget)
             };
             if packets.iter().any(|p| ours(p) == Some(full - 3)) {
@@ -840,9 +840,9 @@ mod tests {
     #[test]
     fn in_the_spl_the_buttons_reach_each_robot_as_gamecontroller_packets() {
         use crate::referee::spl::SplCall;
-        use touchline_net::gamecontroller::{Penalty, State};
-        use touchline_net::gamecontroller_link::{GameControllerListener, ListenerParams};
-        use touchline_net::referee_signal::spl_penalty;
+        use touchline_net::referee::gamecontroller::{Penalty, State};
+        use touchline_net::referee::gamecontroller_link::{GameControllerListener, ListenerParams};
+        use touchline_net::referee::referee_signal::spl_penalty;
         let spl = Arc::new(LeagueProfile { league: League::Spl, ..(*league()).clone() });
         let mut station = Station::bind("127.0.0.1:0".parse().unwrap(), spl).unwrap();
         let to = station.local_addr().unwrap();
@@ -861,13 +861,13 @@ mod tests {
         station.set_gamecontroller_addr(3, listener.local_addr().unwrap()).unwrap();
         assert!(station.set_gamecontroller_addr(4, "255.255.255.255:3842".parse().unwrap()).is_err());
         // The MSL RefBox's calls are not this game's.
-        let e = station.referee_call(RefereeCall::both(touchline_net::refbox::Command::START)).unwrap_err();
+        let e = station.referee_call(RefereeCall::both(touchline_net::referee::refbox::Command::START)).unwrap_err();
         assert!(e.to_string().contains("SPL"), "{e}");
         station.referee_call(RefereeCall::spl(SplCall::State(State::PLAYING))).unwrap();
         let pushing = SplCall::Penalise { team: TeamColour::Cyan, robot: 3, penalty: Penalty::PLAYER_PUSHING };
         station.referee_call(RefereeCall::spl(pushing)).unwrap();
         let number = station.spl_referee().unwrap().team_number(TeamColour::Cyan);
-        let mut wait_for = |what: &str, done: &dyn Fn(&touchline_net::gamecontroller::ControlPacket) -> bool| {
+        let mut wait_for = |what: &str, done: &dyn Fn(&touchline_net::referee::gamecontroller::ControlPacket) -> bool| {
             let end = Instant::now() + Duration::from_secs(5);
             loop {
                 station.drain();

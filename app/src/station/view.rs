@@ -6,7 +6,7 @@ use std::sync::Arc;
 use touchline_agent::detail::WorldModelDetail;
 use touchline_agent::league::LeagueProfile;
 use touchline_agent::messages::RefereeSignal;
-use touchline_agent::sim::GroundTruth;
+use touchline_sim::GroundTruth;
 use touchline_agent::worldstate::{RobotId, SharedState};
 
 /// One robot as the station last heard it.
@@ -42,7 +42,7 @@ pub struct StationView {
     /// Seconds since the source started.
     pub time: f64,
     /// The coach's latest cover duties.
-    pub coach: Vec<touchline_agent::coach::CoverAssignment>,
+    pub coach: Vec<touchline_agent::play::coach::CoverAssignment>,
     /// What the operator has set through team control.
     pub control: crate::remote::team_control::TeamControl,
     /// Where the view comes from, for the status corner (live, embedded, a log).
@@ -50,9 +50,9 @@ pub struct StationView {
     /// The SPL's team-message budget as heard; `None` in the MSL.
     pub team_messages: Option<crate::station::team_message_meter::TeamMessageMeter>,
     /// Each MSL robot's latest body and cursor state (thesis §6.1.2).
-    pub telemetry: BTreeMap<RobotId, touchline_agent::msl_telemetry::MslTelemetry>,
+    pub telemetry: BTreeMap<RobotId, touchline_agent::remote::msl_telemetry::MslTelemetry>,
     /// Each remote-controlled humanoid's newest telemetry (§6.2.1, §6.2.4).
-    pub humanoid: BTreeMap<RobotId, touchline_agent::humanoid_remote::HumanoidTelemetry>,
+    pub humanoid: BTreeMap<RobotId, touchline_agent::humanoid::humanoid_remote::HumanoidTelemetry>,
 }
 
 impl StationView {

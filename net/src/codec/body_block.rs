@@ -1,9 +1,9 @@
 //! The body's hardware block that a sensor frame and an MSL telemetry
 //! message both carry: batteries, kicker, grabber and the applied cursor.
 
-use touchline_agent::grabber::{ArmReading, GrabberReading};
+use touchline_agent::remote::grabber::{ArmReading, GrabberReading};
 use touchline_agent::messages::{BatteryReading, CursorApplied, KickerReading};
-use touchline_agent::msl_telemetry::MAX_BATTERIES;
+use touchline_agent::remote::msl_telemetry::MAX_BATTERIES;
 
 use super::frame::DecodeError;
 use super::wire::{F32, Reader, U8, U16, U64, Writer, bit, grabber_code, grabber_from_code};

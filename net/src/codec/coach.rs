@@ -1,6 +1,6 @@
 //! The coach's cover duties, basestation to robots (kind 5; thesis §4.5.4).
 
-use touchline_agent::coach::CoverAssignment;
+use touchline_agent::play::coach::CoverAssignment;
 use touchline_agent::frames::Point2;
 
 use super::frame::{DecodeError, HEADER_LEN, Kind, MAX_DATAGRAM};

@@ -1,8 +1,8 @@
 //! The operator's cursor, basestation to one robot (kind 8; thesis
 //! §6.1.2): motion, strike, slot and the grabber's mode and calibration.
 
-use touchline_agent::cursor::{CursorCommand, CursorMotion, MAX_SLOT_NAME, Strike};
-use touchline_agent::grabber::{GrabberCalibration, GrabberMode};
+use touchline_agent::remote::cursor::{CursorCommand, CursorMotion, MAX_SLOT_NAME, Strike};
+use touchline_agent::remote::grabber::{GrabberCalibration, GrabberMode};
 use touchline_agent::worldstate::RobotId;
 
 use super::frame::{DecodeError, EncodeError, HEADER_LEN, Kind, MAX_COUNT, MAX_DATAGRAM};

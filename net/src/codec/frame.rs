@@ -2,10 +2,10 @@
 //! kind, length and stamp; the [`Kind`] and [`Body`] of all messages; and
 //! [`encode`] and [`decode`], which dispatch to each kind's file.
 
-use touchline_agent::cursor::MAX_SLOT_NAME;
+use touchline_agent::remote::cursor::MAX_SLOT_NAME;
 use touchline_agent::detail::WorldModelDetail;
 use touchline_agent::messages::{ActuatorCommand, SensorFrame};
-use touchline_agent::msl_telemetry::MslTelemetry;
+use touchline_agent::remote::msl_telemetry::MslTelemetry;
 use touchline_agent::worldstate::SharedState;
 
 use super::actuator_command::{ACTUATOR_COMMAND_PAYLOAD, encode_actuator_command, read_actuator_command};
@@ -147,7 +147,7 @@ pub enum Body {
     Setup(RobotSetup),
     Joints(JointsRequest),
     SlotPlay(SlotPlayRequest),
-    HumanoidTelemetry(touchline_agent::humanoid_remote::HumanoidTelemetry),
+    HumanoidTelemetry(touchline_agent::humanoid::humanoid_remote::HumanoidTelemetry),
     Cursor(CursorRequest),
     MslTelemetry(MslTelemetry),
 }

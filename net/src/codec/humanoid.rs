@@ -19,13 +19,13 @@
 
 use super::frame::{DecodeError, Kind, MAX_DATAGRAM};
 use super::wire::{Reader, Writer, bit};
-use touchline_agent::camera_pose::ImuAngles;
+use touchline_agent::humanoid::camera_pose::ImuAngles;
 /// At most this many bytes of a slot behaviour's name, as in the cursor's.
-pub use touchline_agent::cursor::MAX_SLOT_NAME;
-use touchline_agent::humanoid_remote::{HumanoidTelemetry, JointTelemetry, JointsCommand, RemoteMode};
-use touchline_agent::joint_control::JointSetpoint;
-use touchline_agent::slot_executor::{IndexedKeyframe, SlotSequence};
-use touchline_agent::walk_primitives::WalkCommand;
+pub use touchline_agent::remote::cursor::MAX_SLOT_NAME;
+use touchline_agent::humanoid::humanoid_remote::{HumanoidTelemetry, JointTelemetry, JointsCommand, RemoteMode};
+use touchline_agent::humanoid::joint_control::JointSetpoint;
+use touchline_agent::humanoid::slot_executor::{IndexedKeyframe, SlotSequence};
+use touchline_agent::motion::walk_primitives::WalkCommand;
 use touchline_agent::worldstate::RobotId;
 
 /// At most this many joints in a body model on the wire.
@@ -332,8 +332,8 @@ pub(super) fn read_humanoid_telemetry(r: &mut Reader<'_>) -> Result<HumanoidTele
 pub(crate) mod tests {
     use super::super::{Body, HEADER_LEN, decode};
     use super::*;
-    use touchline_agent::body_model::BodyModel;
-    use touchline_agent::slot_executor::SlotLibrary;
+    use touchline_agent::humanoid::body_model::BodyModel;
+    use touchline_agent::humanoid::slot_executor::SlotLibrary;
 
     pub(crate) fn sample_joints() -> JointsRequest {
         let mut joints = vec![JointSetpoint::default(); 24];

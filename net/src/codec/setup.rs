@@ -1,7 +1,7 @@
 //! The basestation's set-up of one robot or all (kind 7; thesis §6.1.1,
 //! team control): colours, ON/OFF, a fixed role, a formation.
 
-use touchline_agent::formation::{FormationName, MAX_FORMATION_NAME};
+use touchline_agent::play::formation::{FormationName, MAX_FORMATION_NAME};
 use touchline_agent::worldstate::{GoalColour, RobotId, Role, TeamColour};
 
 use super::frame::{DecodeError, Kind};

@@ -24,7 +24,7 @@ use crate::team::TeamMessage;
 use prost::Message as _;
 use serde::Serialize;
 use touchline_agent::detail::WorldModelDetail;
-use touchline_agent::msl_telemetry::MslTelemetry;
+use touchline_agent::remote::msl_telemetry::MslTelemetry;
 use touchline_agent::worldstate::{RobotId, SharedState};
 
 /// The MCAP schema encoding of every channel.
@@ -330,7 +330,7 @@ pub(crate) mod tests {
             },
         };
         let coach = CoachMessage {
-            assignments: vec![touchline_agent::coach::CoverAssignment {
+            assignments: vec![touchline_agent::play::coach::CoverAssignment {
                 robot: 3,
                 track: 104,
                 opponent: touchline_agent::frames::Point2::new(1.5, -2.0),
@@ -360,7 +360,7 @@ pub(crate) mod tests {
         let (joints, play, telemetry) = crate::codec::humanoid_samples();
         let mut limp = telemetry.clone();
         limp.slot = None;
-        limp.mode = touchline_agent::humanoid_remote::RemoteMode::Puppeteer;
+        limp.mode = touchline_agent::humanoid::humanoid_remote::RemoteMode::Puppeteer;
         vec![
             TeamMessage::Shared(sample_shared_state()),
             TeamMessage::Shared(other),
@@ -377,7 +377,7 @@ pub(crate) mod tests {
                 goal: touchline_agent::worldstate::GoalColour::Blue,
                 running: true,
                 forced_role: Some(touchline_agent::worldstate::Role::Goalie),
-                formation: Some(touchline_agent::formation::FormationName::new("defensive 3-back").unwrap()),
+                formation: Some(touchline_agent::play::formation::FormationName::new("defensive 3-back").unwrap()),
             }),
             TeamMessage::Setup(RobotSetup {
                 robot: 0,
@@ -394,24 +394,24 @@ pub(crate) mod tests {
             TeamMessage::SlotPlay(play),
             TeamMessage::Cursor(CursorRequest {
                 robot: 3,
-                command: touchline_agent::cursor::CursorCommand {
-                    motion: touchline_agent::cursor::CursorMotion::Wheels { vx: 0.5, vy: -0.25, omega: 1.5 },
-                    strike: Some(touchline_agent::cursor::Strike::Pass { power: 0.6 }),
+                command: touchline_agent::remote::cursor::CursorCommand {
+                    motion: touchline_agent::remote::cursor::CursorMotion::Wheels { vx: 0.5, vy: -0.25, omega: 1.5 },
+                    strike: Some(touchline_agent::remote::cursor::Strike::Pass { power: 0.6 }),
                     slot: None,
                     request: 4,
                 },
-                grabber: touchline_agent::grabber::GrabberMode::Hold,
-                calibrate: Some(touchline_agent::grabber::GrabberCalibration::High),
+                grabber: touchline_agent::remote::grabber::GrabberMode::Hold,
+                calibrate: Some(touchline_agent::remote::grabber::GrabberCalibration::High),
             }),
             TeamMessage::Cursor(CursorRequest {
                 robot: 4,
-                command: touchline_agent::cursor::CursorCommand {
-                    motion: touchline_agent::cursor::CursorMotion::Walk { x: 0.5, y: -0.2, theta: 0.1, step_hz: 2.0 },
-                    strike: Some(touchline_agent::cursor::Strike::Kick { power: 1.0 }),
+                command: touchline_agent::remote::cursor::CursorCommand {
+                    motion: touchline_agent::remote::cursor::CursorMotion::Walk { x: 0.5, y: -0.2, theta: 0.1, step_hz: 2.0 },
+                    strike: Some(touchline_agent::remote::cursor::Strike::Kick { power: 1.0 }),
                     slot: Some("kick_left".into()),
                     request: 0,
                 },
-                grabber: touchline_agent::grabber::GrabberMode::Off,
+                grabber: touchline_agent::remote::grabber::GrabberMode::Off,
                 calibrate: None,
             }),
             TeamMessage::MslTelemetry(crate::codec::tests::sample_telemetry()),

@@ -79,11 +79,11 @@ pub enum TeamMessage {
     /// A slot behaviour to play, from the basestation.
     SlotPlay(codec::SlotPlayRequest),
     /// A remote-controlled humanoid's report, to the basestation.
-    HumanoidTelemetry(touchline_agent::humanoid_remote::HumanoidTelemetry),
+    HumanoidTelemetry(touchline_agent::humanoid::humanoid_remote::HumanoidTelemetry),
     /// The operator's cursor, from the basestation to one robot.
     Cursor(codec::CursorRequest),
     /// An MSL robot's body and cursor state, to the basestation.
-    MslTelemetry(touchline_agent::msl_telemetry::MslTelemetry),
+    MslTelemetry(touchline_agent::remote::msl_telemetry::MslTelemetry),
 }
 
 /// A team message as received, with its timing.
@@ -309,7 +309,7 @@ impl TeamSocket {
     /// An MSL robot's telemetry, to the basestation.
     pub fn send_telemetry(
         &mut self,
-        telemetry: &touchline_agent::msl_telemetry::MslTelemetry,
+        telemetry: &touchline_agent::remote::msl_telemetry::MslTelemetry,
         peer: SocketAddr,
     ) -> io::Result<()> {
         self.send_bytes(&codec::encode_msl_telemetry(telemetry, unix_now_us()), &[peer])
@@ -330,7 +330,7 @@ impl TeamSocket {
     /// A humanoid's telemetry, to the basestation.
     pub fn send_humanoid_telemetry(
         &mut self,
-        telemetry: &touchline_agent::humanoid_remote::HumanoidTelemetry,
+        telemetry: &touchline_agent::humanoid::humanoid_remote::HumanoidTelemetry,
         peers: &[SocketAddr],
     ) -> io::Result<()> {
         self.send_bytes(&codec::encode_humanoid_telemetry(telemetry, unix_now_us()), peers)
@@ -673,7 +673,7 @@ mod tests {
         assert_eq!(robot.stats().commands_accepted, 1);
         // A name too long to travel is refused at the sender.
         let mut long = cursor;
-        long.command.slot = Some("s".repeat(touchline_agent::cursor::MAX_SLOT_NAME + 1));
+        long.command.slot = Some("s".repeat(touchline_agent::remote::cursor::MAX_SLOT_NAME + 1));
         let err = station.send_cursor(&long, to).unwrap_err();
         assert_eq!(err.kind(), io::ErrorKind::InvalidInput);
     }

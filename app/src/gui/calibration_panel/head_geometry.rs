@@ -8,16 +8,16 @@
 //! the head pivot `head_height` above the ground, turned by
 //! Rz(neck yaw)·Ry(neck pitch); the CCD at `ccd_offset` on the head with the
 //! model's mounting angles plus the calibration's (added, as
-//! [`calibrated_camera_in_head`](touchline_agent::camera_pose::calibrated_camera_in_head)
+//! [`calibrated_camera_in_head`](touchline_agent::humanoid::camera_pose::calibrated_camera_in_head)
 //! does). The CCD angles are then the thesis' cross-product construction,
 //! [`ccd_angles`].
 
 use nalgebra::{UnitQuaternion, Vector3};
-use touchline_agent::body_model::{BodyModel, CameraId, JointId};
-use touchline_agent::camera_pose::{CameraPose, CameraPoseError, ImuAngles, ccd_angles, torso_height};
+use touchline_agent::humanoid::body_model::{BodyModel, CameraId, JointId};
+use touchline_agent::humanoid::camera_pose::{CameraPose, CameraPoseError, ImuAngles, ccd_angles, torso_height};
 use touchline_agent::frames::Point2;
-use touchline_agent::kinematics::{JointAngles, forward_kinematics};
-use touchline_agent::projection::CameraCalibration;
+use touchline_agent::humanoid::kinematics::{JointAngles, forward_kinematics};
+use touchline_agent::humanoid::projection::CameraCalibration;
 
 /// The NAO's neck joints, as the body model names them.
 pub const NECK_YAW: &str = "HeadYaw";
@@ -116,7 +116,7 @@ impl HeadGeometry {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use touchline_agent::camera_pose::{CameraPoseInput, extract_camera_pose};
+    use touchline_agent::humanoid::camera_pose::{CameraPoseInput, extract_camera_pose};
 
     #[test]
     fn the_four_values_give_the_agents_camera_pose() {

@@ -2,7 +2,7 @@
 
 use super::{MM, OutOfRange, fixed, narrow, unfixed};
 use crate::codec::CoachMessage;
-use touchline_agent::coach::CoverAssignment;
+use touchline_agent::play::coach::CoverAssignment;
 use touchline_agent::frames::Point2;
 
 #[derive(Clone, PartialEq, prost::Message)]

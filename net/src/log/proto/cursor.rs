@@ -3,7 +3,7 @@
 use super::{MM, MRAD, OutOfRange, calibration, calibration_code, fixed, grabber, grabber_code, narrow};
 use super::{PERMILLE, unfixed};
 use crate::codec::CursorRequest;
-use touchline_agent::cursor::{CursorCommand, CursorMotion, MAX_SLOT_NAME, Strike};
+use touchline_agent::remote::cursor::{CursorCommand, CursorMotion, MAX_SLOT_NAME, Strike};
 
 #[derive(Clone, PartialEq, prost::Message)]
 pub struct CursorRequestPb {

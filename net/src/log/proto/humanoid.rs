@@ -6,11 +6,11 @@
 
 use super::{MRAD, OutOfRange, PERMILLE, bad, fixed, micros, narrow, unfixed, unmicros};
 use crate::codec::{JointsRequest, SlotPlayError, SlotPlayRequest};
-use touchline_agent::camera_pose::ImuAngles;
-use touchline_agent::humanoid_remote::{HumanoidTelemetry, JointTelemetry, JointsCommand, RemoteMode};
-use touchline_agent::joint_control::JointSetpoint;
-use touchline_agent::slot_executor::{IndexedKeyframe, SlotSequence};
-use touchline_agent::walk_primitives::WalkCommand;
+use touchline_agent::humanoid::camera_pose::ImuAngles;
+use touchline_agent::humanoid::humanoid_remote::{HumanoidTelemetry, JointTelemetry, JointsCommand, RemoteMode};
+use touchline_agent::humanoid::joint_control::JointSetpoint;
+use touchline_agent::humanoid::slot_executor::{IndexedKeyframe, SlotSequence};
+use touchline_agent::motion::walk_primitives::WalkCommand;
 
 /// Millihertz per hertz.
 const MHZ: f64 = 1e3;

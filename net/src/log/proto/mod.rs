@@ -23,7 +23,7 @@
 //! item is re-exported here, at `log::proto::`.
 
 use touchline_agent::frames::{Frame, Point2};
-use touchline_agent::grabber::{GrabberCalibration, GrabberMode};
+use touchline_agent::remote::grabber::{GrabberCalibration, GrabberMode};
 use touchline_agent::messages::{RefereePhase, SetPiece};
 use touchline_agent::worldstate::{Behaviour, GoalColour, PassLine, Role, TeamColour};
 
@@ -221,10 +221,10 @@ fn calibration(v: i32) -> Result<GrabberCalibration, OutOfRange> {
 mod tests {
     use super::*;
     use crate::log::schema::ENUMS;
-    use touchline_agent::humanoid_remote::RemoteMode;
+    use touchline_agent::humanoid::humanoid_remote::RemoteMode;
 
     use crate::codec::{CoachMessage, CursorRequest, RefereeRelay, RobotSetup};
-    use touchline_agent::cursor::MAX_SLOT_NAME;
+    use touchline_agent::remote::cursor::MAX_SLOT_NAME;
     use touchline_agent::detail::WorldModelDetail;
     use touchline_agent::worldstate::SharedState;
     fn enum_values(name: &str) -> &'static [&'static str] {

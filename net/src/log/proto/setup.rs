@@ -2,7 +2,7 @@
 
 use super::{OutOfRange, goal, goal_code, narrow, role, team, team_code};
 use crate::codec::RobotSetup;
-use touchline_agent::formation::FormationName;
+use touchline_agent::play::formation::FormationName;
 
 #[derive(Clone, PartialEq, prost::Message)]
 pub struct RobotSetupPb {
