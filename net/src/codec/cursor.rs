@@ -22,7 +22,7 @@ const _: () = assert!(MAX_SLOT_NAME <= MAX_COUNT);
 /// robot's dead-man stop takes over when it stops coming.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CursorRequest {
-    /// The robot it is meant for (never [`ALL_ROBOTS`]: a cursor drives one robot).
+    /// The robot it is meant for (never [`ALL_ROBOTS`](super::ALL_ROBOTS): a cursor drives one robot).
     pub robot: RobotId,
     pub command: CursorCommand,
     pub grabber: GrabberMode,
