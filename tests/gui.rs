@@ -9,7 +9,6 @@ use touchline_agent::detail::{ObstacleOutline, WorldModelDetail};
 use touchline_agent::frames::{Field, Point2, Point3, Pose2, Robot, Vec2};
 use touchline_agent::league::{LeagueProfile, LineFeature};
 use touchline_agent::messages::{RefereePhase, RefereeSignal, SetPiece};
-use touchline_sim::{GroundTruth, TruthRobot};
 use touchline_agent::worldstate::{
     BallRecord, Behaviour, Coordination, GoalColour, ObstacleRecord, PassLine, RobotFlags, RobotRecord, Role,
     SharedState, TeamColour,
@@ -19,6 +18,7 @@ use touchline_app::referee::manual::RefereeCall;
 use touchline_app::remote::team_control::ControlCommand;
 use touchline_app::station::view::{RobotEntry, StationView};
 use touchline_net::referee::refbox::Command;
+use touchline_sim::{GroundTruth, TruthRobot};
 
 const SIZE: (u32, u32) = (1280, 800);
 

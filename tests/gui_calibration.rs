@@ -9,8 +9,8 @@ use egui_kittest::kittest::Queryable;
 use std::path::PathBuf;
 use std::sync::Arc;
 use touchline_agent::humanoid::body_model::CameraId;
-use touchline_agent::league::LeagueProfile;
 use touchline_agent::humanoid::projection::CameraParams;
+use touchline_agent::league::LeagueProfile;
 use touchline_app::gui::calibration_panel::FrameSourceKind;
 use touchline_app::gui::{
     CAMERA_VIEW_LABEL, CalibrationPanel, Tool, ViewSource, basestation_harness, calibration_panel_harness,

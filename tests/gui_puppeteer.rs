@@ -11,8 +11,8 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use touchline_agent::humanoid::camera_pose::ImuAngles;
 use touchline_agent::humanoid::humanoid_remote::{HumanoidTelemetry, JointTelemetry, RemoteMode};
-use touchline_agent::league::LeagueProfile;
 use touchline_agent::humanoid::slot_behaviour::SlotBehaviour;
+use touchline_agent::league::LeagueProfile;
 use touchline_app::gui::{Basestation, RemoteCommand, Tool, ViewSource, basestation_harness};
 use touchline_app::runtime::spl_embedded::SplEmbedded;
 use touchline_app::setup::Setup;
@@ -227,7 +227,8 @@ fn the_spl_cursor_matches_snapshot() {
         t.mode = RemoteMode::Cursor;
         t.cursor_active = true;
         t.motors = true;
-        t.walk = touchline_agent::motion::walk_primitives::WalkCommand { x: 0.6, y: 0.0, theta: -0.2, step_frequency: 2.0 };
+        t.walk =
+            touchline_agent::motion::walk_primitives::WalkCommand { x: 0.6, y: 0.0, theta: -0.2, step_frequency: 2.0 };
     }
     let mut harness = basestation_harness(&mut source, SIZE);
     harness.ctx.set_theme(egui::Theme::Dark);

@@ -2,7 +2,9 @@
 
 use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use touchline_net::referee::gamecontroller::{Colour, ControlPacket, GamePhase, MAX_PLAYERS, Penalty, RobotInfo, SetPlay, State, TeamInfo, encode_control};
+use touchline_net::referee::gamecontroller::{
+    Colour, ControlPacket, GamePhase, MAX_PLAYERS, Penalty, RobotInfo, SetPlay, State, TeamInfo, encode_control,
+};
 
 /// A packet written from the specification: team 5 against team 12, a
 /// corner kick for team 5, robot 2 of team 12 out for leaving the field.

@@ -5,15 +5,15 @@ use serde::Deserialize;
 use std::net::{IpAddr, SocketAddr};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use touchline_agent::msl::agent::RobotConfig;
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
-use touchline_agent::play::formation::Formation;
 use touchline_agent::kick::kick_power::KickTable;
 use touchline_agent::league::LeagueProfile;
+use touchline_agent::msl::agent::RobotConfig;
 use touchline_agent::params::AgentParams;
-use touchline_sim::SimParams;
+use touchline_agent::play::formation::Formation;
 use touchline_agent::worldstate::{GoalColour, RobotId, TeamColour};
 use touchline_net::command_auth::{AuthParams, CommandSigner, CommandVerifier, TeamKey};
+use touchline_sim::SimParams;
 
 pub const BUILTIN_TEAM: &str = include_str!("../../assets/team/demo.toml");
 pub const BUILTIN_LEAGUE: &str = include_str!("../../assets/leagues/msl.toml");

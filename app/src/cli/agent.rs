@@ -7,8 +7,8 @@ use crate::runtime::{StopWhen, TeamLinks, run_agent_with};
 use crate::setup::Setup;
 use touchline_agent::msl::agent::Agent;
 use touchline_net::referee::gamecontroller_link::GameControllerParams;
-use touchline_net::team::netem::NetemParams;
 use touchline_net::team::TeamSocket;
+use touchline_net::team::netem::NetemParams;
 
 #[derive(clap::Args, Debug)]
 pub(super) struct AgentArgs {

@@ -12,9 +12,13 @@ use touchline_agent::humanoid::body_model::CameraId;
 use touchline_agent::humanoid::camera_calibration::AutoCalibrationParams;
 use touchline_agent::humanoid::pose_history::PoseHistoryParams;
 use touchline_agent::humanoid::projection::CameraParams;
-use touchline_sim::scenarios::camera_calibration_scenario::{CalibrationFigure, CalibrationScenario, calibration_figure};
+use touchline_sim::scenarios::camera_calibration_scenario::{
+    CalibrationFigure, CalibrationScenario, calibration_figure,
+};
 use touchline_sim::scenarios::pose_sync::{PoseSyncFigure, PoseSyncScenario, pose_sync_figure};
-use touchline_sim::scenarios::projection_error::{ProjectionErrorFigure, ProjectionErrorScenario, projection_error_figure};
+use touchline_sim::scenarios::projection_error::{
+    ProjectionErrorFigure, ProjectionErrorScenario, projection_error_figure,
+};
 
 #[derive(Args, Debug)]
 pub struct CalibrateArgs {

@@ -10,8 +10,8 @@ use crate::setup::Setup;
 use crate::station::Station;
 use crate::station::log::StationLog;
 use std::time::Duration;
-use touchline_net::referee::gamecontroller_link::GameControllerParams;
 use touchline_net::log::recorder::RecorderParams;
+use touchline_net::referee::gamecontroller_link::GameControllerParams;
 
 /// How long the GUI listens for real robots before it hosts a match itself.
 const PROBE_FOR_ROBOTS: Duration = Duration::from_millis(1500);

@@ -5,8 +5,8 @@ use super::{Failure, print_json, refbox_params, seconds};
 use crate::referee::refbox_sim::SimRefBox;
 use crate::runtime::{SimReferee, StopWhen, run_sim_with};
 use crate::setup::Setup;
-use touchline_sim::Simulator;
 use touchline_net::team::netem::NetemParams;
+use touchline_sim::Simulator;
 
 #[derive(clap::Args, Debug)]
 pub(super) struct SimArgs {

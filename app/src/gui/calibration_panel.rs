@@ -21,14 +21,14 @@ use crate::station::view::StationView;
 use egui::{DragValue, RichText, TextureHandle, Ui};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+use touchline_agent::config::{ConfigError, invalid, parse_toml};
+use touchline_agent::frames::{Point2, Pose2};
 use touchline_agent::humanoid::body_model::{BodyModel, CameraId};
 use touchline_agent::humanoid::camera_calibration::{AutoCalibrationParams, CalibrationResult, calibrate_camera};
 use touchline_agent::humanoid::camera_pose::CameraPose;
-use touchline_agent::config::{ConfigError, invalid, parse_toml};
-use touchline_agent::frames::{Point2, Pose2};
 use touchline_agent::humanoid::ground_overlay::{GroundGrid, project_segment};
-use touchline_agent::league::{LeagueProfile, LineFeature};
 use touchline_agent::humanoid::projection::{CameraParams, Pixel, Projector};
+use touchline_agent::league::{LeagueProfile, LineFeature};
 use touchline_sim::sensors::camera_render::CameraImage;
 use touchline_widgets::camera_view::{CameraOverlay, CameraViewStyle, show_camera_view};
 

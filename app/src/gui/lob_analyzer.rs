@@ -120,9 +120,10 @@ impl LobAnalyzerPanel {
 
     fn scan_scene(&self, k: &CapturedKick, a: Option<&LobAnalysis>) -> ScanScene {
         let [lx, ly] = k.laser_position;
-        let plane = |p: touchline_agent::frames::Point2<touchline_agent::kick::lob_analyzer::LaserPlane>| -> PlanePoint {
-            [p.x + lx, p.y + ly]
-        };
+        let plane =
+            |p: touchline_agent::frames::Point2<touchline_agent::kick::lob_analyzer::LaserPlane>| -> PlanePoint {
+                [p.x + lx, p.y + ly]
+            };
         let rec = &k.recording;
         let j = self.scan.min(rec.scans.len().saturating_sub(1));
         let scan_analysis = a.and_then(|a| j.checked_sub(a.first_scan).and_then(|i| a.scans.get(i)));

@@ -16,8 +16,8 @@ use crate::station::RemoteCommand;
 use crate::station::view::StationView;
 use egui::{DragValue, RichText, Ui};
 use serde::{Deserialize, Serialize};
-use touchline_agent::humanoid::body_model::BodyModel;
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
+use touchline_agent::humanoid::body_model::BodyModel;
 use touchline_agent::humanoid::humanoid_remote::{HumanoidTelemetry, JointsCommand, RemoteMode};
 use touchline_agent::humanoid::joint_control::JointSetpoint;
 use touchline_agent::humanoid::kinematics::JointAngles;
@@ -551,7 +551,11 @@ mod tests {
         let joints = model
             .joints()
             .iter()
-            .map(|_| touchline_agent::humanoid::humanoid_remote::JointTelemetry { angle, target: angle, stiffness: 1.0 })
+            .map(|_| touchline_agent::humanoid::humanoid_remote::JointTelemetry {
+                angle,
+                target: angle,
+                stiffness: 1.0,
+            })
             .collect();
         HumanoidTelemetry { robot: 1, mode: RemoteMode::Puppeteer, motors: true, joints, ..Default::default() }
     }

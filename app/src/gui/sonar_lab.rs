@@ -13,8 +13,10 @@ use crate::station::view::StationView;
 use crate::tools::load_sonar_lab;
 use egui::{Color32, DragValue, RichText, Ui};
 use touchline_agent::frames::{Field, Point2, Pose2, Vec2};
-use touchline_sim::scenarios::sonar_lab::{LabConfig, LabObstacle, PerceptionModel, RobotModel, Scenario, SonarLabConfig, SonarLabResult, run_scenario};
 use touchline_agent::motion::sonar::{SonarAvoidance, SonarParams};
+use touchline_sim::scenarios::sonar_lab::{
+    LabConfig, LabObstacle, PerceptionModel, RobotModel, Scenario, SonarLabConfig, SonarLabResult, run_scenario,
+};
 use touchline_widgets::sonar_view::{
     SectionState, SonarMoment, SonarObstacle, SonarRunPath, SonarScene, SonarSection, SonarView,
 };

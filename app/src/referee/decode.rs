@@ -2,7 +2,9 @@
 //! is recognised by its length and header and decoded strictly.
 
 use serde::Serialize;
-use touchline_net::referee::gamecontroller::{ControlPacket, GameControllerError, Penalty, RETURN_LEN, ReturnPacket, SetPlay, decode_control, decode_return};
+use touchline_net::referee::gamecontroller::{
+    ControlPacket, GameControllerError, Penalty, RETURN_LEN, ReturnPacket, SetPlay, decode_control, decode_return,
+};
 
 /// A decoded GameController packet of either direction.
 #[derive(Debug, Serialize)]

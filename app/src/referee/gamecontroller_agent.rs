@@ -10,7 +10,9 @@ use touchline_agent::humanoid::message_budget::BudgetState;
 use touchline_agent::messages::RefereeSignal;
 use touchline_agent::worldstate::{RobotId, SharedState, TeamColour};
 use touchline_net::referee::gamecontroller::{ControlPacket, Penalty, State};
-use touchline_net::referee::gamecontroller_link::{GameControllerListener, GameControllerParams, ListenerParams, ReturnSender, return_packet};
+use touchline_net::referee::gamecontroller_link::{
+    GameControllerListener, GameControllerParams, ListenerParams, ReturnSender, return_packet,
+};
 use touchline_net::referee::referee_signal::{spl_penalty, spl_signal};
 
 /// Who the robot is in the GameController's packets.

@@ -5,9 +5,9 @@
 
 use serde::Serialize;
 use touchline_agent::messages::RefereeSignal;
-use touchline_sim::Simulator;
 use touchline_net::referee::refbox_link::{RefBoxClient, RefBoxParams};
 use touchline_net::referee::referee_signal::RefBoxRelay;
+use touchline_sim::Simulator;
 
 /// The `refbox` figures of `sim --json`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
@@ -86,9 +86,9 @@ mod tests {
     use super::*;
     use std::time::{Duration, Instant};
     use touchline_agent::messages::RefereePhase;
-    use touchline_sim::world::simulator::HOME_TEAM;
     use touchline_net::referee::refbox::{Command, RefBoxCommand};
     use touchline_net::referee::refbox_link::{RefBoxClientParams, RefBoxServer};
+    use touchline_sim::world::simulator::HOME_TEAM;
 
     #[test]
     fn the_refbox_calls_the_simulated_game() {

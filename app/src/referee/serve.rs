@@ -279,7 +279,10 @@ pub fn serve_spl(
             }
             let playing = usize::from(p.players_per_team);
             if p.teams.iter().any(|t| {
-                t.players.iter().take(playing).any(|r| r.penalty != touchline_net::referee::gamecontroller::Penalty::NONE)
+                t.players
+                    .iter()
+                    .take(playing)
+                    .any(|r| r.penalty != touchline_net::referee::gamecontroller::Penalty::NONE)
             }) {
                 with_penalties += 1;
             }

@@ -9,8 +9,8 @@ use serde::Serialize;
 use std::time::{Duration, Instant};
 use touchline_agent::frames::Pose2;
 use touchline_agent::worldstate::{RobotId, TeamColour};
-use touchline_net::rtdb::heartbeat::{AgentState, HeartbeatPublisher};
 use touchline_net::rtdb::RtdbError;
+use touchline_net::rtdb::heartbeat::{AgentState, HeartbeatPublisher};
 
 use crate::runtime::monitor_params::AgentHeartbeatParams;
 

@@ -8,8 +8,8 @@
 
 use serde::Serialize;
 use std::collections::BTreeMap;
-use touchline_sim::{HOME_TEAM, Simulator};
 use touchline_agent::worldstate::RobotId;
+use touchline_sim::{HOME_TEAM, Simulator};
 
 /// One body brought to rest by its watchdog while it was moving.
 #[derive(Clone, Debug, PartialEq, Serialize)]

@@ -16,11 +16,11 @@ use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
-use touchline_agent::msl::agent::Agent;
 use touchline_agent::messages::RefereeSignal;
-use touchline_sim::Simulator;
+use touchline_agent::msl::agent::Agent;
 use touchline_net::codec::RefereeRelay;
 use touchline_net::team::{TeamMessage, TeamSocket};
+use touchline_sim::Simulator;
 
 /// The robot number of a relay meant for the whole team.
 const ALL_ROBOTS: u8 = 0;

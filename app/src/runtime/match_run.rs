@@ -8,15 +8,15 @@ use std::sync::Arc;
 use std::time::Instant;
 use touchline_agent::league::LeagueProfile;
 use touchline_agent::localization::LocalizationMethod;
+use touchline_sim::matches::match_events::MatchFigures;
+use touchline_sim::matches::spl_match::{SplKit, SplMatch, SplMatchFigures, SplMatchParams, SplTimer};
+use touchline_sim::matches::statistics;
+use touchline_sim::matches::team_match::{CycleTimer, TeamMatch, Untimed};
 use touchline_sim::scenarios::hidden_offsets::{HiddenOffsetsFigure, HiddenOffsetsParams, hidden_offsets_figure};
 use touchline_sim::scenarios::kidnap::{KidnapFigures, run_kidnap};
 use touchline_sim::scenarios::lob_scenario::{LobFigures, run_lob_scenario};
 use touchline_sim::scenarios::localization_comparison::{LocalizationComparison, LocalizationFigures, TwinSample};
-use touchline_sim::matches::match_events::MatchFigures;
 use touchline_sim::scenarios::perception_figures::PerceptionFigures;
-use touchline_sim::matches::spl_match::{SplKit, SplMatch, SplMatchFigures, SplMatchParams, SplTimer};
-use touchline_sim::matches::statistics;
-use touchline_sim::matches::team_match::{CycleTimer, TeamMatch, Untimed};
 
 /// Measures each agent cycle by the wall clock and by its thread's CPU
 /// time, and each localizer step of the comparison by CPU time: the twins

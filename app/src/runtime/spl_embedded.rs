@@ -23,17 +23,17 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 use touchline_agent::detail::WorldModelDetail;
 use touchline_agent::frames::{Pose2, Twist2};
-use touchline_agent::league::LeagueProfile;
 use touchline_agent::humanoid::message_budget::{MessageBudgetParams, MessageRation};
-use touchline_sim::GroundTruth;
-use touchline_sim::matches::spl_match::{SplKit, SplMatch, SplMatchParams, SplRobot, Untimed};
-use touchline_agent::truth::TruthRobot;
 use touchline_agent::humanoid::spl_agent::SplMode;
+use touchline_agent::league::LeagueProfile;
+use touchline_agent::truth::TruthRobot;
 use touchline_agent::worldstate::RobotId;
 use touchline_agent::worldstate::{
     BallRecord, Behaviour, GoalColour, RobotFlags, RobotRecord, Role, SharedState, TeamColour,
 };
 use touchline_net::team::{TeamMessage, TeamSocket};
+use touchline_sim::GroundTruth;
+use touchline_sim::matches::spl_match::{SplKit, SplMatch, SplMatchParams, SplRobot, Untimed};
 
 /// What the hosted SPL match shows of itself, as its agents would share it.
 pub fn shared_state(r: &SplRobot, time: f64, cycle: u32) -> SharedState {

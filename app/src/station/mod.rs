@@ -24,11 +24,10 @@ use std::collections::BTreeMap;
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use touchline_agent::play::coach::CoachParams;
-use touchline_agent::league::{League, LeagueProfile};
 use touchline_agent::humanoid::message_budget::MessageBudgetParams;
+use touchline_agent::league::{League, LeagueProfile};
 use touchline_agent::messages::RefereeSignal;
-use touchline_sim::matches::team_match::coach_duties;
+use touchline_agent::play::coach::CoachParams;
 use touchline_agent::worldstate::TeamColour;
 use touchline_agent::worldstate::{RobotId, TeamMate};
 use touchline_net::codec::CoachMessage;
@@ -37,6 +36,7 @@ use touchline_net::referee::gamecontroller_link::GameControllerParams;
 use touchline_net::referee::refbox_link::RefBoxParams;
 use touchline_net::referee::referee_signal::RelayError;
 use touchline_net::team::{ReceivedMessage, TeamMessage, TeamSocket};
+use touchline_sim::matches::team_match::coach_duties;
 
 /// A humanoid remote-operation command for one robot (thesis §6.2.1, §6.2.4).
 #[derive(Clone, Debug, PartialEq)]
@@ -867,17 +867,18 @@ mod tests {
         let pushing = SplCall::Penalise { team: TeamColour::Cyan, robot: 3, penalty: Penalty::PLAYER_PUSHING };
         station.referee_call(RefereeCall::spl(pushing)).unwrap();
         let number = station.spl_referee().unwrap().team_number(TeamColour::Cyan);
-        let mut wait_for = |what: &str, done: &dyn Fn(&touchline_net::referee::gamecontroller::ControlPacket) -> bool| {
-            let end = Instant::now() + Duration::from_secs(5);
-            loop {
-                station.drain();
-                if let Some(p) = listener.poll().into_iter().find(|p| done(p)) {
-                    return p;
+        let mut wait_for =
+            |what: &str, done: &dyn Fn(&touchline_net::referee::gamecontroller::ControlPacket) -> bool| {
+                let end = Instant::now() + Duration::from_secs(5);
+                loop {
+                    station.drain();
+                    if let Some(p) = listener.poll().into_iter().find(|p| done(p)) {
+                        return p;
+                    }
+                    assert!(Instant::now() < end, "no packet with {what} arrived");
+                    std::thread::sleep(Duration::from_millis(20));
                 }
-                assert!(Instant::now() < end, "no packet with {what} arrived");
-                std::thread::sleep(Duration::from_millis(20));
-            }
-        };
+            };
         let p = wait_for("robot 3 pushing", &|p| {
             p.state == State::PLAYING && spl_penalty(p, number, 3) == Some(Penalty::PLAYER_PUSHING)
         });

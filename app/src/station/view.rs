@@ -6,8 +6,8 @@ use std::sync::Arc;
 use touchline_agent::detail::WorldModelDetail;
 use touchline_agent::league::LeagueProfile;
 use touchline_agent::messages::RefereeSignal;
-use touchline_sim::GroundTruth;
 use touchline_agent::worldstate::{RobotId, SharedState};
+use touchline_sim::GroundTruth;
 
 /// One robot as the station last heard it.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,8 +1,8 @@
 //! The body's hardware block that a sensor frame and an MSL telemetry
 //! message both carry: batteries, kicker, grabber and the applied cursor.
 
-use touchline_agent::remote::grabber::{ArmReading, GrabberReading};
 use touchline_agent::messages::{BatteryReading, CursorApplied, KickerReading};
+use touchline_agent::remote::grabber::{ArmReading, GrabberReading};
 use touchline_agent::remote::msl_telemetry::MAX_BATTERIES;
 
 use super::frame::DecodeError;

@@ -1,7 +1,7 @@
 //! The coach's cover duties, basestation to robots (kind 5; thesis §4.5.4).
 
-use touchline_agent::play::coach::CoverAssignment;
 use touchline_agent::frames::Point2;
+use touchline_agent::play::coach::CoverAssignment;
 
 use super::frame::{DecodeError, HEADER_LEN, Kind, MAX_DATAGRAM};
 use super::wire::{POINT_F32, Reader, U8, Writer};

@@ -2,9 +2,9 @@
 //! kind, length and stamp; the [`Kind`] and [`Body`] of all messages; and
 //! [`encode`] and [`decode`], which dispatch to each kind's file.
 
-use touchline_agent::remote::cursor::MAX_SLOT_NAME;
 use touchline_agent::detail::WorldModelDetail;
 use touchline_agent::messages::{ActuatorCommand, SensorFrame};
+use touchline_agent::remote::cursor::MAX_SLOT_NAME;
 use touchline_agent::remote::msl_telemetry::MslTelemetry;
 use touchline_agent::worldstate::SharedState;
 

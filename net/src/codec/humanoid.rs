@@ -20,12 +20,12 @@
 use super::frame::{DecodeError, Kind, MAX_DATAGRAM};
 use super::wire::{Reader, Writer, bit};
 use touchline_agent::humanoid::camera_pose::ImuAngles;
-/// At most this many bytes of a slot behaviour's name, as in the cursor's.
-pub use touchline_agent::remote::cursor::MAX_SLOT_NAME;
 use touchline_agent::humanoid::humanoid_remote::{HumanoidTelemetry, JointTelemetry, JointsCommand, RemoteMode};
 use touchline_agent::humanoid::joint_control::JointSetpoint;
 use touchline_agent::humanoid::slot_executor::{IndexedKeyframe, SlotSequence};
 use touchline_agent::motion::walk_primitives::WalkCommand;
+/// At most this many bytes of a slot behaviour's name, as in the cursor's.
+pub use touchline_agent::remote::cursor::MAX_SLOT_NAME;
 use touchline_agent::worldstate::RobotId;
 
 /// At most this many joints in a body model on the wire.

@@ -67,7 +67,7 @@ pub use telemetry::encode_msl_telemetry;
 
 /// One sample of each humanoid kind, for tests across the crate.
 #[cfg(test)]
-pub(crate) fn humanoid_samples() -> (JointsRequest, SlotPlayRequest, touchline_agent::humanoid::humanoid_remote::HumanoidTelemetry)
-{
+pub(crate) fn humanoid_samples()
+-> (JointsRequest, SlotPlayRequest, touchline_agent::humanoid::humanoid_remote::HumanoidTelemetry) {
     (humanoid::tests::sample_joints(), humanoid::tests::kick_request(), humanoid::tests::sample_telemetry())
 }

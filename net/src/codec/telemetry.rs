@@ -2,8 +2,8 @@
 //! its body block, compass, odometry, velocity and cursor state.
 
 use touchline_agent::frames::Twist2;
-use touchline_agent::remote::msl_telemetry::{CursorState, MAX_BATTERIES, MslTelemetry};
 use touchline_agent::msl::odometry_pose::OdometryPose;
+use touchline_agent::remote::msl_telemetry::{CursorState, MAX_BATTERIES, MslTelemetry};
 
 use super::body_block::{BODY_FLAG_CURSOR_ACTIVE, BODY_FLAG_DEADMAN, MAX_BODY_BLOCK_LEN, TELEMETRY_FLAGS_KNOWN};
 use super::body_block::{read_body_block, write_body_block};

@@ -4,16 +4,16 @@
 use super::frame::LENGTH_RANGE;
 use super::*;
 use proptest::prelude::*;
-use touchline_agent::remote::cursor::{CursorCommand, CursorMotion, Strike};
 use touchline_agent::detail::{ObstacleOutline, WorldModelDetail};
 use touchline_agent::frames::{Point2, Point3, Pose2, Robot, Twist2, Vec2};
-use touchline_agent::remote::grabber::{ArmReading, GrabberCalibration, GrabberMode, GrabberReading};
 use touchline_agent::messages::{
     ActuatorCommand, BatteryReading, CursorApplied, FrontalBlob, KickerReading, RefereePhase, RefereeSignal,
     SensorFrame, SetPiece,
 };
-use touchline_agent::remote::msl_telemetry::{CursorState, MAX_BATTERIES, MslTelemetry};
 use touchline_agent::msl::odometry_pose::OdometryPose;
+use touchline_agent::remote::cursor::{CursorCommand, CursorMotion, Strike};
+use touchline_agent::remote::grabber::{ArmReading, GrabberCalibration, GrabberMode, GrabberReading};
+use touchline_agent::remote::msl_telemetry::{CursorState, MAX_BATTERIES, MslTelemetry};
 use touchline_agent::worldstate::{
     BallRecord, Behaviour, Coordination, FieldVelocity, GoalColour, ObstacleRecord, PassLine, RobotFlags, RobotRecord,
     Role, SharedState, TeamColour,

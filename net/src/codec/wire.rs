@@ -3,8 +3,8 @@
 //! untrusted payload, field sizes, bit flags and the enum code tables.
 
 use touchline_agent::frames::{Point2, Robot};
-use touchline_agent::remote::grabber::{GrabberCalibration, GrabberMode};
 use touchline_agent::messages::{RefereePhase, SetPiece};
+use touchline_agent::remote::grabber::{GrabberCalibration, GrabberMode};
 use touchline_agent::worldstate::{GoalColour, TeamColour};
 
 use super::frame::{DecodeError, HEADER_LEN, Kind, LENGTH_RANGE, MAGIC, MAX_DATAGRAM, VERSION};

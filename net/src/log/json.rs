@@ -21,9 +21,9 @@ use serde::ser::SerializeTuple;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::fmt;
 use std::io;
-use touchline_agent::play::coach::CoverAssignment;
 use touchline_agent::detail::{ObstacleOutline, WorldModelDetail};
 use touchline_agent::frames::{Field, Frame, Point2, Point3, Pose2, Robot, Vec2};
+use touchline_agent::play::coach::CoverAssignment;
 use touchline_agent::worldstate::{
     BallRecord, Behaviour, Coordination, FieldVelocity, GoalColour, ObstacleRecord, RobotFlags, RobotId, RobotRecord,
     Role, SharedState, TeamColour,

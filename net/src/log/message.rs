@@ -406,7 +406,12 @@ pub(crate) mod tests {
             TeamMessage::Cursor(CursorRequest {
                 robot: 4,
                 command: touchline_agent::remote::cursor::CursorCommand {
-                    motion: touchline_agent::remote::cursor::CursorMotion::Walk { x: 0.5, y: -0.2, theta: 0.1, step_hz: 2.0 },
+                    motion: touchline_agent::remote::cursor::CursorMotion::Walk {
+                        x: 0.5,
+                        y: -0.2,
+                        theta: 0.1,
+                        step_hz: 2.0,
+                    },
                     strike: Some(touchline_agent::remote::cursor::Strike::Kick { power: 1.0 }),
                     slot: Some("kick_left".into()),
                     request: 0,

@@ -9,16 +9,18 @@
 
 use super::head_geometry::neck_joints;
 use std::path::{Path, PathBuf};
+use touchline_agent::frames::Pose2;
 use touchline_agent::humanoid::body_model::{BodyModel, CameraId};
 use touchline_agent::humanoid::camera_calibration::CalibrationView;
 use touchline_agent::humanoid::camera_pose::{CameraPose, CameraPoseInput, extract_camera_pose};
-use touchline_agent::frames::Pose2;
-use touchline_agent::league::LeagueProfile;
 use touchline_agent::humanoid::projection::{CameraCalibration, CameraConfig, CameraParams, Projector};
-use touchline_sim::scenarios::camera_calibration_scenario::{CalibrationScenario, chessboard_views, hidden_calibration};
-use touchline_sim::sensors::camera_render::{CameraImage, GroundScene, RenderColours, render};
+use touchline_agent::league::LeagueProfile;
 use touchline_agent::math::rng::SimRng;
 use touchline_net::log::reader::LogReader;
+use touchline_sim::scenarios::camera_calibration_scenario::{
+    CalibrationScenario, chessboard_views, hidden_calibration,
+};
+use touchline_sim::sensors::camera_render::{CameraImage, GroundScene, RenderColours, render};
 
 /// A log channel of camera frames has a topic starting with this.
 pub const CAMERA_TOPIC_PREFIX: &str = "camera";
@@ -160,7 +162,8 @@ impl SimulatedRobot {
     /// The camera's true pose in view `frame`.
     fn true_pose(&self, model: &BodyModel, camera: CameraId, frame: usize) -> Result<CameraPose, String> {
         let view = self.views(camera).get(frame).ok_or_else(|| format!("no frame {}", frame + 1))?;
-        let body = touchline_agent::humanoid::kinematics::forward_kinematics(model, &view.joints).map_err(|e| e.to_string())?;
+        let body = touchline_agent::humanoid::kinematics::forward_kinematics(model, &view.joints)
+            .map_err(|e| e.to_string())?;
         let calibration = self.hidden(camera);
         let input = CameraPoseInput { model, body: &body, camera, calibration: &calibration, imu: view.imu };
         extract_camera_pose(input).map_err(|e| e.to_string())

@@ -13,9 +13,9 @@
 //! [`ccd_angles`].
 
 use nalgebra::{UnitQuaternion, Vector3};
+use touchline_agent::frames::Point2;
 use touchline_agent::humanoid::body_model::{BodyModel, CameraId, JointId};
 use touchline_agent::humanoid::camera_pose::{CameraPose, CameraPoseError, ImuAngles, ccd_angles, torso_height};
-use touchline_agent::frames::Point2;
 use touchline_agent::humanoid::kinematics::{JointAngles, forward_kinematics};
 use touchline_agent::humanoid::projection::CameraCalibration;
 

@@ -2,8 +2,8 @@
 
 use super::{MM, OutOfRange, fixed, narrow, unfixed};
 use crate::codec::CoachMessage;
-use touchline_agent::play::coach::CoverAssignment;
 use touchline_agent::frames::Point2;
+use touchline_agent::play::coach::CoverAssignment;
 
 #[derive(Clone, PartialEq, prost::Message)]
 pub struct CoachMessagePb {

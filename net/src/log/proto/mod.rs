@@ -23,8 +23,8 @@
 //! item is re-exported here, at `log::proto::`.
 
 use touchline_agent::frames::{Frame, Point2};
-use touchline_agent::remote::grabber::{GrabberCalibration, GrabberMode};
 use touchline_agent::messages::{RefereePhase, SetPiece};
+use touchline_agent::remote::grabber::{GrabberCalibration, GrabberMode};
 use touchline_agent::worldstate::{Behaviour, GoalColour, PassLine, Role, TeamColour};
 
 mod coach;
@@ -224,8 +224,8 @@ mod tests {
     use touchline_agent::humanoid::humanoid_remote::RemoteMode;
 
     use crate::codec::{CoachMessage, CursorRequest, RefereeRelay, RobotSetup};
-    use touchline_agent::remote::cursor::MAX_SLOT_NAME;
     use touchline_agent::detail::WorldModelDetail;
+    use touchline_agent::remote::cursor::MAX_SLOT_NAME;
     use touchline_agent::worldstate::SharedState;
     fn enum_values(name: &str) -> &'static [&'static str] {
         crate::log::schema::enum_def(name).unwrap().values

@@ -3,10 +3,10 @@
 use super::{MM, MRAD, OutOfRange, fixed, grabber, grabber_code, micros, narrow, permille, unfixed};
 use super::{PERMILLE, unmicros, unpermille};
 use touchline_agent::frames::Twist2;
-use touchline_agent::remote::grabber::{ArmReading, GrabberReading};
 use touchline_agent::messages::{BatteryReading, CursorApplied, KickerReading};
-use touchline_agent::remote::msl_telemetry::{CursorState, MslTelemetry};
 use touchline_agent::msl::odometry_pose::OdometryPose;
+use touchline_agent::remote::grabber::{ArmReading, GrabberReading};
+use touchline_agent::remote::msl_telemetry::{CursorState, MslTelemetry};
 
 #[derive(Clone, PartialEq, prost::Message)]
 pub struct MslTelemetryPb {
