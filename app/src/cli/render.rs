@@ -68,7 +68,7 @@ pub(super) fn run(args: RenderArgs, setup: &Setup) -> Result<(), Failure> {
                 PanelArg::Cursor => crate::gui::Tool::Cursor,
                 _ => crate::gui::Tool::LobAnalyzer,
             };
-            crate::gui::render_tool_png(tool, &setup, (width, height), &out)?;
+            crate::gui::render_tool_png(tool, setup, (width, height), &out)?;
             eprintln!("rendered {}", out.display());
         }
         RenderArgs {

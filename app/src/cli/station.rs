@@ -47,7 +47,7 @@ pub(super) fn run(
     let StationArgs { headless, seconds: s, json, refbox, log_dir, netem } = args;
     let station = Station::bind(setup.team.network.station, setup.profile.clone())
         .map_err(|e| anyhow::anyhow!("cannot listen on {}: {e}", setup.team.network.station))?;
-    let mut station = for_team(station, &setup);
+    let mut station = for_team(station, setup);
     if let Some(faults) = netem {
         station.set_netem(faults);
     }
