@@ -3,7 +3,7 @@
 //! load test and the log player. The first input byte picks the parser, as in
 //! `touchline_agent::fuzzing::agent_configs`. The team config has its own
 //! entry, [`TeamConfig::fuzz`](crate::setup::TeamConfig::fuzz). Only the
-//! stable pass (`tests/fuzz_corpus.rs`) runs these: a cargo-fuzz target
+//! stable pass (`tests/system/fuzz_corpus.rs`) runs these: a cargo-fuzz target
 //! would bring the whole GUI into the instrumented build.
 
 /// Each config file with the shipped file that seeds it.

@@ -24,7 +24,7 @@ const MS: u64 = 1_000_000;
 const T0: u64 = 1_765_000_000_000_000_000;
 
 fn league() -> Arc<LeagueProfile> {
-    Arc::new(LeagueProfile::from_toml(include_str!("../assets/leagues/msl.toml"), "msl.toml").unwrap())
+    Arc::new(LeagueProfile::from_toml(include_str!("../../assets/leagues/msl.toml"), "msl.toml").unwrap())
 }
 
 /// Robots 1 and 2 at 10 Hz for 3 s, and a goal for cyan at 1.5 s.

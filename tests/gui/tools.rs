@@ -13,7 +13,7 @@ use touchline_app::gui::{
 use touchline_app::station::view::StationView;
 
 const SIZE: (u32, u32) = (1280, 800);
-/// As tests/gui.rs: software and GPU rasterisers differ a little on edges.
+/// As tests/gui/basestation.rs: software and GPU rasterisers differ a little on edges.
 const SNAPSHOT_THRESHOLD: f32 = 2.0;
 const SNAPSHOT_MAX_FAILED_PIXELS: usize = 50;
 
@@ -71,7 +71,7 @@ impl ViewSource for Empty {
 
 #[test]
 fn the_top_bar_opens_each_tool() {
-    let league = LeagueProfile::from_toml(include_str!("../assets/leagues/msl.toml"), "msl.toml").unwrap();
+    let league = LeagueProfile::from_toml(include_str!("../../assets/leagues/msl.toml"), "msl.toml").unwrap();
     let mut source = Empty(StationView::empty(Arc::new(league)));
     let mut harness = basestation_harness(&mut source, SIZE);
     assert_eq!(harness.state().tool, None);

@@ -96,7 +96,7 @@ struct DemoSource {
 
 impl DemoSource {
     fn new() -> Self {
-        let league = LeagueProfile::from_toml(include_str!("../assets/leagues/msl.toml"), "msl.toml").unwrap();
+        let league = LeagueProfile::from_toml(include_str!("../../assets/leagues/msl.toml"), "msl.toml").unwrap();
         let mut view = StationView::empty(Arc::new(league));
         let ball = Point2::new(2.4, -1.1);
         let ball_velocity = Vec2::new(1.5, 0.8);

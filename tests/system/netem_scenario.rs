@@ -7,6 +7,7 @@ use serde_json::Value;
 use std::process::Child;
 use std::time::Duration;
 
+#[path = "../common/mod.rs"]
 mod common;
 use common::{Scratch, finish};
 

@@ -5,6 +5,7 @@ use serde_json::Value;
 use std::process::{Child, Command};
 use std::time::Duration;
 
+#[path = "../common/mod.rs"]
 mod common;
 use common::{BIN, Scratch, finish};
 

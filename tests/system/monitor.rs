@@ -14,6 +14,7 @@ use std::process::{Child, Command};
 use std::sync::mpsc::{Receiver, channel};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
+#[path = "../common/mod.rs"]
 mod common;
 use common::{Scratch, finish};
 

@@ -28,7 +28,7 @@ fn calibrate_prints_the_figures_and_writes_the_shipped_table() {
     assert!(c["compensated"]["efficiency"].as_f64() > c["uncompensated"]["efficiency"].as_f64(), "{c}");
     assert_eq!(c["kicks"].as_array().unwrap().len(), 10);
     let written = KickTable::from_toml(&std::fs::read_to_string(&out_file).unwrap(), "robot2.toml").unwrap();
-    let shipped = KickTable::from_toml(include_str!("../assets/kick/robot2.toml"), "robot2.toml").unwrap();
+    let shipped = KickTable::from_toml(include_str!("../../assets/kick/robot2.toml"), "robot2.toml").unwrap();
     std::fs::remove_dir_all(&dir).ok();
     assert_eq!(written, shipped, "the default calibration is the shipped table's");
 }

@@ -18,7 +18,7 @@ use touchline_app::gui::{
 use touchline_app::station::view::StationView;
 
 const SIZE: (u32, u32) = (1280, 800);
-/// As tests/gui.rs: software and GPU rasterisers differ a little on edges.
+/// As tests/gui/basestation.rs: software and GPU rasterisers differ a little on edges.
 const SNAPSHOT_THRESHOLD: f32 = 2.0;
 const SNAPSHOT_MAX_FAILED_PIXELS: usize = 50;
 
@@ -118,7 +118,7 @@ impl ViewSource for Empty {
 
 #[test]
 fn the_view_menu_opens_the_tool() {
-    let league = LeagueProfile::from_toml(include_str!("../assets/leagues/msl.toml"), "msl.toml").unwrap();
+    let league = LeagueProfile::from_toml(include_str!("../../assets/leagues/msl.toml"), "msl.toml").unwrap();
     let mut source = Empty(StationView::empty(Arc::new(league)));
     let mut harness = basestation_harness(&mut source, SIZE);
     assert!(harness.query_by_label(CAMERA_VIEW_LABEL).is_none());

@@ -5,13 +5,14 @@
 use serde_json::Value;
 use std::time::Duration;
 
+#[path = "../common/mod.rs"]
 mod common;
 use common::{Scratch, finish};
 
 /// A team whose robots stand still on their own (switched off), so that
 /// any motion is the cursor's.
 fn still_team(scratch: &Scratch) {
-    let agent = include_str!("../assets/agent/msl.toml").replace("start_running = true", "start_running = false");
+    let agent = include_str!("../../assets/agent/msl.toml").replace("start_running = true", "start_running = false");
     std::fs::write(scratch.dir.join("agent.toml"), agent).unwrap();
     let path = scratch.dir.join("team.toml");
     let team =

@@ -6,6 +6,7 @@ use std::time::{Duration, Instant};
 use touchline_agent::worldstate::SharedState;
 use touchline_net::team::TeamSocket;
 
+#[path = "../common/mod.rs"]
 mod common;
 use common::{Scratch, finish};
 

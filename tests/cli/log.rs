@@ -13,6 +13,7 @@ use touchline_agent::detail::WorldModelDetail;
 use touchline_agent::worldstate::SharedState;
 use touchline_net::team::TeamSocket;
 
+#[path = "../common/mod.rs"]
 mod common;
 use common::{BIN, Scratch, finish};
 

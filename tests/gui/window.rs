@@ -6,6 +6,7 @@
 //! Needs Xvfb (CI installs it); without it the test fails, unless
 //! TOUCHLINE_SKIP_XVFB=1 says to skip it.
 
+#[path = "../common/mod.rs"]
 mod common;
 
 use common::{BIN, Scratch};

@@ -19,12 +19,12 @@ use touchline_app::setup::Setup;
 use touchline_app::station::view::StationView;
 
 const SIZE: (u32, u32) = (1280, 800);
-/// As tests/gui.rs: software and GPU rasterisers differ a little on edges.
+/// As tests/gui/basestation.rs: software and GPU rasterisers differ a little on edges.
 const SNAPSHOT_THRESHOLD: f32 = 2.0;
 const SNAPSHOT_MAX_FAILED_PIXELS: usize = 50;
 
 fn spl() -> Arc<LeagueProfile> {
-    Arc::new(LeagueProfile::from_toml(include_str!("../assets/leagues/spl.toml"), "spl.toml").unwrap())
+    Arc::new(LeagueProfile::from_toml(include_str!("../../assets/leagues/spl.toml"), "spl.toml").unwrap())
 }
 
 /// A fixed view, and the commands the panel sent.

@@ -23,7 +23,7 @@ const SIZE: (u32, u32) = (520, 560);
 
 /// A robot with no ball in its gap and a charging kicker.
 fn view() -> StationView {
-    let league = LeagueProfile::from_toml(include_str!("../assets/leagues/msl.toml"), "msl.toml").unwrap();
+    let league = LeagueProfile::from_toml(include_str!("../../assets/leagues/msl.toml"), "msl.toml").unwrap();
     let mut view = StationView::empty(Arc::new(league));
     let arm = |raw, low, high| ArmReading { raw, low, high };
     view.telemetry.insert(
