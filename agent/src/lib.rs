@@ -40,3 +40,19 @@ pub mod play;
 pub mod remote;
 pub mod truth;
 pub mod worldstate;
+
+#[cfg(test)]
+mod tests {
+    /// The layering of DESIGN.md: the robot software depends on no other
+    /// Touchline crate, the simulator above all (it depends on this one).
+    #[test]
+    fn the_agent_crate_depends_on_no_other_touchline_crate() {
+        let manifest: toml::Table = include_str!("../Cargo.toml").parse().expect("agent/Cargo.toml parses");
+        for section in ["dependencies", "dev-dependencies", "build-dependencies"] {
+            let Some(deps) = manifest.get(section).and_then(|d| d.as_table()) else { continue };
+            for name in deps.keys() {
+                assert!(!name.starts_with("touchline"), "agent/Cargo.toml [{section}] names {name}");
+            }
+        }
+    }
+}
