@@ -2,7 +2,7 @@
 //! test helpers are not compiled into a dependency, so these load the same
 //! assets.
 
-use touchline_agent::kick::kick_power::KickPowerParams;
+use touchline_agent::kick::kick_power::{BUILTIN_KICK_POWER, KickPowerParams};
 use touchline_agent::league::LeagueProfile;
 use touchline_agent::params::AgentParams;
 
@@ -19,5 +19,5 @@ pub fn agent_params() -> AgentParams {
 }
 
 pub fn kick_power_params() -> KickPowerParams {
-    KickPowerParams::from_toml(include_str!("../../../assets/kick/kick_power.toml"), "kick_power.toml").unwrap()
+    KickPowerParams::from_toml(BUILTIN_KICK_POWER, "kick_power.toml").unwrap()
 }
