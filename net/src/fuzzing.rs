@@ -113,7 +113,9 @@ fn split_parts(data: &[u8]) -> impl Iterator<Item = &[u8]> {
 /// A GameController control packet: what decodes encodes back to itself.
 pub fn gamecontroller_control(data: &[u8]) {
     if let Ok(p) = gamecontroller::decode_control(data) {
-        assert_eq!(gamecontroller::decode_control(&gamecontroller::encode_control(&p)).as_ref(), Ok(&p));
+        let bytes = gamecontroller::encode_control(&p).expect("what decodes encodes");
+        assert_eq!(bytes.as_slice(), data, "a decoded packet encodes back to its bytes");
+        assert_eq!(gamecontroller::decode_control(&bytes).as_ref(), Ok(&p));
     }
 }
 

@@ -134,12 +134,17 @@ pub struct RejectCounts {
 impl RejectCounts {
     fn count(&mut self, e: &GameControllerError) {
         let n = match e {
-            GameControllerError::ControlLength { .. } | GameControllerError::ReturnLength { .. } => {
-                &mut self.wrong_length
-            }
+            GameControllerError::TooShort { .. }
+            | GameControllerError::ControlLength { .. }
+            | GameControllerError::ReturnLength { .. }
+            | GameControllerError::MonitorLength { .. } => &mut self.wrong_length,
             GameControllerError::BadHeader { .. } => &mut self.wrong_header,
-            GameControllerError::UnsupportedVersion { .. } => &mut self.wrong_version,
-            GameControllerError::InvalidValue { .. } => &mut self.invalid_field,
+            GameControllerError::UnsupportedVersion { .. } | GameControllerError::NotAccepted { .. } => {
+                &mut self.wrong_version
+            }
+            GameControllerError::InvalidValue { .. } | GameControllerError::NotInVersion { .. } => {
+                &mut self.invalid_field
+            }
             GameControllerError::NotFinite { .. } => &mut self.not_finite,
         };
         *n += 1;
@@ -403,7 +408,7 @@ impl GameControllerSender {
             return Ok(None);
         }
         let packet = sim.next_packet();
-        let bytes = encode_control(&packet);
+        let bytes = encode_control(&packet).map_err(io::Error::other)?;
         let mut first_error = None;
         for to in &self.to {
             match self.socket.send_to(&bytes, to) {

@@ -16,7 +16,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::referee::gamecontroller::{
-    Colour, ControlPacket, GamePhase, MAX_PLAYERS, Penalty, RobotInfo, SetPlay, State, TeamInfo,
+    Colour, ControlPacket, GamePhase, GcVersion, MAX_PLAYERS, Penalty, RobotInfo, SetPlay, State, TeamInfo,
 };
 
 /// One of the two teams the simulator referees.
@@ -34,6 +34,8 @@ pub struct SimTeamParams {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GameSimParams {
+    /// The control-packet version the simulator speaks.
+    pub version: GcVersion,
     pub players_per_team: u8,
     pub teams: [SimTeamParams; 2],
     /// Index (0 or 1) of the team that kicks off the first half; the other
@@ -398,10 +400,11 @@ impl GameControllerSimulator {
     pub fn packet(&self) -> ControlPacket {
         let team = |i: usize| {
             let t = &self.params.teams[i];
-            let mut players = [RobotInfo { penalty: Penalty::NONE, secs_till_unpenalised: 0 }; MAX_PLAYERS];
+            let version = self.params.version;
+            let mut players = [RobotInfo::new(Penalty::NONE, 0, version); MAX_PLAYERS];
             for (p, s) in players.iter_mut().zip(&self.slots[i]) {
                 let shown = if matches!(s.penalty, Penalty::NONE | Penalty::SUBSTITUTE) { 0 } else { secs(s.left_ms) };
-                *p = RobotInfo { penalty: s.penalty, secs_till_unpenalised: u8::try_from(shown).unwrap_or(u8::MAX) };
+                *p = RobotInfo::new(s.penalty, u8::try_from(shown).unwrap_or(u8::MAX), version);
             }
             TeamInfo {
                 team_number: t.number,
@@ -416,10 +419,13 @@ impl GameControllerSimulator {
             }
         };
         let clamp = |v: i64| i16::try_from(v).unwrap_or(i16::MAX);
+        let version = self.params.version;
         ControlPacket {
+            version,
             packet_number: self.packet_number,
             players_per_team: self.params.players_per_team,
-            competition_phase: self.params.competition_phase,
+            competition_phase: (!version.is_hsl()).then_some(self.params.competition_phase),
+            stopped: version.is_hsl().then_some(false),
             competition_type: self.params.competition_type,
             game_phase: GamePhase::NORMAL,
             state: self.state,

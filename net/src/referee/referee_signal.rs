@@ -179,9 +179,9 @@ pub fn spl_signal(p: &ControlPacket, our_team: u8, our_colour: TeamColour) -> Re
     let set_piece = match p.set_play {
         SetPlay::NONE => SetPiece::KickOff,
         SetPlay::GOAL_KICK => SetPiece::GoalKick,
-        SetPlay::PUSHING_FREE_KICK => SetPiece::FreeKick,
+        SetPlay::PUSHING_FREE_KICK | SetPlay::DIRECT_FREE_KICK | SetPlay::INDIRECT_FREE_KICK => SetPiece::FreeKick,
         SetPlay::CORNER_KICK => SetPiece::CornerKick,
-        SetPlay::KICK_IN => SetPiece::ThrowIn,
+        SetPlay::KICK_IN | SetPlay::THROW_IN => SetPiece::ThrowIn,
         SetPlay::PENALTY_KICK => SetPiece::Penalty,
     };
     let mut s = RefereeSignal { phase, set_piece, kicker: p.kicking_team.map(colour), ..Default::default() };
