@@ -11,6 +11,9 @@ use std::f64::consts::{FRAC_PI_2, PI};
 pub enum League {
     Msl,
     Spl,
+    /// The Humanoid Soccer League (2026: the SPL and the Humanoid League
+    /// merged); its humanoids play as the SPL's do.
+    Hsl,
 }
 
 impl League {
@@ -18,7 +21,13 @@ impl League {
         match self {
             League::Msl => "msl",
             League::Spl => "spl",
+            League::Hsl => "hsl",
         }
+    }
+
+    /// Whether the league's robots are humanoids refereed by a GameController.
+    pub fn is_humanoid(self) -> bool {
+        matches!(self, League::Spl | League::Hsl)
     }
 }
 
@@ -67,6 +76,27 @@ pub struct BallProperties {
     pub restitution: f64,
 }
 
+/// How the league referees and what it lets a team say.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefereeRules {
+    /// The GameController control-packet versions the league's referee
+    /// sends (empty: the league has no GameController, the MSL's RefBox).
+    pub gamecontroller_versions: Vec<u8>,
+}
+
+/// The league's limits on robot-to-robot team messages.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TeamMessageRules {
+    /// Largest team message, bytes; none where the league sets no limit.
+    pub max_bytes: Option<usize>,
+    /// Messages a team may send in a game; none where unlimited.
+    pub budget: Option<u32>,
+    /// Messages added for each minute of extra time.
+    pub budget_per_extra_minute: Option<u32>,
+}
+
 /// One league's field, robots and ball.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -76,6 +106,8 @@ pub struct LeagueProfile {
     pub field: FieldGeometry,
     pub robot: RobotLimits,
     pub ball: BallProperties,
+    pub referee: RefereeRules,
+    pub team_messages: TeamMessageRules,
 }
 
 /// One painted field marking, in the field frame.
@@ -149,6 +181,18 @@ impl LeagueProfile {
         }
         if f.penalty_area_width >= f.width || f.goal_area_width >= f.penalty_area_width {
             return Err(invalid(source_name, "areas must nest: goal area < penalty area < field width"));
+        }
+        if self.league.is_humanoid() == self.referee.gamecontroller_versions.is_empty() {
+            return Err(invalid(
+                source_name,
+                "referee.gamecontroller_versions: a humanoid league names its GameController versions, the MSL none",
+            ));
+        }
+        if let Some(v) = self.referee.gamecontroller_versions.iter().find(|v| !(18..=20).contains(*v)) {
+            return Err(invalid(source_name, format!("referee.gamecontroller_versions: {v} is not 18, 19 or 20")));
+        }
+        if self.team_messages.max_bytes == Some(0) || self.team_messages.budget == Some(0) {
+            return Err(invalid(source_name, "team_messages: a limit of 0 leaves a team mute; leave it out for none"));
         }
         if self.team_size == 0 || self.team_size > 11 {
             return Err(invalid(source_name, format!("team_size must be 1..=11, got {}", self.team_size)));
@@ -287,6 +331,40 @@ pub(crate) mod tests {
         }
         // No corner arcs on an SPL field.
         assert!(p.distance_to_lines(&lines, Point2::new(4.5 - 0.53, 3.0 - 0.53)) > 0.4);
+    }
+
+    pub(crate) fn hsl() -> LeagueProfile {
+        LeagueProfile::from_toml(include_str!("../../assets/leagues/hsl.toml"), "hsl.toml").unwrap()
+    }
+
+    #[test]
+    fn hsl_profile_is_the_small_division_s_field() {
+        let p = hsl();
+        assert!(p.league.is_humanoid() && !League::Msl.is_humanoid());
+        assert_eq!((p.field.length, p.field.width, p.field.border), (9.0, 6.0, 1.0));
+        assert_eq!(p.referee.gamecontroller_versions, vec![19, 20]);
+        assert_eq!((p.team_messages.max_bytes, p.team_messages.budget), (Some(512), Some(12000)));
+        assert_eq!(p.team_messages.budget_per_extra_minute, Some(600));
+        let lines = p.line_features();
+        // Goal area 1 × 3 m, penalty area 2 × 4 m, centre circle Ø 1.5 m.
+        for q in [(4.5 - 1.0, 1.5), (-4.5 + 2.0, -2.0), (0.0, 0.75)] {
+            let d = p.distance_to_lines(&lines, Point2::new(q.0, q.1));
+            assert!(d < 1e-9, "{q:?} is {d} m off the markings");
+        }
+        let spl = spl();
+        assert_eq!(spl.referee.gamecontroller_versions, vec![18]);
+        assert_eq!((spl.team_messages.max_bytes, spl.team_messages.budget), (Some(128), Some(1200)));
+        assert_eq!(msl().team_messages.max_bytes, None);
+    }
+
+    #[test]
+    fn referee_rules_must_fit_the_league() {
+        let text = include_str!("../../assets/leagues/spl.toml")
+            .replace("gamecontroller_versions = [18]", "gamecontroller_versions = []");
+        assert!(LeagueProfile::from_toml(&text, "bad.toml").unwrap_err().message.contains("gamecontroller_versions"));
+        let text = include_str!("../../assets/leagues/spl.toml")
+            .replace("gamecontroller_versions = [18]", "gamecontroller_versions = [21]");
+        assert!(LeagueProfile::from_toml(&text, "bad.toml").unwrap_err().message.contains("21"));
     }
 
     #[test]

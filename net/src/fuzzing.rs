@@ -23,6 +23,9 @@ pub const TARGETS: &[Target] = &[
     Target { name: "signed_command", run: signed_command },
     Target { name: "gamecontroller_control", run: gamecontroller_control },
     Target { name: "gamecontroller_return", run: gamecontroller_return },
+    Target { name: "gamecontroller_v18", run: gamecontroller_v18 },
+    Target { name: "gamecontroller_v19", run: gamecontroller_v19 },
+    Target { name: "gamecontroller_v20", run: gamecontroller_v20 },
     Target { name: "refbox_json", run: refbox_json },
     Target { name: "log_reader", run: log_reader },
     Target { name: "log_recover", run: log_recover },
@@ -119,8 +122,41 @@ pub fn gamecontroller_control(data: &[u8]) {
     }
 }
 
-/// A GameController return packet: what decodes encodes back to itself.
+/// A control packet of one version: the header and version byte are fixed,
+/// so that every input is a candidate packet of that version's layout.
+fn gamecontroller_version(version: u8, data: &[u8]) {
+    let mut bytes = Vec::with_capacity(gamecontroller::CONTROL_PREFIX_LEN + data.len());
+    bytes.extend_from_slice(&gamecontroller::CONTROL_HEADER);
+    bytes.push(version);
+    bytes.extend_from_slice(data);
+    gamecontroller_control(&bytes);
+}
+
+/// The SPL's version 18, behind its header.
+pub fn gamecontroller_v18(data: &[u8]) {
+    gamecontroller_version(18, data);
+}
+
+/// The HSL's version 19, behind its header.
+pub fn gamecontroller_v19(data: &[u8]) {
+    gamecontroller_version(19, data);
+}
+
+/// The HSL's version 20, behind its header.
+pub fn gamecontroller_v20(data: &[u8]) {
+    gamecontroller_version(20, data);
+}
+
+/// A GameController return packet: what decodes encodes back to itself; and
+/// the same for a monitor's request and a status packet forwarded to one.
 pub fn gamecontroller_return(data: &[u8]) {
+    use gamecontroller::monitor;
+    if let Ok(f) = monitor::decode_forwarded_status(data) {
+        assert_eq!(monitor::decode_forwarded_status(&monitor::encode_forwarded_status(&f)), Ok(f));
+    }
+    if let Ok(r) = monitor::decode_monitor_request(data) {
+        assert_eq!(monitor::encode_monitor_request(&r).as_slice(), data);
+    }
     if let Ok(p) = gamecontroller::decode_return(data) {
         let bytes = gamecontroller::encode_return(&p);
         let again = gamecontroller::decode_return(&bytes).expect("an encoded return packet decodes");
@@ -278,11 +314,35 @@ mod tests {
 
         let params = GameControllerParams::builtin();
         let mut game = GameControllerSimulator::new(&params.game).unwrap();
-        let mut control = vec![gamecontroller::encode_control(&game.packet()).to_vec()];
+        let mut control = vec![gamecontroller::encode_control(&game.packet()).unwrap()];
         for t in [30.0, 400.0, 700.0] {
             game.advance(t);
-            control.push(gamecontroller::encode_control(&game.next_packet()).to_vec());
+            control.push(gamecontroller::encode_control(&game.next_packet()).unwrap());
         }
+        // The HSL's game in both its versions, at a set play under a stop and with cautions.
+        let hsl = GameControllerParams::from_toml(
+            include_str!("../../assets/referee/gamecontroller_hsl.toml"),
+            "gamecontroller_hsl.toml",
+        )
+        .unwrap();
+        let mut by_version: Vec<Vec<Vec<u8>>> = vec![control.clone()];
+        for version in [gamecontroller::GcVersion::V19, gamecontroller::GcVersion::V20] {
+            let mut game = GameControllerSimulator::new(&crate::referee::gamecontroller_sim::GameSimParams {
+                version,
+                ..hsl.game.clone()
+            })
+            .unwrap();
+            let mut packets = Vec::new();
+            for t in [0.0, 100.0, 160.0, 420.0, 900.0] {
+                game.advance(t);
+                packets.push(gamecontroller::encode_control(&game.next_packet()).unwrap());
+            }
+            control.extend(packets.iter().cloned());
+            by_version.push(packets);
+        }
+        let behind_header = |packets: &[Vec<u8>]| -> Vec<Vec<u8>> {
+            packets.iter().map(|p| p[gamecontroller::CONTROL_PREFIX_LEN..].to_vec()).collect()
+        };
         let ret = ReturnPacket {
             player_number: 3,
             team_number: 12,
@@ -310,7 +370,24 @@ mod tests {
             ("team_datagram", datagrams),
             ("signed_command", commands),
             ("gamecontroller_control", control),
-            ("gamecontroller_return", vec![gamecontroller::encode_return(&ret).to_vec()]),
+            (
+                "gamecontroller_return",
+                vec![
+                    gamecontroller::encode_return(&ret).to_vec(),
+                    gamecontroller::monitor::encode_forwarded_status(&gamecontroller::monitor::ForwardedStatus {
+                        robot_address: std::net::Ipv4Addr::new(127, 0, 0, 7),
+                        status: ret,
+                    })
+                    .to_vec(),
+                    gamecontroller::monitor::encode_monitor_request(&gamecontroller::monitor::MonitorRequest {
+                        version: 0,
+                    })
+                    .to_vec(),
+                ],
+            ),
+            ("gamecontroller_v18", behind_header(&by_version[0])),
+            ("gamecontroller_v19", behind_header(&by_version[1])),
+            ("gamecontroller_v20", behind_header(&by_version[2])),
             ("refbox_json", vec![refbox_stream]),
             ("log_reader", vec![zstd.clone(), plain.clone()]),
             ("log_recover", vec![torn(&zstd), torn(&plain), zstd, plain]),

@@ -2,8 +2,10 @@
 
 use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use touchline_net::referee::gamecontroller::monitor::{ForwardedStatus, encode_forwarded_status};
 use touchline_net::referee::gamecontroller::{
-    Colour, ControlPacket, GamePhase, MAX_PLAYERS, Penalty, RobotInfo, SetPlay, State, TeamInfo, encode_control,
+    Colour, ControlPacket, GamePhase, GcVersion, MAX_PLAYERS, Penalty, ReturnPacket, RobotInfo, SetPlay, State,
+    TeamInfo, encode_control,
 };
 
 /// A packet written from the specification: team 5 against team 12, a
@@ -18,15 +20,17 @@ fn corner_kick() -> ControlPacket {
         penalty_shot: 0,
         single_shots: 0,
         message_budget: 1100,
-        players: [RobotInfo { penalty: Penalty::NONE, secs_till_unpenalised: 0 }; MAX_PLAYERS],
+        players: [RobotInfo::new(Penalty::NONE, 0, GcVersion::V18); MAX_PLAYERS],
     };
     let mut away = team(12, Colour::RED);
-    away.players[1] = RobotInfo { penalty: Penalty::LEAVING_THE_FIELD, secs_till_unpenalised: 30 };
+    away.players[1] = RobotInfo::new(Penalty::LEAVING_THE_FIELD, 30, GcVersion::V18);
     ControlPacket {
+        version: GcVersion::V18,
         packet_number: 9,
         players_per_team: 5,
-        competition_phase: 0,
+        competition_phase: Some(0),
         competition_type: 0,
+        stopped: None,
         game_phase: GamePhase::NORMAL,
         state: State::PLAYING,
         set_play: SetPlay::CORNER_KICK,
@@ -55,26 +59,28 @@ fn decode(bytes: &[u8], json: bool) -> std::process::Output {
 
 #[test]
 fn a_control_packet_is_printed_with_its_names() {
-    let out = decode(&encode_control(&corner_kick()), true);
+    let out = decode(&encode_control(&corner_kick()).unwrap(), true);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["packet"], "control");
     assert_eq!(v["state"], "PLAYING");
     assert_eq!(v["set_play"], "CORNER_KICK");
-    assert_eq!(v["kicking_team"], 5);
+    assert_eq!(v["version"], 18);
+    assert_eq!(v["kicking_team"]["wire"], 5);
+    assert_eq!(v["kicking_team"]["meaning"], "team 5");
     assert_eq!((v["secs_remaining"].as_i64(), v["secondary_time"].as_i64()), (Some(312), Some(28)));
     assert_eq!(v["teams"][1]["score"], 2);
     assert_eq!(v["teams"][1]["players"][1]["penalty"], "LEAVING_THE_FIELD");
     assert_eq!(v["teams"][1]["players"][1]["secs_till_unpenalised"], 30);
 
-    let text = decode(&encode_control(&corner_kick()), false);
+    let text = decode(&encode_control(&corner_kick()).unwrap(), false);
     let line = String::from_utf8(text.stdout).unwrap();
     assert!(line.contains("PLAYING") && line.contains("12#2 LEAVING_THE_FIELD 30 s"), "{line}");
 }
 
 #[test]
 fn a_bad_packet_is_a_clear_error_with_status_2() {
-    let mut bytes = encode_control(&corner_kick()).to_vec();
+    let mut bytes = encode_control(&corner_kick()).unwrap();
     bytes[4] = 17;
     let out = decode(&bytes, true);
     assert_eq!(out.status.code(), Some(2));
@@ -83,4 +89,78 @@ fn a_bad_packet_is_a_clear_error_with_status_2() {
     let out = decode(&bytes[..60], true);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("60 bytes"));
+}
+
+/// The same game in the HSL's version 20, as its GameController 7 sends it:
+/// play stopped for the corner kick, and robot 2 of team 12 cautioned.
+fn hsl_corner_kick(version: GcVersion) -> ControlPacket {
+    let mut p = corner_kick();
+    p.version = version;
+    p.competition_phase = None;
+    p.stopped = Some(true);
+    for t in &mut p.teams {
+        for r in &mut t.players {
+            *r = RobotInfo::new(r.penalty, r.secs_till_unpenalised, version);
+        }
+    }
+    p.teams[1].players[1] = RobotInfo { cautions: Some(1), ..RobotInfo::new(Penalty::LEAVING_THE_FIELD, 30, version) };
+    p
+}
+
+#[test]
+fn hsl_packets_of_both_versions_are_printed_with_their_fields() {
+    for (version, len) in [(GcVersion::V19, 198), (GcVersion::V20, 158)] {
+        let bytes = encode_control(&hsl_corner_kick(version)).unwrap();
+        assert_eq!(bytes.len(), len);
+        let out = decode(&bytes, true);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!((v["version"].as_u64(), v["stopped"].as_bool()), (Some(u64::from(version.number())), Some(true)));
+        assert_eq!(v["teams"][1]["players"][1]["cautions"], 1);
+        assert_eq!(v["teams"][1]["players"][1]["penalty"], "LEAVING_THE_FIELD");
+        assert_eq!(v["teams"][0]["players"][0].get("warnings").is_some(), version == GcVersion::V19);
+        let text = decode(&bytes, false);
+        let line = String::from_utf8(text.stdout).unwrap();
+        assert!(line.contains("STOPPED") && line.contains("cautions: 12#2 1"), "{line}");
+    }
+}
+
+#[test]
+fn no_kicking_team_prints_its_wire_value_and_meaning() {
+    let mut p = corner_kick();
+    p.kicking_team = None;
+    let out = decode(&encode_control(&p).unwrap(), true);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["kicking_team"]["wire"], 255);
+    assert!(v["kicking_team"]["meaning"].as_str().unwrap().starts_with("none"), "{v}");
+}
+
+#[test]
+fn a_packet_of_one_version_cut_to_another_names_the_version_found() {
+    let mut bytes = encode_control(&hsl_corner_kick(GcVersion::V19)).unwrap();
+    bytes.truncate(118);
+    let out = decode(&bytes, true);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("version-19 control packet of 118 bytes; version 19 has 198"), "{err}");
+}
+
+#[test]
+fn a_forwarded_status_packet_and_a_monitor_request_are_recognised() {
+    let status = ReturnPacket {
+        player_number: 3,
+        team_number: 12,
+        fallen: true,
+        pose: [100.0, 200.0, 0.5],
+        ball_age: 2.0,
+        ball: [300.0, 0.0],
+    };
+    let f = ForwardedStatus { robot_address: std::net::Ipv4Addr::new(127, 0, 0, 5), status };
+    let out = decode(&encode_forwarded_status(&f), true);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!((v["packet"].as_str(), v["robot_address"].as_str()), (Some("forwarded_status"), Some("127.0.0.5")));
+    assert_eq!(v["status"]["player_number"], 3);
+    let out = decode(b"RGTr\x00", false);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("monitor request"));
 }

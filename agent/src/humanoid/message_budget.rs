@@ -15,7 +15,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MessageBudgetParams {
-    /// Largest team message the league allows, bytes.
+    /// Largest team message the league allows, bytes: the league profile's
+    /// (`team_messages.max_bytes`, see [`Self::for_league`]), not this file's.
+    #[serde(skip, default = "no_size_limit")]
     pub max_bytes: usize,
     /// Messages the team keeps back for added time and miscounts.
     pub reserve: u16,
@@ -25,6 +27,10 @@ pub struct MessageBudgetParams {
     pub max_period_s: f64,
     /// Playing time of one half, s: what is left after the first half.
     pub half_duration_s: f64,
+}
+
+fn no_size_limit() -> usize {
+    usize::MAX
 }
 
 pub const BUILTIN_MESSAGE_BUDGET: &str = include_str!("../../../assets/agent/message_budget.toml");
@@ -41,10 +47,12 @@ impl MessageBudgetParams {
             .expect("the built-in message budget is valid")
     }
 
+    /// The built-in rationing under `league`'s message size limit.
+    pub fn for_league(league: &crate::league::LeagueProfile) -> Self {
+        Self { max_bytes: league.team_messages.max_bytes.unwrap_or_else(no_size_limit), ..Self::builtin() }
+    }
+
     pub fn validate(&self) -> Result<(), String> {
-        if self.max_bytes == 0 {
-            return Err("max_bytes must be positive".into());
-        }
         if !(self.min_period_s.is_finite() && self.min_period_s > 0.0) {
             return Err("min_period_s must be positive".into());
         }

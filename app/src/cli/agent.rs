@@ -18,8 +18,9 @@ pub(super) struct AgentArgs {
     seconds: Option<f64>,
     #[arg(long)]
     json: bool,
-    /// Read the SPL GameController's control packets here (default: the
-    /// listener port of gamecontroller.toml plus the robot number).
+    /// Read the GameController's control packets here (default: the
+    /// listener port of gamecontroller.toml plus the robot number), in the
+    /// versions of the league (`--league`; SPL v18 for an MSL league).
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "")]
     gamecontroller: Option<String>,
     /// Inject network faults into this process's team-network sends,
@@ -57,7 +58,7 @@ pub(super) fn run(args: AgentArgs, setup: &Setup) -> Result<(), Failure> {
             };
             let me = SplIdentity { team_number: setup.team.team_number, colour: setup.team.team, player: robot };
             Some(
-                GameControllerAgent::bind(&params, listen, me)
+                GameControllerAgent::bind(&params, listen, me, &setup.profile)
                     .map_err(|e| anyhow::anyhow!("cannot listen on {listen}: {e}"))?,
             )
         }

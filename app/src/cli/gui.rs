@@ -74,7 +74,7 @@ pub(super) fn gui_log(dir: Option<&std::path::Path>, off: bool) -> Result<Option
 /// team's number and colour.
 pub(super) fn for_team(mut station: Station, setup: &Setup) -> Station {
     station.serve_team(&setup.team);
-    if setup.profile.league == touchline_agent::league::League::Spl {
+    if setup.profile.league.is_humanoid() {
         station.with_gamecontroller(GameControllerParams::builtin(), Some((setup.team.team_number, setup.team.team)))
     } else {
         station

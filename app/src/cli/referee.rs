@@ -4,10 +4,12 @@
 use super::{Failure, print_json, seconds};
 use crate::referee::decode::decode_packet;
 use crate::referee::serve::{
-    BUILTIN_MSL_SCRIPT, MslServe, fast_gamecontroller, parse_msl_script, serve_msl, serve_spl,
+    BUILTIN_MSL_SCRIPT, MslServe, ServeError, fast_gamecontroller, hsl_gamecontroller, parse_msl_script, serve_msl,
+    serve_spl,
 };
 use clap::{Subcommand, ValueEnum};
 use std::path::PathBuf;
+use touchline_net::referee::gamecontroller::GcVersion;
 use touchline_net::referee::gamecontroller_link::GameControllerParams;
 use touchline_net::referee::refbox_link::RefBoxParams;
 
@@ -15,19 +17,21 @@ use touchline_net::referee::refbox_link::RefBoxParams;
 pub(super) enum RefereeLeague {
     Msl,
     Spl,
+    Hsl,
 }
 
 #[derive(Subcommand, Debug)]
 pub(super) enum RefereeAction {
-    /// Decode a captured SPL GameController packet (version 18 control, or a
-    /// version 4 return packet).
+    /// Decode a captured GameController packet: a control packet of version
+    /// 18 (SPL), 19 or 20 (HSL), a version-4 return packet, a monitor's
+    /// request, or a status packet forwarded to a monitor.
     Decode {
         file: PathBuf,
         #[arg(long)]
         json: bool,
     },
     /// Be the league's referee on 127.0.0.1: an MSL RefBox playing a
-    /// command script, or an SPL GameController playing a whole game.
+    /// command script, or an SPL or HSL GameController playing a whole game.
     Serve {
         #[arg(long, value_enum)]
         league: RefereeLeague,
@@ -40,16 +44,20 @@ pub(super) enum RefereeAction {
         /// MSL: start the script once this many clients are connected.
         #[arg(long, default_value_t = 1)]
         wait_clients: usize,
-        /// SPL: the robots' control ports, comma-separated (default from gamecontroller.toml).
+        /// SPL/HSL: the control-packet version (SPL 18; HSL 19 or 20, default 20).
+        #[arg(long, value_name = "VERSION")]
+        gc_version: Option<u8>,
+        /// SPL/HSL: the robots' control ports, comma-separated (default from gamecontroller.toml).
         #[arg(long, value_delimiter = ',')]
         to: Vec<std::net::SocketAddr>,
-        /// SPL: where return packets arrive (default from gamecontroller.toml; port 0 picks one).
+        /// SPL/HSL: where return packets arrive (default from gamecontroller.toml; port 0 picks one).
         #[arg(long)]
         bind: Option<std::net::SocketAddr>,
-        /// SPL: the compressed game of assets/referee/gamecontroller_fast.toml.
+        /// SPL/HSL: the compressed game of assets/referee/gamecontroller_fast.toml
+        /// (gamecontroller_hsl_fast.toml for the HSL).
         #[arg(long)]
         fast: bool,
-        /// SPL: GameController parameters (TOML) instead of the built-in ones.
+        /// SPL/HSL: GameController parameters (TOML) instead of the built-in ones.
         #[arg(long)]
         params: Option<PathBuf>,
         #[arg(long, default_value_t = 60.0)]
@@ -70,7 +78,19 @@ pub(super) fn run(action: RefereeAction) -> Result<(), Failure> {
                 println!("{}", packet.summary());
             }
         }
-        RefereeAction::Serve { league, port, script, wait_clients, to, bind, fast, params, seconds: s, json } => {
+        RefereeAction::Serve {
+            league,
+            port,
+            script,
+            wait_clients,
+            gc_version,
+            to,
+            bind,
+            fast,
+            params,
+            seconds: s,
+            json,
+        } => {
             let limit = seconds(Some(s))?.map_or(0.0, |d| d.as_secs_f64());
             match league {
                 RefereeLeague::Msl => {
@@ -101,17 +121,40 @@ pub(super) fn run(action: RefereeAction) -> Result<(), Failure> {
                         );
                     }
                 }
-                RefereeLeague::Spl => {
-                    let gc = match (&params, fast) {
+                RefereeLeague::Spl | RefereeLeague::Hsl => {
+                    let hsl = league == RefereeLeague::Hsl;
+                    let mut gc = match (&params, fast) {
                         (Some(path), _) => {
                             let text = std::fs::read_to_string(path)
                                 .map_err(|e| Failure::Usage(format!("{}: {e}", path.display())))?;
                             GameControllerParams::from_toml(&text, &path.display().to_string())
                                 .map_err(|e| Failure::Usage(e.to_string()))?
                         }
+                        (None, fast) if hsl => hsl_gamecontroller(fast),
                         (None, true) => fast_gamecontroller(),
                         (None, false) => GameControllerParams::builtin(),
                     };
+                    let allowed: &[GcVersion] = if hsl { &[GcVersion::V19, GcVersion::V20] } else { &[GcVersion::V18] };
+                    if let Some(v) = gc_version {
+                        match GcVersion::from_number(v).filter(|v| allowed.contains(v)) {
+                            Some(v) => gc.game.version = v,
+                            None => {
+                                let names: Vec<String> = allowed.iter().map(|v| v.to_string()).collect();
+                                return Err(Failure::Usage(format!(
+                                    "--gc-version {v}: the {} GameController speaks version {}",
+                                    if hsl { "HSL" } else { "SPL" },
+                                    names.join(" or ")
+                                )));
+                            }
+                        }
+                    }
+                    if !allowed.contains(&gc.game.version) {
+                        return Err(Failure::Usage(format!(
+                            "the parameters' game.version {} is not the {} GameController's",
+                            gc.game.version,
+                            if hsl { "HSL" } else { "SPL" }
+                        )));
+                    }
                     let mut link = gc.simulator.clone();
                     if !to.is_empty() {
                         if let Some(bad) = to.iter().find(|a| !a.ip().is_loopback() || a.port() == 0) {
@@ -122,7 +165,10 @@ pub(super) fn run(action: RefereeAction) -> Result<(), Failure> {
                     if let Some(b) = bind {
                         link.bind = b;
                     }
-                    let report = serve_spl(&gc, &link, limit).map_err(|e| anyhow::anyhow!("GameController: {e}"))?;
+                    let report = match serve_spl(&gc, &link, limit) {
+                        Err(ServeError::Game(e)) => return Err(Failure::Usage(format!("GameController: {e}"))),
+                        other => other.map_err(|e| anyhow::anyhow!("GameController: {e}"))?,
+                    };
                     if json {
                         print_json(&report)?;
                     } else {

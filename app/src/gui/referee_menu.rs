@@ -97,7 +97,7 @@ impl RefereeMenu {
     pub fn ui(&mut self, ui: &mut egui::Ui, view: &StationView) {
         match view.league.league {
             League::Msl => self.refbox_ui(ui, view),
-            League::Spl => self.gamecontroller_ui(ui, view),
+            League::Spl | League::Hsl => self.gamecontroller_ui(ui, view),
         }
         if let Some(e) = &self.last_error {
             ui.label(RichText::new(e).color(Color32::from_rgb(230, 120, 60)));

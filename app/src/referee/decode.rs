@@ -2,26 +2,51 @@
 //! is recognised by its length and header and decoded strictly.
 
 use serde::Serialize;
+use touchline_net::referee::gamecontroller::monitor::{
+    FORWARDED_STATUS_LEN, ForwardedStatus, MONITOR_REQUEST_HEADER, MonitorRequest, decode_forwarded_status,
+    decode_monitor_request,
+};
 use touchline_net::referee::gamecontroller::{
-    ControlPacket, GameControllerError, Penalty, RETURN_LEN, ReturnPacket, SetPlay, decode_control, decode_return,
+    ControlPacket, GameControllerError, Penalty, RETURN_HEADER, RETURN_LEN, ReturnPacket, SetPlay, decode_control,
+    decode_return,
 };
 
-/// A decoded GameController packet of either direction.
+/// A decoded GameController packet of any direction.
 #[derive(Debug, Serialize)]
 #[serde(tag = "packet", rename_all = "snake_case")]
 pub enum RefereePacket {
     Control(ControlPacket),
     Return(ReturnPacket),
+    MonitorRequest(MonitorRequest),
+    ForwardedStatus(ForwardedStatus),
 }
 
-/// Decodes a control packet, or a return packet when it has a return
-/// packet's length; anything else is refused as a control packet.
+/// Decodes a return packet, a monitor request or a forwarded status packet
+/// when the bytes have one's length and header; anything else is refused as
+/// a control packet, whose decoder names the fault (and the version found).
 pub fn decode_packet(bytes: &[u8]) -> Result<RefereePacket, GameControllerError> {
+    let forwarded = bytes.len() == FORWARDED_STATUS_LEN && bytes.get(4..8) == Some(&RETURN_HEADER[..]);
     match bytes.len() {
         RETURN_LEN => decode_return(bytes).map(RefereePacket::Return),
-        // Anything else must be a control packet; its decoder names the fault.
+        _ if bytes.starts_with(&MONITOR_REQUEST_HEADER) => {
+            decode_monitor_request(bytes).map(RefereePacket::MonitorRequest)
+        }
+        _ if forwarded => decode_forwarded_status(bytes).map(RefereePacket::ForwardedStatus),
         _ => decode_control(bytes).map(RefereePacket::Control),
     }
+}
+
+fn return_summary(r: &ReturnPacket) -> String {
+    format!(
+        "return from team {} player {}{} · pose ({:.0}, {:.0}) mm {:.2} rad · ball age {:.1} s",
+        r.team_number,
+        r.player_number,
+        if r.fallen { " (fallen)" } else { "" },
+        r.pose[0],
+        r.pose[1],
+        r.pose[2],
+        r.ball_age
+    )
 }
 
 impl RefereePacket {
@@ -34,6 +59,18 @@ impl RefereePacket {
                 let set_play =
                     if p.set_play == SetPlay::NONE { String::new() } else { format!(" · {:?}", p.set_play) };
                 let kicking = p.kicking_team.map_or_else(String::new, |k| format!(" · kick: team {k}"));
+                let stopped = if p.is_stopped() { " · STOPPED" } else { "" };
+                let cautions: Vec<String> = p
+                    .teams
+                    .iter()
+                    .flat_map(|t| {
+                        t.players.iter().enumerate().filter_map(move |(i, r)| {
+                            r.cautions.filter(|&c| c > 0).map(|c| format!("{}#{} {c}", t.team_number, i + 1))
+                        })
+                    })
+                    .collect();
+                let cautions =
+                    if cautions.is_empty() { String::new() } else { format!(" · cautions: {}", cautions.join(", ")) };
                 let penalised: Vec<String> = p
                     .teams
                     .iter()
@@ -50,20 +87,15 @@ impl RefereePacket {
                     format!(" · penalised: {}", penalised.join(", "))
                 };
                 format!(
-                    "{:?} ({half}, {} s){set_play}{kicking} · team {} {} : {} team {}{penalised}",
-                    p.state, p.secs_remaining, home.team_number, home.score, away.score, away.team_number
+                    "v{} {:?} ({half}, {} s){stopped}{set_play}{kicking} · team {} {} : {} team {}{penalised}{cautions}",
+                    p.version, p.state, p.secs_remaining, home.team_number, home.score, away.score, away.team_number
                 )
             }
-            RefereePacket::Return(r) => format!(
-                "return from team {} player {}{} · pose ({:.0}, {:.0}) mm {:.2} rad · ball age {:.1} s",
-                r.team_number,
-                r.player_number,
-                if r.fallen { " (fallen)" } else { "" },
-                r.pose[0],
-                r.pose[1],
-                r.pose[2],
-                r.ball_age
-            ),
+            RefereePacket::Return(r) => return_summary(r),
+            RefereePacket::MonitorRequest(r) => format!("monitor request (RGTr, version {})", r.version),
+            RefereePacket::ForwardedStatus(f) => {
+                format!("forwarded from {}: {}", f.robot_address, return_summary(&f.status))
+            }
         }
     }
 }

@@ -9,7 +9,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
-use touchline_net::referee::gamecontroller::State;
+use touchline_net::referee::gamecontroller::{Penalty, State};
 use touchline_net::referee::gamecontroller_link::{GameControllerParams, GameControllerSender, SimulatorLinkParams};
 use touchline_net::referee::gamecontroller_sim::{GameControllerSimulator, SimError};
 use touchline_net::referee::refbox::{Command, RefBoxCommand};
@@ -17,6 +17,8 @@ use touchline_net::referee::refbox_link::{RefBoxServer, RefBoxServerParams};
 
 pub const BUILTIN_MSL_SCRIPT: &str = include_str!("../../../assets/referee/msl_script.toml");
 pub const FAST_GAMECONTROLLER: &str = include_str!("../../../assets/referee/gamecontroller_fast.toml");
+pub const HSL_GAMECONTROLLER: &str = include_str!("../../../assets/referee/gamecontroller_hsl.toml");
+pub const FAST_HSL_GAMECONTROLLER: &str = include_str!("../../../assets/referee/gamecontroller_hsl_fast.toml");
 
 /// How often the referee looks at its sockets and its script.
 const SERVE_POLL: Duration = Duration::from_millis(5);
@@ -218,14 +220,24 @@ pub struct RobotReturnFigures {
     pub rate_hz: f64,
 }
 
-/// `referee serve --league spl --json`.
+/// `referee serve --league spl|hsl --json`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SplServeReport {
+    /// The control-packet version sent.
+    pub version: u8,
     pub seconds: f64,
     pub packets_sent: u64,
     pub send_errors: u64,
     /// Every state sent, in the order first sent.
     pub states_sent: Vec<String>,
+    /// Every set play and game phase sent, in the order first sent.
+    pub set_plays_sent: Vec<String>,
+    pub game_phases_sent: Vec<String>,
+    /// Packets sent with play stopped (HSL).
+    pub stopped_packets: u64,
+    /// Robots (team number, player) that were cautioned, and that were sent off.
+    pub cautioned: Vec<(u8, u8)>,
+    pub sent_off: Vec<(u8, u8)>,
     /// Packets sent with some robot penalised.
     pub packets_with_penalties: u64,
     pub game_over: bool,
@@ -249,6 +261,17 @@ pub fn fast_gamecontroller() -> GameControllerParams {
         .expect("the built-in fast GameController parameters are checked by a test")
 }
 
+/// The HSL GameController's built-in parameters, or those of `--fast`.
+pub fn hsl_gamecontroller(fast: bool) -> GameControllerParams {
+    let (text, name) = if fast {
+        (FAST_HSL_GAMECONTROLLER, "assets/referee/gamecontroller_hsl_fast.toml")
+    } else {
+        (HSL_GAMECONTROLLER, "assets/referee/gamecontroller_hsl.toml")
+    };
+    GameControllerParams::from_toml(text, name)
+        .expect("the built-in HSL GameController parameters are checked by a test")
+}
+
 /// How long the GameController goes on sending FINISHED after the game,
 /// so that every robot hears the end, s: a few packet periods.
 const AFTER_GAME_PERIODS: f64 = 5.0;
@@ -267,6 +290,11 @@ pub fn serve_spl(
     let started = Instant::now();
     let end = started + Duration::from_secs_f64(seconds.max(0.0));
     let mut states: Vec<State> = Vec::new();
+    let mut set_plays: Vec<String> = Vec::new();
+    let mut phases: Vec<String> = Vec::new();
+    let mut stopped_packets = 0;
+    let mut cautioned: BTreeSet<(u8, u8)> = BTreeSet::new();
+    let mut sent_off: BTreeSet<(u8, u8)> = BTreeSet::new();
     let mut with_penalties = 0;
     let mut over_since: Option<Instant> = None;
     let mut arrivals: BTreeMap<(u8, u8), Arrivals> = BTreeMap::new();
@@ -277,13 +305,27 @@ pub fn serve_spl(
             if !states.contains(&p.state) {
                 states.push(p.state);
             }
+            for (seen, name) in
+                [(&mut set_plays, format!("{:?}", p.set_play)), (&mut phases, format!("{:?}", p.game_phase))]
+            {
+                if !seen.contains(&name) {
+                    seen.push(name);
+                }
+            }
+            stopped_packets += u64::from(p.is_stopped());
+            for t in &p.teams {
+                for (i, r) in t.players.iter().enumerate() {
+                    let robot = (t.team_number, i as u8 + 1);
+                    if r.cautions.is_some_and(|c| c > 0) || r.penalty == Penalty::CAUTIONED {
+                        cautioned.insert(robot);
+                    }
+                    if r.penalty == Penalty::SENT_OFF {
+                        sent_off.insert(robot);
+                    }
+                }
+            }
             let playing = usize::from(p.players_per_team);
-            if p.teams.iter().any(|t| {
-                t.players
-                    .iter()
-                    .take(playing)
-                    .any(|r| r.penalty != touchline_net::referee::gamecontroller::Penalty::NONE)
-            }) {
+            if p.teams.iter().any(|t| t.players.iter().take(playing).any(|r| r.penalty != Penalty::NONE)) {
                 with_penalties += 1;
             }
         }
@@ -301,10 +343,16 @@ pub fn serve_spl(
     }
     let stats = sender.stats();
     Ok(SplServeReport {
+        version: params.game.version.number(),
         seconds: started.elapsed().as_secs_f64(),
         packets_sent: stats.sent,
         send_errors: stats.io_errors,
         states_sent: states.iter().map(|s| format!("{s:?}")).collect(),
+        set_plays_sent: set_plays,
+        game_phases_sent: phases,
+        stopped_packets,
+        cautioned: cautioned.into_iter().collect(),
+        sent_off: sent_off.into_iter().collect(),
         packets_with_penalties: with_penalties,
         game_over: sim.game_over(),
         score: sim.score(),
@@ -364,10 +412,17 @@ mod tests {
     }
 
     #[test]
-    fn the_fast_game_is_valid_and_short() {
-        let p = fast_gamecontroller();
-        assert!(p.game.auto && p.game.half_duration < 10.0);
-        assert!(!p.game.script.is_empty());
+    fn the_fast_games_are_valid_and_short() {
+        for p in [fast_gamecontroller(), hsl_gamecontroller(true)] {
+            assert!(p.game.auto && p.game.half_duration < 10.0);
+            assert!(!p.game.script.is_empty());
+        }
+        let hsl = hsl_gamecontroller(false);
+        assert_eq!((hsl.game.version.number(), hsl.game.half_duration, hsl.game.message_budget), (20, 600.0, 12000));
+        // The same script serves version 19.
+        let mut v19 = hsl.game.clone();
+        v19.version = touchline_net::referee::gamecontroller::GcVersion::V19;
+        assert!(v19.validate().is_ok());
     }
 
     #[test]

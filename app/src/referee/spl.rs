@@ -16,7 +16,7 @@ use touchline_agent::worldstate::{RobotId, TeamColour};
 use touchline_net::referee::gamecontroller::{ControlPacket, Penalty, SetPlay, State, encode_control};
 use touchline_net::referee::gamecontroller_link::GameControllerParams;
 use touchline_net::referee::gamecontroller_sim::{GameControllerSimulator, GameSimParams, SimCommand, SimError};
-use touchline_net::referee::referee_signal::{spl_penalty, spl_signal};
+use touchline_net::referee::referee_signal::{gc_signal, spl_penalty};
 
 /// One GameController button.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -73,6 +73,8 @@ pub enum SplRefereeError {
     Period(f64),
     #[error("{0} is not one robot's unicast address: the GameController never broadcasts")]
     NotUnicast(SocketAddr),
+    #[error("GameController packet: {0}")]
+    Packet(#[from] touchline_net::referee::gamecontroller::GameControllerError),
 }
 
 fn colour_name(team: TeamColour) -> &'static str {
@@ -206,14 +208,14 @@ impl SplReferee {
 
     /// The team-wide call, as the cyan team reads it.
     pub fn signal(&self) -> RefereeSignal {
-        spl_signal(&self.sim.packet(), self.team_number(TeamColour::Cyan), TeamColour::Cyan)
+        gc_signal(&self.sim.packet(), self.team_number(TeamColour::Cyan), TeamColour::Cyan)
     }
 
     /// The call robot `robot` of `team` reads from the packet, with its own penalty.
     pub fn signal_for(&self, team: TeamColour, robot: RobotId) -> RefereeSignal {
         let p = self.sim.packet();
         let number = self.team_number(team);
-        RefereeSignal { penalized: spl_penalty(&p, number, robot).is_some(), ..spl_signal(&p, number, team) }
+        RefereeSignal { penalized: spl_penalty(&p, number, robot).is_some(), ..gc_signal(&p, number, team) }
     }
 
     /// Whether a packet is due: after a call at once, then every period.
@@ -231,7 +233,7 @@ impl SplReferee {
     pub fn send(&mut self, to: &[SocketAddr]) -> Result<ControlPacket, SplRefereeError> {
         self.sim.advance(self.now_s());
         let packet = self.sim.next_packet();
-        let bytes = encode_control(&packet);
+        let bytes = encode_control(&packet)?;
         let mut refused = None;
         for &addr in to {
             if !is_unicast(addr) {

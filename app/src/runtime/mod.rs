@@ -25,7 +25,7 @@ use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-use touchline_agent::humanoid::message_budget::{MessageBudgetParams, MessageRation};
+use touchline_agent::humanoid::message_budget::MessageRation;
 use touchline_agent::messages::CursorApplied;
 use touchline_agent::msl::agent::{Agent, CursorOrder, CycleInput, RobotConfig};
 use touchline_agent::play::coach::CoverAssignment;
@@ -301,8 +301,9 @@ pub fn run_agent_with(
     let mut longest_without_body = Duration::ZERO;
     let mut interrupted = false;
     let mut setups_taken = 0;
-    // An SPL robot (it has a GameController) rations its team's messages.
-    let mut ration = gamecontroller.as_ref().map(|_| MessageRation::new(MessageBudgetParams::builtin()));
+    // A humanoid league's robot (it has a GameController) rations its team's
+    // messages within that league's size and budget.
+    let mut ration = gamecontroller.as_ref().map(|gc| MessageRation::new(gc.message_budget()));
     let mut largest_team_message = 0;
     let verifies = team.socket.command_rejections().is_some();
     let mut cursor_taken = 0u64;
@@ -382,7 +383,7 @@ pub fn run_agent_with(
             tally.cycle(source, &frame.referee, &out.command, out.share.as_ref().map(|s| s.robot.role));
             if let Some(share) = out.share {
                 match (&mut ration, gamecontroller.as_ref()) {
-                    // SPL: within the league's size, and only as often as the team's budget lasts.
+                    // Within the league's size, and only as often as the team's budget lasts.
                     (Some(ration), Some(gc)) => {
                         let budget = gc.budget();
                         let team_size = budget.map_or(1, |(_, n)| n);

@@ -251,7 +251,7 @@ fn take_commands(r: &mut SplRobot, socket: &mut TeamSocket, station: SocketAddr,
 
 /// Steps the match at wall-clock speed until told to stop.
 fn play(mut game: SplMatch, mut sockets: Vec<TeamSocket>, to: SocketAddr, shared: &Shared, stop: &AtomicBool) {
-    let budget = MessageBudgetParams::builtin();
+    let budget = MessageBudgetParams::for_league(&game.kit.profile);
     let mut rations: Vec<MessageRation> = sockets.iter().map(|_| MessageRation::new(budget.clone())).collect();
     let team_size = sockets.len();
     let started = Instant::now();

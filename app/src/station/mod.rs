@@ -134,9 +134,14 @@ impl Station {
     pub fn new(socket: TeamSocket, league: Arc<LeagueProfile>) -> Self {
         let spl_params = GameControllerParams::builtin();
         let mut view = StationView::empty(league);
-        if view.league.league == League::Spl {
-            let limit = MessageBudgetParams::builtin().max_bytes;
-            view.team_messages = Some(TeamMessageMeter::new(limit, spl_params.game.message_budget));
+        if view.league.league.is_humanoid() {
+            let limit = MessageBudgetParams::for_league(&view.league).max_bytes;
+            let budget = view
+                .league
+                .team_messages
+                .budget
+                .map_or(spl_params.game.message_budget, |b| u16::try_from(b).unwrap_or(u16::MAX));
+            view.team_messages = Some(TeamMessageMeter::new(limit, budget));
         }
         Station {
             socket,
@@ -294,7 +299,7 @@ impl Station {
     /// repeated. A call of the other league's referee is refused.
     pub fn referee_call(&mut self, call: RefereeCall) -> Result<RefereeSignal, RefereeCallError> {
         let league = self.view.league.league;
-        if call.league() != league {
+        if call.league().is_humanoid() != league.is_humanoid() {
             return Err(RefereeCallError::OtherLeague { call: call.league(), station: league });
         }
         let signal = match call {

@@ -1,8 +1,11 @@
-//! The SPL GameController over UDP (DESIGN.md "SPL GameController"; thesis
-//! §3.1.2, and §5.1's GCWatcher, which listens on each robot): the
-//! robot's side ([`GameControllerListener`] for control packets,
-//! [`ReturnSender`] for its return packet) and the referee simulator's side
-//! ([`GameControllerSender`]: control packets out, return packets counted).
+//! The GameController over UDP (DESIGN.md "SPL GameController", "Humanoid
+//! Soccer League"; thesis §3.1.2, and §5.1's GCWatcher, which listens on
+//! each robot): the robot's side ([`GameControllerListener`] for control
+//! packets, [`ReturnSender`] for its return packet) and the referee
+//! simulator's side ([`GameControllerSender`]: control packets out from an
+//! ephemeral port, return packets read on their own port, as GameController3
+//! does, so a robot must send them to port 3939 of the GameController's host
+//! rather than back to the control packets' source port).
 //!
 //! The league broadcasts control packets; Touchline never does. Every
 //! destination is one unicast address from the parameters
@@ -17,7 +20,8 @@ use serde::{Deserialize, Serialize};
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
 
 use crate::referee::gamecontroller::{
-    ControlPacket, GameControllerError, ReturnPacket, decode_control, decode_return, encode_control, encode_return,
+    ControlPacket, GameControllerError, GcVersion, ReturnPacket, decode_control_accepting, decode_return,
+    encode_control, encode_return,
 };
 use crate::referee::gamecontroller_sim::{GameControllerSimulator, GameSimParams};
 use crate::team::schedule::Schedule;
@@ -42,17 +46,29 @@ pub struct ListenerParams {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReturnSenderParams {
-    /// The GameController's return port, one unicast address.
-    pub to: SocketAddr,
+    /// The GameController's return port (3939), on the host its control
+    /// packets come from.
+    pub port: u16,
+    /// A fixed unicast destination instead of the host heard.
+    #[serde(default)]
+    pub to: Option<SocketAddr>,
     /// Seconds between return packets (the league allows 0.5–2 Hz).
     pub period: f64,
+}
+
+impl ReturnSenderParams {
+    /// Where return packets go once control packets came from `source`.
+    pub fn destination(&self, source: SocketAddr) -> SocketAddr {
+        self.to.unwrap_or_else(|| SocketAddr::new(source.ip(), self.port))
+    }
 }
 
 /// The referee simulator's sockets.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimulatorLinkParams {
-    /// Where return packets arrive; control packets leave from here too.
+    /// Where return packets arrive (port 3939). Control packets leave from
+    /// a free port on the same host, as a real GameController's do.
     pub bind: SocketAddr,
     /// Each robot's control port, unicast (one per robot when they share a
     /// machine, DESIGN.md "Ports on one machine").
@@ -98,7 +114,12 @@ impl GameControllerParams {
         if p.listener.bind.ip().is_multicast() {
             return Err(invalid(source, "listener.bind: multicast groups are not joined"));
         }
-        check_unicast(source, "return_packets.to", p.return_packets.to)?;
+        if let Some(to) = p.return_packets.to {
+            check_unicast(source, "return_packets.to", to)?;
+        }
+        if p.return_packets.port == 0 {
+            return Err(invalid(source, "return_packets.port: 0 is not a port"));
+        }
         check_period(source, "return_packets.period", p.return_packets.period, 0.5, 2.0)?;
         for to in &p.simulator.to {
             check_unicast(source, "simulator.to", *to)?;
@@ -170,7 +191,7 @@ pub struct ListenerStats {
     pub sequence_gaps: u64,
     /// Socket errors other than "nothing to read".
     pub io_errors: u64,
-    /// Who sent the last valid packet: where the return packets belong.
+    /// Who sent the last valid packet.
     pub last_source: Option<SocketAddr>,
 }
 
@@ -201,6 +222,7 @@ fn bind_nonblocking(addr: SocketAddr) -> io::Result<UdpSocket> {
 /// The robot's control-packet socket.
 pub struct GameControllerListener {
     socket: UdpSocket,
+    accepted: Vec<GcVersion>,
     max_per_poll: usize,
     buf: Box<[u8; RECV_BUFFER_LEN]>,
     stats: ListenerStats,
@@ -212,11 +234,19 @@ impl GameControllerListener {
     pub fn bind(params: &ListenerParams) -> io::Result<Self> {
         Ok(Self {
             socket: bind_nonblocking(params.bind)?,
+            accepted: GcVersion::ALL.to_vec(),
             max_per_poll: params.max_per_poll,
             buf: Box::new([0; RECV_BUFFER_LEN]),
             stats: ListenerStats::default(),
             last_number: None,
         })
+    }
+
+    /// Takes only control packets of `versions` (a league's); the others
+    /// are refused and counted as the wrong version.
+    pub fn accepting(mut self, versions: &[GcVersion]) -> Self {
+        self.accepted = versions.to_vec();
+        self
     }
 
     pub fn local_addr(&self) -> io::Result<SocketAddr> {
@@ -231,12 +261,18 @@ impl GameControllerListener {
     /// to `max_per_poll` datagrams; the rest wait for the next), in arrival
     /// order; never waits.
     pub fn poll(&mut self) -> Vec<ControlPacket> {
+        self.poll_from().into_iter().map(|(p, _)| p).collect()
+    }
+
+    /// [`Self::poll`], with who sent each packet.
+    pub fn poll_from(&mut self) -> Vec<(ControlPacket, SocketAddr)> {
         let mut out = Vec::new();
         let stats = &mut self.stats;
         let last_number = &mut self.last_number;
+        let accepted = &self.accepted;
         drain(&self.socket, &mut self.buf[..], self.max_per_poll, &mut stats.io_errors, |bytes, from| {
             stats.received += 1;
-            match decode_control(bytes) {
+            match decode_control_accepting(bytes, accepted) {
                 Ok(p) => {
                     if last_number.is_some_and(|n| n.wrapping_add(1) != p.packet_number) {
                         stats.sequence_gaps += 1;
@@ -244,7 +280,7 @@ impl GameControllerListener {
                     *last_number = Some(p.packet_number);
                     stats.decoded += 1;
                     stats.last_source = Some(from);
-                    out.push(p);
+                    out.push((p, from));
                 }
                 Err(e) => stats.rejected.count(&e),
             }
@@ -263,7 +299,7 @@ pub struct ReturnSenderStats {
 /// The robot's return packets, at a fixed rate to one unicast address.
 pub struct ReturnSender {
     socket: UdpSocket,
-    to: SocketAddr,
+    to: Option<SocketAddr>,
     schedule: Schedule,
     stats: ReturnSenderStats,
 }
@@ -283,14 +319,15 @@ impl ReturnSender {
         self.socket.local_addr()
     }
 
-    pub fn destination(&self) -> SocketAddr {
+    /// Where return packets go; `None` until a GameController is heard.
+    pub fn destination(&self) -> Option<SocketAddr> {
         self.to
     }
 
-    /// Sends to another address from now on, e.g. the port of the
-    /// GameController heard ([`ListenerStats::last_source`]'s host).
+    /// Sends to another address from now on: the return port on the host of
+    /// the GameController heard ([`ReturnSenderParams::destination`]).
     pub fn set_destination(&mut self, to: SocketAddr) {
-        self.to = to;
+        self.to = Some(to);
     }
 
     pub fn stats(&self) -> ReturnSenderStats {
@@ -299,10 +336,11 @@ impl ReturnSender {
 
     /// Sends `packet` if one is due at `now_s`; true when it was sent.
     pub fn tick(&mut self, now_s: f64, packet: &ReturnPacket) -> io::Result<bool> {
+        let Some(to) = self.to else { return Ok(false) };
         if !self.schedule.due(now_s) {
             return Ok(false);
         }
-        match self.socket.send_to(&encode_return(packet), self.to) {
+        match self.socket.send_to(&encode_return(packet), to) {
             Ok(_) => {
                 self.stats.sent += 1;
                 Ok(true)
@@ -363,6 +401,9 @@ pub struct SenderStats {
 /// The referee simulator's socket: sends the simulator's control packet to
 /// every robot at a fixed rate and counts the return packets.
 pub struct GameControllerSender {
+    /// Control packets leave from here: a free port.
+    control: UdpSocket,
+    /// Return packets arrive here.
     socket: UdpSocket,
     max_per_poll: usize,
     to: Vec<SocketAddr>,
@@ -376,6 +417,7 @@ impl GameControllerSender {
     /// Binds the return port (`params.bind`; port 0 picks a free one).
     pub fn bind(params: &SimulatorLinkParams) -> io::Result<Self> {
         Ok(Self {
+            control: bind_nonblocking(SocketAddr::new(params.bind.ip(), 0))?,
             socket: bind_nonblocking(params.bind)?,
             max_per_poll: params.max_per_poll,
             to: params.to.clone(),
@@ -386,8 +428,14 @@ impl GameControllerSender {
         })
     }
 
+    /// The return port's address.
     pub fn local_addr(&self) -> io::Result<SocketAddr> {
         self.socket.local_addr()
+    }
+
+    /// Where control packets come from.
+    pub fn control_addr(&self) -> io::Result<SocketAddr> {
+        self.control.local_addr()
     }
 
     /// Replaces the robots' addresses.
@@ -411,7 +459,7 @@ impl GameControllerSender {
         let bytes = encode_control(&packet).map_err(io::Error::other)?;
         let mut first_error = None;
         for to in &self.to {
-            match self.socket.send_to(&bytes, to) {
+            match self.control.send_to(&bytes, to) {
                 Ok(_) => self.stats.sent += 1,
                 Err(e) => {
                     self.stats.io_errors += 1;
@@ -454,7 +502,7 @@ impl GameControllerSender {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::referee::gamecontroller::{CONTROL_LEN, Penalty, SetPlay, State};
+    use crate::referee::gamecontroller::{GcVersion, Penalty, SetPlay, State};
     use std::collections::BTreeSet;
     use std::time::{Duration, Instant};
 
@@ -482,15 +530,18 @@ mod tests {
     #[test]
     fn builtin_parameters_are_valid_and_loopback() {
         let p = GameControllerParams::builtin();
-        assert!(p.listener.bind.ip().is_loopback() && p.return_packets.to.ip().is_loopback());
+        assert!(p.listener.bind.ip().is_loopback() && p.return_packets.to.is_none());
         assert!(p.simulator.to.iter().all(|a| a.ip().is_loopback()));
-        assert_eq!((p.listener.bind.port(), p.return_packets.to.port()), (3838, 3939));
+        assert_eq!((p.listener.bind.port(), p.return_packets.port), (3838, 3939));
+        // Returns go to the return port of whoever sent the control packets.
+        let gc: SocketAddr = "127.0.0.7:50123".parse().unwrap();
+        assert_eq!(p.return_packets.destination(gc), "127.0.0.7:3939".parse().unwrap());
         assert_eq!(p.simulator.period, 0.5);
     }
 
     #[test]
     fn broadcast_and_bad_rates_are_refused() {
-        let text = BUILTIN_PARAMS.replace("to = \"127.0.0.1:3939\"", "to = \"255.255.255.255:3939\"");
+        let text = BUILTIN_PARAMS.replace("port = 3939", "port = 3939\nto = \"255.255.255.255:3939\"");
         let e = GameControllerParams::from_toml(&text, "gc.toml").unwrap_err().to_string();
         assert!(e.starts_with("gc.toml") && e.contains("return_packets.to"), "{e}");
         let text = BUILTIN_PARAMS.replace("to = [\"127.0.0.1:3838\"]", "to = [\"239.1.2.3:3838\"]");
@@ -524,9 +575,9 @@ mod tests {
         // 2 Hz over 1600 s, the first at 0.
         assert_eq!(sent.len(), 3201);
         assert_eq!(got, sent);
-        let states: BTreeSet<u8> = got.iter().map(|p| p.state.code()).collect();
+        let states: BTreeSet<u8> = got.iter().map(|p| p.state.code_in(GcVersion::V18).unwrap()).collect();
         assert_eq!(states, (0..=5).collect());
-        let plays: BTreeSet<u8> = got.iter().map(|p| p.set_play.code()).collect();
+        let plays: BTreeSet<u8> = got.iter().map(|p| p.set_play.code_in(GcVersion::V18).unwrap()).collect();
         assert_eq!(plays, (0..=5).collect());
         let penalties: BTreeSet<(u8, usize, u8)> = got
             .iter()
@@ -534,7 +585,7 @@ mod tests {
                 p.teams.iter().enumerate().flat_map(|(t, team)| {
                     team.players.iter().enumerate().filter_map(move |(i, r)| {
                         (!matches!(r.penalty, Penalty::NONE | Penalty::SUBSTITUTE)).then_some((
-                            r.penalty.code(),
+                            r.penalty.code_in(GcVersion::V18).unwrap(),
                             t,
                             i as u8 + 1,
                         ))
@@ -544,12 +595,16 @@ mod tests {
             .collect();
         assert_eq!(
             penalties,
-            BTreeSet::from([(Penalty::PLAYER_PUSHING.code(), 1, 3), (Penalty::ILLEGAL_POSITION.code(), 0, 2)])
+            BTreeSet::from([
+                (Penalty::PLAYER_PUSHING.code_in(GcVersion::V18).unwrap(), 1, 3),
+                (Penalty::ILLEGAL_POSITION.code_in(GcVersion::V18).unwrap(), 0, 2)
+            ])
         );
         assert!(got.iter().any(|p| p.state == State::READY && p.set_play == SetPlay::PENALTY_KICK));
         let s = listener.stats();
         assert_eq!((s.received, s.decoded, s.sequence_gaps, s.rejected.total()), (3201, 3201, 0, 0));
-        assert_eq!(s.last_source, Some(sender.local_addr().unwrap()));
+        assert_eq!(s.last_source, Some(sender.control_addr().unwrap()));
+        assert_ne!(sender.control_addr().unwrap(), sender.local_addr().unwrap(), "control goes out from its own port");
         assert_eq!(sender.stats().sent, 3201);
     }
 
@@ -559,9 +614,9 @@ mod tests {
         let to = listener.local_addr().unwrap();
         let raw = UdpSocket::bind(loopback()).unwrap();
         let mut sim = GameControllerSimulator::new(&GameControllerParams::builtin().game).unwrap();
-        let good = encode_control(&sim.next_packet());
+        let good = encode_control(&sim.next_packet()).unwrap();
         let with = |at: usize, v: u8| {
-            let mut b = good;
+            let mut b = good.clone();
             b[at] = v;
             b.to_vec()
         };
@@ -589,13 +644,15 @@ mod tests {
         raw.send_to(&good, to).unwrap();
         let got = poll_n(&mut listener, 1);
         assert_eq!(got.len(), 1);
-        assert_eq!(encode_control(&got[0]), good);
+        assert_eq!(encode_control(&got[0]).unwrap(), good);
         let s = listener.stats();
         assert_eq!((s.received, s.decoded), (bad.len() as u64 + 1, 1));
         let r = &s.rejected;
-        assert_eq!((r.wrong_length, r.wrong_header, r.wrong_version, r.invalid_field), (4, 1, 1, 1));
+        // The header is read first: only the empty datagram is too short;
+        // "hello", the 3000 bytes and the return packet are not "RGme".
+        assert_eq!((r.wrong_length, r.wrong_header, r.wrong_version, r.invalid_field), (1, 4, 1, 1));
         assert!(r.last_error.as_deref().is_some_and(|e| e.contains("state")), "{:?}", r.last_error);
-        assert_eq!(good.len(), CONTROL_LEN);
+        assert_eq!(good.len(), GcVersion::V18.control_len());
         assert!(listener.poll().is_empty());
     }
 
@@ -606,7 +663,7 @@ mod tests {
         let raw = UdpSocket::bind(loopback()).unwrap();
         let mut sim = GameControllerSimulator::new(&GameControllerParams::builtin().game).unwrap();
         for _ in 0..10 {
-            raw.send_to(&encode_control(&sim.next_packet()), to).unwrap();
+            raw.send_to(&encode_control(&sim.next_packet()).unwrap(), to).unwrap();
         }
         let mut batches = Vec::new();
         let deadline = Instant::now() + WAIT;
@@ -626,9 +683,9 @@ mod tests {
         let to = listener.local_addr().unwrap();
         let raw = UdpSocket::bind(loopback()).unwrap();
         let mut sim = GameControllerSimulator::new(&GameControllerParams::builtin().game).unwrap();
-        raw.send_to(&encode_control(&sim.next_packet()), to).unwrap();
+        raw.send_to(&encode_control(&sim.next_packet()).unwrap(), to).unwrap();
         sim.next_packet();
-        raw.send_to(&encode_control(&sim.next_packet()), to).unwrap();
+        raw.send_to(&encode_control(&sim.next_packet()).unwrap(), to).unwrap();
         assert_eq!(poll_n(&mut listener, 2).len(), 2);
         assert_eq!(listener.stats().sequence_gaps, 1);
     }
@@ -650,7 +707,7 @@ mod tests {
     fn return_packets_go_out_at_their_rate_and_are_counted_per_robot() {
         let link = SimulatorLinkParams { bind: loopback(), to: Vec::new(), period: 0.5, max_per_poll: 64 };
         let mut referee = GameControllerSender::bind(&link).unwrap();
-        let params = ReturnSenderParams { to: referee.local_addr().unwrap(), period: 1.0 };
+        let params = ReturnSenderParams { port: 3939, to: Some(referee.local_addr().unwrap()), period: 1.0 };
         let mut robots =
             [ReturnSender::new(loopback(), &params).unwrap(), ReturnSender::new(loopback(), &params).unwrap()];
         let packet = |player| ReturnPacket {

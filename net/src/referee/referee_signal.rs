@@ -4,7 +4,7 @@
 //! MSL RefBox's commands
 //! ([`RefBoxRelay`], on the basestation, which relays the result to its
 //! robots) or read off the SPL GameController's control packet
-//! ([`spl_signal`], on each robot).
+//! ([`gc_signal`], on each robot, for every GameController version).
 //!
 //! Every restart maps to its own [`SetPiece`]: the MSL's FREEKICK,
 //! GOALKICK, CORNER and PENALTY, and the SPL's set plays (a KICK_IN is a
@@ -165,13 +165,22 @@ impl RefBoxRelay {
     }
 }
 
-/// The signal an SPL control packet gives a robot of team `our_team`,
-/// which plays as `our_colour`. READY is the time to take positions, PLAYING
-/// is play (a kick-off or set play with its kicking team still named is the
-/// agent's set piece), and every other state is a stop.
-pub fn spl_signal(p: &ControlPacket, our_team: u8, our_colour: TeamColour) -> RefereeSignal {
+/// The signal a GameController control packet of any version (SPL v18,
+/// HSL v19 and v20) gives a robot of team `our_team`, which plays as
+/// `our_colour`. READY is the time to take positions, PLAYING is play (a
+/// kick-off or set play with its kicking team still named is the agent's
+/// set piece), and every other state is a stop. The HSL's `stopped` flag is
+/// a stop too, whatever the state: robots halt at once (a brief stop, or a
+/// set play's ball being placed) and take the set play when it clears.
+///
+/// Set plays map by what the robots must do: the SPL's kick-in and the
+/// HSL's throw-in are a throw-in, the SPL's pushing free kick and the HSL's
+/// direct and indirect free kicks are a free kick (the agent's set piece
+/// does not tell direct from indirect; the kicker passes in both).
+pub fn gc_signal(p: &ControlPacket, our_team: u8, our_colour: TeamColour) -> RefereeSignal {
     let colour = |number: u8| if number == our_team { our_colour } else { other(our_colour) };
     let phase = match p.state {
+        _ if p.is_stopped() => RefereePhase::Stop,
         State::READY => RefereePhase::Prepare,
         State::PLAYING => RefereePhase::Play,
         State::INITIAL | State::STANDBY | State::SET | State::FINISHED => RefereePhase::Stop,
@@ -191,16 +200,40 @@ pub fn spl_signal(p: &ControlPacket, our_team: u8, our_colour: TeamColour) -> Re
     s
 }
 
+/// One robot as a control packet lists it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct RobotStanding {
+    /// The penalty it serves (a substitute, a robot sent off, or one not in
+    /// the packet is off too); `None` when it plays.
+    pub penalty: Option<Penalty>,
+    /// Seconds until the penalty lifts, as the GameController shows them.
+    pub secs_till_unpenalised: u8,
+    /// Cautions (v19, v20) and warnings (v19) so far.
+    pub cautions: u8,
+    pub warnings: u8,
+    /// Off for the rest of the game.
+    pub sent_off: bool,
+}
+
+/// Robot `player` (from 1) of team `team` in `p`.
+pub fn gc_robot(p: &ControlPacket, team: u8, player: u8) -> RobotStanding {
+    let slot = usize::from(player).checked_sub(1);
+    match p.team(team).and_then(|t| slot.and_then(|i| t.players.get(i))) {
+        Some(r) => RobotStanding {
+            penalty: (r.penalty != Penalty::NONE).then_some(r.penalty),
+            secs_till_unpenalised: r.secs_till_unpenalised,
+            cautions: r.cautions.unwrap_or(0),
+            warnings: r.warnings.unwrap_or(0),
+            sent_off: r.penalty.is_sent_off(),
+        },
+        None => RobotStanding { penalty: Some(Penalty::SUBSTITUTE), ..Default::default() },
+    }
+}
+
 /// The penalty robot `player` (from 1) of team `team` serves, if any; a
 /// robot not in the packet, or a substitute, is off the field too.
 pub fn spl_penalty(p: &ControlPacket, team: u8, player: u8) -> Option<Penalty> {
-    let slot = usize::from(player).checked_sub(1);
-    let robot = p.teams.iter().find(|t| t.team_number == team).and_then(|t| slot.and_then(|i| t.players.get(i)));
-    match robot {
-        Some(r) if r.penalty == Penalty::NONE => None,
-        Some(r) => Some(r.penalty),
-        None => Some(Penalty::SUBSTITUTE),
-    }
+    gc_robot(p, team, player).penalty
 }
 
 #[cfg(test)]
@@ -283,14 +316,14 @@ mod tests {
         let mut sim = sim();
         let (us, them) = (sim.params().teams[1].number, sim.params().teams[0].number);
         sim.advance(0.0);
-        let s = spl_signal(&sim.packet(), us, TeamColour::Magenta);
+        let s = gc_signal(&sim.packet(), us, TeamColour::Magenta);
         // Team 0 kicks off the first half: the other colour.
         assert_eq!((s.phase, s.kicker), (RefereePhase::Stop, Some(TeamColour::Cyan)));
         sim.command(&SimCommand::SetState(State::READY)).unwrap();
-        assert_eq!(spl_signal(&sim.packet(), us, TeamColour::Magenta).phase, RefereePhase::Prepare);
+        assert_eq!(gc_signal(&sim.packet(), us, TeamColour::Magenta).phase, RefereePhase::Prepare);
         sim.command(&SimCommand::SetState(State::PLAYING)).unwrap();
         sim.advance(20.0);
-        let s = spl_signal(&sim.packet(), us, TeamColour::Magenta);
+        let s = gc_signal(&sim.packet(), us, TeamColour::Magenta);
         assert_eq!((s.phase, s.kicker), (RefereePhase::Play, None));
         for (play, piece) in [
             (SetPlay::KICK_IN, SetPiece::ThrowIn),
@@ -302,16 +335,16 @@ mod tests {
             let mut p = sim.packet();
             p.set_play = play;
             p.kicking_team = Some(us);
-            let s = spl_signal(&p, us, TeamColour::Magenta);
+            let s = gc_signal(&p, us, TeamColour::Magenta);
             assert_eq!((s.set_piece, s.kicker), (piece, Some(TeamColour::Magenta)), "{play:?}");
         }
         sim.command(&SimCommand::SetPlay { team: 1, set_play: SetPlay::KICK_IN }).unwrap();
-        let s = spl_signal(&sim.packet(), us, TeamColour::Magenta);
+        let s = gc_signal(&sim.packet(), us, TeamColour::Magenta);
         assert_eq!((s.set_piece, s.kicker), (SetPiece::ThrowIn, Some(TeamColour::Magenta)));
         sim.command(&SimCommand::Goal { team: 1 }).unwrap();
-        let s = spl_signal(&sim.packet(), us, TeamColour::Magenta);
+        let s = gc_signal(&sim.packet(), us, TeamColour::Magenta);
         assert_eq!((s.score_magenta, s.score_cyan, s.kicker), (1, 0, Some(TeamColour::Cyan)));
-        assert_eq!(spl_signal(&sim.packet(), them, TeamColour::Cyan).score_magenta, 1);
+        assert_eq!(gc_signal(&sim.packet(), them, TeamColour::Cyan).score_magenta, 1);
     }
 
     #[test]

@@ -1,12 +1,16 @@
-//! The SPL referee simulator: a GameController state machine that walks a
-//! whole game (DESIGN.md "SPL GameController"; thesis §3.1.2: the
-//! referees' GameController sends their calls straight to the robots, whose
-//! GCWatcher process listens, §5.1). It stands in for GameController3.
+//! The referee simulator: a GameController state machine that walks a
+//! whole game (DESIGN.md "SPL GameController", "Humanoid Soccer League";
+//! thesis §3.1.2: the referees' GameController sends their calls straight to
+//! the robots, whose GCWatcher process listens, §5.1). It stands in for
+//! GameController3 (SPL, v18) and the HSL GameController (v19, v20).
 //!
-//! INITIAL → STANDBY → READY → SET → PLAYING, with penalties issued and
-//! lifted, goals (back to READY, the other team kicks off), the set plays, the
-//! half's end (FINISHED, half-time) and the second half, then FINISHED for
-//! good. Time is an input ([`GameControllerSimulator::advance`]); the
+//! INITIAL → STANDBY (SPL only) → READY → SET → PLAYING, with penalties
+//! issued and lifted, goals (back to READY, the other team kicks off), the
+//! set plays, the half's end (FINISHED, half-time) and the second half, then
+//! FINISHED for good. The HSL adds the `stopped` flag (a brief stop, and each
+//! set play's placement, during which the set play's and the penalties'
+//! clocks wait), cautions (a second one sends the robot off), warnings (v19),
+//! sending off, and a penalty shoot-out when the game ends level. Time is an input ([`GameControllerSimulator::advance`]); the
 //! scripted events and the operator's steps (the transitions a real
 //! GameController waits for a human to make) happen by themselves in auto
 //! mode, and any of them can be commanded by hand (the GUI's buttons) with
@@ -66,6 +70,25 @@ pub struct GameSimParams {
     pub auto: bool,
     /// Events in playing time; each fires once, while PLAYING.
     pub script: Vec<ScriptEvent>,
+    /// HSL: play stays stopped this long for a set play's placement, and
+    /// for a brief stop, in auto mode.
+    pub stop_duration: f64,
+    /// A penalty shoot-out after the second half when the score is level.
+    #[serde(default)]
+    pub shoot_out: Option<ShootOutParams>,
+}
+
+/// The penalty shoot-out.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShootOutParams {
+    /// Shots each team takes (the HSL's 3).
+    pub shots: u8,
+    /// Time for one shot, s (the HSL's 60).
+    pub shot_duration: f64,
+    /// In auto mode, whether each shot of team 0 and of team 1 scores, in
+    /// order; a shot not listed misses.
+    pub goals: [Vec<bool>; 2],
 }
 
 /// A command at a time of a half.
@@ -117,6 +140,26 @@ pub enum SimCommand {
     Half {
         first: bool,
     },
+    /// HSL: a caution (yellow card); the second sends the robot off. In v20
+    /// the robot also serves a penalty for it.
+    Caution {
+        team: usize,
+        player: u8,
+    },
+    /// HSL v19: a warning.
+    Warn {
+        team: usize,
+        player: u8,
+    },
+    /// HSL: off for the rest of the game (a red card).
+    SendOff {
+        team: usize,
+        player: u8,
+    },
+    /// HSL: stops play (`true`) or lets it go on (`false`).
+    Stop(bool),
+    /// Starts the penalty shoot-out (after the second half).
+    ShootOut,
 }
 
 /// Why the simulator refused a command or its parameters.
@@ -132,6 +175,10 @@ pub enum SimError {
     NotPlaying { what: &'static str, state: State },
     #[error("the game is over")]
     GameOver,
+    #[error("{what} does not exist in GameController version {version}")]
+    NotInVersion { what: String, version: u8 },
+    #[error("no shoot-out: the parameters have none, or the second half has not finished")]
+    NoShootOut,
     #[error("invalid game parameters: {0}")]
     Params(String),
 }
@@ -168,6 +215,15 @@ pub struct GameControllerSimulator {
     packet_number: u8,
     next_script: usize,
     auto: bool,
+    /// HSL: play is stopped; `stop_left_ms` is how long before auto mode lets it go on.
+    stopped: bool,
+    stop_left_ms: i64,
+    cautions: [[u8; MAX_PLAYERS]; 2],
+    warnings: [[u8; MAX_PLAYERS]; 2],
+    game_phase: GamePhase,
+    /// The shoot-out: shots taken by each team, and the bits of those that scored.
+    shots_taken: [u8; 2],
+    shots_scored: [u16; 2],
 }
 
 fn ms(seconds: f64) -> i64 {
@@ -205,11 +261,30 @@ impl GameSimParams {
             ("set_play_duration", self.set_play_duration, 0.001, f64::from(i16::MAX)),
             ("penalty_duration", self.penalty_duration, 0.001, 255.0),
             ("half_time_duration", self.half_time_duration, 0.0, f64::from(i16::MAX)),
+            ("stop_duration", self.stop_duration, 0.0, 3600.0),
         ];
         for (name, v, lo, hi) in durations {
             if !(v.is_finite() && (lo..=hi).contains(&v)) {
                 return bad(format!("{name} {v} s is not in {lo}..={hi}"));
             }
+        }
+        if self.version.is_hsl() && self.standby_duration > 0.0 {
+            return bad(format!(
+                "standby_duration {} s: version {} has no STANDBY",
+                self.standby_duration, self.version
+            ));
+        }
+        if self.version.is_hsl() && usize::from(self.competition_type) >= 3 {
+            return bad(format!("competition_type {} is not SMALL 0, MIDDLE 1 or LARGE 2", self.competition_type));
+        }
+        if let Some(so) = &self.shoot_out
+            && !(so.shots >= 1
+                && so.shots <= 16
+                && so.shot_duration.is_finite()
+                && (0.001..=f64::from(i16::MAX)).contains(&so.shot_duration)
+                && so.goals.iter().all(|g| g.len() <= usize::from(so.shots)))
+        {
+            return bad("shoot_out: 1..=16 shots of a positive duration, and no more goals listed than shots".into());
         }
         for (i, e) in self.script.iter().enumerate() {
             if !(matches!(e.half, 1 | 2) && e.at.is_finite() && (0.0..self.half_duration).contains(&e.at)) {
@@ -229,20 +304,41 @@ impl GameSimParams {
                 Err(SimError::NoSuchPlayer { player: p, players: self.players_per_team })
             }
         };
+        let version = self.version;
+        let exists = |ok: bool, what: String| {
+            if ok { Ok(()) } else { Err(SimError::NotInVersion { what, version: version.number() }) }
+        };
         match *c {
-            SimCommand::SetState(_) | SimCommand::SetAuto(_) | SimCommand::Half { .. } => Ok(()),
-            SimCommand::Goal { team: t }
-            | SimCommand::SetPlay { team: t, .. }
-            | SimCommand::KickingTeam { team: t } => team(t),
+            SimCommand::SetState(s) => exists(s.exists_in(version), format!("state {s:?}")),
+            SimCommand::SetAuto(_) | SimCommand::Half { .. } | SimCommand::ShootOut => Ok(()),
+            SimCommand::Goal { team: t } | SimCommand::KickingTeam { team: t } => team(t),
+            SimCommand::SetPlay { team: t, set_play } => {
+                team(t)?;
+                exists(set_play.exists_in(version), format!("set play {set_play:?}"))
+            }
             SimCommand::Penalise { team: t, player: p, penalty } => {
                 team(t)?;
                 player(p)?;
-                if matches!(penalty, Penalty::NONE | Penalty::SUBSTITUTE) {
+                exists(penalty.exists_in(version), format!("penalty {penalty:?}"))?;
+                // Cautions and sending off have their own commands.
+                if matches!(penalty, Penalty::NONE | Penalty::SUBSTITUTE | Penalty::SENT_OFF | Penalty::CAUTIONED) {
                     return Err(SimError::NotAPenalty(penalty));
                 }
                 Ok(())
             }
-            SimCommand::Unpenalise { team: t, player: p } => team(t).and(player(p)),
+            SimCommand::Unpenalise { team: t, player: p } | SimCommand::SendOff { team: t, player: p } => {
+                team(t).and(player(p))?;
+                exists(version.is_hsl() || matches!(c, SimCommand::Unpenalise { .. }), "sending off".into())
+            }
+            SimCommand::Caution { team: t, player: p } => {
+                team(t).and(player(p))?;
+                exists(version.is_hsl(), "a caution".into())
+            }
+            SimCommand::Warn { team: t, player: p } => {
+                team(t).and(player(p))?;
+                exists(version == GcVersion::V19, "a warning".into())
+            }
+            SimCommand::Stop(_) => exists(version.is_hsl(), "the stopped flag".into()),
         }
     }
 }
@@ -276,6 +372,13 @@ impl GameControllerSimulator {
             packet_number: 0,
             next_script: 0,
             auto: params.auto,
+            stopped: false,
+            stop_left_ms: 0,
+            cautions: [[0; MAX_PLAYERS]; 2],
+            warnings: [[0; MAX_PLAYERS]; 2],
+            game_phase: GamePhase::NORMAL,
+            shots_taken: [0; 2],
+            shots_scored: [0; 2],
             params,
         };
         sim.settle();
@@ -298,9 +401,32 @@ impl GameControllerSimulator {
         self.score
     }
 
-    /// Whether the second half has finished.
+    /// Whether play is stopped (HSL).
+    pub fn stopped(&self) -> bool {
+        self.stopped
+    }
+
+    pub fn game_phase(&self) -> GamePhase {
+        self.game_phase
+    }
+
+    /// Whether the game has ended: the second half, or the shoot-out, has
+    /// finished, and no shoot-out is still to come in auto mode.
     pub fn game_over(&self) -> bool {
-        self.state == State::FINISHED && !self.first_half
+        self.state == State::FINISHED && !self.first_half && !(self.auto && self.shoot_out_due())
+    }
+
+    /// The shoot-out the parameters ask for, once the second half has ended level.
+    fn shoot_out_due(&self) -> bool {
+        self.params.shoot_out.is_some()
+            && self.game_phase == GamePhase::NORMAL
+            && !self.first_half
+            && self.state == State::FINISHED
+            && self.score[0] == self.score[1]
+    }
+
+    fn in_shoot_out(&self) -> bool {
+        matches!(self.game_phase, GamePhase::PENALTYSHOOT | GamePhase::PENALTY_SHOOT_OUT)
     }
 
     /// Runs the game up to `now_s`. The first call only sets the clock;
@@ -332,7 +458,7 @@ impl GameControllerSimulator {
     /// Applies an operator's command at the current time.
     pub fn command(&mut self, c: &SimCommand) -> Result<(), SimError> {
         self.params.check_command(c)?;
-        if self.game_over() && !matches!(c, SimCommand::SetAuto(_) | SimCommand::Half { .. }) {
+        if self.game_over() && !matches!(c, SimCommand::SetAuto(_) | SimCommand::Half { .. } | SimCommand::ShootOut) {
             return Err(SimError::GameOver);
         }
         let state = self.state;
@@ -343,6 +469,10 @@ impl GameControllerSimulator {
             SimCommand::SetState(s) => {
                 self.set_play = SetPlay::NONE;
                 self.enter(s);
+            }
+            SimCommand::Goal { team } if self.in_shoot_out() => {
+                playing("a goal")?;
+                self.end_shot(Some(team));
             }
             SimCommand::Goal { team } => {
                 playing("a goal")?;
@@ -364,8 +494,38 @@ impl GameControllerSimulator {
                 if set_play == SetPlay::PENALTY_KICK {
                     self.enter(State::READY);
                 } else {
+                    // Its clock waits while the HSL's referee places the ball.
                     self.secondary_ms = ms(self.params.set_play_duration);
+                    if self.params.version.is_hsl() {
+                        self.stop(true);
+                    }
                 }
+            }
+            SimCommand::Caution { team, player } => {
+                let i = usize::from(player - 1);
+                self.cautions[team][i] = self.cautions[team][i].saturating_add(1);
+                if self.cautions[team][i] >= 2 {
+                    // A second caution is a sending off, and the count starts again.
+                    self.cautions[team][i] = 0;
+                    self.slots[team][i] = Slot { penalty: Penalty::SENT_OFF, left_ms: 0 };
+                } else if self.params.version == GcVersion::V20 {
+                    self.slots[team][i] =
+                        Slot { penalty: Penalty::CAUTIONED, left_ms: ms(self.params.penalty_duration) };
+                }
+            }
+            SimCommand::Warn { team, player } => {
+                let i = usize::from(player - 1);
+                self.warnings[team][i] = self.warnings[team][i].saturating_add(1);
+            }
+            SimCommand::SendOff { team, player } => {
+                self.slots[team][usize::from(player - 1)] = Slot { penalty: Penalty::SENT_OFF, left_ms: 0 };
+            }
+            SimCommand::Stop(on) => self.stop(on),
+            SimCommand::ShootOut => {
+                if self.params.shoot_out.is_none() || self.first_half || self.state != State::FINISHED {
+                    return Err(SimError::NoShootOut);
+                }
+                self.start_shoot_out();
             }
             SimCommand::Penalise { team, player, penalty } => {
                 self.slots[team][usize::from(player - 1)] = Slot { penalty, left_ms: ms(self.params.penalty_duration) };
@@ -398,13 +558,23 @@ impl GameControllerSimulator {
 
     /// The control packet of the current state, with the current packet number.
     pub fn packet(&self) -> ControlPacket {
+        let version = self.params.version;
         let team = |i: usize| {
             let t = &self.params.teams[i];
-            let version = self.params.version;
             let mut players = [RobotInfo::new(Penalty::NONE, 0, version); MAX_PLAYERS];
-            for (p, s) in players.iter_mut().zip(&self.slots[i]) {
-                let shown = if matches!(s.penalty, Penalty::NONE | Penalty::SUBSTITUTE) { 0 } else { secs(s.left_ms) };
+            for (k, (p, s)) in players.iter_mut().zip(&self.slots[i]).enumerate() {
+                let timed = !matches!(s.penalty, Penalty::NONE | Penalty::SUBSTITUTE | Penalty::SENT_OFF);
+                let shown = if timed { secs(s.left_ms) } else { 0 };
                 *p = RobotInfo::new(s.penalty, u8::try_from(shown).unwrap_or(u8::MAX), version);
+                if version.is_hsl() {
+                    p.cautions = Some(self.cautions[i][k]);
+                }
+                if version == GcVersion::V19 {
+                    p.warnings = Some(self.warnings[i][k]);
+                }
+            }
+            if self.in_shoot_out() {
+                self.shoot_out_lineup(i, &mut players);
             }
             TeamInfo {
                 team_number: t.number,
@@ -412,22 +582,21 @@ impl GameControllerSimulator {
                 goalkeeper_colour: t.goalkeeper_colour,
                 goalkeeper: t.goalkeeper,
                 score: self.score[i],
-                penalty_shot: 0,
-                single_shots: 0,
+                penalty_shot: self.shots_taken[i],
+                single_shots: self.shots_scored[i],
                 message_budget: self.message_budget(i),
                 players,
             }
         };
         let clamp = |v: i64| i16::try_from(v).unwrap_or(i16::MAX);
-        let version = self.params.version;
         ControlPacket {
             version,
             packet_number: self.packet_number,
             players_per_team: self.params.players_per_team,
             competition_phase: (!version.is_hsl()).then_some(self.params.competition_phase),
-            stopped: version.is_hsl().then_some(false),
+            stopped: version.is_hsl().then_some(self.stopped),
             competition_type: self.params.competition_type,
-            game_phase: GamePhase::NORMAL,
+            game_phase: self.game_phase,
             state: self.state,
             set_play: self.set_play,
             first_half: self.first_half,
@@ -446,13 +615,39 @@ impl GameControllerSimulator {
         p
     }
 
-    /// Whether the half's clock runs now.
-    fn clock_runs(&self) -> bool {
-        self.state == State::PLAYING || (self.half_started && matches!(self.state, State::READY | State::SET))
+    /// In a shoot-out only the shooter and the other team's goalkeeper are
+    /// on the field; everybody else is a substitute.
+    fn shoot_out_lineup(&self, team: usize, players: &mut [RobotInfo; MAX_PLAYERS]) {
+        let shooting = self.kicking == Some(team);
+        let keeper = self.params.teams[team].goalkeeper;
+        let field_players: Vec<u8> = (1..=self.params.players_per_team).filter(|&p| p != keeper).collect();
+        let shooter = field_players
+            .get(usize::from(self.shots_taken[team]) % field_players.len().max(1))
+            .copied()
+            .unwrap_or(keeper);
+        let on = if shooting { shooter } else { keeper };
+        for (k, p) in players.iter_mut().enumerate() {
+            if usize::from(on) != k + 1 && p.penalty != Penalty::SENT_OFF {
+                p.penalty = Penalty::SUBSTITUTE;
+                p.secs_till_unpenalised = 0;
+            }
+        }
     }
 
+    /// Whether the half's clock runs now: it goes on through a brief stop,
+    /// and stands still in a shoot-out.
+    fn clock_runs(&self) -> bool {
+        !self.in_shoot_out()
+            && (self.state == State::PLAYING || (self.half_started && matches!(self.state, State::READY | State::SET)))
+    }
+
+    /// The penalties' clocks, and the set play's, wait while play is stopped.
     fn penalty_clocks_run(&self) -> bool {
-        matches!(self.state, State::STANDBY | State::READY | State::SET | State::PLAYING)
+        !self.stopped && matches!(self.state, State::STANDBY | State::READY | State::SET | State::PLAYING)
+    }
+
+    fn secondary_runs(&self) -> bool {
+        !self.stopped
     }
 
     /// Milliseconds to the nearest clock that will run out, if any runs.
@@ -463,7 +658,12 @@ impl GameControllerSimulator {
                 next = Some(next.map_or(v, |n| n.min(v)));
             }
         };
-        consider(self.secondary_ms);
+        if self.secondary_runs() {
+            consider(self.secondary_ms);
+        }
+        if self.auto && self.stopped {
+            consider(self.stop_left_ms);
+        }
         if self.auto && matches!(self.state, State::INITIAL | State::STANDBY | State::SET) {
             consider(self.state_left_ms);
         }
@@ -485,12 +685,20 @@ impl GameControllerSimulator {
     }
 
     fn pending_script(&self) -> Option<&ScriptEvent> {
+        if self.in_shoot_out() {
+            return None;
+        }
         self.params.script.get(self.next_script).filter(|e| e.half == if self.first_half { 1 } else { 2 })
     }
 
     fn run_clocks(&mut self, step: i64) {
         let down = |v: &mut i64| *v = (*v - step).max(0);
-        down(&mut self.secondary_ms);
+        if self.secondary_runs() {
+            down(&mut self.secondary_ms);
+        }
+        if self.stopped {
+            down(&mut self.stop_left_ms);
+        }
         down(&mut self.state_left_ms);
         if self.clock_runs() {
             down(&mut self.half_left_ms);
@@ -516,10 +724,15 @@ impl GameControllerSimulator {
     fn transition(&mut self) -> bool {
         if self.penalty_clocks_run() {
             for s in self.slots.iter_mut().flatten() {
-                if s.left_ms == 0 && !matches!(s.penalty, Penalty::NONE | Penalty::SUBSTITUTE) {
+                let timed = !matches!(s.penalty, Penalty::NONE | Penalty::SUBSTITUTE | Penalty::SENT_OFF);
+                if s.left_ms == 0 && timed {
                     s.penalty = Penalty::NONE;
                 }
             }
+        }
+        if self.stopped && self.auto && self.stop_left_ms == 0 {
+            self.stopped = false;
+            return true;
         }
         let waited = self.auto && self.state_left_ms == 0;
         if self.clock_runs() && self.half_left_ms == 0 {
@@ -528,14 +741,20 @@ impl GameControllerSimulator {
         }
         match self.state {
             State::INITIAL if waited => {
-                let next = if self.params.standby_duration > 0.0 { State::STANDBY } else { State::READY };
-                self.enter(next);
+                let standby = self.params.standby_duration > 0.0 && !self.params.version.is_hsl();
+                self.enter(if standby { State::STANDBY } else { State::READY });
             }
             State::STANDBY if waited => self.enter(State::READY),
             State::READY if self.secondary_ms == 0 => self.enter(State::SET),
             State::SET if waited => self.enter(State::PLAYING),
+            // A shot's time is over: it missed.
+            State::PLAYING if self.in_shoot_out() && self.secondary_ms == 0 => self.end_shot(None),
             // A kick-off's or set play's time is over: anyone may play the ball.
-            State::PLAYING if self.secondary_ms == 0 && (self.set_play != SetPlay::NONE || self.kicking.is_some()) => {
+            State::PLAYING
+                if self.secondary_ms == 0
+                    && !self.stopped
+                    && (self.set_play != SetPlay::NONE || self.kicking.is_some()) =>
+            {
                 self.set_play = SetPlay::NONE;
                 self.kicking = None;
             }
@@ -547,9 +766,16 @@ impl GameControllerSimulator {
                 let _ = self.command(&command);
             }
             State::FINISHED if self.first_half && self.auto && self.secondary_ms == 0 => self.start_second_half(),
+            State::FINISHED if self.auto && self.shoot_out_due() => self.start_shoot_out(),
             _ => return false,
         }
         true
+    }
+
+    /// Stops play, or lets it go on (HSL).
+    fn stop(&mut self, on: bool) {
+        self.stopped = on;
+        self.stop_left_ms = if on { ms(self.params.stop_duration) } else { 0 };
     }
 
     fn enter(&mut self, state: State) {
@@ -563,7 +789,9 @@ impl GameControllerSimulator {
             State::SET => self.state_left_ms = ms(self.params.set_duration),
             State::PLAYING => {
                 self.half_started = true;
-                self.secondary_ms = if self.set_play == SetPlay::PENALTY_KICK {
+                self.secondary_ms = if self.in_shoot_out() {
+                    self.params.shoot_out.as_ref().map_or(0, |so| ms(so.shot_duration))
+                } else if self.set_play == SetPlay::PENALTY_KICK {
                     ms(self.params.set_play_duration)
                 } else if self.kicking.is_some() {
                     ms(self.params.kickoff_duration)
@@ -574,10 +802,46 @@ impl GameControllerSimulator {
             State::FINISHED => {
                 self.set_play = SetPlay::NONE;
                 self.kicking = None;
+                self.stop(false);
                 if self.first_half {
                     self.secondary_ms = ms(self.params.half_time_duration);
                 }
             }
+        }
+    }
+
+    /// The shoot-out's first shot: the team that kicked off the first half shoots first.
+    fn start_shoot_out(&mut self) {
+        self.game_phase =
+            if self.params.version.is_hsl() { GamePhase::PENALTY_SHOOT_OUT } else { GamePhase::PENALTYSHOOT };
+        self.shots_taken = [0; 2];
+        self.shots_scored = [0; 2];
+        self.next_shot(self.params.first_kickoff);
+    }
+
+    fn next_shot(&mut self, team: usize) {
+        self.kicking = Some(team);
+        self.set_play = SetPlay::PENALTY_KICK;
+        self.enter(State::SET);
+    }
+
+    /// Ends the shot under way: `scorer` is the team that scored, if one
+    /// did; in auto mode without one, the parameters say.
+    fn end_shot(&mut self, scorer: Option<usize>) {
+        let Some(team) = self.kicking else { return };
+        let shot = self.shots_taken[team];
+        let planned = self.auto
+            && self.params.shoot_out.as_ref().is_some_and(|so| so.goals[team].get(usize::from(shot)) == Some(&true));
+        if scorer == Some(team) || (scorer.is_none() && planned) {
+            self.score[team] = self.score[team].saturating_add(1);
+            self.shots_scored[team] |= 1u16.checked_shl(u32::from(shot)).unwrap_or(0);
+        }
+        self.shots_taken[team] = shot.saturating_add(1);
+        let shots = self.params.shoot_out.as_ref().map_or(0, |so| so.shots);
+        if self.shots_taken.iter().all(|&n| n >= shots) {
+            self.enter(State::FINISHED);
+        } else {
+            self.next_shot(1 - team);
         }
     }
 
@@ -589,6 +853,8 @@ impl GameControllerSimulator {
         self.set_play = SetPlay::NONE;
         self.kicking = Some(self.params.first_kickoff);
         self.next_script = 0;
+        self.game_phase = GamePhase::NORMAL;
+        self.stop(false);
         self.enter(State::INITIAL);
     }
 
@@ -599,8 +865,11 @@ impl GameControllerSimulator {
         self.half_started = false;
         self.set_play = SetPlay::NONE;
         self.kicking = Some(1 - self.params.first_kickoff);
+        self.game_phase = GamePhase::NORMAL;
+        self.stop(false);
+        // Penalties end with the half; a substitute stays one and a robot sent off stays off.
         for s in self.slots.iter_mut().flatten() {
-            if s.penalty != Penalty::SUBSTITUTE {
+            if !matches!(s.penalty, Penalty::SUBSTITUTE | Penalty::SENT_OFF) {
                 *s = Slot { penalty: Penalty::NONE, left_ms: 0 };
             }
         }
@@ -613,353 +882,4 @@ impl GameControllerSimulator {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::referee::gamecontroller_link::GameControllerParams;
-
-    fn game() -> GameSimParams {
-        GameControllerParams::builtin().game
-    }
-
-    fn manual() -> GameControllerSimulator {
-        GameControllerSimulator::new(&GameSimParams { auto: false, script: Vec::new(), ..game() }).unwrap()
-    }
-
-    #[test]
-    fn the_operator_names_the_kicking_team_and_picks_the_half() {
-        let mut sim = manual();
-        sim.advance(0.0);
-        sim.command(&SimCommand::KickingTeam { team: 1 }).unwrap();
-        assert_eq!(sim.packet().kicking_team, Some(game().teams[1].number));
-        assert_eq!(sim.command(&SimCommand::KickingTeam { team: 2 }), Err(SimError::NoSuchTeam(2)));
-        sim.command(&SimCommand::SetState(State::PLAYING)).unwrap();
-        sim.advance(30.0);
-        sim.command(&SimCommand::Half { first: false }).unwrap();
-        let p = sim.packet();
-        assert_eq!((p.state, p.first_half), (State::INITIAL, false));
-        assert_eq!(i64::from(p.secs_remaining), game().half_duration as i64);
-        // The second half is kicked off by the other team.
-        assert_eq!(p.kicking_team, Some(game().teams[1 - game().first_kickoff].number));
-        sim.command(&SimCommand::SetState(State::FINISHED)).unwrap();
-        assert!(sim.game_over());
-        // Even a finished game can be played again from its first half.
-        sim.command(&SimCommand::Half { first: true }).unwrap();
-        assert_eq!((sim.state(), sim.packet().first_half), (State::INITIAL, true));
-    }
-
-    #[test]
-    fn each_team_message_heard_comes_off_that_teams_budget_only() {
-        let mut sim = manual();
-        let full = game().message_budget;
-        sim.hear_messages(0, 7);
-        sim.hear_messages(0, 3);
-        sim.hear_messages(5, 1000);
-        let p = sim.packet();
-        assert_eq!(p.teams[0].message_budget, full - 10);
-        assert_eq!(p.teams[1].message_budget, full);
-        // A budget spent stays at zero.
-        sim.hear_messages(1, u64::from(full) + 50);
-        assert_eq!(sim.packet().teams[1].message_budget, 0);
-    }
-
-    /// (state, set play, first half) each time one of them changes.
-    fn walk(sim: &mut GameControllerSimulator, step: f64, until: f64) -> Vec<(State, SetPlay, bool)> {
-        let mut seen: Vec<(State, SetPlay, bool)> = Vec::new();
-        let n = (until / step).round() as i64;
-        for i in 0..=n {
-            sim.advance(i as f64 * step);
-            let p = sim.packet();
-            let now = (p.state, p.set_play, p.first_half);
-            if seen.last() != Some(&now) {
-                seen.push(now);
-            }
-        }
-        seen
-    }
-
-    #[test]
-    fn the_builtin_script_walks_a_whole_game() {
-        use SetPlay as P;
-        use State as S;
-        let mut sim = GameControllerSimulator::new(&game()).unwrap();
-        let seen = walk(&mut sim, 0.1, 1600.0);
-        let first = [
-            (S::INITIAL, P::NONE),
-            (S::STANDBY, P::NONE),
-            (S::READY, P::NONE),
-            (S::SET, P::NONE),
-            (S::PLAYING, P::NONE),
-            (S::PLAYING, P::KICK_IN),
-            (S::PLAYING, P::NONE),
-            // The goal at 200 s.
-            (S::READY, P::NONE),
-            (S::SET, P::NONE),
-            (S::PLAYING, P::NONE),
-            (S::PLAYING, P::GOAL_KICK),
-            (S::PLAYING, P::NONE),
-            (S::PLAYING, P::CORNER_KICK),
-            (S::PLAYING, P::NONE),
-            (S::FINISHED, P::NONE),
-        ];
-        let second = [
-            (S::INITIAL, P::NONE),
-            (S::STANDBY, P::NONE),
-            (S::READY, P::NONE),
-            (S::SET, P::NONE),
-            (S::PLAYING, P::NONE),
-            (S::PLAYING, P::PUSHING_FREE_KICK),
-            (S::PLAYING, P::NONE),
-            (S::READY, P::PENALTY_KICK),
-            (S::SET, P::PENALTY_KICK),
-            (S::PLAYING, P::PENALTY_KICK),
-            (S::PLAYING, P::NONE),
-            (S::READY, P::NONE),
-            (S::SET, P::NONE),
-            (S::PLAYING, P::NONE),
-            (S::FINISHED, P::NONE),
-        ];
-        let expected: Vec<_> =
-            first.iter().map(|&(s, p)| (s, p, true)).chain(second.iter().map(|&(s, p)| (s, p, false))).collect();
-        assert_eq!(seen, expected);
-        assert!(sim.game_over());
-        assert_eq!(sim.score(), [1, 1]);
-        let p = sim.packet();
-        assert_eq!((p.teams[0].score, p.teams[1].score, p.secs_remaining), (1, 1, 0));
-    }
-
-    #[test]
-    fn the_game_ends_exactly_when_its_durations_add_up() {
-        // Each half: initial 5 + standby 5 + ready 45 + set 5, then the 600-s
-        // clock, which runs on through READY and SET after goals and penalty
-        // kicks; 60 s of half-time.
-        let end = 660.0 + 60.0 + 660.0;
-        let mut sim = GameControllerSimulator::new(&game()).unwrap();
-        sim.advance(0.0);
-        sim.advance(end - 0.001);
-        assert!(!sim.game_over());
-        assert_eq!(sim.packet().secs_remaining, 1);
-        sim.advance(end);
-        assert!(sim.game_over());
-    }
-
-    #[test]
-    fn coarse_and_fine_time_steps_give_the_same_game() {
-        let mut fine = GameControllerSimulator::new(&game()).unwrap();
-        let mut coarse = GameControllerSimulator::new(&game()).unwrap();
-        fine.advance(0.0);
-        coarse.advance(0.0);
-        for k in 1..=22 {
-            let t = f64::from(k) * 73.0;
-            for i in 1..=7300 {
-                fine.advance(t - 73.0 + f64::from(i) * 0.01);
-            }
-            coarse.advance(t);
-            assert_eq!(fine.packet(), coarse.packet(), "at {t} s");
-        }
-    }
-
-    #[test]
-    fn kickoff_goes_to_the_team_that_conceded_and_swaps_at_half_time() {
-        let mut sim = GameControllerSimulator::new(&game()).unwrap();
-        let teams = game().teams;
-        sim.advance(0.0);
-        assert_eq!(sim.packet().kicking_team, Some(teams[0].number));
-        // Kick-off at 60 s: announced for 10 s of PLAYING, then free play.
-        sim.advance(60.0);
-        let p = sim.packet();
-        assert_eq!((p.state, p.kicking_team, p.secondary_time), (State::PLAYING, Some(teams[0].number), 10));
-        sim.advance(70.0);
-        assert_eq!((sim.packet().kicking_team, sim.packet().secondary_time), (None, 0));
-        // The script's goal for team 0 at 200 s of play (60 s before play).
-        sim.advance(60.0 + 200.0);
-        let p = sim.packet();
-        assert_eq!((p.state, p.kicking_team, p.teams[0].score), (State::READY, Some(teams[1].number), 1));
-        assert_eq!(p.secondary_time, 45);
-        // The clock runs on in READY after a goal.
-        sim.advance(270.0);
-        assert_eq!(sim.packet().secs_remaining, 600 - 210);
-        sim.advance(660.0);
-        let p = sim.packet();
-        assert_eq!((p.state, p.kicking_team, p.secondary_time), (State::FINISHED, None, 60));
-        sim.advance(720.0);
-        let p = sim.packet();
-        assert_eq!((p.state, p.first_half, p.kicking_team), (State::INITIAL, false, Some(teams[1].number)));
-        assert_eq!(p.secs_remaining, 600);
-    }
-
-    #[test]
-    fn penalties_count_down_and_lift() {
-        let mut sim = GameControllerSimulator::new(&game()).unwrap();
-        sim.advance(0.0);
-        // Scripted at 60 s of play: robot 3 of team 1, pushing.
-        sim.advance(60.0 + 60.0);
-        let robot = |sim: &GameControllerSimulator| sim.packet().teams[1].players[2];
-        assert_eq!(robot(&sim), RobotInfo { penalty: Penalty::PLAYER_PUSHING, secs_till_unpenalised: 45 });
-        sim.advance(120.0 + 10.5);
-        assert_eq!(robot(&sim).secs_till_unpenalised, 35);
-        sim.advance(120.0 + 45.0);
-        assert_eq!(robot(&sim), RobotInfo { penalty: Penalty::NONE, secs_till_unpenalised: 0 });
-        // Unused slots are substitutes.
-        assert_eq!(sim.packet().teams[0].players[7].penalty, Penalty::SUBSTITUTE);
-    }
-
-    #[test]
-    fn manual_commands_drive_the_game() {
-        let mut sim = manual();
-        sim.advance(0.0);
-        sim.advance(100.0);
-        // Without auto, the operator's steps wait.
-        assert_eq!(sim.state(), State::INITIAL);
-        sim.command(&SimCommand::SetState(State::READY)).unwrap();
-        // READY's countdown is the GameController's own.
-        sim.advance(145.0);
-        assert_eq!(sim.state(), State::SET);
-        sim.advance(500.0);
-        assert_eq!(sim.state(), State::SET);
-        assert_eq!(sim.packet().secs_remaining, 600);
-        assert_eq!(
-            sim.command(&SimCommand::Goal { team: 0 }),
-            Err(SimError::NotPlaying { what: "a goal", state: State::SET })
-        );
-        sim.command(&SimCommand::SetState(State::PLAYING)).unwrap();
-        sim.advance(510.0);
-        assert_eq!(sim.packet().secs_remaining, 590);
-        sim.command(&SimCommand::Penalise { team: 0, player: 5, penalty: Penalty::REQUEST_FOR_PICKUP }).unwrap();
-        assert_eq!(sim.packet().teams[0].players[4].penalty, Penalty::REQUEST_FOR_PICKUP);
-        sim.command(&SimCommand::Unpenalise { team: 0, player: 5 }).unwrap();
-        assert_eq!(sim.packet().teams[0].players[4].penalty, Penalty::NONE);
-        sim.command(&SimCommand::SetPlay { team: 1, set_play: SetPlay::CORNER_KICK }).unwrap();
-        let p = sim.packet();
-        assert_eq!((p.set_play, p.kicking_team, p.secondary_time), (SetPlay::CORNER_KICK, Some(2), 30));
-        sim.command(&SimCommand::SetPlay { team: 1, set_play: SetPlay::NONE }).unwrap();
-        assert_eq!(sim.packet().set_play, SetPlay::NONE);
-        sim.command(&SimCommand::SetState(State::FINISHED)).unwrap();
-        // Half-time waits for the operator too; INITIAL starts the second half.
-        sim.advance(2000.0);
-        assert!(sim.packet().first_half);
-        sim.command(&SimCommand::SetState(State::INITIAL)).unwrap();
-        assert!(!sim.packet().first_half);
-        sim.command(&SimCommand::SetState(State::FINISHED)).unwrap();
-        assert!(sim.game_over());
-        assert_eq!(sim.command(&SimCommand::SetState(State::READY)), Err(SimError::GameOver));
-        sim.command(&SimCommand::SetAuto(true)).unwrap();
-        assert!(sim.auto());
-    }
-
-    #[test]
-    fn bad_commands_are_refused() {
-        let mut sim = manual();
-        assert_eq!(sim.command(&SimCommand::Goal { team: 2 }), Err(SimError::NoSuchTeam(2)));
-        assert_eq!(
-            sim.command(&SimCommand::Penalise { team: 0, player: 0, penalty: Penalty::MANUAL }),
-            Err(SimError::NoSuchPlayer { player: 0, players: 7 })
-        );
-        assert_eq!(
-            sim.command(&SimCommand::Unpenalise { team: 1, player: 8 }),
-            Err(SimError::NoSuchPlayer { player: 8, players: 7 })
-        );
-        assert_eq!(
-            sim.command(&SimCommand::Penalise { team: 0, player: 1, penalty: Penalty::NONE }),
-            Err(SimError::NotAPenalty(Penalty::NONE))
-        );
-        assert_eq!(sim.packet(), manual().packet());
-    }
-
-    #[test]
-    fn bad_parameters_name_the_value() {
-        let mut p = game();
-        p.teams[1].number = p.teams[0].number;
-        assert!(matches!(GameControllerSimulator::new(&p), Err(SimError::Params(m)) if m.contains("team numbers")));
-        let mut p = game();
-        p.script[0].command = SimCommand::Penalise { team: 0, player: 9, penalty: Penalty::MANUAL };
-        let e = GameControllerSimulator::new(&p).unwrap_err().to_string();
-        assert!(e.contains("script event 0") && e.contains("player 9"), "{e}");
-        let mut p = game();
-        p.ready_duration = f64::NAN;
-        assert!(GameControllerSimulator::new(&p).unwrap_err().to_string().contains("ready_duration"));
-        let mut p = game();
-        p.script[1].at = 600.0;
-        assert!(GameControllerSimulator::new(&p).is_err());
-    }
-
-    /// The half GameController3 played for the real packets DESIGN.md
-    /// points to (team 5 against 12, home kicks off), driven by hand: the
-    /// simulator's packets carry the same header, clocks and penalties.
-    /// One deliberate difference: during a set play the simulator names the
-    /// kicking team, where those packets say none.
-    #[test]
-    fn a_hand_driven_half_matches_gamecontroller3() {
-        let mut p = GameSimParams { auto: false, script: Vec::new(), ..game() };
-        p.teams = [
-            SimTeamParams {
-                number: 5,
-                field_player_colour: Colour::BLUE,
-                goalkeeper_colour: Colour::YELLOW,
-                goalkeeper: 1,
-            },
-            SimTeamParams {
-                number: 12,
-                field_player_colour: Colour::RED,
-                goalkeeper_colour: Colour::BLACK,
-                goalkeeper: 1,
-            },
-        ];
-        let mut sim = GameControllerSimulator::new(&p).unwrap();
-        // packetNumber, state, setPlay, kickingTeam, secsRemaining, secondaryTime, and away robot 3.
-        type Row = (u8, u8, u8, u8, i16, i16, (u8, u8));
-        let row = |sim: &mut GameControllerSimulator| -> Row {
-            let bytes = crate::referee::gamecontroller::encode_control(&sim.next_packet());
-            let i16_at = |at: usize| i16::from_le_bytes([bytes[at], bytes[at + 1]]);
-            (bytes[5], bytes[10], bytes[11], bytes[13], i16_at(14), i16_at(16), (bytes[82], bytes[83]))
-        };
-        let mut rows = Vec::new();
-        sim.advance(0.0);
-        rows.push(row(&mut sim));
-        sim.command(&SimCommand::SetState(State::READY)).unwrap();
-        rows.push(row(&mut sim));
-        sim.advance(45.0);
-        rows.push(row(&mut sim));
-        sim.command(&SimCommand::SetState(State::PLAYING)).unwrap();
-        rows.push(row(&mut sim));
-        sim.advance(65.0);
-        sim.command(&SimCommand::Penalise { team: 1, player: 3, penalty: Penalty::PLAYER_PUSHING }).unwrap();
-        rows.push(row(&mut sim));
-        sim.advance(75.0);
-        sim.command(&SimCommand::SetPlay { team: 0, set_play: SetPlay::CORNER_KICK }).unwrap();
-        rows.push(row(&mut sim));
-        sim.advance(80.0);
-        sim.command(&SimCommand::Goal { team: 0 }).unwrap();
-        rows.push(row(&mut sim));
-        assert_eq!(
-            rows,
-            vec![
-                (0, 0, 0, 5, 600, 0, (0, 0)),
-                (1, 1, 0, 5, 600, 45, (0, 0)),
-                (2, 2, 0, 5, 600, 0, (0, 0)),
-                (3, 3, 0, 5, 600, 10, (0, 0)),
-                (4, 3, 0, 255, 580, 0, (2, 45)),
-                (5, 3, 3, 5, 570, 30, (2, 35)),
-                (6, 1, 0, 12, 565, 45, (2, 30)),
-            ]
-        );
-        let last = sim.packet();
-        assert_eq!((last.teams[0].score, last.teams[0].players[7].penalty), (1, Penalty::SUBSTITUTE));
-    }
-
-    #[test]
-    fn packet_numbers_advance_per_packet_and_wrap() {
-        let mut sim = manual();
-        assert_eq!(sim.packet().packet_number, 0);
-        let numbers: Vec<u8> = (0..300).map(|_| sim.next_packet().packet_number).collect();
-        assert_eq!(numbers[0], 0);
-        assert_eq!(numbers[255], 255);
-        assert_eq!(numbers[256], 0);
-        assert_eq!(sim.packet().packet_number, 44);
-        // Time going backwards or NaN changes nothing.
-        sim.advance(10.0);
-        let before = sim.packet();
-        sim.advance(5.0);
-        sim.advance(f64::NAN);
-        assert_eq!(sim.packet(), before);
-    }
-}
+mod tests;
