@@ -86,9 +86,11 @@ fn a_bad_packet_is_a_clear_error_with_status_2() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("unsupported version 17"), "{err}");
-    let out = decode(&bytes[..60], true);
+    let good = encode_control(&corner_kick()).unwrap();
+    let out = decode(&good[..60], true);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("60 bytes"));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("version-18 control packet of 60 bytes"), "{err}");
 }
 
 /// The same game in the HSL's version 20, as its GameController 7 sends it:

@@ -2,13 +2,19 @@
 //! team network, optionally on the SPL GameController.
 
 use super::{Failure, print_json, seconds};
-use crate::referee::gamecontroller_agent::{GameControllerAgent, SplIdentity, default_listen};
+use crate::referee::gamecontroller_agent::{GameControllerAgent, SplIdentity, default_listen, gamecontroller_league};
 use crate::runtime::{StopWhen, TeamLinks, run_agent_with};
 use crate::setup::Setup;
 use touchline_agent::msl::agent::Agent;
 use touchline_net::referee::gamecontroller_link::GameControllerParams;
 use touchline_net::team::TeamSocket;
 use touchline_net::team::netem::NetemParams;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub(super) enum GcLeague {
+    Spl,
+    Hsl,
+}
 
 #[derive(clap::Args, Debug)]
 pub(super) struct AgentArgs {
@@ -23,6 +29,10 @@ pub(super) struct AgentArgs {
     /// versions of the league (`--league`; SPL v18 for an MSL league).
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "")]
     gamecontroller: Option<String>,
+    /// The GameController's league when the team's league has none (an MSL
+    /// team in a lab): spl (version 18) or hsl (versions 19 and 20).
+    #[arg(long, value_enum, value_name = "LEAGUE", default_value = "spl")]
+    gc_league: GcLeague,
     /// Inject network faults into this process's team-network sends,
     /// e.g. `loss=30%,delay=50,jitter=20,reorder=10%,duplicate=5%`.
     #[arg(long, value_name = "FAULTS")]
@@ -34,7 +44,7 @@ pub(super) struct AgentArgs {
 }
 
 pub(super) fn run(args: AgentArgs, setup: &Setup) -> Result<(), Failure> {
-    let AgentArgs { robot, seconds: s, json, gamecontroller, netem, resume_pose } = args;
+    let AgentArgs { robot, seconds: s, json, gamecontroller, gc_league, netem, resume_pose } = args;
     if !setup.team.robots.contains(&robot) {
         return Err(Failure::Usage(format!("robot {robot} is not in the team's robots {:?}", setup.team.robots)));
     }
@@ -58,8 +68,13 @@ pub(super) fn run(args: AgentArgs, setup: &Setup) -> Result<(), Failure> {
             };
             let me = SplIdentity { team_number: setup.team.team_number, colour: setup.team.team, player: robot };
             Some(
-                GameControllerAgent::bind(&params, listen, me, &setup.profile)
-                    .map_err(|e| anyhow::anyhow!("cannot listen on {listen}: {e}"))?,
+                GameControllerAgent::bind(
+                    &params,
+                    listen,
+                    me,
+                    &gamecontroller_league(&setup.profile, gc_league == GcLeague::Hsl),
+                )
+                .map_err(|e| anyhow::anyhow!("cannot listen on {listen}: {e}"))?,
             )
         }
     };

@@ -11,7 +11,6 @@ use crate::station::Station;
 use crate::station::log::StationLog;
 use std::time::Duration;
 use touchline_net::log::recorder::RecorderParams;
-use touchline_net::referee::gamecontroller_link::GameControllerParams;
 
 /// How long the GUI listens for real robots before it hosts a match itself.
 const PROBE_FOR_ROBOTS: Duration = Duration::from_millis(1500);
@@ -75,7 +74,10 @@ pub(super) fn gui_log(dir: Option<&std::path::Path>, off: bool) -> Result<Option
 pub(super) fn for_team(mut station: Station, setup: &Setup) -> Station {
     station.serve_team(&setup.team);
     if setup.profile.league.is_humanoid() {
-        station.with_gamecontroller(GameControllerParams::builtin(), Some((setup.team.team_number, setup.team.team)))
+        station.with_gamecontroller(
+            crate::referee::spl::gamecontroller_params(setup.profile.league),
+            Some((setup.team.team_number, setup.team.team)),
+        )
     } else {
         station
     }

@@ -10,43 +10,34 @@ use crate::station::view::StationView;
 use egui::{Color32, RichText};
 use touchline_agent::league::League;
 use touchline_agent::worldstate::TeamColour;
-use touchline_net::referee::gamecontroller::{Penalty, SetPlay, State};
+use touchline_net::referee::gamecontroller::{GcVersion, Penalty, SetPlay, State};
 use touchline_net::referee::refbox::Command;
 
-/// SPL game states, in the GameController's order of play.
-const SPL_STATES: [(State, &str); 6] = [
-    (State::INITIAL, "Initial"),
-    (State::STANDBY, "Standby"),
-    (State::READY, "Ready"),
-    (State::SET, "Set"),
-    (State::PLAYING, "Playing"),
-    (State::FINISHED, "Finished"),
-];
+/// A GameController name for people: "PUSHING_FREE_KICK" → "Pushing free kick".
+fn label(name: &str) -> String {
+    let lower = name.to_lowercase().replace('_', " ");
+    let mut chars = lower.chars();
+    chars.next().map_or_else(String::new, |c| c.to_uppercase().chain(chars).collect())
+}
 
-/// SPL set plays for one team.
-const SPL_SET_PLAYS: [(SetPlay, &str); 5] = [
-    (SetPlay::GOAL_KICK, "Goal kick"),
-    (SetPlay::PUSHING_FREE_KICK, "Pushing free kick"),
-    (SetPlay::CORNER_KICK, "Corner kick"),
-    (SetPlay::KICK_IN, "Kick-in"),
-    (SetPlay::PENALTY_KICK, "Penalty kick"),
-];
+/// The GameController version the station's referee speaks for `league`:
+/// the league's newest.
+fn version_of(league: &touchline_agent::league::LeagueProfile) -> GcVersion {
+    league
+        .referee
+        .gamecontroller_versions
+        .iter()
+        .filter_map(|&v| GcVersion::from_number(v))
+        .max()
+        .unwrap_or(GcVersion::V18)
+}
 
-/// SPL penalties the referee gives one robot (v18; SUBSTITUTE is the team's choice, not a call).
-const SPL_PENALTIES: [(Penalty, &str); 12] = [
-    (Penalty::ILLEGAL_BALL_CONTACT, "Illegal ball contact"),
-    (Penalty::PLAYER_PUSHING, "Player pushing"),
-    (Penalty::ILLEGAL_MOTION_IN_SET, "Illegal motion in set"),
-    (Penalty::INACTIVE_PLAYER, "Inactive player"),
-    (Penalty::ILLEGAL_POSITION, "Illegal position"),
-    (Penalty::LEAVING_THE_FIELD, "Leaving the field"),
-    (Penalty::REQUEST_FOR_PICKUP, "Request for pickup"),
-    (Penalty::LOCAL_GAME_STUCK, "Local game stuck"),
-    (Penalty::ILLEGAL_POSITION_IN_SET, "Illegal position in set"),
-    (Penalty::PLAYER_STANCE, "Player stance"),
-    (Penalty::ILLEGAL_MOTION_IN_STANDBY, "Illegal motion in standby"),
-    (Penalty::MANUAL, "Manual penalty"),
-];
+/// The penalties a referee gives one robot in `version`: not a substitute
+/// (the team's choice), and not cautions or sending off, which have their own calls.
+fn penalties(version: GcVersion) -> impl Iterator<Item = Penalty> {
+    Penalty::of(version)
+        .filter(|p| !matches!(p, Penalty::NONE | Penalty::SUBSTITUTE | Penalty::CAUTIONED | Penalty::SENT_OFF))
+}
 
 /// Calls for both teams at once.
 const GAME_CALLS: [(Command, &str); 8] = [
@@ -107,18 +98,31 @@ impl RefereeMenu {
     /// The SPL GameController's buttons.
     fn gamecontroller_ui(&mut self, ui: &mut egui::Ui, view: &StationView) {
         let players = view.league.team_size;
+        let version = version_of(&view.league);
         let mut push = |call| self.calls.push(RefereeCall::spl(call));
         ui.menu_button("Referee", |ui| {
-            for (state, label) in SPL_STATES {
-                if ui.button(label).clicked() {
+            ui.label(RichText::new(format!("GameController v{version}")).weak());
+            for state in State::of(version) {
+                if ui.button(label(&format!("{state:?}"))).clicked() {
                     push(SplCall::State(state));
                 }
             }
+            if version.is_hsl() {
+                ui.separator();
+                for (on, text) in [(true, "Stop play"), (false, "Resume play")] {
+                    if ui.button(text).clicked() {
+                        push(SplCall::Stop(on));
+                    }
+                }
+            }
             ui.separator();
-            for (first, label) in [(true, "First half"), (false, "Second half")] {
-                if ui.button(label).clicked() {
+            for (first, text) in [(true, "First half"), (false, "Second half")] {
+                if ui.button(text).clicked() {
                     push(SplCall::Half { first });
                 }
+            }
+            if ui.button("Penalty shoot-out").clicked() {
+                push(SplCall::ShootOut);
             }
             ui.separator();
             for (team, name) in [(TeamColour::Cyan, "Cyan"), (TeamColour::Magenta, "Magenta")] {
@@ -130,22 +134,34 @@ impl RefereeMenu {
                         push(SplCall::Goal(team));
                     }
                     ui.separator();
-                    for (set_play, label) in SPL_SET_PLAYS {
-                        if ui.button(label).clicked() {
+                    for set_play in SetPlay::of(version).filter(|p| *p != SetPlay::NONE) {
+                        if ui.button(label(&format!("{set_play:?}"))).clicked() {
                             push(SplCall::SetPlay { team, set_play });
                         }
                     }
                     ui.separator();
                     for robot in 1..=players {
                         ui.menu_button(format!("{name} robot {robot}"), |ui| {
-                            for (penalty, label) in SPL_PENALTIES {
-                                if ui.button(label).clicked() {
+                            for penalty in penalties(version) {
+                                if ui.button(label(&format!("{penalty:?}"))).clicked() {
                                     push(SplCall::Penalise { team, robot, penalty });
                                 }
                             }
                             ui.separator();
                             if ui.button("Unpenalise").clicked() {
                                 push(SplCall::Unpenalise { team, robot });
+                            }
+                            if version.is_hsl() {
+                                ui.separator();
+                                if ui.button("Caution").clicked() {
+                                    push(SplCall::Caution { team, robot });
+                                }
+                                if version == GcVersion::V19 && ui.button("Warning").clicked() {
+                                    push(SplCall::Warn { team, robot });
+                                }
+                                if ui.button("Send off").clicked() {
+                                    push(SplCall::SendOff { team, robot });
+                                }
                             }
                         });
                     }

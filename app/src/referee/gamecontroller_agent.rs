@@ -37,7 +37,9 @@ pub struct SignalChange {
     /// What the robot was told: the state and set play, with `stopped` and
     /// its own penalty.
     pub call: String,
-    /// When the packet that brought it was read, µs since the Unix epoch.
+    /// The control packet that brought it.
+    pub packet_number: u8,
+    /// When that packet was read, µs since the Unix epoch.
     pub heard_unix_us: u64,
     /// When the first agent cycle under it ended, µs since the Unix epoch.
     pub acted_unix_us: Option<u64>,
@@ -81,15 +83,22 @@ fn unix_now_us() -> u64 {
     SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_micros() as u64)
 }
 
-/// The GameController versions and message limits of `league`, or the SPL's
-/// for a league without a GameController (an MSL robot in a lab).
-pub fn gamecontroller_league(league: &LeagueProfile) -> LeagueProfile {
+/// The built-in HSL league profile (its Small division).
+pub const BUILTIN_HSL_LEAGUE: &str = include_str!("../../../assets/leagues/hsl.toml");
+
+/// The GameController versions and message limits of `league`, or, for a
+/// league without a GameController (an MSL robot in a lab), those of the
+/// built-in SPL profile, or the HSL's when `hsl`.
+pub fn gamecontroller_league(league: &LeagueProfile, hsl: bool) -> LeagueProfile {
     if league.league.is_humanoid() {
-        league.clone()
-    } else {
-        LeagueProfile::from_toml(crate::runtime::match_run::BUILTIN_SPL_LEAGUE, "assets/leagues/spl.toml")
-            .expect("the built-in SPL league is checked by a test")
+        return league.clone();
     }
+    let (text, name) = if hsl {
+        (BUILTIN_HSL_LEAGUE, "assets/leagues/hsl.toml")
+    } else {
+        (crate::runtime::match_run::BUILTIN_SPL_LEAGUE, "assets/leagues/spl.toml")
+    };
+    LeagueProfile::from_toml(text, name).expect("the built-in league profiles are checked by tests")
 }
 
 pub struct GameControllerAgent {
@@ -109,15 +118,16 @@ pub struct GameControllerAgent {
 }
 
 impl GameControllerAgent {
-    /// Listens on `listen` for the versions of `league` (see
-    /// [`gamecontroller_league`]); returns go from a free port on the same host.
+    /// Listens on `listen` for the versions of `league`, a humanoid league
+    /// (see [`gamecontroller_league`]); returns go from a free port on the
+    /// same host.
     pub fn bind(
         params: &GameControllerParams,
         listen: SocketAddr,
         me: SplIdentity,
         league: &LeagueProfile,
     ) -> std::io::Result<Self> {
-        let league = gamecontroller_league(league);
+        let league = league.clone();
         let versions: Vec<GcVersion> =
             league.referee.gamecontroller_versions.iter().filter_map(|&v| GcVersion::from_number(v)).collect();
         let listener = GameControllerListener::bind(&ListenerParams { bind: listen, ..params.listener.clone() })?
@@ -185,6 +195,7 @@ impl GameControllerAgent {
                 if self.changes.len() < CHANGES_KEPT {
                     self.changes.push(SignalChange {
                         call: call.clone(),
+                        packet_number: p.packet_number,
                         heard_unix_us: unix_now_us(),
                         acted_unix_us: None,
                     });

@@ -220,6 +220,22 @@ pub struct RobotReturnFigures {
     pub rate_hz: f64,
 }
 
+/// A control packet that changed the game (its state, set play, stop or a
+/// penalty), and when it went out.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SentChange {
+    pub packet_number: u8,
+    pub state: String,
+    pub sent_unix_us: u64,
+}
+
+/// Changes kept for the report.
+const SENT_CHANGES_KEPT: usize = 1024;
+
+fn unix_now_us() -> u64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_micros() as u64)
+}
+
 /// `referee serve --league spl|hsl --json`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SplServeReport {
@@ -245,6 +261,8 @@ pub struct SplServeReport {
     pub returns_received: u64,
     pub returns_rejected: u64,
     pub robots: Vec<RobotReturnFigures>,
+    /// The packets that changed the game (the first [`SENT_CHANGES_KEPT`]).
+    pub changes: Vec<SentChange>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -296,12 +314,28 @@ pub fn serve_spl(
     let mut cautioned: BTreeSet<(u8, u8)> = BTreeSet::new();
     let mut sent_off: BTreeSet<(u8, u8)> = BTreeSet::new();
     let mut with_penalties = 0;
+    let mut changes: Vec<SentChange> = Vec::new();
+    let mut last_game: Option<(State, String, bool, Vec<Penalty>)> = None;
     let mut over_since: Option<Instant> = None;
     let mut arrivals: BTreeMap<(u8, u8), Arrivals> = BTreeMap::new();
     let linger = Duration::from_secs_f64(AFTER_GAME_PERIODS * link.period);
     while Instant::now() < end && over_since.is_none_or(|t| t.elapsed() < linger) {
         // A robot that cannot be reached is counted; the game goes on.
         if let Ok(Some(p)) = sender.tick(started.elapsed().as_secs_f64(), &mut sim) {
+            let game = (
+                p.state,
+                format!("{:?}", p.set_play),
+                p.is_stopped(),
+                p.teams.iter().flat_map(|t| t.players.iter().map(|r| r.penalty)).collect::<Vec<_>>(),
+            );
+            if last_game.as_ref() != Some(&game) && changes.len() < SENT_CHANGES_KEPT {
+                changes.push(SentChange {
+                    packet_number: p.packet_number,
+                    state: format!("{:?}", p.state),
+                    sent_unix_us: unix_now_us(),
+                });
+            }
+            last_game = Some(game);
             if !states.contains(&p.state) {
                 states.push(p.state);
             }
@@ -367,6 +401,7 @@ pub fn serve_spl(
                 rate_hz: rate_hz(count, first, last),
             })
             .collect(),
+        changes,
     })
 }
 

@@ -44,6 +44,25 @@ pub enum SplCall {
         team: TeamColour,
         robot: RobotId,
     },
+    /// HSL: stop play, or let it go on.
+    Stop(bool),
+    /// HSL: a caution (the second sends the robot off).
+    Caution {
+        team: TeamColour,
+        robot: RobotId,
+    },
+    /// HSL v19: a warning.
+    Warn {
+        team: TeamColour,
+        robot: RobotId,
+    },
+    /// HSL: off for the rest of the game.
+    SendOff {
+        team: TeamColour,
+        robot: RobotId,
+    },
+    /// The penalty shoot-out, after the second half.
+    ShootOut,
 }
 
 impl SplCall {
@@ -58,6 +77,12 @@ impl SplCall {
             SplCall::Half { first: false } => "SECOND_HALF".into(),
             SplCall::Penalise { team, robot, penalty } => format!("{penalty:?} {} {robot}", colour_name(*team)),
             SplCall::Unpenalise { team, robot } => format!("UNPENALISE {} {robot}", colour_name(*team)),
+            SplCall::Stop(true) => "STOP".into(),
+            SplCall::Stop(false) => "RESUME".into(),
+            SplCall::Caution { team, robot } => format!("CAUTION {} {robot}", colour_name(*team)),
+            SplCall::Warn { team, robot } => format!("WARN {} {robot}", colour_name(*team)),
+            SplCall::SendOff { team, robot } => format!("SEND_OFF {} {robot}", colour_name(*team)),
+            SplCall::ShootOut => "PENALTY_SHOOT_OUT".into(),
         }
     }
 }
@@ -97,6 +122,15 @@ pub fn is_unicast(addr: SocketAddr) -> bool {
     let ip = addr.ip();
     let broadcast = matches!(ip, IpAddr::V4(v4) if v4.is_broadcast());
     !(ip.is_multicast() || broadcast || ip.is_unspecified() || addr.port() == 0)
+}
+
+/// The GameController the station runs for a humanoid league: the SPL's
+/// (version 18) or the HSL's (its newest version, 20).
+pub fn gamecontroller_params(league: touchline_agent::league::League) -> GameControllerParams {
+    match league {
+        touchline_agent::league::League::Hsl => crate::referee::serve::hsl_gamecontroller(false),
+        _ => GameControllerParams::builtin(),
+    }
 }
 
 pub struct SplReferee {
@@ -193,11 +227,21 @@ impl SplReferee {
                 SimCommand::Penalise { team: index(team), player: robot, penalty }
             }
             SplCall::Unpenalise { team, robot } => SimCommand::Unpenalise { team: index(team), player: robot },
+            SplCall::Stop(on) => SimCommand::Stop(on),
+            SplCall::Caution { team, robot } => SimCommand::Caution { team: index(team), player: robot },
+            SplCall::Warn { team, robot } => SimCommand::Warn { team: index(team), player: robot },
+            SplCall::SendOff { team, robot } => SimCommand::SendOff { team: index(team), player: robot },
+            SplCall::ShootOut => SimCommand::ShootOut,
         };
         self.sim.command(&command)?;
         self.calls.push(call.name());
         self.last_sent = None;
         Ok(self.signal())
+    }
+
+    /// The control-packet version it speaks.
+    pub fn version(&self) -> touchline_net::referee::gamecontroller::GcVersion {
+        self.params.game.version
     }
 
     /// The packet of the game now.

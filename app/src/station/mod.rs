@@ -132,7 +132,7 @@ const COACH_PERIOD: Duration = Duration::from_millis(100);
 
 impl Station {
     pub fn new(socket: TeamSocket, league: Arc<LeagueProfile>) -> Self {
-        let spl_params = GameControllerParams::builtin();
+        let spl_params = crate::referee::spl::gamecontroller_params(league.league);
         let mut view = StationView::empty(league);
         if view.league.league.is_humanoid() {
             let limit = MessageBudgetParams::for_league(&view.league).max_bytes;
