@@ -15,7 +15,7 @@ use touchline_net::referee::gamecontroller::{
 #[derive(Debug, Serialize)]
 #[serde(tag = "packet", rename_all = "snake_case")]
 pub enum RefereePacket {
-    Control(ControlPacket),
+    Control(Box<ControlPacket>),
     Return(ReturnPacket),
     MonitorRequest(MonitorRequest),
     ForwardedStatus(ForwardedStatus),
@@ -32,7 +32,7 @@ pub fn decode_packet(bytes: &[u8]) -> Result<RefereePacket, GameControllerError>
             decode_monitor_request(bytes).map(RefereePacket::MonitorRequest)
         }
         _ if forwarded => decode_forwarded_status(bytes).map(RefereePacket::ForwardedStatus),
-        _ => decode_control(bytes).map(RefereePacket::Control),
+        _ => decode_control(bytes).map(|p| RefereePacket::Control(Box::new(p))),
     }
 }
 

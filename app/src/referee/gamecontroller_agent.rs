@@ -275,14 +275,23 @@ mod tests {
         GameControllerSimulator::new(&GameSimParams { auto: false, script: Vec::new(), ..params.game.clone() }).unwrap()
     }
 
+    fn msl() -> LeagueProfile {
+        LeagueProfile::from_toml(include_str!("../../../assets/leagues/msl.toml"), "msl.toml").unwrap()
+    }
+
     fn spl() -> LeagueProfile {
-        gamecontroller_league(
-            &LeagueProfile::from_toml(include_str!("../../../assets/leagues/msl.toml"), "msl.toml").unwrap(),
-        )
+        gamecontroller_league(&msl(), false)
     }
 
     fn hsl() -> LeagueProfile {
-        LeagueProfile::from_toml(include_str!("../../../assets/leagues/hsl.toml"), "hsl.toml").unwrap()
+        gamecontroller_league(&msl(), true)
+    }
+
+    #[test]
+    fn an_msl_team_takes_the_spl_or_the_hsl_rules_and_a_humanoid_team_its_own() {
+        assert_eq!(spl().referee.gamecontroller_versions, vec![18]);
+        assert_eq!(hsl().referee.gamecontroller_versions, vec![19, 20]);
+        assert_eq!(gamecontroller_league(&hsl(), false).league, touchline_agent::league::League::Hsl);
     }
 
     /// Polls until `f` gives something, for up to 5 s (only long when broken).
