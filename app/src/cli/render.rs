@@ -51,12 +51,19 @@ enum PanelArg {
     Puppeteer,
     /// The SPL cursor driving robot 1 of a hosted SPL match.
     CursorSpl,
+    /// The league monitor panel on a GameController's datagrams of two teams.
+    LeagueMonitor,
 }
 
 pub(super) fn run(args: RenderArgs, setup: &Setup) -> Result<(), Failure> {
     match args {
         RenderArgs {
-            panel: panel @ (PanelArg::SonarLab | PanelArg::LobAnalyzer | PanelArg::CameraCalibration | PanelArg::Cursor),
+            panel:
+                panel @ (PanelArg::SonarLab
+                | PanelArg::LobAnalyzer
+                | PanelArg::CameraCalibration
+                | PanelArg::Cursor
+                | PanelArg::LeagueMonitor),
             out,
             width,
             height,
@@ -66,6 +73,7 @@ pub(super) fn run(args: RenderArgs, setup: &Setup) -> Result<(), Failure> {
                 PanelArg::SonarLab => crate::gui::Tool::SonarLab,
                 PanelArg::CameraCalibration => crate::gui::Tool::CameraCalibration,
                 PanelArg::Cursor => crate::gui::Tool::Cursor,
+                PanelArg::LeagueMonitor => crate::gui::Tool::LeagueMonitor,
                 _ => crate::gui::Tool::LobAnalyzer,
             };
             crate::gui::render_tool_png(tool, setup, (width, height), &out)?;

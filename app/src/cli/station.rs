@@ -1,5 +1,6 @@
 //! `touchline station`: the basestation on the team network, with the GUI
-//! or headless, optionally as the MSL RefBox's client.
+//! or headless, optionally as the MSL RefBox's client or as the league
+//! monitor of a GameController.
 
 use super::gui::{for_team, open_gui, with_log};
 use super::{Failure, print_json, refbox_params, seconds};
@@ -8,8 +9,10 @@ use crate::referee::refbox_station::{RefBoxStation, run_headless_with_refbox};
 use crate::runtime::embedded::LiveStation;
 use crate::setup::Setup;
 use crate::station::log::StationLog;
+use crate::station::monitor_link::run_headless_with_monitor;
 use crate::station::{Station, run_headless};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use touchline_net::referee::league_monitor::{LeagueMonitor, LeagueMonitorParams, gamecontroller_addr};
 use touchline_net::log::recorder::RecorderParams;
 use touchline_net::team::netem::NetemParams;
 
@@ -28,6 +31,14 @@ pub(super) struct StationArgs {
     /// (default port from assets/referee/refbox.toml).
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "")]
     refbox: Option<String>,
+    /// Be the league monitor of the GameController at GC_ADDR (host, or
+    /// host:port; default port from assets/referee/league_monitor.toml):
+    /// both teams' robots from their status packets, with the GUI or headless.
+    #[arg(long, value_name = "GC_ADDR")]
+    monitor: Option<String>,
+    /// The league monitor's parameters instead of the built-in ones.
+    #[arg(long, value_name = "FILE", requires = "monitor")]
+    monitor_config: Option<PathBuf>,
     /// Record everything received and sent into DIR (segment files; merged
     /// into match-<start>.mcap there on a normal exit).
     #[arg(long, value_name = "DIR")]
@@ -44,7 +55,13 @@ pub(super) fn run(
     open_gui_log: impl Fn() -> Result<Option<StationLog>, Failure>,
     shot: Option<ScreenshotRequest>,
 ) -> Result<(), Failure> {
-    let StationArgs { headless, seconds: s, json, refbox, log_dir, netem } = args;
+    let StationArgs { headless, seconds: s, json, refbox, monitor, monitor_config, log_dir, netem } = args;
+    if refbox.is_some() && monitor.is_some() {
+        return Err(Failure::Usage(
+            "--refbox (the MSL's referee) and --monitor (a GameController's) are two leagues': give one".into(),
+        ));
+    }
+    let monitor = monitor.map(|addr| league_monitor(&addr, monitor_config.as_deref())).transpose()?;
     let station = Station::bind(setup.team.network.station, setup.profile.clone())
         .map_err(|e| anyhow::anyhow!("cannot listen on {}: {e}", setup.team.network.station))?;
     let mut station = for_team(station, setup);
@@ -58,6 +75,10 @@ pub(super) fn run(
     } else if !headless {
         // The GUI station always records.
         station = with_log(station, open_gui_log()?);
+    }
+    let monitoring = monitor.is_some();
+    if let Some(m) = monitor {
+        station = station.with_league_monitor(m);
     }
     if let Some(addr) = refbox.as_deref().filter(|_| !headless) {
         let link = RefBoxStation::new(&refbox_params(addr)?, setup.team.team);
@@ -80,6 +101,19 @@ pub(super) fn run(
                 report.refbox.worldstates_sent
             );
         }
+    } else if headless && monitoring {
+        crate::station::stop_on_termination()?;
+        let limit = seconds(s)?.map_or(f64::INFINITY, |d| d.as_secs_f64());
+        let mut report = run_headless_with_monitor(&mut station, limit);
+        report.station.log = station.finish_log(None);
+        if json {
+            print_json(&report)?;
+        } else if let Some(m) = &report.monitor {
+            println!(
+                "league monitor: robots heard {:?}; {} control and {} status packets, {} decode errors",
+                m.robots_heard, m.control_packets, m.status_packets, m.decode_errors
+            );
+        }
     } else if headless {
         crate::station::stop_on_termination()?;
         let limit = seconds(s)?.map_or(f64::INFINITY, |d| d.as_secs_f64());
@@ -97,4 +131,38 @@ pub(super) fn run(
         open_gui(Box::new(LiveStation { station, refbox: None }), shot)?;
     }
     Ok(())
+}
+
+/// The league monitor's sockets, asking the GameController at `addr`.
+fn league_monitor(addr: &str, config: Option<&Path>) -> Result<LeagueMonitor, Failure> {
+    let params = match config {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| Failure::Usage(format!("--monitor-config {}: {e}", path.display())))?;
+            LeagueMonitorParams::from_toml(&text, &path.display().to_string())
+                .map_err(|e| Failure::Usage(e.to_string()))?
+        }
+        None => LeagueMonitorParams::builtin(),
+    };
+    let gc = gamecontroller_addr(addr, params.monitor.request_port)
+        .map_err(|e| Failure::Usage(format!("--monitor {addr:?}: {e}")))?;
+    let m = &params.monitor;
+    let monitor = LeagueMonitor::bind(m, gc).map_err(|e| {
+        anyhow::anyhow!("the league monitor cannot listen on {} and {}: {e}", m.control_bind, m.status_bind)
+    })?;
+    // Where it listens, so that an operator (or a test whose monitor took
+    // free ports) can point the GameController at it.
+    let at = |a: std::io::Result<std::net::SocketAddr>| a.map_or_else(|e| e.to_string(), |a| a.to_string());
+    let teams: String = monitor
+        .team_addrs()
+        .unwrap_or_default()
+        .iter()
+        .map(|(team, addr)| format!(", team {team} messages on {addr}"))
+        .collect();
+    eprintln!(
+        "league monitor: asking {gc}; control packets on {}, status packets on {}{teams}",
+        at(monitor.control_addr()),
+        at(monitor.status_addr())
+    );
+    Ok(monitor)
 }

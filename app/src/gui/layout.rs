@@ -140,6 +140,14 @@ impl Layout {
                 *tool = Some(super::Tool::SplCursor);
                 ui.close();
             }
+            if ui
+                .button("League monitor")
+                .on_hover_text("Both teams' robots and the game as the GameController tells its monitors (--monitor)")
+                .clicked()
+            {
+                *tool = Some(super::Tool::LeagueMonitor);
+                ui.close();
+            }
         });
     }
 }

@@ -7,6 +7,7 @@ pub mod cursor_panel;
 mod field_panel;
 mod inspector;
 mod layout;
+mod league_monitor_panel;
 mod lob_analyzer;
 mod player_panel;
 pub mod puppeteer_panel;
@@ -23,12 +24,15 @@ mod top_bar;
 pub use calibration_panel::{CAMERA_VIEW_LABEL, CalibrationPanel};
 pub use field_panel::FieldPanel;
 pub use layout::{Layout, Theme};
+pub use league_monitor_panel::{LEAGUE_MONITOR_FIELD_LABEL, LEAGUE_MONITOR_TABLE_LABEL, LeagueMonitorPanel};
 pub use lob_analyzer::{LobAnalyzerPanel, kick_label};
 pub use player_panel::{PlayerPanel, time_label};
 pub use puppeteer_panel::PuppeteerPanel;
 pub use render::{
-    basestation_harness, calibration_panel_harness, cursor_panel_harness, lob_analyzer_harness, render_basestation_png,
-    render_puppeteer_png, render_spl_cursor_png, render_tool_png, sonar_lab_harness,
+    basestation_harness, calibration_panel_harness, cursor_panel_harness, league_monitor_demo, league_monitor_harness,
+    lob_analyzer_harness,
+    render_basestation_png, render_league_monitor_png, render_puppeteer_png, render_spl_cursor_png, render_tool_png,
+    sonar_lab_harness,
 };
 pub use screenshot::{ScreenshotError, ScreenshotRequest, run_gui_with_screenshot, write_png};
 pub use sonar_lab::{EditMode, SonarLabPanel};
@@ -99,6 +103,8 @@ pub enum Tool {
     Puppeteer,
     /// The NAO cursor (§6.2.4).
     SplCursor,
+    /// Both teams as the GameController's monitor side sees them.
+    LeagueMonitor,
 }
 
 /// The basestation's panels and layout, without a source: the eframe app and
@@ -127,6 +133,7 @@ pub struct Basestation {
     pub cursor_error: Option<String>,
     pub puppeteer: PuppeteerPanel,
     pub spl_cursor: SplCursorPanel,
+    pub league_monitor: LeagueMonitorPanel,
 }
 
 impl Basestation {
@@ -157,6 +164,7 @@ impl Basestation {
             Some(Tool::Cursor) => Some(&mut self.cursor),
             Some(Tool::Puppeteer) => Some(&mut self.puppeteer),
             Some(Tool::SplCursor) => Some(&mut self.spl_cursor),
+            Some(Tool::LeagueMonitor) => Some(&mut self.league_monitor),
             None => None,
         };
         if self.player.is_replaying() {

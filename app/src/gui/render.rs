@@ -197,6 +197,11 @@ pub fn render_tool_png(tool: Tool, setup: &Setup, size: (u32, u32), out: &Path) 
         Tool::Puppeteer | Tool::SplCursor => {
             return Err(ToolError::Usage("the SPL remote tools render with a hosted SPL match".into()));
         }
+        Tool::LeagueMonitor => {
+            let mut view = crate::station::view::StationView::empty(setup.profile.clone());
+            view.league_monitor = Some(league_monitor_demo());
+            league_monitor_harness(super::LeagueMonitorPanel::default(), view, size).render()
+        }
         Tool::CameraCalibration => {
             // The bottom camera, calibrated: the grid lies on the chessboard.
             let mut panel = CalibrationPanel::default();
@@ -213,4 +218,108 @@ pub fn render_tool_png(tool: Tool, setup: &Setup, size: (u32, u32), out: &Path) 
     .map_err(|e| anyhow::anyhow!("offscreen render failed: {e}"))?;
     image.save(out).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))?;
     Ok(())
+}
+
+/// A harness showing the league monitor `panel` alone on `view`.
+pub fn league_monitor_harness(
+    panel: super::LeagueMonitorPanel,
+    view: crate::station::view::StationView,
+    size: (u32, u32),
+) -> Harness<'static, super::LeagueMonitorPanel> {
+    use super::Panel;
+    let mut harness = Harness::builder().with_size(egui::vec2(size.0 as f32, size.1 as f32)).wgpu().build_ui_state(
+        move |ui, panel: &mut super::LeagueMonitorPanel| {
+            egui::CentralPanel::default_margins().show(ui, |ui| panel.ui(ui, &view));
+        },
+        panel,
+    );
+    harness.run_steps(SETTLE_FRAMES);
+    harness
+}
+
+/// Renders the league monitor panel on `view` to `out` (PNG).
+pub fn render_league_monitor_png(
+    view: crate::station::view::StationView,
+    size: (u32, u32),
+    out: &Path,
+) -> anyhow::Result<()> {
+    let image = league_monitor_harness(super::LeagueMonitorPanel::default(), view, size)
+        .render()
+        .map_err(|e| anyhow::anyhow!("offscreen render failed: {e}"))?;
+    image.save(out).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))
+}
+
+/// A picture for `render --panel league-monitor`: a v20 game, team 5
+/// against team 12, five robots each, taken in as the datagrams a
+/// GameController sends its monitors, through the same decoder.
+pub fn league_monitor_demo() -> crate::station::league_monitor::LeagueMonitorView {
+    use std::net::Ipv4Addr;
+    use touchline_net::referee::gamecontroller::monitor::{ForwardedStatus, encode_forwarded_status};
+    use touchline_net::referee::gamecontroller::{
+        Colour, ControlPacket, GamePhase, GcVersion, MAX_PLAYERS, Penalty, ReturnPacket, RobotInfo, SetPlay, State,
+        TeamInfo, encode_control,
+    };
+    use touchline_net::referee::league_monitor::{MonitorChannel, read_datagram};
+    let v = GcVersion::V20;
+    let team = |team_number, field_player_colour, goalkeeper_colour, score, message_budget| TeamInfo {
+        team_number,
+        field_player_colour,
+        goalkeeper_colour,
+        goalkeeper: 1,
+        score,
+        penalty_shot: 0,
+        single_shots: 0,
+        message_budget,
+        players: [RobotInfo::new(Penalty::NONE, 0, v); MAX_PLAYERS],
+    };
+    let mut away = team(12, Colour::RED, Colour::BLACK, 0, 11902);
+    away.players[2] = RobotInfo::new(Penalty::PUSHING, 23, v);
+    let control = ControlPacket {
+        version: v,
+        packet_number: 117,
+        players_per_team: 5,
+        competition_phase: None,
+        competition_type: 0,
+        stopped: Some(false),
+        game_phase: GamePhase::NORMAL,
+        state: State::PLAYING,
+        set_play: SetPlay::CORNER_KICK,
+        first_half: true,
+        kicking_team: Some(12),
+        secs_remaining: 412,
+        secondary_time: 18,
+        teams: [team(5, Colour::BLUE, Colour::YELLOW, 1, 11873), away],
+    };
+    // Each team in its own frame, mm and rad: a keeper, two defenders, two forwards.
+    let poses = [[-4300.0, 0.0, 0.0], [-2800.0, 1200.0, -0.3], [-2600.0, -1300.0, 0.4], [-600.0, 900.0, 0.1], [800.0, -400.0, 2.6]];
+    let mut m = crate::station::league_monitor::LeagueMonitorView::new(Some("127.0.0.1:3636".into()));
+    let now = 100.0;
+    let take = |m: &mut crate::station::league_monitor::LeagueMonitorView, channel, bytes: &[u8], at| {
+        m.take(channel, read_datagram(channel, bytes).as_ref(), at);
+    };
+    if let Ok(bytes) = encode_control(&control) {
+        take(&mut m, MonitorChannel::Control, &bytes, now);
+    }
+    for (t, team_number) in [5u8, 12].into_iter().enumerate() {
+        for (i, pose) in poses.iter().enumerate() {
+            let player = i as u8 + 1;
+            let status = ReturnPacket {
+                player_number: player,
+                team_number,
+                fallen: team_number == 5 && player == 4,
+                pose: [pose[0], pose[1] + 150.0 * t as f32, pose[2]],
+                ball_age: if player == 1 { -1.0 } else { 0.2 * f32::from(player) },
+                ball: [3200.0 - pose[0] * 0.3, -600.0],
+            };
+            let robot_address = Ipv4Addr::new(127, 0, team_number, player);
+            let bytes = encode_forwarded_status(&ForwardedStatus { robot_address, status });
+            take(&mut m, MonitorChannel::Status, &bytes, now + 0.1 * f64::from(player));
+        }
+        for len in [120, 388, 240] {
+            take(&mut m, MonitorChannel::TeamMessage(team_number), &vec![0; len + usize::from(team_number)], now);
+        }
+    }
+    m.requests_sent = 51;
+    m.mark_shown(now + 1.0);
+    m
 }

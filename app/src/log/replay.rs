@@ -5,6 +5,7 @@
 //! referee calls and robots' anomalies.
 
 use crate::remote::team_control::TeamControl;
+use crate::station::league_monitor::LeagueMonitorView;
 use crate::station::view::{RobotEntry, StationView};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -17,6 +18,7 @@ use touchline_agent::worldstate::{RobotId, SharedState};
 use touchline_net::codec::RobotSetup;
 use touchline_net::log::message::{LogRecord, Topic};
 use touchline_net::log::reader::{LogReadError, LogReader};
+use touchline_net::referee::league_monitor::read_datagram;
 use touchline_net::team::TeamMessage;
 use touchline_widgets::team_table::{Anomaly, TeamRow, TeamTableStyle, anomalies};
 
@@ -96,6 +98,17 @@ pub struct LogReplay {
     name: String,
     start_ns: u64,
     end_ns: u64,
+    /// The league monitor's picture as far as it was last replayed.
+    monitor: Option<MonitorReplay>,
+}
+
+/// The league monitor's picture after the first `next` records of
+/// `/station/monitor`: it adds up the whole match (robots first heard,
+/// counts, largest messages), so playing forward only feeds the records
+/// since, and a seek back starts again from the first.
+struct MonitorReplay {
+    next: usize,
+    view: LeagueMonitorView,
 }
 
 impl LogReplay {
@@ -113,7 +126,7 @@ impl LogReplay {
         let (Some(start_ns), Some(end_ns)) = (reader.start_ns(), reader.end_ns()) else {
             return Err(ReplayError::Empty);
         };
-        Ok(LogReplay { reader, league, name, start_ns, end_ns })
+        Ok(LogReplay { reader, league, name, start_ns, end_ns, monitor: None })
     }
 
     pub fn name(&self) -> &str {
@@ -140,7 +153,7 @@ impl LogReplay {
         let frame = self.reader.seek(t)?;
         let mut view = StationView::empty(self.league.clone());
         let mut details = Vec::new();
-        for record in &frame.latest {
+        for record in frame.latest.iter().filter(|r| r.topic != Topic::Monitor) {
             let count = self.reader.index_at(record.topic, t).map_or(0, |i| i as u64 + 1);
             let Ok(message) = record.decode() else {
                 view.decode_errors += 1;
@@ -173,9 +186,34 @@ impl LogReplay {
             }
         }
         view.control = TeamControl::replayed(&self.newest_setups(t)?);
+        view.league_monitor = self.monitor_at(t)?;
         view.time = (t - self.start_ns) as f64 / NS_PER_S;
         view.source = self.name.clone();
         Ok(view)
+    }
+
+    /// The league monitor's picture at `t`, read through the same decoder
+    /// as live; `None` when the log has no monitor channel.
+    fn monitor_at(&mut self, t: u64) -> Result<Option<LeagueMonitorView>, ReplayError> {
+        if self.reader.times(Topic::Monitor).is_empty() {
+            return Ok(None);
+        }
+        let upto = self.reader.index_at(Topic::Monitor, t).map_or(0, |i| i + 1);
+        let mut replay = match self.monitor.take() {
+            Some(m) if m.next <= upto => m,
+            _ => MonitorReplay { next: 0, view: LeagueMonitorView::default() },
+        };
+        for i in replay.next..upto {
+            let Some(record) = self.reader.message(Topic::Monitor, i)? else { continue };
+            let Ok((channel, bytes)) = record.decode_monitor() else { continue };
+            let heard = read_datagram(channel, &bytes);
+            replay.view.take(channel, heard.as_ref(), record.log_time_ns as f64 / NS_PER_S);
+        }
+        replay.next = upto;
+        replay.view.mark_shown(t as f64 / NS_PER_S);
+        let view = replay.view.clone();
+        self.monitor = Some(replay);
+        Ok(Some(view))
     }
 
     /// The newest set-up the station had sent each robot by `t`.
@@ -373,6 +411,52 @@ mod tests {
         assert_eq!((call.phase, call.score_cyan), (RefereePhase::Stop, 1));
         assert!((view.time - 1.55).abs() < 1e-9);
         assert_eq!(view.source, "test log");
+    }
+
+    #[test]
+    fn the_league_monitor_is_replayed_from_its_raw_datagrams_forward_and_back() {
+        use touchline_net::referee::gamecontroller::monitor::{ForwardedStatus, encode_forwarded_status};
+        use touchline_net::referee::gamecontroller::ReturnPacket;
+        use touchline_net::referee::league_monitor::MonitorChannel;
+        let status = |team: u8, player: u8, x_mm: f32| {
+            let status = ReturnPacket {
+                player_number: player,
+                team_number: team,
+                fallen: false,
+                pose: [x_mm, 0.0, 0.0],
+                ball_age: -1.0,
+                ball: [0.0; 2],
+            };
+            let f = ForwardedStatus { robot_address: std::net::Ipv4Addr::new(127, 0, team, player), status };
+            encode_forwarded_status(&f).to_vec()
+        };
+        let mut w = LogWriter::new(std::io::Cursor::new(Vec::new()), options()).unwrap();
+        // Team 5's robot 1 from 0 s, team 12's robot 2 from 1 s; one bad datagram at 1.5 s.
+        for k in 0..20u64 {
+            let t = T0 + k * 100 * MS;
+            w.write(&LogRecord::monitor(MonitorChannel::Status, &status(5, 1, k as f32 * 100.0), t)).unwrap();
+            if k >= 10 {
+                w.write(&LogRecord::monitor(MonitorChannel::Status, &status(12, 2, -1000.0), t)).unwrap();
+            }
+            if k == 15 {
+                w.write(&LogRecord::monitor(MonitorChannel::Status, b"bad", t)).unwrap();
+            }
+        }
+        w.write(&LogRecord::new(&TeamMessage::Shared(shared(1, 0.0)), T0, T0)).unwrap();
+        let mut replay = LogReplay::from_bytes(w.finish().unwrap().into_inner(), "m", league()).unwrap();
+        let at = |replay: &mut LogReplay, ms: u64| replay.view_at(T0 + ms * MS).unwrap().league_monitor.unwrap();
+        let early = at(&mut replay, 550);
+        assert_eq!(early.robots.keys().copied().collect::<Vec<_>>(), vec![(5, 1)]);
+        assert!((early.robots[&(5, 1)].pose.position.x - 0.5).abs() < 1e-9);
+        let late = at(&mut replay, 1950);
+        assert_eq!(late.robots.keys().copied().collect::<Vec<_>>(), vec![(5, 1), (12, 2)]);
+        assert_eq!((late.status_packets, late.status_errors.wrong_length), (30, 1));
+        assert_eq!(late.robots[&(12, 2)].first_heard, (T0 + 1000 * MS) as f64 / NS_PER_S);
+        // Back again: the same picture as the first time there.
+        let back = at(&mut replay, 550);
+        assert_eq!((back.status_packets, back.robots.len()), (early.status_packets, 1));
+        // The monitor's channel is no team message: nothing counted as an error.
+        assert_eq!(replay.view_at(T0 + 550 * MS).unwrap().decode_errors, 0);
     }
 
     #[test]

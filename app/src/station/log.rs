@@ -8,6 +8,7 @@ use touchline_net::log::manual::{ManualError, ManualRecorder};
 use touchline_net::log::message::LogRecord;
 use touchline_net::log::recorder::{LogRecorder, RecorderError, RecorderParams};
 use touchline_net::log::ring::{LogRing, RingStats};
+use touchline_net::referee::league_monitor::MonitorChannel;
 use touchline_net::team::{TeamMessage, unix_now_us};
 
 /// Where the GUI station records when not told: `$TOUCHLINE_LOG_DIR`, or
@@ -54,7 +55,15 @@ impl StationLog {
 
     /// Records a message received (times from the datagram) or sent.
     pub fn record(&mut self, message: &TeamMessage, log_time_ns: u64, publish_time_ns: u64) {
-        let record = LogRecord::new(message, log_time_ns, publish_time_ns);
+        self.keep(LogRecord::new(message, log_time_ns, publish_time_ns));
+    }
+
+    /// Records a datagram the league monitor received at `log_time_ns`, raw.
+    pub fn record_monitor(&mut self, channel: MonitorChannel, bytes: &[u8], log_time_ns: u64) {
+        self.keep(LogRecord::monitor(channel, bytes, log_time_ns));
+    }
+
+    fn keep(&mut self, record: LogRecord) {
         if let Err(e) = self.manual.record(&record) {
             self.failed(e);
         }

@@ -1,14 +1,17 @@
 //! The basestation's station (thesis §6.1): the receiving end of the team
 //! network and what it keeps — the [`StationView`] every panel draws
 //! ([`view`]), its recording ([`log`]), the SPL team-message budget
-//! ([`team_message_meter`]) — and the load test that measures it
-//! ([`load_test`]).
+//! ([`team_message_meter`]), the league monitor's picture of both teams
+//! ([`league_monitor`], fed by [`monitor_link`]) — and the load test that
+//! measures it ([`load_test`]).
 //!
 //! The basestation's receiving end of the team network: it keeps the
 //! [`StationView`] up to date and the figures `station --headless` reports.
 
+pub mod league_monitor;
 pub mod load_test;
 pub mod log;
+pub mod monitor_link;
 pub mod team_message_meter;
 pub mod view;
 
@@ -111,6 +114,8 @@ pub struct Station {
     gamecontroller_addrs: BTreeMap<RobotId, SocketAddr>,
     /// Everything received and sent, when logging.
     log: Option<StationLog>,
+    /// The league monitor's sockets, with `--monitor`.
+    league_monitor: Option<monitor_link::MonitorLink>,
 }
 
 impl Drop for Station {
@@ -160,6 +165,7 @@ impl Station {
             spl_params: (spl_params, None),
             gamecontroller_addrs: BTreeMap::new(),
             log: None,
+            league_monitor: None,
         }
     }
 
@@ -280,6 +286,7 @@ impl Station {
             }
             None => false,
         };
+        self.poll_league_monitor();
         if let Some(log) = self.log.as_mut() {
             log.tick();
         }
@@ -556,6 +563,9 @@ impl Station {
         let stats = self.socket.stats();
         self.view.decode_errors = stats.decode_errors;
         self.view.time = (now - self.started).as_secs_f64();
+        if let Some(m) = self.view.league_monitor.as_mut() {
+            m.mark_shown(monitor_link::unix_now_s());
+        }
         &self.view
     }
 

@@ -53,6 +53,8 @@ pub struct StationView {
     pub telemetry: BTreeMap<RobotId, touchline_agent::remote::msl_telemetry::MslTelemetry>,
     /// Each remote-controlled humanoid's newest telemetry (§6.2.1, §6.2.4).
     pub humanoid: BTreeMap<RobotId, touchline_agent::humanoid::humanoid_remote::HumanoidTelemetry>,
+    /// The league monitor's picture of both teams, when the station monitors a GameController.
+    pub league_monitor: Option<crate::station::league_monitor::LeagueMonitorView>,
 }
 
 impl StationView {
@@ -72,6 +74,7 @@ impl StationView {
             source: String::new(),
             telemetry: BTreeMap::new(),
             humanoid: BTreeMap::new(),
+            league_monitor: None,
         }
     }
 }

@@ -99,6 +99,7 @@ fn kind_name(topic: Topic) -> &'static str {
         Topic::Joints => "joints",
         Topic::Slot => "slot",
         Topic::Cursor => "cursor",
+        Topic::Monitor => "monitor",
     }
 }
 

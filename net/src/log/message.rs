@@ -5,7 +5,8 @@
 //! [`crate::log::schema`], the message forms [`crate::log::proto`]).
 //!
 //! Channels: `/robot/<N>/shared`, `/robot/<N>/detail`, `/robot/<N>/telemetry`, `/station/referee`,
-//! `/station/coach`, `/station/setup` and `/station/cursor`. Log time is the station's wall clock, ns since the
+//! `/station/coach`, `/station/setup`, `/station/cursor` and `/station/monitor` (the league
+//! monitor's raw datagrams, no team message: [`LogRecord::monitor`], [`LogRecord::decode_monitor`]). Log time is the station's wall clock, ns since the
 //! UNIX epoch; publish time is the sender's stamp; the agent's own time stays
 //! inside the payload.
 //!
@@ -17,9 +18,10 @@
 use crate::codec::{CoachMessage, CursorRequest, RefereeRelay, RobotSetup};
 use crate::log::json::FromLogged;
 use crate::log::proto::{
-    CoachMessagePb, CursorRequestPb, HumanoidTelemetryPb, JointsRequestPb, MslTelemetryPb, OutOfRange, RefereeRelayPb,
-    RobotSetupPb, SetupError, SharedStatePb, SlotLogError, SlotPlayRequestPb, WorldModelDetailPb,
+    CoachMessagePb, CursorRequestPb, HumanoidTelemetryPb, JointsRequestPb, MonitorDatagramPb, MslTelemetryPb, OutOfRange,
+    RefereeRelayPb, RobotSetupPb, SetupError, SharedStatePb, SlotLogError, SlotPlayRequestPb, WorldModelDetailPb,
 };
+use crate::referee::league_monitor::MonitorChannel;
 use crate::team::TeamMessage;
 use prost::Message as _;
 use serde::Serialize;
@@ -63,6 +65,7 @@ pub const JOINTS_SCHEMA: LogSchema = LogSchema { name: "touchline.log.JointsRequ
 pub const SLOT_SCHEMA: LogSchema = LogSchema { name: "touchline.log.SlotPlayRequest" };
 pub const CURSOR_SCHEMA: LogSchema = LogSchema { name: "touchline.log.CursorRequest" };
 pub const TELEMETRY_SCHEMA: LogSchema = LogSchema { name: "touchline.log.MslTelemetry" };
+pub const MONITOR_SCHEMA: LogSchema = LogSchema { name: "touchline.log.MonitorDatagram" };
 
 /// A log channel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
@@ -87,6 +90,9 @@ pub enum Topic {
     Slot,
     /// The operator's cursor the station sent (to the robot named inside).
     Cursor,
+    /// A datagram the league monitor received: GameController packets of
+    /// both teams, or a team message.
+    Monitor,
 }
 
 impl Topic {
@@ -102,6 +108,7 @@ impl Topic {
             Topic::Joints => "/station/joints".into(),
             Topic::Slot => "/station/slot".into(),
             Topic::Cursor => "/station/cursor".into(),
+            Topic::Monitor => "/station/monitor".into(),
         }
     }
 
@@ -114,6 +121,7 @@ impl Topic {
             "/station/joints" => return Some(Topic::Joints),
             "/station/slot" => return Some(Topic::Slot),
             "/station/cursor" => return Some(Topic::Cursor),
+            "/station/monitor" => return Some(Topic::Monitor),
             _ => {}
         }
         let rest = name.strip_prefix("/robot/")?;
@@ -141,6 +149,7 @@ impl Topic {
             Topic::Joints => JOINTS_SCHEMA,
             Topic::Slot => SLOT_SCHEMA,
             Topic::Cursor => CURSOR_SCHEMA,
+            Topic::Monitor => MONITOR_SCHEMA,
         }
     }
 
@@ -148,7 +157,13 @@ impl Topic {
     pub fn robot(self) -> Option<RobotId> {
         match self {
             Topic::Shared(n) | Topic::Detail(n) | Topic::Telemetry(n) | Topic::Humanoid(n) => Some(n),
-            Topic::Referee | Topic::Coach | Topic::Setup | Topic::Joints | Topic::Slot | Topic::Cursor => None,
+            Topic::Referee
+            | Topic::Coach
+            | Topic::Setup
+            | Topic::Joints
+            | Topic::Slot
+            | Topic::Cursor
+            | Topic::Monitor => None,
         }
     }
 
@@ -182,6 +197,8 @@ pub enum LogMessageError {
     Slot { topic: String, source: SlotLogError },
     #[error("{0}: the payload names another robot than its channel")]
     WrongRobot(String),
+    #[error("{0}: not a team message (a league-monitor datagram)")]
+    NotTeamMessage(String),
 }
 
 /// One logged message: its channel, times and protobuf payload.
@@ -213,6 +230,33 @@ impl LogRecord {
             TeamMessage::MslTelemetry(t) => MslTelemetryPb::from(t).encode_to_vec(),
         };
         LogRecord { topic: Topic::of(message), log_time_ns, publish_time_ns, payload }
+    }
+
+    /// The record of a datagram the league monitor received at `log_time_ns`.
+    pub fn monitor(channel: MonitorChannel, bytes: &[u8], log_time_ns: u64) -> LogRecord {
+        let payload = MonitorDatagramPb::new(channel, bytes).encode_to_vec();
+        LogRecord { topic: Topic::Monitor, log_time_ns, publish_time_ns: log_time_ns, payload }
+    }
+
+    /// A league-monitor datagram back: its channel and bytes.
+    pub fn decode_monitor(&self) -> Result<(MonitorChannel, Vec<u8>), LogMessageError> {
+        let topic = || self.topic.name();
+        if self.topic != Topic::Monitor {
+            return Err(LogMessageError::WrongRobot(topic()));
+        }
+        let pb = MonitorDatagramPb::decode(&self.payload[..])
+            .map_err(|source| LogMessageError::Protobuf { topic: topic(), source })?;
+        let channel = pb.channel().map_err(|source| LogMessageError::Value { topic: topic(), source })?;
+        Ok((channel, pb.data))
+    }
+
+    /// Whether the payload reads as its channel's message: a team message,
+    /// or on `/station/monitor` a datagram.
+    pub fn is_readable(&self) -> bool {
+        match self.topic {
+            Topic::Monitor => self.decode_monitor().is_ok(),
+            _ => self.decode().is_ok(),
+        }
     }
 
     /// The payload is the JSON of a log written before protobuf.
@@ -269,6 +313,7 @@ impl LogRecord {
             Topic::Telemetry(_) => {
                 TeamMessage::MslTelemetry(MslTelemetryPb::decode(bytes).map_err(wire)?.try_into().map_err(value)?)
             }
+            Topic::Monitor => return Err(LogMessageError::NotTeamMessage(topic())),
         })
     }
 
@@ -286,7 +331,7 @@ impl LogRecord {
             Topic::Coach => TeamMessage::Coach(serde_json::from_slice::<FromLogged<CoachMessage>>(p).map_err(json)?.0),
             Topic::Setup => TeamMessage::Setup(serde_json::from_slice::<RobotSetup>(p).map_err(json)?),
             // Logs before protobuf had no humanoid channels.
-            Topic::Humanoid(_) | Topic::Joints | Topic::Slot => {
+            Topic::Humanoid(_) | Topic::Joints | Topic::Slot | Topic::Monitor => {
                 return Err(LogMessageError::Json { topic: self.topic.name(), source: no_legacy() });
             }
             Topic::Cursor => TeamMessage::Cursor(serde_json::from_slice::<CursorRequest>(p).map_err(json)?),
@@ -440,8 +485,7 @@ pub(crate) mod tests {
     #[test]
     fn every_field_written_is_in_the_schema_and_every_schema_field_is_written() {
         let mut seen = BTreeSet::new();
-        for m in samples() {
-            let r = LogRecord::new(&m, 5, 4);
+        for r in samples().iter().map(|m| LogRecord::new(m, 5, 4)).chain(monitor_samples()) {
             walk(r.topic.schema().message(), &r.payload, &mut seen).unwrap_or_else(|e| panic!("{e}"));
         }
         let all: BTreeSet<String> =
@@ -460,6 +504,7 @@ pub(crate) mod tests {
             Topic::Humanoid(1),
             Topic::Joints,
             Topic::Slot,
+            Topic::Monitor,
         ] {
             assert!(crate::log::schema::message_def(t.schema().message()).is_some());
             assert!(t.schema().name.starts_with("touchline.log."));
@@ -587,6 +632,7 @@ pub(crate) mod tests {
             Topic::Joints,
             Topic::Slot,
             Topic::Cursor,
+            Topic::Monitor,
         ] {
             assert_eq!(Topic::parse(&t.name()), Some(t));
         }
@@ -619,6 +665,32 @@ pub(crate) mod tests {
         let setup = RobotSetupPb { formation: Some(String::new()), ..Default::default() };
         let bad = LogRecord { topic: Topic::Setup, payload: setup.encode_to_vec(), ..shared };
         assert!(matches!(bad.decode(), Err(LogMessageError::Setup { .. })));
+    }
+
+    /// One datagram of each monitor channel, a status among them.
+    pub(crate) fn monitor_samples() -> Vec<LogRecord> {
+        vec![
+            LogRecord::monitor(MonitorChannel::Control, b"RGme\x12", 7),
+            LogRecord::monitor(MonitorChannel::Status, &[127, 0, 0, 1, b'R', b'G'], 8),
+            LogRecord::monitor(MonitorChannel::TeamMessage(12), &[0xAB; 200], 9),
+        ]
+    }
+
+    #[test]
+    fn monitor_datagrams_keep_their_channel_and_bytes_and_are_no_team_message() {
+        for r in monitor_samples() {
+            let (channel, bytes) = r.decode_monitor().unwrap();
+            assert_eq!(LogRecord::monitor(channel, &bytes, r.log_time_ns), r);
+            assert!(r.is_readable());
+            assert!(matches!(r.decode(), Err(LogMessageError::NotTeamMessage(_))));
+        }
+        let bad = MonitorDatagramPb { channel: 3, team: 0, data: Vec::new() };
+        let r = LogRecord { payload: bad.encode_to_vec(), ..monitor_samples()[0].clone() };
+        assert!(matches!(r.decode_monitor(), Err(LogMessageError::Value { .. })) && !r.is_readable());
+        let big_team = MonitorDatagramPb { channel: 2, team: 256, data: Vec::new() };
+        let r = LogRecord { payload: big_team.encode_to_vec(), ..r };
+        assert!(r.decode_monitor().is_err());
+        assert!(LogRecord::new(&samples()[0], 1, 1).decode_monitor().is_err());
     }
 
     fn shared_id() -> RobotId {

@@ -171,7 +171,7 @@ fn take(record: Record, channels: &mut HashMap<u16, Option<Topic>>, scan: &mut S
                 publish_time_ns: header.publish_time,
                 payload: data.into_owned(),
             };
-            if r.decode().is_ok() {
+            if r.is_readable() {
                 scan.records.push(r);
             } else {
                 scan.messages_dropped += 1;

@@ -31,6 +31,8 @@ pub enum Kind {
     Sint64,
     Bool,
     String,
+    /// Raw bytes, as received.
+    Bytes,
     /// A message of this package, by its short name.
     Message(&'static str),
     /// An enum of this package, by its short name.
@@ -428,6 +430,20 @@ pub const MESSAGES: &[MessageDef] = &[
         doc: "A kick or a pass with its power.",
         fields: &[f("pass", 1, Bool, "A pass; false: a kick."), f("power_permille", 2, Uint32, "Power, 0..1000.")],
     },
+    MessageDef {
+        name: "MonitorDatagram",
+        doc: "Channel /station/monitor: one datagram the league monitor received, as it came.",
+        fields: &[
+            f("channel", 1, Enum("MonitorChannel"), "The monitor's socket it came in on."),
+            f("team", 2, Uint32, "The team number of the message port (team messages only)."),
+            f(
+                "data",
+                3,
+                Kind::Bytes,
+                "The bytes: a control packet, a forwarded status (robot IPv4, then its return packet), a team message.",
+            ),
+        ],
+    },
 ];
 
 /// Every enum, values in code order (`Role::code()` and alike).
@@ -511,6 +527,11 @@ pub const ENUMS: &[EnumDef] = &[
         doc: "Which calibrated position of the grabber arms to take from their present raw positions.",
         values: &["GRABBER_CALIBRATION_LOW", "GRABBER_CALIBRATION_HIGH"],
     },
+    EnumDef {
+        name: "MonitorChannel",
+        doc: "The league monitor's sockets: GameController control packets, forwarded status, team messages.",
+        values: &["MONITOR_CHANNEL_CONTROL", "MONITOR_CHANNEL_STATUS", "MONITOR_CHANNEL_TEAM_MESSAGE"],
+    },
 ];
 
 /// The table's message of that short name.
@@ -534,6 +555,7 @@ fn field_proto(field: &FieldDef, oneofs: &mut Vec<OneofDescriptorProto>) -> Fiel
         Kind::Sint64 => (Type::Sint64, None),
         Kind::Bool => (Type::Bool, None),
         Kind::String => (Type::String, None),
+        Kind::Bytes => (Type::Bytes, None),
         Kind::Message(m) => (Type::Message, Some(self::type_name(m))),
         Kind::Enum(e) => (Type::Enum, Some(self::type_name(e))),
     };
@@ -752,9 +774,10 @@ pub fn walk(message: &str, bytes: &[u8], seen: &mut std::collections::BTreeSet<S
             .iter()
             .find(|f| f.number as u64 == number)
             .ok_or_else(|| WireMismatch::UnknownField { message: message.to_string(), number })?;
-        let scalar_repeated = field.card == Card::Repeated && !matches!(field.kind, Kind::Message(_) | Kind::String);
+        let length_delimited = matches!(field.kind, Kind::Message(_) | Kind::String | Kind::Bytes);
+        let scalar_repeated = field.card == Card::Repeated && !length_delimited;
         let expected = match field.kind {
-            Kind::Message(_) | Kind::String => WIRE_LEN,
+            _ if length_delimited => WIRE_LEN,
             _ if scalar_repeated => WIRE_LEN,
             _ => WIRE_VARINT,
         };
@@ -779,7 +802,7 @@ pub fn walk(message: &str, bytes: &[u8], seen: &mut std::collections::BTreeSet<S
         at += len;
         match field.kind {
             Kind::Message(inner) => walk(inner, body, seen)?,
-            Kind::String => {}
+            Kind::String | Kind::Bytes => {}
             _ => {
                 // A packed run of varints.
                 let mut i = 0;

@@ -5,10 +5,15 @@
 //! "MSL RefBox"; thesis §3.1.1, §3.2.1.5) — its protocol ([`refbox`]) and
 //! TCP client and referee simulator ([`refbox_link`]); and either one's
 //! calls as the agent's referee signal ([`referee_signal`], thesis §4.2).
+//! The GameController's monitor protocol: the station's league monitor
+//! ([`league_monitor`]) and the referee simulator's side of it
+//! ([`monitor_service`]).
 
 pub mod gamecontroller;
 pub mod gamecontroller_link;
 pub mod gamecontroller_sim;
+pub mod league_monitor;
+pub mod monitor_service;
 pub mod refbox;
 pub mod refbox_link;
 pub mod referee_signal;

@@ -18,7 +18,8 @@
 //! (and the schema table) is decided.
 //!
 //! One file per channel: `shared.rs`, `detail.rs`, `telemetry.rs`,
-//! `referee.rs`, `coach.rs`, `setup.rs`, `cursor.rs` and `humanoid.rs`;
+//! `referee.rs`, `coach.rs`, `setup.rs`, `cursor.rs`, `humanoid.rs` and
+//! `monitor.rs`;
 //! the fixed-point units and enum codes they share are here. Every public
 //! item is re-exported here, at `log::proto::`.
 
@@ -31,6 +32,7 @@ mod coach;
 mod cursor;
 mod detail;
 mod humanoid;
+mod monitor;
 mod referee;
 mod setup;
 mod shared;
@@ -43,6 +45,7 @@ pub use humanoid::{
     HumanoidTelemetryPb, JointSetpointPb, JointTelemetryPb, JointsRequestPb, SlotKeyframePb, SlotLogError,
     SlotPlayRequestPb,
 };
+pub use monitor::MonitorDatagramPb;
 pub use referee::{RefereeRelayPb, RefereeSignalPb};
 pub use setup::{RobotSetupPb, SetupError};
 pub use shared::{BallRecordPb, CoordinationPb, ObstacleRecordPb, RobotFlagsPb, RobotRecordPb, SharedStatePb};
