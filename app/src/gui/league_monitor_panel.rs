@@ -54,7 +54,7 @@ impl Panel for LeagueMonitorPanel {
         };
         game_lines(ui, m);
         ui.separator();
-        let league = self.field.as_ref().unwrap_or(&view.league);
+        let league = self.field.as_ref().unwrap_or(view.league.as_ref());
         let size = ui.available_size();
         ui.horizontal_top(|ui| {
             let table = egui::vec2(size.x * TABLE_SHARE, size.y);
@@ -238,5 +238,43 @@ fn draw_field(ui: &mut egui::Ui, m: &LeagueMonitorView, league: &LeagueProfile, 
         painter.line_segment([centre + heading * radius * from, centre + heading * radius * to], Stroke::new(style.outline_px, outline));
         let text = if luma(body) > HALF_LUMA { style.robot_text } else { style.line };
         painter.text(centre, Align2::CENTER_CENTER, r.player.to_string(), FontId::proportional(NUMBER_FONT_PX), text);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gui::{league_monitor_demo, league_monitor_harness};
+
+    fn view(monitor: Option<LeagueMonitorView>) -> StationView {
+        let mut v = StationView::empty(crate::setup::Setup::load(None).unwrap().profile);
+        v.league_monitor = monitor;
+        v
+    }
+
+    #[test]
+    fn the_game_line_and_both_teams_robots_are_shown() {
+        let harness = league_monitor_harness(LeagueMonitorPanel::default(), view(Some(league_monitor_demo())), (1200, 600));
+        harness.get_by_label(LEAGUE_MONITOR_TABLE_LABEL);
+        harness.get_by_label(LEAGUE_MONITOR_FIELD_LABEL);
+        harness.get_by_label("PLAYING · 6:52 · CORNER_KICK 0:18 · kick: team 12 · v20 · packet 117");
+        harness.get_by_label("Team 12: budget 11902 · largest 400 B of 3 · score 0");
+        harness.get_by_label("PUSHING 23 s");
+        assert_eq!(harness.get_all_by_label("127.0.12.5").count(), 1);
+        assert_eq!(harness.get_all_by_label("fallen").count(), 1);
+    }
+
+    #[test]
+    fn a_station_that_does_not_monitor_says_how_to() {
+        let harness = league_monitor_harness(LeagueMonitorPanel::default(), view(None), (800, 400));
+        harness.get_by_label("Not monitoring a GameController: start the station with --monitor GC_ADDR.");
+    }
+
+    #[test]
+    fn penalties_read_as_the_gamecontroller_names_them() {
+        assert_eq!(penalty_text(None), "?");
+        assert_eq!(penalty_text(Some((Penalty::NONE, 0))), "—");
+        assert_eq!(penalty_text(Some((Penalty::PICK_UP, 0))), "PICK_UP");
+        assert_eq!(penalty_text(Some((Penalty::PUSHING, 9))), "PUSHING 9 s");
     }
 }

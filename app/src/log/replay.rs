@@ -431,6 +431,7 @@ mod tests {
             encode_forwarded_status(&f).to_vec()
         };
         let mut w = LogWriter::new(std::io::Cursor::new(Vec::new()), options()).unwrap();
+        w.write(&LogRecord::new(&TeamMessage::Shared(shared(1, 0.0)), T0, T0)).unwrap();
         // Team 5's robot 1 from 0 s, team 12's robot 2 from 1 s; one bad datagram at 1.5 s.
         for k in 0..20u64 {
             let t = T0 + k * 100 * MS;
@@ -442,7 +443,6 @@ mod tests {
                 w.write(&LogRecord::monitor(MonitorChannel::Status, b"bad", t)).unwrap();
             }
         }
-        w.write(&LogRecord::new(&TeamMessage::Shared(shared(1, 0.0)), T0, T0)).unwrap();
         let mut replay = LogReplay::from_bytes(w.finish().unwrap().into_inner(), "m", league()).unwrap();
         let at = |replay: &mut LogReplay, ms: u64| replay.view_at(T0 + ms * MS).unwrap().league_monitor.unwrap();
         let early = at(&mut replay, 550);

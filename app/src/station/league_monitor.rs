@@ -367,7 +367,7 @@ mod tests {
     use touchline_net::referee::league_monitor::read_datagram;
 
     /// Team 5 against team 12 (v20), playing; robot 3 of team 12 out for pushing.
-    pub(crate) fn control(budget: u16) -> ControlPacket {
+    fn control(budget: u16) -> ControlPacket {
         let v = GcVersion::V20;
         let team = |number, colour| TeamInfo {
             team_number: number,
@@ -400,7 +400,7 @@ mod tests {
         }
     }
 
-    pub(crate) fn status(team: u8, player: u8, x_mm: f32) -> Vec<u8> {
+    fn status(team: u8, player: u8, x_mm: f32) -> Vec<u8> {
         let p = ReturnPacket {
             player_number: player,
             team_number: team,

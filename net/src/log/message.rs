@@ -199,6 +199,8 @@ pub enum LogMessageError {
     WrongRobot(String),
     #[error("{0}: not a team message (a league-monitor datagram)")]
     NotTeamMessage(String),
+    #[error("{0}: not a league-monitor datagram")]
+    NotMonitor(String),
 }
 
 /// One logged message: its channel, times and protobuf payload.
@@ -242,7 +244,7 @@ impl LogRecord {
     pub fn decode_monitor(&self) -> Result<(MonitorChannel, Vec<u8>), LogMessageError> {
         let topic = || self.topic.name();
         if self.topic != Topic::Monitor {
-            return Err(LogMessageError::WrongRobot(topic()));
+            return Err(LogMessageError::NotMonitor(topic()));
         }
         let pb = MonitorDatagramPb::decode(&self.payload[..])
             .map_err(|source| LogMessageError::Protobuf { topic: topic(), source })?;

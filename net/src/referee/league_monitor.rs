@@ -276,8 +276,11 @@ impl LeagueMonitor {
         if !is_unicast_ip(gamecontroller.ip()) {
             return Err(io::Error::new(io::ErrorKind::InvalidInput, format!("{gamecontroller} is not a unicast host")));
         }
-        let teams =
-            params.team_messages.iter().map(|t| Ok((t.team, bind_nonblocking(t.bind)?))).collect::<io::Result<_>>()?;
+        let teams = params
+            .team_messages
+            .iter()
+            .map(|t| -> io::Result<(u8, UdpSocket)> { Ok((t.team, bind_nonblocking(t.bind)?)) })
+            .collect::<io::Result<Vec<_>>>()?;
         Ok(Self {
             control: bind_nonblocking(params.control_bind)?,
             status: bind_nonblocking(params.status_bind)?,
