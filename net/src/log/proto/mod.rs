@@ -308,7 +308,17 @@ mod tests {
             assert_eq!(calibration(calibration_code(c)), Ok(c));
         }
         assert!(grabber(4).is_err() && grabber(-1).is_err() && calibration(2).is_err());
-        assert_eq!(ENUMS.len(), 10);
+        use crate::referee::league_monitor::MonitorChannel;
+        for (c, name) in [
+            (MonitorChannel::Control, "CONTROL"),
+            (MonitorChannel::Status, "STATUS"),
+            (MonitorChannel::TeamMessage(3), "TEAM_MESSAGE"),
+        ] {
+            let pb = MonitorDatagramPb::new(c, &[]);
+            assert_eq!(enum_values("MonitorChannel")[pb.channel as usize], format!("MONITOR_CHANNEL_{name}"));
+            assert_eq!(pb.channel(), Ok(c));
+        }
+        assert_eq!(ENUMS.len(), 11);
     }
 
     #[test]
