@@ -202,7 +202,7 @@ fn draw_field(ui: &mut egui::Ui, m: &LeagueMonitorView, league: &LeagueProfile, 
     let at = |x: f64, y: f64| t.to_screen(Point2::new(x, y));
     painter.rect_filled(response.rect, 0.0, style.carpet);
     let line = Stroke::new(t.len_to_screen(f.line_width).max(style.min_line_px), style.line);
-    let (hl, hw) = (league.half_length(), league.half_width());
+    let hl = league.half_length();
     for side in [-1.0, 1.0] {
         let goal = Rect::from_two_pos(at(side * hl, -f.goal_width / 2.0), at(side * (hl + f.goal_depth), f.goal_width / 2.0));
         painter.rect_stroke(goal, 0.0, line, egui::StrokeKind::Middle);
@@ -245,6 +245,7 @@ fn draw_field(ui: &mut egui::Ui, m: &LeagueMonitorView, league: &LeagueProfile, 
 mod tests {
     use super::*;
     use crate::gui::{league_monitor_demo, league_monitor_harness};
+    use egui_kittest::kittest::Queryable;
 
     fn view(monitor: Option<LeagueMonitorView>) -> StationView {
         let mut v = StationView::empty(crate::setup::Setup::load(None).unwrap().profile);
