@@ -12,8 +12,8 @@ use crate::station::log::StationLog;
 use crate::station::monitor_link::run_headless_with_monitor;
 use crate::station::{Station, run_headless};
 use std::path::{Path, PathBuf};
-use touchline_net::referee::league_monitor::{LeagueMonitor, LeagueMonitorParams, gamecontroller_addr};
 use touchline_net::log::recorder::RecorderParams;
+use touchline_net::referee::league_monitor::{LeagueMonitor, LeagueMonitorParams, gamecontroller_addr};
 use touchline_net::team::netem::NetemParams;
 
 #[derive(clap::Args, Debug)]

@@ -82,9 +82,11 @@ fn game_lines(ui: &mut egui::Ui, m: &LeagueMonitorView) {
         for team in m.teams() {
             let messages = m.team_messages.get(&team).copied().unwrap_or_default();
             let budget = m.budget(team).map_or("budget ?".to_string(), |b| format!("budget {b}"));
-            let score = m.control.as_ref().and_then(|(c, _)| c.team(team)).map_or(String::new(), |t| {
-                format!(" · score {}", t.score)
-            });
+            let score = m
+                .control
+                .as_ref()
+                .and_then(|(c, _)| c.team(team))
+                .map_or(String::new(), |t| format!(" · score {}", t.score));
             let largest = if messages.messages > 0 {
                 format!(" · largest {} B of {}", messages.largest_bytes, messages.messages)
             } else {
@@ -204,7 +206,8 @@ fn draw_field(ui: &mut egui::Ui, m: &LeagueMonitorView, league: &LeagueProfile, 
     let line = Stroke::new(t.len_to_screen(f.line_width).max(style.min_line_px), style.line);
     let hl = league.half_length();
     for side in [-1.0, 1.0] {
-        let goal = Rect::from_two_pos(at(side * hl, -f.goal_width / 2.0), at(side * (hl + f.goal_depth), f.goal_width / 2.0));
+        let goal =
+            Rect::from_two_pos(at(side * hl, -f.goal_width / 2.0), at(side * (hl + f.goal_depth), f.goal_width / 2.0));
         painter.rect_stroke(goal, 0.0, line, egui::StrokeKind::Middle);
     }
     for feature in league.line_features() {
@@ -235,7 +238,10 @@ fn draw_field(ui: &mut egui::Ui, m: &LeagueMonitorView, league: &LeagueProfile, 
         painter.circle(centre, radius, body, Stroke::new(style.outline_px * if r.fallen { 2.0 } else { 1.0 }, outline));
         let heading = t.vec_to_screen(Vec2::from_angle(pose.heading)) / t.scale().max(f32::EPSILON);
         let (from, to) = style.heading_line;
-        painter.line_segment([centre + heading * radius * from, centre + heading * radius * to], Stroke::new(style.outline_px, outline));
+        painter.line_segment(
+            [centre + heading * radius * from, centre + heading * radius * to],
+            Stroke::new(style.outline_px, outline),
+        );
         let text = if luma(body) > HALF_LUMA { style.robot_text } else { style.line };
         painter.text(centre, Align2::CENTER_CENTER, r.player.to_string(), FontId::proportional(NUMBER_FONT_PX), text);
     }
@@ -255,7 +261,8 @@ mod tests {
 
     #[test]
     fn the_game_line_and_both_teams_robots_are_shown() {
-        let harness = league_monitor_harness(LeagueMonitorPanel::default(), view(Some(league_monitor_demo())), (1200, 600));
+        let harness =
+            league_monitor_harness(LeagueMonitorPanel::default(), view(Some(league_monitor_demo())), (1200, 600));
         harness.get_by_label(LEAGUE_MONITOR_TABLE_LABEL);
         harness.get_by_label(LEAGUE_MONITOR_FIELD_LABEL);
         harness.get_by_label("PLAYING · 6:52 · CORNER_KICK 0:18 · kick: team 12 · v20 · packet 117");

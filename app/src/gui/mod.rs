@@ -30,9 +30,8 @@ pub use player_panel::{PlayerPanel, time_label};
 pub use puppeteer_panel::PuppeteerPanel;
 pub use render::{
     basestation_harness, calibration_panel_harness, cursor_panel_harness, league_monitor_demo, league_monitor_harness,
-    lob_analyzer_harness,
-    render_basestation_png, render_league_monitor_png, render_puppeteer_png, render_spl_cursor_png, render_tool_png,
-    sonar_lab_harness,
+    lob_analyzer_harness, render_basestation_png, render_league_monitor_png, render_puppeteer_png,
+    render_spl_cursor_png, render_tool_png, sonar_lab_harness,
 };
 pub use screenshot::{ScreenshotError, ScreenshotRequest, run_gui_with_screenshot, write_png};
 pub use sonar_lab::{EditMode, SonarLabPanel};

@@ -291,7 +291,20 @@ pub fn league_monitor_demo() -> crate::station::league_monitor::LeagueMonitorVie
         teams: [team(5, Colour::BLUE, Colour::YELLOW, 1, 11873), away],
     };
     // Each team in its own frame, mm and rad: a keeper, two defenders, two forwards.
-    let poses = [[-4300.0, 0.0, 0.0], [-2800.0, 1200.0, -0.3], [-2600.0, -1300.0, 0.4], [-600.0, 900.0, 0.1], [800.0, -400.0, 2.6]];
+    let poses = [
+        [-4300.0, 0.0, 0.0],
+        [-2800.0, 1200.0, -0.3],
+        [-2600.0, -1300.0, 0.4],
+        [-600.0, 900.0, 0.1],
+        [800.0, -400.0, 2.6],
+    ];
+    // One ball at team 5's corner (team 12 kicks), seen by each robot from where it stands, mm.
+    let ball_seen_from = |pose: &[f32; 3], team: usize| {
+        let (x, y) = if team == 0 { (-4400.0f32, 2900.0f32) } else { (4400.0, -2900.0) };
+        let (dx, dy) = (x - pose[0], y - pose[1]);
+        let (s, c) = pose[2].sin_cos();
+        [dx * c + dy * s, -dx * s + dy * c]
+    };
     let mut m = crate::station::league_monitor::LeagueMonitorView::new(Some("127.0.0.1:3636".into()));
     let now = 100.0;
     let take = |m: &mut crate::station::league_monitor::LeagueMonitorView, channel, bytes: &[u8], at| {
@@ -302,14 +315,15 @@ pub fn league_monitor_demo() -> crate::station::league_monitor::LeagueMonitorVie
     }
     for (t, team_number) in [5u8, 12].into_iter().enumerate() {
         for (i, pose) in poses.iter().enumerate() {
+            let pose = [pose[0], pose[1] + 150.0 * t as f32, pose[2]];
             let player = i as u8 + 1;
             let status = ReturnPacket {
                 player_number: player,
                 team_number,
                 fallen: team_number == 5 && player == 4,
-                pose: [pose[0], pose[1] + 150.0 * t as f32, pose[2]],
+                pose,
                 ball_age: if player == 1 { -1.0 } else { 0.2 * f32::from(player) },
-                ball: [3200.0 - pose[0] * 0.3, -600.0],
+                ball: ball_seen_from(&pose, t),
             };
             let robot_address = Ipv4Addr::new(127, 0, team_number, player);
             let bytes = encode_forwarded_status(&ForwardedStatus { robot_address, status });

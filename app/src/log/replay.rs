@@ -415,8 +415,8 @@ mod tests {
 
     #[test]
     fn the_league_monitor_is_replayed_from_its_raw_datagrams_forward_and_back() {
-        use touchline_net::referee::gamecontroller::monitor::{ForwardedStatus, encode_forwarded_status};
         use touchline_net::referee::gamecontroller::ReturnPacket;
+        use touchline_net::referee::gamecontroller::monitor::{ForwardedStatus, encode_forwarded_status};
         use touchline_net::referee::league_monitor::MonitorChannel;
         let status = |team: u8, player: u8, x_mm: f32| {
             let status = ReturnPacket {

@@ -91,7 +91,7 @@ impl LeagueMonitorView {
         match heard {
             Ok(MonitorHeard::Control(p)) => {
                 self.control_packets += 1;
-                self.control = Some((p.clone(), now));
+                self.control = Some((ControlPacket::clone(p), now));
                 for r in self.robots.values_mut() {
                     r.penalty = penalty_in(p, r.team, r.player);
                 }
@@ -479,7 +479,10 @@ mod tests {
         bad[4] = b'X';
         feed(&mut m, MonitorChannel::Status, &bad, 1.0);
         assert_eq!(m.team_messages[&7], TeamMessageStats { messages: 3, largest_bytes: 512 });
-        assert_eq!((m.control_errors.wrong_version, m.status_errors.wrong_length, m.status_errors.wrong_header), (1, 1, 1));
+        assert_eq!(
+            (m.control_errors.wrong_version, m.status_errors.wrong_length, m.status_errors.wrong_header),
+            (1, 1, 1)
+        );
         assert_eq!((m.decode_errors(), m.status_packets), (3, 0));
         assert!(m.robots.is_empty());
         let report = m.report();

@@ -18,8 +18,9 @@
 use crate::codec::{CoachMessage, CursorRequest, RefereeRelay, RobotSetup};
 use crate::log::json::FromLogged;
 use crate::log::proto::{
-    CoachMessagePb, CursorRequestPb, HumanoidTelemetryPb, JointsRequestPb, MonitorDatagramPb, MslTelemetryPb, OutOfRange,
-    RefereeRelayPb, RobotSetupPb, SetupError, SharedStatePb, SlotLogError, SlotPlayRequestPb, WorldModelDetailPb,
+    CoachMessagePb, CursorRequestPb, HumanoidTelemetryPb, JointsRequestPb, MonitorDatagramPb, MslTelemetryPb,
+    OutOfRange, RefereeRelayPb, RobotSetupPb, SetupError, SharedStatePb, SlotLogError, SlotPlayRequestPb,
+    WorldModelDetailPb,
 };
 use crate::referee::league_monitor::MonitorChannel;
 use crate::team::TeamMessage;

@@ -91,7 +91,10 @@ impl LeagueMonitorParams {
         check_bind(source, "monitor.control_bind", m.control_bind)?;
         check_bind(source, "monitor.status_bind", m.status_bind)?;
         if !(m.request_period.is_finite() && (0.05..=60.0).contains(&m.request_period)) {
-            return Err(invalid(source, format!("monitor.request_period {} s is not in 0.05..=60 s", m.request_period)));
+            return Err(invalid(
+                source,
+                format!("monitor.request_period {} s is not in 0.05..=60 s", m.request_period),
+            ));
         }
         if m.request_port == 0 {
             return Err(invalid(source, "monitor.request_port must not be 0"));
@@ -111,7 +114,8 @@ impl LeagueMonitorParams {
     }
 
     pub fn builtin() -> Self {
-        Self::from_toml(BUILTIN_PARAMS, BUILTIN_SOURCE).expect("the built-in league monitor parameters are checked by a test")
+        Self::from_toml(BUILTIN_PARAMS, BUILTIN_SOURCE)
+            .expect("the built-in league monitor parameters are checked by a test")
     }
 }
 
@@ -183,10 +187,14 @@ pub enum MonitorChannel {
 /// What a datagram says.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub enum MonitorHeard {
-    Control(ControlPacket),
+    /// Boxed: a control packet is eight times a status.
+    Control(Box<ControlPacket>),
     Status(ForwardedStatus),
     /// A team message, counted by size only.
-    TeamMessage { team: u8, bytes: usize },
+    TeamMessage {
+        team: u8,
+        bytes: usize,
+    },
 }
 
 /// Reads one datagram of `channel`: a control packet, a forwarded status, or
@@ -194,7 +202,7 @@ pub enum MonitorHeard {
 /// through this.
 pub fn read_datagram(channel: MonitorChannel, bytes: &[u8]) -> Result<MonitorHeard, GameControllerError> {
     Ok(match channel {
-        MonitorChannel::Control => MonitorHeard::Control(decode_control(bytes)?),
+        MonitorChannel::Control => MonitorHeard::Control(Box::new(decode_control(bytes)?)),
         MonitorChannel::Status => MonitorHeard::Status(decode_forwarded_status(bytes)?),
         MonitorChannel::TeamMessage(team) => MonitorHeard::TeamMessage { team, bytes: bytes.len() },
     })
@@ -415,8 +423,11 @@ mod tests {
             let e = LeagueMonitorParams::from_toml(&text, "lm.toml").unwrap_err().to_string();
             assert!(e.starts_with("lm.toml") && e.contains(named), "{named}: {e}");
         }
-        let twice = "team_messages = [{ team = 1, bind = \"127.0.0.1:10001\" }, { team = 1, bind = \"127.0.0.1:10002\" }]";
-        assert!(LeagueMonitorParams::from_toml(&BUILTIN_PARAMS.replace("team_messages = []", twice), "lm.toml").is_err());
+        let twice =
+            "team_messages = [{ team = 1, bind = \"127.0.0.1:10001\" }, { team = 1, bind = \"127.0.0.1:10002\" }]";
+        assert!(
+            LeagueMonitorParams::from_toml(&BUILTIN_PARAMS.replace("team_messages = []", twice), "lm.toml").is_err()
+        );
     }
 
     #[test]
@@ -508,8 +519,9 @@ mod tests {
     #[test]
     fn a_flood_is_read_a_batch_per_poll_per_socket() {
         let gc = UdpSocket::bind(loopback()).unwrap();
-        let mut m = LeagueMonitor::bind(&MonitorParams { max_per_poll: 3, ..params(Vec::new()) }, gc.local_addr().unwrap())
-            .unwrap();
+        let mut m =
+            LeagueMonitor::bind(&MonitorParams { max_per_poll: 3, ..params(Vec::new()) }, gc.local_addr().unwrap())
+                .unwrap();
         let raw = UdpSocket::bind(loopback()).unwrap();
         for _ in 0..10 {
             raw.send_to(b"noise", m.status_addr().unwrap()).unwrap();

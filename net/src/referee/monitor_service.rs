@@ -327,7 +327,11 @@ mod tests {
         }
         assert_eq!(
             heard,
-            vec![(5, 1, Ipv4Addr::new(127, 0, 5, 1)), (5, 2, Ipv4Addr::new(127, 0, 5, 2)), (12, 1, Ipv4Addr::new(127, 0, 12, 1))]
+            vec![
+                (5, 1, Ipv4Addr::new(127, 0, 5, 1)),
+                (5, 2, Ipv4Addr::new(127, 0, 5, 2)),
+                (12, 1, Ipv4Addr::new(127, 0, 12, 1))
+            ]
         );
     }
 }
