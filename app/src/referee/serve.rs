@@ -12,6 +12,8 @@ use touchline_agent::config::{ConfigError, invalid, parse_toml};
 use touchline_net::referee::gamecontroller::{Penalty, State};
 use touchline_net::referee::gamecontroller_link::{GameControllerParams, GameControllerSender, SimulatorLinkParams};
 use touchline_net::referee::gamecontroller_sim::{GameControllerSimulator, SimError};
+use touchline_net::referee::league_monitor::LeagueMonitorParams;
+use touchline_net::referee::monitor_service::MonitorService;
 use touchline_net::referee::refbox::{Command, RefBoxCommand};
 use touchline_net::referee::refbox_link::{RefBoxServer, RefBoxServerParams};
 
@@ -216,6 +218,8 @@ pub struct RobotReturnFigures {
     pub team_number: u8,
     pub player_number: u8,
     pub count: u64,
+    /// When its first return packet arrived, µs since the Unix epoch.
+    pub first_unix_us: u64,
     /// Average rate between its first and last return packet, Hz.
     pub rate_hz: f64,
 }
@@ -263,6 +267,12 @@ pub struct SplServeReport {
     pub robots: Vec<RobotReturnFigures>,
     /// The packets that changed the game (the first [`SENT_CHANGES_KEPT`]).
     pub changes: Vec<SentChange>,
+    /// Where monitors may ask for the true data, the monitors that did, and
+    /// what went to them.
+    pub monitor_requests_at: Option<SocketAddr>,
+    pub monitors: Vec<std::net::Ipv4Addr>,
+    pub monitor_control_sent: u64,
+    pub monitor_status_forwarded: u64,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -295,7 +305,7 @@ pub fn hsl_gamecontroller(fast: bool) -> GameControllerParams {
 const AFTER_GAME_PERIODS: f64 = 5.0;
 
 /// Count, first and last arrival of one robot's return packets.
-type Arrivals = (u64, Option<Instant>, Option<Instant>);
+type Arrivals = (u64, Option<Instant>, Option<Instant>, u64);
 
 /// Runs a whole game for up to `seconds`, sending to `link.to`.
 pub fn serve_spl(
@@ -304,7 +314,11 @@ pub fn serve_spl(
     seconds: f64,
 ) -> Result<SplServeReport, ServeError> {
     let mut sim = GameControllerSimulator::new(&params.game)?;
-    let mut sender = GameControllerSender::bind(link)?;
+    // Its monitor side listens on the GameController's own host, as GameController3's does.
+    let mut service = LeagueMonitorParams::builtin().service;
+    service.bind = SocketAddr::new(link.bind.ip(), service.bind.port());
+    let mut sender = GameControllerSender::bind(link)?.with_monitor_service(MonitorService::bind(&service)?);
+    let monitor_requests_at = sender.monitor_addr().transpose()?;
     let started = Instant::now();
     let end = started + Duration::from_secs_f64(seconds.max(0.0));
     let mut states: Vec<State> = Vec::new();
@@ -367,6 +381,9 @@ pub fn serve_spl(
             let now = Instant::now();
             let a = arrivals.entry((r.team_number, r.player_number)).or_default();
             a.0 += 1;
+            if a.1.is_none() {
+                a.3 = unix_now_us();
+            }
             a.1.get_or_insert(now);
             a.2 = Some(now);
         }
@@ -394,14 +411,19 @@ pub fn serve_spl(
         returns_rejected: stats.returns_rejected.total(),
         robots: arrivals
             .into_iter()
-            .map(|((team_number, player_number), (count, first, last))| RobotReturnFigures {
+            .map(|((team_number, player_number), (count, first, last, first_unix_us))| RobotReturnFigures {
                 team_number,
+                first_unix_us,
                 player_number,
                 count,
                 rate_hz: rate_hz(count, first, last),
             })
             .collect(),
         changes,
+        monitor_requests_at,
+        monitors: stats.monitors.clone(),
+        monitor_control_sent: stats.monitor.as_ref().map_or(0, |m| m.control_sent),
+        monitor_status_forwarded: stats.monitor.as_ref().map_or(0, |m| m.status_forwarded),
     })
 }
 

@@ -24,6 +24,7 @@ use crate::referee::gamecontroller::{
     encode_control, encode_return,
 };
 use crate::referee::gamecontroller_sim::{GameControllerSimulator, GameSimParams};
+use crate::referee::monitor_service::{MonitorService, MonitorServiceStats};
 use crate::team::schedule::Schedule;
 
 /// The built-in parameters.
@@ -396,6 +397,10 @@ pub struct SenderStats {
     pub returns_rejected: RejectCounts,
     /// Per robot, in (team, player) order.
     pub robots: Vec<RobotReturns>,
+    /// The monitor side, when it serves one.
+    pub monitor: Option<MonitorServiceStats>,
+    /// The monitors registered.
+    pub monitors: Vec<std::net::Ipv4Addr>,
 }
 
 /// The referee simulator's socket: sends the simulator's control packet to
@@ -411,6 +416,8 @@ pub struct GameControllerSender {
     buf: Box<[u8; RECV_BUFFER_LEN]>,
     stats: SenderStats,
     robots: BTreeMap<(u8, u8), RobotReturns>,
+    /// Monitors' requests, and what goes to them (GameController3's monitor side).
+    monitor: Option<MonitorService>,
 }
 
 impl GameControllerSender {
@@ -425,7 +432,20 @@ impl GameControllerSender {
             buf: Box::new([0; RECV_BUFFER_LEN]),
             stats: SenderStats::default(),
             robots: BTreeMap::new(),
+            monitor: None,
         })
+    }
+
+    /// Serves monitors too: each registered one gets every control packet
+    /// and every valid status packet, behind the robot's address.
+    pub fn with_monitor_service(mut self, service: MonitorService) -> Self {
+        self.monitor = Some(service);
+        self
+    }
+
+    /// Where monitors send their requests, when it serves them.
+    pub fn monitor_addr(&self) -> Option<io::Result<SocketAddr>> {
+        self.monitor.as_ref().map(MonitorService::local_addr)
     }
 
     /// The return port's address.
@@ -444,7 +464,12 @@ impl GameControllerSender {
     }
 
     pub fn stats(&self) -> SenderStats {
-        SenderStats { robots: self.robots.values().cloned().collect(), ..self.stats.clone() }
+        SenderStats {
+            robots: self.robots.values().cloned().collect(),
+            monitor: self.monitor.as_ref().map(|m| m.stats().clone()),
+            monitors: self.monitor.as_ref().map(|m| m.monitors().collect()).unwrap_or_default(),
+            ..self.stats.clone()
+        }
     }
 
     /// Runs the game to `now_s` and, when one is due, sends its next packet
@@ -467,6 +492,12 @@ impl GameControllerSender {
                 }
             }
         }
+        // The simulator has no delayed states: the true data is what the robots get.
+        if let Some(m) = self.monitor.as_mut() {
+            m.poll();
+            // A monitor that went away is its own business; counted in its stats.
+            let _ = m.send_control(&bytes);
+        }
         first_error.map_or(Ok(Some(packet)), Err)
     }
 
@@ -476,10 +507,17 @@ impl GameControllerSender {
         let mut out = Vec::new();
         let stats = &mut self.stats;
         let robots = &mut self.robots;
+        let mut monitor = self.monitor.as_mut();
+        if let Some(m) = monitor.as_deref_mut() {
+            m.poll();
+        }
         drain(&self.socket, &mut self.buf[..], self.max_per_poll, &mut stats.io_errors, |bytes, from| {
             stats.returns_received += 1;
             match decode_return(bytes) {
                 Ok(p) => {
+                    if let (Some(m), std::net::IpAddr::V4(ip)) = (monitor.as_deref_mut(), from.ip()) {
+                        let _ = m.forward_status(ip, bytes);
+                    }
                     let r = robots.entry((p.team_number, p.player_number)).or_insert(RobotReturns {
                         team_number: p.team_number,
                         player_number: p.player_number,
