@@ -8,6 +8,11 @@
 //! GameController's rate (DESIGN.md "SPL GameController", "Ports on one
 //! machine"; the period is `simulator.period` of
 //! `assets/referee/gamecontroller.toml`).
+//!
+//! Like a real GameController it also reads the robots' return packets on
+//! its return port (`simulator.bind`, 3939) and serves monitors (requests
+//! on 3636 of the same host): each takes its port only when it is free, so
+//! a `referee serve` on the same host keeps them.
 
 use std::net::{IpAddr, SocketAddr, UdpSocket};
 use std::time::{Duration, Instant};
@@ -16,7 +21,12 @@ use touchline_agent::worldstate::{RobotId, TeamColour};
 use touchline_net::referee::gamecontroller::{ControlPacket, Penalty, SetPlay, State, encode_control};
 use touchline_net::referee::gamecontroller_link::GameControllerParams;
 use touchline_net::referee::gamecontroller_sim::{GameControllerSimulator, GameSimParams, SimCommand, SimError};
+use touchline_net::referee::league_monitor::LeagueMonitorParams;
+use touchline_net::referee::monitor_service::MonitorService;
 use touchline_net::referee::referee_signal::{gc_signal, spl_penalty};
+
+/// Return datagrams read per poll at most.
+const RETURNS_PER_POLL: usize = 64;
 
 /// One GameController button.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -145,6 +155,13 @@ pub struct SplReferee {
     pub send_errors: u64,
     /// Every call taken, in order, by [`SplCall::name`].
     pub calls: Vec<String>,
+    /// The return port, when it was free.
+    returns: Option<UdpSocket>,
+    /// Valid return packets read, and datagrams refused there.
+    pub returns_received: u64,
+    pub returns_rejected: u64,
+    /// The monitor side, when its port was free.
+    monitor: Option<MonitorService>,
 }
 
 impl SplReferee {
@@ -167,6 +184,14 @@ impl SplReferee {
             sent: 0,
             send_errors: 0,
             calls: Vec::new(),
+            returns: UdpSocket::bind(params.simulator.bind).and_then(|s| s.set_nonblocking(true).map(|()| s)).ok(),
+            returns_received: 0,
+            returns_rejected: 0,
+            monitor: {
+                let mut service = LeagueMonitorParams::builtin().service;
+                service.bind = SocketAddr::new(params.simulator.bind.ip(), service.bind.port());
+                MonitorService::bind(&service).ok()
+            },
         };
         referee.sim.advance(0.0);
         Ok(referee)
@@ -239,6 +264,35 @@ impl SplReferee {
         Ok(self.signal())
     }
 
+    /// Reads the return packets waiting and forwards the valid ones to the
+    /// monitors; never waits.
+    pub fn poll_returns(&mut self) {
+        let Some(socket) = &self.returns else { return };
+        let mut buf = [0u8; 2048];
+        for _ in 0..RETURNS_PER_POLL {
+            let Ok((len, from)) = socket.recv_from(&mut buf) else { return };
+            let bytes = buf.get(..len).unwrap_or_default();
+            if touchline_net::referee::gamecontroller::decode_return(bytes).is_err() {
+                self.returns_rejected += 1;
+                continue;
+            }
+            self.returns_received += 1;
+            if let (Some(m), IpAddr::V4(ip)) = (self.monitor.as_mut(), from.ip()) {
+                m.poll();
+                let _ = m.forward_status(ip, bytes);
+            }
+        }
+    }
+
+    /// Where it reads return packets, and where monitors ask, when it holds those ports.
+    pub fn returns_addr(&self) -> Option<SocketAddr> {
+        self.returns.as_ref().and_then(|s| s.local_addr().ok())
+    }
+
+    pub fn monitor_addr(&self) -> Option<SocketAddr> {
+        self.monitor.as_ref().and_then(|m| m.local_addr().ok())
+    }
+
     /// The control-packet version it speaks.
     pub fn version(&self) -> touchline_net::referee::gamecontroller::GcVersion {
         self.params.game.version
@@ -288,6 +342,11 @@ impl SplReferee {
                 Ok(_) => self.sent += 1,
                 Err(_) => self.send_errors += 1,
             }
+        }
+        if let Some(m) = self.monitor.as_mut() {
+            m.poll();
+            // A monitor gone away is counted in its stats.
+            let _ = m.send_control(&bytes);
         }
         match refused {
             Some(addr) => Err(SplRefereeError::NotUnicast(addr)),
@@ -370,5 +429,51 @@ mod tests {
         robot.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
         let n = robot.recv(&mut buf).unwrap();
         assert_eq!(decode_control(&buf[..n]).unwrap().state, State::SET);
+    }
+
+    /// The station's GameController on a loopback host of this test's own:
+    /// a robot's return packet reaches its port 3939, and a monitor that
+    /// asked on 3636 gets the control packets and the robot's status.
+    #[test]
+    fn it_reads_returns_and_serves_a_monitor_as_a_real_gamecontroller() {
+        use touchline_net::referee::gamecontroller::monitor::{
+            MonitorRequest, decode_forwarded_status, encode_monitor_request,
+        };
+        use touchline_net::referee::gamecontroller::{ReturnPacket, encode_return};
+        let mut params = GameControllerParams::builtin();
+        params.simulator.bind = "127.0.0.86:3939".parse().unwrap();
+        let mut r = SplReferee::new(&params).unwrap();
+        assert_eq!(r.returns_addr(), Some(params.simulator.bind));
+        let ask = r.monitor_addr().expect("the monitor port was free");
+        let control = UdpSocket::bind("127.0.0.87:3838").unwrap();
+        let status = UdpSocket::bind("127.0.0.87:3940").unwrap();
+        for s in [&control, &status] {
+            s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+        }
+        control.send_to(&encode_monitor_request(&MonitorRequest { version: 0 }), ask).unwrap();
+        std::thread::sleep(Duration::from_millis(50));
+        r.send(&[]).unwrap();
+        let mut buf = [0u8; 256];
+        let n = control.recv(&mut buf).unwrap();
+        assert_eq!(decode_control(&buf[..n]).unwrap().version, r.version());
+        let robot = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let p = ReturnPacket {
+            player_number: 2,
+            team_number: 1,
+            fallen: false,
+            pose: [0.0; 3],
+            ball_age: -1.0,
+            ball: [0.0; 2],
+        };
+        robot.send_to(&encode_return(&p), params.simulator.bind).unwrap();
+        robot.send_to(b"RGrt", params.simulator.bind).unwrap();
+        let deadline = Instant::now() + Duration::from_secs(5);
+        while r.returns_received + r.returns_rejected < 2 && Instant::now() < deadline {
+            r.poll_returns();
+        }
+        assert_eq!((r.returns_received, r.returns_rejected), (1, 1));
+        let n = status.recv(&mut buf).unwrap();
+        let f = decode_forwarded_status(&buf[..n]).unwrap();
+        assert_eq!((f.robot_address, f.status), (std::net::Ipv4Addr::LOCALHOST, p));
     }
 }

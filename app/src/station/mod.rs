@@ -373,6 +373,7 @@ impl Station {
     /// it is logged on the referee channel.
     fn run_gamecontroller(&mut self) {
         let Some(spl) = &mut self.spl else { return };
+        spl.poll_returns();
         self.view.referee = Some(spl.signal());
         if !spl.due(Instant::now()) {
             return;
