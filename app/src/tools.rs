@@ -50,6 +50,8 @@ pub struct KickLab {
     pub kick_power: KickPowerParams,
     /// The simulator whose robots' kickers the lab measures.
     sim: SimParams,
+    /// Robots 1..=this are the team's.
+    team_size: u8,
 }
 
 impl KickLab {
@@ -61,16 +63,25 @@ impl KickLab {
             world: KickWorld::new(league, &sim.ball_flight),
             kick_power: KickPowerParams::from_toml(BUILTIN_KICK_POWER, "built-in assets/kick/kick_power.toml")?,
             sim: sim.clone(),
+            team_size: league.team_size,
             params,
         };
-        lab.select_robot(lab.params.robot);
+        lab.select_robot(lab.params.robot)?;
         Ok(lab)
     }
 
-    /// Puts home robot `robot`, with its own simulated kicker, on the calibration stand.
-    pub fn select_robot(&mut self, robot: u8) {
+    /// Puts home robot `robot`, with its own simulated kicker, on the
+    /// calibration stand; a robot that is not the team's is a usage error.
+    pub fn select_robot(&mut self, robot: u8) -> Result<(), ToolError> {
+        if !(1..=self.team_size).contains(&robot) {
+            return Err(ToolError::Usage(format!(
+                "robot {robot} is not one of the team's robots 1..={}",
+                self.team_size
+            )));
+        }
         self.params.robot = robot;
         self.params.kicker = self.sim.kicker_of(robot);
+        Ok(())
     }
 
     /// The built-in MSL league and simulator.
@@ -93,7 +104,9 @@ mod tests {
         assert_eq!(kick.params.robot, 2);
         // Each robot stands with its own kicker.
         let robot2 = kick.params.kicker.clone();
-        kick.select_robot(5);
+        kick.select_robot(5).unwrap();
+        assert!(matches!(kick.clone().select_robot(99), Err(ToolError::Usage(m)) if m.contains("robot 99")));
+        assert!(kick.clone().select_robot(0).is_err());
         assert_eq!(kick.params.robot, 5);
         assert_ne!(kick.params.kicker, robot2);
     }

@@ -52,4 +52,27 @@ fn unwritable_out_fails_and_bad_usage_exits_2() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/dir/t.toml"));
     assert_eq!(touchline(&["kick", "calibrate", "--seed", "x"]).status.code(), Some(2));
     assert_eq!(touchline(&["kick"]).status.code(), Some(2));
+    // A robot that is not the team's is a usage error, not robot 2's table under another name.
+    for robot in ["99", "0"] {
+        let out = touchline(&["kick", "calibrate", "--robot", robot]);
+        assert_eq!(out.status.code(), Some(2), "--robot {robot}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains(&format!("robot {robot}")));
+    }
+}
+
+#[test]
+fn an_existing_table_is_overwritten_only_with_force() {
+    let dir = std::env::temp_dir().join(format!("touchline-kick-force-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("robot3.toml");
+    std::fs::write(&file, "kept").unwrap();
+    let path = file.to_str().unwrap();
+    let out = touchline(&["kick", "calibrate", "--robot", "3", "--out", path]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--force"));
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "kept");
+    let out = touchline(&["kick", "calibrate", "--robot", "3", "--out", path, "--force"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(KickTable::from_toml(&std::fs::read_to_string(&file).unwrap(), "robot3.toml").is_ok());
+    std::fs::remove_dir_all(&dir).ok();
 }

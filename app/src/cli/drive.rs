@@ -52,13 +52,12 @@ pub(super) fn run(args: DriveArgs, setup: &Setup) -> Result<(), Failure> {
     if json {
         print_json(&figures)?;
     } else {
+        let stopped = figures
+            .stop_latency_ms
+            .map_or_else(|| "never seen to stop".to_string(), |ms| format!("stopped {ms:.1} ms after the last"));
         println!(
-            "{} commands sent, {} accepted; latency p99 {:.1} ms; moved {:.3} m; stopped {:?} ms after the last",
-            figures.commands_sent,
-            figures.commands_accepted,
-            figures.latency_ms_p99,
-            figures.moved_m,
-            figures.stop_latency_ms
+            "{} commands sent, {} accepted; latency p99 {:.1} ms; moved {:.3} m; {stopped}",
+            figures.commands_sent, figures.commands_accepted, figures.latency_ms_p99, figures.moved_m,
         );
     }
     Ok(())

@@ -28,6 +28,9 @@ pub struct CalibrateArgs {
     /// The home robot whose kicker is calibrated (default: the calibration file's).
     #[arg(long)]
     robot: Option<u8>,
+    /// Overwrite the `--out` file if it exists (the shipped tables included).
+    #[arg(long)]
+    force: bool,
 }
 
 /// Runs the command with `lab` and returns what to print.
@@ -37,7 +40,10 @@ pub fn run(action: &KickAction, mut lab: KickLab) -> Result<String, ToolError> {
         lab.params.seed = seed;
     }
     if let Some(robot) = args.robot {
-        lab.select_robot(robot);
+        lab.select_robot(robot)?;
+    }
+    if let Some(out) = args.out.as_ref().filter(|o| o.exists() && !args.force) {
+        return Err(ToolError::Usage(format!("{} exists; add --force to overwrite it", out.display())));
     }
     let c = run_kick_calibration(&lab.world, &lab.params, &lab.kick_power)
         .map_err(|e| ToolError::Runtime(anyhow::anyhow!("calibration failed: {e}")))?;

@@ -264,11 +264,32 @@ pub struct RobotState {
     /// vx m/s, vy m/s, ω rad/s.
     pub velocity: [f64; 3],
     pub intention: String,
-    /// Charge, 0..1.
+    /// Charge, percent (0..100), as the RefBox's world-state schema defines it.
     pub battery_level: f64,
-    /// Holds the ball.
+    /// Holds the ball; the schema's number 0 or 1 on the wire.
+    #[serde(with = "zero_or_one")]
     pub ball_engaged: bool,
 }
+
+/// A flag the RefBox's schema writes as the number 0 or 1.
+mod zero_or_one {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &bool, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_u8(u8::from(*v))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<bool, D::Error> {
+        match u8::deserialize(d)? {
+            0 => Ok(false),
+            1 => Ok(true),
+            n => Err(serde::de::Error::custom(format!("ballEngaged {n} is not 0 or 1"))),
+        }
+    }
+}
+
+/// Percent per unit of charge: the agents keep it as 0..1.
+const PERCENT: f64 = 100.0;
 
 /// One ball.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -323,7 +344,7 @@ impl RobotState {
             target_pose: pose,
             velocity: [r.velocity.linear.x, r.velocity.linear.y, r.velocity.angular],
             intention: r.behaviour.name().to_string(),
-            battery_level: f64::from(r.battery),
+            battery_level: f64::from(r.battery) * PERCENT,
             ball_engaged: s.ball.engaged,
         }
     }
@@ -405,7 +426,7 @@ pub(crate) mod tests {
             target_pose: [3.0, -1.0, 0.0],
             velocity: [0.8, 0.1, -0.2],
             intention: "Dribble".into(),
-            battery_level: 0.75,
+            battery_level: 75.0,
             ball_engaged: true,
         });
         w.balls.push(BallState { position: [1.8, -2.0, 0.11], velocity: [0.8, 0.1, 0.0], confidence: 0.9 });
@@ -514,7 +535,7 @@ pub(crate) mod tests {
         let r = &v["robots"][0];
         assert_eq!(r["pose"], serde_json::json!([1.5, -2.0, 0.5]));
         assert_eq!(r["targetPose"][0], 3.0);
-        assert_eq!((r["batteryLevel"].as_f64(), r["ballEngaged"].as_bool()), (Some(0.75), Some(true)));
+        assert_eq!((r["batteryLevel"].as_f64(), r["ballEngaged"].as_u64()), (Some(75.0), Some(1)));
         assert_eq!(v["balls"][0]["position"][2], 0.11);
         assert_eq!(v["obstacles"][0]["radius"], 0.25);
         assert_eq!(parse_worldstate(text).unwrap(), sample_worldstate());
@@ -535,6 +556,49 @@ pub(crate) mod tests {
         assert!(parse_worldstate(&missing).unwrap_err().to_string().contains("ageMs"));
     }
 
+    /// The MSL RefBox's world-state schema (`MSLWMD`), its constraints
+    /// written here field by field: what the encoder sends must meet each.
+    #[test]
+    fn the_worldstate_meets_the_refbox_schema() {
+        use serde_json::Value;
+        let mut w = sample_worldstate();
+        w.robots.push(RobotState { ball_engaged: false, battery_level: 0.0, ..w.robots[0].clone() });
+        let bytes = encode_worldstate(&w).unwrap();
+        let v: Value = serde_json::from_slice(&bytes[..bytes.len() - 1]).unwrap();
+        let numbers =
+            |v: &Value, n: usize| v.as_array().is_some_and(|a| a.len() == n && a.iter().all(Value::is_number));
+        let within = |v: &Value, lo: f64, hi: f64| v.as_f64().is_some_and(|x| (lo..=hi).contains(&x));
+        assert_eq!(v["type"], "worldstate");
+        assert!(v["teamName"].is_string() && v["intention"].is_string());
+        assert!(v["ageMs"].is_u64());
+        for r in v["robots"].as_array().unwrap() {
+            assert!(r["id"].is_u64() && r["intention"].is_string(), "{r}");
+            assert!(numbers(&r["pose"], 3) && numbers(&r["targetPose"], 3) && numbers(&r["velocity"], 3), "{r}");
+            assert!(within(&r["batteryLevel"], 0.0, 100.0), "batteryLevel is a percentage: {r}");
+            assert!(matches!(r["ballEngaged"].as_u64(), Some(0 | 1)) && !r["ballEngaged"].is_boolean(), "{r}");
+        }
+        for b in v["balls"].as_array().unwrap() {
+            assert!(numbers(&b["position"], 3) && numbers(&b["velocity"], 3) && within(&b["confidence"], 0.0, 1.0));
+        }
+        for o in v["obstacles"].as_array().unwrap() {
+            assert!(numbers(&o["position"], 2) && numbers(&o["velocity"], 2) && o["radius"].is_number());
+            assert!(within(&o["confidence"], 0.0, 1.0));
+        }
+        // And a flag that is not 0 or 1 is refused on the way in.
+        let text = std::str::from_utf8(&bytes[..bytes.len() - 1]).unwrap().replacen(
+            r#""ballEngaged":1"#,
+            r#""ballEngaged":2"#,
+            1,
+        );
+        assert!(parse_worldstate(&text).is_err());
+        let text = std::str::from_utf8(&bytes[..bytes.len() - 1]).unwrap().replacen(
+            r#""ballEngaged":1"#,
+            r#""ballEngaged":true"#,
+            1,
+        );
+        assert!(parse_worldstate(&text).is_err());
+    }
+
     #[test]
     fn robot_state_from_a_shared_state() {
         let mut s = SharedState::default();
@@ -546,7 +610,7 @@ pub(crate) mod tests {
         let r = RobotState::from_shared(&s);
         assert_eq!(
             (r.id, r.pose, r.velocity[2], r.battery_level, r.ball_engaged),
-            (4, [1.0, 2.0, 0.5], 0.3, 0.5, true)
+            (4, [1.0, 2.0, 0.5], 0.3, 50.0, true)
         );
         assert_eq!(r.target_pose, r.pose);
         assert_eq!(r.intention, s.robot.behaviour.name());
