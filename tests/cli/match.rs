@@ -133,3 +133,15 @@ fn spl_rejects_msl_scenarios() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
 }
+
+#[test]
+fn a_match_of_no_time_is_a_usage_error() {
+    for league in ["msl", "spl"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_touchline"))
+            .args(["match", "--league", league, "--seconds", "0", "--json"])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{league}: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(String::from_utf8_lossy(&out.stderr).contains("--seconds 0"));
+    }
+}

@@ -94,3 +94,21 @@ fn sigterm_stops_sim_and_agent_cleanly() {
     let leftovers = touchline_net::rtdb::leftover_service_files(&scratch.domain);
     assert!(leftovers.is_empty(), "iceoryx2 files left behind: {leftovers:?}");
 }
+
+/// A long-running command says on stderr what it serves or joins, and an
+/// agent that never heard its body says so (issue 20).
+#[test]
+fn sim_and_agent_say_what_they_serve_and_a_lonely_agent_warns() {
+    let scratch = Scratch::new("startline", 39000);
+    let agent = scratch.spawn(&["agent", "--robot", "1", "--seconds", "1", "--json"]).wait_with_output().unwrap();
+    assert!(agent.status.success());
+    let stderr = String::from_utf8_lossy(&agent.stderr);
+    assert!(stderr.contains("agent: robot 1 of team 1") && stderr.contains(&scratch.domain), "{stderr}");
+    assert!(stderr.contains("warning: no sensor frame arrived"), "{stderr}");
+    let sim = scratch.spawn(&["sim", "--seconds", "1", "--json"]).wait_with_output().unwrap();
+    assert!(sim.status.success());
+    let stderr = String::from_utf8_lossy(&sim.stderr);
+    assert!(stderr.contains("sim: msl world") && stderr.contains("[1, 2]"), "{stderr}");
+    let leftovers = touchline_net::rtdb::leftover_service_files(&scratch.domain);
+    assert!(leftovers.is_empty(), "iceoryx2 files left behind: {leftovers:?}");
+}

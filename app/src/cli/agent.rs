@@ -82,6 +82,13 @@ pub(super) fn run(args: AgentArgs, setup: &Setup) -> Result<(), Failure> {
     if let Some(text) = resume_pose {
         agent.resume_from(crate::runtime::monitor::parse_resume_pose(&text).map_err(Failure::Usage)?);
     }
+    eprintln!(
+        "agent: robot {robot} of team {} on the local RTDB, domain {:?}; team network on {}{}",
+        setup.team.team_number,
+        setup.team.domain,
+        setup.team.robot_addr(robot),
+        gc.as_ref().and_then(|g| g.local_addr().ok()).map_or_else(String::new, |a| format!("; GameController on {a}"))
+    );
     let report = run_agent_with(
         agent,
         &setup.team.domain,
@@ -89,6 +96,12 @@ pub(super) fn run(args: AgentArgs, setup: &Setup) -> Result<(), Failure> {
         StopWhen { after: seconds(s)?, flag: None },
         gc,
     )?;
+    if report.cycles == 0 {
+        eprintln!(
+            "agent: warning: no sensor frame arrived; is `touchline sim` (or a robot body) running on domain {:?}?",
+            setup.team.domain
+        );
+    }
     if json {
         print_json(&report)?;
     }

@@ -39,6 +39,10 @@ enum ScenarioArg {
 }
 
 pub(super) fn run(args: MatchArgs, setup: &Setup) -> Result<(), Failure> {
+    // A match of no time has no figures: every one would be null.
+    if args.scenario != ScenarioArg::Lob && !(args.seconds.is_finite() && args.seconds > 0.0) {
+        return Err(Failure::Usage(format!("--seconds {}: a match needs a positive duration", args.seconds)));
+    }
     match args {
         MatchArgs { league: LeagueArg::Msl, seed, scenario: ScenarioArg::Lob, json, .. } => {
             let summary = run_lob(setup, seed);

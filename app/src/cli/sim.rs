@@ -40,6 +40,15 @@ pub(super) fn run(args: SimArgs, setup: &Setup) -> Result<(), Failure> {
         None => SimReferee::Own,
     };
     let sim = Simulator::new(setup.profile.clone(), setup.sim.clone(), seed);
+    // One line on start, so that a newcomer sees what it serves (stdout keeps the JSON).
+    eprintln!(
+        "sim: {} world, bodies of robots {:?} (team {}) served on the local RTDB, domain {:?}, seed {seed}{}",
+        setup.profile.league.name(),
+        setup.team.robots,
+        setup.team.team_number,
+        setup.team.domain,
+        s.map_or_else(String::new, |s| format!(", for {s} s"))
+    );
     let report = run_sim_with(
         sim,
         &setup.team.domain,
