@@ -68,3 +68,14 @@ pub fn finish(child: Child, what: &str) -> Value {
     let last = stdout.lines().last().unwrap_or_else(|| panic!("{what} printed nothing; stderr: {stderr}"));
     serde_json::from_str(last).unwrap_or_else(|e| panic!("{what} printed no JSON ({e}): {last}"))
 }
+
+/// A loopback UDP port nobody uses right now.
+pub fn free_udp_port() -> u16 {
+    std::net::UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
+}
+
+/// Asks a child this test started to stop, as a user's Ctrl-C or `kill` would.
+pub fn sigterm(child: &Child) {
+    let status = Command::new("kill").arg("-TERM").arg(child.id().to_string()).status().unwrap();
+    assert!(status.success());
+}

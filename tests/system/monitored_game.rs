@@ -11,27 +11,19 @@
 
 use serde_json::Value;
 use std::net::UdpSocket;
-use std::process::{Child, Command};
+use std::process::Child;
 use std::time::{Duration, Instant};
 use touchline_net::referee::gamecontroller::{ReturnPacket, encode_return};
 
 #[path = "../common/mod.rs"]
 mod common;
-use common::{Scratch, finish};
+use common::{Scratch, finish, free_udp_port, sigterm};
 
 const GAMECONTROLLER_HOST: &str = "127.0.0.93";
 const MONITOR_HOST: &str = "127.0.0.94";
 /// The stand-in's team and robots.
 const OTHER_TEAM: u8 = 2;
 const OTHER_PLAYERS: u8 = 4;
-
-fn free_udp_port() -> u16 {
-    UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
-}
-
-fn sigterm(child: &Child) {
-    let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
-}
 
 #[test]
 fn the_monitor_shows_both_teams_of_a_game_touchline_agents_and_another_teams_robots() {

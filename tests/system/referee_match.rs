@@ -3,24 +3,16 @@
 //! agents, and the SPL GameController talking to each agent directly.
 
 use serde_json::Value;
-use std::process::{Child, Command};
+use std::process::Child;
 use std::time::Duration;
 
 #[path = "../common/mod.rs"]
 mod common;
-use common::{Scratch, finish};
+use common::{Scratch, finish, free_udp_port, sigterm};
 
 /// A loopback port nobody uses right now.
 fn free_tcp_port() -> u16 {
     std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
-}
-fn free_udp_port() -> u16 {
-    std::net::UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
-}
-
-fn sigterm(child: &Child) {
-    let status = Command::new("kill").arg("-TERM").arg(child.id().to_string()).status().unwrap();
-    assert!(status.success());
 }
 
 fn f(v: &Value) -> f64 {

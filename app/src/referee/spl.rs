@@ -127,12 +127,7 @@ fn index(team: TeamColour) -> usize {
     }
 }
 
-/// Whether `addr` is one host's port: no broadcast, multicast or wildcard.
-pub fn is_unicast(addr: SocketAddr) -> bool {
-    let ip = addr.ip();
-    let broadcast = matches!(ip, IpAddr::V4(v4) if v4.is_broadcast());
-    !(ip.is_multicast() || broadcast || ip.is_unspecified() || addr.port() == 0)
-}
+pub use touchline_net::referee::gamecontroller_link::is_unicast;
 
 /// The GameController the station runs for a humanoid league: the SPL's
 /// (version 18) or the HSL's (its newest version, 20).

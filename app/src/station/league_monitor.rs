@@ -17,7 +17,8 @@ use touchline_net::referee::gamecontroller::monitor::ForwardedStatus;
 use touchline_net::referee::gamecontroller::{
     ControlPacket, GameControllerError, GamePhase, GcVersion, Penalty, SetPlay, State,
 };
-use touchline_net::referee::league_monitor::{DecodeErrors, MonitorChannel, MonitorHeard, TeamMessageStats};
+use touchline_net::referee::gamecontroller_link::RejectCounts;
+use touchline_net::referee::league_monitor::{MonitorChannel, MonitorHeard, TeamMessageStats};
 
 /// The return packet's unit of length per metre.
 const MM_PER_M: f64 = 1000.0;
@@ -68,8 +69,8 @@ pub struct LeagueMonitorView {
     pub control: Option<(ControlPacket, f64)>,
     pub control_packets: u64,
     pub status_packets: u64,
-    pub control_errors: DecodeErrors,
-    pub status_errors: DecodeErrors,
+    pub control_errors: RejectCounts,
+    pub status_errors: RejectCounts,
     /// Per team number: team messages counted on its port.
     pub team_messages: BTreeMap<u8, TeamMessageStats>,
     /// Keyed by (team number, player number).
@@ -297,8 +298,8 @@ pub struct TeamReport {
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DecodeErrorsReport {
-    pub control: DecodeErrors,
-    pub status: DecodeErrors,
+    pub control: RejectCounts,
+    pub status: RejectCounts,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]

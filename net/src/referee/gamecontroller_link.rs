@@ -90,11 +90,20 @@ pub struct GameControllerParams {
     pub game: GameSimParams,
 }
 
-/// Refuses a destination that is not one host: Touchline sends unicast only.
-fn check_unicast(source: &str, what: &str, addr: SocketAddr) -> Result<(), ConfigError> {
-    let ip = addr.ip();
+/// Whether `ip` is one host: not multicast, broadcast or unspecified.
+pub fn is_unicast_ip(ip: std::net::IpAddr) -> bool {
     let broadcast = matches!(ip, std::net::IpAddr::V4(v4) if v4.is_broadcast());
-    if ip.is_multicast() || broadcast || ip.is_unspecified() || addr.port() == 0 {
+    !(ip.is_multicast() || broadcast || ip.is_unspecified())
+}
+
+/// Whether `addr` is one host's port: Touchline sends unicast only.
+pub fn is_unicast(addr: SocketAddr) -> bool {
+    is_unicast_ip(addr.ip()) && addr.port() != 0
+}
+
+/// Refuses a destination that is not one host's port.
+fn check_unicast(source: &str, what: &str, addr: SocketAddr) -> Result<(), ConfigError> {
+    if !is_unicast(addr) {
         return Err(invalid(source, format!("{what} {addr} is not a unicast host and port")));
     }
     Ok(())
@@ -154,7 +163,7 @@ pub struct RejectCounts {
 }
 
 impl RejectCounts {
-    fn count(&mut self, e: &GameControllerError) {
+    pub fn count(&mut self, e: &GameControllerError) {
         let n = match e {
             GameControllerError::TooShort { .. }
             | GameControllerError::ControlLength { .. }

@@ -24,6 +24,7 @@ use crate::referee::gamecontroller::monitor::{
     ForwardedStatus, MonitorRequest, decode_forwarded_status, encode_monitor_request,
 };
 use crate::referee::gamecontroller::{ControlPacket, GameControllerError, decode_control};
+use crate::referee::gamecontroller_link::{RejectCounts, is_unicast_ip};
 use crate::referee::monitor_service::MonitorServiceParams;
 use crate::team::schedule::Schedule;
 
@@ -66,12 +67,6 @@ pub struct MonitorParams {
 pub struct LeagueMonitorParams {
     pub monitor: MonitorParams,
     pub service: MonitorServiceParams,
-}
-
-/// Whether `ip` is one host: not multicast, broadcast or unspecified.
-pub fn is_unicast_ip(ip: IpAddr) -> bool {
-    let broadcast = matches!(ip, IpAddr::V4(v4) if v4.is_broadcast());
-    !(ip.is_multicast() || broadcast || ip.is_unspecified())
 }
 
 /// A bind may be any local address but not a group: groups are never joined.
@@ -136,45 +131,6 @@ pub fn gamecontroller_addr(text: &str, default_port: u16) -> Result<SocketAddr, 
     Ok(addr)
 }
 
-/// Datagrams refused, by why.
-#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
-pub struct DecodeErrors {
-    pub wrong_length: u64,
-    pub wrong_header: u64,
-    pub wrong_version: u64,
-    /// An enumerated field or flag out of range.
-    pub invalid_field: u64,
-    /// A NaN or infinite number (status packets).
-    pub not_finite: u64,
-    /// The last refusal, as text.
-    pub last_error: Option<String>,
-}
-
-impl DecodeErrors {
-    pub fn count(&mut self, e: &GameControllerError) {
-        let n = match e {
-            GameControllerError::TooShort { .. }
-            | GameControllerError::ControlLength { .. }
-            | GameControllerError::ReturnLength { .. }
-            | GameControllerError::MonitorLength { .. } => &mut self.wrong_length,
-            GameControllerError::BadHeader { .. } => &mut self.wrong_header,
-            GameControllerError::UnsupportedVersion { .. } | GameControllerError::NotAccepted { .. } => {
-                &mut self.wrong_version
-            }
-            GameControllerError::InvalidValue { .. } | GameControllerError::NotInVersion { .. } => {
-                &mut self.invalid_field
-            }
-            GameControllerError::NotFinite { .. } => &mut self.not_finite,
-        };
-        *n += 1;
-        self.last_error = Some(e.to_string());
-    }
-
-    pub fn total(&self) -> u64 {
-        self.wrong_length + self.wrong_header + self.wrong_version + self.invalid_field + self.not_finite
-    }
-}
-
 /// Which socket a datagram came in on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
 pub enum MonitorChannel {
@@ -229,10 +185,10 @@ pub struct MonitorStats {
     pub requests_sent: u64,
     /// Valid control packets.
     pub control_packets: u64,
-    pub control_rejected: DecodeErrors,
+    pub control_rejected: RejectCounts,
     /// Valid forwarded status packets.
     pub status_packets: u64,
-    pub status_rejected: DecodeErrors,
+    pub status_rejected: RejectCounts,
     /// Per team number.
     pub team_messages: BTreeMap<u8, TeamMessageStats>,
     /// Socket errors other than "nothing to read" (a failed request among them).

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use touchline_agent::config::{ConfigError, invalid};
 
 use crate::referee::gamecontroller::monitor::decode_monitor_request;
-use crate::referee::league_monitor::{DecodeErrors, is_unicast_ip};
+use crate::referee::gamecontroller_link::{RejectCounts, is_unicast_ip};
 
 /// Requests are 5 bytes; room to count a longer datagram at its length.
 const RECV_BUFFER_LEN: usize = 2048;
@@ -59,7 +59,7 @@ impl MonitorServiceParams {
 pub struct MonitorServiceStats {
     /// Valid requests, repeats included.
     pub requests: u64,
-    pub rejected: DecodeErrors,
+    pub rejected: RejectCounts,
     /// Requests from a group, an unspecified or an IPv6 address, or beyond
     /// `max_monitors`.
     pub refused: u64,
