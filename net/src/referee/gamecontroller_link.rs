@@ -207,7 +207,13 @@ pub struct ListenerStats {
 
 /// Reads up to `max` datagrams waiting on a non-blocking socket, handing
 /// each to `f`.
-fn drain(socket: &UdpSocket, buf: &mut [u8], max: usize, io_errors: &mut u64, mut f: impl FnMut(&[u8], SocketAddr)) {
+pub(crate) fn drain(
+    socket: &UdpSocket,
+    buf: &mut [u8],
+    max: usize,
+    io_errors: &mut u64,
+    mut f: impl FnMut(&[u8], SocketAddr),
+) {
     for _ in 0..max {
         match socket.recv_from(buf) {
             Ok((len, from)) => f(buf.get(..len).unwrap_or_default(), from),
@@ -223,7 +229,7 @@ fn drain(socket: &UdpSocket, buf: &mut [u8], max: usize, io_errors: &mut u64, mu
     }
 }
 
-fn bind_nonblocking(addr: SocketAddr) -> io::Result<UdpSocket> {
+pub(crate) fn bind_nonblocking(addr: SocketAddr) -> io::Result<UdpSocket> {
     let socket = UdpSocket::bind(addr)?;
     socket.set_nonblocking(true)?;
     Ok(socket)

@@ -24,7 +24,7 @@ use crate::referee::gamecontroller::monitor::{
     ForwardedStatus, MonitorRequest, decode_forwarded_status, encode_monitor_request,
 };
 use crate::referee::gamecontroller::{ControlPacket, GameControllerError, decode_control};
-use crate::referee::gamecontroller_link::{RejectCounts, is_unicast_ip};
+use crate::referee::gamecontroller_link::{RejectCounts, bind_nonblocking, drain, is_unicast_ip};
 use crate::referee::monitor_service::MonitorServiceParams;
 use crate::team::schedule::Schedule;
 
@@ -195,29 +195,6 @@ pub struct MonitorStats {
     pub io_errors: u64,
     /// Who sent the last valid control packet.
     pub last_control_source: Option<SocketAddr>,
-}
-
-fn bind_nonblocking(addr: SocketAddr) -> io::Result<UdpSocket> {
-    let socket = UdpSocket::bind(addr)?;
-    socket.set_nonblocking(true)?;
-    Ok(socket)
-}
-
-/// Reads up to `max` datagrams waiting on `socket`, handing each to `f`.
-fn drain(socket: &UdpSocket, buf: &mut [u8], max: usize, io_errors: &mut u64, mut f: impl FnMut(&[u8], SocketAddr)) {
-    for _ in 0..max {
-        match socket.recv_from(buf) {
-            Ok((len, from)) => f(buf.get(..len).unwrap_or_default(), from),
-            Err(e) if e.kind() == io::ErrorKind::WouldBlock => return,
-            Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
-            Err(_) => {
-                // An ICMP "port unreachable" for a request to a GameController
-                // not yet up: the socket stays usable; try again next poll.
-                *io_errors += 1;
-                return;
-            }
-        }
-    }
 }
 
 /// The monitor's sockets.
