@@ -107,6 +107,12 @@ pub struct HumanoidTelemetry {
     pub slot_playing: bool,
     pub cursor_active: bool,
     pub deadman: bool,
+    /// Cursor commands taken so far (wraps).
+    #[serde(default)]
+    pub cursor_commands: u32,
+    /// The newest cursor command its body applied, and when: the cursor's latency.
+    #[serde(default)]
+    pub cursor_applied: Option<crate::messages::CursorApplied>,
 }
 
 /// This cycle's orders in place of the agent's; `None` leaves the agent's.
@@ -143,6 +149,7 @@ pub struct HumanoidRemote {
     deadman: bool,
     next_telemetry: f64,
     refused: u64,
+    cursor_commands: u32,
 }
 
 impl HumanoidRemote {
@@ -161,6 +168,7 @@ impl HumanoidRemote {
             deadman: false,
             next_telemetry: f64::NEG_INFINITY,
             refused: 0,
+            cursor_commands: 0,
         }
     }
 
@@ -248,6 +256,7 @@ impl HumanoidRemote {
     /// The cursor's command, arrived at agent time `now`.
     pub fn cursor_command(&mut self, now: f64, command: CursorCommand, current: &JointAngles) {
         self.enter(RemoteMode::Cursor, current);
+        self.cursor_commands = self.cursor_commands.wrapping_add(1);
         self.cursor.command(now, command);
         self.last_command = now;
     }
@@ -336,6 +345,8 @@ impl HumanoidRemote {
             slot_playing: self.slots.is_playing(),
             cursor_active: self.mode == RemoteMode::Cursor,
             deadman: self.deadman,
+            cursor_commands: self.cursor_commands,
+            cursor_applied: None,
         }
     }
 }

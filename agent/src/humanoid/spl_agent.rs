@@ -331,6 +331,22 @@ impl SplAgent {
         self.localizer.step()
     }
 
+    /// The localizer's flags for one cycle, its computation left to the
+    /// caller's thread: the request it read, to answer through
+    /// [`Self::deliver_localization`] with [`Self::localizer_worker`]'s result.
+    pub fn poll_localizer(&mut self) -> Option<LocalizationRequest> {
+        self.localizer.step_detached()
+    }
+
+    pub fn deliver_localization(&mut self, result: LocalizationResult) {
+        self.localizer.deliver(result);
+    }
+
+    /// A localizer that computes only, for a thread of its own.
+    pub fn localizer_worker(&self) -> SplLocalizer {
+        self.localizer.worker()
+    }
+
     fn odometry_at(&self, time: f64) -> Pose2 {
         self.odometry_history
             .iter()

@@ -234,6 +234,45 @@ impl SplLocalizer {
         ran
     }
 
+    /// One agent cycle of the flags for a localizer that computes elsewhere
+    /// (its own thread, as the thesis' own process): a request read at this
+    /// poll is handed out, to come back through [`Self::deliver`].
+    pub fn step_detached(&mut self) -> Option<LocalizationRequest> {
+        self.cycle += 1;
+        if self.running.is_none()
+            && self.cycle.is_multiple_of(self.params.poll_period_cycles)
+            && let Some(request) = self.start.take()
+        {
+            self.running = Some((u64::MAX, request.clone()));
+            return Some(request);
+        }
+        None
+    }
+
+    /// The result of a request handed out by [`Self::step_detached`]: the ready flag goes up.
+    pub fn deliver(&mut self, result: LocalizationResult) {
+        if self.running.as_ref().is_some_and(|(_, r)| r.id == result.id) {
+            self.running = None;
+            self.ready = Some(result);
+            self.runs += 1;
+        }
+    }
+
+    /// A copy that computes only ([`Self::localize`]), for another thread.
+    pub fn worker(&self) -> SplLocalizer {
+        SplLocalizer {
+            params: self.params.clone(),
+            map: self.map.clone(),
+            posts: self.posts,
+            extent: self.extent,
+            cycle: 0,
+            start: None,
+            running: None,
+            ready: None,
+            runs: 0,
+        }
+    }
+
     /// Total robust error of `lines` and `posts` at `pose`, width c² (`c2`, posts `pc2`).
     fn error(&self, lines: &[Point2<Robot>], posts: &[Point2<Robot>], pose: Pose2, c2: f64, pc2: f64) -> f64 {
         let (s, c) = pose.heading.sin_cos();

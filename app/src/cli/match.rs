@@ -2,7 +2,7 @@
 //! fast as it runs: a plain match or a scripted scenario (the work is in
 //! [`crate::runtime::match_run`]).
 
-use super::{Failure, print_json, seconds};
+use super::{Failure, LeagueArg, print_json, seconds};
 use crate::runtime::match_run::{run_kidnap_match, run_lob, run_match, run_spl_match};
 use crate::runtime::progress::Progress;
 use crate::setup::Setup;
@@ -29,12 +29,6 @@ pub(super) struct MatchArgs {
     /// Print the figures as one JSON object.
     #[arg(long)]
     json: bool,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum LeagueArg {
-    Msl,
-    Spl,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]

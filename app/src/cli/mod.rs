@@ -209,6 +209,29 @@ fn spl_profile() -> anyhow::Result<std::sync::Arc<touchline_agent::league::Leagu
     Ok(std::sync::Arc::new(p))
 }
 
+/// `--league` of the robot-side commands: which robots the process is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub(super) enum LeagueArg {
+    /// Wheeled robots (CAMBADA's).
+    Msl,
+    /// NAO humanoids; the team file's league when it is a humanoid league
+    /// (SPL or HSL), the built-in SPL otherwise.
+    Spl,
+}
+
+impl LeagueArg {
+    /// The league asked for, or the team file's when none is.
+    fn or_team(arg: Option<LeagueArg>, setup: &Setup) -> LeagueArg {
+        arg.unwrap_or(if setup.profile.league.is_humanoid() { LeagueArg::Spl } else { LeagueArg::Msl })
+    }
+}
+
+/// The humanoid league of a `--league spl` process: the team file's when
+/// it is one, the built-in SPL otherwise.
+fn humanoid_profile(setup: &Setup) -> anyhow::Result<std::sync::Arc<touchline_agent::league::LeagueProfile>> {
+    if setup.profile.league.is_humanoid() { Ok(setup.profile.clone()) } else { spl_profile() }
+}
+
 /// Exit statuses of DESIGN.md: 2 for bad usage or configuration, 1 for a runtime failure.
 enum Failure {
     Usage(String),

@@ -3,8 +3,9 @@
 //! (thesis §3.2.1.2: [`monitor`], [`monitor_params`], [`agent_heartbeat`]),
 //! the embedded MSL and SPL matches the basestation hosts ([`embedded`],
 //! [`spl_embedded`]), `touchline match` as fast as it runs ([`match_run`]),
-//! what they measure with ([`body_stop`], [`cpu_clock`]), and a long run's
-//! progress line ([`progress`]).
+//! what they measure with ([`body_stop`], [`cpu_clock`]), a long run's
+//! progress line ([`progress`]), and the humanoid's simulator and agent as
+//! their own processes ([`humanoid_sim`], [`humanoid_agent`]).
 //!
 //! The real-time loops of the robot-side processes: the simulator serving
 //! bodies over the local RTDB, and an agent between its body and the team
@@ -15,6 +16,8 @@ pub mod agent_heartbeat;
 pub mod body_stop;
 pub mod cpu_clock;
 pub mod embedded;
+pub mod humanoid_agent;
+pub mod humanoid_sim;
 pub mod match_run;
 pub mod monitor;
 pub mod monitor_params;

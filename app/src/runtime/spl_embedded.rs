@@ -23,61 +23,19 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 use touchline_agent::detail::WorldModelDetail;
 use touchline_agent::frames::{Pose2, Twist2};
+use touchline_agent::humanoid::humanoid_controller::spl_shared_state;
 use touchline_agent::humanoid::message_budget::{MessageBudgetParams, MessageRation};
-use touchline_agent::humanoid::spl_agent::SplMode;
 use touchline_agent::league::LeagueProfile;
 use touchline_agent::truth::TruthRobot;
 use touchline_agent::worldstate::RobotId;
-use touchline_agent::worldstate::{
-    BallRecord, Behaviour, GoalColour, RobotFlags, RobotRecord, Role, SharedState, TeamColour,
-};
+use touchline_agent::worldstate::{GoalColour, SharedState, TeamColour};
 use touchline_net::team::{TeamMessage, TeamSocket};
 use touchline_sim::GroundTruth;
 use touchline_sim::matches::spl_match::{SplKit, SplMatch, SplMatchParams, SplRobot, Untimed};
 
 /// What the hosted SPL match shows of itself, as its agents would share it.
 pub fn shared_state(r: &SplRobot, time: f64, cycle: u32) -> SharedState {
-    let a = &r.agent;
-    let mode = a.mode();
-    let pose = a.pose();
-    let ball = a.ball();
-    SharedState {
-        robot: RobotRecord {
-            id: a.id(),
-            role: match mode {
-                SplMode::Striker => Role::Striker,
-                SplMode::Supporter => Role::Midfielder,
-                SplMode::Penalised => Role::Penalized,
-                SplMode::Fallen | SplMode::LookingAround | SplMode::WaitingForLocalizer => Role::None,
-            },
-            behaviour: match mode {
-                SplMode::Striker => Behaviour::MoveToBall,
-                _ => Behaviour::Stop,
-            },
-            team: TeamColour::Cyan,
-            goal: GoalColour::Yellow,
-            pose,
-            flags: RobotFlags {
-                running: true,
-                fallen: r.body.fallen(),
-                lost: matches!(mode, SplMode::LookingAround | SplMode::WaitingForLocalizer),
-                ..RobotFlags::default()
-            },
-            battery: 1.0,
-            localization_quality: a.quality() as f32,
-            ..RobotRecord::default()
-        },
-        ball: BallRecord {
-            position: ball.unwrap_or_default(),
-            relative: ball.map(|b| pose.to_robot(b)).unwrap_or_default(),
-            visible: ball.is_some(),
-            ..BallRecord::default()
-        },
-        obstacles: Vec::new(),
-        agent_time: time,
-        cycle,
-        coordination: Default::default(),
-    }
+    spl_shared_state(&r.agent, time, cycle, r.body.fallen(), 1.0, TeamColour::Cyan, GoalColour::Yellow)
 }
 
 /// The station's layer of one robot's line points.

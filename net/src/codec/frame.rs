@@ -3,9 +3,12 @@
 //! [`encode`] and [`decode`], which dispatch to each kind's file.
 
 use touchline_agent::detail::WorldModelDetail;
+use touchline_agent::humanoid::humanoid_io::{HumanoidCommand, HumanoidSensorFrame};
+use touchline_agent::humanoid::vision_frame::VisionFrame;
 use touchline_agent::messages::{ActuatorCommand, SensorFrame};
 use touchline_agent::remote::cursor::MAX_SLOT_NAME;
 use touchline_agent::remote::msl_telemetry::MslTelemetry;
+use touchline_agent::worldstate::RobotId;
 use touchline_agent::worldstate::SharedState;
 
 use super::actuator_command::{ACTUATOR_COMMAND_PAYLOAD, encode_actuator_command, read_actuator_command};
@@ -14,6 +17,10 @@ use super::cursor::{CursorRequest, encode_cursor, read_cursor};
 use super::detail::{MAX_DETAIL_PAYLOAD, encode_detail, read_detail};
 use super::humanoid::{
     self, JointsRequest, SlotPlayRequest, encode_humanoid_telemetry, encode_joints, encode_slot_play,
+};
+use super::humanoid_body::{
+    encode_humanoid_command, encode_humanoid_sensors, encode_vision_frame, read_humanoid_command,
+    read_humanoid_sensors, read_vision_frame,
 };
 use super::referee::{REFEREE_RELAY_PAYLOAD, RefereeRelay, encode_referee, read_referee};
 use super::sensor_frame::{MAX_BALL_CANDIDATES, MAX_DEPTH_BALLS, MAX_FRONTAL_BLOBS, MAX_LINE_POINTS};
@@ -81,6 +88,12 @@ pub enum Kind {
     SlotPlay = 11,
     /// A remote-controlled humanoid's joints, IMU, walk and slot, to the basestation.
     HumanoidTelemetry = 12,
+    /// A humanoid body's cycle, body to agent, on the local RTDB.
+    HumanoidSensors = 13,
+    /// One camera frame's detections, humanoid body to agent, on the local RTDB.
+    HumanoidVision = 14,
+    /// A humanoid agent's orders, agent to body, on the local RTDB.
+    HumanoidCommand = 15,
     /// The operator's cursor, basestation to one robot (§6.1.2).
     Cursor = 8,
     /// An MSL robot's body and cursor state, robot to basestation (§6.1.2).
@@ -103,6 +116,9 @@ impl Kind {
             10 => Some(Kind::Joints),
             11 => Some(Kind::SlotPlay),
             12 => Some(Kind::HumanoidTelemetry),
+            13 => Some(Kind::HumanoidSensors),
+            14 => Some(Kind::HumanoidVision),
+            15 => Some(Kind::HumanoidCommand),
             8 => Some(Kind::Cursor),
             9 => Some(Kind::MslTelemetry),
             _ => None,
@@ -148,6 +164,10 @@ pub enum Body {
     Joints(JointsRequest),
     SlotPlay(SlotPlayRequest),
     HumanoidTelemetry(touchline_agent::humanoid::humanoid_remote::HumanoidTelemetry),
+    HumanoidSensors(HumanoidSensorFrame),
+    /// The robot it is of, and the frame.
+    HumanoidVision(RobotId, VisionFrame),
+    HumanoidCommand(HumanoidCommand),
     Cursor(CursorRequest),
     MslTelemetry(MslTelemetry),
 }
@@ -172,6 +192,9 @@ impl Body {
             Body::Joints(_) => Kind::Joints,
             Body::SlotPlay(_) => Kind::SlotPlay,
             Body::HumanoidTelemetry(_) => Kind::HumanoidTelemetry,
+            Body::HumanoidSensors(_) => Kind::HumanoidSensors,
+            Body::HumanoidVision(..) => Kind::HumanoidVision,
+            Body::HumanoidCommand(_) => Kind::HumanoidCommand,
             Body::Cursor(_) => Kind::Cursor,
             Body::MslTelemetry(_) => Kind::MslTelemetry,
         }
@@ -199,6 +222,9 @@ pub fn encode(body: &Body, sent_unix_us: u64) -> Result<Vec<u8>, EncodeError> {
         Body::Joints(j) => encode_joints(j, sent_unix_us),
         Body::SlotPlay(p) => encode_slot_play(p, sent_unix_us),
         Body::HumanoidTelemetry(t) => encode_humanoid_telemetry(t, sent_unix_us),
+        Body::HumanoidSensors(f) => encode_humanoid_sensors(f, sent_unix_us),
+        Body::HumanoidVision(robot, f) => encode_vision_frame(*robot, f, sent_unix_us),
+        Body::HumanoidCommand(c) => encode_humanoid_command(c, sent_unix_us),
         Body::Cursor(c) => encode_cursor(c, sent_unix_us)?,
         Body::MslTelemetry(t) => encode_msl_telemetry(t, sent_unix_us),
     })
@@ -243,6 +269,12 @@ pub fn decode(bytes: &[u8]) -> Result<Datagram, DecodeError> {
         Kind::Joints => Body::Joints(humanoid::read_joints(&mut r)?),
         Kind::SlotPlay => Body::SlotPlay(humanoid::read_slot_play(&mut r)?),
         Kind::HumanoidTelemetry => Body::HumanoidTelemetry(humanoid::read_humanoid_telemetry(&mut r)?),
+        Kind::HumanoidSensors => Body::HumanoidSensors(read_humanoid_sensors(&mut r)?),
+        Kind::HumanoidVision => {
+            let (robot, frame) = read_vision_frame(&mut r)?;
+            Body::HumanoidVision(robot, frame)
+        }
+        Kind::HumanoidCommand => Body::HumanoidCommand(read_humanoid_command(&mut r)?),
         Kind::Cursor => Body::Cursor(read_cursor(&mut r)?),
         Kind::MslTelemetry => Body::MslTelemetry(read_msl_telemetry(&mut r)?),
     };

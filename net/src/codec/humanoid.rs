@@ -10,7 +10,8 @@
 //!             per keyframe: duration ms u16 · joints u8 · per joint: index u8 · angle i16 (0.1 mrad)
 //! Telemetry   robot u8 · time f64 · mode u8 · flags u8 · roll, pitch f32 · walk x, y, θ, Hz f32 ·
 //!             keyframe u8 · slot name (u8 length; with the has-slot flag) · count u8 ·
-//!             per joint: angle, target, stiffness f32
+//!             per joint: angle, target, stiffness f32 · cursor commands u32 ·
+//!             [cursor stamp u64 · applied at u64 (with the cursor-applied flag)]
 //! ```
 //!
 //! A pose sequence travels compactly (3 bytes a joint, and a keyframe need
@@ -23,6 +24,7 @@ use touchline_agent::humanoid::camera_pose::ImuAngles;
 use touchline_agent::humanoid::humanoid_remote::{HumanoidTelemetry, JointTelemetry, JointsCommand, RemoteMode};
 use touchline_agent::humanoid::joint_control::JointSetpoint;
 use touchline_agent::humanoid::slot_executor::{IndexedKeyframe, SlotSequence};
+use touchline_agent::messages::CursorApplied;
 use touchline_agent::motion::walk_primitives::WalkCommand;
 /// At most this many bytes of a slot behaviour's name, as in the cursor's.
 pub use touchline_agent::remote::cursor::MAX_SLOT_NAME;
@@ -46,7 +48,8 @@ const TELEMETRY_SLOT_PLAYING: u8 = 1 << 2;
 const TELEMETRY_CURSOR: u8 = 1 << 3;
 const TELEMETRY_DEADMAN: u8 = 1 << 4;
 const TELEMETRY_HAS_SLOT: u8 = 1 << 5;
-const TELEMETRY_FLAGS_KNOWN: u8 = 0x3F;
+const TELEMETRY_CURSOR_APPLIED: u8 = 1 << 6;
+const TELEMETRY_FLAGS_KNOWN: u8 = 0x7F;
 
 /// The puppeteer's joint command to one robot.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -267,7 +270,8 @@ pub fn encode_humanoid_telemetry(t: &HumanoidTelemetry, sent_unix_us: u64) -> Ve
         | bit(t.slot_playing, TELEMETRY_SLOT_PLAYING)
         | bit(t.cursor_active, TELEMETRY_CURSOR)
         | bit(t.deadman, TELEMETRY_DEADMAN)
-        | bit(t.slot.is_some(), TELEMETRY_HAS_SLOT));
+        | bit(t.slot.is_some(), TELEMETRY_HAS_SLOT)
+        | bit(t.cursor_applied.is_some(), TELEMETRY_CURSOR_APPLIED));
     w.f32(t.imu.roll);
     w.f32(t.imu.pitch);
     for v in [t.walk.x, t.walk.y, t.walk.theta, t.walk.step_frequency] {
@@ -283,6 +287,11 @@ pub fn encode_humanoid_telemetry(t: &HumanoidTelemetry, sent_unix_us: u64) -> Ve
         w.f32(j.angle);
         w.f32(j.target);
         w.f32(j.stiffness);
+    }
+    w.u32(t.cursor_commands);
+    if let Some(a) = t.cursor_applied {
+        w.u64(a.stamp_unix_us);
+        w.u64(a.at_unix_us);
     }
     w.finish()
 }
@@ -312,6 +321,15 @@ pub(super) fn read_humanoid_telemetry(r: &mut Reader<'_>) -> Result<HumanoidTele
         }
         joints.push(JointTelemetry { angle, target, stiffness });
     }
+    let cursor_commands = r.u32("telemetry.cursor_commands")?;
+    let cursor_applied = if flags & TELEMETRY_CURSOR_APPLIED != 0 {
+        Some(CursorApplied {
+            stamp_unix_us: r.u64("telemetry.cursor_applied")?,
+            at_unix_us: r.u64("telemetry.cursor_applied")?,
+        })
+    } else {
+        None
+    };
     Ok(HumanoidTelemetry {
         robot,
         time,
@@ -325,6 +343,8 @@ pub(super) fn read_humanoid_telemetry(r: &mut Reader<'_>) -> Result<HumanoidTele
         slot_playing: flags & TELEMETRY_SLOT_PLAYING != 0,
         cursor_active: flags & TELEMETRY_CURSOR != 0,
         deadman: flags & TELEMETRY_DEADMAN != 0,
+        cursor_commands,
+        cursor_applied,
     })
 }
 

@@ -25,7 +25,8 @@
 //! message kind in its own file: `shared_state.rs`, `sensor_frame.rs`
 //! (with `body_block.rs`, the body's hardware it shares with
 //! `telemetry.rs`), `actuator_command.rs`, `detail.rs`, `coach.rs`,
-//! `referee.rs`, `setup.rs`, `cursor.rs` and `humanoid.rs`. Every public
+//! `referee.rs`, `setup.rs`, `cursor.rs`, `humanoid.rs` and `humanoid_body.rs`
+//! (a humanoid body and its agent on the RTDB). Every public
 //! item is re-exported here, at `codec::`.
 
 mod actuator_command;
@@ -35,6 +36,7 @@ mod cursor;
 mod detail;
 mod frame;
 mod humanoid;
+mod humanoid_body;
 mod referee;
 mod sensor_frame;
 mod setup;
@@ -56,6 +58,9 @@ pub use frame::{
 pub use humanoid::{
     JointsRequest, MAX_COMMAND_DATAGRAM, MAX_JOINTS, SlotPlayError, SlotPlayRequest, encode_humanoid_telemetry,
     encode_joints, encode_slot_play,
+};
+pub use humanoid_body::{
+    MAX_VISION_LINE_PIXELS, MAX_VISION_POSTS, encode_humanoid_command, encode_humanoid_sensors, encode_vision_frame,
 };
 pub use referee::{RefereeRelay, encode_referee};
 pub use sensor_frame::{

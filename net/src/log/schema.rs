@@ -282,6 +282,14 @@ pub const MESSAGES: &[MessageDef] = &[
             f("slot_playing", 15, Bool, "The slot behaviour is playing now."),
             f("cursor_active", 16, Bool, "The cursor drives the robot."),
             f("deadman", 17, Bool, "The cursor's dead-man stop holds the robot."),
+            f("cursor_commands", 18, Uint32, "Cursor commands the robot took so far (wraps)."),
+            opt(
+                "cursor_stamp_us",
+                19,
+                Sint64,
+                "The newest cursor command its body applied: its stamp, µs since the Unix epoch.",
+            ),
+            opt("cursor_applied_us", 20, Sint64, "When the body applied it, µs since the Unix epoch."),
         ],
     },
     MessageDef {

@@ -67,6 +67,11 @@ impl LolaJointMap {
         Ok(Self { slots, coupled_source })
     }
 
+    /// Each model joint's LoLA joint, model order; `None` for the coupled one.
+    pub fn slots(&self) -> &[Option<Joint>] {
+        &self.slots
+    }
+
     /// The agent's senses from one sensor frame (already checked finite by the decoder).
     pub fn senses(&self, model: &BodyModel, s: &LolaSensors) -> LolaSenses {
         let coupled = self.coupled_source.and_then(|i| self.slots[i]).map(|j| s.position[j.index()]);

@@ -16,12 +16,15 @@
 //!   [`params`] its tunables (`assets/robot/lola.toml`);
 //! - [`server`]: LoLA's side, for the simulator and tests;
 //! - [`body`]: the frames in the humanoid agent's terms (its body model's
-//!   joints and the IMU), and its joint drives as an actuator frame.
+//!   joints and the IMU), and its joint drives as an actuator frame;
+//! - [`humanoid_frames`]: whole frames and commands of the humanoid's RTDB
+//!   both ways, for the agent's `--body lola` and the simulator's `--lola`.
 
 pub mod actuators;
 pub mod body;
 pub mod decode;
 pub mod framer;
+pub mod humanoid_frames;
 pub mod indices;
 pub mod link;
 pub mod msgpack;

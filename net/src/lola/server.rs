@@ -53,6 +53,22 @@ impl LolaServer {
         &self.path
     }
 
+    /// A client if one is waiting, without blocking (a server that must
+    /// also notice when to stop polls this).
+    pub fn try_accept(&self, max_frame: usize) -> Result<Option<LolaServerConn>, LolaServerError> {
+        self.listener.set_nonblocking(true)?;
+        let accepted = self.listener.accept();
+        self.listener.set_nonblocking(false)?;
+        match accepted {
+            Ok((stream, _)) => {
+                stream.set_nonblocking(false)?;
+                Ok(Some(LolaServerConn { stream, framer: Framer::new(max_frame), sent_at: None, reply_latency: None }))
+            }
+            Err(e) if e.kind() == ErrorKind::WouldBlock => Ok(None),
+            Err(e) => Err(e.into()),
+        }
+    }
+
     /// Waits for one client.
     pub fn accept(&self, max_frame: usize) -> Result<LolaServerConn, LolaServerError> {
         let (stream, _) = self.listener.accept()?;

@@ -31,8 +31,10 @@
 //! embedded domains of processes killed before they could.
 
 pub mod heartbeat;
+pub mod humanoid_link;
 pub mod stale_domains;
 
+pub use humanoid_link::{HumanoidAgentLink, HumanoidBodyLink};
 pub use stale_domains::{StaleSweep, embedded_domain, remove_stale_embedded_domains};
 
 use std::path::{Path as StdPath, PathBuf};
@@ -205,17 +207,17 @@ pub fn service_name(domain: &str, team: TeamColour, id: RobotId, channel: &str) 
 }
 
 /// One direction of a robot's RTDB.
-struct Channel {
-    name: &'static str,
+pub(crate) struct Channel {
+    pub(crate) name: &'static str,
     /// Samples a subscriber holds before the oldest is overwritten.
-    buffer: usize,
+    pub(crate) buffer: usize,
 }
 
 const SENSORS: Channel = Channel { name: "sensors", buffer: SENSOR_BUFFER };
 const ACTUATORS: Channel = Channel { name: "actuators", buffer: COMMAND_BUFFER };
 
 /// The iceoryx2 node and both services of one robot; shared by both ends.
-struct Endpoint {
+pub(crate) struct Endpoint {
     // Ports are declared (and so dropped) before the services and the node
     // they belong to.
     publisher: BytePublisher,
@@ -223,12 +225,12 @@ struct Endpoint {
     _published: ByteService,
     _subscribed: ByteService,
     node: Node<ipc::Service>,
-    rejected: u64,
-    stale_nodes_removed: u64,
+    pub(crate) rejected: u64,
+    pub(crate) stale_nodes_removed: u64,
 }
 
 impl Endpoint {
-    fn open(
+    pub(crate) fn open(
         domain: &str,
         team: TeamColour,
         id: RobotId,
@@ -261,7 +263,7 @@ impl Endpoint {
         })
     }
 
-    fn publish(&self, bytes: &[u8]) -> Result<(), RtdbError> {
+    pub(crate) fn publish(&self, bytes: &[u8]) -> Result<(), RtdbError> {
         let sample = self.publisher.loan_slice_uninit(bytes.len()).map_err(ipc_error("loan a sample"))?;
         sample.write_from_slice(bytes).send().map_err(ipc_error("send a sample"))?;
         Ok(())
@@ -269,7 +271,7 @@ impl Endpoint {
 
     /// Drains the subscriber, keeping the bodies `pick` accepts and counting
     /// the rest as rejected.
-    fn drain<T>(&mut self, pick: impl Fn(Body) -> Option<T>) -> Result<Vec<T>, RtdbError> {
+    pub(crate) fn drain<T>(&mut self, pick: impl Fn(Body) -> Option<T>) -> Result<Vec<T>, RtdbError> {
         let mut out = Vec::new();
         while let Some(sample) = self.subscriber.receive().map_err(ipc_error("receive a sample"))? {
             match codec::decode(sample.payload()).ok().and_then(|d| pick(d.body)) {
@@ -280,7 +282,7 @@ impl Endpoint {
         Ok(out)
     }
 
-    fn wait(&self, period: Duration) -> Result<(), Shutdown> {
+    pub(crate) fn wait(&self, period: Duration) -> Result<(), Shutdown> {
         wait_on(&self.node, period)
     }
 }

@@ -460,7 +460,11 @@ impl TeamSocket {
                         Body::HumanoidTelemetry(t) => TeamMessage::HumanoidTelemetry(t),
                         Body::Cursor(cursor) => TeamMessage::Cursor(cursor),
                         Body::MslTelemetry(t) => TeamMessage::MslTelemetry(t),
-                        Body::SensorFrame(_) | Body::ActuatorCommand(_) => {
+                        Body::SensorFrame(_)
+                        | Body::ActuatorCommand(_)
+                        | Body::HumanoidSensors(_)
+                        | Body::HumanoidVision(..)
+                        | Body::HumanoidCommand(_) => {
                             self.stats.decode_errors += 1;
                             continue;
                         }

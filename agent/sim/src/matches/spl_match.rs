@@ -10,15 +10,17 @@
 
 use crate::matches::statistics::quantile;
 use crate::scenarios::camera_calibration_scenario::{CalibrationScenario, chessboard_views};
+use crate::sensors::humanoid_proprioception::{HumanoidProprioception, HumanoidSensesParams};
 use crate::sensors::humanoid_vision::{HumanoidVision, HumanoidVisionParams, VisionScene};
 use crate::world::humanoid_sim::{HumanoidSim, HumanoidSimError, HumanoidSimParams};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
-use touchline_agent::frames::{Field, Point2, Pose2, Vec2, wrap_angle};
+use touchline_agent::frames::{Field, Point2, Pose2, Twist2, Vec2, wrap_angle};
 use touchline_agent::humanoid::body_model::{BodyModel, CameraId};
 use touchline_agent::humanoid::camera_calibration::{AutoCalibrationParams, calibrate_camera};
 use touchline_agent::humanoid::camera_pose::ImuAngles;
+use touchline_agent::humanoid::humanoid_io::{HumanoidCommand, HumanoidSensorFrame};
 use touchline_agent::humanoid::humanoid_remote::{
     HumanoidRemote, HumanoidRemoteParams, HumanoidTelemetry, JointTelemetry,
 };
@@ -28,6 +30,7 @@ use touchline_agent::humanoid::slot_executor::SlotLibrary;
 use touchline_agent::humanoid::spl_agent::{
     LocalizationUpdate, SplAgent, SplAgentError, SplAgentInput, SplAgentParams, SplMode, SplShared,
 };
+use touchline_agent::humanoid::vision_frame::VisionFrame;
 use touchline_agent::league::LeagueProfile;
 use touchline_agent::localization::distance_map::DistanceMap;
 use touchline_agent::math::rng::SimRng;
@@ -60,13 +63,19 @@ pub struct SplMatchParams {
     pub start_turn: f64,
     pub opponent_speed: f64,
     pub sample_period: f64,
+    /// A served body (`touchline sim --league spl`) that hears no command
+    /// for this long goes soft and stands, s.
+    pub command_timeout: f64,
 }
 
 impl SplMatchParams {
     pub fn from_toml(text: &str, source_name: &str) -> Result<Self, ConfigError> {
         let p: Self = parse_toml(text, source_name)?;
-        if !(p.dt > 0.0 && p.dt <= 0.05 && p.sample_period > 0.0 && p.penalty_time >= 0.0) {
-            return Err(invalid(source_name, "need 0 < dt <= 0.05, sample_period > 0, penalty_time >= 0"));
+        if !(p.dt > 0.0 && p.dt <= 0.05 && p.sample_period > 0.0 && p.penalty_time >= 0.0 && p.command_timeout > 0.0) {
+            return Err(invalid(
+                source_name,
+                "need 0 < dt <= 0.05, sample_period > 0, penalty_time >= 0, command_timeout > 0",
+            ));
         }
         let nn = [p.kick_speed, p.penalty_rate, p.manual_error, p.manual_focal_error, p.start_offset, p.start_turn];
         if nn.iter().any(|v| !(v.is_finite() && *v >= 0.0)) || !(0.0..=1.0).contains(&p.opponent_speed) {
@@ -103,6 +112,7 @@ pub struct SplKit {
     pub history: PoseHistoryParams,
     pub body: HumanoidSimParams,
     pub vision: HumanoidVisionParams,
+    pub senses: HumanoidSensesParams,
     pub agent: SplAgentParams,
     pub calibration: CalibrationScenario,
     pub auto_calibration: AutoCalibrationParams,
@@ -127,6 +137,7 @@ impl SplKit {
             history: PoseHistoryParams::builtin(),
             body: HumanoidSimParams::builtin(),
             vision: HumanoidVisionParams::builtin(),
+            senses: HumanoidSensesParams::builtin(),
             agent,
             calibration: CalibrationScenario::builtin(),
             auto_calibration: AutoCalibrationParams::builtin(),
@@ -205,6 +216,10 @@ pub struct SplRobot {
     imu: ImuAngles,
     /// Errors the agent cycle returned (the body then stands).
     pub agent_errors: usize,
+    /// The body's own senses (served bodies report them).
+    proprioception: HumanoidProprioception,
+    /// Soft since this body time (the safe state), while it is.
+    soft_since: Option<f64>,
 }
 
 impl SplRobot {
@@ -240,6 +255,8 @@ impl SplRobot {
             rng,
             imu: ImuAngles::default(),
             agent_errors: 0,
+            proprioception: HumanoidProprioception::new(kit.senses.clone(), kit.model.joints().len()),
+            soft_since: None,
         })
     }
 
@@ -257,6 +274,14 @@ impl SplRobot {
         self.remote.telemetry(self.agent.id(), time, joints, self.imu, b.fallen())
     }
 
+    /// This cycle's camera frames, IMU angles and odometry.
+    fn perceive(&mut self, time: f64, scene: &VisionScene) -> (Vec<VisionFrame>, ImuAngles, Twist2) {
+        let frames = self.vision.step(time, scene, &self.body, &mut self.rng);
+        let imu = self.body.imu(&mut self.rng);
+        self.imu = imu;
+        (frames, imu, self.body.take_odometry())
+    }
+
     /// One 10 ms cycle at `time`: vision, the agent, its localizer, the body.
     pub fn step(
         &mut self,
@@ -267,10 +292,7 @@ impl SplRobot {
         teammates: &[SplShared],
         timer: &mut impl SplTimer,
     ) -> Vec<LocalizationUpdate> {
-        let frames = self.vision.step(time, scene, &self.body, &mut self.rng);
-        let imu = self.body.imu(&mut self.rng);
-        self.imu = imu;
-        let odometry = self.body.take_odometry();
+        let (frames, imu, odometry) = self.perceive(time, scene);
         let input = SplAgentInput {
             time,
             joints: self.body.joints(),
@@ -283,37 +305,98 @@ impl SplRobot {
         };
         let agent = &mut self.agent;
         let out = timer.time_cycle(|| agent.cycle(input));
-        let (walk, head) = match out {
-            Ok(o) if !penalised => (o.walk, o.head),
-            Ok(o) => (WalkCommand::STAND, o.head),
-            Err(_) => {
-                self.agent_errors += 1;
-                (WalkCommand::STAND, [0.0, 0.0])
-            }
-        };
+        if out.is_err() {
+            self.agent_errors += 1;
+        }
         // The station's puppeteer or cursor, when it drives, overrides the agent.
         let remote = self.remote.cycle(time, self.body.joints());
-        let walk = remote.walk.unwrap_or(walk);
-        // The agent's commands are finite by construction; a bad one stands.
-        if self.body.command_walk(walk).is_err() {
-            let _ = self.body.command_walk(WalkCommand::STAND);
-        }
-        match remote.joints {
-            Some(drive) => {
-                let names: Vec<String> = self.body.model().joints().iter().map(|j| j.name.clone()).collect();
-                for (name, d) in names.iter().zip(drive) {
-                    // The remote clamped them to the limits already.
-                    let _ = self.body.set_joint(name, d.target, d.stiffness);
-                }
-            }
-            None => {
-                let _ = self.body.set_head(head[0], head[1], 1.0);
-            }
-        }
+        let command = HumanoidCommand::decide(self.agent.id(), out.as_ref().ok(), penalised, remote);
+        self.actuate(time, &command);
         let agent = &mut self.agent;
         timer.time_localizer(|| agent.run_localizer());
         self.body.step(dt, &mut self.rng);
         self.agent.take_updates()
+    }
+
+    /// One 10 ms cycle of a body served to an agent elsewhere: what it
+    /// senses at `time` (its camera frames included), then `command`
+    /// carried out (the latest its agent sent, or the safe state).
+    #[allow(clippy::too_many_arguments)] // the world's state at this instant, as `step` takes it
+    pub fn serve(
+        &mut self,
+        time: f64,
+        dt: f64,
+        scene: &VisionScene,
+        penalised: bool,
+        others: &[Pose2],
+        command: &HumanoidCommand,
+        team: touchline_agent::worldstate::TeamColour,
+    ) -> HumanoidSensorFrame {
+        let (vision, imu, odometry) = self.perceive(time, scene);
+        let senses = self.proprioception.sense(&self.body, time, dt, others, &mut self.rng);
+        let frame = HumanoidSensorFrame {
+            robot: self.agent.id(),
+            team,
+            time,
+            joints: senses.joints,
+            accelerometer: senses.accelerometer,
+            gyroscope: senses.gyroscope,
+            imu,
+            fsr: senses.fsr,
+            battery: senses.battery,
+            sonar: senses.sonar,
+            touch: 0,
+            fallen: self.body.fallen(),
+            penalised,
+            odometry,
+            cursor_applied: None,
+            vision,
+        };
+        self.actuate(time, command);
+        self.body.step(dt, &mut self.rng);
+        frame
+    }
+
+    /// Since when the body is soft (the safe state), if it is.
+    pub fn soft_since(&self) -> Option<f64> {
+        self.soft_since
+    }
+
+    /// Carries out one cycle's orders at body time `time`. Out-of-range
+    /// targets and stiffness are clamped; a non-finite walk stands.
+    fn actuate(&mut self, time: f64, command: &HumanoidCommand) {
+        let names: Vec<(String, f64, f64)> =
+            self.body.model().joints().iter().map(|j| (j.name.clone(), j.min, j.max)).collect();
+        if command.soft {
+            let _ = self.body.command_walk(touchline_agent::motion::walk_primitives::WalkCommand::STAND);
+            let angles = self.body.joints().as_slice().to_vec();
+            for ((name, min, max), angle) in names.iter().zip(angles) {
+                let _ = self.body.set_joint(name, angle.clamp(*min, *max), 0.0);
+            }
+            self.soft_since.get_or_insert(time);
+            return;
+        }
+        if self.soft_since.take().is_some() {
+            // Back from the safe state: stiff again where it stands.
+            let angles = self.body.joints().as_slice().to_vec();
+            for ((name, min, max), angle) in names.iter().zip(angles) {
+                let _ = self.body.set_joint(name, angle.clamp(*min, *max), 1.0);
+            }
+        }
+        if self.body.command_walk(command.walk).is_err() {
+            let _ = self.body.command_walk(WalkCommand::STAND);
+        }
+        match &command.joints {
+            Some(drive) => {
+                for ((name, min, max), d) in names.iter().zip(drive) {
+                    let target = if d.target.is_finite() { d.target.clamp(*min, *max) } else { continue };
+                    let _ = self.body.set_joint(name, target, d.stiffness.clamp(0.0, 1.0));
+                }
+            }
+            None => {
+                let _ = self.body.set_head(command.head[0], command.head[1], 1.0);
+            }
+        }
     }
 }
 
@@ -450,6 +533,10 @@ impl SplMatch {
     pub fn time(&self) -> f64 {
         self.time
     }
+    /// The step, s.
+    pub fn dt(&self) -> f64 {
+        self.params.dt
+    }
     pub fn home(&self) -> &[SplRobot] {
         &self.home
     }
@@ -468,20 +555,63 @@ impl SplMatch {
         self.away.iter().map(|o| o.body.pose()).collect()
     }
 
-    /// One 10 ms step of the world and every robot.
+    /// One 10 ms step of the world and every robot, each run by its own agent.
     pub fn step(&mut self, timer: &mut impl SplTimer) {
+        let shared: Vec<SplShared> = self.home.iter().map(|r| r.agent.shared(self.time)).collect();
+        self.advance(|_, r, t, dt, scene, penalised, _| r.step(t, dt, scene, penalised, &shared, timer));
+    }
+
+    /// One 10 ms step with the home robots' bodies served to agents
+    /// elsewhere: `commands[i]` is the newest command robot `i`'s agent sent
+    /// and when (match time); a body whose command is older than
+    /// `command_timeout`, or that has none, goes to the safe state. Returns
+    /// each robot's sensor frame of this step, as `team`.
+    pub fn step_served(
+        &mut self,
+        commands: &[Option<(HumanoidCommand, f64)>],
+        team: touchline_agent::worldstate::TeamColour,
+    ) -> Vec<HumanoidSensorFrame> {
+        let timeout = self.params.command_timeout;
+        let mut frames = Vec::with_capacity(self.home.len());
+        self.advance(|i, r, t, dt, scene, penalised, others| {
+            let command = match commands.get(i).cloned().flatten() {
+                Some((c, at)) if t - at <= timeout => c,
+                _ => HumanoidCommand::safe(r.agent.id()),
+            };
+            frames.push(r.serve(t, dt, scene, penalised, others, &command, team));
+            Vec::new()
+        });
+        frames
+    }
+
+    /// Every pose but robot `i`'s (home robots first, then the opponents).
+    fn poses_but(&self, i: usize) -> Vec<Pose2> {
+        let n = self.home.len() + self.away.len();
+        (0..n).filter(|&j| j != i).map(|j| self.body(j).pose()).collect()
+    }
+
+    /// One step: each home robot through `robot` (index, robot, time, dt,
+    /// scene, penalised, the other robots' poses; returning its
+    /// localization updates), the referee, the opponents, contacts, the
+    /// ball and the sampled figures.
+    #[allow(clippy::type_complexity)]
+    fn advance(
+        &mut self,
+        mut robot: impl FnMut(usize, &mut SplRobot, f64, f64, &VisionScene, bool, &[Pose2]) -> Vec<LocalizationUpdate>,
+    ) {
         let t = self.time;
         let dt = self.params.dt;
         self.scene.ball = Some(self.ball);
-        let shared: Vec<SplShared> = self.home.iter().map(|r| r.agent.shared(t)).collect();
-        for (i, r) in self.home.iter_mut().enumerate() {
+        for i in 0..self.home.len() {
             if let Some(until) = self.penalised_until[i]
                 && t >= until
             {
                 self.penalised_until[i] = None;
             }
             let penalised = self.penalised_until[i].is_some();
-            for u in r.step(t, dt, &self.scene, penalised, &shared, timer) {
+            let others = self.poses_but(i);
+            let r = &mut self.home[i];
+            for u in robot(i, r, t, dt, &self.scene, penalised, &others) {
                 let truth = r.body.pose();
                 self.loc_errors.push(u.pose.position.distance(truth.position));
                 self.loc_errors_deg.push(wrap_angle(u.pose.heading - truth.heading).abs().to_degrees());

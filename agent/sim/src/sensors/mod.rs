@@ -8,6 +8,7 @@
 pub mod camera_render;
 pub mod goalkeeper_sensors;
 pub mod heading_sensor;
+pub mod humanoid_proprioception;
 pub mod humanoid_vision;
 pub mod laser_scanner;
 pub mod msl_sensors;

@@ -51,6 +51,12 @@ pub struct HumanoidTelemetryPb {
     pub cursor_active: bool,
     #[prost(bool, tag = "17")]
     pub deadman: bool,
+    #[prost(uint32, tag = "18")]
+    pub cursor_commands: u32,
+    #[prost(sint64, optional, tag = "19")]
+    pub cursor_stamp_us: Option<i64>,
+    #[prost(sint64, optional, tag = "20")]
+    pub cursor_applied_us: Option<i64>,
 }
 
 #[derive(Clone, PartialEq, prost::Message)]
@@ -103,6 +109,8 @@ impl From<&HumanoidTelemetry> for HumanoidTelemetryPb {
             slot_playing,
             cursor_active,
             deadman,
+            cursor_commands,
+            cursor_applied,
         } = t;
         HumanoidTelemetryPb {
             robot: u32::from(*robot),
@@ -129,6 +137,9 @@ impl From<&HumanoidTelemetry> for HumanoidTelemetryPb {
             slot_playing: *slot_playing,
             cursor_active: *cursor_active,
             deadman: *deadman,
+            cursor_commands: *cursor_commands,
+            cursor_stamp_us: cursor_applied.map(|a| i64::try_from(a.stamp_unix_us).unwrap_or(i64::MAX)),
+            cursor_applied_us: cursor_applied.map(|a| i64::try_from(a.at_unix_us).unwrap_or(i64::MAX)),
         }
     }
 }
@@ -166,6 +177,15 @@ impl TryFrom<HumanoidTelemetryPb> for HumanoidTelemetry {
             slot_playing: pb.slot_playing,
             cursor_active: pb.cursor_active,
             deadman: pb.deadman,
+            cursor_commands: pb.cursor_commands,
+            cursor_applied: match (pb.cursor_stamp_us, pb.cursor_applied_us) {
+                (Some(stamp), Some(at)) if stamp >= 0 && at >= 0 => Some(touchline_agent::messages::CursorApplied {
+                    stamp_unix_us: stamp.unsigned_abs(),
+                    at_unix_us: at.unsigned_abs(),
+                }),
+                (None, None) => None,
+                _ => return Err(bad("cursor_applied_us", 0)),
+            },
         })
     }
 }
