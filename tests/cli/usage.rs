@@ -140,14 +140,18 @@ fn the_config_may_come_before_or_after_the_command() {
         assert!(why.contains("many.toml: league = \"../leagues/msl.toml\""), "{why}");
         assert!(why.contains(&format!("resolves to {}", resolved.display())), "{why}");
     }
-    // `drive` on a humanoid team says what drives a humanoid instead.
+    // `drive --league msl` on a humanoid team says how a humanoid is driven,
+    // and a humanoid walks by fractions of its step.
     let spl_league = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/leagues/spl.toml");
     let text = include_str!("../../assets/team/demo.toml")
         .replace("# league = \"../leagues/msl.toml\"", &format!("league = {:?}", spl_league.display().to_string()));
     std::fs::write(team_spl(&dir), text).unwrap();
-    let out = run(&["drive", "--robot", "1", "--config", team_spl(&dir).to_str().unwrap()]);
+    let out = run(&["drive", "--league", "msl", "--robot", "1", "--config", team_spl(&dir).to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
-    assert!(stderr(&out).contains("SPL cursor"), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--league spl"), "{}", stderr(&out));
+    let out = run(&["drive", "--robot", "1", "--vx", "1.5", "--config", team_spl(&dir).to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("within -1..1"), "{}", stderr(&out));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -199,6 +199,7 @@ impl HumanoidController {
             .collect();
         let mut t = self.remote.telemetry(self.id(), frame.time, joints, frame.imu, frame.fallen);
         t.cursor_applied = frame.cursor_applied;
+        t.odometry = self.agent.odometry_pose();
         t
     }
 

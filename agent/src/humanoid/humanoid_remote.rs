@@ -113,6 +113,10 @@ pub struct HumanoidTelemetry {
     /// The newest cursor command its body applied, and when: the cursor's latency.
     #[serde(default)]
     pub cursor_applied: Option<crate::messages::CursorApplied>,
+    /// The walk's dead reckoning since the agent started (never corrected),
+    /// so that a driver sees how far the robot walked.
+    #[serde(default)]
+    pub odometry: crate::frames::Pose2,
 }
 
 /// This cycle's orders in place of the agent's; `None` leaves the agent's.
@@ -311,12 +315,18 @@ impl HumanoidRemote {
         Some(t.joints.as_slice().iter().map(|&target| JointDrive { target, stiffness }).collect())
     }
 
-    /// True once every telemetry period while remote-controlled.
+    /// True once every telemetry period while remote-controlled: the
+    /// cursor's shorter period while it drives, so that the operator sees
+    /// the walk and the dead-man stop as soon as they change.
     pub fn telemetry_due(&mut self, now: f64) -> bool {
         if self.mode == RemoteMode::Autonomous || now < self.next_telemetry {
             return false;
         }
-        self.next_telemetry = now + self.params.telemetry_period_s;
+        let period = match self.mode {
+            RemoteMode::Cursor => self.cursor_params.telemetry_period_s,
+            _ => self.params.telemetry_period_s,
+        };
+        self.next_telemetry = now + period;
         true
     }
 
@@ -347,6 +357,7 @@ impl HumanoidRemote {
             deadman: self.deadman,
             cursor_commands: self.cursor_commands,
             cursor_applied: None,
+            odometry: Default::default(),
         }
     }
 }

@@ -280,6 +280,10 @@ impl SplAgent {
     pub fn pose(&self) -> Pose2 {
         self.pose
     }
+    /// Dead reckoning since the start, never corrected.
+    pub fn odometry_pose(&self) -> Pose2 {
+        self.odometry_pose
+    }
     pub fn ball(&self) -> Option<Point2<Field>> {
         self.ball.map(|b| b.0)
     }

@@ -71,7 +71,7 @@ pub(super) struct AgentArgs {
 }
 
 /// `--body`'s value.
-fn parse_body(text: &str) -> Result<HumanoidBody, Failure> {
+pub(super) fn parse_body(text: &str) -> Result<HumanoidBody, Failure> {
     match text.split_once(':') {
         None if text == "rtdb" => Ok(HumanoidBody::Rtdb),
         None if text == "lola" => {

@@ -1,6 +1,6 @@
 //! `touchline monitor`: the monitor (thesis §3.2.1.2) on the command line.
 
-use super::{Failure, print_json, seconds};
+use super::{Failure, LeagueArg, print_json, seconds};
 use crate::runtime::StopWhen;
 use crate::setup::Setup;
 use std::path::PathBuf;
@@ -27,10 +27,26 @@ pub(super) struct MonitorArgs {
     /// Handed to every agent: network faults to inject into its sends.
     #[arg(long, value_name = "FAULTS")]
     netem: Option<String>,
+    /// Handed to every agent: the robots are wheeled (msl) or NAO
+    /// humanoids (spl); the team file's league otherwise.
+    #[arg(long, value_enum, value_name = "LEAGUE")]
+    league: Option<LeagueArg>,
+    /// Handed to every humanoid agent: its body, `rtdb` or `lola[:PATH]`;
+    /// `{robot}` in PATH is the robot's number, e.g.
+    /// `lola:/tmp/nao/robocup-{robot}` beside `touchline sim --league spl --lola /tmp/nao`.
+    #[arg(long, value_name = "BODY")]
+    body: Option<String>,
 }
 
 pub(super) fn run(args: MonitorArgs, setup: &Setup, config: Option<PathBuf>) -> Result<(), Failure> {
-    let MonitorArgs { robots, params, seconds: s, json, netem, .. } = args;
+    let MonitorArgs { robots, params, seconds: s, json, netem, league, body, .. } = args;
+    let league = LeagueArg::or_team(league, setup);
+    if body.is_some() && league == LeagueArg::Msl {
+        return Err(Failure::Usage("--body is a humanoid's: add --league spl".into()));
+    }
+    if let Some(b) = &body {
+        super::agent::parse_body(&b.replace("{robot}", "1"))?;
+    }
     let robots = crate::runtime::monitor::parse_robots(&robots).map_err(Failure::Usage)?;
     if let Some(r) = robots.iter().find(|r| !setup.team.robots.contains(r)) {
         return Err(Failure::Usage(format!("robot {r} is not in the team's robots {:?}", setup.team.robots)));
@@ -46,7 +62,16 @@ pub(super) fn run(args: MonitorArgs, setup: &Setup, config: Option<PathBuf>) -> 
         robots,
         domain: setup.team.domain.clone(),
         team: setup.team.team,
-        agent_args: netem.map(|n| vec!["--netem".to_string(), n]).unwrap_or_default(),
+        agent_args: {
+            let mut a = netem.map(|n| vec!["--netem".to_string(), n]).unwrap_or_default();
+            if league == LeagueArg::Spl {
+                a.extend(["--league".to_string(), "spl".to_string()]);
+            }
+            if let Some(b) = body {
+                a.extend(["--body".to_string(), b]);
+            }
+            a
+        },
     };
     let mut print = |e: &crate::runtime::monitor::MonitorEvent| {
         if json {
@@ -58,7 +83,8 @@ pub(super) fn run(args: MonitorArgs, setup: &Setup, config: Option<PathBuf>) -> 
         }
     };
     eprintln!(
-        "monitor: supervising the agents of robots {:?} on RTDB domain {:?}{}",
+        "monitor: supervising the {} agents of robots {:?} on RTDB domain {:?}{}",
+        if plan.agent_args.iter().any(|a| a == "spl") { "humanoid" } else { "wheeled" },
         plan.robots,
         plan.domain,
         s.map_or_else(|| " until SIGTERM or SIGINT".to_string(), |s| format!(" for {s} s"))

@@ -99,8 +99,9 @@ pub struct DriveFigures {
 pub enum DriveError {
     #[error(
         "robot {robot} did not answer within {wait_s} s: is its agent running, with a body \
-         (`touchline sim &` and `touchline agent --robot {robot} &`, with the same --config), \
-         and does it share this key? A robot answers only commands signed with its team's key"
+         (`touchline sim &` and `touchline agent --robot {robot} &`, with the same --config, and \
+         --league spl for a humanoid), and does it share this key? A robot answers only commands \
+         signed with its team's key"
     )]
     NotHeard { robot: RobotId, wait_s: f64 },
     #[error("bad drive: {0}")]

@@ -248,7 +248,12 @@ pub fn run_humanoid_agent(
                     report.frames += 1;
                     Some(frame_from_lola(map, &run.model, (id, run.team), t, &s, hold.fallen_angle))
                 }
-                Ok(None) | Err(LolaLinkError::NotConnected { .. }) => None,
+                Ok(None) => None,
+                Err(LolaLinkError::NotConnected { retry_in, .. }) => {
+                    // No LoLA yet: wait for it rather than spin.
+                    std::thread::sleep(retry_in.min(AGENT_POLL));
+                    None
+                }
                 Err(e) => {
                     // Bad input: the robot goes soft, and the link reconnects if it closed.
                     report.last_error = Some(e.to_string());

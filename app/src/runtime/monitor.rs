@@ -258,7 +258,9 @@ impl Monitor {
 
     fn spawn(&self, robot: RobotId, resume: Option<Pose2>) -> Result<Child, MonitorError> {
         let mut cmd = Command::new(&self.plan.exe);
-        cmd.args(["agent", "--robot", &robot.to_string()]).args(&self.plan.agent_args);
+        // `{robot}` in an agent argument is this robot's number (a LoLA socket per robot).
+        let args = self.plan.agent_args.iter().map(|a| a.replace("{robot}", &robot.to_string()));
+        cmd.args(["agent", "--robot", &robot.to_string()]).args(args);
         if let Some(c) = &self.plan.config {
             cmd.arg("--config").arg(c);
         }

@@ -10,7 +10,7 @@
 //!             per keyframe: duration ms u16 · joints u8 · per joint: index u8 · angle i16 (0.1 mrad)
 //! Telemetry   robot u8 · time f64 · mode u8 · flags u8 · roll, pitch f32 · walk x, y, θ, Hz f32 ·
 //!             keyframe u8 · slot name (u8 length; with the has-slot flag) · count u8 ·
-//!             per joint: angle, target, stiffness f32 · cursor commands u32 ·
+//!             per joint: angle, target, stiffness f32 · cursor commands u32 · odometry x, y, θ f32 ·
 //!             [cursor stamp u64 · applied at u64 (with the cursor-applied flag)]
 //! ```
 //!
@@ -289,6 +289,9 @@ pub fn encode_humanoid_telemetry(t: &HumanoidTelemetry, sent_unix_us: u64) -> Ve
         w.f32(j.stiffness);
     }
     w.u32(t.cursor_commands);
+    w.f32(t.odometry.position.x);
+    w.f32(t.odometry.position.y);
+    w.f32(t.odometry.heading);
     if let Some(a) = t.cursor_applied {
         w.u64(a.stamp_unix_us);
         w.u64(a.at_unix_us);
@@ -322,6 +325,11 @@ pub(super) fn read_humanoid_telemetry(r: &mut Reader<'_>) -> Result<HumanoidTele
         joints.push(JointTelemetry { angle, target, stiffness });
     }
     let cursor_commands = r.u32("telemetry.cursor_commands")?;
+    let odometry = touchline_agent::frames::Pose2::new(
+        r.f32("telemetry.odometry")?,
+        r.f32("telemetry.odometry")?,
+        r.f32("telemetry.odometry")?,
+    );
     let cursor_applied = if flags & TELEMETRY_CURSOR_APPLIED != 0 {
         Some(CursorApplied {
             stamp_unix_us: r.u64("telemetry.cursor_applied")?,
@@ -345,6 +353,7 @@ pub(super) fn read_humanoid_telemetry(r: &mut Reader<'_>) -> Result<HumanoidTele
         deadman: flags & TELEMETRY_DEADMAN != 0,
         cursor_commands,
         cursor_applied,
+        odometry,
     })
 }
 

@@ -290,6 +290,9 @@ pub const MESSAGES: &[MessageDef] = &[
                 "The newest cursor command its body applied: its stamp, µs since the Unix epoch.",
             ),
             opt("cursor_applied_us", 20, Sint64, "When the body applied it, µs since the Unix epoch."),
+            f("odometry_x_mm", 21, Sint32, "The walk's dead reckoning since the agent started: x, mm."),
+            f("odometry_y_mm", 22, Sint32, "The walk's dead reckoning: y, mm."),
+            f("odometry_theta_mrad", 23, Sint32, "The walk's dead reckoning: heading, mrad."),
         ],
     },
     MessageDef {

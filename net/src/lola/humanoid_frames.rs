@@ -134,7 +134,7 @@ pub fn lola_from_frame(map: &LolaJointMap, f: &HumanoidSensorFrame) -> LolaSenso
 
 /// LoLA's actuator frame as the simulated body's command: every model
 /// joint driven as LoLA was told (the coupled hip yaw-pitch follows its
-/// motor), standing.
+/// motor), standing; every joint at stiffness 0 is the soft safe state.
 pub fn command_from_lola(map: &LolaJointMap, robot: RobotId, a: &LolaActuators) -> HumanoidCommand {
     let joints = map
         .slots()
@@ -144,6 +144,10 @@ pub fn command_from_lola(map: &LolaJointMap, robot: RobotId, a: &LolaActuators) 
             JointDrive { target: f64::from(a.position[i]), stiffness: f64::from(a.stiffness[i]) }
         })
         .collect();
+    // Every joint limp is LoLA's safe state: the body's own soft state.
+    if a.stiffness.iter().all(|s| *s == 0.0) {
+        return HumanoidCommand::safe(robot);
+    }
     HumanoidCommand { robot, joints: Some(joints), ..HumanoidCommand::default() }
 }
 
@@ -194,5 +198,6 @@ mod tests {
         assert_eq!(drives.len(), n);
         assert!((drives[model.joint_id("HeadYaw").unwrap().index()].target - 0.4).abs() < 1e-6);
         assert_eq!(drives[rhyp], drives[lhyp]);
+        assert!(command_from_lola(&map, 3, &soft).soft, "limp everywhere is the safe state");
     }
 }

@@ -4,7 +4,7 @@
 //! (`/station/slot`). Angles 1 mrad (slot poses 0.1 mrad, as they travel),
 //! stiffness and walk fractions 1/1000, step frequency 1 mHz, time 1 µs.
 
-use super::{MRAD, OutOfRange, PERMILLE, bad, fixed, micros, narrow, unfixed, unmicros};
+use super::{MM, MRAD, OutOfRange, PERMILLE, bad, fixed, micros, narrow, unfixed, unmicros};
 use crate::codec::{JointsRequest, SlotPlayError, SlotPlayRequest};
 use touchline_agent::humanoid::camera_pose::ImuAngles;
 use touchline_agent::humanoid::humanoid_remote::{HumanoidTelemetry, JointTelemetry, JointsCommand, RemoteMode};
@@ -57,6 +57,12 @@ pub struct HumanoidTelemetryPb {
     pub cursor_stamp_us: Option<i64>,
     #[prost(sint64, optional, tag = "20")]
     pub cursor_applied_us: Option<i64>,
+    #[prost(sint32, tag = "21")]
+    pub odometry_x_mm: i32,
+    #[prost(sint32, tag = "22")]
+    pub odometry_y_mm: i32,
+    #[prost(sint32, tag = "23")]
+    pub odometry_theta_mrad: i32,
 }
 
 #[derive(Clone, PartialEq, prost::Message)]
@@ -111,6 +117,7 @@ impl From<&HumanoidTelemetry> for HumanoidTelemetryPb {
             deadman,
             cursor_commands,
             cursor_applied,
+            odometry,
         } = t;
         HumanoidTelemetryPb {
             robot: u32::from(*robot),
@@ -140,6 +147,9 @@ impl From<&HumanoidTelemetry> for HumanoidTelemetryPb {
             cursor_commands: *cursor_commands,
             cursor_stamp_us: cursor_applied.map(|a| i64::try_from(a.stamp_unix_us).unwrap_or(i64::MAX)),
             cursor_applied_us: cursor_applied.map(|a| i64::try_from(a.at_unix_us).unwrap_or(i64::MAX)),
+            odometry_x_mm: fixed(odometry.position.x, MM),
+            odometry_y_mm: fixed(odometry.position.y, MM),
+            odometry_theta_mrad: fixed(odometry.heading, MRAD),
         }
     }
 }
@@ -186,6 +196,11 @@ impl TryFrom<HumanoidTelemetryPb> for HumanoidTelemetry {
                 (None, None) => None,
                 _ => return Err(bad("cursor_applied_us", 0)),
             },
+            odometry: touchline_agent::frames::Pose2::new(
+                unfixed(pb.odometry_x_mm, MM),
+                unfixed(pb.odometry_y_mm, MM),
+                unfixed(pb.odometry_theta_mrad, MRAD),
+            ),
         })
     }
 }
