@@ -559,9 +559,10 @@ pub(crate) fn needs_a_humanoid(ui: &mut Ui, view: &StationView, what: &str) -> b
     ui.add_space(4.0);
     ui.label("To work with a NAO:");
     ui.monospace("touchline --spl");
-    ui.label(
-        "hosts a simulated SPL match of five NAOs; or start the station with a team set-up whose league is SPL or HSL:",
-    );
+    ui.label("hosts a simulated SPL match of five NAOs. Or run humanoid agents as their own processes:");
+    ui.monospace("touchline sim --league spl &");
+    ui.monospace("touchline agent --league spl --robot 1 &");
+    ui.label("(on a NAO V6: --body lola), and open the station with a team set-up whose league is SPL or HSL:");
     ui.monospace("touchline station --config my-spl-team.toml");
     true
 }

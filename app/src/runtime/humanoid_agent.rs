@@ -357,7 +357,7 @@ pub fn run_humanoid_agent(
         let signalled = match &body {
             Body::Rtdb(link) => link.wait(AGENT_POLL).is_err(),
             // LoLA's receive waited already.
-            Body::Lola { .. } => touchline_net::rtdb::shutdown_requested(),
+            Body::Lola { .. } => touchline_net::rtdb::poll_shutdown(),
         };
         if signalled {
             interrupted = true;

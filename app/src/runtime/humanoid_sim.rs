@@ -207,7 +207,7 @@ pub fn run_spl_sim(
             Served::Rtdb(links) => links.first().is_some_and(|(_, l)| l.wait(wait).is_err()),
             Served::Lola(_) => {
                 std::thread::sleep(wait);
-                touchline_net::rtdb::shutdown_requested()
+                touchline_net::rtdb::poll_shutdown()
             }
         };
         if signalled {

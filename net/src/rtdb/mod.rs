@@ -107,6 +107,12 @@ pub fn shutdown_requested() -> bool {
     SHUTDOWN.load(Ordering::Relaxed)
 }
 
+/// Whether SIGINT or SIGTERM has come, for a loop that waits on no link
+/// (a LoLA socket's): asks iceoryx2's handler, as a link's wait would.
+pub fn poll_shutdown() -> bool {
+    install_signal_handlers() || shutdown_requested()
+}
+
 /// Has iceoryx2 install its signal handlers now; true if SIGINT or SIGTERM
 /// had already come. iceoryx2 replaces whatever handlers it finds when it
 /// first needs its own (a node's first wait, on any thread), so a process
