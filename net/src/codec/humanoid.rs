@@ -388,6 +388,9 @@ pub(crate) mod tests {
             slot_playing: true,
             cursor_active: true,
             deadman: true,
+            cursor_commands: 77,
+            cursor_applied: Some(CursorApplied { stamp_unix_us: 1_000, at_unix_us: 3_500 }),
+            odometry: touchline_agent::frames::Pose2::new(1.25, -0.5, 0.75),
         }
     }
 
