@@ -195,3 +195,59 @@ fn bad_input_from_lola_makes_the_agent_go_soft_and_a_closed_socket_is_reconnecte
     assert!(num(lola, "decode_errors") + num(lola, "framing_errors") >= 2.0, "{a}");
     assert!(num(lola, "safe_states_sent") >= 2.0, "{a}");
 }
+
+#[test]
+fn the_puppeteer_drives_a_humanoid_agent_process_over_the_team_network() {
+    use touchline_agent::humanoid::body_model::BodyModel;
+    use touchline_agent::humanoid::humanoid_remote::{JointsCommand, RemoteMode};
+    use touchline_agent::humanoid::joint_control::JointSetpoint;
+    use touchline_app::station::{RemoteCommand, Station};
+    use touchline_net::codec::JointsRequest;
+    let s = Scratch::new("hum-puppet", 50_000);
+    let setup = touchline_app::setup::Setup::load(Some(&s.dir.join("team.toml"))).unwrap();
+    let spl = touchline_agent::league::LeagueProfile::from_toml(
+        touchline_app::runtime::match_run::BUILTIN_SPL_LEAGUE,
+        "spl.toml",
+    )
+    .unwrap();
+    let mut station = Station::bind(s.station, std::sync::Arc::new(spl)).unwrap();
+    station.set_signer(setup.team.command_signer());
+    station.expect_robot(1, setup.team.robot_addr(1));
+    let sim = s.spawn(&["sim", "--league", "spl", "--seconds", "30", "--json"]);
+    let agent = s.spawn(&["agent", "--league", "spl", "--robot", "1", "--seconds", "28", "--json"]);
+    let model = BodyModel::builtin_nao();
+    let arm = model.joint_id("LShoulderPitch").unwrap().index();
+    let mut joints = vec![JointSetpoint::default(); model.joints().len()];
+    joints[arm] = JointSetpoint { target: Some(1.0), stiffness: Some(1.0) };
+    let command = |connected: bool, motors: bool, joints: &[JointSetpoint]| {
+        RemoteCommand::Joints(JointsRequest {
+            robot: 1,
+            command: JointsCommand { connected, motors, joints: joints.to_vec() },
+        })
+    };
+    let until = |station: &mut Station, what: &str, send: &RemoteCommand, done: &dyn Fn(&mut Station) -> bool| {
+        let end = Instant::now() + PATIENCE;
+        while !done(station) {
+            assert!(Instant::now() < end, "{what}: never happened");
+            let _ = station.remote(send.clone());
+            station.poll(Duration::from_millis(50));
+            while station.poll(Duration::ZERO) {}
+        }
+    };
+    let near = |st: &mut Station, angle: f64| {
+        st.view().humanoid.get(&1).is_some_and(|t| {
+            t.mode == RemoteMode::Puppeteer && t.joints.get(arm).is_some_and(|j| (j.angle - angle).abs() < 0.02)
+        })
+    };
+    until(&mut station, "the arm at its target", &command(true, true, &joints), &|st| near(st, 1.0));
+    until(&mut station, "limp", &command(true, false, &[]), &|st| {
+        st.view().humanoid.get(&1).is_some_and(|t| !t.motors && t.joints.iter().all(|j| j.stiffness == 0.0))
+    });
+    // Let go: the robot plays on its own again.
+    let _ = station.remote(command(false, false, &[]));
+    sigterm(&agent);
+    let a = finish(agent, "agent");
+    sigterm(&sim);
+    let _ = finish(sim, "sim");
+    assert!(num(&a, "joints_taken") > 0.0 && num(&a["commands"], "rejected") == 0.0, "{a}");
+}

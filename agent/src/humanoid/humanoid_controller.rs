@@ -125,12 +125,6 @@ impl HumanoidController {
         Ok(command)
     }
 
-    /// One step of the localizer this agent drives (once per cycle, as the
-    /// in-process match does); true when it estimated a pose.
-    pub fn run_localizer(&mut self) -> bool {
-        self.agent.run_localizer()
-    }
-
     /// The localizer's flags for one cycle, computed on another thread:
     /// the request to compute, if one was read (see [`SplAgent::poll_localizer`]).
     pub fn poll_localizer(&mut self) -> Option<LocalizationRequest> {
@@ -273,4 +267,96 @@ pub fn spl_team_mate(mate: &TeamMate) -> SplShared {
     let playing = matches!(s.robot.role, Role::Striker | Role::Midfielder);
     let ball_distance = (playing && s.ball.visible).then(|| s.ball.position.distance(s.robot.pose.position));
     SplShared { id: s.robot.id, ball_distance }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frames::Pose2;
+    use crate::humanoid::humanoid_io::JointReading;
+    use crate::humanoid::joint_control::JointSetpoint;
+    use crate::humanoid::pose_history::PoseHistoryParams;
+    use crate::humanoid::projection::CameraParams;
+    use crate::humanoid::spl_agent::SplAgentParams;
+    use crate::league::LeagueProfile;
+    use crate::localization::distance_map::DistanceMap;
+    use crate::remote::cursor::CursorMotion;
+    use std::sync::Arc;
+
+    fn controller() -> HumanoidController {
+        let profile =
+            Arc::new(LeagueProfile::from_toml(include_str!("../../../assets/leagues/spl.toml"), "spl.toml").unwrap());
+        let params = SplAgentParams::builtin();
+        let map = Arc::new(DistanceMap::new(&profile, &params.map));
+        let model = BodyModel::builtin_nao();
+        let agent = SplAgent::new(
+            3,
+            params,
+            profile,
+            map,
+            model.clone(),
+            CameraParams::builtin(),
+            PoseHistoryParams::builtin(),
+            Pose2::new(-1.0, -2.9, 1.57),
+        )
+        .unwrap();
+        let remote = HumanoidRemote::builtin(model.clone()).unwrap();
+        HumanoidController::new(agent, remote, model, HumanoidSetup::default())
+    }
+
+    fn frame(c: &HumanoidController, time: f64) -> HumanoidSensorFrame {
+        HumanoidSensorFrame {
+            robot: 3,
+            time,
+            joints: vec![JointReading { stiffness: 1.0, ..JointReading::default() }; c.model.joints().len()],
+            battery: 0.8,
+            ..HumanoidSensorFrame::default()
+        }
+    }
+
+    #[test]
+    fn a_frame_of_another_body_is_refused_and_off_stands() {
+        let mut c = controller();
+        let mut wrong = frame(&c, 0.01);
+        wrong.joints.pop();
+        assert!(matches!(c.cycle(&wrong, &[], None), Err(HumanoidCycleError::JointCount { .. })));
+        let mut t = 0.0;
+        c.configure(HumanoidSetup { running: false, ..HumanoidSetup::default() });
+        for _ in 0..50 {
+            t += 0.01;
+            let cmd = c.cycle(&frame(&c, t), &[], None).unwrap();
+            assert_eq!(cmd.walk, WalkCommand::STAND, "OFF stands");
+            assert!(!cmd.soft && cmd.joints.is_none());
+        }
+        let shared = c.shared_state(t, 50, false, 0.8);
+        assert!(!shared.robot.flags.running && shared.robot.id == 3 && shared.robot.battery == 0.8);
+    }
+
+    #[test]
+    fn the_cursor_walks_at_once_stamped_and_the_puppeteer_shows_in_the_telemetry() {
+        let mut c = controller();
+        let f = frame(&c, 0.01);
+        c.cycle(&f, &[], None).unwrap();
+        let walk = CursorCommand {
+            motion: CursorMotion::Walk { x: 0.5, y: 0.0, theta: 0.0, step_hz: 2.0 },
+            strike: None,
+            slot: None,
+            request: 0,
+        };
+        let now = c.cursor_command(0.015, walk, 1234);
+        assert_eq!((now.walk.x, now.cursor_stamp_unix_us), (0.5, 1234), "{now:?}");
+        assert!(c.telemetry_due(0.02));
+        let t = c.telemetry(&f);
+        assert!(t.cursor_active && t.cursor_commands == 1, "{t:?}");
+        // The puppeteer holds one arm: its target shows, the rest read as measured.
+        let arm = c.model.joint_id("LShoulderPitch").unwrap().index();
+        let mut joints = vec![JointSetpoint::default(); c.model.joints().len()];
+        joints[arm] = JointSetpoint { target: Some(0.7), stiffness: Some(0.6) };
+        c.joints_command(0.03, &JointsCommand { connected: true, motors: true, joints });
+        let cmd = c.cycle(&frame(&c, 0.04), &[], None).unwrap();
+        let drive = cmd.joints.expect("the puppeteer drives every joint");
+        assert!((drive[arm].target - 0.7).abs() < 1e-9 && (drive[arm].stiffness - 0.6).abs() < 1e-9);
+        let t = c.telemetry(&frame(&c, 0.04));
+        assert!((t.joints[arm].target - 0.7).abs() < 1e-9, "{:?}", t.joints[arm]);
+    }
 }

@@ -196,7 +196,6 @@ pub fn run_humanoid_agent(
     let (mut cycle_errors, mut largest, mut cycle) = (0u64, 0usize, 0u32);
     let mut last_frame_at: Option<Instant> = None;
     let mut last_time = 0.0;
-    let mut last_frame: Option<HumanoidSensorFrame> = None;
     let mut longest_without_body = Duration::ZERO;
     let mut ball_seen_at: Option<f64> = None;
     let mut interrupted = false;
@@ -350,7 +349,6 @@ pub fn run_humanoid_agent(
             } else if controller.remote().mode() == Default::default() {
                 operator = None;
             }
-            last_frame = Some(frame);
         }
         // Every iteration, body or not: the monitor's sign of life.
         heart.beat(Instant::now(), Some(controller.agent().pose()))?;
@@ -373,7 +371,6 @@ pub fn run_humanoid_agent(
             let _ = link.send_safe();
         }
     }
-    let _ = last_frame;
     let stats = team.socket.stats();
     let lola = match body {
         Body::Lola { link, mut report, answers, .. } => {

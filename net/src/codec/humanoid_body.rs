@@ -293,7 +293,7 @@ mod tests {
             touch: 0b1001,
             fallen: true,
             penalised: false,
-            odometry: Twist2 { vx: 0.0125, vy: -0.0025, omega: 0.0078125 },
+            odometry: Twist2 { vx: 0.015625, vy: -0.00390625, omega: 0.0078125 },
             cursor_applied: Some(CursorApplied { stamp_unix_us: 5, at_unix_us: 9 }),
             vision: Vec::new(),
         }

@@ -178,7 +178,7 @@ mod tests {
         let load: f32 = s.fsr.iter().sum();
         assert!((f64::from(load) - params.mass_kg).abs() < 1e-3, "{:?}", s.fsr);
         assert!((f64::from(s.sonar[0]) - 1.044).abs() < 0.01, "left sonar sees it: {:?}", s.sonar);
-        assert_eq!(f64::from(s.sonar[1]), params.sonar_max_m, "the right one does not");
+        assert!((f64::from(s.sonar[1]) - params.sonar_max_m).abs() < 1e-6, "the right one does not: {:?}", s.sonar);
         assert!(s.joints.iter().all(|j| j.stiffness == 1.0 && j.current > 0.0 && j.temperature >= 27.0));
         assert!(s.battery <= 1.0 && s.battery > 0.99);
     }
