@@ -24,7 +24,7 @@ use std::time::{Duration, Instant};
 use touchline_agent::detail::WorldModelDetail;
 use touchline_agent::humanoid::body_model::BodyModel;
 use touchline_agent::humanoid::humanoid_controller::{HumanoidController, HumanoidSetup, spl_team_mate};
-use touchline_agent::humanoid::humanoid_io::{HumanoidCommand, HumanoidSensorFrame};
+use touchline_agent::humanoid::humanoid_io::HumanoidCommand;
 use touchline_agent::humanoid::message_budget::{MessageBudgetParams, MessageRation};
 use touchline_agent::humanoid::spl_agent::SplShared;
 use touchline_agent::humanoid::spl_localizer::{LocalizationRequest, LocalizationResult, SplLocalizer};
