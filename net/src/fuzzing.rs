@@ -284,6 +284,7 @@ mod tests {
             TeamMessage::HumanoidTelemetry(t) => Body::HumanoidTelemetry(t.clone()),
             TeamMessage::Cursor(c) => Body::Cursor(c.clone()),
             TeamMessage::MslTelemetry(t) => Body::MslTelemetry(t.clone()),
+            TeamMessage::CameraRequest(r) => Body::CameraRequest(*r),
         }
     }
 

@@ -251,3 +251,55 @@ fn the_puppeteer_drives_a_humanoid_agent_process_over_the_team_network() {
     let _ = finish(sim, "sim");
     assert!(num(&a, "joints_taken") > 0.0 && num(&a["commands"], "rejected") == 0.0, "{a}");
 }
+
+#[test]
+fn a_humanoid_process_sends_its_camera_image_on_request() {
+    use touchline_agent::humanoid::body_model::CameraId;
+    use touchline_app::station::{RemoteCommand, Station};
+    let s = Scratch::new("hum-camera", 52_000);
+    let setup = touchline_app::setup::Setup::load(Some(&s.dir.join("team.toml"))).unwrap();
+    let spl = touchline_agent::league::LeagueProfile::from_toml(
+        touchline_app::runtime::match_run::BUILTIN_SPL_LEAGUE,
+        "spl.toml",
+    )
+    .unwrap();
+    let mut station = Station::bind(s.station, std::sync::Arc::new(spl)).unwrap();
+    station.set_signer(setup.team.command_signer());
+    station.expect_robot(2, setup.team.robot_addr(2));
+    let sim = s.spawn(&["sim", "--league", "spl", "--seconds", "30", "--json"]);
+    let agent = s.spawn(&["agent", "--league", "spl", "--robot", "2", "--seconds", "28", "--json"]);
+    let mut images = Vec::new();
+    for camera in [CameraId::Top, CameraId::Bottom] {
+        let end = Instant::now() + PATIENCE;
+        loop {
+            if Instant::now() > end {
+                sigterm(&agent);
+                sigterm(&sim);
+                let (a, sim) = (finish(agent, "agent"), finish(sim, "sim"));
+                panic!("no {camera:?} image came: agent {a}\nsim {sim}");
+            }
+            let _ = station.remote(RemoteCommand::Camera { robot: 2, camera });
+            station.poll(Duration::from_millis(100));
+            while station.poll(Duration::ZERO) {}
+            if let Some(img) = station.view().camera_images.get(&2).filter(|i| i.camera == camera) {
+                images.push(img.clone());
+                break;
+            }
+        }
+    }
+    sigterm(&agent);
+    let a = finish(agent, "agent");
+    sigterm(&sim);
+    let sim = finish(sim, "sim");
+    for img in &images {
+        let decoded = image::load_from_memory_with_format(&img.png, image::ImageFormat::Png).unwrap().to_rgb8();
+        assert_eq!((decoded.width(), decoded.height()), (640, 480), "the NAO's resolution");
+        // The field is in view: most of the image is grass, some of it line.
+        let colours: std::collections::BTreeSet<[u8; 3]> = decoded.pixels().map(|p| p.0).collect();
+        assert!(colours.len() >= 2, "more than one colour: {colours:?}");
+        assert!(img.capture_time > 0.0 && img.neck.iter().all(|a| a.is_finite()));
+    }
+    eprintln!("images: {:?} bytes; agent {a}; sim {sim}", images.iter().map(|i| i.png.len()).collect::<Vec<_>>());
+    assert!(num(&a, "camera_requests") >= 2.0 && num(&a, "camera_chunks_sent") >= 2.0, "{a}");
+    assert!(num(&sim, "images_sent") >= 2.0, "{sim}");
+}

@@ -9,7 +9,7 @@
 //! Pure: time is the body's, and nothing here does I/O.
 
 use crate::humanoid::body_model::BodyModel;
-use crate::humanoid::humanoid_io::{HumanoidCommand, HumanoidSensorFrame};
+use crate::humanoid::humanoid_io::{CameraShot, HumanoidCommand, HumanoidSensorFrame};
 use crate::humanoid::humanoid_remote::{
     HumanoidRemote, HumanoidTelemetry, JointTelemetry, JointsCommand, RemoteError, RemoteMode,
 };
@@ -57,13 +57,14 @@ pub struct HumanoidController {
     joints: JointAngles,
     last: HumanoidCommand,
     errors: u64,
+    camera_request: Option<CameraShot>,
 }
 
 impl HumanoidController {
     pub fn new(agent: SplAgent, remote: HumanoidRemote, model: BodyModel, setup: HumanoidSetup) -> Self {
         let joints = JointAngles::zeros(&model);
         let last = HumanoidCommand::safe(agent.id());
-        Self { model, agent, remote, setup, joints, last, errors: 0 }
+        Self { model, agent, remote, setup, joints, last, errors: 0, camera_request: None }
     }
 
     pub fn id(&self) -> u8 {
@@ -121,6 +122,7 @@ impl HumanoidController {
         if !self.setup.running && command.joints.is_none() && self.remote.mode() == RemoteMode::Autonomous {
             command.walk = WalkCommand::STAND;
         }
+        command.camera_request = self.camera_request;
         self.last = command.clone();
         Ok(command)
     }
@@ -160,6 +162,12 @@ impl HumanoidController {
         c.cursor_stamp_unix_us = stamp_unix_us;
         self.last = c.clone();
         c
+    }
+
+    /// The station asks for one image of `camera`, request `request`: the
+    /// body is told with every command from now on, and grabs one per request.
+    pub fn request_camera(&mut self, camera: crate::humanoid::body_model::CameraId, request: u32) {
+        self.camera_request = Some(CameraShot { camera, request });
     }
 
     /// A slot behaviour to play (a refusal is counted by the remote).

@@ -12,6 +12,7 @@
 //! motion, every joint soft, as a real NAO does when its controller stops.
 
 use crate::frames::Twist2;
+use crate::humanoid::body_model::CameraId;
 use crate::humanoid::camera_pose::ImuAngles;
 use crate::humanoid::humanoid_remote::RemoteOutput;
 use crate::humanoid::joint_control::JointDrive;
@@ -102,6 +103,17 @@ pub struct HumanoidCommand {
     pub cursor_stamp_unix_us: u64,
     /// The body is to go soft: what it does on its own when commands stop.
     pub soft: bool,
+    /// The newest camera image the station asked for: the body grabs one
+    /// for each new request (the calibration panel's live feed).
+    pub camera_request: Option<CameraShot>,
+}
+
+/// One camera image asked for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CameraShot {
+    pub camera: CameraId,
+    /// The station's request number, echoed in the image.
+    pub request: u32,
 }
 
 impl HumanoidCommand {
@@ -126,6 +138,7 @@ impl HumanoidCommand {
             joints: remote.joints,
             cursor_stamp_unix_us: 0,
             soft: false,
+            camera_request: None,
         }
     }
 }

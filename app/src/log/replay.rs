@@ -176,7 +176,11 @@ impl LogReplay {
                 TeamMessage::HumanoidTelemetry(t) => {
                     view.humanoid.insert(t.robot, t);
                 }
-                TeamMessage::Setup(_) | TeamMessage::Joints(_) | TeamMessage::SlotPlay(_) | TeamMessage::Cursor(_) => {}
+                TeamMessage::Setup(_)
+                | TeamMessage::Joints(_)
+                | TeamMessage::SlotPlay(_)
+                | TeamMessage::Cursor(_)
+                | TeamMessage::CameraRequest(_) => {}
             }
         }
         // As live: a detail only adds layers to a robot already heard from.

@@ -105,6 +105,9 @@ pub struct HumanoidAgentReport {
     pub cursor_taken: u64,
     pub slots_taken: u64,
     pub telemetry_sent: u64,
+    /// Camera images asked for, and their chunks sent back (a LoLA body has no camera).
+    pub camera_requests: u64,
+    pub camera_chunks_sent: u64,
     pub look_arounds: usize,
     pub mode: String,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -119,6 +122,8 @@ pub struct HumanoidAgentReport {
 
 /// How often the agent looks for a new frame on the RTDB.
 const AGENT_POLL: Duration = Duration::from_millis(1);
+/// Camera requests whose images are still forwarded (the station asks a few a second).
+const CAMERA_REPLIES_KEPT: usize = 8;
 /// A relayed referee call older than this gives way to the body's own.
 const RELAY_TIMEOUT: Duration = Duration::from_secs(1);
 
@@ -199,6 +204,8 @@ pub fn run_humanoid_agent(
     let mut longest_without_body = Duration::ZERO;
     let mut ball_seen_at: Option<f64> = None;
     let mut interrupted = false;
+    let mut camera_replies: std::collections::BTreeMap<u32, std::net::SocketAddr> = Default::default();
+    let (mut camera_requests, mut camera_chunks_sent) = (0u64, 0u64);
     while !stop.due(started) {
         // Agent time between frames: the last frame's, moved on by the wall clock.
         let now = last_time + last_frame_at.map_or(0.0, |t| t.elapsed().as_secs_f64());
@@ -229,6 +236,12 @@ pub fn run_humanoid_agent(
                     cursor_taken += 1;
                 }
                 TeamMessage::Referee(r) if from_station && r.robot == id => relayed = Some((r.signal, Instant::now())),
+                // A camera image, for the calibration panel: the chunks go to the asking port.
+                TeamMessage::CameraRequest(r) if r.robot == id && verifies => {
+                    controller.request_camera(r.camera, r.request);
+                    camera_replies.insert(r.request, std::net::SocketAddr::new(m.from.ip(), r.reply_port));
+                    camera_requests += 1;
+                }
                 _ => {}
             }
         }
@@ -240,7 +253,23 @@ pub fn run_humanoid_agent(
             link.publish_command(c)?;
         }
         let frame = match &mut body {
-            Body::Rtdb(link) => link.latest_sensors()?,
+            Body::Rtdb(link) => {
+                let frame = link.latest_sensors()?;
+                for chunk in link.take_camera_chunks() {
+                    if let Some(&to) = camera_replies.get(&chunk.request) {
+                        let bytes =
+                            touchline_net::codec::encode_camera_chunk(&chunk, touchline_net::team::unix_now_us());
+                        if team.socket.send_raw(&bytes, to).is_ok() {
+                            camera_chunks_sent += 1;
+                        }
+                    }
+                }
+                // Only the newest few requests are still answered.
+                while camera_replies.len() > CAMERA_REPLIES_KEPT {
+                    camera_replies.pop_first();
+                }
+                frame
+            }
             Body::Lola { link, map, hold, report, .. } => match link.receive(AGENT_POLL) {
                 Ok(Some(s)) => {
                     let t = started.elapsed().as_secs_f64();
@@ -414,6 +443,8 @@ pub fn run_humanoid_agent(
         cursor_taken,
         slots_taken,
         telemetry_sent,
+        camera_requests,
+        camera_chunks_sent,
         look_arounds: controller.agent().look_arounds(),
         mode: format!("{:?}", controller.agent().mode()),
         gamecontroller: gamecontroller.as_ref().map(GameControllerAgent::report),

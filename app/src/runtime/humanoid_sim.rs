@@ -16,14 +16,19 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use touchline_agent::humanoid::body_model::BodyModel;
-use touchline_agent::humanoid::humanoid_io::{HumanoidCommand, HumanoidSensorFrame};
+use touchline_agent::humanoid::camera_pose::CameraPose;
+use touchline_agent::humanoid::humanoid_io::{CameraShot, HumanoidCommand, HumanoidSensorFrame};
+use touchline_agent::humanoid::projection::{CameraConfig, Projector};
+use touchline_agent::league::LeagueProfile;
 use touchline_agent::messages::CursorApplied;
 use touchline_agent::worldstate::{RobotId, TeamColour};
+use touchline_net::codec::{CameraImageMessage, chunk_image};
 use touchline_net::lola::humanoid_frames::{command_from_lola, lola_from_frame};
 use touchline_net::lola::{LOLA_PERIOD_S, LolaJointMap, LolaLinkParams, LolaServer, LolaServerError};
 use touchline_net::rtdb::HumanoidBodyLink;
 use touchline_net::team::unix_now_us;
 use touchline_sim::matches::spl_match::SplMatch;
+use touchline_sim::sensors::camera_render::{GroundScene, RenderColours, render};
 
 /// How the bodies reach their agents.
 #[derive(Clone, Debug, PartialEq)]
@@ -79,6 +84,10 @@ pub struct SplSimReport {
     pub score: [u32; 2],
     pub interrupted: bool,
     pub soft_stops: Vec<SoftStop>,
+    /// Camera images grabbed on request, and requests that got none (the
+    /// robot lying down, or an image too large to send).
+    pub images_sent: u64,
+    pub images_refused: u64,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lola: Option<Vec<LolaServed>>,
 }
@@ -131,6 +140,10 @@ pub fn run_spl_sim(
     let mut was_soft: Vec<bool> = vec![true; game.home().len()];
     let mut soft_stops = Vec::new();
     let mut interrupted = false;
+    // The newest camera request each body answered, and the images sent.
+    let mut shots: Vec<Option<u32>> = vec![None; game.home().len()];
+    let (mut images_sent, mut images_refused) = (0u64, 0u64);
+    let mut grabber = Grabber::spawn(game.kit.profile.clone())?;
     let index = |game: &SplMatch, id: RobotId| game.home().iter().position(|r| r.agent.id() == id);
     while !stop.due(started) {
         let now_sim = game.time();
@@ -188,6 +201,29 @@ pub fn run_spl_sim(
                         link.publish(f)?;
                         frames += 1;
                     }
+                    // A camera image asked for: rendered beside the loop, one at a time.
+                    let Some(i) = index(&game, *id) else { continue };
+                    let Some(shot) = latest[i].as_ref().and_then(|(c, _)| c.camera_request) else { continue };
+                    if shots[i] == Some(shot.request) || grabber.busy {
+                        continue;
+                    }
+                    shots[i] = Some(shot.request);
+                    match grab_job(&game, i, shot).map(|job| grabber.jobs.send(job)) {
+                        Some(Ok(())) => grabber.busy = true,
+                        _ => images_refused += 1,
+                    }
+                }
+                // An image done: its chunks to the robot's agent.
+                if let Ok(done) = grabber.done.try_recv() {
+                    grabber.busy = false;
+                    let link = done.as_ref().and_then(|img| links.iter().find(|(id, _)| *id == img.robot));
+                    match (done.as_ref().map(chunk_image), link) {
+                        (Some(Ok(chunks)), Some((_, link))) => {
+                            link.publish_chunks(&chunks)?;
+                            images_sent += 1;
+                        }
+                        _ => images_refused += 1,
+                    }
                 }
             }
             Served::Lola(threads) => {
@@ -234,8 +270,78 @@ pub fn run_spl_sim(
         score: game.score(),
         interrupted,
         soft_stops,
+        images_sent,
+        images_refused,
         lola,
     })
+}
+
+/// One camera image to grab: the true camera at its true pose now.
+struct GrabJob {
+    robot: RobotId,
+    shot: CameraShot,
+    config: CameraConfig,
+    pose: CameraPose,
+    robot_pose: touchline_agent::frames::Pose2,
+    time: f64,
+    neck: [f64; 2],
+    imu: touchline_agent::humanoid::camera_pose::ImuAngles,
+}
+
+/// What home robot `i`'s camera sees now, to render; `None` while it lies down.
+fn grab_job(game: &SplMatch, i: usize, shot: CameraShot) -> Option<GrabJob> {
+    let r = &game.home()[i];
+    let model = r.body.model();
+    let joint = |name| model.joint_id(name).and_then(|j| r.body.joints().get(j)).unwrap_or(0.0);
+    Some(GrabJob {
+        robot: r.agent.id(),
+        shot,
+        config: r.body.true_camera(shot.camera).clone(),
+        pose: r.body.true_camera_pose(shot.camera)?,
+        robot_pose: r.body.pose(),
+        time: game.time(),
+        neck: [joint("HeadYaw"), joint("HeadPitch")],
+        imu: r.body.torso(),
+    })
+}
+
+/// Renders camera images beside the bodies' loop, one at a time, so that
+/// a request never delays a body's 10 ms step; the image is a PNG.
+struct Grabber {
+    jobs: std::sync::mpsc::Sender<GrabJob>,
+    done: std::sync::mpsc::Receiver<Option<CameraImageMessage>>,
+    busy: bool,
+}
+
+impl Grabber {
+    fn spawn(profile: Arc<LeagueProfile>) -> std::io::Result<Self> {
+        let (jobs, inbox) = std::sync::mpsc::channel::<GrabJob>();
+        let (outbox, done) = std::sync::mpsc::channel();
+        std::thread::Builder::new().name("camera".into()).spawn(move || {
+            let colours = RenderColours::builtin();
+            for job in inbox {
+                let scene = GroundScene::Field { profile: &profile, robot: job.robot_pose };
+                let image = render(&Projector::new(&job.config), &job.pose, scene, &colours);
+                let png = image::RgbImage::from_raw(image.width, image.height, image.rgb).and_then(|rgb| {
+                    let mut png = std::io::Cursor::new(Vec::new());
+                    rgb.write_to(&mut png, image::ImageFormat::Png).ok().map(|_| png.into_inner())
+                });
+                let message = png.map(|png| CameraImageMessage {
+                    robot: job.robot,
+                    camera: job.shot.camera,
+                    request: job.shot.request,
+                    capture_time: job.time,
+                    neck: job.neck,
+                    imu: job.imu,
+                    png,
+                });
+                if outbox.send(message).is_err() {
+                    break;
+                }
+            }
+        })?;
+        Ok(Self { jobs, done, busy: false })
+    }
 }
 
 /// Robot `robot`'s LoLA socket at `path`, served from its own thread.

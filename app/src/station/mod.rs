@@ -8,6 +8,7 @@
 //! The basestation's receiving end of the team network: it keeps the
 //! [`StationView`] up to date and the figures `station --headless` reports.
 
+pub mod camera_feed;
 pub mod league_monitor;
 pub mod load_test;
 pub mod log;
@@ -48,6 +49,11 @@ pub enum RemoteCommand {
     SlotPlay(touchline_net::codec::SlotPlayRequest),
     /// The SPL cursor's walk and slot buttons (§6.2.4).
     Cursor(touchline_net::codec::CursorRequest),
+    /// One image of a humanoid's camera, for the calibration panel (§6.2.2).
+    Camera {
+        robot: RobotId,
+        camera: touchline_agent::humanoid::body_model::CameraId,
+    },
 }
 
 impl RemoteCommand {
@@ -56,6 +62,7 @@ impl RemoteCommand {
             RemoteCommand::Joints(j) => j.robot,
             RemoteCommand::SlotPlay(p) => p.robot(),
             RemoteCommand::Cursor(c) => c.robot,
+            RemoteCommand::Camera { robot, .. } => *robot,
         }
     }
 }
@@ -116,6 +123,8 @@ pub struct Station {
     log: Option<StationLog>,
     /// The league monitor's sockets, with `--monitor`.
     league_monitor: Option<monitor_link::MonitorLink>,
+    /// Camera images asked of humanoids, on a port of their own.
+    camera: camera_feed::CameraFeed,
 }
 
 impl Drop for Station {
@@ -148,6 +157,8 @@ impl Station {
                 .map_or(spl_params.game.message_budget, |b| u16::try_from(b).unwrap_or(u16::MAX));
             view.team_messages = Some(TeamMessageMeter::new(limit, budget));
         }
+        // The camera feed listens where the team socket does.
+        let camera_ip = socket.local_addr().map_or(std::net::Ipv4Addr::LOCALHOST.into(), |a| a.ip());
         Station {
             socket,
             view,
@@ -164,6 +175,7 @@ impl Station {
             spl: None,
             spl_params: (spl_params, None),
             gamecontroller_addrs: BTreeMap::new(),
+            camera: camera_feed::CameraFeed::new(camera_ip),
             log: None,
             league_monitor: None,
         }
@@ -298,6 +310,9 @@ impl Station {
             None => false,
         };
         self.poll_league_monitor();
+        for image in self.camera.poll() {
+            self.view.camera_images.insert(image.robot, image);
+        }
         if let Some(log) = self.log.as_mut() {
             log.tick();
         }
@@ -463,6 +478,11 @@ impl Station {
             RemoteCommand::Joints(j) => (self.socket.send_joints(&j, addr), TeamMessage::Joints(j)),
             RemoteCommand::SlotPlay(p) => (self.socket.send_slot_play(&p, addr), TeamMessage::SlotPlay(p)),
             RemoteCommand::Cursor(c) => (self.socket.send_cursor(&c, addr), TeamMessage::Cursor(c)),
+            RemoteCommand::Camera { robot, camera } => {
+                let request =
+                    self.camera.request(robot, camera).map_err(|source| RemoteSendError::Io { robot, source })?;
+                (self.socket.send_camera_request(&request, addr), TeamMessage::CameraRequest(request))
+            }
         };
         sent.map_err(|source| RemoteSendError::Io { robot, source })?;
         if let Some(log) = self.log.as_mut() {
@@ -514,7 +534,8 @@ impl Station {
             | TeamMessage::Setup(_)
             | TeamMessage::Joints(_)
             | TeamMessage::SlotPlay(_)
-            | TeamMessage::Cursor(_) => return,
+            | TeamMessage::Cursor(_)
+            | TeamMessage::CameraRequest(_) => return,
             TeamMessage::MslTelemetry(t) => {
                 self.view.telemetry.insert(t.robot, t);
                 return;

@@ -55,6 +55,8 @@ pub struct StationView {
     pub humanoid: BTreeMap<RobotId, touchline_agent::humanoid::humanoid_remote::HumanoidTelemetry>,
     /// The league monitor's picture of both teams, when the station monitors a GameController.
     pub league_monitor: Option<crate::station::league_monitor::LeagueMonitorView>,
+    /// Each humanoid's newest camera image asked for (the calibration panel's live feed).
+    pub camera_images: BTreeMap<RobotId, touchline_net::codec::CameraImageMessage>,
 }
 
 impl StationView {
@@ -75,6 +77,7 @@ impl StationView {
             telemetry: BTreeMap::new(),
             humanoid: BTreeMap::new(),
             league_monitor: None,
+            camera_images: BTreeMap::new(),
         }
     }
 }

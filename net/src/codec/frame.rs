@@ -12,6 +12,9 @@ use touchline_agent::worldstate::RobotId;
 use touchline_agent::worldstate::SharedState;
 
 use super::actuator_command::{ACTUATOR_COMMAND_PAYLOAD, encode_actuator_command, read_actuator_command};
+use super::camera_frame::{
+    CameraChunk, CameraRequest, encode_camera_chunk, encode_camera_request, read_camera_chunk, read_camera_request,
+};
 use super::coach::{CoachMessage, encode_coach, read_coach};
 use super::cursor::{CursorRequest, encode_cursor, read_cursor};
 use super::detail::{MAX_DETAIL_PAYLOAD, encode_detail, read_detail};
@@ -94,6 +97,10 @@ pub enum Kind {
     HumanoidVision = 14,
     /// A humanoid agent's orders, agent to body, on the local RTDB.
     HumanoidCommand = 15,
+    /// The station asks a humanoid for one camera image (signed).
+    CameraRequest = 16,
+    /// A piece of a camera image's PNG, body to agent to the asker's port.
+    CameraChunk = 17,
     /// The operator's cursor, basestation to one robot (§6.1.2).
     Cursor = 8,
     /// An MSL robot's body and cursor state, robot to basestation (§6.1.2).
@@ -119,6 +126,8 @@ impl Kind {
             13 => Some(Kind::HumanoidSensors),
             14 => Some(Kind::HumanoidVision),
             15 => Some(Kind::HumanoidCommand),
+            16 => Some(Kind::CameraRequest),
+            17 => Some(Kind::CameraChunk),
             8 => Some(Kind::Cursor),
             9 => Some(Kind::MslTelemetry),
             _ => None,
@@ -168,6 +177,8 @@ pub enum Body {
     /// The robot it is of, and the frame.
     HumanoidVision(RobotId, VisionFrame),
     HumanoidCommand(HumanoidCommand),
+    CameraRequest(CameraRequest),
+    CameraChunk(CameraChunk),
     Cursor(CursorRequest),
     MslTelemetry(MslTelemetry),
 }
@@ -195,6 +206,8 @@ impl Body {
             Body::HumanoidSensors(_) => Kind::HumanoidSensors,
             Body::HumanoidVision(..) => Kind::HumanoidVision,
             Body::HumanoidCommand(_) => Kind::HumanoidCommand,
+            Body::CameraRequest(_) => Kind::CameraRequest,
+            Body::CameraChunk(_) => Kind::CameraChunk,
             Body::Cursor(_) => Kind::Cursor,
             Body::MslTelemetry(_) => Kind::MslTelemetry,
         }
@@ -225,6 +238,8 @@ pub fn encode(body: &Body, sent_unix_us: u64) -> Result<Vec<u8>, EncodeError> {
         Body::HumanoidSensors(f) => encode_humanoid_sensors(f, sent_unix_us),
         Body::HumanoidVision(robot, f) => encode_vision_frame(*robot, f, sent_unix_us),
         Body::HumanoidCommand(c) => encode_humanoid_command(c, sent_unix_us),
+        Body::CameraRequest(r) => encode_camera_request(r, sent_unix_us),
+        Body::CameraChunk(c) => encode_camera_chunk(c, sent_unix_us),
         Body::Cursor(c) => encode_cursor(c, sent_unix_us)?,
         Body::MslTelemetry(t) => encode_msl_telemetry(t, sent_unix_us),
     })
@@ -275,6 +290,8 @@ pub fn decode(bytes: &[u8]) -> Result<Datagram, DecodeError> {
             Body::HumanoidVision(robot, frame)
         }
         Kind::HumanoidCommand => Body::HumanoidCommand(read_humanoid_command(&mut r)?),
+        Kind::CameraRequest => Body::CameraRequest(read_camera_request(&mut r)?),
+        Kind::CameraChunk => Body::CameraChunk(read_camera_chunk(&mut r)?),
         Kind::Cursor => Body::Cursor(read_cursor(&mut r)?),
         Kind::MslTelemetry => Body::MslTelemetry(read_msl_telemetry(&mut r)?),
     };
@@ -378,7 +395,7 @@ mod tests {
         b[VERSION_OFFSET] = VERSION + 1;
         assert_eq!(decode(&b), Err(DecodeError::UnsupportedVersion { got: VERSION + 1 }));
 
-        for bad_kind in [0u8, 16, 255] {
+        for bad_kind in [0u8, 18, 255] {
             let mut b = good.clone();
             b[KIND_OFFSET] = bad_kind;
             assert_eq!(decode(&b), Err(DecodeError::UnknownKind { got: bad_kind }));

@@ -11,20 +11,20 @@
 //!          [cursor stamp u64 · applied at u64]
 //! Vision   robot u8 · camera u8 · capture time f64 · flags u8 (ball) · [ball u, v f32] ·
 //!          lines u8 · posts u8 · per pixel: u, v f32
-//! Command  robot u8 · flags u8 (joints, soft) · walk x, y, θ, Hz f32 · head yaw, pitch f32 ·
-//!          cursor stamp u64 · [joints u8 · per joint: target, stiffness f32]
+//! Command  robot u8 · flags u8 (joints, soft, camera) · walk x, y, θ, Hz f32 · head yaw, pitch f32 ·
+//!          cursor stamp u64 · [camera u8 · request u32] · [joints u8 · per joint: target, stiffness f32]
 //! ```
 //!
 //! [`humanoid_io`]: touchline_agent::humanoid::humanoid_io
 
+use super::camera_frame::{camera_code, camera_from_code};
 use super::frame::{DecodeError, HEADER_LEN, Kind, MAX_DATAGRAM};
 use super::humanoid::MAX_JOINTS;
 use super::wire::{F32, F64, Reader, U8, U16, U64, Writer, bit, evenly_spaced, team_code, team_from_code};
 use touchline_agent::frames::Twist2;
-use touchline_agent::humanoid::body_model::CameraId;
 use touchline_agent::humanoid::camera_pose::ImuAngles;
 use touchline_agent::humanoid::humanoid_io::{
-    FOOT_SENSORS, HumanoidCommand, HumanoidSensorFrame, JointReading, TOUCH_SENSORS,
+    CameraShot, FOOT_SENSORS, HumanoidCommand, HumanoidSensorFrame, JointReading, TOUCH_SENSORS,
 };
 use touchline_agent::humanoid::joint_control::JointDrive;
 use touchline_agent::humanoid::projection::Pixel;
@@ -45,33 +45,19 @@ const SENSOR_FLAGS_KNOWN: u8 = 0x07;
 const VISION_BALL: u8 = 1 << 0;
 const COMMAND_JOINTS: u8 = 1 << 0;
 const COMMAND_SOFT: u8 = 1 << 1;
-const COMMAND_FLAGS_KNOWN: u8 = 0x03;
+const COMMAND_CAMERA: u8 = 1 << 2;
+const COMMAND_FLAGS_KNOWN: u8 = 0x07;
 const TOUCH_KNOWN: u16 = (1 << TOUCH_SENSORS) - 1;
 
 const JOINT_READING_LEN: usize = 4 * F32;
 const SENSOR_FIXED_LEN: usize = 3 * U8 + F64 + U8 + (3 + 3 + 2 + FOOT_SENSORS + 1 + 2 + 3) * F32 + U16 + 2 * U64;
 const VISION_FIXED_LEN: usize = 2 * U8 + F64 + U8 + 2 * F32 + 2 * U8;
-const COMMAND_FIXED_LEN: usize = 2 * U8 + 6 * F32 + U64 + U8;
+const COMMAND_FIXED_LEN: usize = 2 * U8 + 6 * F32 + U64 + U8 + U8 + super::wire::U32;
 const _: () = assert!(HEADER_LEN + SENSOR_FIXED_LEN + MAX_JOINTS * JOINT_READING_LEN <= MAX_DATAGRAM);
 const _: () =
     assert!(HEADER_LEN + VISION_FIXED_LEN + (MAX_VISION_LINE_PIXELS + MAX_VISION_POSTS) * 2 * F32 <= MAX_DATAGRAM);
 const _: () = assert!(HEADER_LEN + COMMAND_FIXED_LEN + MAX_JOINTS * 2 * F32 <= MAX_DATAGRAM);
 const _: () = assert!(MAX_VISION_LINE_PIXELS <= u8::MAX as usize);
-
-fn camera_code(c: CameraId) -> u8 {
-    match c {
-        CameraId::Top => 0,
-        CameraId::Bottom => 1,
-    }
-}
-
-fn camera_from_code(c: u8) -> Option<CameraId> {
-    match c {
-        0 => Some(CameraId::Top),
-        1 => Some(CameraId::Bottom),
-        _ => None,
-    }
-}
 
 /// Encodes a sensor frame without its camera frames (see [`encode_vision_frame`]).
 /// Joints beyond [`MAX_JOINTS`] are not sent.
@@ -225,11 +211,17 @@ pub(super) fn read_vision_frame(r: &mut Reader<'_>) -> Result<(RobotId, VisionFr
 pub fn encode_humanoid_command(c: &HumanoidCommand, sent_unix_us: u64) -> Vec<u8> {
     let mut w = Writer::new(Kind::HumanoidCommand, sent_unix_us);
     w.u8(c.robot);
-    w.u8(bit(c.joints.is_some(), COMMAND_JOINTS) | bit(c.soft, COMMAND_SOFT));
+    w.u8(bit(c.joints.is_some(), COMMAND_JOINTS)
+        | bit(c.soft, COMMAND_SOFT)
+        | bit(c.camera_request.is_some(), COMMAND_CAMERA));
     for v in [c.walk.x, c.walk.y, c.walk.theta, c.walk.step_frequency, c.head[0], c.head[1]] {
         w.f32(v);
     }
     w.u64(c.cursor_stamp_unix_us);
+    if let Some(shot) = c.camera_request {
+        w.u8(camera_code(shot.camera));
+        w.u32(shot.request);
+    }
     if let Some(joints) = &c.joints {
         w.count(joints.len().min(MAX_JOINTS));
         for d in joints.iter().take(MAX_JOINTS) {
@@ -247,6 +239,12 @@ pub(super) fn read_humanoid_command(r: &mut Reader<'_>) -> Result<HumanoidComman
         WalkCommand { x: r.f32("walk")?, y: r.f32("walk")?, theta: r.f32("walk")?, step_frequency: r.f32("walk")? };
     let head = [r.f32("head")?, r.f32("head")?];
     let cursor_stamp_unix_us = r.u64("cursor stamp")?;
+    let camera_request = if flags & COMMAND_CAMERA != 0 {
+        let camera = camera_from_code(r.u8("camera")?).ok_or(DecodeError::InvalidField("camera"))?;
+        Some(CameraShot { camera, request: r.u32("camera request")? })
+    } else {
+        None
+    };
     let joints = if flags & COMMAND_JOINTS != 0 {
         let n = r.count("joints", MAX_JOINTS)?;
         if r.rest.len() < n * 2 * F32 {
@@ -262,13 +260,22 @@ pub(super) fn read_humanoid_command(r: &mut Reader<'_>) -> Result<HumanoidComman
     } else {
         None
     };
-    Ok(HumanoidCommand { robot, walk, head, joints, cursor_stamp_unix_us, soft: flags & COMMAND_SOFT != 0 })
+    Ok(HumanoidCommand {
+        robot,
+        walk,
+        head,
+        joints,
+        cursor_stamp_unix_us,
+        soft: flags & COMMAND_SOFT != 0,
+        camera_request,
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::codec::{Body, decode};
+    use touchline_agent::humanoid::body_model::CameraId;
     use touchline_agent::worldstate::TeamColour;
 
     fn frame() -> HumanoidSensorFrame {
@@ -358,8 +365,15 @@ mod tests {
     #[test]
     fn a_command_round_trips_with_and_without_joints() {
         let walk = WalkCommand { x: 0.5, y: -0.25, theta: 0.125, step_frequency: 2.0 };
-        let mut c =
-            HumanoidCommand { robot: 3, walk, head: [0.25, -0.5], joints: None, cursor_stamp_unix_us: 99, soft: false };
+        let mut c = HumanoidCommand {
+            robot: 3,
+            walk,
+            head: [0.25, -0.5],
+            joints: None,
+            cursor_stamp_unix_us: 99,
+            soft: false,
+            camera_request: Some(CameraShot { camera: CameraId::Bottom, request: 7 }),
+        };
         let got = |c: &HumanoidCommand| match decode(&encode_humanoid_command(c, 0)).unwrap().body {
             Body::HumanoidCommand(g) => g,
             other => panic!("{other:?}"),

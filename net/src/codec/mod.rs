@@ -25,12 +25,14 @@
 //! message kind in its own file: `shared_state.rs`, `sensor_frame.rs`
 //! (with `body_block.rs`, the body's hardware it shares with
 //! `telemetry.rs`), `actuator_command.rs`, `detail.rs`, `coach.rs`,
-//! `referee.rs`, `setup.rs`, `cursor.rs`, `humanoid.rs` and `humanoid_body.rs`
-//! (a humanoid body and its agent on the RTDB). Every public
+//! `referee.rs`, `setup.rs`, `cursor.rs`, `humanoid.rs`, `humanoid_body.rs`
+//! (a humanoid body and its agent on the RTDB) and `camera_frame.rs` (camera
+//! images on request). Every public
 //! item is re-exported here, at `codec::`.
 
 mod actuator_command;
 mod body_block;
+mod camera_frame;
 mod coach;
 mod cursor;
 mod detail;
@@ -47,6 +49,10 @@ pub(crate) mod tests;
 mod wire;
 
 pub use actuator_command::encode_actuator_command;
+pub use camera_frame::{
+    CameraChunk, CameraImageMessage, CameraRequest, ImageAssembler, ImageTooLarge, MAX_CHUNK_BYTES, MAX_CHUNKS,
+    chunk_image, encode_camera_chunk, encode_camera_request,
+};
 pub use coach::{CoachMessage, MAX_COVER_ASSIGNMENTS, encode_coach};
 pub use cursor::{CursorRequest, encode_cursor};
 pub use detail::{

@@ -92,6 +92,9 @@ impl Writer {
     pub(super) fn f64(&mut self, v: f64) {
         self.buf.extend_from_slice(&v.to_le_bytes());
     }
+    pub(super) fn bytes(&mut self, b: &[u8]) {
+        self.buf.extend_from_slice(b);
+    }
     pub(super) fn point(&mut self, x: f64, y: f64) {
         self.f32(x);
         self.f32(y);
@@ -141,6 +144,14 @@ impl<'a> Reader<'a> {
     pub(super) fn f64(&mut self, field: &'static str) -> Result<f64, DecodeError> {
         let v = f64::from_le_bytes(self.take(field)?);
         if v.is_finite() { Ok(v) } else { Err(DecodeError::InvalidField(field)) }
+    }
+    pub(super) fn bytes(&mut self, field: &'static str, n: usize) -> Result<Vec<u8>, DecodeError> {
+        if self.rest.len() < n {
+            return Err(DecodeError::PayloadTooShort(field));
+        }
+        let (head, tail) = self.rest.split_at(n);
+        self.rest = tail;
+        Ok(head.to_vec())
     }
     pub(super) fn point(&mut self, field: &'static str) -> Result<(f64, f64), DecodeError> {
         Ok((self.f32(field)?, self.f32(field)?))

@@ -100,6 +100,7 @@ fn kind_name(topic: Topic) -> &'static str {
         Topic::Slot => "slot",
         Topic::Cursor => "cursor",
         Topic::Monitor => "monitor",
+        Topic::Camera => "camera",
     }
 }
 

@@ -403,6 +403,7 @@ pub fn legacy_payload(message: &crate::team::TeamMessage) -> Vec<u8> {
         TeamMessage::SlotPlay(p) => to_json(p),
         TeamMessage::Cursor(c) => to_json(c),
         TeamMessage::MslTelemetry(t) => to_json(t),
+        TeamMessage::CameraRequest(r) => to_json(r),
     }
 }
 

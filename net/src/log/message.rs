@@ -18,9 +18,9 @@
 use crate::codec::{CoachMessage, CursorRequest, RefereeRelay, RobotSetup};
 use crate::log::json::FromLogged;
 use crate::log::proto::{
-    CoachMessagePb, CursorRequestPb, HumanoidTelemetryPb, JointsRequestPb, MonitorDatagramPb, MslTelemetryPb,
-    OutOfRange, RefereeRelayPb, RobotSetupPb, SetupError, SharedStatePb, SlotLogError, SlotPlayRequestPb,
-    WorldModelDetailPb,
+    CameraRequestPb, CoachMessagePb, CursorRequestPb, HumanoidTelemetryPb, JointsRequestPb, MonitorDatagramPb,
+    MslTelemetryPb, OutOfRange, RefereeRelayPb, RobotSetupPb, SetupError, SharedStatePb, SlotLogError,
+    SlotPlayRequestPb, WorldModelDetailPb,
 };
 use crate::referee::league_monitor::MonitorChannel;
 use crate::team::TeamMessage;
@@ -66,6 +66,7 @@ pub const JOINTS_SCHEMA: LogSchema = LogSchema { name: "touchline.log.JointsRequ
 pub const SLOT_SCHEMA: LogSchema = LogSchema { name: "touchline.log.SlotPlayRequest" };
 pub const CURSOR_SCHEMA: LogSchema = LogSchema { name: "touchline.log.CursorRequest" };
 pub const TELEMETRY_SCHEMA: LogSchema = LogSchema { name: "touchline.log.MslTelemetry" };
+pub const CAMERA_SCHEMA: LogSchema = LogSchema { name: "touchline.log.CameraRequest" };
 pub const MONITOR_SCHEMA: LogSchema = LogSchema { name: "touchline.log.MonitorDatagram" };
 
 /// A log channel.
@@ -91,6 +92,8 @@ pub enum Topic {
     Slot,
     /// The operator's cursor the station sent (to the robot named inside).
     Cursor,
+    /// Camera images the station asked for (of the robot named inside).
+    Camera,
     /// A datagram the league monitor received: GameController packets of
     /// both teams, or a team message.
     Monitor,
@@ -109,6 +112,7 @@ impl Topic {
             Topic::Joints => "/station/joints".into(),
             Topic::Slot => "/station/slot".into(),
             Topic::Cursor => "/station/cursor".into(),
+            Topic::Camera => "/station/camera".into(),
             Topic::Monitor => "/station/monitor".into(),
         }
     }
@@ -122,6 +126,7 @@ impl Topic {
             "/station/joints" => return Some(Topic::Joints),
             "/station/slot" => return Some(Topic::Slot),
             "/station/cursor" => return Some(Topic::Cursor),
+            "/station/camera" => return Some(Topic::Camera),
             "/station/monitor" => return Some(Topic::Monitor),
             _ => {}
         }
@@ -150,6 +155,7 @@ impl Topic {
             Topic::Joints => JOINTS_SCHEMA,
             Topic::Slot => SLOT_SCHEMA,
             Topic::Cursor => CURSOR_SCHEMA,
+            Topic::Camera => CAMERA_SCHEMA,
             Topic::Monitor => MONITOR_SCHEMA,
         }
     }
@@ -164,6 +170,7 @@ impl Topic {
             | Topic::Joints
             | Topic::Slot
             | Topic::Cursor
+            | Topic::Camera
             | Topic::Monitor => None,
         }
     }
@@ -180,6 +187,7 @@ impl Topic {
             TeamMessage::Joints(_) => Topic::Joints,
             TeamMessage::SlotPlay(_) => Topic::Slot,
             TeamMessage::Cursor(_) => Topic::Cursor,
+            TeamMessage::CameraRequest(_) => Topic::Camera,
         }
     }
 }
@@ -231,6 +239,7 @@ impl LogRecord {
             TeamMessage::SlotPlay(p) => SlotPlayRequestPb::from(p).encode_to_vec(),
             TeamMessage::Cursor(c) => CursorRequestPb::from(c).encode_to_vec(),
             TeamMessage::MslTelemetry(t) => MslTelemetryPb::from(t).encode_to_vec(),
+            TeamMessage::CameraRequest(r) => CameraRequestPb::from(r).encode_to_vec(),
         };
         LogRecord { topic: Topic::of(message), log_time_ns, publish_time_ns, payload }
     }
@@ -316,6 +325,9 @@ impl LogRecord {
             Topic::Telemetry(_) => {
                 TeamMessage::MslTelemetry(MslTelemetryPb::decode(bytes).map_err(wire)?.try_into().map_err(value)?)
             }
+            Topic::Camera => {
+                TeamMessage::CameraRequest(CameraRequestPb::decode(bytes).map_err(wire)?.try_into().map_err(value)?)
+            }
             Topic::Monitor => return Err(LogMessageError::NotTeamMessage(topic())),
         })
     }
@@ -334,7 +346,7 @@ impl LogRecord {
             Topic::Coach => TeamMessage::Coach(serde_json::from_slice::<FromLogged<CoachMessage>>(p).map_err(json)?.0),
             Topic::Setup => TeamMessage::Setup(serde_json::from_slice::<RobotSetup>(p).map_err(json)?),
             // Logs before protobuf had no humanoid channels.
-            Topic::Humanoid(_) | Topic::Joints | Topic::Slot | Topic::Monitor => {
+            Topic::Humanoid(_) | Topic::Joints | Topic::Slot | Topic::Monitor | Topic::Camera => {
                 return Err(LogMessageError::Json { topic: self.topic.name(), source: no_legacy() });
             }
             Topic::Cursor => TeamMessage::Cursor(serde_json::from_slice::<CursorRequest>(p).map_err(json)?),
@@ -468,6 +480,12 @@ pub(crate) mod tests {
                 calibrate: None,
             }),
             TeamMessage::MslTelemetry(crate::codec::tests::sample_telemetry()),
+            TeamMessage::CameraRequest(crate::codec::CameraRequest {
+                robot: 2,
+                camera: touchline_agent::humanoid::body_model::CameraId::Bottom,
+                request: 17,
+                reply_port: 40_123,
+            }),
         ]
     }
 
@@ -507,6 +525,7 @@ pub(crate) mod tests {
             Topic::Humanoid(1),
             Topic::Joints,
             Topic::Slot,
+            Topic::Camera,
             Topic::Monitor,
         ] {
             assert!(crate::log::schema::message_def(t.schema().message()).is_some());
@@ -582,6 +601,7 @@ pub(crate) mod tests {
             TeamMessage::SlotPlay(p) => serde_json::to_value(p),
             TeamMessage::Cursor(c) => serde_json::to_value(c),
             TeamMessage::MslTelemetry(t) => serde_json::to_value(t),
+            TeamMessage::CameraRequest(r) => serde_json::to_value(r),
         }
         .unwrap()
     }

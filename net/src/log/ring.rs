@@ -173,6 +173,7 @@ fn put_record(out: &mut Vec<u8>, r: &LogRecord) {
         Topic::Cursor => (5, 0),
         Topic::Telemetry(n) => (6, n),
         Topic::Monitor => (13, 0),
+        Topic::Camera => (14, 0),
     };
     out.extend_from_slice(&[kind, robot]);
     out.extend_from_slice(&r.log_time_ns.to_le_bytes());
@@ -195,6 +196,7 @@ fn take_record(rest: &mut &[u8]) -> Option<LogRecord> {
         5 => Topic::Cursor,
         6 => Topic::Telemetry(head[1]),
         13 => Topic::Monitor,
+        14 => Topic::Camera,
         _ => return None,
     };
     let log_time_ns = u64::from_le_bytes(head[2..10].try_into().ok()?);

@@ -296,6 +296,16 @@ pub const MESSAGES: &[MessageDef] = &[
         ],
     },
     MessageDef {
+        name: "CameraRequest",
+        doc: "Channel /station/camera: a camera image the station asked a humanoid for (§6.2.2).",
+        fields: &[
+            f("robot", 1, Uint32, "The robot it is meant for."),
+            f("camera", 2, Uint32, "0: the top camera, 1: the bottom one."),
+            f("request", 3, Uint32, "Rises with each request."),
+            f("reply_port", 4, Uint32, "The station's UDP port the image's chunks go to."),
+        ],
+    },
+    MessageDef {
         name: "JointTelemetry",
         doc: "One joint as the robot reports it.",
         fields: &[

@@ -6,16 +6,16 @@
 //! MSL body's frames for its own (docs/ROBOTS.md lists both pairs).
 
 use super::{Channel, Endpoint, RtdbError, Shutdown};
-use crate::codec::{self, Body};
+use crate::codec::{self, Body, CameraChunk};
 use crate::team::unix_now_us;
 use std::time::Duration;
 use touchline_agent::humanoid::humanoid_io::{HumanoidCommand, HumanoidSensorFrame};
 use touchline_agent::humanoid::vision_frame::VisionFrame;
 use touchline_agent::worldstate::{RobotId, TeamColour};
 
-/// Room for a few cycles of frames and their camera frames, so that an
-/// agent a cycle late loses nothing.
-const HUMANOID_SENSORS: Channel = Channel { name: "humanoid-sensors", buffer: 12 };
+/// Room for a few cycles of frames and camera frames, and one whole
+/// camera image's chunks besides.
+const HUMANOID_SENSORS: Channel = Channel { name: "humanoid-sensors", buffer: 12 + crate::codec::MAX_CHUNKS };
 const HUMANOID_ACTUATORS: Channel = Channel { name: "humanoid-actuators", buffer: 4 };
 
 /// The body's end: publishes sensor frames, takes commands.
@@ -37,6 +37,15 @@ impl HumanoidBodyLink {
             self.endpoint.publish(&codec::encode_vision_frame(frame.robot, v, now))?;
         }
         self.endpoint.publish(&codec::encode_humanoid_sensors(frame, now))
+    }
+
+    /// One camera image's chunks, asked for by the station through the agent.
+    pub fn publish_chunks(&self, chunks: &[CameraChunk]) -> Result<(), RtdbError> {
+        let now = unix_now_us();
+        for c in chunks {
+            self.endpoint.publish(&codec::encode_camera_chunk(c, now))?;
+        }
+        Ok(())
     }
 
     /// The commands since the last call, oldest first; malformed samples are counted in [`Self::rejected`].
@@ -63,17 +72,20 @@ pub struct HumanoidAgentLink {
     robot: RobotId,
     /// Camera frames that arrived ahead of their sensor frame.
     pending: Vec<VisionFrame>,
+    /// Camera images' chunks, for the station.
+    chunks: Vec<CameraChunk>,
 }
 
 enum Sample {
     Frame(HumanoidSensorFrame),
     Vision(VisionFrame),
+    Chunk(CameraChunk),
 }
 
 impl HumanoidAgentLink {
     pub fn open(domain: &str, team: TeamColour, id: RobotId) -> Result<Self, RtdbError> {
         let endpoint = Endpoint::open(domain, team, id, "humanoid-agent", HUMANOID_ACTUATORS, HUMANOID_SENSORS)?;
-        Ok(Self { endpoint, robot: id, pending: Vec::new() })
+        Ok(Self { endpoint, robot: id, pending: Vec::new(), chunks: Vec::new() })
     }
 
     pub fn publish_command(&self, command: &HumanoidCommand) -> Result<(), RtdbError> {
@@ -88,12 +100,14 @@ impl HumanoidAgentLink {
         let samples = self.endpoint.drain(|body| match body {
             Body::HumanoidSensors(f) if f.robot == robot => Some(Sample::Frame(f)),
             Body::HumanoidVision(r, v) if r == robot => Some(Sample::Vision(v)),
+            Body::CameraChunk(c) if c.robot == robot => Some(Sample::Chunk(c)),
             _ => None,
         })?;
         let mut newest = None;
         for s in samples {
             match s {
                 Sample::Vision(v) => self.pending.push(v),
+                Sample::Chunk(c) => self.chunks.push(c),
                 Sample::Frame(f) => newest = Some(f),
             }
         }
@@ -105,6 +119,11 @@ impl HumanoidAgentLink {
 
     pub fn rejected(&self) -> u64 {
         self.endpoint.rejected
+    }
+
+    /// Camera images' chunks that came since the last call (read with the frames).
+    pub fn take_camera_chunks(&mut self) -> Vec<CameraChunk> {
+        std::mem::take(&mut self.chunks)
     }
 
     /// Sleeps for `period`; `Err(Shutdown)` once SIGINT or SIGTERM arrived.

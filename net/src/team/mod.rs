@@ -84,6 +84,9 @@ pub enum TeamMessage {
     Cursor(codec::CursorRequest),
     /// An MSL robot's body and cursor state, to the basestation.
     MslTelemetry(touchline_agent::remote::msl_telemetry::MslTelemetry),
+    /// The station asks a humanoid for one camera image (its chunks go to
+    /// the asking port, not through the team socket).
+    CameraRequest(codec::CameraRequest),
 }
 
 /// A team message as received, with its timing.
@@ -327,6 +330,12 @@ impl TeamSocket {
         self.send_bytes(&bytes, &[peer])
     }
 
+    /// A camera-image request, to one robot.
+    pub fn send_camera_request(&mut self, request: &codec::CameraRequest, peer: SocketAddr) -> io::Result<()> {
+        let bytes = self.command_bytes(codec::encode_camera_request(request, unix_now_us()));
+        self.send_bytes(&bytes, &[peer])
+    }
+
     /// A humanoid's telemetry, to the basestation.
     pub fn send_humanoid_telemetry(
         &mut self,
@@ -439,6 +448,7 @@ impl TeamSocket {
                             | Body::Joints(_)
                             | Body::SlotPlay(_)
                             | Body::Cursor(_)
+                            | Body::CameraRequest(_)
                     );
                     if command && self.verifier.is_some() {
                         if signed {
@@ -460,7 +470,9 @@ impl TeamSocket {
                         Body::HumanoidTelemetry(t) => TeamMessage::HumanoidTelemetry(t),
                         Body::Cursor(cursor) => TeamMessage::Cursor(cursor),
                         Body::MslTelemetry(t) => TeamMessage::MslTelemetry(t),
-                        Body::SensorFrame(_)
+                        Body::CameraRequest(r) => TeamMessage::CameraRequest(r),
+                        Body::CameraChunk(_)
+                        | Body::SensorFrame(_)
                         | Body::ActuatorCommand(_)
                         | Body::HumanoidSensors(_)
                         | Body::HumanoidVision(..)

@@ -5,7 +5,8 @@
 //! stiffness and walk fractions 1/1000, step frequency 1 mHz, time 1 µs.
 
 use super::{MM, MRAD, OutOfRange, PERMILLE, bad, fixed, micros, narrow, unfixed, unmicros};
-use crate::codec::{JointsRequest, SlotPlayError, SlotPlayRequest};
+use crate::codec::{CameraRequest, JointsRequest, SlotPlayError, SlotPlayRequest};
+use touchline_agent::humanoid::body_model::CameraId;
 use touchline_agent::humanoid::camera_pose::ImuAngles;
 use touchline_agent::humanoid::humanoid_remote::{HumanoidTelemetry, JointTelemetry, JointsCommand, RemoteMode};
 use touchline_agent::humanoid::joint_control::JointSetpoint;
@@ -201,6 +202,51 @@ impl TryFrom<HumanoidTelemetryPb> for HumanoidTelemetry {
                 unfixed(pb.odometry_y_mm, MM),
                 unfixed(pb.odometry_theta_mrad, MRAD),
             ),
+        })
+    }
+}
+
+/// A camera-image request the station sent (§6.2.2's live feed).
+#[derive(Clone, PartialEq, prost::Message)]
+pub struct CameraRequestPb {
+    #[prost(uint32, tag = "1")]
+    pub robot: u32,
+    /// 0 top, 1 bottom.
+    #[prost(uint32, tag = "2")]
+    pub camera: u32,
+    #[prost(uint32, tag = "3")]
+    pub request: u32,
+    #[prost(uint32, tag = "4")]
+    pub reply_port: u32,
+}
+
+impl From<&CameraRequest> for CameraRequestPb {
+    fn from(r: &CameraRequest) -> Self {
+        CameraRequestPb {
+            robot: u32::from(r.robot),
+            camera: match r.camera {
+                CameraId::Top => 0,
+                CameraId::Bottom => 1,
+            },
+            request: r.request,
+            reply_port: u32::from(r.reply_port),
+        }
+    }
+}
+
+impl TryFrom<CameraRequestPb> for CameraRequest {
+    type Error = OutOfRange;
+    fn try_from(pb: CameraRequestPb) -> Result<Self, OutOfRange> {
+        let camera = match pb.camera {
+            0 => CameraId::Top,
+            1 => CameraId::Bottom,
+            v => return Err(OutOfRange { field: "camera", value: i64::from(v) }),
+        };
+        Ok(CameraRequest {
+            robot: narrow("robot", pb.robot)?,
+            camera,
+            request: pb.request,
+            reply_port: narrow("reply_port", pb.reply_port)?,
         })
     }
 }

@@ -42,8 +42,8 @@ pub use coach::{CoachMessagePb, CoverAssignmentPb};
 pub use cursor::{CursorRequestPb, CursorStrikePb, CursorWalkPb, CursorWheelsPb};
 pub use detail::{ObstacleOutlinePb, PointMmPb, WorldModelDetailPb};
 pub use humanoid::{
-    HumanoidTelemetryPb, JointSetpointPb, JointTelemetryPb, JointsRequestPb, SlotKeyframePb, SlotLogError,
-    SlotPlayRequestPb,
+    CameraRequestPb, HumanoidTelemetryPb, JointSetpointPb, JointTelemetryPb, JointsRequestPb, SlotKeyframePb,
+    SlotLogError, SlotPlayRequestPb,
 };
 pub use monitor::MonitorDatagramPb;
 pub use referee::{RefereeRelayPb, RefereeSignalPb};
