@@ -136,7 +136,8 @@ fn own_fields(m: &TeamMessage) -> Value {
         | TeamMessage::SlotPlay(_)
         | TeamMessage::HumanoidTelemetry(_)
         | TeamMessage::MslTelemetry(_)
-        | TeamMessage::Cursor(_) => unreachable!("the test logs no setup, cursor or telemetry"),
+        | TeamMessage::Cursor(_)
+        | TeamMessage::CameraRequest(_) => unreachable!("the test logs no setup, cursor, camera or telemetry"),
     }
 }
 

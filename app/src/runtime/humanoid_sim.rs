@@ -208,9 +208,12 @@ pub fn run_spl_sim(
                         continue;
                     }
                     shots[i] = Some(shot.request);
-                    match grab_job(&game, i, shot).map(|job| grabber.jobs.send(job)) {
-                        Some(Ok(())) => grabber.busy = true,
-                        _ => images_refused += 1,
+                    match grab_job(&game, i, shot) {
+                        Some(job) => {
+                            // The thread lives as long as the loop.
+                            grabber.busy = grabber.jobs.send(job).is_ok();
+                        }
+                        None => images_refused += 1,
                     }
                 }
                 // An image done: its chunks to the robot's agent.
