@@ -12,9 +12,11 @@
 
 mod frame_source;
 mod head_geometry;
+mod robot_feed;
 
 pub use frame_source::{CAMERA_TOPIC_PREFIX, LogFrames, SimScene, SimulatedRobot, decode_png, png_files};
 pub use head_geometry::{HeadGeometry, HeadGeometryError};
+pub use robot_feed::RobotFeed;
 
 use super::Panel;
 use crate::station::view::StationView;
@@ -84,6 +86,9 @@ pub enum FrameSourceKind {
     Log,
     /// The simulated robot's live camera: group (a) comes from its agent.
     Simulator,
+    /// A humanoid robot process over the team network: images on request,
+    /// group (a) from the head's joints at capture.
+    Robot,
 }
 
 /// Which overlays are drawn.
@@ -142,6 +147,10 @@ pub struct CalibrationPanel {
     /// Why the current frame or source shows nothing.
     pub frame_error: Option<String>,
     pub save_path: String,
+    /// The robot process's images, in `Robot` mode.
+    pub feed: RobotFeed,
+    /// The station's league, for a robot's field lines.
+    robot_league: Option<LeagueProfile>,
     /// The last save, load or fit: ok, and what to say.
     pub status: Option<(bool, String)>,
     pub last_fit: Option<(CameraId, CalibrationResult)>,
@@ -205,6 +214,8 @@ impl CalibrationPanel {
             shown: None,
             frame_error: None,
             save_path: settings.save_path.clone(),
+            feed: RobotFeed::default(),
+            robot_league: None,
             status: None,
             last_fit: None,
             settings,
@@ -216,8 +227,14 @@ impl CalibrationPanel {
         self.sim.as_ref().ok()
     }
 
+    /// Group (a) comes from the robot (the simulated one's agent, or a robot process's image).
     pub fn live(&self) -> bool {
-        self.source == FrameSourceKind::Simulator
+        matches!(self.source, FrameSourceKind::Simulator | FrameSourceKind::Robot)
+    }
+
+    /// The requests for a robot's images, for the window to send.
+    pub fn take_commands(&mut self) -> Vec<crate::station::RemoteCommand> {
+        self.feed.take_commands()
     }
 
     /// Frames in the current source for the current camera.
@@ -226,6 +243,7 @@ impl CalibrationPanel {
             FrameSourceKind::ImageFiles => self.files.len(),
             FrameSourceKind::Log => self.log.as_ref().map_or(0, |l| l.count),
             FrameSourceKind::Simulator => self.simulated_robot().map_or(0, |r| r.views(self.camera).len()),
+            FrameSourceKind::Robot => usize::from(self.feed.latest.is_some()),
         }
     }
 
@@ -240,6 +258,7 @@ impl CalibrationPanel {
     pub fn select_camera(&mut self, camera: CameraId) {
         if camera != self.camera {
             self.camera = camera;
+            self.feed.clear();
             self.frame = self.frame.min(self.frame_count().saturating_sub(1));
         }
     }
@@ -291,7 +310,11 @@ impl CalibrationPanel {
         if !self.live() {
             return self.geometry[c];
         }
-        let neck = self.simulated_robot().and_then(|r| r.neck(self.camera, self.frame)).unwrap_or([0.0, 0.0]);
+        let neck = match self.source {
+            FrameSourceKind::Robot => self.feed.neck(),
+            _ => self.simulated_robot().and_then(|r| r.neck(self.camera, self.frame)),
+        }
+        .unwrap_or([0.0, 0.0]);
         HeadGeometry { neck_yaw: neck[0], neck_pitch: neck[1], ..self.model_geometry[c] }
     }
 
@@ -302,7 +325,7 @@ impl CalibrationPanel {
 
     /// Detected points of the current frame: the simulated robot's corners.
     fn detected(&self) -> Vec<Pixel> {
-        if !self.live() || self.sim_scene != SimScene::Chessboard {
+        if self.source != FrameSourceKind::Simulator || self.sim_scene != SimScene::Chessboard {
             return Vec::new();
         }
         self.simulated_robot()
@@ -313,7 +336,11 @@ impl CalibrationPanel {
 
     /// The field's lines seen from `field_pose`, in pixels.
     fn field_line_pixels(&self, projector: &Projector, pose: &CameraPose) -> Vec<[Pixel; 2]> {
-        let robot = self.field_pose;
+        // A robot process stands where it believes it is, on its station's field.
+        let (robot, league) = match (self.source, &self.robot_league) {
+            (FrameSourceKind::Robot, Some(league)) => (self.feed.pose.unwrap_or(self.field_pose), league),
+            _ => (self.field_pose, &self.league),
+        };
         let mut out = Vec::new();
         let mut add = |a: Point2<_>, b: Point2<_>| {
             if let Some(s) = project_segment(projector, pose, robot.to_robot(a), robot.to_robot(b), self.grid.min_depth)
@@ -321,7 +348,7 @@ impl CalibrationPanel {
                 out.push(s);
             }
         };
-        for f in self.league.line_features() {
+        for f in league.line_features() {
             match f {
                 LineFeature::Segment { a, b } => add(a, b),
                 LineFeature::Arc { centre, radius, start, sweep } => {
@@ -359,12 +386,12 @@ impl CalibrationPanel {
 
     /// Whether the robot stands on the field: not before the simulated chessboard.
     pub fn shows_field(&self) -> bool {
-        !(self.live() && self.sim_scene == SimScene::Chessboard)
+        !(self.source == FrameSourceKind::Simulator && self.sim_scene == SimScene::Chessboard)
     }
 
     /// Whether "Auto calibrate" has views with detected points to fit.
     pub fn can_auto_calibrate(&self) -> Result<(), &'static str> {
-        if !self.live() {
+        if self.source != FrameSourceKind::Simulator {
             return Err("no detected points in this source: auto calibration needs the simulated robot's chessboard");
         }
         if self.sim_scene != SimScene::Chessboard {
@@ -461,6 +488,22 @@ impl CalibrationPanel {
                 let robot = self.sim.as_ref().map_err(Clone::clone)?;
                 robot.frame(&self.model, self.camera, self.frame, self.sim_scene, &self.league, self.field_pose)
             }
+            FrameSourceKind::Robot => self.feed.image(),
+        }
+    }
+
+    /// Robot mode, once a UI frame: asks for the next image when due, and
+    /// shows a new one when it came.
+    pub fn follow_robot(&mut self, view: &StationView) {
+        if self.source != FrameSourceKind::Robot {
+            return;
+        }
+        let period = std::time::Duration::from_secs_f64(self.settings.frame_period);
+        if self.feed.update(view, self.camera, period, std::time::Instant::now()) {
+            self.generation += 1;
+        }
+        if self.robot_league.as_ref().is_none_or(|l| l != &*view.league) {
+            self.robot_league = Some((*view.league).clone());
         }
     }
 
@@ -502,6 +545,7 @@ impl CalibrationPanel {
             ui.selectable_value(&mut pick, FrameSourceKind::ImageFiles, "Image files");
             ui.selectable_value(&mut pick, FrameSourceKind::Log, "Recorded log");
             ui.selectable_value(&mut pick, FrameSourceKind::Simulator, "Simulated robot (live)");
+            ui.selectable_value(&mut pick, FrameSourceKind::Robot, "Robot (network)");
             self.select_source(pick);
             ui.separator();
             let mut camera = self.camera;
@@ -539,6 +583,29 @@ impl CalibrationPanel {
                 ui.selectable_value(&mut self.sim_scene, SimScene::Field, "Field scene");
                 ui.separator();
                 ui.weak("hidden camera offsets of up to 3°, frames rendered from the true pose");
+            }
+            FrameSourceKind::Robot => {
+                let mut chosen = self.feed.robot;
+                for &r in &self.feed.heard.clone() {
+                    ui.selectable_value(&mut chosen, Some(r), format!("Robot {r}"));
+                }
+                if chosen != self.feed.robot {
+                    self.feed.robot = chosen;
+                    self.feed.clear();
+                }
+                ui.separator();
+                match (&self.feed.latest, &self.feed.error) {
+                    (_, Some(e)) => ui.colored_label(ui.visuals().error_fg_color, e),
+                    (Some(img), None) => ui.weak(format!(
+                        "image {} at {:.1} s, {} KB, asked every {:.1} s",
+                        img.request,
+                        img.capture_time,
+                        img.png.len().div_ceil(1024),
+                        self.settings.frame_period
+                    )),
+                    (None, None) if self.feed.heard.is_empty() => ui.weak("no humanoid heard yet"),
+                    (None, None) => ui.weak("asking for an image…"),
+                };
             }
         });
         ui.horizontal(|ui| {
@@ -805,135 +872,11 @@ impl Panel for CalibrationPanel {
         "Camera calibration"
     }
 
-    fn ui(&mut self, ui: &mut Ui, _view: &StationView) {
+    fn ui(&mut self, ui: &mut Ui, view: &StationView) {
+        self.follow_robot(view);
         self.show(ui);
     }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn changing_an_angle_moves_the_overlay() {
-        let mut p = CalibrationPanel::default();
-        let before = p.overlay().unwrap();
-        assert!(before.grid.len() > 20 && !before.points.is_empty(), "{} grid lines", before.grid.len());
-        p.params.bottom.calibration.pitch += 1f64.to_radians();
-        let after = p.overlay().unwrap();
-        assert_eq!(before.points, after.points, "the detections are the robot's, not the model's");
-        // Looking 1° further down puts the same ground lines higher in the image.
-        let mean_v = |o: &Overlay| o.grid.iter().map(|[a, b]| a.v + b.v).sum::<f64>() / o.grid.len() as f64;
-        assert!(mean_v(&after) < mean_v(&before) - 5.0, "{} vs {}", mean_v(&after), mean_v(&before));
-        p.layers = OverlayLayers { grid: false, field_lines: false, points: false };
-        assert_eq!(p.overlay().unwrap(), Overlay::default());
-    }
-
-    #[test]
-    fn with_the_true_offsets_the_field_lines_lie_on_the_rendered_lines() {
-        let mut p = CalibrationPanel { sim_scene: SimScene::Field, ..Default::default() };
-        let line = touchline_sim::sensors::camera_render::RenderColours::builtin().line;
-        let mut checked = 0;
-        for camera in CameraId::ALL {
-            p.select_camera(camera);
-            let robot = p.sim.as_ref().unwrap();
-            let img = robot.frame(&p.model, camera, 1, SimScene::Field, &p.league, p.field_pose).unwrap();
-            p.params.camera_mut(camera).calibration = robot.hidden(camera);
-            p.frame = 1;
-            let o = p.overlay().unwrap();
-            assert!(!o.field_lines.is_empty(), "{camera:?} sees a field line");
-            assert!(o.points.is_empty(), "no corners detected on the field");
-            for [a, b] in &o.field_lines {
-                for t in [0.25, 0.5, 0.75] {
-                    let (u, v) = (a.u + t * (b.u - a.u), a.v + t * (b.v - a.v));
-                    let (u, v) = (u.clamp(0.0, 639.0) as u32, v.clamp(0.0, 479.0) as u32);
-                    assert_eq!(img.pixel(u, v), Some(line), "{camera:?} at ({u}, {v})");
-                    checked += 1;
-                }
-            }
-        }
-        assert!(checked >= 6, "{checked}");
-        // Before the chessboard, no field lines are drawn.
-        p.sim_scene = SimScene::Chessboard;
-        assert!(p.overlay().unwrap().field_lines.is_empty());
-    }
-
-    #[test]
-    fn file_mode_uses_the_edited_head_and_live_mode_the_agents() {
-        let mut p = CalibrationPanel { frame: 2, ..Default::default() };
-        let robot = p.simulated_robot().unwrap();
-        let neck = robot.neck(CameraId::Bottom, 2).unwrap();
-        assert_eq!([p.head_geometry().neck_yaw, p.head_geometry().neck_pitch], neck);
-        p.select_source(FrameSourceKind::ImageFiles);
-        p.geometry[1].neck_yaw = 0.3;
-        p.geometry[1].head_height += 0.05;
-        let pose = p.camera_pose().unwrap();
-        assert!((pose.yaw - 0.3).abs() < 1e-9, "{pose:?}");
-        p.geometry[1].head_height = -1.0;
-        assert!(p.overlay().is_err());
-    }
-
-    #[test]
-    fn auto_calibration_finds_the_hidden_offsets_and_save_round_trips() {
-        let mut p = CalibrationPanel::default();
-        for camera in CameraId::ALL {
-            p.select_camera(camera);
-            p.auto_calibrate();
-            assert!(matches!(&p.status, Some((true, _))), "{:?}", p.status);
-            let hidden = p.simulated_robot().unwrap().hidden(camera);
-            let got = p.params.camera(camera).calibration;
-            for (a, b) in [(got.roll, hidden.roll), (got.pitch, hidden.pitch), (got.yaw, hidden.yaw)] {
-                assert!((a - b).abs().to_degrees() < 0.2, "{camera:?}: {got:?} vs {hidden:?}");
-            }
-        }
-        let dir = std::env::temp_dir().join(format!("touchline-calpanel-save-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        p.save_path = dir.join("camera_robot1.toml").display().to_string();
-        p.save();
-        assert!(matches!(&p.status, Some((true, _))), "{:?}", p.status);
-        let text = std::fs::read_to_string(&p.save_path).unwrap();
-        assert_eq!(CameraParams::from_toml(&text, "saved").unwrap(), p.params);
-        let saved = p.params.clone();
-        p.params = CameraParams::builtin();
-        p.load();
-        assert_eq!(p.params, saved);
-        // A bad value is not saved over the good file.
-        p.params.top.intrinsics.focal_length = -1.0;
-        p.save();
-        assert!(matches!(&p.status, Some((false, m)) if m.contains("focal_length")), "{:?}", p.status);
-        assert_eq!(std::fs::read_to_string(&p.save_path).unwrap(), text);
-        std::fs::remove_dir_all(&dir).ok();
-    }
-
-    #[test]
-    fn without_detections_auto_calibration_says_why() {
-        let mut p = CalibrationPanel::default();
-        p.select_source(FrameSourceKind::ImageFiles);
-        let before = p.params.clone();
-        p.auto_calibrate();
-        assert!(matches!(&p.status, Some((false, m)) if m.contains("no detected points")), "{:?}", p.status);
-        assert_eq!(p.params, before);
-    }
-
-    #[test]
-    fn playing_steps_through_the_frames_and_wraps() {
-        let mut p = CalibrationPanel::default();
-        let n = p.frame_count();
-        assert!(n > 1);
-        p.advance(10.0);
-        assert_eq!(p.frame, 0, "paused");
-        p.playing = true;
-        p.advance(p.settings.frame_period * (n as f64 + 1.5));
-        assert_eq!(p.frame, 1);
-    }
-
-    #[test]
-    fn bad_panel_files_are_refused() {
-        let text = include_str!("../../../assets/robot/calibration_panel.toml");
-        let e = CalibrationPanelParams::from_toml(&text.replace("arc_segments = 48", "arc_segments = 0"), "p.toml")
-            .unwrap_err();
-        assert!(e.message.contains("arc_segments"), "{e}");
-        let e = CalibrationPanelParams::from_toml(&format!("{text}\nspeed = 1\n"), "p.toml").unwrap_err();
-        assert!(e.to_string().starts_with("p.toml:"), "{e}");
-    }
-}
+mod tests;

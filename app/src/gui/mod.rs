@@ -266,6 +266,9 @@ impl Basestation {
                 *status = Some((false, e));
             }
         }
+        for command in self.calibration.take_commands() {
+            self.calibration.feed.error = source.remote(command).err();
+        }
         for (robot, joint, angle) in pushes {
             if let Err(e) = source.push_joint(robot, &joint, angle) {
                 self.puppeteer.status = Some((false, e));

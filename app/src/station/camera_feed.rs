@@ -81,7 +81,7 @@ mod tests {
             camera: CameraId::Top,
             request: req.request,
             capture_time: 3.0,
-            neck: [0.1, 0.2],
+            neck: [0.125, 0.25],
             imu: ImuAngles::default(),
             png: vec![7; 3000],
         };

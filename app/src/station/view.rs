@@ -10,7 +10,7 @@ use touchline_agent::worldstate::{RobotId, SharedState};
 use touchline_sim::GroundTruth;
 
 /// One robot as the station last heard it.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct RobotEntry {
     pub shared: SharedState,
     /// Datagrams received from this robot.
