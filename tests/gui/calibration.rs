@@ -157,3 +157,62 @@ fn calibrated_panel_matches_snapshot() {
     let options = SnapshotOptions::new().threshold(SNAPSHOT_THRESHOLD).max_failed_pixels(SNAPSHOT_MAX_FAILED_PIXELS);
     harness.snapshot_options("camera_calibration", &options);
 }
+
+#[path = "../common/mod.rs"]
+mod common;
+
+/// The panel and the station it talks through, as the window has them.
+struct LivePanel {
+    panel: CalibrationPanel,
+    station: touchline_app::station::Station,
+}
+
+#[test]
+fn the_robot_source_shows_a_humanoid_processs_camera_with_its_overlay() {
+    let s = common::Scratch::new("gui-calrobot", 54_000);
+    let setup = touchline_app::setup::Setup::load(Some(&s.dir.join("team.toml"))).unwrap();
+    let spl = LeagueProfile::from_toml(touchline_app::runtime::match_run::BUILTIN_SPL_LEAGUE, "spl.toml").unwrap();
+    let mut station = touchline_app::station::Station::bind(s.station, Arc::new(spl)).unwrap();
+    station.set_signer(setup.team.command_signer());
+    let mut sim = s.spawn(&["sim", "--league", "spl", "--seconds", "40"]);
+    let mut agent = s.spawn(&["agent", "--league", "spl", "--robot", "1", "--seconds", "38"]);
+    let mut panel = CalibrationPanel::default();
+    panel.select_source(FrameSourceKind::Robot);
+    panel.select_camera(CameraId::Top);
+    let state = LivePanel { panel, station };
+    let mut harness =
+        egui_kittest::Harness::builder().with_size(egui::vec2(SIZE.0 as f32, SIZE.1 as f32)).wgpu().build_ui_state(
+            |ui, live: &mut LivePanel| {
+                use touchline_app::gui::Panel;
+                live.station.drain();
+                let view = live.station.view().clone();
+                egui::CentralPanel::default_margins().show(ui, |ui| live.panel.ui(ui, &view));
+                for c in live.panel.take_commands() {
+                    live.panel.feed.error = live.station.remote(c).err().map(|e| e.to_string());
+                }
+            },
+            state,
+        );
+    harness.ctx.set_theme(egui::Theme::Dark);
+    let end = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    while harness.state().panel.feed.latest.is_none() {
+        assert!(std::time::Instant::now() < end, "no image from robot 1: {:?}", harness.state().panel.feed.error);
+        harness.run_steps(1);
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    harness.run_steps(3);
+    let live = harness.state();
+    assert_eq!(live.panel.feed.robot, Some(1));
+    assert!(live.panel.frame_error.is_none(), "{:?}", live.panel.frame_error);
+    let overlay = live.panel.overlay().unwrap();
+    assert!(!overlay.grid.is_empty(), "the grid through the robot's head pose");
+    harness.get_by_label(CAMERA_VIEW_LABEL);
+    let shot = harness.render().unwrap();
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("gui-calibration-robot.png");
+    shot.save(&out).unwrap();
+    eprintln!("rendered {}", out.display());
+    for child in [&mut agent, &mut sim] {
+        common::sigterm(child);
+        assert!(child.wait().unwrap().success());
+    }
+}

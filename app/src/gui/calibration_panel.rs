@@ -672,7 +672,7 @@ impl CalibrationPanel {
                 *self.params.camera_mut(self.camera) = CameraParams::builtin().camera(self.camera).clone();
             }
         });
-        if let Some(r) = self.simulated_robot().filter(|_| self.live()) {
+        if let Some(r) = self.simulated_robot().filter(|_| self.source == FrameSourceKind::Simulator) {
             let h = r.hidden(self.camera);
             ui.label(
                 RichText::new(format!(
@@ -715,12 +715,15 @@ impl CalibrationPanel {
                 ui.end_row();
             }
         });
+        let robot_belief = self.feed.pose.filter(|_| self.source == FrameSourceKind::Robot);
         let place = if self.shows_field() {
+            let p = robot_belief.unwrap_or(self.field_pose);
             format!(
-                "field lines: the robot at ({:.2} m, {:.2} m, {:.0}°)",
-                self.field_pose.position.x,
-                self.field_pose.position.y,
-                self.field_pose.heading.to_degrees()
+                "field lines: the robot at ({:.2} m, {:.2} m, {:.0}°){}",
+                p.position.x,
+                p.position.y,
+                p.heading.to_degrees(),
+                if robot_belief.is_some() { ", where it believes it stands" } else { "" }
             )
         } else {
             "field lines: none before the chessboard".to_string()
