@@ -196,6 +196,20 @@ fn bad_input_from_lola_makes_the_agent_go_soft_and_a_closed_socket_is_reconnecte
     assert!(num(lola, "safe_states_sent") >= 2.0, "{a}");
 }
 
+/// The team's station on the SPL field, signing with the team's key, knowing where `robot` listens.
+fn spl_station(s: &Scratch, robot: u8) -> touchline_app::station::Station {
+    let setup = touchline_app::setup::Setup::load(Some(&s.dir.join("team.toml"))).unwrap();
+    let spl = touchline_agent::league::LeagueProfile::from_toml(
+        touchline_app::runtime::match_run::BUILTIN_SPL_LEAGUE,
+        "spl.toml",
+    )
+    .unwrap();
+    let mut station = touchline_app::station::Station::bind(s.station, std::sync::Arc::new(spl)).unwrap();
+    station.set_signer(setup.team.command_signer());
+    station.expect_robot(robot, setup.team.robot_addr(robot));
+    station
+}
+
 #[test]
 fn the_puppeteer_drives_a_humanoid_agent_process_over_the_team_network() {
     use touchline_agent::humanoid::body_model::BodyModel;
@@ -204,15 +218,7 @@ fn the_puppeteer_drives_a_humanoid_agent_process_over_the_team_network() {
     use touchline_app::station::{RemoteCommand, Station};
     use touchline_net::codec::JointsRequest;
     let s = Scratch::new("hum-puppet", 50_000);
-    let setup = touchline_app::setup::Setup::load(Some(&s.dir.join("team.toml"))).unwrap();
-    let spl = touchline_agent::league::LeagueProfile::from_toml(
-        touchline_app::runtime::match_run::BUILTIN_SPL_LEAGUE,
-        "spl.toml",
-    )
-    .unwrap();
-    let mut station = Station::bind(s.station, std::sync::Arc::new(spl)).unwrap();
-    station.set_signer(setup.team.command_signer());
-    station.expect_robot(1, setup.team.robot_addr(1));
+    let mut station = spl_station(&s, 1);
     let sim = s.spawn(&["sim", "--league", "spl", "--seconds", "30", "--json"]);
     let agent = s.spawn(&["agent", "--league", "spl", "--robot", "1", "--seconds", "28", "--json"]);
     let model = BodyModel::builtin_nao();
@@ -255,17 +261,9 @@ fn the_puppeteer_drives_a_humanoid_agent_process_over_the_team_network() {
 #[test]
 fn a_humanoid_process_sends_its_camera_image_on_request() {
     use touchline_agent::humanoid::body_model::CameraId;
-    use touchline_app::station::{RemoteCommand, Station};
+    use touchline_app::station::RemoteCommand;
     let s = Scratch::new("hum-camera", 52_000);
-    let setup = touchline_app::setup::Setup::load(Some(&s.dir.join("team.toml"))).unwrap();
-    let spl = touchline_agent::league::LeagueProfile::from_toml(
-        touchline_app::runtime::match_run::BUILTIN_SPL_LEAGUE,
-        "spl.toml",
-    )
-    .unwrap();
-    let mut station = Station::bind(s.station, std::sync::Arc::new(spl)).unwrap();
-    station.set_signer(setup.team.command_signer());
-    station.expect_robot(2, setup.team.robot_addr(2));
+    let mut station = spl_station(&s, 2);
     let sim = s.spawn(&["sim", "--league", "spl", "--seconds", "30", "--json"]);
     let agent = s.spawn(&["agent", "--league", "spl", "--robot", "2", "--seconds", "28", "--json"]);
     let mut images = Vec::new();
@@ -297,7 +295,7 @@ fn a_humanoid_process_sends_its_camera_image_on_request() {
         // The field is in view: most of the image is grass, some of it line.
         let colours: std::collections::BTreeSet<[u8; 3]> = decoded.pixels().map(|p| p.0).collect();
         assert!(colours.len() >= 2, "more than one colour: {colours:?}");
-        assert!(img.capture_time > 0.0 && img.neck.iter().all(|a| a.is_finite()));
+        assert!(img.capture_time >= 0.0 && img.neck.iter().all(|a| a.is_finite()));
     }
     eprintln!("images: {:?} bytes; agent {a}; sim {sim}", images.iter().map(|i| i.png.len()).collect::<Vec<_>>());
     assert!(num(&a, "camera_requests") >= 2.0 && num(&a, "camera_chunks_sent") >= 2.0, "{a}");

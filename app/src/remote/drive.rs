@@ -23,12 +23,15 @@
 
 use crate::runtime::match_run::quantile;
 use crate::station::Station;
+use crate::station::view::StationView;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::time::{Duration, Instant};
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
+use touchline_agent::messages::CursorApplied;
 use touchline_agent::remote::cursor::{CursorCommand, CursorMotion};
 use touchline_agent::remote::grabber::GrabberMode;
+use touchline_agent::remote::msl_telemetry::MslTelemetry;
 use touchline_agent::worldstate::RobotId;
 use touchline_net::codec::CursorRequest;
 
@@ -113,27 +116,88 @@ pub fn drive(station: &mut Station, d: Drive, p: &DriveParams) -> Result<DriveFi
     if !(d.seconds.is_finite() && d.seconds >= 0.0 && [d.vx, d.vy, d.omega].iter().all(|v| v.is_finite())) {
         return Err(DriveError::Bad("velocities and seconds must be finite, seconds not negative".into()));
     }
-    let mut f = DriveFigures { robot: d.robot, ..Default::default() };
     let request = |vx, vy, omega| CursorRequest {
         robot: d.robot,
         command: CursorCommand { motion: CursorMotion::Wheels { vx, vy, omega }, strike: None, slot: None, request: 0 },
         grabber: GrabberMode::Off,
         calibrate: None,
     };
+    let orders = Orders { hold: request(0.0, 0.0, 0.0), drive: request(d.vx, d.vy, d.omega), seconds: d.seconds };
+    run_drive::<MslTelemetry>(station, d.robot, orders, p)
+}
+
+/// What a robot's telemetry tells a driver, whatever the robot.
+pub(crate) trait DrivenTelemetry: Clone {
+    /// The robot's newest telemetry in `view`.
+    fn of(view: &StationView, robot: RobotId) -> Option<Self>;
+    /// The cursor has the robot: the drive can start.
+    fn taken(&self) -> bool;
+    fn time(&self) -> f64;
+    /// Cursor commands the robot took so far.
+    fn commands(&self) -> u32;
+    fn applied(&self) -> Option<CursorApplied>;
+    fn deadman(&self) -> bool;
+    /// At rest: measured below `stop_speed` (wheels), or the walk asked to stand (legs).
+    fn stopped(&self, stop_speed: f64) -> bool;
+    /// Where its odometry puts it, m.
+    fn position(&self) -> (f64, f64);
+}
+
+impl DrivenTelemetry for MslTelemetry {
+    fn of(view: &StationView, robot: RobotId) -> Option<Self> {
+        view.telemetry.get(&robot).cloned()
+    }
+    fn taken(&self) -> bool {
+        true
+    }
+    fn time(&self) -> f64 {
+        self.time
+    }
+    fn commands(&self) -> u32 {
+        self.cursor.commands
+    }
+    fn applied(&self) -> Option<CursorApplied> {
+        self.cursor.applied
+    }
+    fn deadman(&self) -> bool {
+        self.cursor.deadman
+    }
+    fn stopped(&self, stop_speed: f64) -> bool {
+        self.velocity.vx.hypot(self.velocity.vy) < stop_speed
+    }
+    fn position(&self) -> (f64, f64) {
+        (self.odometry.x, self.odometry.y)
+    }
+}
+
+/// The hold that takes the robot, the order to drive it, and for how long.
+pub(crate) struct Orders {
+    pub hold: CursorRequest,
+    pub drive: CursorRequest,
+    pub seconds: f64,
+}
+
+/// The drive itself, for any robot whose telemetry is `T`.
+pub(crate) fn run_drive<T: DrivenTelemetry>(
+    station: &mut Station,
+    robot: RobotId,
+    orders: Orders,
+    p: &DriveParams,
+) -> Result<DriveFigures, DriveError> {
+    let mut f = DriveFigures { robot, ..Default::default() };
     let period = Duration::from_secs_f64(1.0 / p.rate_hz);
     // A robot sends its telemetry to whoever drives it, so the drive takes
     // it first: held still until its telemetry answers, which gives the
     // odometry a start.
-    let hold = request(0.0, 0.0, 0.0);
     let heard_by = Instant::now() + Duration::from_secs_f64(p.wait_s);
     let mut next_hold = Instant::now();
-    while !station.view().telemetry.contains_key(&d.robot) {
+    while !T::of(station.view(), robot).is_some_and(|t| t.taken()) {
         if Instant::now() > heard_by {
-            return Err(DriveError::NotHeard { robot: d.robot, wait_s: p.wait_s });
+            return Err(DriveError::NotHeard { robot, wait_s: p.wait_s });
         }
         if Instant::now() >= next_hold {
             // Not sent means not known or not reachable: the wait says so in the end.
-            let _ = station.remote(crate::station::RemoteCommand::Cursor(hold.clone()));
+            let _ = station.remote(crate::station::RemoteCommand::Cursor(orders.hold.clone()));
             next_hold += period;
         }
         station.poll(period.min(Duration::from_millis(5)));
@@ -144,14 +208,13 @@ pub fn drive(station: &mut Station, d: Drive, p: &DriveParams) -> Result<DriveFi
     while Instant::now() < settled {
         station.poll(settled.saturating_duration_since(Instant::now()));
     }
-    let first = station.view().telemetry[&d.robot].clone();
-    let taken_before = first.cursor.commands;
-    let mut last_time = first.time;
+    let first = T::of(station.view(), robot).expect("heard above");
+    let taken_before = first.commands();
+    let mut last_time = first.time();
     let mut stamps = BTreeSet::new();
     let mut latencies = Vec::new();
-    let request = request(d.vx, d.vy, d.omega);
     let start = Instant::now();
-    let end = start + Duration::from_secs_f64(d.seconds);
+    let end = start + Duration::from_secs_f64(orders.seconds);
     let mut next = start;
     let mut last_sent = None;
     let mut latest = first.clone();
@@ -159,13 +222,13 @@ pub fn drive(station: &mut Station, d: Drive, p: &DriveParams) -> Result<DriveFi
     let mut heard = |station: &mut Station, wait: Duration, f: &mut DriveFigures| {
         station.poll(wait);
         while station.poll(Duration::ZERO) {}
-        let t = station.view().telemetry.get(&d.robot).cloned()?;
-        if t.time <= last_time {
+        let t = T::of(station.view(), robot)?;
+        if t.time() <= last_time {
             return None;
         }
-        last_time = t.time;
+        last_time = t.time();
         f.telemetry_received += 1;
-        if let Some(a) = t.cursor.applied
+        if let Some(a) = t.applied()
             && stamps.insert(a.stamp_unix_us)
         {
             latencies.push(a.at_unix_us.saturating_sub(a.stamp_unix_us) as f64 / 1000.0);
@@ -174,7 +237,7 @@ pub fn drive(station: &mut Station, d: Drive, p: &DriveParams) -> Result<DriveFi
     };
     while Instant::now() < end {
         if Instant::now() >= next {
-            if station.remote(crate::station::RemoteCommand::Cursor(request.clone())).is_ok() {
+            if station.remote(crate::station::RemoteCommand::Cursor(orders.drive.clone())).is_ok() {
                 f.commands_sent += 1;
                 last_sent = Some(Instant::now());
             }
@@ -189,20 +252,21 @@ pub fn drive(station: &mut Station, d: Drive, p: &DriveParams) -> Result<DriveFi
         let Some(t) = heard(station, Duration::from_millis(5), &mut f) else { continue };
         let since = last_sent.map_or(0.0, |s| s.elapsed().as_secs_f64() * 1000.0);
         // A robot that took no command never moved for us: nothing to stop.
-        if t.cursor.commands == taken_before {
+        if t.commands() == taken_before {
             latest = t;
             continue;
         }
-        if f.deadman_latency_ms.is_none() && t.cursor.deadman {
+        if f.deadman_latency_ms.is_none() && t.deadman() {
             f.deadman_latency_ms = Some(since);
         }
-        if f.stop_latency_ms.is_none() && t.velocity.vx.hypot(t.velocity.vy) < p.stop_speed {
+        if f.stop_latency_ms.is_none() && t.stopped(p.stop_speed) {
             f.stop_latency_ms = Some(since);
         }
         latest = t;
     }
-    f.commands_accepted = u64::from(latest.cursor.commands.wrapping_sub(taken_before));
-    f.moved_m = (latest.odometry.x - first.odometry.x).hypot(latest.odometry.y - first.odometry.y);
+    f.commands_accepted = u64::from(latest.commands().wrapping_sub(taken_before));
+    let ((x0, y0), (x1, y1)) = (first.position(), latest.position());
+    f.moved_m = (x1 - x0).hypot(y1 - y0);
     f.latency_samples = latencies.len();
     f.latency_ms_p50 = quantile(&latencies, 0.5);
     f.latency_ms_p99 = quantile(&latencies, 0.99);

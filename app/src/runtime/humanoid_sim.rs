@@ -65,6 +65,8 @@ pub struct LolaServed {
     pub answers: u64,
     /// Sensor frames with no actuator frame back before the next was due.
     pub frames_missed: u64,
+    /// Ticks this side woke too late for (the simulator's own scheduling, not the agent's).
+    pub late_ticks: u64,
     pub answer_ms_p50: f64,
     pub answer_ms_p99: f64,
     pub answer_ms_max: f64,
@@ -403,7 +405,13 @@ fn serve_lola(
                 break;
             }
             report.frames_sent += 1;
+            // LoLA's clock ticks on: a thread woken late does not send the
+            // frames it owes in a burst, it takes up the beat from now.
             next += period;
+            if next < Instant::now() {
+                report.late_ticks += 1;
+                next = Instant::now() + period;
+            }
             let mut answered = false;
             // Everything that comes back before the next frame is due.
             loop {
