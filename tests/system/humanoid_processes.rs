@@ -292,9 +292,11 @@ fn a_humanoid_process_sends_its_camera_image_on_request() {
     for img in &images {
         let decoded = image::load_from_memory_with_format(&img.png, image::ImageFormat::Png).unwrap().to_rgb8();
         assert_eq!((decoded.width(), decoded.height()), (640, 480), "the NAO's resolution");
-        // The field is in view: most of the image is grass, some of it line.
+        // The simulator's field as its camera renders it: grass in view, and nothing but grass, lines and sky.
+        let palette = touchline_sim::sensors::camera_render::RenderColours::builtin();
         let colours: std::collections::BTreeSet<[u8; 3]> = decoded.pixels().map(|p| p.0).collect();
-        assert!(colours.len() >= 2, "more than one colour: {colours:?}");
+        assert!(colours.contains(&palette.grass), "{colours:?}");
+        assert!(colours.iter().all(|c| [palette.grass, palette.line, palette.sky].contains(c)), "{colours:?}");
         assert!(img.capture_time >= 0.0 && img.neck.iter().all(|a| a.is_finite()));
     }
     eprintln!("images: {:?} bytes; agent {a}; sim {sim}", images.iter().map(|i| i.png.len()).collect::<Vec<_>>());

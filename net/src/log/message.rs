@@ -624,7 +624,13 @@ pub(crate) mod tests {
     fn the_json_of_older_logs_still_reads_and_is_rewritten_as_protobuf() {
         // Only the channels older logs had.
         let old_kinds = samples().into_iter().filter(|m| {
-            !matches!(m, TeamMessage::HumanoidTelemetry(_) | TeamMessage::Joints(_) | TeamMessage::SlotPlay(_))
+            !matches!(
+                m,
+                TeamMessage::HumanoidTelemetry(_)
+                    | TeamMessage::Joints(_)
+                    | TeamMessage::SlotPlay(_)
+                    | TeamMessage::CameraRequest(_)
+            )
         });
         for m in old_kinds {
             let payload = legacy_payload(&m);
