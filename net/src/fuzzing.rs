@@ -335,6 +335,7 @@ mod tests {
             .collect();
         datagrams.push(codec::encode(&Body::SensorFrame(sample_sensor_frame()), 5).unwrap());
         datagrams.push(codec::encode(&Body::ActuatorCommand(sample_actuator_command()), 6).unwrap());
+        datagrams.extend(humanoid_body_seeds());
 
         let mut signer = CommandSigner::new(FUZZ_TEAM, fuzz_key(), 10);
         let signed: Vec<Vec<u8>> = datagrams.iter().take(3).map(|d| signer.sign(d, FUZZ_NOW_US)).collect();
@@ -426,6 +427,56 @@ mod tests {
             ("log_recover", vec![torn(&zstd), torn(&plain), zstd, plain]),
             ("lola_sensors", lola_seeds()),
         ]
+    }
+
+    /// A humanoid body's frame, camera frame and command, and an image chunk (the RTDB's kinds 13 to 17).
+    fn humanoid_body_seeds() -> Vec<Vec<u8>> {
+        use touchline_agent::humanoid::body_model::CameraId;
+        use touchline_agent::humanoid::humanoid_io::{CameraShot, HumanoidCommand, HumanoidSensorFrame, JointReading};
+        use touchline_agent::humanoid::projection::Pixel;
+        use touchline_agent::humanoid::vision_frame::VisionFrame;
+        let frame = HumanoidSensorFrame {
+            robot: 2,
+            time: 3.5,
+            joints: vec![JointReading { position: 0.25, stiffness: 1.0, current: 0.1, temperature: 30.0 }; 26],
+            battery: 0.75,
+            touch: 1,
+            fallen: true,
+            cursor_applied: Some(touchline_agent::messages::CursorApplied { stamp_unix_us: 1, at_unix_us: 2 }),
+            ..HumanoidSensorFrame::default()
+        };
+        let vision = VisionFrame {
+            camera: CameraId::Bottom,
+            capture_time: 3.25,
+            line_pixels: (0..20).map(|i| Pixel { u: f64::from(i) * 8.0, v: 200.0 }).collect(),
+            ball: Some(Pixel { u: 320.0, v: 400.0 }),
+            posts: vec![Pixel { u: 10.0, v: 100.0 }],
+        };
+        let mut command = HumanoidCommand::safe(2);
+        command.camera_request = Some(CameraShot { camera: CameraId::Top, request: 4 });
+        let mut puppet = HumanoidCommand { robot: 2, ..HumanoidCommand::default() };
+        puppet.joints =
+            Some(vec![touchline_agent::humanoid::joint_control::JointDrive { target: 0.5, stiffness: 0.5 }; 26]);
+        let image = codec::CameraImageMessage {
+            robot: 2,
+            camera: CameraId::Top,
+            request: 4,
+            capture_time: 3.5,
+            neck: [0.25, -0.125],
+            imu: Default::default(),
+            png: vec![0x89, b'P', b'N', b'G', 1, 2, 3],
+        };
+        let chunk = codec::chunk_image(&image).unwrap().remove(0);
+        [
+            Body::HumanoidSensors(frame),
+            Body::HumanoidVision(2, vision),
+            Body::HumanoidCommand(command),
+            Body::HumanoidCommand(puppet),
+            Body::CameraChunk(chunk),
+        ]
+        .iter()
+        .map(|b| codec::encode(b, 7).unwrap())
+        .collect()
     }
 
     /// LoLA streams: one real-sized frame whole and in small pieces, two

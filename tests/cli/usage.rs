@@ -158,3 +158,28 @@ fn the_config_may_come_before_or_after_the_command() {
 fn team_spl(dir: &std::path::Path) -> std::path::PathBuf {
     dir.join("spl-team.toml")
 }
+
+#[test]
+fn a_humanoid_agents_camera_file_and_body_are_checked_before_it_starts() {
+    let dir = std::env::temp_dir().join(format!("touchline-usage-camera-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let missing = dir.join("no-such-camera.toml");
+    let out = run(&["agent", "--league", "spl", "--robot", "1", "--camera", missing.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("no-such-camera.toml"), "{}", stderr(&out));
+    let bad = dir.join("bad-camera.toml");
+    std::fs::write(&bad, "top = 3\n").unwrap();
+    let out = run(&["agent", "--league", "spl", "--robot", "1", "--camera", bad.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("bad-camera.toml"), "{}", stderr(&out));
+    for args in [
+        &["agent", "--robot", "1", "--league", "msl", "--camera", "x.toml"][..],
+        &["agent", "--robot", "1", "--league", "msl", "--body", "lola"],
+        &["agent", "--robot", "1", "--league", "spl", "--body", "usb"],
+        &["sim", "--league", "msl", "--lola", "/tmp"],
+    ] {
+        let out = run(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

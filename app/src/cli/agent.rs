@@ -68,6 +68,10 @@ pub(super) struct AgentArgs {
     /// /tmp/robocup).
     #[arg(long, value_name = "BODY", default_value = "rtdb")]
     body: String,
+    /// A humanoid's camera calibration (the format of assets/robot/camera.toml,
+    /// as the calibration panel saves it); the nominal one otherwise.
+    #[arg(long, value_name = "FILE")]
+    camera: Option<std::path::PathBuf>,
 }
 
 /// `--body`'s value.
@@ -90,7 +94,21 @@ pub(super) fn run(args: AgentArgs, setup: &Setup) -> Result<(), Failure> {
     if league == LeagueArg::Msl && body != HumanoidBody::Rtdb {
         return Err(Failure::Usage("--body lola is a NAO's: add --league spl".into()));
     }
-    let AgentArgs { robot, seconds: s, json, gamecontroller, gc_league, netem, resume_pose, .. } = args;
+    if league == LeagueArg::Msl && args.camera.is_some() {
+        return Err(Failure::Usage("--camera is a humanoid's calibration: add --league spl".into()));
+    }
+    let AgentArgs { robot, seconds: s, json, gamecontroller, gc_league, netem, resume_pose, camera, .. } = args;
+    let cameras = match camera {
+        None => None,
+        Some(path) => {
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| Failure::Usage(format!("--camera {}: {e}", path.display())))?;
+            Some(
+                touchline_agent::humanoid::projection::CameraParams::from_toml(&text, &path.display().to_string())
+                    .map_err(|e| Failure::Usage(e.to_string()))?,
+            )
+        }
+    };
     if !setup.team.robots.contains(&robot) {
         return Err(Failure::Usage(format!("robot {robot} is not in the team's robots {:?}", setup.team.robots)));
     }
@@ -133,7 +151,7 @@ pub(super) fn run(args: AgentArgs, setup: &Setup) -> Result<(), Failure> {
     if league == LeagueArg::Spl {
         let resume =
             resume_pose.map(|t| crate::runtime::monitor::parse_resume_pose(&t).map_err(Failure::Usage)).transpose()?;
-        return run_humanoid(setup, profile, robot, body, resume, (links, stop, gc), json);
+        return run_humanoid(setup, profile, robot, (body, cameras), resume, (links, stop, gc), json);
     }
     let mut agent = Agent::new(robot, setup.profile.clone(), setup.agent.clone(), setup.robot_config());
     if let Some(text) = resume_pose {
@@ -165,7 +183,7 @@ fn run_humanoid(
     setup: &Setup,
     profile: Arc<LeagueProfile>,
     robot: u8,
-    body: HumanoidBody,
+    (body, cameras): (HumanoidBody, Option<touchline_agent::humanoid::projection::CameraParams>),
     resume: Option<Pose2>,
     (links, stop, gc): (TeamLinks, StopWhen, Option<GameControllerAgent>),
     json: bool,
@@ -182,7 +200,7 @@ fn run_humanoid(
         profile.clone(),
         kit.map.clone(),
         kit.model.clone(),
-        kit.nominal.clone(),
+        cameras.unwrap_or_else(|| kit.nominal.clone()),
         kit.history.clone(),
         prior,
     )

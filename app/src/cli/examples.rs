@@ -15,19 +15,25 @@ Examples:
   touchline agent --robot 1                          robot 1's agent until SIGTERM
   touchline agent --robot 2 --seconds 20 --json      20 s, then its report
   touchline agent --robot 3 --gamecontroller         obey the GameController too
-  touchline agent --robot 1 --netem loss=20%,delay=30   a faulty field network";
+  touchline agent --robot 1 --netem loss=20%,delay=30   a faulty field network
+  touchline agent --league spl --robot 1             a NAO's agent on `sim --league spl`
+  touchline agent --league spl --robot 1 --body lola  on a NAO V6, through LoLA at /tmp/robocup
+  touchline agent --league spl --robot 1 --camera camera_robot1.toml   with its calibration";
 
 pub(super) const MONITOR: &str = "\
 Examples:
   touchline sim &
   touchline monitor --robots 1,2,3                   run and supervise three agents
-  touchline monitor --robots 1,2 --seconds 60 --json";
+  touchline monitor --robots 1,2 --seconds 60 --json
+  touchline monitor --league spl --robots 1,2,3,4,5  humanoid agents";
 
 pub(super) const SIM: &str = "\
 Examples:
   touchline sim                                      serve the team's bodies until SIGTERM
   touchline sim --seconds 60 --seed 7 --json         one minute, then its report
-  touchline sim --refbox 127.0.0.1:28097             let a RefBox call the game";
+  touchline sim --refbox 127.0.0.1:28097             let a RefBox call the game
+  touchline sim --league spl                         five NAO bodies on the RTDB
+  touchline sim --league spl --lola /tmp/nao         the NAOs as LoLA: /tmp/nao/robocup-N";
 
 pub(super) const MATCH: &str = "\
 Examples:
@@ -51,7 +57,8 @@ pub(super) const DRIVE: &str = "\
 Examples:
   touchline sim & touchline agent --robot 2 &        a robot to drive
   touchline drive --robot 2 --vx 0.5 --seconds 2     half a metre a second, two seconds
-  touchline drive --robot 2 --omega 1.0 --json       turn on the spot, figures as JSON";
+  touchline drive --robot 2 --omega 1.0 --json       turn on the spot, figures as JSON
+  touchline drive --league spl --robot 1 --vx 0.6 --step-hz 2   walk a NAO at 60 % of its step";
 
 pub(super) const KICK_CALIBRATE: &str = "\
 Examples:
