@@ -107,8 +107,12 @@ fn on_an_msl_team_the_humanoid_tools_say_how_to_start_a_humanoid() {
         harness.run_steps(2);
         harness.get_by_label_contains("wheeled robots, no joints to drive");
         harness.get_by_label("touchline --spl");
+        harness.get_by_label("touchline agent --league spl --robot 1 &");
         assert!(harness.query_by_label("Connected").is_none() && harness.query_by_label("Drive").is_none());
     }
+    // For looking at: the notice as the user sees it.
+    let out = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("gui-needs-a-humanoid.png");
+    harness.render().unwrap().save(&out).unwrap();
 }
 
 /// Runs frames until `done` holds; fails after a long while (a loaded machine runs the match slowly).

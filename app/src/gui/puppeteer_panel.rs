@@ -562,7 +562,9 @@ pub(crate) fn needs_a_humanoid(ui: &mut Ui, view: &StationView, what: &str) -> b
     ui.label("hosts a simulated SPL match of five NAOs. Or run humanoid agents as their own processes:");
     ui.monospace("touchline sim --league spl &");
     ui.monospace("touchline agent --league spl --robot 1 &");
-    ui.label("(on a NAO V6: --body lola), and open the station with a team set-up whose league is SPL or HSL:");
+    ui.label("on a NAO V6, the agent through the robot's LoLA:");
+    ui.monospace("touchline agent --league spl --robot 1 --body lola");
+    ui.label("and open the station with a team set-up whose league is SPL or HSL:");
     ui.monospace("touchline station --config my-spl-team.toml");
     true
 }
