@@ -32,7 +32,7 @@ use touchline_agent::messages::{RefereePhase, RefereeSignal};
 use touchline_agent::worldstate::{TeamColour, TeamMate, record_team_mate};
 use touchline_net::codec::ALL_ROBOTS;
 use touchline_net::lola::humanoid_frames::{frame_from_lola, lola_from_command};
-use touchline_net::lola::{LolaJointMap, LolaLink, LolaLinkError, LolaLinkParams};
+use touchline_net::lola::{LolaActuators, LolaJointMap, LolaLink, LolaLinkError, LolaLinkParams};
 use touchline_net::rtdb::HumanoidAgentLink;
 use touchline_net::team::TeamMessage;
 
@@ -129,7 +129,15 @@ const RELAY_TIMEOUT: Duration = Duration::from_secs(1);
 
 enum Body {
     Rtdb(HumanoidAgentLink),
-    Lola { link: Box<LolaLink>, map: LolaJointMap, hold: LolaHold, report: LolaAgentReport, answers: Vec<f64> },
+    Lola {
+        link: Box<LolaLink>,
+        map: LolaJointMap,
+        hold: LolaHold,
+        /// The safe state's stiffness, from the link's parameters.
+        safe: f32,
+        report: LolaAgentReport,
+        answers: Vec<f64>,
+    },
 }
 
 /// The localizer process of the thesis (§5.2.3) as a thread: requests in,
@@ -182,6 +190,7 @@ pub fn run_humanoid_agent(
             link: Box::new(LolaLink::new(path, params.clone())),
             map: LolaJointMap::new(&run.model)?,
             hold: run.hold,
+            safe: params.safe_stiffness,
             report: LolaAgentReport { socket: path.clone(), ..LolaAgentReport::default() },
             answers: Vec::new(),
         },
@@ -320,10 +329,14 @@ pub fn run_humanoid_agent(
             cycle_cpu_us.push(thread_cpu_ns().saturating_sub(cpu0) as f64 / 1e3);
             match &mut body {
                 Body::Rtdb(link) => link.publish_command(&command)?,
-                Body::Lola { link, map, hold, report, answers } => {
-                    let measured = link.last().cloned().unwrap_or_default();
-                    let safe = LolaLinkParams::builtin().safe_stiffness;
-                    let a = lola_from_command(map, &run.model, &command, &measured, (safe, hold.hold_stiffness));
+                Body::Lola { link, map, hold, safe, report, answers } => {
+                    // The frame just taken is the one measured.
+                    let a = match link.last() {
+                        Some(measured) => {
+                            lola_from_command(map, &run.model, &command, measured, (*safe, hold.hold_stiffness))
+                        }
+                        None => LolaActuators::safe(None, *safe),
+                    };
                     match link.send(&a) {
                         Ok(()) => {
                             report.answered += 1;
@@ -448,12 +461,7 @@ pub fn run_humanoid_agent(
         look_arounds: controller.agent().look_arounds(),
         mode: format!("{:?}", controller.agent().mode()),
         gamecontroller: gamecontroller.as_ref().map(GameControllerAgent::report),
-        commands: team.socket.command_rejections().map(|(by_reason, unsigned)| CommandReport {
-            accepted: stats.commands_accepted,
-            rejected: stats.commands_rejected,
-            unsigned,
-            by_reason,
-        }),
+        commands: CommandReport::of(&team.socket),
         team_messages: TeamMessageReport {
             withheld: ration.withheld(),
             largest_bytes: largest,

@@ -252,6 +252,19 @@ pub struct CommandReport {
     pub by_reason: touchline_net::command_auth::RejectionCounts,
 }
 
+impl CommandReport {
+    /// What `socket` made of the commands it was sent; `None` when it checks no signatures.
+    pub fn of(socket: &TeamSocket) -> Option<Self> {
+        let stats = socket.stats();
+        socket.command_rejections().map(|(by_reason, unsigned)| CommandReport {
+            accepted: stats.commands_accepted,
+            rejected: stats.commands_rejected,
+            unsigned,
+            by_reason,
+        })
+    }
+}
+
 /// How an SPL robot kept within the league's team-message rules.
 #[derive(Clone, Debug, Serialize)]
 pub struct TeamMessageReport {
@@ -473,12 +486,7 @@ pub fn run_agent_with(
         setups_taken,
         cursor_taken,
         gamecontroller: gamecontroller.as_ref().map(GameControllerAgent::report),
-        commands: team.socket.command_rejections().map(|(by_reason, unsigned)| CommandReport {
-            accepted: stats.commands_accepted,
-            rejected: stats.commands_rejected,
-            unsigned,
-            by_reason,
-        }),
+        commands: CommandReport::of(&team.socket),
         team_messages: ration.map(|r| TeamMessageReport {
             withheld: r.withheld(),
             largest_bytes: largest_team_message,

@@ -73,14 +73,15 @@ pub struct ImageTooLarge {
     pub bytes: usize,
 }
 
-pub(super) fn camera_code(c: CameraId) -> u8 {
+/// A camera's code on the wire and in the log: 0 top, 1 bottom.
+pub fn camera_code(c: CameraId) -> u8 {
     match c {
         CameraId::Top => 0,
         CameraId::Bottom => 1,
     }
 }
 
-pub(super) fn camera_from_code(c: u8) -> Option<CameraId> {
+pub fn camera_from_code(c: u8) -> Option<CameraId> {
     match c {
         0 => Some(CameraId::Top),
         1 => Some(CameraId::Bottom),

@@ -51,7 +51,7 @@ mod wire;
 pub use actuator_command::encode_actuator_command;
 pub use camera_frame::{
     CameraChunk, CameraImageMessage, CameraRequest, ImageAssembler, ImageTooLarge, MAX_CHUNK_BYTES, MAX_CHUNKS,
-    chunk_image, encode_camera_chunk, encode_camera_request,
+    camera_code, camera_from_code, chunk_image, encode_camera_chunk, encode_camera_request,
 };
 pub use coach::{CoachMessage, MAX_COVER_ASSIGNMENTS, encode_coach};
 pub use cursor::{CursorRequest, encode_cursor};

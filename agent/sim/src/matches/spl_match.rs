@@ -365,34 +365,21 @@ impl SplRobot {
     /// Carries out one cycle's orders at body time `time`. Out-of-range
     /// targets and stiffness are clamped; a non-finite walk stands.
     fn actuate(&mut self, time: f64, command: &HumanoidCommand) {
-        let names: Vec<(String, f64, f64)> =
-            self.body.model().joints().iter().map(|j| (j.name.clone(), j.min, j.max)).collect();
         if command.soft {
-            let _ = self.body.command_walk(touchline_agent::motion::walk_primitives::WalkCommand::STAND);
-            let angles = self.body.joints().as_slice().to_vec();
-            for ((name, min, max), angle) in names.iter().zip(angles) {
-                let _ = self.body.set_joint(name, angle.clamp(*min, *max), 0.0);
-            }
+            let _ = self.body.command_walk(WalkCommand::STAND);
+            self.body.hold_all(0.0);
             self.soft_since.get_or_insert(time);
             return;
         }
         if self.soft_since.take().is_some() {
             // Back from the safe state: stiff again where it stands.
-            let angles = self.body.joints().as_slice().to_vec();
-            for ((name, min, max), angle) in names.iter().zip(angles) {
-                let _ = self.body.set_joint(name, angle.clamp(*min, *max), 1.0);
-            }
+            self.body.hold_all(1.0);
         }
         if self.body.command_walk(command.walk).is_err() {
             let _ = self.body.command_walk(WalkCommand::STAND);
         }
         match &command.joints {
-            Some(drive) => {
-                for ((name, min, max), d) in names.iter().zip(drive) {
-                    let target = if d.target.is_finite() { d.target.clamp(*min, *max) } else { continue };
-                    let _ = self.body.set_joint(name, target, d.stiffness.clamp(0.0, 1.0));
-                }
-            }
+            Some(drive) => self.body.drive_all(drive),
             None => {
                 let _ = self.body.set_head(command.head[0], command.head[1], 1.0);
             }

@@ -307,6 +307,34 @@ impl HumanoidSim {
         Ok(())
     }
 
+    /// Every joint driven at once, model order: targets clamped to their
+    /// limits, stiffness to 0…1; a non-finite target leaves its joint as it was.
+    pub fn drive_all(&mut self, drives: &[touchline_agent::humanoid::joint_control::JointDrive]) {
+        for ((j, d), (target, stiffness)) in
+            self.model.joints().iter().zip(drives).zip(self.targets.iter_mut().zip(self.stiffness.iter_mut()))
+        {
+            if d.target.is_finite() && d.stiffness.is_finite() {
+                *target = d.target.clamp(j.min, j.max);
+                *stiffness = d.stiffness.clamp(0.0, 1.0);
+            }
+        }
+    }
+
+    /// Every joint held where it is now, at `stiffness` (0: soft).
+    pub fn hold_all(&mut self, stiffness: f64) {
+        let s = if stiffness.is_finite() { stiffness.clamp(0.0, 1.0) } else { 0.0 };
+        for ((j, &angle), (target, stiffness)) in self
+            .model
+            .joints()
+            .iter()
+            .zip(self.joints.as_slice())
+            .zip(self.targets.iter_mut().zip(self.stiffness.iter_mut()))
+        {
+            *target = angle.clamp(j.min, j.max);
+            *stiffness = s;
+        }
+    }
+
     /// Both head joints' targets, clamped to their limits, at `stiffness`.
     pub fn set_head(&mut self, yaw: f64, pitch: f64, stiffness: f64) -> Result<(), HumanoidSimError> {
         let clamp = |id: JointId, v: f64| {

@@ -5,8 +5,7 @@
 //! stiffness and walk fractions 1/1000, step frequency 1 mHz, time 1 µs.
 
 use super::{MM, MRAD, OutOfRange, PERMILLE, bad, fixed, micros, narrow, unfixed, unmicros};
-use crate::codec::{CameraRequest, JointsRequest, SlotPlayError, SlotPlayRequest};
-use touchline_agent::humanoid::body_model::CameraId;
+use crate::codec::{CameraRequest, JointsRequest, SlotPlayError, SlotPlayRequest, camera_code, camera_from_code};
 use touchline_agent::humanoid::camera_pose::ImuAngles;
 use touchline_agent::humanoid::humanoid_remote::{HumanoidTelemetry, JointTelemetry, JointsCommand, RemoteMode};
 use touchline_agent::humanoid::joint_control::JointSetpoint;
@@ -224,10 +223,7 @@ impl From<&CameraRequest> for CameraRequestPb {
     fn from(r: &CameraRequest) -> Self {
         CameraRequestPb {
             robot: u32::from(r.robot),
-            camera: match r.camera {
-                CameraId::Top => 0,
-                CameraId::Bottom => 1,
-            },
+            camera: u32::from(camera_code(r.camera)),
             request: r.request,
             reply_port: u32::from(r.reply_port),
         }
@@ -237,11 +233,8 @@ impl From<&CameraRequest> for CameraRequestPb {
 impl TryFrom<CameraRequestPb> for CameraRequest {
     type Error = OutOfRange;
     fn try_from(pb: CameraRequestPb) -> Result<Self, OutOfRange> {
-        let camera = match pb.camera {
-            0 => CameraId::Top,
-            1 => CameraId::Bottom,
-            v => return Err(OutOfRange { field: "camera", value: i64::from(v) }),
-        };
+        let bad = OutOfRange { field: "camera", value: i64::from(pb.camera) };
+        let camera = u8::try_from(pb.camera).ok().and_then(camera_from_code).ok_or(bad)?;
         Ok(CameraRequest {
             robot: narrow("robot", pb.robot)?,
             camera,
