@@ -2,24 +2,17 @@
 //! one window, fed by a [`ViewSource`] (live network, embedded simulated
 //! match or log player).
 
-pub mod calibration_panel;
-pub mod cursor_panel;
-mod field_panel;
-mod inspector;
 mod layout;
-mod league_monitor_panel;
-mod lob_analyzer;
-mod player_panel;
-pub mod puppeteer_panel;
+pub mod panels;
 mod referee_menu;
 mod render;
 mod screenshot;
 mod settings;
-mod sonar_lab;
-pub mod spl_cursor_panel;
-mod team_control_panel;
-mod team_panel;
+pub mod tools;
 mod top_bar;
+
+pub use panels::{field_panel, inspector, league_monitor_panel, player_panel, team_control_panel, team_panel};
+pub use tools::{calibration_panel, cursor_panel, lob_analyzer, puppeteer_panel, sonar_lab, spl_cursor_panel};
 
 pub use calibration_panel::{CAMERA_VIEW_LABEL, CalibrationPanel};
 pub use field_panel::FieldPanel;

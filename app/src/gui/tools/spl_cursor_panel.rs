@@ -8,7 +8,7 @@
 //! robot's dead-man stop halts it when they stop coming.
 //! Parameters and bindings: `assets/station/spl_cursor.toml`.
 
-use super::Panel;
+use crate::gui::Panel;
 use crate::station::RemoteCommand;
 use crate::station::view::StationView;
 use egui::{RichText, Slider, Ui};
@@ -39,7 +39,7 @@ pub struct SplCursorParams {
     pub buttons: Vec<SlotBinding>,
 }
 
-pub const BUILTIN_SPL_CURSOR: &str = include_str!("../../../assets/station/spl_cursor.toml");
+pub const BUILTIN_SPL_CURSOR: &str = include_str!("../../../../assets/station/spl_cursor.toml");
 
 impl SplCursorParams {
     pub fn from_toml(text: &str, source_name: &str) -> Result<Self, ConfigError> {
@@ -72,7 +72,7 @@ impl SplCursorParams {
     /// The file text: what "Save bindings" writes.
     pub fn to_toml(&self) -> Result<String, String> {
         let body = toml::to_string(self).map_err(|e| e.to_string())?;
-        Ok(format!("# The SPL cursor's settings and slot buttons (app/src/gui/spl_cursor_panel.rs).\n{body}"))
+        Ok(format!("# The SPL cursor's settings and slot buttons (app/src/gui/tools/spl_cursor_panel.rs).\n{body}"))
     }
 }
 
@@ -225,7 +225,7 @@ impl SplCursorPanel {
     }
 
     pub fn show(&mut self, ui: &mut Ui, view: &StationView) {
-        if super::puppeteer_panel::needs_a_humanoid(ui, view, "The SPL cursor walks a humanoid") {
+        if crate::gui::tools::puppeteer_panel::needs_a_humanoid(ui, view, "The SPL cursor walks a humanoid") {
             return;
         }
         self.telemetry = view.humanoid.get(&self.robot).cloned();

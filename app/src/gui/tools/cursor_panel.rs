@@ -7,7 +7,7 @@
 //! Degrees only here; the commands go out in SI units. Gamepads (gilrs) are
 //! left out.
 
-use super::Panel;
+use crate::gui::Panel;
 use crate::station::view::StationView;
 use egui::{Color32, RichText};
 use touchline_agent::remote::cursor::{CursorCommand, CursorMotion, Strike};

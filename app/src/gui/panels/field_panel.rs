@@ -1,7 +1,7 @@
 //! The field view panel: the station's robots, their ball and obstacles, and
 //! the simulator's ground truth when there is one.
 
-use super::Panel;
+use crate::gui::Panel;
 use crate::station::view::StationView;
 use touchline_agent::worldstate::RobotId;
 use touchline_widgets::{FieldLayers, FieldScene, FieldView, FieldViewState, SceneRobot, TeamRow};

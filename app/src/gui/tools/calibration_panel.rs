@@ -18,7 +18,7 @@ pub use frame_source::{CAMERA_TOPIC_PREFIX, LogFrames, SimScene, SimulatedRobot,
 pub use head_geometry::{HeadGeometry, HeadGeometryError};
 pub use robot_feed::RobotFeed;
 
-use super::Panel;
+use crate::gui::Panel;
 use crate::station::view::StationView;
 use egui::{DragValue, RichText, TextureHandle, Ui};
 use serde::{Deserialize, Serialize};
@@ -72,7 +72,7 @@ impl CalibrationPanelParams {
 
     pub fn builtin() -> Self {
         Self::from_toml(
-            include_str!("../../../assets/robot/calibration_panel.toml"),
+            include_str!("../../../../assets/robot/calibration_panel.toml"),
             "assets/robot/calibration_panel.toml",
         )
         .expect("the built-in calibration panel file is valid")

@@ -8,7 +8,7 @@
 //! those modes); shift-click adds a moving obstacle heading for the start,
 //! shift-drag one moving along the drag; right-click removes the nearest.
 
-use super::Panel;
+use crate::gui::Panel;
 use crate::station::view::StationView;
 use crate::tools::load_sonar_lab;
 use egui::{Color32, DragValue, RichText, Ui};

@@ -11,7 +11,7 @@
 //! the robot. Degrees in the panel, radians on the wire and in the files.
 //! Parameters: `assets/station/puppeteer.toml`.
 
-use super::Panel;
+use crate::gui::Panel;
 use crate::station::RemoteCommand;
 use crate::station::view::StationView;
 use egui::{DragValue, RichText, Ui};
@@ -42,7 +42,7 @@ pub struct PuppeteerParams {
     pub name: String,
 }
 
-const BUILTIN: &str = include_str!("../../../assets/station/puppeteer.toml");
+const BUILTIN: &str = include_str!("../../../../assets/station/puppeteer.toml");
 
 impl PuppeteerParams {
     pub fn from_toml(text: &str, source_name: &str) -> Result<Self, ConfigError> {

@@ -1,6 +1,6 @@
 //! The team table panel: one row per robot the station has heard.
 
-use super::Panel;
+use crate::gui::Panel;
 use crate::station::view::StationView;
 use touchline_widgets::{TeamRow, TeamTable};
 

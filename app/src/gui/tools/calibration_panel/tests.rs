@@ -117,7 +117,7 @@ fn playing_steps_through_the_frames_and_wraps() {
 
 #[test]
 fn bad_panel_files_are_refused() {
-    let text = include_str!("../../../../assets/robot/calibration_panel.toml");
+    let text = include_str!("../../../../../assets/robot/calibration_panel.toml");
     let e = CalibrationPanelParams::from_toml(&text.replace("arc_segments = 48", "arc_segments = 0"), "p.toml")
         .unwrap_err();
     assert!(e.message.contains("arc_segments"), "{e}");

@@ -3,7 +3,7 @@
 //! tests. The panel only asks; each row says whether the robot's own record
 //! shows it took what was asked.
 
-use super::Panel;
+use crate::gui::Panel;
 use crate::remote::team_control::ControlCommand;
 use crate::station::view::StationView;
 use egui::{Color32, RichText};

@@ -6,7 +6,7 @@
 //! in the `assets/kick/robot<N>.toml` format, never over an existing file
 //! unless asked to.
 
-use super::Panel;
+use crate::gui::Panel;
 use crate::station::view::StationView;
 use crate::tools::KickLab;
 use egui::{RichText, Ui};

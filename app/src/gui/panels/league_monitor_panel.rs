@@ -4,7 +4,7 @@
 //! teams' robots from their forwarded status packets, and the robots on a
 //! small field, the second team turned to attack the other way.
 
-use super::Panel;
+use crate::gui::Panel;
 use crate::station::league_monitor::{GameLine, LeagueMonitorView, MonitorRobot};
 use crate::station::view::StationView;
 use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Stroke};
