@@ -21,3 +21,10 @@ pub mod runtime;
 pub mod setup;
 pub mod station;
 pub mod tools;
+
+/// When the process started, as near as the application can tell: the
+/// start-up figures (the window's first frame) count from here.
+pub fn started() -> std::time::Instant {
+    static STARTED: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+    *STARTED.get_or_init(std::time::Instant::now)
+}

@@ -2,5 +2,6 @@
 //! or match (see `touchline --help`).
 
 fn main() -> std::process::ExitCode {
+    touchline_app::started();
     touchline_app::cli::main()
 }

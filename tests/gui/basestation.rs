@@ -13,7 +13,7 @@ use touchline_agent::worldstate::{
     BallRecord, Behaviour, Coordination, GoalColour, ObstacleRecord, PassLine, RobotFlags, RobotRecord, Role,
     SharedState, TeamColour,
 };
-use touchline_app::gui::{FIELD_VIEW_LABEL, FieldLayers, ViewSource, basestation_harness, render_basestation_png};
+use touchline_app::gui::{FIELD_VIEW_LABEL, FieldLayers, Tab, ViewSource, basestation_harness, render_basestation_png};
 use touchline_app::referee::manual::RefereeCall;
 use touchline_app::remote::team_control::ControlCommand;
 use touchline_app::station::view::{RobotEntry, StationView};
@@ -208,7 +208,9 @@ fn check_basestation(source: &mut dyn ViewSource, robots: &[u8], snapshot_name: 
         harness.get_by_label(&format!("Robot {id}"));
     }
     harness.get_by_label(FIELD_VIEW_LABEL);
-    harness.get_by_label("Ground truth");
+    // The layers sit in the field view's own menu.
+    harness.get_by_label("Layers");
+    harness.get_by_label("8 of 11 layers");
     let options = SnapshotOptions::new().threshold(SNAPSHOT_THRESHOLD).max_failed_pixels(SNAPSHOT_MAX_FAILED_PIXELS);
     harness.snapshot_options(snapshot_name, &options);
 }
@@ -224,10 +226,13 @@ fn basestation_shows_every_robot_and_matches_snapshot() {
 fn world_model_layers_match_snapshot() {
     let mut source = DemoSource::new();
     let mut harness = basestation_harness(&mut source, SIZE);
+    // The field view's layer menu offers each world-model layer.
+    open_layers(&mut harness);
     for label in ["Line points", "Ball measurements", "Obstacle limits", "Airborne trajectory"] {
         harness.get_by_label(label);
     }
-    harness.state_mut().field.layers = FieldLayers::all();
+    harness.key_press(egui::Key::Escape);
+    harness.state_mut().field_mut().layers = FieldLayers::all();
     harness.run_steps(2);
     let options = SnapshotOptions::new().threshold(SNAPSHOT_THRESHOLD).max_failed_pixels(SNAPSHOT_MAX_FAILED_PIXELS);
     harness.snapshot_options("world_model_layers", &options);
@@ -237,24 +242,26 @@ fn world_model_layers_match_snapshot() {
 fn world_model_layer_toggles_switch_their_layers() {
     let mut source = DemoSource::new();
     let mut harness = basestation_harness(&mut source, SIZE);
-    assert!(!harness.state().field.layers.line_points);
+    assert!(!harness.state().field().layers.line_points);
+    open_layers(&mut harness);
     harness.get_by_label("Line points").click();
     harness.run_steps(2);
-    assert!(harness.state().field.layers.line_points);
-    assert!(harness.state().field.layers.trajectory);
+    assert!(harness.state().field().layers.line_points);
+    assert!(harness.state().field().layers.trajectory);
     harness.get_by_label("Airborne trajectory").click();
     harness.run_steps(2);
-    assert!(!harness.state().field.layers.trajectory);
+    assert!(!harness.state().field().layers.trajectory);
 }
 
 #[test]
 fn layer_toggle_hides_the_ground_truth() {
     let mut source = DemoSource::new();
     let mut harness = basestation_harness(&mut source, SIZE);
-    assert!(harness.state().field.layers.ground_truth);
+    assert!(harness.state().field().layers.ground_truth);
+    open_layers(&mut harness);
     harness.get_by_label("Ground truth").click();
     harness.run_steps(2);
-    assert!(!harness.state().field.layers.ground_truth);
+    assert!(!harness.state().field().layers.ground_truth);
 }
 
 /// A source that keeps the operator's commands and referee calls.
@@ -365,18 +372,18 @@ fn clicking_a_robot_row_inspects_it_and_shows_its_layers() {
     // The status corner names the source and the robots heard.
     harness.get_by_label("demo team");
     harness.get_by_label("robots 1 2 3 4 5");
-    assert_eq!(harness.state().field.focus, None);
+    assert_eq!(harness.state().field().focus, None);
     harness.get_by_label("Robot 4").click();
     harness.run_steps(2);
     harness.get_by_label("Robot 4 inspector");
     harness.get_by_label("Heading sensor and localization disagree");
     harness.get_by_label("Battery low");
-    assert_eq!(harness.state().field.focus, Some(4));
+    assert_eq!(harness.state().field().focus, Some(4));
     let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("inspector.png");
     harness.render().unwrap().save(&out).unwrap();
     harness.get_by_label("Close").click();
     harness.run_steps(2);
-    assert_eq!(harness.state().field.focus, None);
+    assert_eq!(harness.state().field().focus, None);
     assert!(harness.query_by_label("Robot 4 inspector").is_none());
 }
 
@@ -416,26 +423,38 @@ fn embedded_match_shows_its_five_robots() {
 }
 
 #[test]
-fn the_view_menu_undocks_panels_resets_the_layout_and_switches_the_theme() {
+fn the_panels_menu_closes_and_reopens_a_tab_and_the_layout_menu_switches_the_theme() {
     let mut source = DemoSource::new();
     let mut harness = basestation_harness(&mut source, SIZE);
-    harness.get_by_label("View").click();
+    harness.get_by_label("All OFF");
+    harness.get_by_label("Panels").click();
     harness.run_steps(2);
-    harness.get_by_label("Show team control").click();
+    // The menu's switch, not the tab of the same name.
+    harness.get_by_role_and_label(egui::accesskit::Role::CheckBox, "Team control").click();
     harness.run_steps(2);
-    assert!(!harness.state().layout.team_control);
+    assert!(!harness.state().workspace.is_open(Tab::TeamControl));
+    harness.key_press(egui::Key::Escape);
+    harness.run_steps(2);
     assert!(harness.query_by_label("All OFF").is_none());
-    // The team table still shows, across the whole dock.
+    // The team table still shows.
     harness.get_by_label("Robot 3");
+    harness.get_by_label("Layout").click();
+    harness.run_steps(2);
     harness.get_by_label("Light").click();
     harness.run_steps(3);
     assert_eq!(harness.ctx.theme(), egui::Theme::Light);
     let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("light_theme.png");
     harness.render().unwrap().save(&out).unwrap();
-    harness.get_by_label("Reset layout").click();
+    // The "Match" preset puts every panel back; the theme is a preference, not layout.
+    harness.get_by_label("Match").click();
     harness.run_steps(3);
-    assert!(harness.state().layout.team_control);
+    assert!(harness.state().workspace.is_open(Tab::TeamControl));
     harness.get_by_label("All OFF");
-    // A reset puts the docks back; the theme is a preference, not layout.
     assert_eq!(harness.ctx.theme(), egui::Theme::Light);
+}
+
+/// Opens the first field view's layer menu.
+fn open_layers(harness: &mut egui_kittest::Harness<'_, touchline_app::gui::Basestation>) {
+    harness.get_by_label("Layers").click();
+    harness.run_steps(2);
 }

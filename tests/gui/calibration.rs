@@ -117,21 +117,22 @@ impl ViewSource for Empty {
 }
 
 #[test]
-fn the_view_menu_opens_the_tool() {
+fn the_panels_menu_opens_the_tool_beside_the_field() {
     let league = LeagueProfile::from_toml(include_str!("../../assets/leagues/msl.toml"), "msl.toml").unwrap();
     let mut source = Empty(StationView::empty(Arc::new(league)));
     let mut harness = basestation_harness(&mut source, SIZE);
     assert!(harness.query_by_label(CAMERA_VIEW_LABEL).is_none());
-    harness.get_by_label("View").click();
+    harness.get_by_label("Panels").click();
     harness.run_steps(2);
     harness.get_by_label("Camera calibration").click();
+    harness.run_steps(2);
+    harness.key_press(egui::Key::Escape);
     harness.run_steps(3);
     assert_eq!(harness.state().tool, Some(Tool::CameraCalibration));
     harness.get_by_label(CAMERA_VIEW_LABEL);
     harness.get_by_label("Auto calibrate");
-    harness.get_by_label("Field").click();
-    harness.run_steps(2);
-    assert_eq!(harness.state().tool, None);
+    // The team stays in view beside the tool.
+    harness.get_by_label(touchline_app::gui::FIELD_VIEW_LABEL);
 }
 
 #[test]

@@ -1,7 +1,8 @@
 //! The MSL cursor panel driven by egui_kittest: its vx slider drives a robot
 //! of an embedded match over the signed team network, its kick button
 //! stays disabled without a ball in the gap, and its picture is a snapshot
-//! under tests/snapshots/.
+//! under tests/snapshots/. A gamepad (a hub fed by hand) drives it only
+//! while its dead-man is held, and an unplug stops the robot.
 
 use egui_kittest::SnapshotOptions;
 use egui_kittest::kittest::NodeT;
@@ -16,6 +17,8 @@ use touchline_agent::remote::grabber::{ArmReading, GrabberMode, GrabberReading};
 use touchline_agent::remote::msl_telemetry::{CursorState, MslTelemetry};
 use touchline_app::gui::cursor_panel::CursorPanel;
 use touchline_app::gui::{Tool, basestation_harness, cursor_panel_harness};
+use touchline_app::remote::gamepad_device::{GamepadHub, PadReading};
+use touchline_app::remote::gamepad_mapping::{GamepadMapping, PadState, Trigger, load_mapping};
 use touchline_app::runtime::embedded::EmbeddedMatch;
 use touchline_app::station::view::StationView;
 
@@ -117,4 +120,68 @@ fn the_vx_slider_drives_a_robot_of_the_embedded_match() {
         }
     }
     assert!(taken > 10 && moved >= 0.5, "moved {moved} m with {taken} commands taken");
+}
+
+#[test]
+fn a_gamepad_drives_only_with_its_dead_man_an_unplug_stops_and_set_learns_a_button() {
+    let map = GamepadMapping::builtin();
+    let Trigger::Button(deadman) = map.deadman else { panic!("the default dead-man is a button") };
+    let dir = std::env::temp_dir().join(format!("touchline-gui-gamepad-{}", std::process::id()));
+    let path = dir.join("gamepad.toml");
+    let hub = GamepadHub::manual(map.clone(), Some(path.clone()));
+    let mut held = view();
+    held.telemetry.get_mut(&2).unwrap().grabber.barrier = true;
+    let mut panel = CursorPanel::default();
+    panel.robot = Some(2);
+    panel.attach_gamepad(hub.clone());
+    let mut harness = cursor_panel_harness(panel, held, SIZE);
+    let pad = |session, axes: &[(u16, f64)], buttons: &[u16]| PadReading {
+        state: PadState {
+            connected: true,
+            session,
+            axes: axes.iter().copied().collect(),
+            buttons: buttons.iter().copied().collect(),
+        },
+        name: Some("Test pad".into()),
+        status: "Test pad (/dev/input/event99)".into(),
+    };
+    let sent = |h: &mut egui_kittest::Harness<'_, CursorPanel>, r: PadReading| {
+        hub.publish(r);
+        h.run_steps(4);
+        h.state_mut().take_requests()
+    };
+    let still =
+        |s: &[touchline_net::codec::CursorRequest]| !s.is_empty() && s.iter().all(|r| r.command.motion.is_still());
+    let up = [(map.msl.vx.code, if map.msl.vx.invert { -1.0 } else { 1.0 })];
+    assert!(still(&sent(&mut harness, pad(1, &up, &[]))), "the stick alone does not move it");
+    let driving = sent(&mut harness, pad(1, &up, &[deadman]));
+    let last = driving.last().expect("commands while driving").command.motion;
+    assert!(
+        matches!(last, touchline_agent::remote::cursor::CursorMotion::Wheels { vx, vy: 0.0, omega: 0.0 } if vx > 0.0),
+        "{last:?}"
+    );
+    harness.get_by_label("Gamepad: Test pad");
+    let kicks = |s: &[touchline_net::codec::CursorRequest]| s.iter().filter(|r| r.command.strike.is_some()).count();
+    assert_eq!(kicks(&sent(&mut harness, pad(1, &up, &[deadman, map.msl.kick]))), 1, "a held kick button kicks once");
+    assert_eq!(kicks(&sent(&mut harness, pad(1, &up, &[deadman, map.msl.kick]))), 0);
+    assert!(still(&sent(&mut harness, PadReading::default())), "unplugged: it stops");
+    assert_eq!(harness.state().vx, 0.0);
+    assert!(still(&sent(&mut harness, pad(2, &up, &[deadman]))), "back with the trigger held: still");
+    assert!(still(&sent(&mut harness, pad(2, &up, &[]))));
+    // Learn the kick on BTN_WEST (308), save, then go back to the default.
+    harness.get_by_label("Gamepad: Test pad").click();
+    harness.run_steps(2);
+    let sets = harness.get_all_by_label("Set").count();
+    assert_eq!(sets, 6, "one per role");
+    harness.get_all_by_label("Set").nth(4).expect("the kick's Set").click();
+    harness.run_steps(2);
+    sent(&mut harness, pad(2, &[], &[308]));
+    assert_eq!(hub.mapping().msl.kick, 308);
+    harness.get_by_label("Save mapping").click();
+    harness.run_steps(2);
+    assert_eq!(load_mapping(&path).unwrap().msl.kick, 308);
+    harness.get_by_label("Reset to default").click();
+    harness.run_steps(2);
+    assert_eq!(hub.mapping(), map);
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -10,6 +10,8 @@ use std::sync::Arc;
 use touchline_agent::league::LeagueProfile;
 use touchline_agent::messages::{RefereePhase, RefereeSignal, SetPiece};
 use touchline_agent::worldstate::{SharedState, TeamColour};
+use touchline_app::gui::player_panel::file_dialog::{OPEN_LABEL, browse_label};
+use touchline_app::gui::player_panel::{OPEN_LOG_TITLE, RECENT_LOGS, RECENT_LOGS_LABEL, RecentFiles};
 use touchline_app::gui::{Basestation, ViewSource, basestation_harness};
 use touchline_app::remote::team_control::ControlCommand;
 use touchline_app::station::view::StationView;
@@ -252,5 +254,53 @@ fn a_marked_clip_previews_and_exports_as_a_new_log() {
     let clip = touchline_net::log::reader::LogReader::open(&out).unwrap();
     assert_eq!(clip.robots(), [1, 2]);
     assert!((clip.duration_s() - 1.0).abs() < 1e-6, "{}", clip.duration_s());
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn a_log_opens_through_the_file_dialog_and_joins_the_recent_logs() {
+    let dir = temp_dir("dialog");
+    let logs = dir.join("logs");
+    std::fs::create_dir_all(&logs).unwrap();
+    let file = logs.join("match.mcap");
+    std::fs::write(&file, mcap_bytes()).unwrap();
+    std::fs::write(dir.join("notes.txt"), "not a log").unwrap();
+    let mut live = Live::new();
+    let mut harness = basestation_harness(&mut live, SIZE);
+    // The dialog starts in the folder typed in the field.
+    harness.get_by_label("Log").click();
+    harness.run_steps(2);
+    harness.get_by_label("Log file").click();
+    harness.run_steps(1);
+    harness.get_by_label("Log file").type_text(&dir.display().to_string());
+    harness.run_steps(1);
+    harness.get_by_label(&browse_label("Log file")).click();
+    harness.run_steps(3);
+    harness.get_by_label(OPEN_LOG_TITLE);
+    assert!(harness.query_by_label("notes.txt").is_none(), "only MCAP logs are listed");
+    // "Open" on a folder goes into it; on a file opens it.
+    harness.get_by_label("logs").click();
+    harness.run_steps(2);
+    harness.get_by_label(OPEN_LABEL).click();
+    harness.run_steps(2);
+    harness.get_by_label("match.mcap").click();
+    harness.run_steps(2);
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("file_dialog_over_player.png");
+    harness.render().unwrap().save(&out).unwrap();
+    harness.get_by_label(OPEN_LABEL).click();
+    harness.run_steps(3);
+    assert!(harness.state().player.is_replaying(), "{:?}", harness.state().player.message);
+    assert!(harness.query_by_label(OPEN_LOG_TITLE).is_none(), "the dialog closed");
+    harness.get_by_label("log match.mcap");
+    harness.get_by_label("0:00.0 / 0:02.9");
+    assert_eq!(harness.state().player.path, file.display().to_string());
+    assert_eq!(RecentFiles::get(&harness.ctx).paths(RECENT_LOGS), std::slice::from_ref(&file));
+    // The Log menu lists it under the recent logs.
+    harness.get_by_label("Log").click();
+    harness.run_steps(2);
+    harness.get_by_label(RECENT_LOGS_LABEL).click();
+    harness.run_steps(2);
+    harness.get_by_label("match.mcap");
+    drop(harness);
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -1,11 +1,12 @@
 //! The joint puppeteer (thesis §6.2.1) driven by egui_kittest: the View
 //! menu opens it; a stiffness set in the panel reaches the hosted SPL
 //! robot's simulated body; captured poses export to a slot-behaviour file
-//! and import back the same; and a rendered snapshot of the panel.
+//! and import back the same; a click on a limb of the robot's figure
+//! selects its joint in the table; and a rendered snapshot of the panel.
 
 use egui_kittest::Harness;
 use egui_kittest::SnapshotOptions;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -13,6 +14,7 @@ use touchline_agent::humanoid::camera_pose::ImuAngles;
 use touchline_agent::humanoid::humanoid_remote::{HumanoidTelemetry, JointTelemetry, RemoteMode};
 use touchline_agent::humanoid::slot_behaviour::SlotBehaviour;
 use touchline_agent::league::LeagueProfile;
+use touchline_app::gui::puppeteer_panel::{ROBOT_FIGURE_LABEL, ViewKind};
 use touchline_app::gui::{Basestation, RemoteCommand, Tool, ViewSource, basestation_harness};
 use touchline_app::runtime::spl_embedded::SplEmbedded;
 use touchline_app::setup::Setup;
@@ -188,6 +190,50 @@ fn captured_poses_export_and_import_back_the_same() {
     assert_eq!(harness.state().puppeteer.poses, captured);
 }
 
+/// Presses and releases the primary button at `at`: a click.
+fn click_at(harness: &mut Harness<'_, Basestation>, at: egui::Pos2) {
+    harness.hover_at(at);
+    harness.drag_at(at);
+    harness.step();
+    harness.drop_at(at);
+    harness.run_steps(2);
+}
+
+/// Whether a row of the joint table (a selectable label named `joint`) is selected.
+fn row_selected(harness: &Harness<'_, Basestation>, joint: &str) -> bool {
+    harness.query_all_by_label(joint).any(|n| n.accesskit_node().toggled() == Some(egui::accesskit::Toggled::True))
+}
+
+#[test]
+fn a_click_on_a_limb_of_the_figure_selects_its_joint_in_the_table() {
+    let (mut source, _) = fixed(0.5);
+    let mut harness = basestation_harness(&mut source, SIZE);
+    {
+        let s = harness.state_mut();
+        s.tool = Some(Tool::Puppeteer);
+        s.puppeteer.connected = true;
+        s.puppeteer.set_motors(false);
+    }
+    harness.run_steps(3);
+    let figure = harness.get_by_label(ROBOT_FIGURE_LABEL).rect();
+    assert!(figure.width() > 300.0 && figure.height() > 200.0, "{figure:?}");
+    assert!(row_selected(&harness, "HeadYaw") && !row_selected(&harness, "LKneePitch"));
+    // The left shin, in the front view: the knee turns it.
+    let shin = harness.state().puppeteer.figure().unwrap().bone_on_screen(ViewKind::Front, "LKneePitch").unwrap();
+    assert!(figure.contains(shin), "{shin:?} outside {figure:?}");
+    click_at(&mut harness, shin);
+    let knee = harness.state().puppeteer.model().joint_id("LKneePitch").unwrap().index();
+    assert_eq!(harness.state().puppeteer.joint, knee);
+    assert!(row_selected(&harness, "LKneePitch") && !row_selected(&harness, "HeadYaw"));
+    // The right forearm in the side view: the elbow roll.
+    let forearm = harness.state().puppeteer.figure().unwrap().bone_on_screen(ViewKind::Side, "RElbowRoll").unwrap();
+    click_at(&mut harness, forearm);
+    assert!(row_selected(&harness, "RElbowRoll") && !row_selected(&harness, "LKneePitch"));
+    // For looking at: the panel with the figure, the forearm selected.
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("gui-puppeteer-figure.png");
+    harness.render().unwrap().save(&out).unwrap();
+}
+
 #[test]
 fn the_puppeteer_matches_snapshot() {
     let (mut source, view) = fixed(0.5);
@@ -205,7 +251,16 @@ fn the_puppeteer_matches_snapshot() {
         harness.run_steps(2);
         harness.state_mut().puppeteer.capture();
     }
-    harness.state_mut().puppeteer.file = "wave.toml".into();
+    {
+        // A target apart from the measured pose, for the ghost to show, and a selected joint.
+        let p = &mut harness.state_mut().puppeteer;
+        p.file = "wave.toml".into();
+        for (joint, deg) in [("RHipPitch", -40.0f64), ("RKneePitch", 70.0), ("RAnklePitch", -30.0)] {
+            let i = p.model().joint_id(joint).unwrap().index();
+            p.targets[i] = Some(deg.to_radians());
+        }
+        assert!(p.select_joint("LElbowYaw"));
+    }
     harness.run_steps(4);
     let options = SnapshotOptions::new().threshold(SNAPSHOT_THRESHOLD).max_failed_pixels(SNAPSHOT_MAX_FAILED_PIXELS);
     harness.snapshot_options("puppeteer", &options);

@@ -7,8 +7,8 @@ use egui_kittest::kittest::Queryable;
 use std::sync::Arc;
 use touchline_agent::league::LeagueProfile;
 use touchline_app::gui::{
-    LOB_PARABOLAS_LABEL, LOB_SCAN_LABEL, LobAnalyzerPanel, SONAR_VIEW_LABEL, SonarLabPanel, Tool, ViewSource,
-    basestation_harness, lob_analyzer_harness, sonar_lab_harness,
+    FIELD_VIEW_LABEL, LOB_PARABOLAS_LABEL, LOB_SCAN_LABEL, LobAnalyzerPanel, SONAR_VIEW_LABEL, SonarLabPanel, Tab,
+    Tool, ViewSource, basestation_harness, lob_analyzer_harness, sonar_lab_harness,
 };
 use touchline_app::station::view::StationView;
 
@@ -69,21 +69,33 @@ impl ViewSource for Empty {
     }
 }
 
+/// A tool opens as a tab beside the field, which stays in view; tools share
+/// a leaf, the newest in front.
 #[test]
-fn the_top_bar_opens_each_tool() {
+fn the_panels_menu_opens_each_tool_beside_the_field() {
     let league = LeagueProfile::from_toml(include_str!("../../assets/leagues/msl.toml"), "msl.toml").unwrap();
     let mut source = Empty(StationView::empty(Arc::new(league)));
     let mut harness = basestation_harness(&mut source, SIZE);
     assert_eq!(harness.state().tool, None);
-    harness.get_by_label("Sonar lab").click();
-    harness.run_steps(2);
+    let open = |harness: &mut egui_kittest::Harness<'_, touchline_app::gui::Basestation>, label: &str| {
+        harness.get_by_label("Panels").click();
+        harness.run_steps(2);
+        harness.get_by_label(label).click();
+        harness.run_steps(2);
+        harness.key_press(egui::Key::Escape);
+        harness.run_steps(3);
+    };
+    open(&mut harness, "Sonar lab");
     assert_eq!(harness.state().tool, Some(Tool::SonarLab));
     harness.get_by_label(SONAR_VIEW_LABEL);
-    harness.get_by_label("Lob analyzer").click();
-    harness.run_steps(3);
+    harness.get_by_label(FIELD_VIEW_LABEL);
+    open(&mut harness, "Lob analyzer");
     assert_eq!(harness.state().tool, Some(Tool::LobAnalyzer));
     harness.get_by_label(LOB_SCAN_LABEL);
-    harness.get_by_label("Field").click();
-    harness.run_steps(2);
-    assert_eq!(harness.state().tool, None);
+    assert!(harness.query_by_label(SONAR_VIEW_LABEL).is_none(), "the sonar lab's tab is behind");
+    harness.get_by_label(FIELD_VIEW_LABEL);
+    // Unticked, the lob analyzer's tab closes and the sonar lab is in front again.
+    open(&mut harness, "Lob analyzer");
+    assert!(!harness.state().workspace.is_open(Tab::Tool(Tool::LobAnalyzer)));
+    harness.get_by_label(SONAR_VIEW_LABEL);
 }

@@ -65,6 +65,29 @@ impl FieldLayers {
             covers: true,
         }
     }
+
+    /// Every switch in order, for counting and menus.
+    pub fn switches(&self) -> [bool; 11] {
+        [
+            self.robots,
+            self.labels,
+            self.ball,
+            self.obstacles,
+            self.ground_truth,
+            self.line_points,
+            self.ball_measurements,
+            self.obstacle_limits,
+            self.trajectory,
+            self.pass_lines,
+            self.covers,
+        ]
+    }
+
+    /// "7 of 11 layers", for a collapsed layer menu.
+    pub fn summary(&self) -> String {
+        let on = self.switches().iter().filter(|s| **s).count();
+        format!("{on} of {} layers", self.switches().len())
+    }
 }
 
 /// One of the team's robots as the field view draws it.

@@ -1,10 +1,46 @@
 //! Forward kinematics of the body model (thesis §5.1.1.1, "Proprioception
 //! update"): from the joint angles, the transform of every body part
 //! relative to the torso and, as the thesis keeps them for perception,
-//! relative to the head, where the cameras are.
+//! relative to the head, where the cameras are. The same walk, as points
+//! ([`Skeleton`]), is what the joint puppeteer (thesis §6.2.1) draws.
 
-use crate::humanoid::body_model::{BodyModel, FrameId, JointId, LinkId};
+use crate::frames::{Frame, Point3};
+use crate::humanoid::body_model::{BodyModel, CameraId, FrameId, JointId, LinkId};
 use nalgebra::Isometry3;
+
+/// The torso's frame, relative to which [`BodyPose`] places every part:
+/// x forward, y left, z up, origin at the torso link's origin; metres.
+#[derive(Clone, Copy, Default, Debug, PartialEq, Eq)]
+pub struct Torso;
+impl Frame for Torso {}
+
+/// A rigid segment of one link, between two points it carries: where its
+/// parent joint is, and one of its child joints or fixed frames.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bone {
+    pub link: LinkId,
+    /// The joint that turns the link (its parent joint); `None` on the root.
+    pub joint: Option<JointId>,
+    pub from: Point3<Torso>,
+    pub to: Point3<Torso>,
+}
+
+/// Whole-body forward kinematics as points in the torso frame: a stick
+/// figure of the body for one set of joint angles.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Skeleton {
+    /// Each joint's position (its child link's origin), in the model's joint order.
+    pub joints: Vec<Point3<Torso>>,
+    /// Each fixed frame's position, in the model's frame order.
+    pub frames: Vec<Point3<Torso>>,
+    /// Every link's segments longer than [`BONE_MIN_LENGTH_M`]; joints that
+    /// share an origin (shoulder pitch and roll) give no segment between them.
+    /// Cameras are left out: they are points on the head, not limbs.
+    pub bones: Vec<Bone>,
+}
+
+/// Shorter segments are coincident joints, not bones, m.
+pub const BONE_MIN_LENGTH_M: f64 = 1e-6;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum KinematicsError {
@@ -136,12 +172,60 @@ impl BodyPose {
     pub fn torso_in_head(&self) -> Isometry3<f64> {
         self.torso_in_head
     }
+
+    /// A point given in `link`'s frame (m), in the torso frame.
+    pub fn link_point(&self, link: LinkId, local: [f64; 3]) -> Option<Point3<Torso>> {
+        self.link_in_torso(link).map(|t| torso_point(t * nalgebra::Point3::from(local)))
+    }
+
+    /// A point given in the fixed frame `frame` (m), in the torso frame: a sole's corner.
+    pub fn frame_point(&self, frame: FrameId, local: [f64; 3]) -> Option<Point3<Torso>> {
+        self.frame_in_torso(frame).map(|t| torso_point(t * nalgebra::Point3::from(local)))
+    }
+
+    /// The stick figure of this pose; `model` is the one the pose was computed with.
+    pub fn skeleton(&self, model: &BodyModel) -> Skeleton {
+        let origin = |link: LinkId| torso_point(self.links_in_torso[link.index()].translation.vector.into());
+        let joints: Vec<Point3<Torso>> = model.joints().iter().map(|j| origin(j.child)).collect();
+        let frames: Vec<Point3<Torso>> =
+            self.frames_in_torso.iter().map(|t| torso_point(t.translation.vector.into())).collect();
+        let cameras = [model.camera(CameraId::Top), model.camera(CameraId::Bottom)];
+        let mut bones = Vec::new();
+        for (l, _) in model.links().iter().enumerate() {
+            let link = LinkId(l);
+            let from = origin(link);
+            let joint = model.parent_joint(link);
+            let ends =
+                model.joints().iter().enumerate().filter(|(_, j)| j.parent == link).map(|(i, _)| joints[i]).chain(
+                    model
+                        .frames()
+                        .iter()
+                        .enumerate()
+                        .filter(|(i, f)| f.link == link && !cameras.contains(&FrameId(*i)))
+                        .map(|(i, _)| frames[i]),
+                );
+            for to in ends {
+                if from.distance(to) > BONE_MIN_LENGTH_M {
+                    bones.push(Bone { link, joint, from, to });
+                }
+            }
+        }
+        Skeleton { joints, frames, bones }
+    }
+}
+
+fn torso_point(p: nalgebra::Point3<f64>) -> Point3<Torso> {
+    Point3::new(p.x, p.y, p.z)
+}
+
+/// Forward kinematics to the stick figure in one call.
+pub fn skeleton(model: &BodyModel, angles: &JointAngles) -> Result<Skeleton, KinematicsError> {
+    forward_kinematics(model, angles).map(|p| p.skeleton(model))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::humanoid::body_model::CameraId;
     use nalgebra::Vector3;
     use std::f64::consts::FRAC_PI_2;
 
@@ -240,5 +324,87 @@ mod tests {
         // LElbowRoll's range excludes zero, so zeros are not within limits either.
         let e = JointAngles::zeros(&m).check_limits(&m).unwrap_err();
         assert!(matches!(e, KinematicsError::OutOfLimits { joint, .. } if joint == "LElbowRoll"));
+    }
+
+    fn at(s: &Skeleton, m: &BodyModel, joint: &str) -> Vector3<f64> {
+        let p = s.joints[m.joint_id(joint).unwrap().index()];
+        Vector3::new(p.x, p.y, p.z)
+    }
+
+    fn frame_at(s: &Skeleton, m: &BodyModel, frame: &str) -> Vector3<f64> {
+        let p = s.frames[m.frame_id(frame).unwrap().index()];
+        Vector3::new(p.x, p.y, p.z)
+    }
+
+    #[test]
+    fn the_zero_pose_skeleton_stands_on_the_models_offsets() {
+        let m = BodyModel::builtin_nao();
+        let s = skeleton(&m, &JointAngles::zeros(&m)).unwrap();
+        assert_eq!((s.joints.len(), s.frames.len()), (m.joints().len(), m.frames().len()));
+        assert!(close(at(&s, &m, "LShoulderPitch"), Vector3::new(0.0, 0.098, 0.1)));
+        assert!(close(at(&s, &m, "LShoulderRoll"), at(&s, &m, "LShoulderPitch")));
+        assert!(close(at(&s, &m, "RElbowYaw"), Vector3::new(0.105, -0.113, 0.1)));
+        assert!(close(at(&s, &m, "LKneePitch"), Vector3::new(0.0, 0.05, -0.185)));
+        assert!(close(frame_at(&s, &m, "LSole"), Vector3::new(0.0, 0.05, -0.33309)));
+        // Torso to neck, shoulders and hips; per arm bicep, forearm, hand;
+        // per leg thigh, tibia, foot; no bone to a camera.
+        assert_eq!(s.bones.len(), 5 + 2 * 3 + 2 * 3);
+        let root_bones = s.bones.iter().filter(|b| b.joint.is_none()).count();
+        assert_eq!(root_bones, 5);
+        let tibia = s.bones.iter().find(|b| b.joint == m.joint_id("RKneePitch")).unwrap();
+        assert!((tibia.from.distance(tibia.to) - 0.1029).abs() < 1e-12);
+        assert!(s.bones.iter().all(|b| b.link != m.head()));
+    }
+
+    #[test]
+    fn shoulder_pitch_90_deg_swings_the_arm_from_forward_to_down() {
+        let m = BodyModel::builtin_nao();
+        let shoulder = Vector3::new(0.0, 0.098, 0.1);
+        let zero = skeleton(&m, &JointAngles::zeros(&m)).unwrap();
+        // Pitch 0: the arm points forward, the hand tip an arm's length in front.
+        let reach = frame_at(&zero, &m, "LHandTip") - shoulder;
+        let length = 0.105 + 0.05595 + 0.05775;
+        assert!(close(reach, Vector3::new(length, 0.015, -0.01231)), "{reach}");
+        // Pitch +90° (the axis is y): forward turns to down, the length kept.
+        let a = JointAngles::from_named(&m, &[("LShoulderPitch", FRAC_PI_2)]).unwrap();
+        let down = skeleton(&m, &a).unwrap();
+        let reach = frame_at(&down, &m, "LHandTip") - shoulder;
+        assert!((reach - Vector3::new(-0.01231, 0.015, -length)).norm() < 1e-9, "{reach}");
+        assert!(close(at(&down, &m, "LShoulderPitch"), shoulder));
+        // The other arm stays where it was.
+        assert!(close(frame_at(&down, &m, "RHandTip"), frame_at(&zero, &m, "RHandTip")));
+    }
+
+    #[test]
+    fn mirrored_angles_give_a_mirrored_body() {
+        let m = BodyModel::builtin_nao();
+        let mirror = |v: Vector3<f64>| Vector3::new(v.x, -v.y, v.z);
+        // A mirrored joint turns the other way when its axis is the mirror
+        // image (roll, yaw) and the same way when it is its negative (pitch).
+        let mut a = JointAngles::zeros(&m);
+        for (i, j) in m.joints().iter().enumerate() {
+            let Some(r) = j.name.strip_prefix('L').and_then(|rest| m.joint_id(&format!("R{rest}"))) else { continue };
+            let left = 0.1 + 0.05 * i as f64;
+            let sign = if (m.joint(r).unwrap().axis.into_inner() - mirror(j.axis.into_inner())).norm() < 1e-9 {
+                -1.0
+            } else {
+                1.0
+            };
+            a.set(&m, &j.name, left).unwrap();
+            a.set(&m, &m.joint(r).unwrap().name.clone(), sign * left).unwrap();
+        }
+        let s = skeleton(&m, &a).unwrap();
+        for j in m.joints().iter().filter(|j| j.name.starts_with('L')) {
+            let right = format!("R{}", &j.name[1..]);
+            assert!((at(&s, &m, &right) - mirror(at(&s, &m, &j.name))).norm() < 1e-12, "{}", j.name);
+        }
+        for (l, r) in [("LSole", "RSole"), ("LHandTip", "RHandTip")] {
+            assert!((frame_at(&s, &m, r) - mirror(frame_at(&s, &m, l))).norm() < 1e-12, "{l}");
+        }
+        let corner = |f: &str, y: f64| {
+            let p = forward_kinematics(&m, &a).unwrap().frame_point(m.frame_id(f).unwrap(), [0.1, y, 0.0]).unwrap();
+            Vector3::new(p.x, p.y, p.z)
+        };
+        assert!((corner("RSole", -0.04) - mirror(corner("LSole", 0.04))).norm() < 1e-12);
     }
 }

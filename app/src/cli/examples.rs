@@ -45,7 +45,9 @@ Examples:
 pub(super) const LOAD: &str = "\
 Examples:
   touchline load --robots 10 --rate 100 --seconds 10 --json
-  touchline load --robots 5 --no-ui --netem loss=10%";
+  touchline load --robots 5 --no-ui --netem loss=10%
+  touchline load --robots 10 --layout match --plots 3 --all-layers --json
+  touchline load --scrub 60 --frames 1200 --json";
 
 pub(super) const SONAR: &str = "\
 Examples:
@@ -75,7 +77,10 @@ pub(super) const RENDER: &str = "\
 Examples:
   touchline render --panel basestation --out basestation.png
   touchline render --panel world-model --warmup 8 --out wm.png
-  touchline render --panel puppeteer --out puppeteer.png";
+  touchline render --panel puppeteer --out puppeteer.png
+  touchline render --layout match --out match.png
+  touchline render --layout replay --warmup 20 --out replay.png
+  touchline render --layout calibrate --spl --out calibrate.png";
 
 pub(super) const REFEREE_DECODE: &str = "\
 Examples:

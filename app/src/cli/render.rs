@@ -17,8 +17,12 @@ pub(super) struct RenderArgs {
     #[arg(long, value_name = "FILE")]
     pub(super) config: Option<std::path::PathBuf>,
     /// What to draw.
+    #[arg(long, value_enum, required_unless_present = "layout", conflicts_with = "layout")]
+    panel: Option<PanelArg>,
+    /// A whole window laid out as this preset, around the running embedded
+    /// match (replay: the match's last hour in the log player).
     #[arg(long, value_enum)]
-    panel: PanelArg,
+    layout: Option<crate::gui::Preset>,
     /// The PNG file to write.
     #[arg(long)]
     out: PathBuf,
@@ -65,19 +69,43 @@ enum PanelArg {
 }
 
 pub(super) fn run(args: RenderArgs, setup: &Setup) -> Result<(), Failure> {
-    match args {
-        RenderArgs {
-            panel:
-                panel @ (PanelArg::SonarLab
-                | PanelArg::LobAnalyzer
-                | PanelArg::CameraCalibration
-                | PanelArg::Cursor
-                | PanelArg::LeagueMonitor),
-            out,
-            width,
-            height,
-            ..
-        } => {
+    if let Some(preset) = args.layout {
+        let wait = seconds(Some(args.warmup))?.unwrap_or_default();
+        // The replay is of the match's own log, kept in a scratch folder.
+        let scratch = std::env::temp_dir().join(format!("touchline-render-{}", std::process::id()));
+        let log = if preset == crate::gui::Preset::Replay {
+            let params = touchline_net::log::recorder::RecorderParams::builtin();
+            Some(crate::station::log::StationLog::open(&scratch, params).map_err(|e| anyhow::anyhow!(e))?)
+        } else {
+            None
+        };
+        let rendered = (|| -> Result<(), Failure> {
+            let mut source: Box<dyn ViewSource> = if args.spl {
+                Box::new(SplEmbedded::start(spl_profile()?, args.seed, log, &setup.team)?)
+            } else {
+                setup.check_simulated_team()?;
+                Box::new(EmbeddedMatch::start_with_log(setup, args.seed, log)?)
+            };
+            crate::gui::render_layout_png(source.as_mut(), preset, (args.width, args.height), wait, &args.out)?;
+            Ok(())
+        })();
+        if scratch.exists() {
+            let _ = std::fs::remove_dir_all(&scratch);
+        }
+        rendered?;
+        eprintln!("rendered {}", args.out.display());
+        return Ok(());
+    }
+    let Some(panel) = args.panel else { return Err(Failure::Usage("render needs --panel or --layout".into())) };
+    match (panel, args) {
+        (
+            panel @ (PanelArg::SonarLab
+            | PanelArg::LobAnalyzer
+            | PanelArg::CameraCalibration
+            | PanelArg::Cursor
+            | PanelArg::LeagueMonitor),
+            RenderArgs { out, width, height, .. },
+        ) => {
             let tool = match panel {
                 PanelArg::SonarLab => crate::gui::Tool::SonarLab,
                 PanelArg::CameraCalibration => crate::gui::Tool::CameraCalibration,
@@ -88,15 +116,7 @@ pub(super) fn run(args: RenderArgs, setup: &Setup) -> Result<(), Failure> {
             crate::gui::render_tool_png(tool, setup, (width, height), &out)?;
             eprintln!("rendered {}", out.display());
         }
-        RenderArgs {
-            panel: panel @ (PanelArg::Puppeteer | PanelArg::CursorSpl),
-            out,
-            warmup,
-            width,
-            height,
-            seed,
-            ..
-        } => {
+        (panel @ (PanelArg::Puppeteer | PanelArg::CursorSpl), RenderArgs { out, warmup, width, height, seed, .. }) => {
             let wait = seconds(Some(warmup))?.unwrap_or_default();
             let mut source = SplEmbedded::start(spl_profile()?, seed, None, &setup.team)?;
             let end = std::time::Instant::now() + wait;
@@ -111,7 +131,7 @@ pub(super) fn run(args: RenderArgs, setup: &Setup) -> Result<(), Failure> {
             }
             eprintln!("rendered {}", out.display());
         }
-        RenderArgs { panel, out, warmup, width, height, seed, spl, .. } => {
+        (panel, RenderArgs { out, warmup, width, height, seed, spl, .. }) => {
             let wait = seconds(Some(warmup))?.unwrap_or_default();
             let mut source: Box<dyn ViewSource> = if spl {
                 Box::new(SplEmbedded::start(spl_profile()?, seed, None, &setup.team)?)

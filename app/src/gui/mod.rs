@@ -1,7 +1,8 @@
-//! The eframe basestation: panels that draw a [`StationView`], composed into
-//! one window, fed by a [`ViewSource`] (live network, embedded simulated
-//! match or log player).
+//! The eframe basestation: panels that draw a [`StationView`], each a tab of
+//! one dock the operator arranges ([`dock`]), fed by a [`ViewSource`] (live
+//! network, embedded simulated match or log player).
 
+pub mod dock;
 mod layout;
 pub mod panels;
 mod referee_menu;
@@ -11,20 +12,24 @@ mod settings;
 pub mod tools;
 mod top_bar;
 
-pub use panels::{field_panel, inspector, league_monitor_panel, player_panel, team_control_panel, team_panel};
+pub use panels::{
+    field_panel, inspector, league_monitor_panel, player_panel, plot_panel, team_control_panel, team_panel,
+};
 pub use tools::{calibration_panel, cursor_panel, lob_analyzer, puppeteer_panel, sonar_lab, spl_cursor_panel};
 
 pub use calibration_panel::{CAMERA_VIEW_LABEL, CalibrationPanel};
+pub use dock::{Preset, Tab, Tool, Workspace};
 pub use field_panel::FieldPanel;
-pub use layout::{Layout, Theme};
+pub use layout::Theme;
 pub use league_monitor_panel::{LEAGUE_MONITOR_FIELD_LABEL, LEAGUE_MONITOR_TABLE_LABEL, LeagueMonitorPanel};
 pub use lob_analyzer::{LobAnalyzerPanel, kick_label};
 pub use player_panel::{PlayerPanel, time_label};
+pub use plot_panel::{PLOT_LABEL, PlotPanel};
 pub use puppeteer_panel::PuppeteerPanel;
 pub use render::{
-    basestation_harness, calibration_panel_harness, cursor_panel_harness, league_monitor_demo, league_monitor_harness,
-    lob_analyzer_harness, render_basestation_png, render_league_monitor_png, render_puppeteer_png,
-    render_spl_cursor_png, render_tool_png, sonar_lab_harness,
+    basestation_harness, calibration_panel_harness, cursor_panel_harness, dock_harness_builder, league_monitor_demo,
+    league_monitor_harness, lob_analyzer_harness, render_basestation_png, render_layout_png, render_league_monitor_png,
+    render_puppeteer_png, render_spl_cursor_png, render_tool_png, sonar_lab_harness,
 };
 pub use screenshot::{ScreenshotError, ScreenshotRequest, run_gui_with_screenshot, write_png};
 pub use sonar_lab::{EditMode, SonarLabPanel};
@@ -40,6 +45,9 @@ use crate::referee::manual::RefereeCall;
 use crate::remote::team_control::ControlCommand;
 pub use crate::station::RemoteCommand;
 use crate::station::view::StationView;
+use std::collections::BTreeMap;
+use std::sync::Arc;
+use touchline_agent::league::LeagueProfile;
 use touchline_agent::worldstate::RobotId;
 
 /// Where the basestation gets what it draws; asked once per frame.
@@ -79,46 +87,40 @@ pub trait Panel {
     fn ui(&mut self, ui: &mut egui::Ui, view: &StationView);
 }
 
-/// Room for the team-control panel beside the team table.
-const TEAM_CONTROL_WIDTH: f32 = 360.0;
 const WINDOW_SIZE: [f32; 2] = [1280.0, 800.0];
 const APP_NAME: &str = "Touchline";
 /// How often an idle window checks for SIGTERM or SIGINT.
 const SIGNAL_POLL: std::time::Duration = std::time::Duration::from_millis(200);
+/// Set, the window reports when its first frame was drawn (the start-up figure).
+const FIRST_FRAME_ENV: &str = "TOUCHLINE_REPORT_FIRST_FRAME";
+/// What a dropped file is opened as, by its extension.
+const LOG_EXTENSIONS: [&str; 1] = ["mcap"];
+const IMAGE_EXTENSIONS: [&str; 4] = ["png", "jpg", "jpeg", "yuv"];
 
-/// The tools the top bar opens in place of the field view.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Tool {
-    SonarLab,
-    LobAnalyzer,
-    CameraCalibration,
-    Cursor,
-    /// The joint puppeteer (§6.2.1).
-    Puppeteer,
-    /// The NAO cursor (§6.2.4).
-    SplCursor,
-    /// Both teams as the GameController's monitor side sees them.
-    LeagueMonitor,
-}
-
-/// The basestation's panels and layout, without a source: the eframe app and
-/// the offscreen renderer both drive it.
-#[derive(Default)]
+/// The basestation's panels and their dock, without a source: the eframe
+/// app and the offscreen renderer both drive it.
 pub struct Basestation {
-    pub field: FieldPanel,
+    /// The dock: which panels are open, and where.
+    pub workspace: Workspace,
+    /// Each field view's layers, zoom and focus, by the number in its tab.
+    pub fields: BTreeMap<u32, FieldPanel>,
+    pub plots: BTreeMap<u32, PlotPanel>,
     pub team: TeamTablePanel,
     pub control: TeamControlPanel,
     pub referee: referee_menu::RefereeMenu,
     /// The log player: while it replays, every panel draws its view.
     pub player: PlayerPanel,
-    pub layout: Layout,
     pub theme: Theme,
     /// The theme last handed to egui.
     applied_theme: Option<Theme>,
     /// The robot the inspector showed last frame.
-    inspected: Option<touchline_agent::worldstate::RobotId>,
-    /// The tool shown instead of the field and team; `None` for the field.
+    inspected: Option<RobotId>,
+    /// The tool last brought forward; setting it opens that tool's tab
+    /// (`None` brings the first field view forward).
     pub tool: Option<Tool>,
+    shown_tool: Option<Tool>,
+    /// The operator's own layout, saved from the Layout menu.
+    pub my_layout: Option<Workspace>,
     pub sonar_lab: SonarLabPanel,
     pub lob_analyzer: LobAnalyzerPanel,
     pub calibration: CalibrationPanel,
@@ -128,100 +130,233 @@ pub struct Basestation {
     pub puppeteer: PuppeteerPanel,
     pub spl_cursor: SplCursorPanel,
     pub league_monitor: LeagueMonitorPanel,
+    /// Whether the player replayed last frame, to bring it forward when a replay starts.
+    was_replaying: bool,
+    /// Why the last file dropped onto the window could not be opened.
+    pub drop_error: Option<String>,
+}
+
+impl Default for Basestation {
+    fn default() -> Self {
+        Basestation::with_preset(Preset::Match)
+    }
 }
 
 impl Basestation {
-    /// Top bar, team table at the bottom, field view in the rest (or the chosen tool).
+    /// A basestation laid out as `preset`, its plots following what the preset is for.
+    pub fn with_preset(preset: Preset) -> Self {
+        let mut station = Basestation {
+            workspace: preset.workspace(),
+            fields: BTreeMap::from([(0, FieldPanel::default())]),
+            plots: BTreeMap::new(),
+            team: TeamTablePanel::default(),
+            control: TeamControlPanel::default(),
+            referee: Default::default(),
+            player: PlayerPanel::default(),
+            theme: Theme::default(),
+            applied_theme: None,
+            inspected: None,
+            tool: None,
+            shown_tool: None,
+            my_layout: None,
+            sonar_lab: SonarLabPanel::default(),
+            lob_analyzer: LobAnalyzerPanel::default(),
+            calibration: CalibrationPanel::default(),
+            cursor: Default::default(),
+            cursor_error: None,
+            puppeteer: PuppeteerPanel::default(),
+            spl_cursor: SplCursorPanel::default(),
+            league_monitor: LeagueMonitorPanel::default(),
+            was_replaying: false,
+            drop_error: None,
+        };
+        station.plots.insert(0, PlotPanel::following(preset.plotted_field()));
+        station
+    }
+
+    /// The first field view (the one that follows the team table's selection).
+    pub fn field(&self) -> &FieldPanel {
+        self.fields.get(&0).or_else(|| self.fields.values().next()).expect("a basestation keeps its first field view")
+    }
+
+    pub fn field_mut(&mut self) -> &mut FieldPanel {
+        self.fields.entry(0).or_default()
+    }
+
+    /// Opens `tab` (or brings it forward), with fresh state for a new field view or plot.
+    pub fn open(&mut self, tab: Tab) {
+        match tab {
+            Tab::Field(n) => {
+                self.fields.entry(n).or_default();
+            }
+            Tab::Plot(n) => {
+                self.plots.entry(n).or_default();
+            }
+            Tab::Tool(t) => {
+                self.tool = Some(t);
+                self.shown_tool = Some(t);
+            }
+            _ => {}
+        }
+        self.workspace.open(tab);
+    }
+
+    /// Lays the dock out as `preset`.
+    pub fn apply_preset(&mut self, preset: Preset) {
+        self.workspace = preset.workspace();
+        self.plots.entry(0).or_insert_with(|| PlotPanel::following(preset.plotted_field()));
+    }
+
+    fn act(&mut self, action: layout::MenuAction) {
+        use layout::MenuAction;
+        match action {
+            MenuAction::Open(tab) => self.open(tab),
+            MenuAction::Close(tab) => self.workspace.close(tab),
+            MenuAction::NewField => self.open(Tab::Field(Workspace::next_number(&self.workspace.fields()))),
+            MenuAction::NewPlot => {
+                let n = Workspace::next_number(&self.workspace.plots());
+                // A plot number reused starts empty.
+                self.plots.insert(n, PlotPanel::default());
+                self.open(Tab::Plot(n));
+            }
+            MenuAction::Preset(p) => self.apply_preset(p),
+            MenuAction::SaveMine => self.my_layout = Some(self.workspace.clone()),
+            MenuAction::RestoreMine => {
+                if let Some(mine) = &self.my_layout {
+                    self.workspace = mine.clone();
+                }
+            }
+        }
+    }
+
+    /// Top bar (menus, game state, status), then the dock.
     pub fn show(&mut self, ui: &mut egui::Ui, view: &StationView) {
         if self.applied_theme != Some(self.theme) {
             ui.ctx().set_theme(self.theme.preference());
             self.applied_theme = Some(self.theme);
         }
+        if self.tool != self.shown_tool {
+            self.shown_tool = self.tool;
+            let tab = self.tool.map_or(Tab::Field(0), Tab::Tool);
+            self.open(tab);
+        }
+        let replaying = self.player.is_replaying();
+        if replaying && !self.was_replaying {
+            self.workspace.open(Tab::LogPlayer);
+        }
+        self.was_replaying = replaying;
+        let mut actions = Vec::new();
         egui::Panel::top("basestation_top_bar").show(ui, |ui| {
-            top_bar::show(ui, &mut self.field.layers, &mut self.field.focus, view);
-            let live = !self.player.is_replaying();
             ui.horizontal(|ui| {
-                top_bar::tools(ui, &mut self.tool);
-                ui.separator();
-                self.layout.menu_ui(ui, &mut self.theme, &mut self.tool);
+                layout::panels_menu(ui, &self.workspace, &mut actions);
+                layout::layout_menu(ui, self.my_layout.is_some(), &mut self.theme, &mut actions);
                 self.player.menu_ui(ui, &view.league);
-                ui.separator();
                 // A replay shows the past: nothing to command or referee in it.
-                ui.add_enabled_ui(live, |ui| self.referee.ui(ui, view));
+                ui.add_enabled_ui(!replaying, |ui| self.referee.ui(ui, view));
+                ui.separator();
+                top_bar::game(ui, view);
+                if let Some(e) = &self.drop_error {
+                    ui.colored_label(ui.visuals().warn_fg_color, e);
+                }
                 ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| top_bar::status(ui, view));
             });
         });
-        let tool: Option<&mut dyn Panel> = match self.tool {
-            Some(Tool::SonarLab) => Some(&mut self.sonar_lab),
-            Some(Tool::LobAnalyzer) => Some(&mut self.lob_analyzer),
-            Some(Tool::CameraCalibration) => Some(&mut self.calibration),
-            Some(Tool::Cursor) => Some(&mut self.cursor),
-            Some(Tool::Puppeteer) => Some(&mut self.puppeteer),
-            Some(Tool::SplCursor) => Some(&mut self.spl_cursor),
-            Some(Tool::LeagueMonitor) => Some(&mut self.league_monitor),
-            None => None,
-        };
-        if self.player.is_replaying() {
-            egui::Panel::bottom("basestation_player").show(ui, |ui| self.player.ui(ui));
+        self.dock(ui, view);
+        for action in actions {
+            self.act(action);
         }
-        if let Some(panel) = tool {
-            egui::CentralPanel::default_margins().show(ui, |ui| panel.ui(ui, view));
-            return;
-        }
-        let layout = self.layout;
-        if layout.team_table || layout.team_control {
-            let dock = egui::Panel::bottom(layout.dock_id("basestation_team"))
-                .resizable(true)
-                .default_size(layout.team_dock_height)
-                .show(ui, |ui| self.team_dock(ui, view));
-            Layout::remember(&mut self.layout.team_dock_height, dock.response.rect.height());
-        }
-        let inspected = self.team.selected.filter(|_| layout.inspector).and_then(|id| view.robots.get(&id));
-        if let Some(entry) = inspected {
-            let dock = egui::Panel::right(layout.dock_id("basestation_inspector"))
-                .resizable(true)
-                .default_size(layout.inspector_width)
-                .show(ui, |ui| inspector::show(ui, entry));
-            Layout::remember(&mut self.layout.inspector_width, dock.response.rect.width());
-            if dock.inner {
-                self.team.selected = None;
-            }
-        }
-        // The inspected robot's layers are the ones the field shows.
+        // The inspected robot's layers are the ones the first field view shows.
         if self.team.selected != self.inspected {
-            self.field.focus = self.team.selected;
+            self.field_mut().focus = self.team.selected;
             self.inspected = self.team.selected;
         }
-        egui::CentralPanel::default_margins().show(ui, |ui| self.field.ui(ui, view));
     }
-}
 
-impl Basestation {
-    /// The team table and, beside it, team control: whichever are docked.
-    fn team_dock(&mut self, ui: &mut egui::Ui, view: &StationView) {
-        let live = !self.player.is_replaying();
-        let (table, control) = (self.layout.team_table, self.layout.team_control);
-        ui.horizontal_top(|ui| {
-            if table {
-                // The team table takes what team control leaves, and scrolls.
-                let table_width = if control {
-                    (ui.available_width() - TEAM_CONTROL_WIDTH).max(TEAM_CONTROL_WIDTH)
-                } else {
-                    ui.available_width()
-                };
-                let size = egui::vec2(table_width, ui.available_height());
-                ui.allocate_ui_with_layout(size, egui::Layout::top_down(egui::Align::Min), |ui| {
-                    ui.set_width(table_width);
-                    panel_with_title(ui, &mut self.team, view);
-                });
-            }
-            if table && control {
-                ui.separator();
-            }
-            if control {
-                ui.vertical(|ui| ui.add_enabled_ui(live, |ui| panel_with_title(ui, &mut self.control, view)));
-            }
+    fn dock(&mut self, ui: &mut egui::Ui, view: &StationView) {
+        let next_field = Workspace::next_number(&self.workspace.fields());
+        let next_plot = Workspace::next_number(&self.workspace.plots());
+        let Basestation {
+            workspace,
+            fields,
+            plots,
+            team,
+            control,
+            player,
+            sonar_lab,
+            lob_analyzer,
+            calibration,
+            cursor,
+            cursor_error,
+            puppeteer,
+            spl_cursor,
+            league_monitor,
+            ..
+        } = self;
+        let mut tabs = dock::tabs::Tabs {
+            view,
+            live: !player.is_replaying(),
+            fields,
+            plots,
+            team,
+            control,
+            player,
+            sonar_lab,
+            lob_analyzer,
+            calibration,
+            cursor,
+            cursor_error,
+            puppeteer,
+            spl_cursor,
+            league_monitor,
+            added: Vec::new(),
+            next_field,
+            next_plot,
+        };
+        egui::CentralPanel::default_margins().show(ui, |ui| {
+            egui_dock::DockArea::new(&mut workspace.dock)
+                .id(egui::Id::unique("basestation_dock"))
+                .style(egui_dock::Style::from_egui(ui.style()))
+                .show_add_buttons(true)
+                .show_add_popup(true)
+                .show_leaf_collapse_buttons(false)
+                .show_leaf_close_all_buttons(false)
+                .show_inside(ui, &mut tabs);
         });
+        for (path, tab) in std::mem::take(&mut tabs.added) {
+            if self.workspace.is_open(tab) {
+                self.open(tab);
+                continue;
+            }
+            if let Tab::Plot(n) = tab {
+                self.plots.insert(n, PlotPanel::default());
+            }
+            self.workspace.dock.set_focused_node_and_surface(path);
+            self.workspace.dock.push_to_focused_leaf(tab);
+        }
+    }
+
+    /// Opens what was dropped onto the window: a log in the player, an image
+    /// or a folder of images in camera calibration.
+    fn open_dropped(&mut self, files: Vec<egui::DroppedFileHandle>, league: &Arc<LeagueProfile>) {
+        for file in files {
+            let path = file.path().to_path_buf();
+            let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).unwrap_or_default();
+            if LOG_EXTENSIONS.contains(&ext.as_str()) {
+                self.player.open_file(path, league.clone());
+                self.workspace.open(Tab::LogPlayer);
+                self.drop_error = None;
+            } else if path.is_dir() || IMAGE_EXTENSIONS.contains(&ext.as_str()) {
+                self.calibration.files_path = path.display().to_string();
+                self.calibration.open_files();
+                self.open(Tab::Tool(Tool::CameraCalibration));
+                self.drop_error = None;
+            } else {
+                self.drop_error = Some(format!(
+                    "{}: drop a log (.mcap), an image (.png, .jpg, .yuv) or a folder of images",
+                    path.display()
+                ));
+            }
+        }
     }
 
     /// One frame: the source's view drawn, then the operator's commands carried out.
@@ -229,6 +364,14 @@ impl Basestation {
     /// so going back to live needs no restart.
     pub fn frame(&mut self, ui: &mut egui::Ui, source: &mut dyn ViewSource) {
         let live = source.snapshot();
+        // Live plots keep sampling while a log replays or the plot is hidden.
+        for plot in self.plots.values_mut() {
+            plot.record(&live);
+        }
+        let dropped = ui.input(|i| i.raw.dropped_files.clone());
+        if !dropped.is_empty() {
+            self.open_dropped(dropped, &live.league);
+        }
         if self.player.take_last_hour_request() {
             match source.last_hour() {
                 Ok(bytes) => self.player.open_bytes(bytes, "the last hour", live.league.clone()),
@@ -237,7 +380,17 @@ impl Basestation {
         }
         let wall_s = f64::from(ui.input(|i| i.stable_dt));
         let view = self.player.view(wall_s).unwrap_or(live);
+        for plot in self.plots.values_mut() {
+            let frame = self.player.replay_source().map(|(replay_id, origin, league, cursor_s)| {
+                plot_panel::ReplayFrame { replay_id, origin, league, cursor_s }
+            });
+            plot.follow(frame);
+        }
         self.show(ui, &view);
+        let seek = self.plots.values_mut().filter_map(PlotPanel::take_seek).last();
+        if let Some(t) = seek {
+            self.player.seek_s(t);
+        }
         let commands = self.control.take_commands();
         let calls = self.referee.take_calls();
         let mut remote: Vec<RemoteCommand> =
@@ -274,11 +427,39 @@ impl Basestation {
             self.referee.last_error = source.referee(call).err();
         }
     }
-}
 
-fn panel_with_title(ui: &mut egui::Ui, panel: &mut dyn Panel, view: &StationView) {
-    ui.heading(panel.title());
-    panel.ui(ui, view);
+    /// What the window remembers of this basestation.
+    fn settings(&self) -> settings::GuiSettings {
+        settings::GuiSettings {
+            layers: self.field().layers,
+            theme: self.theme,
+            fields: (self.fields.iter())
+                .filter(|(n, _)| **n != 0)
+                .map(|(n, f)| settings::FieldSettings { id: *n, layers: f.layers })
+                .collect(),
+            plots: (self.plots.iter()).map(|(n, p)| settings::PlotEntry { id: *n, plot: p.settings() }).collect(),
+            workspace: Some(self.workspace.clone()),
+            my_layout: self.my_layout.clone(),
+        }
+    }
+
+    /// A basestation as `saved` left it.
+    fn from_settings(saved: &settings::GuiSettings) -> Self {
+        let mut station = Basestation::default();
+        station.field_mut().layers = saved.layers;
+        for f in &saved.fields {
+            station.fields.insert(f.id, FieldPanel::with_layers(f.layers));
+        }
+        for p in &saved.plots {
+            station.plots.insert(p.id, PlotPanel::from_settings(&p.plot));
+        }
+        if let Some(w) = &saved.workspace {
+            station.workspace = w.clone();
+        }
+        station.my_layout = saved.my_layout.clone();
+        station.theme = saved.theme;
+        station
+    }
 }
 
 /// The basestation window: asks its source for a view every frame.
@@ -289,6 +470,8 @@ pub struct BasestationApp {
     saved: settings::GuiSettings,
     /// `--screenshot`: takes the picture and closes the window.
     photographer: Option<screenshot::Photographer>,
+    /// Whether the first frame has been drawn (its time is reported once).
+    first_frame: bool,
 }
 
 impl BasestationApp {
@@ -302,21 +485,18 @@ impl BasestationApp {
             }
             None => settings::GuiSettings::default(),
         };
-        let mut station = Basestation::default();
-        station.field.layers = saved.layers;
-        station.layout = saved.layout;
-        station.theme = saved.theme;
-        Self { source, station, settings_path, saved, photographer: None }
+        let mut station = Basestation::from_settings(&saved);
+        // The real window reads the gamepads; the offscreen harnesses do not.
+        let pad = cursor_panel::start_gamepad();
+        station.cursor.attach_gamepad(pad.clone());
+        station.spl_cursor.attach_gamepad(pad);
+        Self { source, station, settings_path, saved, photographer: None, first_frame: false }
     }
 
     /// Saves the settings when the operator changed them (a dock being
     /// dragged is saved once let go).
     fn remember(&mut self, ctx: &egui::Context) {
-        let now = settings::GuiSettings {
-            layers: self.station.field.layers,
-            layout: self.station.layout,
-            theme: self.station.theme,
-        };
+        let now = self.station.settings();
         if now == self.saved || ctx.input(|i| i.pointer.any_down()) {
             return;
         }
@@ -343,6 +523,9 @@ impl eframe::App for BasestationApp {
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.station.frame(ui, self.source.as_mut());
+        if !std::mem::replace(&mut self.first_frame, true) && std::env::var_os(FIRST_FRAME_ENV).is_some() {
+            eprintln!("first frame drawn {:.3} s after start", crate::started().elapsed().as_secs_f64());
+        }
         self.remember(ui.ctx());
         if let Some(p) = &mut self.photographer {
             p.frame(ui.ctx());

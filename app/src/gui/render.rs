@@ -11,11 +11,18 @@ use std::path::Path;
 /// (panels measure their content in the first frames).
 const SETTLE_FRAMES: usize = 4;
 
+/// The harness builder for the whole basestation. egui_dock's splitters
+/// carry no accessible name (0.22 gives no way to set one), so the check
+/// that every widget has one is off where the dock is drawn; the panels'
+/// own harnesses keep it.
+pub fn dock_harness_builder(size: (u32, u32)) -> egui_kittest::HarnessBuilder<Basestation> {
+    Harness::builder().with_size(egui::vec2(size.0 as f32, size.1 as f32)).with_accessibility_check(false)
+}
+
 /// A test harness showing the basestation at `size` points, fed by `source`
 /// every frame. Tests query it by label; [`render_basestation_png`] renders it.
 pub fn basestation_harness(source: &mut dyn ViewSource, size: (u32, u32)) -> Harness<'_, Basestation> {
-    let mut harness = Harness::builder()
-        .with_size(egui::vec2(size.0 as f32, size.1 as f32))
+    let mut harness = dock_harness_builder(size)
         .wgpu()
         .build_ui_state(move |ui, station: &mut Basestation| station.frame(ui, source), Basestation::default());
     harness.run_steps(SETTLE_FRAMES);
@@ -31,7 +38,85 @@ pub fn render_basestation_png(
     out: &Path,
 ) -> anyhow::Result<()> {
     let mut harness = basestation_harness(source, size);
-    harness.state_mut().field.layers = layers;
+    harness.state_mut().field_mut().layers = layers;
+    harness.run_steps(SETTLE_FRAMES);
+    let image = harness.render().map_err(|e| anyhow::anyhow!("offscreen render failed: {e}"))?;
+    image.save(out).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))
+}
+
+/// How often a layout's render takes a frame while the match warms up.
+const LAYOUT_WARMUP_FRAME: std::time::Duration = std::time::Duration::from_millis(50);
+/// How long a replay's plots may take to sample the log before the picture.
+const SAMPLING_WAIT: std::time::Duration = std::time::Duration::from_secs(30);
+
+/// Renders the whole window laid out as `preset` around `source` (a running
+/// embedded match) after `warmup` of frames, so the plots have a history:
+/// "Drive" drives robot 1 with its cursor, "Calibrate" auto-calibrates the
+/// simulated camera, "Replay" replays the match's last hour from its middle.
+pub fn render_layout_png(
+    source: &mut dyn ViewSource,
+    preset: super::Preset,
+    size: (u32, u32),
+    warmup: std::time::Duration,
+    out: &Path,
+) -> anyhow::Result<()> {
+    use super::Preset;
+    let replay = preset == Preset::Replay;
+    let end = std::time::Instant::now() + warmup;
+    if replay {
+        // The log is the match's own: let it play before opening it.
+        while std::time::Instant::now() < end {
+            source.snapshot();
+            std::thread::sleep(LAYOUT_WARMUP_FRAME);
+        }
+    }
+    let last_hour = if replay { Some(source.last_hour().map_err(|e| anyhow::anyhow!(e))?) } else { None };
+    let league = source.snapshot().league;
+    let mut harness = dock_harness_builder(size).wgpu().build_ui_state(
+        move |ui, station: &mut Basestation| station.frame(ui, source),
+        Basestation::with_preset(preset),
+    );
+    {
+        let s = harness.state_mut();
+        match preset {
+            Preset::Match => s.field_mut().layers = FieldLayers::all(),
+            Preset::Drive => {
+                (s.cursor.robot, s.cursor.power) = (Some(1), 0.7);
+                s.spl_cursor.robot = 1;
+            }
+            Preset::Calibrate => {
+                s.calibration.auto_calibrate();
+                s.puppeteer.robot = 1;
+                s.puppeteer.connected = true;
+            }
+            Preset::Replay => {}
+        }
+        if preset == Preset::Drive {
+            let cursor = if league.league.is_humanoid() { super::Tool::SplCursor } else { super::Tool::Cursor };
+            s.open(super::Tab::Tool(cursor));
+        }
+        if preset == Preset::Calibrate {
+            s.open(super::Tab::Tool(super::Tool::CameraCalibration));
+        }
+    }
+    if let Some(bytes) = last_hour {
+        let s = harness.state_mut();
+        s.player.open_bytes(bytes, "the last hour", league);
+        harness.run_steps(SETTLE_FRAMES);
+        let s = harness.state_mut();
+        let middle = s.player.clock().map_or(0.0, |c| c.duration_s() / 2.0);
+        s.player.seek_s(middle);
+        let wait_end = std::time::Instant::now() + SAMPLING_WAIT;
+        while harness.state().plots.values().any(|p| p.sampling()) && std::time::Instant::now() < wait_end {
+            harness.run_steps(1);
+            std::thread::sleep(LAYOUT_WARMUP_FRAME);
+        }
+    } else {
+        while std::time::Instant::now() < end {
+            harness.run_steps(1);
+            std::thread::sleep(LAYOUT_WARMUP_FRAME);
+        }
+    }
     harness.run_steps(SETTLE_FRAMES);
     let image = harness.render().map_err(|e| anyhow::anyhow!("offscreen render failed: {e}"))?;
     image.save(out).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))

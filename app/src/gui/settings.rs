@@ -1,18 +1,44 @@
-//! What the basestation remembers between runs: the field layers shown, the
-//! docked layout and the theme. A
-//! TOML file in the user's configuration folder (or `$TOUCHLINE_GUI_SETTINGS`),
-//! written whenever the choice changes, so a crash does not lose it.
+//! What the basestation remembers between runs: the dock's arrangement, each
+//! field view's layers, each plot's series, the operator's own layout, the
+//! theme and the recent files. A TOML file in the user's configuration
+//! folder (or `$TOUCHLINE_GUI_SETTINGS`), written whenever the choice
+//! changes, so a crash does not lose it.
 
+use super::dock::Workspace;
+use super::panels::plot_panel::PlotSettings;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use touchline_widgets::FieldLayers;
 
+/// One field view's choices.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct FieldSettings {
+    pub id: u32,
+    pub layers: FieldLayers,
+}
+
+/// One plot's choices.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct PlotEntry {
+    pub id: u32,
+    pub plot: PlotSettings,
+}
+
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct GuiSettings {
+    /// The first field view's layers (older files keep only these).
     pub layers: FieldLayers,
-    pub layout: super::Layout,
     pub theme: super::Theme,
+    /// The other field views' layers.
+    pub fields: Vec<FieldSettings>,
+    pub plots: Vec<PlotEntry>,
+    /// The arrangement as last left; `None` for the "Match" preset.
+    pub workspace: Option<Workspace>,
+    /// The arrangement the operator saved as theirs.
+    pub my_layout: Option<Workspace>,
 }
 
 /// Where the settings live: `$TOUCHLINE_GUI_SETTINGS`, else
@@ -51,24 +77,34 @@ pub fn save(path: &Path, settings: &GuiSettings) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::gui::dock::{Preset, Tab, Tool};
+    use crate::station::numeric_fields::{Channel, SeriesKey};
 
     #[test]
-    fn the_layer_choice_survives_a_restart_and_bad_files_are_named() {
+    fn the_layout_layers_and_plots_survive_a_restart_and_bad_files_are_named() {
         let dir = std::env::temp_dir().join(format!("touchline-gui-settings-{}", std::process::id()));
         let path = dir.join("gui.toml");
         assert_eq!(load(&path).unwrap(), GuiSettings::default());
         let mut settings = GuiSettings::default();
         settings.layers.ground_truth = false;
         settings.layers.line_points = true;
-        settings.layout.team_control = false;
-        settings.layout.team_dock_height = 240.0;
         settings.theme = crate::gui::Theme::Light;
+        let mut drive = Preset::Drive.workspace();
+        drive.open(Tab::Field(1));
+        drive.open(Tab::Tool(Tool::Puppeteer));
+        settings.workspace = Some(drive);
+        settings.my_layout = Some(Preset::Calibrate.workspace());
+        settings.fields.push(FieldSettings { id: 1, layers: FieldLayers::all() });
+        let key = SeriesKey { robot: Some(2), channel: Channel::Shared, path: "/robot/battery".into() };
+        settings
+            .plots
+            .push(PlotEntry { id: 0, plot: PlotSettings { series: vec![key], window_s: 30.0, follow: None } });
         save(&path, &settings).unwrap();
         assert_eq!(load(&path).unwrap(), settings);
         // A file from an older build, without some layers, keeps their defaults.
         std::fs::write(&path, "[layers]\nrobots = false\n").unwrap();
         let old = load(&path).unwrap();
-        assert!(!old.layers.robots && old.layers.ball);
+        assert!(!old.layers.robots && old.layers.ball && old.workspace.is_none());
         std::fs::write(&path, "[layers]\nrobots = 3\n").unwrap();
         assert!(load(&path).unwrap_err().contains("gui.toml"));
         std::fs::remove_dir_all(&dir).unwrap();

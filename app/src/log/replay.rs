@@ -65,6 +65,18 @@ impl PlayerParams {
     }
 }
 
+/// Where a replayed log came from, so another reader (the plots' sampler,
+/// the markers) can open it again without the player's.
+#[derive(Clone, Debug)]
+pub enum LogOrigin {
+    File(std::path::PathBuf),
+    /// An MCAP held in memory, such as the station's last hour.
+    Memory {
+        bytes: Arc<Vec<u8>>,
+        name: String,
+    },
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum ReplayError {
     #[error("{0}")]
@@ -127,6 +139,14 @@ impl LogReplay {
             return Err(ReplayError::Empty);
         };
         Ok(LogReplay { reader, league, name, start_ns, end_ns, monitor: None })
+    }
+
+    /// Opens `origin` again, for a reader of its own.
+    pub fn reopen(origin: &LogOrigin, league: Arc<LeagueProfile>) -> Result<Self, ReplayError> {
+        match origin {
+            LogOrigin::File(path) => Self::open(path, league),
+            LogOrigin::Memory { bytes, name } => Self::from_bytes(bytes.as_ref().clone(), name, league),
+        }
     }
 
     pub fn name(&self) -> &str {

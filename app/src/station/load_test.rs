@@ -11,13 +11,13 @@
 //! thread's (`/proc/thread-self/schedstat`), and the process total is given
 //! beside it.
 
-use crate::gui::{Basestation, ViewSource};
+use crate::gui::{Basestation, PlotPanel, Preset, Tab, ViewSource};
 use crate::runtime::embedded::LiveStation;
 use crate::runtime::match_run::quantile;
 use crate::setup::Setup;
 use crate::station::Station;
+use crate::station::numeric_fields::Channel;
 use crate::station::view::StationView;
-use egui_kittest::Harness;
 use serde::{Deserialize, Serialize};
 use std::net::SocketAddr;
 use std::sync::Arc;
@@ -138,7 +138,10 @@ pub struct LoadReport {
     pub process_cpu_s: f64,
     pub wall_s: f64,
     pub ui_frames: usize,
-    /// Each frame: the socket drained, the basestation's egui pass, ms.
+    /// How the basestation was laid out; `None` without the UI.
+    pub ui: Option<UiLoad>,
+    /// Each frame: the socket drained, the basestation's egui pass and its
+    /// tessellation, ms.
     pub ui_frame_ms_p50: f64,
     pub ui_frame_ms_p99: f64,
     pub ui_frame_ms_max: f64,
@@ -259,13 +262,55 @@ fn send(params: &LoadParams, station: SocketAddr, netem: Option<NetemParams>, se
     Ok(sent)
 }
 
+/// How the basestation under load is laid out (`touchline load --layout`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct UiLoad {
+    pub preset: Preset,
+    /// Plots drawn side by side, each following one field for every robot.
+    pub plots: usize,
+    /// Every field layer on (the world-model layers drawn for every robot).
+    pub all_layers: bool,
+}
+
+impl Default for UiLoad {
+    /// The basestation as it starts.
+    fn default() -> Self {
+        UiLoad { preset: Preset::Match, plots: 1, all_layers: false }
+    }
+}
+
+/// The fields the load's plots follow, in order.
+const LOAD_PLOTTED: [&str; 4] =
+    ["/robot/localization_quality", "/robot/battery", "/robot/velocity/linear/speed", "/ball/velocity/speed"];
+
+impl UiLoad {
+    /// The basestation laid out for the load, a robot inspected.
+    fn basestation(&self) -> Basestation {
+        let mut b = Basestation::with_preset(self.preset);
+        if self.all_layers {
+            b.field_mut().layers = touchline_widgets::FieldLayers::all();
+        }
+        b.plots.clear();
+        for n in b.workspace.plots() {
+            b.workspace.close(Tab::Plot(n));
+        }
+        for (k, path) in LOAD_PLOTTED.iter().cycle().take(self.plots).enumerate() {
+            let n = k as u32;
+            b.plots.insert(n, PlotPanel::following((Channel::Shared, path)));
+            b.workspace.open_split(Tab::Plot(n));
+        }
+        b.team.selected = Some(0);
+        b
+    }
+}
+
 /// Runs the load: robots on another thread, the station and (with `ui`) its
 /// basestation UI on this one.
 pub fn run_load(
     setup: &Setup,
     params: &LoadParams,
     netem: Option<NetemParams>,
-    ui: bool,
+    ui: Option<&UiLoad>,
     seed: u64,
 ) -> Result<LoadReport, LoadError> {
     params.validate().map_err(LoadError::Params)?;
@@ -291,15 +336,17 @@ pub fn run_load(
     let frame_period = Duration::from_secs_f64(1.0 / params.frame_rate_hz);
     let mut last_count = 0;
     let mut last_change = Instant::now();
-    if ui {
-        let size = egui::vec2(params.window[0], params.window[1]);
-        let mut harness = Harness::builder()
-            .with_size(size)
-            .build_ui_state(|ui, b: &mut Basestation| b.frame(ui, &mut source), Basestation::default());
+    if let Some(layout) = ui {
+        let size = (params.window[0] as u32, params.window[1] as u32);
+        let mut harness = crate::gui::dock_harness_builder(size)
+            .build_ui_state(|ui, b: &mut Basestation| b.frame(ui, &mut source), layout.basestation());
         let mut next = Instant::now();
         loop {
             let (t0, c0) = (Instant::now(), thread_cpu_s());
             harness.step();
+            // As the window does: the frame's shapes into triangles for the GPU.
+            let shapes = harness.output().shapes.clone();
+            std::hint::black_box(harness.ctx.tessellate(shapes, harness.ctx.pixels_per_point()));
             frame_ms.push(t0.elapsed().as_secs_f64() * 1e3);
             frame_cpu_ms.push((thread_cpu_s() - c0) * 1e3);
             let n = heard.load(Ordering::Relaxed);
@@ -354,6 +401,7 @@ pub fn run_load(
         station_cpu_fraction: cpu / wall.max(1e-9),
         process_cpu_s: process,
         wall_s: wall,
+        ui: ui.cloned(),
         ui_frames: frame_ms.len(),
         ui_frame_ms_p50: quantile(&frame_ms, 0.5),
         ui_frame_ms_p99: quantile(&frame_ms, 0.99),
@@ -379,7 +427,7 @@ mod tests {
 
     #[test]
     fn ten_robots_at_100_hz_lose_nothing_on_loopback() {
-        let r = run_load(&setup(), &short(2.0), None, false, 1).unwrap();
+        let r = run_load(&setup(), &short(2.0), None, None, 1).unwrap();
         assert_eq!(r.shared_sent, 10 * 200);
         assert_eq!(r.details_sent, 10 * 200);
         assert_eq!(r.shared_received, r.shared_sent, "{r:?}");
@@ -394,7 +442,7 @@ mod tests {
     #[test]
     fn under_netem_only_what_it_drops_is_missing() {
         let netem: NetemParams = "loss=30%,delay=50,jitter=20,reorder=10%,duplicate=5%".parse().unwrap();
-        let r = run_load(&setup(), &LoadParams { robots: 3, ..short(1.0) }, Some(netem), false, 2).unwrap();
+        let r = run_load(&setup(), &LoadParams { robots: 3, ..short(1.0) }, Some(netem), None, 2).unwrap();
         assert_eq!(r.netem, Some(netem));
         let n = r.datagrams_expected;
         assert!(n < r.shared_sent + r.details_sent, "netem dropped some: {r:?}");
@@ -405,7 +453,14 @@ mod tests {
 
     #[test]
     fn the_ui_draws_frames_while_the_station_ingests() {
-        let r = run_load(&setup(), &LoadParams { robots: 2, rate_hz: 50.0, ..short(0.5) }, None, true, 3).unwrap();
+        let r = run_load(
+            &setup(),
+            &LoadParams { robots: 2, rate_hz: 50.0, ..short(0.5) },
+            None,
+            Some(&UiLoad::default()),
+            3,
+        )
+        .unwrap();
         assert!(r.ui_frames >= 10, "{r:?}");
         assert!(r.ui_frame_ms_p50 > 0.0);
         assert_eq!(r.datagrams_lost, 0, "{r:?}");
@@ -419,7 +474,7 @@ mod tests {
             LoadParams { seconds: -1.0, ..LoadParams::builtin() },
         ] {
             assert!(bad.validate().is_err(), "{bad:?}");
-            assert!(matches!(run_load(&setup(), &bad, None, false, 0), Err(LoadError::Params(_))));
+            assert!(matches!(run_load(&setup(), &bad, None, None, 0), Err(LoadError::Params(_))));
         }
         let text = BUILTIN.replace("robots = 10", "robots = 10\nextra = 1");
         assert!(LoadParams::from_toml(&text, "x.toml").is_err());

@@ -13,6 +13,8 @@ pub mod league_monitor;
 pub mod load_test;
 pub mod log;
 pub mod monitor_link;
+pub mod numeric_fields;
+pub mod scrub_load;
 pub mod team_message_meter;
 pub mod view;
 

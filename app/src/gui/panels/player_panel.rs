@@ -4,7 +4,7 @@
 //! the live source keeps running, so going back to live needs no restart.
 
 use crate::log::player::{PlayClock, Step, clock_text};
-use crate::log::replay::{LogReplay, Marker, MarkerKind, PlayerParams};
+use crate::log::replay::{LogOrigin, LogReplay, Marker, MarkerKind, PlayerParams};
 use crate::station::view::StationView;
 use egui::containers::menu::{MenuButton, MenuConfig};
 use egui::{Color32, Key, PopupCloseBehavior, Sense, Stroke};
@@ -14,11 +14,25 @@ use std::sync::mpsc::{Receiver, channel};
 use touchline_agent::league::LeagueProfile;
 use touchline_net::log::clip::export_clip;
 use touchline_net::log::reader::LogReader;
+use touchline_widgets::file_dialog::{FileDialog, FileFilter, PathField, show_dialog};
+
+/// The file dialog, its labels and the recent files, for the window and its tests.
+pub use touchline_widgets::file_dialog::{self, RecentFiles};
 
 const TIMELINE_HEIGHT: f32 = 28.0;
 /// How near the pointer must be to a marker to pick it, points.
 const MARKER_PICK: f32 = 5.0;
 const NS_PER_S: f64 = 1e9;
+/// The recent-files lists of the logs opened and the clips exported.
+pub const RECENT_LOGS: &str = "logs";
+pub const RECENT_CLIPS: &str = "clips";
+/// The dialogs' titles, which tests find them by.
+pub const OPEN_LOG_TITLE: &str = "Open a log";
+pub const EXPORT_CLIP_TITLE: &str = "Export the clip";
+/// The "Log" menu's submenu of the recent logs.
+pub const RECENT_LOGS_LABEL: &str = "Recent logs";
+const LOG_FIELD_WIDTH: f32 = 260.0;
+const CLIP_FIELD_WIDTH: f32 = 220.0;
 
 /// The label of the time shown, which tests find it by: "0:01.5 / 0:03.0".
 pub fn time_label(clock: &PlayClock) -> String {
@@ -33,6 +47,11 @@ struct Replaying {
     pending_markers: Option<Receiver<Result<Vec<Marker>, String>>>,
     /// The view at the cursor it was built for.
     view: Option<(u64, StationView)>,
+    /// Where the log came from and its league, for readers of their own (the plots).
+    origin: LogOrigin,
+    league: Arc<LeagueProfile>,
+    /// Different for each log opened.
+    id: u64,
 }
 
 pub struct PlayerPanel {
@@ -45,6 +64,13 @@ pub struct PlayerPanel {
     /// What the last open or export did, or why it failed.
     pub message: Option<String>,
     wants_last_hour: bool,
+    /// Logs opened so far, to number them.
+    opened: u64,
+    /// The dialog opening a log, and the one exporting a clip.
+    log_dialog: Option<FileDialog>,
+    clip_dialog: Option<FileDialog>,
+    /// A log opened since the last frame, for the recent logs (dropped ones too).
+    to_remember: Option<PathBuf>,
 }
 
 impl Default for PlayerPanel {
@@ -56,6 +82,10 @@ impl Default for PlayerPanel {
             clip_path: "clip.mcap".into(),
             message: None,
             wants_last_hour: false,
+            opened: 0,
+            log_dialog: None,
+            clip_dialog: None,
+            to_remember: None,
         }
     }
 }
@@ -80,11 +110,13 @@ impl PlayerPanel {
 
     /// Opens a log file for replay; the markers follow from a thread.
     pub fn open_file(&mut self, path: PathBuf, league: Arc<LeagueProfile>) {
-        match LogReplay::open(&path, league) {
+        match LogReplay::open(&path, league.clone()) {
             Ok(replay) => {
                 let params = self.params.clone();
+                let origin = LogOrigin::File(path.clone());
+                self.to_remember = Some(path.clone());
                 let markers = spawn_markers(move || LogReader::open(&path).map_err(|e| e.to_string()), params);
-                self.start(replay, markers);
+                self.start(replay, markers, origin, league);
             }
             Err(e) => self.message = Some(format!("cannot open {}: {e}", path.display())),
         }
@@ -93,21 +125,53 @@ impl PlayerPanel {
     /// Opens an MCAP held in memory, such as the station's last hour.
     pub fn open_bytes(&mut self, bytes: Vec<u8>, name: &str, league: Arc<LeagueProfile>) {
         let copy = bytes.clone();
-        match LogReplay::from_bytes(bytes, name, league) {
+        let origin = LogOrigin::Memory { bytes: Arc::new(bytes.clone()), name: name.to_string() };
+        match LogReplay::from_bytes(bytes, name, league.clone()) {
             Ok(replay) => {
                 let params = self.params.clone();
                 let markers = spawn_markers(move || LogReader::from_bytes(copy).map_err(|e| e.to_string()), params);
-                self.start(replay, markers);
+                self.start(replay, markers, origin, league);
             }
             Err(e) => self.message = Some(format!("cannot replay {name}: {e}")),
         }
     }
 
-    fn start(&mut self, replay: LogReplay, markers: Receiver<Result<Vec<Marker>, String>>) {
+    fn start(
+        &mut self,
+        replay: LogReplay,
+        markers: Receiver<Result<Vec<Marker>, String>>,
+        origin: LogOrigin,
+        league: Arc<LeagueProfile>,
+    ) {
         let clock = PlayClock::new(self.params.clone(), replay.start_ns(), replay.end_ns());
         self.message = Some(format!("replaying {} ({})", replay.name(), clock_text(clock.duration_s())));
-        self.replaying =
-            Some(Replaying { replay, clock, markers: Vec::new(), pending_markers: Some(markers), view: None });
+        self.opened += 1;
+        let id = self.opened;
+        self.replaying = Some(Replaying {
+            replay,
+            clock,
+            markers: Vec::new(),
+            pending_markers: Some(markers),
+            view: None,
+            origin,
+            league,
+            id,
+        });
+    }
+
+    /// The log replaying, for a reader of its own: a number that changes
+    /// with each log opened, where it came from, its league, and the cursor
+    /// in seconds from its start.
+    pub fn replay_source(&self) -> Option<(u64, &LogOrigin, &Arc<LeagueProfile>, f64)> {
+        self.replaying.as_ref().map(|r| (r.id, &r.origin, &r.league, r.clock.elapsed_s()))
+    }
+
+    /// Moves the cursor to `seconds` from the log's start (a plot clicked).
+    pub fn seek_s(&mut self, seconds: f64) {
+        if let Some(r) = &mut self.replaying {
+            let t = r.clock.start_ns() as f64 + seconds.max(0.0) * NS_PER_S;
+            r.clock.seek(t as u64);
+        }
     }
 
     /// Back to the live source.
@@ -149,14 +213,20 @@ impl PlayerPanel {
         let config = MenuConfig::new().close_behavior(PopupCloseBehavior::CloseOnClickOutside);
         MenuButton::new("Log").config(config).ui(ui, |ui| {
             ui.horizontal(|ui| {
-                let label = ui.label("Log file");
-                ui.add(egui::TextEdit::singleline(&mut self.path).hint_text("match.mcap").desired_width(260.0))
-                    .labelled_by(label.id);
-                if ui.button("Open").clicked() && !self.path.trim().is_empty() {
+                // The menu closes under the dialog, so the dialog is shown below, outside it.
+                let field = PathField::new("Log file", &mut self.path)
+                    .hint("match.mcap")
+                    .width(LOG_FIELD_WIDTH)
+                    .show_without_dialog(ui, &mut self.log_dialog, open_log_dialog);
+                if field.browse.clicked() {
+                    ui.close();
+                }
+                if (ui.button("Open").clicked() || field.submitted) && !self.path.trim().is_empty() {
                     self.open_file(PathBuf::from(self.path.trim()), league.clone());
                     ui.close();
                 }
             });
+            self.recent_menu(ui, league);
             if ui.button("The last hour").on_hover_text("Replay what this station recorded in the last hour").clicked()
             {
                 self.wants_last_hour = true;
@@ -167,14 +237,55 @@ impl PlayerPanel {
                 ui.close();
             }
         });
+        if let Some(path) = show_dialog(ui.ctx(), &mut self.log_dialog) {
+            self.path = path.display().to_string();
+            self.open_file(path, league.clone());
+        }
+        if let Some(path) = self.to_remember.take() {
+            RecentFiles::remember(ui.ctx(), RECENT_LOGS, &path);
+        }
         if let Some(m) = &self.message {
             ui.weak(m);
         }
     }
 
+    /// The recent logs, the latest first; a missing one greyed out.
+    fn recent_menu(&mut self, ui: &mut egui::Ui, league: &Arc<LeagueProfile>) {
+        let recent = RecentFiles::get(ui.ctx());
+        let logs = recent.paths(RECENT_LOGS);
+        ui.add_enabled_ui(!logs.is_empty(), |ui| {
+            ui.menu_button(RECENT_LOGS_LABEL, |ui| {
+                for path in logs {
+                    let name =
+                        path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into());
+                    let exists = path.is_file();
+                    let button = ui.add_enabled(exists, egui::Button::new(name));
+                    let button = if exists {
+                        button.on_hover_text(path.display().to_string())
+                    } else {
+                        button.on_disabled_hover_text(format!("{} is missing", path.display()))
+                    };
+                    if button.clicked() {
+                        self.path = path.display().to_string();
+                        self.open_file(path.clone(), league.clone());
+                        ui.close();
+                    }
+                }
+                ui.separator();
+                if ui.button("Forget them").clicked() {
+                    let mut recent = recent.clone();
+                    recent.clear(RECENT_LOGS);
+                    RecentFiles::set(ui.ctx(), recent);
+                    ui.close();
+                }
+            });
+        });
+    }
+
     /// The transport bar and timeline, and the keyboard shortcuts.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
-        let typing = ui.ctx().egui_wants_keyboard_input();
+        // A file dialog over the player takes the keys.
+        let typing = ui.ctx().egui_wants_keyboard_input() || FileDialog::any_open(ui.ctx());
         let Some(r) = self.replaying.as_mut() else { return };
         if !typing {
             shortcuts(ui, &mut r.clock, &r.markers);
@@ -241,10 +352,15 @@ impl PlayerPanel {
                 clock.clear_marks();
             }
             ui.separator();
-            let label = ui.label("Clip file");
-            ui.add(egui::TextEdit::singleline(&mut self.clip_path).desired_width(220.0)).labelled_by(label.id);
+            let field = PathField::new("Clip file", &mut self.clip_path).width(CLIP_FIELD_WIDTH).show(
+                ui,
+                &mut self.clip_dialog,
+                || FileDialog::save_file(RECENT_CLIPS, EXPORT_CLIP_TITLE, vec![FileFilter::mcap_logs()], "clip.mcap"),
+            );
             let can_export = clip.is_some() && !self.clip_path.trim().is_empty();
-            if ui.add_enabled(can_export, egui::Button::new("Export clip")).clicked()
+            let export = ui.add_enabled(can_export, egui::Button::new("Export clip")).clicked();
+            // A file picked to save to is saved to at once: the dialog asked before replacing it.
+            if (export || field.picked.is_some())
                 && let Some((from, to)) = clip
             {
                 let out = PathBuf::from(self.clip_path.trim());
@@ -258,6 +374,10 @@ impl PlayerPanel {
             }
         });
     }
+}
+
+fn open_log_dialog() -> FileDialog {
+    FileDialog::open_file(RECENT_LOGS, OPEN_LOG_TITLE, vec![FileFilter::mcap_logs(), FileFilter::all()])
 }
 
 fn since(start_ns: u64, t: u64) -> f64 {

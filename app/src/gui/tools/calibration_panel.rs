@@ -33,11 +33,25 @@ use touchline_agent::humanoid::projection::{CameraParams, Pixel, Projector};
 use touchline_agent::league::{LeagueProfile, LineFeature};
 use touchline_sim::sensors::camera_render::CameraImage;
 use touchline_widgets::camera_view::{CameraOverlay, CameraViewStyle, show_camera_view};
+use touchline_widgets::file_dialog::{DialogMode, FileDialog, FileFilter, PathField, RecentFiles};
 
 pub use touchline_widgets::camera_view::CAMERA_VIEW_LABEL;
 
 /// Width of the parameters column, points.
 const SETTINGS_WIDTH: f32 = 400.0;
+/// Width of the source row's path fields, points.
+const SOURCE_FIELD_WIDTH: f32 = 420.0;
+/// Width of the camera config's path field, points.
+const CONFIG_FIELD_WIDTH: f32 = 300.0;
+/// The recent-files lists of the panel's sources and configs.
+pub const RECENT_CAMERA_IMAGES: &str = "camera-images";
+pub const RECENT_CAMERA_IMAGE_FOLDERS: &str = "camera-image-folders";
+pub const RECENT_CAMERA_LOGS: &str = "camera-logs";
+pub const RECENT_CAMERA_CONFIGS: &str = "camera-configs";
+/// The button that browses for a folder of images (the field's "…" takes one image).
+pub const IMAGE_FOLDER_BUTTON: &str = "Folder…";
+/// The button that browses for a camera config to load.
+pub const LOAD_BROWSE_BUTTON: &str = "Load…";
 /// Header written above a saved camera config.
 const SAVED_HEADER: &str = "# A robot's camera config (thesis §5.2.1.2), written by the camera calibration panel.\n\
 # The format of assets/robot/camera.toml: metres and radians.\n\n";
@@ -154,6 +168,11 @@ pub struct CalibrationPanel {
     /// The last save, load or fit: ok, and what to say.
     pub status: Option<(bool, String)>,
     pub last_fit: Option<(CameraId, CalibrationResult)>,
+    /// The dialog picking a source (images or a log), and the one for the camera config.
+    source_dialog: Option<FileDialog>,
+    config_dialog: Option<FileDialog>,
+    /// Paths opened or saved since the last frame, for the recent files: kind, path.
+    to_remember: Vec<(&'static str, PathBuf)>,
 }
 
 impl Default for CalibrationPanel {
@@ -218,6 +237,9 @@ impl CalibrationPanel {
             robot_league: None,
             status: None,
             last_fit: None,
+            source_dialog: None,
+            config_dialog: None,
+            to_remember: Vec::new(),
             settings,
         }
     }
@@ -268,8 +290,11 @@ impl CalibrationPanel {
         self.select_source(FrameSourceKind::ImageFiles);
         self.generation += 1;
         self.frame = 0;
-        match png_files(Path::new(self.files_path.trim())) {
+        let path = Path::new(self.files_path.trim());
+        match png_files(path) {
             Ok(files) => {
+                let kind = if path.is_dir() { RECENT_CAMERA_IMAGE_FOLDERS } else { RECENT_CAMERA_IMAGES };
+                self.to_remember.push((kind, path.to_path_buf()));
                 self.files = files;
                 self.frame_error = None;
             }
@@ -287,6 +312,7 @@ impl CalibrationPanel {
         self.frame = 0;
         match LogFrames::open(Path::new(self.log_path.trim())) {
             Ok(log) => {
+                self.to_remember.push((RECENT_CAMERA_LOGS, PathBuf::from(self.log_path.trim())));
                 self.log = Some(log);
                 self.frame_error = None;
             }
@@ -294,6 +320,19 @@ impl CalibrationPanel {
                 self.log = None;
                 self.frame_error = Some(e);
             }
+        }
+    }
+
+    /// Opens a file or folder dropped on the window as the source: an MCAP
+    /// file as a log, anything else (a PNG image, a folder of them) as image files.
+    pub fn open_path(&mut self, path: &Path) {
+        let is_log = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("mcap"));
+        if is_log && !path.is_dir() {
+            self.log_path = path.display().to_string();
+            self.open_log();
+        } else {
+            self.files_path = path.display().to_string();
+            self.open_files();
         }
     }
 
@@ -436,6 +475,9 @@ impl CalibrationPanel {
     /// Writes both cameras' parameters to `save_path`, whole or not at all.
     pub fn save(&mut self) {
         let outcome = save_camera_params(Path::new(self.save_path.trim()), &self.params);
+        if outcome.is_ok() {
+            self.to_remember.push((RECENT_CAMERA_CONFIGS, PathBuf::from(self.save_path.trim())));
+        }
         self.status = Some(match outcome {
             Ok(()) => (true, format!("saved {}", self.save_path.trim())),
             Err(e) => (false, e),
@@ -451,6 +493,7 @@ impl CalibrationPanel {
         self.status = Some(match outcome {
             Ok(p) => {
                 self.params = p;
+                self.to_remember.push((RECENT_CAMERA_CONFIGS, path.clone()));
                 (true, format!("loaded {}", path.display()))
             }
             Err(e) => (false, e),
@@ -556,16 +599,38 @@ impl CalibrationPanel {
         });
         ui.horizontal(|ui| match self.source {
             FrameSourceKind::ImageFiles => {
-                let l = ui.label("PNG file or folder");
-                ui.add(egui::TextEdit::singleline(&mut self.files_path).desired_width(420.0)).labelled_by(l.id);
-                if ui.button("Open images").clicked() {
+                let field = PathField::new("PNG file or folder", &mut self.files_path).width(SOURCE_FIELD_WIDTH).show(
+                    ui,
+                    &mut self.source_dialog,
+                    || {
+                        FileDialog::open_file(
+                            RECENT_CAMERA_IMAGES,
+                            "Open a camera image",
+                            vec![FileFilter::png_images(), FileFilter::all()],
+                        )
+                    },
+                );
+                if ui.button(IMAGE_FOLDER_BUTTON).on_hover_text("Browse for a folder of PNG images").clicked() {
+                    let dialog = FileDialog::open_folder(RECENT_CAMERA_IMAGE_FOLDERS, "Open a folder of camera images");
+                    self.source_dialog = Some(dialog.start_in(self.files_path.trim()));
+                }
+                if ui.button("Open images").clicked() || field.submitted || field.picked.is_some() {
                     self.open_files();
                 }
             }
             FrameSourceKind::Log => {
-                let l = ui.label("MCAP log");
-                ui.add(egui::TextEdit::singleline(&mut self.log_path).desired_width(420.0)).labelled_by(l.id);
-                if ui.button("Open log").clicked() {
+                let field = PathField::new("MCAP log", &mut self.log_path).width(SOURCE_FIELD_WIDTH).show(
+                    ui,
+                    &mut self.source_dialog,
+                    || {
+                        FileDialog::open_file(
+                            RECENT_CAMERA_LOGS,
+                            "Open a log with camera frames",
+                            vec![FileFilter::mcap_logs(), FileFilter::all()],
+                        )
+                    },
+                );
+                if ui.button("Open log").clicked() || field.submitted || field.picked.is_some() {
                     self.open_log();
                 }
                 if let Some(log) = &self.log {
@@ -733,9 +798,19 @@ impl CalibrationPanel {
 
     fn save_group(&mut self, ui: &mut Ui) {
         ui.strong("Robot camera config");
+        // The field's "…" picks where to save, "Load…" what to load; either acts at once.
+        let mode = self.config_dialog.as_ref().map(FileDialog::mode);
         ui.horizontal(|ui| {
-            let l = ui.label("File");
-            ui.add(egui::TextEdit::singleline(&mut self.save_path).desired_width(300.0)).labelled_by(l.id);
+            let field = PathField::new("File", &mut self.save_path).width(CONFIG_FIELD_WIDTH).show(
+                ui,
+                &mut self.config_dialog,
+                || FileDialog::save_file(RECENT_CAMERA_CONFIGS, "Save the camera config", vec![FileFilter::toml()], ""),
+            );
+            match (field.picked, mode) {
+                (Some(_), Some(DialogMode::SaveFile)) => self.save(),
+                (Some(_), _) => self.load(),
+                (None, _) => {}
+            }
         });
         ui.horizontal(|ui| {
             if ui.button("Save").clicked() {
@@ -744,6 +819,14 @@ impl CalibrationPanel {
             if ui.button("Load").clicked() {
                 self.load();
             }
+            if ui.button(LOAD_BROWSE_BUTTON).on_hover_text("Browse for a camera config to load").clicked() {
+                let dialog = FileDialog::open_file(
+                    RECENT_CAMERA_CONFIGS,
+                    "Load a camera config",
+                    vec![FileFilter::toml(), FileFilter::all()],
+                );
+                self.config_dialog = Some(dialog.start_in(self.save_path.trim()));
+            }
         });
         ui.label(RichText::new("Both cameras, in the format of assets/robot/camera.toml.").weak().small());
     }
@@ -751,6 +834,9 @@ impl CalibrationPanel {
     /// The source controls, the image with its overlays, the parameter groups.
     pub fn show(&mut self, ui: &mut Ui) {
         self.advance(f64::from(ui.input(|i| i.stable_dt)));
+        for (kind, path) in self.to_remember.drain(..) {
+            RecentFiles::remember(ui.ctx(), kind, &path);
+        }
         if self.playing {
             ui.ctx().request_repaint();
         }

@@ -4,12 +4,19 @@
 //! and its low/high calibration — and its body's status: batteries, compass,
 //! IMU yaw and the heading's running mean (for the field's magnetic
 //! reference), odometry, the kicker's voltage, the barrier and the arms.
-//! Degrees only here; the commands go out in SI units. Gamepads (gilrs) are
-//! left out.
+//! Degrees only here; the commands go out in SI units. A gamepad drives it
+//! too while its dead-man is held ([`PadControl`], shared with the SPL
+//! cursor: `remote::gamepad_mapping` says what the pad asks for).
 
 use crate::gui::Panel;
+use crate::remote::gamepad_device::{GamepadHub, PadReading};
+use crate::remote::gamepad_mapping::{
+    DeadMan, GamepadMapping, Learner, MslStep, PadDriver, PadMotion, PadState, Role, axis_name, button_name,
+};
 use crate::station::view::StationView;
 use egui::{Color32, RichText};
+use std::sync::Arc;
+use std::time::Duration;
 use touchline_agent::remote::cursor::{CursorCommand, CursorMotion, Strike};
 use touchline_agent::remote::grabber::{GrabberCalibration, GrabberMode};
 use touchline_agent::remote::heading_mean::HeadingMean;
@@ -45,12 +52,42 @@ pub struct CursorPanel {
     outgoing: Vec<CursorRequest>,
     /// The chosen robot's telemetry as last shown.
     pub shown: Option<touchline_agent::remote::msl_telemetry::MslTelemetry>,
+    pub pad: PadControl,
 }
 
 impl CursorPanel {
     /// The commands to send since the app last took them.
     pub fn take_requests(&mut self) -> Vec<CursorRequest> {
         std::mem::take(&mut self.outgoing)
+    }
+
+    /// Lets the station's gamepad drive this panel (and shows its "Gamepad" section).
+    pub fn attach_gamepad(&mut self, pad: Arc<GamepadHub>) {
+        self.pad.attach(pad);
+    }
+
+    /// The pad's demand on the sliders, kick and pass (kick and pass as the buttons: only with a ball in the gap).
+    fn drive_by_pad(&mut self, step: MslStep, barrier: bool) {
+        match step.motion {
+            PadMotion::Drive(w) => {
+                (self.vx, self.vy, self.omega) = (w.vx * MAX_SPEED, w.vy * MAX_SPEED, w.omega * MAX_OMEGA)
+            }
+            PadMotion::Stop(_) => {
+                (self.vx, self.vy, self.omega) = (0.0, 0.0, 0.0);
+                // The stop goes out this frame.
+                self.since_sent = SEND_PERIOD;
+            }
+            PadMotion::Idle => {}
+        }
+        if step.kick || step.pass {
+            if barrier {
+                self.request = self.request.wrapping_add(1);
+                let power = self.power;
+                self.strike = Some(if step.kick { Strike::Kick { power } } else { Strike::Pass { power } });
+            } else {
+                self.pad.status = Some((false, NO_BALL.into()));
+            }
+        }
     }
 
     fn keys(&mut self, ui: &egui::Ui) {
@@ -87,6 +124,14 @@ impl CursorPanel {
     }
 }
 
+const NO_BALL: &str = "no ball in the gap: the barrier is off";
+
+/// The MSL cursor's roles on the pad.
+fn msl_roles() -> Vec<(Role, String)> {
+    let labels = ["Dead-man", "vx forward", "vy left", "ω turn left", "Kick", "Pass"];
+    Role::MSL.into_iter().zip(labels).map(|(r, l)| (r, l.to_string())).collect()
+}
+
 fn deg(rad: f64) -> String {
     format!("{:.1}°", rad.to_degrees())
 }
@@ -110,8 +155,12 @@ impl Panel for CursorPanel {
                 ui.weak("no robot reports its body");
             }
         });
+        // The dead-man follows the pad every frame, robot or not, so an unplug is never missed.
+        let step = self.pad.poll().map(|(state, map)| self.pad.driver.msl(&state, &map));
+        self.pad.repaint(ui.ctx());
         let Some(robot) = self.robot else {
             ui.weak("Choose a robot to drive.");
+            self.pad.ui(ui, &msl_roles());
             return;
         };
         let t = view.telemetry.get(&robot).cloned().unwrap_or_default();
@@ -121,15 +170,19 @@ impl Panel for CursorPanel {
         if self.keyboard {
             self.keys(ui);
         }
+        if let Some(step) = step {
+            self.drive_by_pad(step, t.grabber.barrier);
+        }
         ui.add(egui::Slider::new(&mut self.vx, -MAX_SPEED..=MAX_SPEED).text("vx m/s"));
         ui.add(egui::Slider::new(&mut self.vy, -MAX_SPEED..=MAX_SPEED).text("vy m/s"));
         ui.add(egui::Slider::new(&mut self.omega, -MAX_OMEGA..=MAX_OMEGA).text("ω rad/s"));
         if ui.button("Stop").clicked() || ui.input(|i| i.key_pressed(egui::Key::Space)) {
             (self.vx, self.vy, self.omega) = (0.0, 0.0, 0.0);
         }
+        self.pad.ui(ui, &msl_roles());
         ui.separator();
         ui.add(egui::Slider::new(&mut self.power, 0.0..=1.0).text("power"));
-        let why = "no ball in the gap: the barrier is off";
+        let why = NO_BALL;
         ui.horizontal(|ui| {
             let barrier = t.grabber.barrier;
             let kick = ui.add_enabled(barrier, egui::Button::new("Kick")).on_disabled_hover_text(why);
@@ -203,5 +256,149 @@ impl Panel for CursorPanel {
         let dt = f64::from(ui.input(|i| i.stable_dt));
         self.queue(robot, dt);
         self.strike = None;
+    }
+}
+
+/// Starts the station's gamepad reader with the operator's mapping, saved as
+/// `gamepad.toml` beside the GUI settings file; one hub serves both cursors.
+pub fn start_gamepad() -> Arc<GamepadHub> {
+    let settings = crate::gui::settings::settings_path();
+    GamepadHub::start(settings.map(|p| crate::remote::gamepad_mapping::mapping_path(&p)))
+}
+
+/// The widest dead zone the slider offers, a share of full deflection.
+const DEAD_ZONE_SLIDER_MAX: f64 = 0.5;
+
+/// One cursor panel's view of the station's gamepad: the shared hub, this
+/// panel's dead-man, and "Set" learning; its "Gamepad" section shows them.
+/// Without a hub it does nothing and shows nothing.
+#[derive(Default)]
+pub struct PadControl {
+    hub: Option<Arc<GamepadHub>>,
+    pub driver: PadDriver,
+    /// Learning a role (with its label for the status line).
+    learning: Option<(Learner, String)>,
+    reading: PadReading,
+    /// The last learning, saving or pad message: ok, text.
+    pub status: Option<(bool, String)>,
+}
+
+impl PadControl {
+    pub fn attach(&mut self, hub: Arc<GamepadHub>) {
+        self.hub = Some(hub);
+    }
+
+    pub fn attached(&self) -> bool {
+        self.hub.is_some()
+    }
+
+    /// The pad as the panel should map it this frame, and the mapping. While
+    /// learning the pad reads as gone, so nothing drives and a fresh dead-man
+    /// press is needed afterwards.
+    pub fn poll(&mut self) -> Option<(PadState, GamepadMapping)> {
+        let hub = self.hub.as_ref()?;
+        self.reading = hub.reading();
+        let mut map = hub.mapping();
+        let Some((learner, label)) = &mut self.learning else { return Some((self.reading.state.clone(), map)) };
+        if let Some(result) = learner.observe(&self.reading.state, &mut map) {
+            self.status = Some(match result {
+                Ok(binding) => {
+                    hub.set_mapping(map.clone());
+                    (true, format!("{label}: {binding}"))
+                }
+                Err(e) => (false, format!("{label} not set: {e}")),
+            });
+            self.learning = None;
+        }
+        Some((PadState::default(), map))
+    }
+
+    /// Keeps the frames coming while a hub is attached: a pad's input is no egui event.
+    pub fn repaint(&self, ctx: &egui::Context) {
+        let Some(hub) = &self.hub else { return };
+        let m = hub.mapping();
+        let every = if self.reading.state.connected { m.repaint_s } else { m.device.rescan_s };
+        ctx.request_repaint_after(Duration::from_secs_f64(every));
+    }
+
+    /// The collapsible "Gamepad" section: the pad, the live sticks, the dead-man, and the mapping of `roles`.
+    pub fn ui(&mut self, ui: &mut egui::Ui, roles: &[(Role, String)]) {
+        let Some(hub) = self.hub.clone() else { return };
+        let head = format!("Gamepad: {}", self.reading.name.as_deref().unwrap_or("none"));
+        egui::CollapsingHeader::new(head).id_salt("gamepad").show(ui, |ui| {
+            let r = &self.reading;
+            ui.label(r.status.as_str());
+            if let Some(note) = hub.load_note() {
+                ui.colored_label(ui.visuals().warn_fg_color, note);
+            }
+            let deadman = match self.driver.state() {
+                DeadMan::NoPad => "Dead-man: no pad",
+                DeadMan::Released => "Dead-man: released (hold it to drive)",
+                DeadMan::Driving => "Dead-man: held, the pad drives",
+                DeadMan::Rearm => "Dead-man: release it and press again",
+            };
+            ui.label(deadman);
+            if r.state.connected {
+                ui.horizontal_wrapped(|ui| {
+                    for (&code, v) in &r.state.axes {
+                        ui.monospace(format!("{} {v:+.2}", axis_name(code)));
+                    }
+                    for &b in &r.state.buttons {
+                        ui.monospace(button_name(b));
+                    }
+                });
+            }
+            let mut m = hub.mapping();
+            let before = m.clone();
+            ui.add(egui::Slider::new(&mut m.dead_zone, 0.0..=DEAD_ZONE_SLIDER_MAX).text("dead zone"));
+            egui::Grid::new("gamepad_roles").num_columns(4).striped(true).show(ui, |ui| {
+                for (role, label) in roles {
+                    ui.label(label.as_str());
+                    ui.monospace(role.binding(&m));
+                    match role.axis_mut(&mut m) {
+                        Some(axis) => ui.checkbox(&mut axis.invert, "invert"),
+                        None => ui.label(""),
+                    };
+                    let learning = self.learning.as_ref().is_some_and(|(l, _)| l.role == *role);
+                    if learning {
+                        if ui.button("Cancel").on_hover_text(role.prompt()).clicked() {
+                            self.learning = None;
+                        }
+                        ui.weak(role.prompt());
+                    } else if ui.button("Set").on_hover_text(role.prompt()).clicked() {
+                        self.learning = Some((Learner::new(*role, &self.reading.state), label.clone()));
+                    }
+                    ui.end_row();
+                }
+            });
+            if m != before {
+                match m.validate() {
+                    Ok(()) => hub.set_mapping(m),
+                    Err(e) => self.status = Some((false, e)),
+                }
+            }
+            ui.horizontal(|ui| {
+                if ui.button("Save mapping").clicked() {
+                    self.status = Some(match hub.save_mapping() {
+                        Ok(msg) => (true, msg),
+                        Err(e) => (false, e),
+                    });
+                }
+                if ui.button("Reset to default").on_hover_text("The built-in mapping; Save keeps it").clicked() {
+                    hub.set_mapping(GamepadMapping::builtin());
+                    self.learning = None;
+                    self.status = Some((true, "the built-in mapping (not saved yet)".into()));
+                }
+            });
+            match &self.status {
+                Some((true, msg)) => {
+                    ui.label(msg.as_str());
+                }
+                Some((false, msg)) => {
+                    ui.colored_label(ui.visuals().error_fg_color, msg.as_str());
+                }
+                None => {}
+            }
+        });
     }
 }

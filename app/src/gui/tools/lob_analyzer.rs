@@ -14,6 +14,7 @@ use std::path::PathBuf;
 use touchline_agent::kick::kick_power::KickTable;
 use touchline_agent::kick::lob_analyzer::LobAnalysis;
 use touchline_sim::scenarios::kick_calibration::{CalibrationKick, CapturedKick, calibrate, capture_calibration_kicks};
+use touchline_widgets::file_dialog::{FileDialog, FileFilter, PathField};
 use touchline_widgets::lob_view::{LabelledCurve, PlanePoint, ScanCluster, ScanScene, show_parabolas, show_scan};
 
 /// Points along each drawn parabola.
@@ -22,6 +23,9 @@ const CURVE_POINTS: usize = 80;
 const SCAN_SHARE: f32 = 0.5;
 /// Width of the kick table column, points.
 const TABLE_WIDTH: f32 = 430.0;
+const SAVE_FIELD_WIDTH: f32 = 260.0;
+/// The recent-files list of saved kick tables.
+pub const RECENT_KICK_TABLES: &str = "kick-tables";
 
 struct Captured {
     kicks: Vec<CapturedKick>,
@@ -39,6 +43,8 @@ pub struct LobAnalyzerPanel {
     pub overwrite: bool,
     /// The last save's outcome: ok, and what to say.
     pub save_status: Option<(bool, String)>,
+    /// The dialog picking where the table goes.
+    save_dialog: Option<FileDialog>,
 }
 
 impl Default for LobAnalyzerPanel {
@@ -63,6 +69,7 @@ impl LobAnalyzerPanel {
             save_path: format!("kick_table_robot{robot}.toml"),
             overwrite: false,
             save_status: None,
+            save_dialog: None,
         }
     }
 
@@ -239,8 +246,16 @@ impl LobAnalyzerPanel {
         }
         ui.separator();
         ui.horizontal(|ui| {
-            let name = ui.label("File");
-            ui.add(egui::TextEdit::singleline(&mut self.save_path).desired_width(260.0)).labelled_by(name.id);
+            let field = PathField::new("File", &mut self.save_path).width(SAVE_FIELD_WIDTH).show(
+                ui,
+                &mut self.save_dialog,
+                || FileDialog::save_file(RECENT_KICK_TABLES, "Save the kick table", vec![FileFilter::toml()], ""),
+            );
+            // The dialog asked before replacing a file: save to it at once.
+            if field.picked.is_some() && self.table().is_some() {
+                self.overwrite = true;
+                self.save();
+            }
         });
         ui.horizontal(|ui| {
             if ui.add_enabled(self.table().is_some(), egui::Button::new("Save table")).clicked() {

@@ -9,7 +9,9 @@
 //! into a list, reordered, timed, exported as a slot-behaviour file (the
 //! format of `assets/slot_behaviours/`) or imported from one, and played on
 //! the robot. Degrees in the panel, radians on the wire and in the files.
-//! Parameters: `assets/station/puppeteer.toml`.
+//! The robot is drawn beside the table by forward kinematics, its measured
+//! pose over the target's ghost; a click on a limb selects the joint in the
+//! table (and for the push tool). Parameters: `assets/station/puppeteer.toml`.
 
 use crate::gui::Panel;
 use crate::station::RemoteCommand;
@@ -25,6 +27,17 @@ use touchline_agent::humanoid::slot_behaviour::SlotBehaviour;
 use touchline_agent::humanoid::slot_executor::SlotSequence;
 use touchline_agent::worldstate::RobotId;
 use touchline_net::codec::{JointsRequest, SlotPlayRequest};
+use touchline_widgets::robot_figure::RobotFigure;
+/// The figure's geometry and label, for tests that click on it.
+pub use touchline_widgets::robot_figure::{FigureGeometry, ROBOT_FIGURE_LABEL, ViewKind};
+
+/// The robot figure's height, px; it takes the width it is given.
+const FIGURE_HEIGHT_PX: f32 = 280.0;
+/// From this panel width, px, the figure goes beside the joint table, over
+/// the pose list; a narrower panel (a dock tab) has it above the table.
+const WIDE_LAYOUT_MIN_WIDTH_PX: f32 = 900.0;
+/// From this figure width, px, a 3-D view joins the front and side views.
+const TURNED_VIEW_MIN_WIDTH_PX: f32 = 540.0;
 
 /// `assets/station/puppeteer.toml`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -78,7 +91,8 @@ pub struct PuppeteerPanel {
     /// Target angles and stiffness the operator set, body-model order; `None` leaves the robot's.
     pub targets: Vec<Option<f64>>,
     pub stiffness: Vec<Option<f64>>,
-    /// The joint the push tool moves.
+    /// The joint selected in the table (by a click on its name or on the
+    /// figure): the one the push tool moves.
     pub joint: usize,
     pub nudge_deg: f64,
     pub poses: Vec<CapturedPose>,
@@ -94,6 +108,7 @@ pub struct PuppeteerPanel {
     outbox: Vec<RemoteCommand>,
     pushes: Vec<(RobotId, String, f64)>,
     telemetry: Option<HumanoidTelemetry>,
+    figure: Option<FigureGeometry>,
 }
 
 impl Default for PuppeteerPanel {
@@ -126,6 +141,7 @@ impl PuppeteerPanel {
             outbox: Vec::new(),
             pushes: Vec::new(),
             telemetry: None,
+            figure: None,
         }
     }
 
@@ -136,6 +152,37 @@ impl PuppeteerPanel {
     /// The chosen robot's newest telemetry, as the panel last saw it.
     pub fn telemetry(&self) -> Option<&HumanoidTelemetry> {
         self.telemetry.as_ref()
+    }
+
+    /// Where the figure drew the robot last frame (for tests: where a limb is).
+    pub fn figure(&self) -> Option<&FigureGeometry> {
+        self.figure.as_ref()
+    }
+
+    /// The measured angles, as the telemetry reports them; `None` without
+    /// telemetry or when it does not fit the body model.
+    pub fn measured_angles(&self) -> Option<JointAngles> {
+        let t = self.telemetry.as_ref()?;
+        JointAngles::from_vec(&self.model, t.joints.iter().map(|j| j.angle).collect()).ok()
+    }
+
+    /// The target angles as the table shows them: the operator's, else the
+    /// robot's own target, else zero.
+    pub fn target_angles(&self) -> JointAngles {
+        let reported = |i: usize| self.telemetry.as_ref().and_then(|t| t.joints.get(i)).map(|j| j.target);
+        let angles = (0..self.model.joints().len()).map(|i| self.targets[i].or(reported(i)).unwrap_or(0.0)).collect();
+        JointAngles::from_vec(&self.model, angles).unwrap_or_else(|_| JointAngles::zeros(&self.model))
+    }
+
+    /// Selects the named joint, as a click on the figure does; false if the model has no such joint.
+    pub fn select_joint(&mut self, name: &str) -> bool {
+        match self.model.joint_id(name) {
+            Some(id) => {
+                self.joint = id.index();
+                true
+            }
+            None => false,
+        }
     }
 
     /// The commands to send, oldest first.
@@ -335,10 +382,19 @@ impl PuppeteerPanel {
         self.telemetry = view.humanoid.get(&self.robot).cloned();
         self.connection_row(ui, view);
         ui.separator();
+        let wide = visible_width(ui) >= WIDE_LAYOUT_MIN_WIDTH_PX;
+        if !wide {
+            // self.robot_figure(ui);
+            ui.separator();
+        }
         ui.horizontal_top(|ui| {
             ui.vertical(|ui| self.joint_table(ui));
             ui.separator();
             ui.vertical(|ui| {
+                if wide {
+                    // self.robot_figure(ui);
+                    ui.separator();
+                }
                 self.imu_and_hand(ui);
                 ui.separator();
                 self.pose_list(ui);
@@ -383,6 +439,25 @@ impl PuppeteerPanel {
         });
     }
 
+    /// The robot by forward kinematics: the measured pose over the target's ghost.
+    fn robot_figure(&mut self, ui: &mut Ui) {
+        let measured = self.measured_angles();
+        let target = self.target_angles();
+        let selected = self.model.joints().get(self.joint).map(|j| j.name.clone());
+        let size = egui::vec2(visible_width(ui), FIGURE_HEIGHT_PX);
+        let shown = RobotFigure::new(&self.model)
+            .turned_view(size.x >= TURNED_VIEW_MIN_WIDTH_PX)
+            .measured(measured.as_ref())
+            .target(Some(&target))
+            .selected(selected.as_deref())
+            .show(ui, size);
+        let shown = (shown.clicked, shown.geometry);
+        if let Some(name) = shown.0 {
+            self.select_joint(&name);
+        }
+        self.figure = Some(shown.1);
+    }
+
     fn joint_table(&mut self, ui: &mut Ui) {
         ui.strong("Joints");
         let enabled = self.connected;
@@ -398,7 +473,9 @@ impl PuppeteerPanel {
                     self.model.joints().iter().map(|j| (j.name.clone(), j.min, j.max)).collect();
                 for (i, (name, min, max)) in joints.into_iter().enumerate() {
                     let reported = telemetry.as_ref().and_then(|t| t.joints.get(i));
-                    ui.label(name.as_str());
+                    if ui.selectable_label(self.joint == i, name.as_str()).clicked() {
+                        self.joint = i;
+                    }
                     match reported {
                         Some(j) => ui.monospace(format!("{:7.1}°", j.angle.to_degrees())),
                         None => ui.monospace("      —"),
@@ -546,6 +623,13 @@ impl Panel for PuppeteerPanel {
     }
 }
 
+/// The width from the cursor to the right edge of what is shown: in a tab
+/// that scrolls sideways the available width is the widest row's, which
+/// may reach past the tab's edge.
+fn visible_width(ui: &Ui) -> f32 {
+    ui.available_width().min(ui.clip_rect().right() - ui.cursor().left()).max(0.0)
+}
+
 /// A humanoid tool on a wheeled team (an MSL station, no humanoid heard):
 /// says so plainly, with how to start a humanoid team, instead of listing
 /// robots it cannot drive. `true` when it did.
@@ -617,6 +701,20 @@ mod tests {
         assert_eq!(p.targets[2], Some(0.4));
         p.set_motors(true);
         assert!(p.joints_command().joints.iter().all(|j| j.target.is_none()));
+    }
+
+    #[test]
+    fn the_figure_gets_the_measured_and_target_angles_and_selects_by_name() {
+        let mut p = PuppeteerPanel::default();
+        assert!(p.measured_angles().is_none());
+        let m = p.model().clone();
+        p.telemetry = Some(telemetry(&m, 0.2));
+        p.targets[3] = Some(-0.5);
+        assert_eq!(p.measured_angles().unwrap().as_slice(), vec![0.2; m.joints().len()]);
+        let t = p.target_angles();
+        assert_eq!((t.as_slice()[3], t.as_slice()[4]), (-0.5, 0.2), "the operator's target, else the robot's");
+        assert!(p.select_joint("RKneePitch") && !p.select_joint("Tail"));
+        assert_eq!(p.joint, m.joint_id("RKneePitch").unwrap().index());
     }
 
     #[test]

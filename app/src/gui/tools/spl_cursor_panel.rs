@@ -5,14 +5,20 @@
 //! with the right by default); the bindings are the panel's to edit and
 //! save. Unlike CAMBADA's cursor, which runs on the robot, this one runs on
 //! the station and its commands go through the basestation, signed; the
-//! robot's dead-man stop halts it when they stop coming.
+//! robot's dead-man stop halts it when they stop coming. A gamepad walks it
+//! too while its dead-man is held, and plays the slot buttons
+//! (`remote::gamepad_mapping`); unplugged, it stands the robot and goes silent.
 //! Parameters and bindings: `assets/station/spl_cursor.toml`.
 
 use crate::gui::Panel;
+use crate::gui::tools::cursor_panel::PadControl;
+use crate::remote::gamepad_device::GamepadHub;
+use crate::remote::gamepad_mapping::{PadMotion, Role, StopCause};
 use crate::station::RemoteCommand;
 use crate::station::view::StationView;
 use egui::{RichText, Slider, Ui};
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
 use touchline_agent::remote::cursor::{CursorCommand, CursorMotion, CursorParams};
 use touchline_agent::remote::grabber::GrabberMode;
@@ -96,7 +102,11 @@ pub struct SplCursorPanel {
     last_sent: Option<f64>,
     outbox: Vec<RemoteCommand>,
     telemetry: Option<touchline_agent::humanoid::humanoid_remote::HumanoidTelemetry>,
+    pub pad: PadControl,
 }
+
+/// The sliders' full scale: percent.
+const PERCENT: f64 = 100.0;
 
 impl Default for SplCursorPanel {
     fn default() -> Self {
@@ -123,6 +133,7 @@ impl SplCursorPanel {
             last_sent: None,
             outbox: Vec::new(),
             telemetry: None,
+            pad: PadControl::default(),
         }
     }
 
@@ -143,9 +154,9 @@ impl SplCursorPanel {
     /// The command as the sliders stand.
     pub fn command(&self) -> CursorCommand {
         let motion = CursorMotion::Walk {
-            x: self.x_percent / 100.0,
-            y: self.y_percent / 100.0,
-            theta: self.theta_percent / 100.0,
+            x: self.x_percent / PERCENT,
+            y: self.y_percent / PERCENT,
+            theta: self.theta_percent / PERCENT,
             step_hz: self.step_hz,
         };
         CursorCommand { motion, strike: None, slot: self.slot.clone(), request: self.request }
@@ -170,6 +181,48 @@ impl SplCursorPanel {
         self.slot = Some(b.slot.clone());
         self.status = Some((true, format!("{} ({})", b.label, b.slot)));
         self.last_sent = None;
+    }
+
+    /// Lets the station's gamepad drive this panel (and shows its "Gamepad" section).
+    pub fn attach_gamepad(&mut self, pad: Arc<GamepadHub>) {
+        self.pad.attach(pad);
+    }
+
+    /// Takes the pad's demand: the dead-man held walks (and drives), its
+    /// release stands the robot, an unplug stands it with one last command
+    /// and stops driving; slot buttons play as the panel's do.
+    pub fn drive_by_pad(&mut self) {
+        let Some((state, map)) = self.pad.poll() else { return };
+        let step = self.pad.driver.spl(&state, &map);
+        match step.motion {
+            PadMotion::Drive(w) => {
+                self.driving = true;
+                self.x_percent = w.forward * PERCENT;
+                self.y_percent = w.sideways * PERCENT;
+                self.theta_percent = w.turn * PERCENT;
+            }
+            PadMotion::Stop(StopCause::Released) => self.stop(),
+            PadMotion::Stop(StopCause::Unplugged) => {
+                self.stop();
+                if self.driving {
+                    self.outbox.push(self.request());
+                }
+                self.driving = false;
+                self.status = Some((false, "the gamepad is gone: robot stood, driving off".into()));
+            }
+            PadMotion::Idle => {}
+        }
+        for k in step.slots {
+            self.press(k);
+        }
+    }
+
+    /// The SPL cursor's roles on the pad: the walk and one per slot button.
+    fn pad_roles(&self) -> Vec<(Role, String)> {
+        let labels = ["Dead-man", "Forward x", "Left y", "Turn θ"];
+        let motion = Role::SPL_MOTION.into_iter().zip(labels).map(|(r, l)| (r, l.to_string()));
+        let slots = self.params.buttons.iter().enumerate().map(|(k, b)| (Role::SplSlot(k), b.label.clone()));
+        motion.chain(slots).collect()
     }
 
     /// Sends the command at view time `now` when due.
@@ -229,6 +282,8 @@ impl SplCursorPanel {
             return;
         }
         self.telemetry = view.humanoid.get(&self.robot).cloned();
+        self.drive_by_pad();
+        self.pad.repaint(ui.ctx());
         ui.horizontal(|ui| {
             let was = self.driving;
             ui.checkbox(&mut self.driving, "Drive").on_hover_text("Send the walk to the chosen robot");
@@ -306,6 +361,8 @@ impl SplCursorPanel {
             if self.editing {
                 self.bindings_ui(ui);
             }
+            let roles = self.pad_roles();
+            self.pad.ui(ui, &roles);
             if let Some((ok, message)) = &self.status {
                 if *ok {
                     ui.label(message.as_str());
@@ -404,5 +461,50 @@ mod tests {
         assert!(matches!(&p.status, Some((false, m)) if m.contains("button 1")));
         let bad = BUILTIN_SPL_CURSOR.replace("repeat_s = 0.1", "repeat_s = 0.5");
         assert!(SplCursorParams::from_toml(&bad, "c.toml").unwrap_err().message.contains("dead-man"));
+    }
+
+    #[test]
+    fn the_gamepad_walks_with_the_dead_man_plays_slots_and_an_unplug_stops_once() {
+        use crate::remote::gamepad_device::PadReading;
+        use crate::remote::gamepad_mapping::{GamepadMapping, PadState, Trigger};
+        let map = GamepadMapping::builtin();
+        let Trigger::Button(deadman) = map.deadman else { panic!("the default dead-man is a button") };
+        let hub = GamepadHub::manual(map.clone(), None);
+        let mut p = SplCursorPanel::default();
+        p.attach_gamepad(hub.clone());
+        let mut now = 0.0;
+        let mut frame = |p: &mut SplCursorPanel, state: PadState| {
+            hub.publish(PadReading { state, ..Default::default() });
+            p.drive_by_pad();
+            p.sync(now);
+            now += p.params.repeat_s;
+            p.take_commands()
+        };
+        let pad = |session, axes: &[(u16, f64)], buttons: &[u16]| PadState {
+            connected: true,
+            session,
+            axes: axes.iter().copied().collect(),
+            buttons: buttons.iter().copied().collect(),
+        };
+        let forward = [(map.spl.forward.code, if map.spl.forward.invert { -1.0 } else { 1.0 })];
+        let walk = |sent: &[RemoteCommand]| match sent {
+            [RemoteCommand::Cursor(r)] => r.command.clone(),
+            other => panic!("one command expected: {other:?}"),
+        };
+        assert!(frame(&mut p, pad(1, &forward, &[])).is_empty(), "the stick alone sends nothing");
+        let c = walk(&frame(&mut p, pad(1, &forward, &[deadman])));
+        assert_eq!(c.motion, CursorMotion::Walk { x: map.spl.full_stick, y: 0.0, theta: 0.0, step_hz: p.step_hz });
+        let c = walk(&frame(&mut p, pad(1, &forward, &[deadman, map.spl.slots[1]])));
+        assert_eq!(c.slot.as_deref(), Some(p.params.buttons[1].slot.as_str()));
+        let request = c.request;
+        assert_eq!(walk(&frame(&mut p, pad(1, &forward, &[deadman, map.spl.slots[1]]))).request, request, "once");
+        assert!(walk(&frame(&mut p, pad(1, &forward, &[]))).motion.is_still(), "released: it stands");
+        frame(&mut p, pad(1, &forward, &[deadman]));
+        assert!(walk(&frame(&mut p, PadState::default())).motion.is_still(), "unplugged: one stop");
+        assert!(!p.driving);
+        for _ in 0..3 {
+            assert!(frame(&mut p, PadState::default()).is_empty(), "then silence");
+        }
+        assert!(frame(&mut p, pad(2, &forward, &[deadman])).is_empty(), "back with the trigger held: nothing");
     }
 }
