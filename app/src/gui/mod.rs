@@ -8,7 +8,7 @@ pub mod panels;
 mod referee_menu;
 mod render;
 mod screenshot;
-mod settings;
+pub mod settings;
 pub mod tools;
 mod top_bar;
 
@@ -134,6 +134,8 @@ pub struct Basestation {
     was_replaying: bool,
     /// Why the last file dropped onto the window could not be opened.
     pub drop_error: Option<String>,
+    /// The view drawn last frame (live or replayed).
+    last_view: Option<StationView>,
 }
 
 impl Default for Basestation {
@@ -169,9 +171,15 @@ impl Basestation {
             league_monitor: LeagueMonitorPanel::default(),
             was_replaying: false,
             drop_error: None,
+            last_view: None,
         };
         station.plots.insert(0, PlotPanel::following(preset.plotted_field()));
         station
+    }
+
+    /// The view drawn last frame, live or replayed.
+    pub fn last_view(&self) -> Option<&StationView> {
+        self.last_view.as_ref()
     }
 
     /// The first field view (the one that follows the team table's selection).
@@ -387,6 +395,7 @@ impl Basestation {
             plot.follow(frame);
         }
         self.show(ui, &view);
+        self.last_view = Some(view);
         let seek = self.plots.values_mut().filter_map(PlotPanel::take_seek).last();
         if let Some(t) = seek {
             self.player.seek_s(t);
@@ -429,7 +438,7 @@ impl Basestation {
     }
 
     /// What the window remembers of this basestation.
-    fn settings(&self) -> settings::GuiSettings {
+    pub fn settings(&self) -> settings::GuiSettings {
         settings::GuiSettings {
             layers: self.field().layers,
             theme: self.theme,
@@ -444,7 +453,7 @@ impl Basestation {
     }
 
     /// A basestation as `saved` left it.
-    fn from_settings(saved: &settings::GuiSettings) -> Self {
+    pub fn from_settings(saved: &settings::GuiSettings) -> Self {
         let mut station = Basestation::default();
         station.field_mut().layers = saved.layers;
         for f in &saved.fields {

@@ -117,6 +117,7 @@ pub struct PlotPanel {
     /// The picker's filter, as typed.
     filter: String,
     pub follow: Option<FollowedField>,
+    plot_rect: Option<egui::Rect>,
 }
 
 impl Default for PlotPanel {
@@ -134,6 +135,7 @@ impl Default for PlotPanel {
             seek: None,
             filter: String::new(),
             follow: None,
+            plot_rect: None,
         }
     }
 }
@@ -249,6 +251,16 @@ impl PlotPanel {
                 Err(e) => Replayed::Failed(e),
             };
         }
+    }
+
+    /// The player's cursor as the plot last drew it, s from the log's start.
+    pub fn cursor_s(&self) -> Option<f64> {
+        self.cursor_s
+    }
+
+    /// Where the plot was last drawn on screen, points.
+    pub fn plot_rect(&self) -> Option<egui::Rect> {
+        self.plot_rect
     }
 
     /// Where the operator clicked the plot to seek the player, s from the log's start.
@@ -410,6 +422,7 @@ impl Panel for PlotPanel {
             let clicked = plot_ui.response().clicked();
             plot_ui.pointer_coordinate().filter(|_| clicked).map(|p| p.x)
         });
+        self.plot_rect = Some(response.response.rect);
         if replaying {
             response.response.on_hover_text("Click to move the replay cursor here");
         }

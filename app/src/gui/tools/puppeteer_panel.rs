@@ -384,7 +384,7 @@ impl PuppeteerPanel {
         ui.separator();
         let wide = visible_width(ui) >= WIDE_LAYOUT_MIN_WIDTH_PX;
         if !wide {
-            // self.robot_figure(ui);
+            self.robot_figure(ui);
             ui.separator();
         }
         ui.horizontal_top(|ui| {
@@ -392,7 +392,7 @@ impl PuppeteerPanel {
             ui.separator();
             ui.vertical(|ui| {
                 if wide {
-                    // self.robot_figure(ui);
+                    self.robot_figure(ui);
                     ui.separator();
                 }
                 self.imu_and_hand(ui);
