@@ -84,12 +84,14 @@ fn fixed(arm: f64) -> (Fixed, Arc<Mutex<StationView>>) {
 }
 
 #[test]
-fn the_view_menu_opens_the_puppeteer() {
+fn the_panels_menu_opens_the_puppeteer() {
     let (mut source, _) = fixed(0.5);
     let mut harness = basestation_harness(&mut source, SIZE);
-    harness.get_by_label("View").click();
+    harness.get_by_label("Panels").click();
     harness.run_steps(2);
-    harness.get_by_label("Joint puppeteer").click();
+    harness.get_by_role_and_label(egui::accesskit::Role::CheckBox, "Joint puppeteer").click();
+    harness.run_steps(2);
+    harness.key_press(egui::Key::Escape);
     harness.run_steps(3);
     assert_eq!(harness.state().tool, Some(Tool::Puppeteer));
     harness.get_by_label("Capture pose");
@@ -164,13 +166,14 @@ fn captured_poses_export_and_import_back_the_same() {
     for arm in [0.5, -0.8, 1.2] {
         view.lock().unwrap().humanoid.insert(1, telemetry(arm));
         harness.run_steps(2);
-        harness.get_by_label("Capture pose").click();
+        // By accessibility: the button may sit below the tab's fold, in its scroll area.
+        harness.get_by_label("Capture pose").click_accesskit();
         harness.run_steps(2);
     }
     harness.state_mut().puppeteer.poses[1].duration_s = 0.6;
     harness.state_mut().puppeteer.name = "wave".into();
     harness.state_mut().puppeteer.file = file.display().to_string();
-    harness.get_by_label("Export").click();
+    harness.get_by_label("Export").click_accesskit();
     harness.run_steps(2);
     assert!(matches!(&harness.state().puppeteer.status, Some((true, _))), "{:?}", harness.state().puppeteer.status);
     let captured = harness.state().puppeteer.poses.clone();
@@ -180,7 +183,7 @@ fn captured_poses_export_and_import_back_the_same() {
     assert_eq!((b.name.as_str(), b.keyframes.len()), ("wave", 3));
     harness.state_mut().puppeteer.poses.clear();
     harness.run_steps(1);
-    harness.get_by_label("Import").click();
+    harness.get_by_label("Import").click_accesskit();
     harness.run_steps(2);
     assert!(
         matches!(&harness.state().puppeteer.status, Some((true, m)) if m.contains("imported")),
@@ -272,9 +275,11 @@ fn the_spl_cursor_walk_slider_makes_the_simulated_humanoid_walk() {
     let mut source = SplEmbedded::start(spl(), 4, None, &team).unwrap();
     let watch = source.body_watch();
     let mut harness = basestation_harness(&mut source, SIZE);
-    harness.get_by_label("View").click();
+    harness.get_by_label("Panels").click();
     harness.run_steps(2);
-    harness.get_by_label("SPL cursor").click();
+    harness.get_by_role_and_label(egui::accesskit::Role::CheckBox, "Cursor (SPL)").click();
+    harness.run_steps(2);
+    harness.key_press(egui::Key::Escape);
     harness.run_steps(3);
     assert_eq!(harness.state().tool, Some(Tool::SplCursor));
     wait_until(&mut harness, "robot 1 heard", |s| s.spl_cursor.robot == 1 && !s.spl_cursor.driving);
@@ -285,7 +290,7 @@ fn the_spl_cursor_walk_slider_makes_the_simulated_humanoid_walk() {
         s.spl_cursor.status.is_none() && harness_view_walk(s).is_some_and(|x| (x - 0.8).abs() < 1e-3)
     });
     // Stop: it stands again.
-    harness.get_by_label("Stop").click();
+    harness.get_by_role_and_label(egui::accesskit::Role::Button, "Stop").click();
     wait_until(&mut harness, "robot 1 stands", |_| watch.body(1).is_some_and(|b| b.velocity.vx.abs() < 1e-6));
 }
 

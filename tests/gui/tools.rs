@@ -80,7 +80,8 @@ fn the_panels_menu_opens_each_tool_beside_the_field() {
     let open = |harness: &mut egui_kittest::Harness<'_, touchline_app::gui::Basestation>, label: &str| {
         harness.get_by_label("Panels").click();
         harness.run_steps(2);
-        harness.get_by_label(label).click();
+        // The menu's switch, not the tab of the same name.
+        harness.get_by_role_and_label(egui::accesskit::Role::CheckBox, label).click();
         harness.run_steps(2);
         harness.key_press(egui::Key::Escape);
         harness.run_steps(3);

@@ -141,6 +141,7 @@ fn a_layout_survives_a_restart() {
     station.plots.get_mut(&0).unwrap().add(key.clone());
     station.my_layout = Some(Preset::Calibrate.workspace());
     station.theme = touchline_app::gui::Theme::Light;
+    station.recent_files.add("logs", Path::new("/tmp/match-1.mcap"));
     settings::save(&path, &station.settings()).unwrap();
     let restarted = Basestation::from_settings(&settings::load(&path).unwrap());
     std::fs::remove_dir_all(&dir).unwrap();
@@ -149,6 +150,7 @@ fn a_layout_survives_a_restart() {
     assert_eq!(restarted.fields[&1].layers, FieldLayers::all());
     assert!(restarted.plots[&0].series.contains(&key));
     assert_eq!(restarted.my_layout, station.my_layout);
+    assert_eq!(restarted.recent_files.paths("logs"), [PathBuf::from("/tmp/match-1.mcap")]);
     assert_eq!(restarted.settings(), station.settings());
 }
 

@@ -49,6 +49,7 @@ use std::collections::BTreeMap;
 use std::sync::Arc;
 use touchline_agent::league::LeagueProfile;
 use touchline_agent::worldstate::RobotId;
+use touchline_widgets::file_dialog::RecentFiles;
 
 /// Where the basestation gets what it draws; asked once per frame.
 pub trait ViewSource: Send {
@@ -136,6 +137,11 @@ pub struct Basestation {
     pub drop_error: Option<String>,
     /// The view drawn last frame (live or replayed).
     last_view: Option<StationView>,
+    /// The files picked or opened, by purpose, as the file dialogs keep them
+    /// (in egui's memory, so that any panel adds to them).
+    pub recent_files: RecentFiles,
+    /// Whether `recent_files` has been handed to egui's memory yet.
+    recent_files_shared: bool,
 }
 
 impl Default for Basestation {
@@ -172,6 +178,8 @@ impl Basestation {
             was_replaying: false,
             drop_error: None,
             last_view: None,
+            recent_files: RecentFiles::default(),
+            recent_files_shared: false,
         };
         station.plots.insert(0, PlotPanel::following(preset.plotted_field()));
         station
@@ -354,8 +362,7 @@ impl Basestation {
                 self.workspace.open(Tab::LogPlayer);
                 self.drop_error = None;
             } else if path.is_dir() || IMAGE_EXTENSIONS.contains(&ext.as_str()) {
-                self.calibration.files_path = path.display().to_string();
-                self.calibration.open_files();
+                self.calibration.open_path(&path);
                 self.open(Tab::Tool(Tool::CameraCalibration));
                 self.drop_error = None;
             } else {
@@ -371,6 +378,9 @@ impl Basestation {
     /// While the player replays, the live source still runs (and records),
     /// so going back to live needs no restart.
     pub fn frame(&mut self, ui: &mut egui::Ui, source: &mut dyn ViewSource) {
+        if !std::mem::replace(&mut self.recent_files_shared, true) {
+            RecentFiles::set(ui.ctx(), self.recent_files.clone());
+        }
         let live = source.snapshot();
         // Live plots keep sampling while a log replays or the plot is hidden.
         for plot in self.plots.values_mut() {
@@ -396,6 +406,7 @@ impl Basestation {
         }
         self.show(ui, &view);
         self.last_view = Some(view);
+        self.recent_files = RecentFiles::get(ui.ctx());
         let seek = self.plots.values_mut().filter_map(PlotPanel::take_seek).last();
         if let Some(t) = seek {
             self.player.seek_s(t);
@@ -449,6 +460,7 @@ impl Basestation {
             plots: (self.plots.iter()).map(|(n, p)| settings::PlotEntry { id: *n, plot: p.settings() }).collect(),
             workspace: Some(self.workspace.clone()),
             my_layout: self.my_layout.clone(),
+            recent_files: self.recent_files.clone(),
         }
     }
 
@@ -467,6 +479,7 @@ impl Basestation {
         }
         station.my_layout = saved.my_layout.clone();
         station.theme = saved.theme;
+        station.recent_files = saved.recent_files.clone();
         station
     }
 }

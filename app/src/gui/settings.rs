@@ -39,6 +39,8 @@ pub struct GuiSettings {
     pub workspace: Option<Workspace>,
     /// The arrangement the operator saved as theirs.
     pub my_layout: Option<Workspace>,
+    /// The files opened lately, by what for.
+    pub recent_files: touchline_widgets::file_dialog::RecentFiles,
 }
 
 /// Where the settings live: `$TOUCHLINE_GUI_SETTINGS`, else

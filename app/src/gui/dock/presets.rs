@@ -12,13 +12,13 @@ use serde::{Deserialize, Serialize};
 /// A side column's share of the window's width.
 pub const SIDE_SHARE: f32 = 0.28;
 /// A tool's share beside the field.
-pub const TOOL_SHARE: f32 = 0.45;
+pub const TOOL_SHARE: f32 = 0.5;
 /// Camera calibration's share: its image and three columns of settings.
 pub const CALIBRATION_SHARE: f32 = 0.68;
 /// The team table's (or a plot's) share under the field.
 pub const BOTTOM_SHARE: f32 = 0.28;
 /// Team control's share of the team row, beside the table.
-pub const TEAM_CONTROL_SHARE: f32 = 0.3;
+pub const TEAM_CONTROL_SHARE: f32 = 0.4;
 /// The log player's share of the height: its transport bar and timeline.
 pub const PLAYER_SHARE: f32 = 0.16;
 

@@ -43,7 +43,8 @@ impl Panel for TeamControlPanel {
                 self.commands.push(ControlCommand::Running { robot: None, on: false });
             }
         });
-        ui.horizontal(|ui| {
+        // Wraps in a narrow dock rather than hiding the goal colours.
+        ui.horizontal_wrapped(|ui| {
             let team = first.map(|r| r.team);
             for (t, name) in [(TeamColour::Cyan, "Cyan"), (TeamColour::Magenta, "Magenta")] {
                 if ui.selectable_label(team == Some(t), name).clicked() {

@@ -27,6 +27,7 @@ use touchline_agent::humanoid::slot_behaviour::SlotBehaviour;
 use touchline_agent::humanoid::slot_executor::SlotSequence;
 use touchline_agent::worldstate::RobotId;
 use touchline_net::codec::{JointsRequest, SlotPlayRequest};
+use touchline_widgets::file_dialog::{FileDialog, FileFilter, PathField};
 use touchline_widgets::robot_figure::RobotFigure;
 /// The figure's geometry and label, for tests that click on it.
 pub use touchline_widgets::robot_figure::{FigureGeometry, ROBOT_FIGURE_LABEL, ViewKind};
@@ -56,6 +57,8 @@ pub struct PuppeteerParams {
 }
 
 const BUILTIN: &str = include_str!("../../../../assets/station/puppeteer.toml");
+/// The recent-files list of slot-behaviour files, shared with the SPL cursor.
+pub const RECENT_SLOT_FILES: &str = "slot-behaviours";
 
 impl PuppeteerParams {
     pub fn from_toml(text: &str, source_name: &str) -> Result<Self, ConfigError> {
@@ -98,6 +101,8 @@ pub struct PuppeteerPanel {
     pub poses: Vec<CapturedPose>,
     pub name: String,
     pub file: String,
+    /// The slot file's picker, while open.
+    file_dialog: Option<FileDialog>,
     /// The last action's outcome: (ok, message).
     pub status: Option<(bool, String)>,
     request: u32,
@@ -124,6 +129,7 @@ impl PuppeteerPanel {
             nudge_deg: params.nudge_deg,
             name: params.name.clone(),
             file: params.file.clone(),
+            file_dialog: None,
             params,
             model,
             robot: 1,
@@ -588,12 +594,16 @@ impl PuppeteerPanel {
             None => {}
         }
         ui.add_space(6.0);
-        for (label, text) in [("Name", &mut self.name), ("File", &mut self.file)] {
-            ui.horizontal(|ui| {
-                ui.add_sized([36.0, 18.0], egui::Label::new(label));
-                ui.add(egui::TextEdit::singleline(text).desired_width(320.0));
+        ui.horizontal(|ui| {
+            ui.add_sized([36.0, 18.0], egui::Label::new("Name"));
+            ui.add(egui::TextEdit::singleline(&mut self.name).desired_width(320.0));
+        });
+        ui.horizontal(|ui| {
+            // Export and Import both use the file: the dialog only picks it.
+            PathField::new("File", &mut self.file).width(320.0).show(ui, &mut self.file_dialog, || {
+                FileDialog::open_file(RECENT_SLOT_FILES, "A slot-behaviour file", vec![FileFilter::toml()])
             });
-        }
+        });
         ui.horizontal(|ui| {
             if ui.add_enabled(!self.poses.is_empty(), egui::Button::new("Export")).clicked() {
                 self.export();

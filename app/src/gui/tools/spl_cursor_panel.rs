@@ -24,6 +24,7 @@ use touchline_agent::remote::cursor::{CursorCommand, CursorMotion, CursorParams}
 use touchline_agent::remote::grabber::GrabberMode;
 use touchline_agent::worldstate::RobotId;
 use touchline_net::codec::CursorRequest;
+use touchline_widgets::file_dialog::{FileDialog, FileFilter, PathField};
 
 /// A button and the slot behaviour it plays.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -45,6 +46,14 @@ pub struct SplCursorParams {
     pub buttons: Vec<SlotBinding>,
 }
 
+/// The recent-files list of the cursor's bindings files.
+const RECENT_BINDINGS: &str = "spl-cursor-bindings";
+/// Below this width the walk and the slot behaviours stack, points.
+const TWO_COLUMNS_WIDTH: f32 = 760.0;
+/// Room the walk grid's labels and values take beside a slider, points.
+const SLIDER_LABELS_WIDTH: f32 = 190.0;
+const MIN_SLIDER_WIDTH: f32 = 120.0;
+const MAX_SLIDER_WIDTH: f32 = 300.0;
 pub const BUILTIN_SPL_CURSOR: &str = include_str!("../../../../assets/station/spl_cursor.toml");
 
 impl SplCursorParams {
@@ -95,6 +104,8 @@ pub struct SplCursorPanel {
     pub step_hz: f64,
     /// The bindings file "Save bindings" writes.
     pub bindings_file: String,
+    /// The bindings file's picker, while open.
+    bindings_dialog: Option<FileDialog>,
     pub editing: bool,
     pub status: Option<(bool, String)>,
     request: u32,
@@ -126,6 +137,7 @@ impl SplCursorPanel {
             y_percent: 0.0,
             theta_percent: 0.0,
             bindings_file: "spl_cursor.toml".into(),
+            bindings_dialog: None,
             editing: false,
             status: None,
             request: 0,
@@ -298,80 +310,95 @@ impl SplCursorPanel {
             }
         });
         ui.separator();
-        ui.columns(2, |cols| {
-            let ui = &mut cols[0];
-            ui.strong("Walk");
-            ui.spacing_mut().slider_width = 300.0;
-            egui::Grid::new("spl_cursor_walk").num_columns(2).spacing([12.0, 8.0]).show(ui, |ui| {
-                ui.label("Forward x");
-                ui.add(Slider::new(&mut self.x_percent, -100.0..=100.0).suffix(" %").fixed_decimals(0));
-                ui.end_row();
-                ui.label("Left y");
-                ui.add(Slider::new(&mut self.y_percent, -100.0..=100.0).suffix(" %").fixed_decimals(0));
-                ui.end_row();
-                ui.label("Turn θ");
-                ui.add(Slider::new(&mut self.theta_percent, -100.0..=100.0).suffix(" %").fixed_decimals(0));
-                ui.end_row();
-                ui.label("Step frequency");
-                let (lo, hi) = (self.limits.min_step_hz, self.limits.max_step_hz);
-                ui.add(Slider::new(&mut self.step_hz, lo..=hi).suffix(" Hz").fixed_decimals(2));
-                ui.end_row();
+        // Side by side where the tab is wide; one above the other in a narrow dock.
+        if ui.available_width() >= TWO_COLUMNS_WIDTH {
+            ui.columns(2, |cols| {
+                self.walk_ui(&mut cols[0], view);
+                self.slots_ui(&mut cols[1]);
             });
-            ui.add_space(8.0);
-            let stop =
-                ui.horizontal(|ui| ui.add_sized([120.0, 32.0], egui::Button::new(RichText::new("Stop").strong())));
-            if stop.inner.clicked() {
-                self.stop();
-            }
-            ui.add_space(8.0);
-            ui.strong("Robot");
-            match view.humanoid.get(&self.robot) {
-                Some(t) => {
-                    let w = t.walk;
-                    ui.monospace(format!(
-                        "walking x {:+.0} %  y {:+.0} %  θ {:+.0} %  at {:.2} Hz",
-                        w.x * 100.0,
-                        w.y * 100.0,
-                        w.theta * 100.0,
-                        w.step_frequency
-                    ));
-                    if t.deadman {
-                        ui.colored_label(ui.visuals().warn_fg_color, "Dead-man stop: no command for too long");
-                    }
-                    if let Some((name, k)) = t.slot.as_ref().filter(|_| t.slot_playing) {
-                        ui.label(format!("Playing {name}, keyframe {}", k + 1));
-                    }
+        } else {
+            self.walk_ui(ui, view);
+            ui.separator();
+            self.slots_ui(ui);
+        }
+        self.sync(view.time);
+    }
+
+    /// The walk's sliders, Stop, and what the robot reports walking.
+    fn walk_ui(&mut self, ui: &mut Ui, view: &StationView) {
+        ui.strong("Walk");
+        ui.spacing_mut().slider_width =
+            (ui.available_width() - SLIDER_LABELS_WIDTH).clamp(MIN_SLIDER_WIDTH, MAX_SLIDER_WIDTH);
+        egui::Grid::new("spl_cursor_walk").num_columns(2).spacing([12.0, 8.0]).show(ui, |ui| {
+            ui.label("Forward x");
+            ui.add(Slider::new(&mut self.x_percent, -100.0..=100.0).suffix(" %").fixed_decimals(0));
+            ui.end_row();
+            ui.label("Left y");
+            ui.add(Slider::new(&mut self.y_percent, -100.0..=100.0).suffix(" %").fixed_decimals(0));
+            ui.end_row();
+            ui.label("Turn θ");
+            ui.add(Slider::new(&mut self.theta_percent, -100.0..=100.0).suffix(" %").fixed_decimals(0));
+            ui.end_row();
+            ui.label("Step frequency");
+            let (lo, hi) = (self.limits.min_step_hz, self.limits.max_step_hz);
+            ui.add(Slider::new(&mut self.step_hz, lo..=hi).suffix(" Hz").fixed_decimals(2));
+            ui.end_row();
+        });
+        ui.add_space(8.0);
+        let stop = ui.horizontal(|ui| ui.add_sized([120.0, 32.0], egui::Button::new(RichText::new("Stop").strong())));
+        if stop.inner.clicked() {
+            self.stop();
+        }
+        ui.add_space(8.0);
+        ui.strong("Robot");
+        match view.humanoid.get(&self.robot) {
+            Some(t) => {
+                let w = t.walk;
+                ui.monospace(format!(
+                    "walking x {:+.0} %  y {:+.0} %  θ {:+.0} %  at {:.2} Hz",
+                    w.x * 100.0,
+                    w.y * 100.0,
+                    w.theta * 100.0,
+                    w.step_frequency
+                ));
+                if t.deadman {
+                    ui.colored_label(ui.visuals().warn_fg_color, "Dead-man stop: no command for too long");
                 }
-                None => {
-                    ui.weak("No telemetry from this robot");
+                if let Some((name, k)) = t.slot.as_ref().filter(|_| t.slot_playing) {
+                    ui.label(format!("Playing {name}, keyframe {}", k + 1));
                 }
             }
-            let ui = &mut cols[1];
-            ui.strong("Slot behaviours");
-            ui.horizontal_wrapped(|ui| {
-                for k in 0..self.params.buttons.len() {
-                    let label = self.params.buttons[k].label.clone();
-                    if ui.add_sized([120.0, 32.0], egui::Button::new(label)).clicked() {
-                        self.press(k);
-                    }
-                }
-            });
-            ui.add_space(8.0);
-            ui.checkbox(&mut self.editing, "Edit bindings");
-            if self.editing {
-                self.bindings_ui(ui);
+            None => {
+                ui.weak("No telemetry from this robot");
             }
-            let roles = self.pad_roles();
-            self.pad.ui(ui, &roles);
-            if let Some((ok, message)) = &self.status {
-                if *ok {
-                    ui.label(message.as_str());
-                } else {
-                    ui.colored_label(ui.visuals().error_fg_color, message);
+        }
+    }
+
+    /// The slot-behaviour buttons, their bindings, the gamepad and the last status.
+    fn slots_ui(&mut self, ui: &mut Ui) {
+        ui.strong("Slot behaviours");
+        ui.horizontal_wrapped(|ui| {
+            for k in 0..self.params.buttons.len() {
+                let label = self.params.buttons[k].label.clone();
+                if ui.add_sized([120.0, 32.0], egui::Button::new(label)).clicked() {
+                    self.press(k);
                 }
             }
         });
-        self.sync(view.time);
+        ui.add_space(8.0);
+        ui.checkbox(&mut self.editing, "Edit bindings");
+        if self.editing {
+            self.bindings_ui(ui);
+        }
+        let roles = self.pad_roles();
+        self.pad.ui(ui, &roles);
+        if let Some((ok, message)) = &self.status {
+            if *ok {
+                ui.label(message.as_str());
+            } else {
+                ui.colored_label(ui.visuals().error_fg_color, message);
+            }
+        }
     }
 
     fn bindings_ui(&mut self, ui: &mut Ui) {
@@ -392,11 +419,15 @@ impl SplCursorPanel {
         if let Some(k) = remove {
             self.params.buttons.remove(k);
         }
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             if ui.button("Add button").clicked() {
                 self.params.buttons.push(SlotBinding { label: "New".into(), slot: "kick_left".into() });
             }
-            ui.add(egui::TextEdit::singleline(&mut self.bindings_file).desired_width(180.0));
+            PathField::new("Bindings file", &mut self.bindings_file).width(180.0).show(
+                ui,
+                &mut self.bindings_dialog,
+                || FileDialog::open_file(RECENT_BINDINGS, "The cursor's bindings", vec![FileFilter::toml()]),
+            );
             if ui.button("Save bindings").clicked() {
                 self.save_bindings();
             }

@@ -124,3 +124,20 @@ fn bad_panel_files_are_refused() {
     let e = CalibrationPanelParams::from_toml(&format!("{text}\nspeed = 1\n"), "p.toml").unwrap_err();
     assert!(e.to_string().starts_with("p.toml:"), "{e}");
 }
+
+#[test]
+fn a_dropped_path_opens_as_images_or_as_a_log() {
+    let dir = std::env::temp_dir().join(format!("touchline-calpanel-drop-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    image::RgbImage::from_pixel(4, 3, image::Rgb([90, 90, 90])).save(dir.join("frame.png")).unwrap();
+    let mut p = CalibrationPanel::default();
+    p.open_path(&dir);
+    assert_eq!((p.source, p.frame_count()), (FrameSourceKind::ImageFiles, 1));
+    p.open_path(&dir.join("frame.png"));
+    assert_eq!((p.source, p.frame_count()), (FrameSourceKind::ImageFiles, 1));
+    assert_eq!(p.to_remember.len(), 2, "both are remembered for the recent files");
+    p.open_path(&dir.join("missing.MCAP"));
+    assert_eq!(p.source, FrameSourceKind::Log);
+    assert!(p.frame_error.is_some(), "a missing log says why");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
