@@ -7,7 +7,9 @@ Examples:
   touchline station --headless --seconds 30 --json   listen, then report what was heard
   touchline station --headless --log-dir logs/       record until SIGTERM, merged on exit
   touchline station --refbox 127.0.0.1:28097         be the MSL RefBox's client
-  touchline station --monitor 127.0.0.1              watch a GameController's league";
+  touchline station --monitor 127.0.0.1              watch a GameController's league
+  touchline station --layout drive                   the window laid out to drive one robot
+  touchline station --open match.mcap                the window replaying a log";
 
 pub(super) const AGENT: &str = "\
 Examples:

@@ -3,7 +3,8 @@
 //! GUI station shares with `touchline station`: its log, its team and its window.
 
 use super::{Failure, spl_profile};
-use crate::gui::{ScreenshotRequest, ViewSource, run_gui, run_gui_with_screenshot};
+use crate::gui::{ViewSource, WindowRequest, run_gui};
+use crate::runtime::deferred::DeferredSource;
 use crate::runtime::embedded::{EmbeddedMatch, LiveStation};
 use crate::runtime::spl_embedded::SplEmbedded;
 use crate::setup::Setup;
@@ -20,12 +21,23 @@ pub(super) fn run(
     setup: &Setup,
     spl: bool,
     open_gui_log: impl Fn() -> Result<Option<StationLog>, Failure>,
-    shot: Option<ScreenshotRequest>,
+    shot: WindowRequest,
 ) -> Result<(), Failure> {
     // From the start: a SIGTERM while it listens for robots still closes it
     // as closing the window does, once the window is up.
     crate::station::stop_on_termination()?;
-    // Robots already talking on the team port: be their station.
+    let log = open_gui_log()?;
+    let league = if spl { spl_profile()? } else { setup.profile.clone() };
+    let setup = setup.clone();
+    // The window opens at once; the listening and the match start behind it.
+    let source = DeferredSource::start(league, move || find_source(&setup, spl, log).map_err(|e| e.to_string()));
+    open_gui(Box::new(source), shot)?;
+    Ok(())
+}
+
+/// Robots already talking on the team port: their station; none: a match
+/// hosted here, on the SPL field with `spl`.
+fn find_source(setup: &Setup, spl: bool, log: Option<StationLog>) -> anyhow::Result<Box<dyn ViewSource>> {
     let addr = setup.team.network.station;
     let live = match Station::listen_for_team(addr, setup.profile.clone(), PROBE_FOR_ROBOTS) {
         Ok(live) => live,
@@ -37,19 +49,17 @@ pub(super) fn run(
             None
         }
     };
-    let source: Box<dyn ViewSource> = match live {
+    Ok(match live {
         Some(station) => {
-            let station = for_team(with_log(station, open_gui_log()?), setup);
+            let station = for_team(with_log(station, log), setup);
             Box::new(LiveStation { station, refbox: None })
         }
-        None if spl => Box::new(SplEmbedded::start(spl_profile()?, 1, open_gui_log()?, &setup.team)?),
+        None if spl => Box::new(SplEmbedded::start(spl_profile()?, 1, log, &setup.team)?),
         None => {
             setup.check_simulated_team()?;
-            Box::new(EmbeddedMatch::start_with_log(setup, 1, open_gui_log()?)?)
+            Box::new(EmbeddedMatch::start_with_log(setup, 1, log)?)
         }
-    };
-    open_gui(source, shot)?;
-    Ok(())
+    })
 }
 
 /// The GUI's always-on log: in `dir`, or the default directory; none when
@@ -104,9 +114,6 @@ pub(super) fn with_log(station: Station, log: Option<StationLog>) -> Station {
 }
 
 /// The basestation window; with a screenshot request it photographs itself and closes.
-pub(super) fn open_gui(source: Box<dyn ViewSource>, shot: Option<ScreenshotRequest>) -> Result<(), Failure> {
-    match shot {
-        None => Ok(run_gui(source)?),
-        Some(request) => run_gui_with_screenshot(source, request).map_err(|e| Failure::Runtime(e.into())),
-    }
+pub(super) fn open_gui(source: Box<dyn ViewSource>, window: WindowRequest) -> Result<(), Failure> {
+    run_gui(source, window).map_err(Failure::Runtime)
 }

@@ -20,7 +20,7 @@ mod sim;
 pub mod sonar;
 mod station;
 
-use crate::gui::ScreenshotRequest;
+use crate::gui::{ScreenshotRequest, WindowRequest};
 use crate::setup::{Setup, SetupError};
 use clap::{Parser, Subcommand};
 use gui::gui_log;
@@ -63,7 +63,7 @@ pub struct Cli {
     command: Option<Command>,
 }
 
-/// A smoke test of the real window, for the GUI and the windowed station only.
+/// How the real window starts, and its smoke test: the GUI and the windowed station only.
 #[derive(clap::Args, Debug, Clone)]
 struct WindowShot {
     /// Photograph the window after --screenshot-after seconds, write it to
@@ -73,16 +73,28 @@ struct WindowShot {
     /// Seconds the window shows its source before the --screenshot.
     #[arg(long, value_name = "SECONDS", default_value_t = 3.0, requires = "screenshot")]
     screenshot_after: f64,
+    /// Start laid out as this preset, not as the window was last left.
+    #[arg(long, value_enum)]
+    layout: Option<crate::gui::Preset>,
+    /// Replay this log (MCAP) from the start.
+    #[arg(long, value_name = "FILE")]
+    open: Option<PathBuf>,
 }
 
 impl WindowShot {
-    fn request(&self) -> Result<Option<ScreenshotRequest>, Failure> {
-        self.screenshot
+    fn request(&self) -> Result<WindowRequest, Failure> {
+        let shot = self
+            .screenshot
             .as_ref()
             .map(|out| {
                 ScreenshotRequest::new(out.clone(), self.screenshot_after).map_err(|e| Failure::Usage(e.to_string()))
             })
-            .transpose()
+            .transpose()?;
+        Ok(WindowRequest { shot, layout: self.layout, open: self.open.clone() })
+    }
+
+    fn asked_for(&self) -> bool {
+        self.screenshot.is_some() || self.layout.is_some() || self.open.is_some()
     }
 }
 
@@ -312,12 +324,15 @@ fn print_json<T: Serialize>(value: &T) -> Result<(), Failure> {
 }
 
 fn run(cli: Cli) -> Result<(), Failure> {
-    let shot = cli.window.request()?;
-    if shot.is_some() && cli.command.is_some() {
-        return Err(Failure::Usage(
-            "--screenshot is for the GUI: touchline --screenshot F, or touchline station --screenshot F".into(),
-        ));
+    if cli.window.asked_for() && cli.command.is_some() {
+        let what = if cli.window.screenshot.is_some() {
+            "--screenshot is for the GUI: touchline --screenshot F, or touchline station --screenshot F"
+        } else {
+            "--layout and --open are for the GUI: touchline --layout drive, or touchline station --open F"
+        };
+        return Err(Failure::Usage(what.into()));
     }
+    let shot = cli.window.request()?;
     let Some(command) = cli.command else {
         let setup = Setup::load(cli.config.as_deref())?;
         let open_gui_log = || gui_log(cli.log_dir.as_deref(), cli.no_log);

@@ -4,7 +4,7 @@
 
 use super::gui::{for_team, open_gui, with_log};
 use super::{Failure, print_json, refbox_params, seconds};
-use crate::gui::ScreenshotRequest;
+use crate::gui::WindowRequest;
 use crate::referee::refbox_station::{RefBoxStation, run_headless_with_refbox};
 use crate::runtime::embedded::LiveStation;
 use crate::setup::Setup;
@@ -64,10 +64,10 @@ pub(super) fn run(
     args: StationArgs,
     setup: &Setup,
     open_gui_log: impl Fn() -> Result<Option<StationLog>, Failure>,
-    shot: Option<ScreenshotRequest>,
+    shot: WindowRequest,
 ) -> Result<(), Failure> {
     let StationArgs { headless, seconds: s, json, refbox, monitor, monitor_config, log_dir, netem, .. } = args;
-    if headless && shot.is_some() {
+    if headless && shot.shot.is_some() {
         return Err(Failure::Usage("--screenshot photographs the window: not with --headless".into()));
     }
     if refbox.is_some() && monitor.is_some() {

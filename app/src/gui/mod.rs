@@ -270,11 +270,21 @@ impl Basestation {
                 // A replay shows the past: nothing to command or referee in it.
                 ui.add_enabled_ui(!replaying, |ui| self.referee.ui(ui, view));
                 ui.separator();
-                top_bar::game(ui, view);
-                if let Some(e) = &self.drop_error {
-                    ui.colored_label(ui.visuals().warn_fg_color, e);
-                }
-                ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| top_bar::status(ui, view));
+                // The status corner first, so the game's counters get what is left.
+                ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                    top_bar::status(ui, view);
+                    ui.separator();
+                    ui.with_layout(egui::Layout::left_to_right(egui::Align::Center), |ui| {
+                        let mut notes = Vec::new();
+                        if let Some(e) = &self.drop_error {
+                            notes.push((e.as_str(), true));
+                        }
+                        if let Some(m) = &self.player.message {
+                            notes.push((m.as_str(), false));
+                        }
+                        top_bar::game(ui, view, &notes);
+                    });
+                });
             });
         });
         self.dock(ui, view);
@@ -557,9 +567,31 @@ impl eframe::App for BasestationApp {
     }
 }
 
+/// How the window starts: its layout, a log to replay at once, and whether
+/// it photographs itself and closes.
+#[derive(Debug, Default)]
+pub struct WindowRequest {
+    pub shot: Option<ScreenshotRequest>,
+    /// Start laid out as this preset instead of as last left.
+    pub layout: Option<Preset>,
+    /// A log to replay from the start.
+    pub open: Option<std::path::PathBuf>,
+}
+
 /// Opens the basestation window (wgpu renderer) and runs until it is closed.
-pub fn run_gui(source: Box<dyn ViewSource>) -> anyhow::Result<()> {
-    run_window(BasestationApp::new(source))
+pub fn run_gui(source: Box<dyn ViewSource>, request: WindowRequest) -> anyhow::Result<()> {
+    let mut app = BasestationApp::new(source);
+    if let Some(preset) = request.layout {
+        app.station.apply_preset(preset);
+    }
+    if let Some(path) = request.open {
+        let league = app.source.snapshot().league;
+        app.station.player.open_file(path, league);
+    }
+    match request.shot {
+        None => run_window(app),
+        Some(shot) => run_gui_with_screenshot(app, shot).map_err(anyhow::Error::from),
+    }
 }
 
 /// Runs the window until it closes (by the user, a screenshot or a signal).

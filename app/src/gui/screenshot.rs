@@ -3,7 +3,7 @@
 //! PNG and closes, so a smoke test can check the whole window stack (winit,
 //! wgpu, the X server) under Xvfb, not only the offscreen renderer.
 
-use super::{BasestationApp, ViewSource, run_window};
+use super::{BasestationApp, run_window};
 use egui::ColorImage;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -106,10 +106,9 @@ impl Photographer {
 /// Opens the basestation window on `source` like [`super::run_gui`], takes
 /// the screenshot `request` asks for and closes. The source is dropped (its
 /// threads joined, its shared memory removed) before this returns.
-pub fn run_gui_with_screenshot(source: Box<dyn ViewSource>, request: ScreenshotRequest) -> Result<(), ScreenshotError> {
+pub fn run_gui_with_screenshot(mut app: BasestationApp, request: ScreenshotRequest) -> Result<(), ScreenshotError> {
     let photographer = Photographer::new(request);
     let outcome = photographer.outcome.clone();
-    let mut app = BasestationApp::new(source);
     app.photographer = Some(photographer);
     run_window(app).map_err(|e| ScreenshotError::Window(e.to_string()))?;
     Photographer::outcome(&outcome)

@@ -5,30 +5,45 @@
 use crate::station::view::StationView;
 use crate::station::view::referee_text;
 
-/// The game and the team network's counters.
-pub(super) fn game(ui: &mut egui::Ui, view: &StationView) {
-    match &view.referee {
-        Some(signal) => ui.label(referee_text(signal)),
-        None => ui.weak("No referee"),
-    };
-    ui.separator();
-    ui.label(format!("{} messages", view.messages))
-        .on_hover_text(format!("Shared states heard; world-model details: {}", view.details));
+/// The player's or a drop's last word, the game and the team network's
+/// counters, in one line cut short (whole on hover) where the window is
+/// narrow, so that they never run under the status corner.
+pub(super) fn game(ui: &mut egui::Ui, view: &StationView, notes: &[(&str, bool)]) {
+    let visuals = ui.visuals();
+    let (normal, weak, warn) = (visuals.text_color(), visuals.weak_text_color(), visuals.warn_fg_color);
+    let mut parts: Vec<(String, egui::Color32)> =
+        notes.iter().map(|(text, bad)| (text.to_string(), if *bad { warn } else { weak })).collect();
+    parts.push(match &view.referee {
+        Some(signal) => (referee_text(signal), normal),
+        None => ("No referee".into(), weak),
+    });
+    parts.push((format!("{} messages", view.messages), normal));
+    let errors = view.decode_errors;
+    parts.push((format!("{errors} decode errors"), if errors > 0 { warn } else { normal }));
     if let Some(meter) = &view.team_messages {
         // Ours: the team the robots say they play for.
         let team = view.robots.values().next().map_or(Default::default(), |e| e.shared.robot.team);
-        let text = meter.text(team);
-        if meter.alarming(team) {
-            ui.colored_label(ui.visuals().warn_fg_color, text);
-        } else {
-            ui.label(text);
-        }
+        parts.push((meter.text(team), if meter.alarming(team) { warn } else { normal }));
     }
-    let errors = format!("{} decode errors", view.decode_errors);
-    let label =
-        if view.decode_errors > 0 { ui.colored_label(ui.visuals().warn_fg_color, errors) } else { ui.label(errors) };
-    label.on_hover_text("Datagrams dropped as malformed");
+    let font = egui::TextStyle::Body.resolve(ui.style());
+    let mut job = egui::text::LayoutJob::default();
+    for (k, (text, colour)) in parts.iter().enumerate() {
+        if k > 0 {
+            job.append(PART_GAP, 0.0, egui::TextFormat::simple(font.clone(), weak));
+        }
+        job.append(text, 0.0, egui::TextFormat::simple(font.clone(), *colour));
+    }
+    let whole: Vec<&str> = parts.iter().map(|(t, _)| t.as_str()).collect();
+    let hover = format!(
+        "{}\nMessages: shared states heard; world-model details {}. Decode errors: datagrams dropped as malformed.",
+        whole.join(PART_GAP),
+        view.details
+    );
+    ui.add(egui::Label::new(job).truncate()).on_hover_text(hover);
 }
+
+/// Between the top bar's parts.
+const PART_GAP: &str = "  ·  ";
 
 /// The status corner: where the view comes from, its time, the robots heard.
 pub(super) fn status(ui: &mut egui::Ui, view: &StationView) {

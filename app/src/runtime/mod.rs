@@ -15,6 +15,7 @@
 pub mod agent_heartbeat;
 pub mod body_stop;
 pub mod cpu_clock;
+pub mod deferred;
 pub mod embedded;
 pub mod humanoid_agent;
 pub mod humanoid_sim;

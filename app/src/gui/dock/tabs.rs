@@ -80,7 +80,7 @@ impl TabViewer for Tabs<'_> {
                 if self.player.is_replaying() {
                     self.player.ui(ui);
                 } else {
-                    ui.weak("No log is replaying. Open one from the Log menu, or drop an .mcap file onto the window.");
+                    self.player.idle_ui(ui);
                 }
             }
             Tab::Tool(tool) => {

@@ -244,9 +244,20 @@ impl PlayerPanel {
         if let Some(path) = self.to_remember.take() {
             RecentFiles::remember(ui.ctx(), RECENT_LOGS, &path);
         }
-        if let Some(m) = &self.message {
-            ui.weak(m);
-        }
+    }
+
+    /// The log player's tab while nothing replays: how to start, in place.
+    pub fn idle_ui(&mut self, ui: &mut egui::Ui) {
+        ui.weak("No log is replaying. Open one from the Log menu or drop an .mcap file onto the window, or:");
+        ui.horizontal(|ui| {
+            if ui.button("Open a log…").clicked() {
+                self.log_dialog = Some(open_log_dialog());
+            }
+            if ui.button("Replay the last hour").on_hover_text("What this station recorded in the last hour").clicked()
+            {
+                self.wants_last_hour = true;
+            }
+        });
     }
 
     /// The recent logs, the latest first; a missing one greyed out.
