@@ -3,5 +3,6 @@
 
 fn main() -> std::process::ExitCode {
     touchline_app::started();
+    touchline_app::keep_freed_memory();
     touchline_app::cli::main()
 }

@@ -3,6 +3,7 @@
 //! network, embedded simulated match or log player).
 
 pub mod dock;
+mod frame_driver;
 mod layout;
 pub mod panels;
 mod referee_menu;
@@ -20,6 +21,7 @@ pub use tools::{calibration_panel, cursor_panel, lob_analyzer, puppeteer_panel, 
 pub use calibration_panel::{CAMERA_VIEW_LABEL, CalibrationPanel};
 pub use dock::{Preset, Tab, Tool, Workspace};
 pub use field_panel::FieldPanel;
+pub use frame_driver::FrameDriver;
 pub use layout::Theme;
 pub use league_monitor_panel::{LEAGUE_MONITOR_FIELD_LABEL, LEAGUE_MONITOR_TABLE_LABEL, LeagueMonitorPanel};
 pub use lob_analyzer::{LobAnalyzerPanel, kick_label};
@@ -393,9 +395,11 @@ impl Basestation {
         }
         let live = source.snapshot();
         // Live plots keep sampling while a log replays or the plot is hidden.
+        let mut sampler = crate::station::numeric_fields::ViewSampler::new(&live);
         for plot in self.plots.values_mut() {
-            plot.record(&live);
+            plot.record_from(&mut sampler);
         }
+        drop(sampler);
         let dropped = ui.input(|i| i.raw.dropped_files.clone());
         if !dropped.is_empty() {
             self.open_dropped(dropped, &live.league);

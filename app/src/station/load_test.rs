@@ -11,7 +11,7 @@
 //! thread's (`/proc/thread-self/schedstat`), and the process total is given
 //! beside it.
 
-use crate::gui::{Basestation, PlotPanel, Preset, Tab, ViewSource};
+use crate::gui::{Basestation, FrameDriver, PlotPanel, Preset, Tab, ViewSource};
 use crate::runtime::embedded::LiveStation;
 use crate::runtime::match_run::quantile;
 use crate::setup::Setup;
@@ -290,14 +290,19 @@ impl UiLoad {
         if self.all_layers {
             b.field_mut().layers = touchline_widgets::FieldLayers::all();
         }
+        // The preset's own plot first, where the preset puts it; the others
+        // split under it, one above the other.
         b.plots.clear();
-        for n in b.workspace.plots() {
-            b.workspace.close(Tab::Plot(n));
+        if self.plots == 0 {
+            for n in b.workspace.plots() {
+                b.workspace.close(Tab::Plot(n));
+            }
         }
         for (k, path) in LOAD_PLOTTED.iter().cycle().take(self.plots).enumerate() {
             let n = k as u32;
             b.plots.insert(n, PlotPanel::following((Channel::Shared, path)));
-            b.workspace.open_split(Tab::Plot(n));
+            // Equal heights: the k-th split leaves the one above 1/(plots - k + 1).
+            b.workspace.open_split(Tab::Plot(n), 1.0 / (self.plots - k + 1) as f32);
         }
         b.team.selected = Some(0);
         b
@@ -338,15 +343,12 @@ pub fn run_load(
     let mut last_change = Instant::now();
     if let Some(layout) = ui {
         let size = (params.window[0] as u32, params.window[1] as u32);
-        let mut harness = crate::gui::dock_harness_builder(size)
-            .build_ui_state(|ui, b: &mut Basestation| b.frame(ui, &mut source), layout.basestation());
+        let mut driver = FrameDriver::new(size, params.frame_rate_hz);
+        let mut station = layout.basestation();
         let mut next = Instant::now();
         loop {
             let (t0, c0) = (Instant::now(), thread_cpu_s());
-            harness.step();
-            // As the window does: the frame's shapes into triangles for the GPU.
-            let shapes = harness.output().shapes.clone();
-            std::hint::black_box(harness.ctx.tessellate(shapes, harness.ctx.pixels_per_point()));
+            std::hint::black_box(driver.frame(&mut station, &mut source));
             frame_ms.push(t0.elapsed().as_secs_f64() * 1e3);
             frame_cpu_ms.push((thread_cpu_s() - c0) * 1e3);
             let n = heard.load(Ordering::Relaxed);
@@ -362,7 +364,6 @@ pub fn run_load(
                 None => next = Instant::now(),
             }
         }
-        drop(harness);
     } else {
         loop {
             source.live.station.poll(frame_period);

@@ -186,17 +186,41 @@ pub fn lookup(value: &Value, path: &str) -> Option<f64> {
     }
 }
 
+/// One view's messages as JSON, each serialised the first time a field of
+/// it is asked for, so that several plots of one frame share the work.
+pub struct ViewSampler<'a> {
+    view: &'a StationView,
+    messages: BTreeMap<(Option<RobotId>, Channel), Option<Value>>,
+}
+
+impl<'a> ViewSampler<'a> {
+    pub fn new(view: &'a StationView) -> Self {
+        ViewSampler { view, messages: BTreeMap::new() }
+    }
+
+    pub fn view(&self) -> &'a StationView {
+        self.view
+    }
+
+    /// Each key's value; `None` where its robot or field is not heard.
+    pub fn sample(&mut self, keys: &[SeriesKey]) -> Vec<Option<f64>> {
+        let view = self.view;
+        keys.iter()
+            .map(|k| {
+                let message = self
+                    .messages
+                    .entry((k.robot, k.channel))
+                    .or_insert_with(|| channel_value(view, k.robot, k.channel));
+                message.as_ref().and_then(|m| lookup(m, &k.path))
+            })
+            .collect()
+    }
+}
+
 /// Each key's value in `view`, serialising each robot's channel once
 /// however many of its fields are asked for.
 pub fn sample(view: &StationView, keys: &[SeriesKey]) -> Vec<Option<f64>> {
-    let mut messages: BTreeMap<(Option<RobotId>, Channel), Option<Value>> = BTreeMap::new();
-    keys.iter()
-        .map(|k| {
-            let message =
-                messages.entry((k.robot, k.channel)).or_insert_with(|| channel_value(view, k.robot, k.channel));
-            message.as_ref().and_then(|m| lookup(m, &k.path))
-        })
-        .collect()
+    ViewSampler::new(view).sample(keys)
 }
 
 /// The tree a plot's picker shows: robot, then channel, then its fields.

@@ -2,9 +2,10 @@
 //! layout's frame time while the operator drags the log player's cursor
 //! back and forth over a long log, the plots following it. The log is a
 //! synthetic team's (the logging figures' [`SyntheticMatch`]), written in
-//! memory, so the figure needs no recorded match.
+//! memory, so the figure needs no recorded match. The frames run as the
+//! window runs them ([`FrameDriver`]).
 
-use crate::gui::{Basestation, Preset, ViewSource};
+use crate::gui::{Basestation, FrameDriver, Preset, ViewSource};
 use crate::runtime::cpu_clock::thread_cpu_s;
 use crate::runtime::match_run::quantile;
 use crate::setup::Setup;
@@ -20,6 +21,10 @@ use touchline_net::log::writer::LogWriter;
 const WINDOW: (u32, u32) = (1280, 800);
 /// The synthetic team: ten robots, so that every series has ten lines.
 const ROBOTS: u8 = 10;
+/// Before this the log's robots are still being heard for the first time, s.
+const FIRST_SECOND_S: f64 = 1.0;
+/// The display's rate the frames are run at.
+const FRAME_RATE_HZ: f64 = 60.0;
 /// Frames for one sweep of the cursor from the start to the end.
 const SWEEP_FRAMES: usize = 240;
 /// How long the plots may take to sample the log before the frames are timed.
@@ -46,6 +51,8 @@ pub struct ScrubReport {
     pub frame_ms_max: f64,
     pub frame_cpu_ms_p50: f64,
     pub frame_cpu_ms_p99: f64,
+    /// The fewest robots a scrubbed frame showed (all ten, past the log's first second).
+    pub robots_shown_min: usize,
 }
 
 /// A source with nothing live: the replay is all there is to see.
@@ -93,28 +100,29 @@ pub fn run_scrub(setup: &Setup, minutes: f64, frames: usize, seed: u64) -> Resul
     let mut station = Basestation::with_preset(Preset::Replay);
     station.player.open_bytes(bytes, "synthetic log", setup.profile.clone());
     station.team.selected = Some(0);
-    let mut harness = crate::gui::dock_harness_builder(WINDOW)
-        .build_ui_state(|ui, b: &mut Basestation| b.frame(ui, &mut source), station);
+    let mut driver = FrameDriver::new(WINDOW, FRAME_RATE_HZ);
     let sampling = Instant::now();
-    harness.step();
-    while harness.state().plots.values().any(|p| p.sampling()) {
+    driver.frame(&mut station, &mut source);
+    while station.plots.values().any(|p| p.sampling()) {
         if sampling.elapsed() > SAMPLING_LIMIT {
             return Err(format!("the plots did not sample the log within {} s", SAMPLING_LIMIT.as_secs()));
         }
         std::thread::sleep(Duration::from_millis(50));
-        harness.step();
+        driver.frame(&mut station, &mut source);
     }
     let plot_sampling_s = sampling.elapsed().as_secs_f64();
-    let duration_s = harness.state().player.clock().map_or(0.0, |c| c.duration_s());
+    let duration_s = station.player.clock().map_or(0.0, |c| c.duration_s());
     let (mut wall, mut cpu) = (Vec::with_capacity(frames), Vec::with_capacity(frames));
+    let mut robots_shown_min = usize::MAX;
     for k in 0..frames {
         let (t0, c0) = (Instant::now(), thread_cpu_s());
-        harness.state_mut().player.seek_s(sweep(k, duration_s));
-        harness.step();
-        let shapes = harness.output().shapes.clone();
-        std::hint::black_box(harness.ctx.tessellate(shapes, harness.ctx.pixels_per_point()));
+        station.player.seek_s(sweep(k, duration_s));
+        std::hint::black_box(driver.frame(&mut station, &mut source));
         wall.push(t0.elapsed().as_secs_f64() * 1e3);
         cpu.push((thread_cpu_s() - c0) * 1e3);
+        if sweep(k, duration_s) >= FIRST_SECOND_S {
+            robots_shown_min = robots_shown_min.min(station.last_view().map_or(0, |v| v.robots.len()));
+        }
     }
     Ok(ScrubReport {
         log_minutes: minutes,
@@ -128,6 +136,7 @@ pub fn run_scrub(setup: &Setup, minutes: f64, frames: usize, seed: u64) -> Resul
         frame_ms_max: wall.iter().copied().fold(0.0, f64::max),
         frame_cpu_ms_p50: quantile(&cpu, 0.5),
         frame_cpu_ms_p99: quantile(&cpu, 0.99),
+        robots_shown_min: if robots_shown_min == usize::MAX { 0 } else { robots_shown_min },
     })
 }
 
@@ -145,9 +154,10 @@ mod tests {
 
     #[test]
     fn a_short_scrub_replays_the_synthetic_log_with_its_plots_sampled() {
-        let r = run_scrub(&Setup::load(None).unwrap(), 0.5, 5, 1).unwrap();
-        assert_eq!(r.frames, 5);
+        let r = run_scrub(&Setup::load(None).unwrap(), 0.5, 40, 1).unwrap();
+        assert_eq!(r.frames, 40);
         assert!(r.log_messages > 0 && r.log_bytes > 0);
         assert!(r.frame_ms_max > 0.0);
+        assert_eq!(r.robots_shown_min, usize::from(ROBOTS), "every scrubbed frame shows the team");
     }
 }

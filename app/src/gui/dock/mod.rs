@@ -175,15 +175,16 @@ impl Workspace {
         self.dock.set_focused_node_and_surface(egui_dock::NodePath { surface: SurfaceIndex::main(), node: new });
     }
 
-    /// Opens `tab` in a leaf of its own under the newest of its kind (three
-    /// plots one above the other), or where [`Workspace::open`] puts it.
-    pub fn open_split(&mut self, tab: Tab) {
+    /// Opens `tab` in a leaf of its own under the newest of its kind, which
+    /// keeps `upper_share` of its height (three plots one above the other),
+    /// or where [`Workspace::open`] puts it.
+    pub fn open_split(&mut self, tab: Tab, upper_share: f32) {
         let kind = std::mem::discriminant(&tab);
         let last =
             self.dock.iter_all_tabs().filter(|(p, t)| p.surface.is_main() && std::mem::discriminant(*t) == kind).last();
         match last.map(|(p, _)| p.node) {
             Some(node) if !self.is_open(tab) => {
-                self.dock.main_surface_mut().split_below(node, 0.5, vec![tab]);
+                self.dock.main_surface_mut().split_below(node, upper_share, vec![tab]);
             }
             _ => self.open(tab),
         }

@@ -7,7 +7,7 @@
 use crate::gui::Panel;
 use crate::log::replay::LogOrigin;
 use crate::log::series_sampler::{SampledSeries, SamplingParams, spawn_sampler};
-use crate::station::numeric_fields::{Channel, SeriesKey, field_tree, sample};
+use crate::station::numeric_fields::{Channel, SeriesKey, ViewSampler, field_tree};
 use crate::station::view::StationView;
 use egui::PopupCloseBehavior;
 use egui::containers::menu::{MenuButton, MenuConfig};
@@ -21,6 +21,10 @@ use touchline_agent::league::LeagueProfile;
 const BUILTIN: &str = include_str!("../../../../assets/station/plots.toml");
 /// The label of the button that adds a series, which tests find a plot by.
 pub const PLOT_LABEL: &str = "Add series";
+/// A series' line, points: thin, as a plot of many robots needs.
+const LINE_WIDTH: f32 = 1.0;
+/// Screen width of one decimation bucket, points (two samples a bucket).
+const PIXELS_PER_BUCKET: f32 = 4.0;
 /// The narrowest live window drawn, s, so a plot just opened has an x axis.
 const MIN_SPAN_S: f64 = 1.0;
 
@@ -198,6 +202,13 @@ impl PlotPanel {
     /// Samples the live view, at most at the configured rate; called every
     /// frame whether the plot is shown or not, so a hidden plot misses nothing.
     pub fn record(&mut self, view: &StationView) {
+        self.record_from(&mut ViewSampler::new(view));
+    }
+
+    /// As [`PlotPanel::record`], sharing `sampler`'s serialised messages with
+    /// the frame's other plots.
+    pub fn record_from(&mut self, sampler: &mut ViewSampler<'_>) {
+        let view = sampler.view();
         let t = view.time;
         if self.last_sample_s.is_some_and(|last| t < last) {
             // A new source (a restart): its clock starts again.
@@ -212,7 +223,7 @@ impl PlotPanel {
             }
         }
         let max = self.params.max_live_points;
-        for (points, value) in self.live.iter_mut().zip(sample(view, &self.series)) {
+        for (points, value) in self.live.iter_mut().zip(sampler.sample(&self.series)) {
             if let Some(v) = value {
                 points.push(PlotPoint::new(t, v));
                 thin(points, max);
@@ -370,6 +381,34 @@ fn thin(points: &mut Vec<PlotPoint>, max: usize) {
     });
 }
 
+/// `points` cut to at most two a bucket (its lowest and highest, in time
+/// order) over `buckets` even runs of samples, so that a spike survives the
+/// thinning; unchanged when they are few enough already.
+fn min_max_decimated(points: &[PlotPoint], buckets: usize) -> Vec<PlotPoint> {
+    if points.len() <= 2 * buckets {
+        return points.to_vec();
+    }
+    let run = points.len().div_ceil(buckets);
+    let mut out = Vec::with_capacity(2 * buckets);
+    for chunk in points.chunks(run) {
+        let (mut lo, mut hi) = (0, 0);
+        for (k, p) in chunk.iter().enumerate() {
+            if p.y < chunk[lo].y {
+                lo = k;
+            }
+            if p.y > chunk[hi].y {
+                hi = k;
+            }
+        }
+        let (first, second) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+        out.push(chunk[first]);
+        if second != first {
+            out.push(chunk[second]);
+        }
+    }
+    out
+}
+
 /// The samples at or after `from_s` (points are in time order).
 fn since(points: &[PlotPoint], from_s: f64) -> &[PlotPoint] {
     &points[points.partition_point(|p| p.x < from_s)..]
@@ -398,8 +437,11 @@ impl Panel for PlotPanel {
         let from_s = from_s.max(first_s.min(view.time)).min(view.time - MIN_SPAN_S);
         let common = common_field(&self.series).is_some();
         let names: Vec<String> = self.series.iter().map(|k| legend_name(k, common)).collect();
-        let series: Vec<&[PlotPoint]> = (0..self.series.len())
+        // No more than a point per pixel or two: what a screen can show of them.
+        let buckets = (ui.available_width() / PIXELS_PER_BUCKET).max(1.0) as usize;
+        let series: Vec<Vec<PlotPoint>> = (0..self.series.len())
             .map(|i| if replaying { self.replay_points(i).unwrap_or(&[]) } else { since(self.live_points(i), from_s) })
+            .map(|points| min_max_decimated(points, buckets))
             .collect();
         let cursor = self.cursor_s;
         // Live and each log keep their own zoom: a log's axis starts from the whole log.
@@ -414,7 +456,7 @@ impl Panel for PlotPanel {
                 plot_ui.set_plot_bounds_x(from_s..=view.time);
             }
             for (name, points) in names.iter().zip(&series) {
-                plot_ui.line(Line::new(name.clone(), *points));
+                plot_ui.line(Line::new(name.clone(), points.as_slice()).width(LINE_WIDTH).allow_band(false));
             }
             if let Some(t) = cursor {
                 plot_ui.vline(VLine::new("cursor", t).color(egui::Color32::WHITE));
@@ -451,6 +493,17 @@ mod tests {
         let xs: Vec<f64> = points.iter().map(|p| p.x).collect();
         assert_eq!(xs, [1.0, 3.0, 5.0, 6.0, 7.0, 8.0, 9.0]);
         assert_eq!(since(&points, 6.5).len(), 3);
+    }
+
+    #[test]
+    fn decimation_keeps_each_runs_extremes_in_time_order_and_leaves_few_points_alone() {
+        let points: Vec<PlotPoint> =
+            (0..12).map(|i| PlotPoint::new(f64::from(i), if i == 5 { 9.0 } else { f64::from(i % 3) })).collect();
+        assert_eq!(min_max_decimated(&points, 6).len(), 12);
+        let thinned = min_max_decimated(&points, 3);
+        let xy: Vec<[f64; 2]> = thinned.iter().map(|p| [p.x, p.y]).collect();
+        // Runs of four: 0..3, 4..7 (the spike at 5), 8..11.
+        assert_eq!(xy, [[0.0, 0.0], [2.0, 2.0], [5.0, 9.0], [6.0, 0.0], [8.0, 2.0], [9.0, 0.0]]);
     }
 
     #[test]
