@@ -33,7 +33,9 @@ impl FrameDriver {
             predicted_dt: self.frame_s as f32,
             ..Default::default()
         };
-        let output = self.ctx.run_ui(input, |ui| station.frame(ui, source));
+        let mut output = self.ctx.run_ui(input, |ui| station.frame(ui, source));
+        // No GPU to upload the font atlas to: the textures are let go.
+        output.textures_delta.clear();
         let meshes = self.ctx.tessellate(output.shapes, output.pixels_per_point);
         meshes.len()
     }
