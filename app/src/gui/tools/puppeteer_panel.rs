@@ -434,12 +434,10 @@ impl PuppeteerPanel {
                     if t.fallen {
                         ui.colored_label(ui.visuals().warn_fg_color, "Fallen");
                     }
-                    if let Some((name, k)) = t.slot.as_ref().filter(|_| t.slot_playing) {
-                        ui.label(format!("Playing {name}, keyframe {}", k + 1));
-                    }
+                    slot_playing(ui, t);
                 }
                 None => {
-                    ui.weak("No telemetry from this robot");
+                    ui.weak(NO_TELEMETRY);
                 }
             }
         });
@@ -638,6 +636,16 @@ impl Panel for PuppeteerPanel {
 /// may reach past the tab's edge.
 fn visible_width(ui: &Ui) -> f32 {
     ui.available_width().min(ui.clip_rect().right() - ui.cursor().left()).max(0.0)
+}
+
+/// What the humanoid tools say of a robot that has not reported.
+pub(crate) const NO_TELEMETRY: &str = "No telemetry from this robot";
+
+/// The slot behaviour a humanoid is playing, and its keyframe, if any.
+pub(crate) fn slot_playing(ui: &mut Ui, t: &HumanoidTelemetry) {
+    if let Some((name, k)) = t.slot.as_ref().filter(|_| t.slot_playing) {
+        ui.label(format!("Playing {name}, keyframe {}", k + 1));
+    }
 }
 
 /// A humanoid tool on a wheeled team (an MSL station, no humanoid heard):

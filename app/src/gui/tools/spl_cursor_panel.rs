@@ -364,12 +364,10 @@ impl SplCursorPanel {
                 if t.deadman {
                     ui.colored_label(ui.visuals().warn_fg_color, "Dead-man stop: no command for too long");
                 }
-                if let Some((name, k)) = t.slot.as_ref().filter(|_| t.slot_playing) {
-                    ui.label(format!("Playing {name}, keyframe {}", k + 1));
-                }
+                crate::gui::tools::puppeteer_panel::slot_playing(ui, t);
             }
             None => {
-                ui.weak("No telemetry from this robot");
+                ui.weak(crate::gui::tools::puppeteer_panel::NO_TELEMETRY);
             }
         }
     }
