@@ -488,10 +488,18 @@ impl Basestation {
         for p in &saved.plots {
             station.plots.insert(p.id, PlotPanel::from_settings(&p.plot));
         }
-        if let Some(w) = &saved.workspace {
+        // A damaged layout is left out, not drawn (the dock would panic on it).
+        let sound = |w: &&Workspace, what: &str| {
+            let ok = w.is_sound();
+            if !ok {
+                eprintln!("GUI settings: the saved {what} is damaged; left out");
+            }
+            ok
+        };
+        if let Some(w) = saved.workspace.as_ref().filter(|w| sound(w, "layout")) {
             station.workspace = w.clone();
         }
-        station.my_layout = saved.my_layout.clone();
+        station.my_layout = saved.my_layout.as_ref().filter(|w| sound(w, "own layout")).cloned();
         station.theme = saved.theme;
         station.recent_files = saved.recent_files.clone();
         station

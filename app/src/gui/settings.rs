@@ -83,6 +83,15 @@ mod tests {
     use crate::station::numeric_fields::{Channel, SeriesKey};
 
     #[test]
+    fn a_damaged_saved_layout_is_left_out_and_the_window_starts_as_match() {
+        let damaged = crate::gui::dock::tests::truncated(&Preset::Drive.workspace(), 1);
+        let saved = GuiSettings { workspace: Some(damaged.clone()), my_layout: Some(damaged), ..Default::default() };
+        let station = crate::gui::Basestation::from_settings(&saved);
+        assert_eq!(station.workspace, Preset::Match.workspace());
+        assert!(station.my_layout.is_none());
+    }
+
+    #[test]
     fn the_layout_layers_and_plots_survive_a_restart_and_bad_files_are_named() {
         let dir = std::env::temp_dir().join(format!("touchline-gui-settings-{}", std::process::id()));
         let path = dir.join("gui.toml");

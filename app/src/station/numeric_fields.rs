@@ -230,10 +230,9 @@ pub fn field_tree(view: &StationView) -> Vec<(Option<RobotId>, Channel, Vec<Nume
     if let Some(v) = channel_value(view, None, game) {
         tree.push((None, game, numeric_fields(&v)));
     }
-    for robot in view.robots.keys().chain(view.telemetry.keys()).chain(view.humanoid.keys()) {
-        if tree.iter().any(|(r, _, _)| *r == Some(*robot)) {
-            continue;
-        }
+    let robots: std::collections::BTreeSet<RobotId> =
+        view.robots.keys().chain(view.telemetry.keys()).chain(view.humanoid.keys()).copied().collect();
+    for robot in &robots {
         for channel in Channel::ALL.into_iter().filter(|c| c.per_robot()) {
             if let Some(v) = channel_value(view, Some(*robot), channel) {
                 tree.push((Some(*robot), channel, numeric_fields(&v)));

@@ -7,7 +7,7 @@
 pub mod presets;
 pub mod tabs;
 
-use egui_dock::{DockState, NodeIndex, SurfaceIndex};
+use egui_dock::{DockState, Node, NodeIndex, SurfaceIndex};
 use serde::{Deserialize, Serialize};
 
 pub use presets::Preset;
@@ -197,6 +197,23 @@ impl Workspace {
         }
     }
 
+    /// Whether the dock's trees hold together as egui_dock needs: every
+    /// split has both its halves, every leaf's active tab is one of its own.
+    /// A hand-edited or damaged settings file can break that, and the dock
+    /// would panic drawing it.
+    pub fn is_sound(&self) -> bool {
+        self.dock.iter_surfaces().filter_map(|s| s.node_tree()).all(|tree| {
+            tree.iter().enumerate().all(|(i, node)| match node {
+                Node::Empty => true,
+                Node::Leaf(leaf) => leaf.tabs.is_empty() || leaf.active.0 < leaf.tabs.len(),
+                Node::Vertical(_) | Node::Horizontal(_) => {
+                    let split = NodeIndex(i);
+                    [split.left(), split.right()].into_iter().all(|c| c.0 < tree.len() && !tree[c].is_empty())
+                }
+            })
+        })
+    }
+
     /// The first number not used by an open field view (or plot).
     pub fn next_number(used: &[u32]) -> u32 {
         (0..).find(|n| !used.contains(n)).unwrap_or(0)
@@ -204,7 +221,7 @@ impl Workspace {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     #[test]
@@ -235,6 +252,23 @@ mod tests {
         assert!(w.tabs().is_empty());
         w.open(Tab::Field(0));
         assert_eq!(w.tabs(), [Tab::Field(0)]);
+    }
+
+    /// `w` through its settings form with only its first `keep` nodes.
+    pub(crate) fn truncated(w: &Workspace, keep: usize) -> Workspace {
+        let mut value = toml::Value::try_from(w).unwrap();
+        let surfaces = value["dock"]["surfaces"].as_array_mut().unwrap();
+        surfaces[0]["Main"]["nodes"].as_array_mut().unwrap().truncate(keep);
+        value.try_into().unwrap()
+    }
+
+    #[test]
+    fn a_damaged_dock_is_found_unsound() {
+        let w = Preset::Match.workspace();
+        assert!(w.is_sound());
+        // The splits alone: their halves cut off, as a truncated file would leave them.
+        let damaged = truncated(&w, 3);
+        assert!(!damaged.is_sound());
     }
 
     #[test]

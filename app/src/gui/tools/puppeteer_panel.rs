@@ -370,17 +370,6 @@ impl PuppeteerPanel {
         self.pushes.push((self.robot, j.name.clone(), angle));
     }
 
-    /// The robots to choose from: those heard and those reporting.
-    fn robots(view: &StationView) -> Vec<RobotId> {
-        let mut ids: Vec<RobotId> = view.robots.keys().chain(view.humanoid.keys()).copied().collect();
-        ids.sort_unstable();
-        ids.dedup();
-        if ids.is_empty() {
-            ids = (1..=view.league.team_size).collect();
-        }
-        ids
-    }
-
     pub fn show(&mut self, ui: &mut Ui, view: &StationView) {
         if needs_a_humanoid(ui, view, "The joint puppeteer drives a humanoid's joints") {
             return;
@@ -414,7 +403,7 @@ impl PuppeteerPanel {
             ui.checkbox(&mut self.connected, "Connected")
                 .on_hover_text("Open or close the connection to the chosen robot");
             ui.label("Robot:");
-            for id in Self::robots(view) {
+            for id in humanoid_robots(view) {
                 ui.selectable_value(&mut self.robot, id, id.to_string());
             }
             ui.separator();
@@ -636,6 +625,18 @@ impl Panel for PuppeteerPanel {
 /// may reach past the tab's edge.
 fn visible_width(ui: &Ui) -> f32 {
     ui.available_width().min(ui.clip_rect().right() - ui.cursor().left()).max(0.0)
+}
+
+/// The robots a humanoid tool offers: those heard and those reporting, or
+/// the league's numbers before any is.
+pub(crate) fn humanoid_robots(view: &StationView) -> Vec<RobotId> {
+    let mut ids: Vec<RobotId> = view.robots.keys().chain(view.humanoid.keys()).copied().collect();
+    ids.sort_unstable();
+    ids.dedup();
+    if ids.is_empty() {
+        ids = (1..=view.league.team_size).collect();
+    }
+    ids
 }
 
 /// What the humanoid tools say of a robot that has not reported.

@@ -274,16 +274,6 @@ impl SplCursorPanel {
         });
     }
 
-    fn robots(view: &StationView) -> Vec<RobotId> {
-        let mut ids: Vec<RobotId> = view.robots.keys().chain(view.humanoid.keys()).copied().collect();
-        ids.sort_unstable();
-        ids.dedup();
-        if ids.is_empty() {
-            ids = (1..=view.league.team_size).collect();
-        }
-        ids
-    }
-
     /// The chosen robot's newest telemetry, as the panel last saw it.
     pub fn last_telemetry(&self) -> Option<&touchline_agent::humanoid::humanoid_remote::HumanoidTelemetry> {
         self.telemetry.as_ref()
@@ -305,7 +295,7 @@ impl SplCursorPanel {
                 self.outbox.push(self.request());
             }
             ui.label("Robot:");
-            for id in Self::robots(view) {
+            for id in crate::gui::tools::puppeteer_panel::humanoid_robots(view) {
                 ui.selectable_value(&mut self.robot, id, id.to_string());
             }
         });
