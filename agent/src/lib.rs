@@ -17,6 +17,7 @@
 //! - [`humanoid`]: the NAO's body, cameras, localizer and cycle (ch. 5);
 //! - [`remote`]: the robot's side of the MSL cursor (§6.1.2);
 //! - [`kick`]: kick power and the lob analyzer (§6.1.4, §6.1.5);
+//! - [`vision`]: the NAO's vision on camera images (§3.2.2.3, §4.1, §4.3.3);
 //! - [`math`]: the filters and geometry they share (ch. 2).
 //!
 //! [`fuzzing`] holds the entry points of the parsers' fuzz targets.
@@ -39,6 +40,7 @@ pub mod params;
 pub mod play;
 pub mod remote;
 pub mod truth;
+pub mod vision;
 pub mod worldstate;
 
 #[cfg(test)]
