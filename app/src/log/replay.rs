@@ -173,7 +173,8 @@ impl LogReplay {
         let frame = self.reader.seek(t)?;
         let mut view = StationView::empty(self.league.clone());
         let mut details = Vec::new();
-        for record in frame.latest.iter().filter(|r| r.topic != Topic::Monitor) {
+        // The league monitor's datagrams and camera images are no team messages.
+        for record in frame.latest.iter().filter(|r| !matches!(r.topic, Topic::Monitor | Topic::Image(..))) {
             let count = self.reader.index_at(record.topic, t).map_or(0, |i| i as u64 + 1);
             let Ok(message) = record.decode() else {
                 view.decode_errors += 1;

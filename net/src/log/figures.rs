@@ -101,6 +101,7 @@ fn kind_name(topic: Topic) -> &'static str {
         Topic::Cursor => "cursor",
         Topic::Monitor => "monitor",
         Topic::Camera => "camera",
+        Topic::Image(..) => "image",
     }
 }
 

@@ -6,7 +6,10 @@
 //!
 //! Channels: `/robot/<N>/shared`, `/robot/<N>/detail`, `/robot/<N>/telemetry`, `/station/referee`,
 //! `/station/coach`, `/station/setup`, `/station/cursor` and `/station/monitor` (the league
-//! monitor's raw datagrams, no team message: [`LogRecord::monitor`], [`LogRecord::decode_monitor`]). Log time is the station's wall clock, ns since the
+//! monitor's raw datagrams, no team message: [`LogRecord::monitor`], [`LogRecord::decode_monitor`]),
+//! and `/robot/<N>/camera/<top|bottom>`: camera images logged on the operator's
+//! request, as `foxglove.CompressedImage` with Foxglove's own schema, so that
+//! Foxglove, rerun and other MCAP tools show them ([`LogRecord::image`]). Log time is the station's wall clock, ns since the
 //! UNIX epoch; publish time is the sender's stamp; the agent's own time stays
 //! inside the payload.
 //!
@@ -27,6 +30,7 @@ use crate::team::TeamMessage;
 use prost::Message as _;
 use serde::Serialize;
 use touchline_agent::detail::WorldModelDetail;
+use touchline_agent::humanoid::body_model::CameraId;
 use touchline_agent::remote::msl_telemetry::MslTelemetry;
 use touchline_agent::worldstate::{RobotId, SharedState};
 
@@ -45,8 +49,16 @@ pub struct LogSchema {
 }
 
 impl LogSchema {
-    /// The schema record's data: the serialized FileDescriptorSet.
+    /// The schema record's data: the serialized FileDescriptorSet
+    /// (Touchline's, or Foxglove's for the camera images).
     pub fn data(self) -> &'static [u8] {
+        if self == IMAGE_SCHEMA {
+            static FOXGLOVE: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
+            return FOXGLOVE.get_or_init(|| {
+                crate::log::foxglove::descriptor::descriptor_set_bytes(IMAGE_SCHEMA.name)
+                    .expect("Foxglove's CompressedImage schema is in the table")
+            });
+        }
         crate::log::schema::descriptor_set_bytes()
     }
 
@@ -68,6 +80,7 @@ pub const CURSOR_SCHEMA: LogSchema = LogSchema { name: "touchline.log.CursorRequ
 pub const TELEMETRY_SCHEMA: LogSchema = LogSchema { name: "touchline.log.MslTelemetry" };
 pub const CAMERA_SCHEMA: LogSchema = LogSchema { name: "touchline.log.CameraRequest" };
 pub const MONITOR_SCHEMA: LogSchema = LogSchema { name: "touchline.log.MonitorDatagram" };
+pub const IMAGE_SCHEMA: LogSchema = LogSchema { name: crate::log::foxglove::COMPRESSED_IMAGE };
 
 /// A log channel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
@@ -97,6 +110,8 @@ pub enum Topic {
     /// A datagram the league monitor received: GameController packets of
     /// both teams, or a team message.
     Monitor,
+    /// A humanoid's camera image, logged on the operator's request.
+    Image(RobotId, CameraId),
 }
 
 impl Topic {
@@ -114,6 +129,7 @@ impl Topic {
             Topic::Cursor => "/station/cursor".into(),
             Topic::Camera => "/station/camera".into(),
             Topic::Monitor => "/station/monitor".into(),
+            Topic::Image(n, camera) => format!("/robot/{n}/camera/{}", camera_name(camera)),
         }
     }
 
@@ -139,6 +155,8 @@ impl Topic {
             "detail" => Some(Topic::Detail(id)),
             "telemetry" => Some(Topic::Telemetry(id)),
             "humanoid" => Some(Topic::Humanoid(id)),
+            "camera/top" => Some(Topic::Image(id, CameraId::Top)),
+            "camera/bottom" => Some(Topic::Image(id, CameraId::Bottom)),
             _ => None,
         }
     }
@@ -157,13 +175,16 @@ impl Topic {
             Topic::Cursor => CURSOR_SCHEMA,
             Topic::Camera => CAMERA_SCHEMA,
             Topic::Monitor => MONITOR_SCHEMA,
+            Topic::Image(..) => IMAGE_SCHEMA,
         }
     }
 
     /// The robot whose channel this is.
     pub fn robot(self) -> Option<RobotId> {
         match self {
-            Topic::Shared(n) | Topic::Detail(n) | Topic::Telemetry(n) | Topic::Humanoid(n) => Some(n),
+            Topic::Shared(n) | Topic::Detail(n) | Topic::Telemetry(n) | Topic::Humanoid(n) | Topic::Image(n, _) => {
+                Some(n)
+            }
             Topic::Referee
             | Topic::Coach
             | Topic::Setup
@@ -210,6 +231,27 @@ pub enum LogMessageError {
     NotTeamMessage(String),
     #[error("{0}: not a league-monitor datagram")]
     NotMonitor(String),
+    #[error("{0}: not a camera image channel")]
+    NotImage(String),
+}
+
+fn camera_name(camera: CameraId) -> &'static str {
+    match camera {
+        CameraId::Top => "top",
+        CameraId::Bottom => "bottom",
+    }
+}
+
+/// A logged camera image: the file's bytes (PNG or JPEG) and when it was grabbed.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LoggedImage {
+    pub robot: RobotId,
+    pub camera: CameraId,
+    /// `png` or `jpeg`.
+    pub format: String,
+    pub data: Vec<u8>,
+    /// The robot's capture stamp, ns since the UNIX epoch.
+    pub capture_time_ns: u64,
 }
 
 /// One logged message: its channel, times and protobuf payload.
@@ -262,11 +304,40 @@ impl LogRecord {
         Ok((channel, pb.data))
     }
 
+    /// The record of a camera image file (PNG or JPEG) grabbed at
+    /// `capture_time_ns` and received at `log_time_ns`; `None` for bytes
+    /// that are no image file.
+    pub fn image(
+        robot: RobotId,
+        camera: CameraId,
+        file: &[u8],
+        capture_time_ns: u64,
+        log_time_ns: u64,
+    ) -> Option<LogRecord> {
+        let topic = Topic::Image(robot, camera);
+        let image = crate::log::foxglove::image::compressed_image(&topic.name(), file, capture_time_ns)?;
+        Some(LogRecord { topic, log_time_ns, publish_time_ns: capture_time_ns, payload: image.encode_to_vec() })
+    }
+
+    /// A camera image back.
+    pub fn decode_image(&self) -> Result<LoggedImage, LogMessageError> {
+        let Topic::Image(robot, camera) = self.topic else {
+            return Err(LogMessageError::NotImage(self.topic.name()));
+        };
+        let pb = crate::log::foxglove::messages::CompressedImage::decode(&self.payload[..])
+            .map_err(|source| LogMessageError::Protobuf { topic: self.topic.name(), source })?;
+        let capture_time_ns = pb
+            .timestamp
+            .map_or(self.publish_time_ns, |t| t.seconds.max(0) as u64 * 1_000_000_000 + t.nanos.max(0) as u64);
+        Ok(LoggedImage { robot, camera, format: pb.format, data: pb.data, capture_time_ns })
+    }
+
     /// Whether the payload reads as its channel's message: a team message,
-    /// or on `/station/monitor` a datagram.
+    /// on `/station/monitor` a datagram, on a camera channel an image.
     pub fn is_readable(&self) -> bool {
         match self.topic {
             Topic::Monitor => self.decode_monitor().is_ok(),
+            Topic::Image(..) => self.decode_image().is_ok(),
             _ => self.decode().is_ok(),
         }
     }
@@ -328,7 +399,7 @@ impl LogRecord {
             Topic::Camera => {
                 TeamMessage::CameraRequest(CameraRequestPb::decode(bytes).map_err(wire)?.try_into().map_err(value)?)
             }
-            Topic::Monitor => return Err(LogMessageError::NotTeamMessage(topic())),
+            Topic::Monitor | Topic::Image(..) => return Err(LogMessageError::NotTeamMessage(topic())),
         })
     }
 
@@ -346,7 +417,7 @@ impl LogRecord {
             Topic::Coach => TeamMessage::Coach(serde_json::from_slice::<FromLogged<CoachMessage>>(p).map_err(json)?.0),
             Topic::Setup => TeamMessage::Setup(serde_json::from_slice::<RobotSetup>(p).map_err(json)?),
             // Logs before protobuf had no humanoid channels.
-            Topic::Humanoid(_) | Topic::Joints | Topic::Slot | Topic::Monitor | Topic::Camera => {
+            Topic::Humanoid(_) | Topic::Joints | Topic::Slot | Topic::Monitor | Topic::Camera | Topic::Image(..) => {
                 return Err(LogMessageError::Json { topic: self.topic.name(), source: no_legacy() });
             }
             Topic::Cursor => TeamMessage::Cursor(serde_json::from_slice::<CursorRequest>(p).map_err(json)?),
@@ -720,6 +791,29 @@ pub(crate) mod tests {
         let r = LogRecord { payload: big_team.encode_to_vec(), ..r };
         assert!(r.decode_monitor().is_err());
         assert!(LogRecord::new(&samples()[0], 1, 1).decode_monitor().is_err());
+    }
+
+    #[test]
+    fn camera_images_are_foxglove_compressed_images_on_their_robot_s_channel() {
+        let png = [b"\x89PNG\r\n\x1a\n".as_slice(), &[1, 2, 3]].concat();
+        let r = LogRecord::image(3, CameraId::Bottom, &png, 1_500_000_000, 2_000_000_000).unwrap();
+        assert_eq!(r.topic.name(), "/robot/3/camera/bottom");
+        assert_eq!(Topic::parse("/robot/3/camera/bottom"), Some(r.topic));
+        assert_eq!(Topic::parse("/robot/3/camera/side"), None);
+        assert_eq!(r.topic.schema().name, "foxglove.CompressedImage");
+        assert_eq!(r.topic.robot(), Some(3));
+        let back = r.decode_image().unwrap();
+        assert_eq!(
+            (back.format.as_str(), back.data.as_slice(), back.capture_time_ns),
+            ("png", png.as_slice(), 1_500_000_000)
+        );
+        assert!(r.is_readable());
+        assert!(matches!(r.decode(), Err(LogMessageError::NotTeamMessage(_))));
+        assert!(LogRecord::image(3, CameraId::Top, b"not an image", 0, 0).is_none());
+        assert!(matches!(monitor_samples()[0].decode_image(), Err(LogMessageError::NotImage(_))));
+        // The schema is Foxglove's own descriptor set, not Touchline's.
+        let set = prost_types::FileDescriptorSet::decode(r.topic.schema().data()).unwrap();
+        assert!(set.file.iter().any(|f| f.message_type.iter().any(|m| m.name() == "CompressedImage")));
     }
 
     fn shared_id() -> RobotId {

@@ -11,6 +11,7 @@ use crate::log::writer::{LogWriteError, LogWriter, WriterOptions};
 use serde::Serialize;
 use std::collections::VecDeque;
 use std::io::Cursor;
+use touchline_agent::humanoid::body_model::CameraId;
 
 /// The ring's two bounds.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -174,6 +175,8 @@ fn put_record(out: &mut Vec<u8>, r: &LogRecord) {
         Topic::Telemetry(n) => (6, n),
         Topic::Monitor => (13, 0),
         Topic::Camera => (14, 0),
+        Topic::Image(n, CameraId::Top) => (15, n),
+        Topic::Image(n, CameraId::Bottom) => (16, n),
     };
     out.extend_from_slice(&[kind, robot]);
     out.extend_from_slice(&r.log_time_ns.to_le_bytes());
@@ -197,6 +200,8 @@ fn take_record(rest: &mut &[u8]) -> Option<LogRecord> {
         6 => Topic::Telemetry(head[1]),
         13 => Topic::Monitor,
         14 => Topic::Camera,
+        15 => Topic::Image(head[1], CameraId::Top),
+        16 => Topic::Image(head[1], CameraId::Bottom),
         _ => return None,
     };
     let log_time_ns = u64::from_le_bytes(head[2..10].try_into().ok()?);
