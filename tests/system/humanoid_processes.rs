@@ -263,7 +263,13 @@ fn a_humanoid_process_sends_its_camera_image_on_request() {
     use touchline_agent::humanoid::body_model::CameraId;
     use touchline_app::station::RemoteCommand;
     let s = Scratch::new("hum-camera", 52_000);
-    let mut station = spl_station(&s, 2);
+    let log_dir = s.dir.join("log");
+    let log = touchline_app::station::log::StationLog::open(
+        &log_dir,
+        touchline_net::log::recorder::RecorderParams::builtin(),
+    )
+    .unwrap();
+    let mut station = spl_station(&s, 2).with_log(log);
     let sim = s.spawn(&["sim", "--league", "spl", "--seconds", "30", "--json"]);
     let agent = s.spawn(&["agent", "--league", "spl", "--robot", "2", "--seconds", "28", "--json"]);
     let mut images = Vec::new();
@@ -285,10 +291,32 @@ fn a_humanoid_process_sends_its_camera_image_on_request() {
             }
         }
     }
+    // The robot's-eye viewer's "Log images": one bottom image every 0.2 s into the match log.
+    station.set_image_log(Some(touchline_app::station::image_log::ImageLogRequest {
+        robot: 2,
+        camera: CameraId::Bottom,
+        period_s: 0.2,
+    }));
+    let end = Instant::now() + PATIENCE;
+    while station.image_log().1 < 3 && Instant::now() < end {
+        station.poll(Duration::from_millis(20));
+    }
+    let logged = station.image_log().1;
+    let merged = s.dir.join("match.mcap");
+    let summary = station.finish_log(Some(&merged)).unwrap();
     sigterm(&agent);
     let a = finish(agent, "agent");
     sigterm(&sim);
     let sim = finish(sim, "sim");
+    assert!(logged >= 3, "{logged} images logged; {summary:?}");
+    let mut reader = touchline_net::log::reader::LogReader::open(&merged).unwrap();
+    let topic = touchline_net::log::message::Topic::Image(2, CameraId::Bottom);
+    let times = reader.times(topic);
+    assert!(times.len() as u64 >= logged, "{} of {logged} images in the file", times.len());
+    let first = reader.message(topic, 0).unwrap().unwrap().decode_image().unwrap();
+    assert_eq!(first.format, "png");
+    let decoded = image::load_from_memory(&first.data).unwrap();
+    assert_eq!((decoded.width(), decoded.height()), (640, 480));
     for img in &images {
         let decoded = image::load_from_memory_with_format(&img.png, image::ImageFormat::Png).unwrap().to_rgb8();
         assert_eq!((decoded.width(), decoded.height()), (640, 480), "the NAO's resolution");

@@ -63,6 +63,15 @@ impl StationLog {
         self.keep(LogRecord::monitor(channel, bytes, log_time_ns));
     }
 
+    /// Records a camera image received now (a PNG or JPEG file; other bytes are counted as an error).
+    pub fn record_image(&mut self, image: &touchline_net::codec::CameraImageMessage) {
+        let now = unix_now_us().saturating_mul(1000);
+        match LogRecord::image(image.robot, image.camera, &image.png, now, now) {
+            Some(record) => self.keep(record),
+            None => self.failed(format!("robot {}'s camera image is no PNG or JPEG file", image.robot)),
+        }
+    }
+
     fn keep(&mut self, record: LogRecord) {
         if let Err(e) = self.manual.record(&record) {
             self.failed(e);

@@ -9,6 +9,7 @@
 //! [`StationView`] up to date and the figures `station --headless` reports.
 
 pub mod camera_feed;
+pub mod image_log;
 pub mod league_monitor;
 pub mod load_test;
 pub mod log;
@@ -127,6 +128,8 @@ pub struct Station {
     league_monitor: Option<monitor_link::MonitorLink>,
     /// Camera images asked of humanoids, on a port of their own.
     camera: camera_feed::CameraFeed,
+    /// The operator's request to log camera images.
+    image_log: image_log::ImageLog,
 }
 
 impl Drop for Station {
@@ -178,6 +181,7 @@ impl Station {
             spl_params: (spl_params, None),
             gamecontroller_addrs: BTreeMap::new(),
             camera: camera_feed::CameraFeed::new(camera_ip),
+            image_log: image_log::ImageLog::default(),
             log: None,
             league_monitor: None,
         }
@@ -312,7 +316,16 @@ impl Station {
             None => false,
         };
         self.poll_league_monitor();
+        if let Some((robot, camera)) = self.image_log.due(Instant::now()) {
+            // An unheard robot is asked again next period.
+            let _ = self.remote(RemoteCommand::Camera { robot, camera });
+        }
         for image in self.camera.poll() {
+            if self.image_log.take(&image)
+                && let Some(log) = self.log.as_mut()
+            {
+                log.record_image(&image);
+            }
             self.view.camera_images.insert(image.robot, image);
         }
         if let Some(log) = self.log.as_mut() {
@@ -491,6 +504,16 @@ impl Station {
             log.record_sent(&message);
         }
         Ok(())
+    }
+
+    /// Starts, changes or stops logging camera images (the robot's-eye viewer's request).
+    pub fn set_image_log(&mut self, request: Option<image_log::ImageLogRequest>) {
+        self.image_log.set(request);
+    }
+
+    /// The image-logging request in force and the images logged under it.
+    pub fn image_log(&self) -> (Option<image_log::ImageLogRequest>, u64) {
+        (self.image_log.request(), self.image_log.logged)
     }
 
     /// Set-up datagrams sent so far.
