@@ -186,21 +186,21 @@ impl ColourTable {
             return Err(invalid(source_name, "classes must be [\"field\", \"line\", \"ball\", \"robot\", \"goal\"]"));
         }
         if file.levels != LEVELS {
-            return Err(invalid(source_name, &format!("levels must be {LEVELS}")));
+            return Err(invalid(source_name, format!("levels must be {LEVELS}")));
         }
         let mut cells = Vec::with_capacity(CELLS);
         for [value, count] in file.runs {
             let value = u8::try_from(value)
                 .ok()
                 .filter(|v| *v < 1 << ColourClass::ALL.len())
-                .ok_or_else(|| invalid(source_name, &format!("run value {value} is not a set of the five classes")))?;
+                .ok_or_else(|| invalid(source_name, format!("run value {value} is not a set of the five classes")))?;
             if cells.len() + count as usize > CELLS {
-                return Err(invalid(source_name, &format!("the runs cover more than {CELLS} cells")));
+                return Err(invalid(source_name, format!("the runs cover more than {CELLS} cells")));
             }
             cells.extend(std::iter::repeat_n(value, count as usize));
         }
         if cells.len() != CELLS {
-            return Err(invalid(source_name, &format!("the runs cover {} of {CELLS} cells", cells.len())));
+            return Err(invalid(source_name, format!("the runs cover {} of {CELLS} cells", cells.len())));
         }
         Ok((Self { cells }, file.note))
     }

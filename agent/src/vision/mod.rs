@@ -6,6 +6,17 @@
 //! in, pixel percepts out, so the same code runs on the robot, in the
 //! simulator, on image files and in the station's viewers.
 
+pub mod auto_colour_table;
+pub mod ball_blobs;
+pub mod body_mask;
+pub mod classified_image;
 pub mod colour_table;
+pub mod field_boundary;
+pub mod goal_posts;
+pub mod label_score;
+pub mod line_transitions;
+pub mod obstacle_transitions;
+pub mod overlay;
+pub mod scanlines;
 pub mod vision_pipeline;
 pub mod yuv_image;

@@ -82,7 +82,7 @@ impl YuvImage {
         for pair in rgb.chunks_exact(6) {
             let a = rgb_to_yuv([pair[0], pair[1], pair[2]]);
             let b = rgb_to_yuv([pair[3], pair[4], pair[5]]);
-            let mean = |i: usize| ((u16::from(a[i]) + u16::from(b[i]) + 1) / 2) as u8;
+            let mean = |i: usize| (u16::from(a[i]) + u16::from(b[i])).div_ceil(2) as u8;
             data.extend([a[0], mean(1), b[0], mean(2)]);
         }
         Ok(Self { width, height, data })

@@ -75,6 +75,13 @@ Examples:
   touchline calibrate --sim --json                   fit a simulated NAO's camera offsets
   touchline calibrate --sim --figures --json         ground error and pose synchronisation";
 
+pub(super) const VISION: &str = "\
+Examples:
+  touchline vision frame.png                         line, obstacle, ball and post pixels
+  touchline vision a.png b.jpg --json                one JSON object an image
+  touchline vision raw.yuv --size 640x480 --camera bottom --colour-table venue.toml
+  touchline vision img.png --mask img_mask.png --draw out/ --json   scored, and drawn";
+
 pub(super) const RENDER: &str = "\
 Examples:
   touchline render --panel basestation --out basestation.png
@@ -130,7 +137,7 @@ mod tests {
     use super::*;
     use clap::Parser;
 
-    const ALL: [&str; 19] = [
+    const ALL: [&str; 20] = [
         STATION,
         AGENT,
         MONITOR,
@@ -141,6 +148,7 @@ mod tests {
         DRIVE,
         KICK_CALIBRATE,
         CALIBRATE,
+        VISION,
         RENDER,
         REFEREE_DECODE,
         REFEREE_CAPTURE,

@@ -7,6 +7,7 @@ use crate::runtime::match_run::{run_kidnap_match, run_lob, run_match, run_spl_ma
 use crate::runtime::progress::Progress;
 use crate::setup::Setup;
 use clap::ValueEnum;
+use touchline_sim::sensors::image_vision::VisionMode;
 
 #[derive(clap::Args, Debug)]
 pub(super) struct MatchArgs {
@@ -26,9 +27,20 @@ pub(super) struct MatchArgs {
     /// A scripted test of one world-model capability instead of a plain match.
     #[arg(long, value_enum, default_value_t = ScenarioArg::Match)]
     scenario: ScenarioArg,
+    /// How the SPL humanoids see: detections from the sensor model, or the
+    /// vision process on rendered camera images (slower; scored against the
+    /// renderer's truth). The MSL omni camera always gives detections.
+    #[arg(long, value_enum, default_value_t = VisionArg::Detections)]
+    vision: VisionArg,
     /// Print the figures as one JSON object.
     #[arg(long)]
     json: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum VisionArg {
+    Detections,
+    Images,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -46,6 +58,13 @@ pub(super) fn run(args: MatchArgs, setup: &Setup) -> Result<(), Failure> {
     if args.scenario != ScenarioArg::Lob && !(args.seconds.is_finite() && args.seconds > 0.0) {
         return Err(Failure::Usage(format!("--seconds {}: a match needs a positive duration", args.seconds)));
     }
+    if args.vision == VisionArg::Images && args.league != LeagueArg::Spl {
+        return Err(Failure::Usage("--vision images is for --league spl: the MSL omni camera gives detections".into()));
+    }
+    let vision = match args.vision {
+        VisionArg::Detections => VisionMode::Detections,
+        VisionArg::Images => VisionMode::Images,
+    };
     match args {
         MatchArgs { league: LeagueArg::Msl, seed, scenario: ScenarioArg::Lob, json, .. } => {
             let summary = run_lob(setup, seed);
@@ -80,7 +99,7 @@ pub(super) fn run(args: MatchArgs, setup: &Setup) -> Result<(), Failure> {
         }
         MatchArgs { league: LeagueArg::Spl, seconds: s, seed, scenario: ScenarioArg::Match, json, .. } => {
             let limit = seconds(Some(s))?.map_or(0.0, |d| d.as_secs_f64());
-            let summary = run_spl_match(limit, seed, &mut Progress::new("SPL match", limit, "s simulated"))
+            let summary = run_spl_match(limit, seed, vision, &mut Progress::new("SPL match", limit, "s simulated"))
                 .map_err(|e| anyhow::anyhow!("SPL match: {e}"))?;
             if json {
                 print_json(&summary)?;
@@ -98,6 +117,16 @@ pub(super) fn run(args: MatchArgs, setup: &Setup) -> Result<(), Failure> {
                     summary.agent_cycle_us_p50,
                     summary.agent_cycle_us_p99
                 );
+                if let (Some(v), Some(ms)) = (&f.image_vision, summary.vision_ms_p50) {
+                    println!(
+                        "vision on {} images: {:.2} ms a frame (p50); line points {:.3} right; ball found in {:.0} % of frames it was visible, {:.3} false a frame",
+                        v.score.frames,
+                        ms,
+                        v.line_precision.unwrap_or(f64::NAN),
+                        100.0 * v.ball_detection_rate.unwrap_or(f64::NAN),
+                        v.ball_false_positives_per_frame.unwrap_or(f64::NAN)
+                    );
+                }
             }
         }
         MatchArgs { league: LeagueArg::Spl, scenario, .. } => {

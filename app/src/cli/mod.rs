@@ -19,6 +19,7 @@ mod render;
 mod sim;
 pub mod sonar;
 mod station;
+pub mod vision;
 
 use crate::gui::{ScreenshotRequest, WindowRequest};
 use crate::setup::{Setup, SetupError};
@@ -174,6 +175,13 @@ enum Command {
     /// A panel of a running embedded match, or of a tool, drawn offscreen.
     #[command(after_help = examples::RENDER)]
     Render(render::RenderArgs),
+    /// The NAO vision process on image files.
+    ///
+    /// Line, obstacle, ball and goal-post pixels of each image, one line an
+    /// image, through a colour table or the automatic first table made from
+    /// the image itself. With --mask, one more last line: the pooled score.
+    #[command(after_help = examples::VISION)]
+    Vision(vision::VisionArgs),
 }
 
 impl Command {
@@ -189,7 +197,11 @@ impl Command {
             Command::Drive(a) => Some(a.config.as_deref()),
             Command::Kick { action } => Some(action.team_file()),
             Command::Render(a) => Some(a.config.as_deref()),
-            Command::Referee { .. } | Command::Sonar(_) | Command::Calibrate(_) | Command::Log { .. } => None,
+            Command::Referee { .. }
+            | Command::Sonar(_)
+            | Command::Calibrate(_)
+            | Command::Log { .. }
+            | Command::Vision(_) => None,
         }
     }
 
@@ -208,6 +220,7 @@ impl Command {
             Command::Calibrate(_) => "calibrate",
             Command::Log { .. } => "log",
             Command::Render(_) => "render",
+            Command::Vision(_) => "vision",
         }
     }
 }
@@ -367,6 +380,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         Command::Log { action } => println!("{}", log::run(&action)?),
         Command::Calibrate(args) => println!("{}", calibrate::run(&args)?),
+        Command::Vision(args) => {
+            for line in vision::run(&args)? {
+                println!("{line}");
+            }
+        }
         Command::Referee { action } => referee::run(action)?,
         command => {
             let setup = Setup::load(team_file.as_deref())?;
@@ -387,7 +405,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     println!("{}", kick::run(&action, lab)?);
                 }
                 Command::Render(args) => render::run(args, &setup)?,
-                Command::Sonar(_) | Command::Log { .. } | Command::Calibrate(_) | Command::Referee { .. } => {
+                Command::Sonar(_)
+                | Command::Log { .. }
+                | Command::Calibrate(_)
+                | Command::Referee { .. }
+                | Command::Vision(_) => {
                     unreachable!("handled above")
                 }
             }

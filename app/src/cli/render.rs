@@ -66,6 +66,10 @@ enum PanelArg {
     CursorSpl,
     /// The league monitor panel on a GameController's datagrams of two teams.
     LeagueMonitor,
+    /// The colour calibration panel (NaoCalib) on the simulated robot's camera, automatic table.
+    ColourCalibration,
+    /// The robot's-eye viewer (NaoViewer) on the simulated robot's camera.
+    RobotEye,
 }
 
 pub(super) fn run(args: RenderArgs, setup: &Setup) -> Result<(), Failure> {
@@ -103,11 +107,15 @@ pub(super) fn run(args: RenderArgs, setup: &Setup) -> Result<(), Failure> {
             | PanelArg::LobAnalyzer
             | PanelArg::CameraCalibration
             | PanelArg::Cursor
-            | PanelArg::LeagueMonitor),
+            | PanelArg::LeagueMonitor
+            | PanelArg::ColourCalibration
+            | PanelArg::RobotEye),
             RenderArgs { out, width, height, .. },
         ) => {
             let tool = match panel {
                 PanelArg::SonarLab => crate::gui::Tool::SonarLab,
+                PanelArg::ColourCalibration => crate::gui::Tool::ColourCalibration,
+                PanelArg::RobotEye => crate::gui::Tool::RobotEye,
                 PanelArg::CameraCalibration => crate::gui::Tool::CameraCalibration,
                 PanelArg::Cursor => crate::gui::Tool::Cursor,
                 PanelArg::LeagueMonitor => crate::gui::Tool::LeagueMonitor,

@@ -16,9 +16,13 @@ mod top_bar;
 pub use panels::{
     field_panel, inspector, league_monitor_panel, player_panel, plot_panel, team_control_panel, team_panel,
 };
-pub use tools::{calibration_panel, cursor_panel, lob_analyzer, puppeteer_panel, sonar_lab, spl_cursor_panel};
+pub use tools::{
+    calibration_panel, camera_images, colour_calibration_panel, cursor_panel, lob_analyzer, puppeteer_panel,
+    robot_eye_panel, sonar_lab, spl_cursor_panel,
+};
 
 pub use calibration_panel::{CAMERA_VIEW_LABEL, CalibrationPanel};
+pub use colour_calibration_panel::ColourCalibrationPanel;
 pub use dock::{Preset, Tab, Tool, Workspace};
 pub use field_panel::FieldPanel;
 pub use frame_driver::FrameDriver;
@@ -33,6 +37,7 @@ pub use render::{
     league_monitor_harness, lob_analyzer_harness, render_basestation_png, render_layout_png, render_league_monitor_png,
     render_puppeteer_png, render_spl_cursor_png, render_tool_png, sonar_lab_harness,
 };
+pub use robot_eye_panel::{ImageLogRequest, RobotEyePanel};
 pub use screenshot::{ScreenshotError, ScreenshotRequest, run_gui_with_screenshot, write_png};
 pub use sonar_lab::{EditMode, SonarLabPanel};
 pub use spl_cursor_panel::SplCursorPanel;
@@ -75,6 +80,14 @@ pub trait ViewSource: Send {
     fn remote(&mut self, command: RemoteCommand) -> Result<(), String> {
         let _ = command;
         Err("this source has no robots to drive".into())
+    }
+    /// Starts, changes or (with `None`) stops logging a robot's camera
+    /// images into the match log; why not, when the source keeps no log.
+    fn log_images(&mut self, request: Option<ImageLogRequest>) -> Result<(), String> {
+        match request {
+            None => Ok(()),
+            Some(_) => Err("this source keeps no log of camera images".into()),
+        }
     }
     /// The operator's hand on a simulated robot: moves joint `joint` of
     /// robot `robot` to `angle`, rad.
@@ -133,6 +146,10 @@ pub struct Basestation {
     pub puppeteer: PuppeteerPanel,
     pub spl_cursor: SplCursorPanel,
     pub league_monitor: LeagueMonitorPanel,
+    /// NaoCalib: the colour table, shared with the robot's eye.
+    pub colour_calibration: ColourCalibrationPanel,
+    /// NaoViewer: its `image_log_request()` is the operator's request to log images.
+    pub robot_eye: RobotEyePanel,
     /// Whether the player replayed last frame, to bring it forward when a replay starts.
     was_replaying: bool,
     /// Why the last file dropped onto the window could not be opened.
@@ -177,6 +194,8 @@ impl Basestation {
             puppeteer: PuppeteerPanel::default(),
             spl_cursor: SplCursorPanel::default(),
             league_monitor: LeagueMonitorPanel::default(),
+            colour_calibration: ColourCalibrationPanel::default(),
+            robot_eye: RobotEyePanel::default(),
             was_replaying: false,
             drop_error: None,
             last_view: None,
@@ -318,6 +337,8 @@ impl Basestation {
             puppeteer,
             spl_cursor,
             league_monitor,
+            colour_calibration,
+            robot_eye,
             ..
         } = self;
         let mut tabs = dock::tabs::Tabs {
@@ -336,6 +357,8 @@ impl Basestation {
             puppeteer,
             spl_cursor,
             league_monitor,
+            colour_calibration,
+            robot_eye,
             added: Vec::new(),
             next_field,
             next_plot,
@@ -374,8 +397,15 @@ impl Basestation {
                 self.workspace.open(Tab::LogPlayer);
                 self.drop_error = None;
             } else if path.is_dir() || IMAGE_EXTENSIONS.contains(&ext.as_str()) {
-                self.calibration.open_path(&path);
-                self.open(Tab::Tool(Tool::CameraCalibration));
+                // Into the vision tool in front, else camera calibration.
+                match self.tool {
+                    Some(Tool::ColourCalibration) => self.colour_calibration.feed.open_path(&path),
+                    Some(Tool::RobotEye) => self.robot_eye.feed.open_path(&path),
+                    _ => {
+                        self.calibration.open_path(&path);
+                        self.open(Tab::Tool(Tool::CameraCalibration));
+                    }
+                }
                 self.drop_error = None;
             } else {
                 self.drop_error = Some(format!(
@@ -448,6 +478,15 @@ impl Basestation {
         }
         for command in self.calibration.take_commands() {
             self.calibration.feed.error = source.remote(command).err();
+        }
+        for command in self.colour_calibration.take_commands() {
+            self.colour_calibration.feed.robot.error = source.remote(command).err();
+        }
+        for command in self.robot_eye.take_commands() {
+            self.robot_eye.feed.robot.error = source.remote(command).err();
+        }
+        if let Err(e) = source.log_images(self.robot_eye.image_log_request()) {
+            self.robot_eye.feed.robot.error = Some(e);
         }
         for (robot, joint, angle) in pushes {
             if let Err(e) = source.push_joint(robot, &joint, angle) {

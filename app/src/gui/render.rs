@@ -287,6 +287,10 @@ pub fn render_tool_png(tool: Tool, setup: &Setup, size: (u32, u32), out: &Path) 
             view.league_monitor = Some(league_monitor_demo());
             league_monitor_harness(super::LeagueMonitorPanel::default(), view, size).render()
         }
+        Tool::ColourCalibration => {
+            super::colour_calibration_panel::harness(super::ColourCalibrationPanel::default(), size).render()
+        }
+        Tool::RobotEye => super::robot_eye_panel::harness(super::RobotEyePanel::default(), size).render(),
         Tool::CameraCalibration => {
             // The bottom camera, calibrated: the grid lies on the chessboard.
             let mut panel = CalibrationPanel::default();

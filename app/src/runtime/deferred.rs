@@ -96,6 +96,14 @@ impl ViewSource for DeferredSource {
         self.ready().ok_or_else(|| NOT_YET.to_string())?.remote(command)
     }
 
+    fn log_images(&mut self, request: Option<crate::station::image_log::ImageLogRequest>) -> Result<(), String> {
+        match self.ready() {
+            Some(s) => s.log_images(request),
+            None if request.is_none() => Ok(()),
+            None => Err(NOT_YET.to_string()),
+        }
+    }
+
     fn push_joint(&mut self, robot: RobotId, joint: &str, angle: f64) -> Result<(), String> {
         self.ready().ok_or_else(|| NOT_YET.to_string())?.push_joint(robot, joint, angle)
     }

@@ -137,6 +137,11 @@ impl ViewSource for EmbeddedMatch {
         self.station.last_hour()
     }
 
+    fn log_images(&mut self, request: Option<crate::station::image_log::ImageLogRequest>) -> Result<(), String> {
+        self.station.set_image_log(request);
+        Ok(())
+    }
+
     fn remote(&mut self, command: crate::station::RemoteCommand) -> Result<(), String> {
         self.station.remote(command).map_err(|e| e.to_string())
     }
@@ -188,6 +193,11 @@ impl ViewSource for LiveStation {
 
     fn command(&mut self, command: ControlCommand) {
         self.station.command(command);
+    }
+
+    fn log_images(&mut self, request: Option<crate::station::image_log::ImageLogRequest>) -> Result<(), String> {
+        self.station.set_image_log(request);
+        Ok(())
     }
 
     fn remote(&mut self, command: crate::station::RemoteCommand) -> Result<(), String> {

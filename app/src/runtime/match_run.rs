@@ -18,6 +18,7 @@ use touchline_sim::scenarios::kidnap::{KidnapFigures, run_kidnap};
 use touchline_sim::scenarios::lob_scenario::{LobFigures, run_lob_scenario};
 use touchline_sim::scenarios::localization_comparison::{LocalizationComparison, LocalizationFigures, TwinSample};
 use touchline_sim::scenarios::perception_figures::PerceptionFigures;
+use touchline_sim::sensors::image_vision::VisionMode;
 
 /// Measures each agent cycle by the wall clock and by its thread's CPU
 /// time, and each localizer step of the comparison by CPU time: the twins
@@ -270,6 +271,11 @@ pub struct SplMatchSummary {
     /// One run of the localizer process (the separate process of §5.2.3).
     pub localizer_us_p50: f64,
     pub localizer_us_max: f64,
+    /// With `--vision images`: the vision's wall time a frame (both cameras'
+    /// frames; the bottom one may be smaller), and the renderer's.
+    pub vision_ms_p50: Option<f64>,
+    pub vision_ms_p99: Option<f64>,
+    pub render_ms_p50: Option<f64>,
     #[serde(flatten)]
     pub figures: SplMatchFigures,
     /// Localization with the cameras' hidden offsets uncorrected, after a
@@ -282,9 +288,14 @@ pub struct SplMatchSummary {
 pub const BUILTIN_SPL_LEAGUE: &str = include_str!("../../../assets/leagues/spl.toml");
 
 /// Five SPL humanoids against five scripted opponents, then the hidden-offsets figure.
-pub fn run_spl_match(seconds: f64, seed: u64, progress: &mut Progress) -> anyhow::Result<SplMatchSummary> {
+pub fn run_spl_match(
+    seconds: f64,
+    seed: u64,
+    vision: VisionMode,
+    progress: &mut Progress,
+) -> anyhow::Result<SplMatchSummary> {
     let profile = Arc::new(LeagueProfile::from_toml(BUILTIN_SPL_LEAGUE, "assets/leagues/spl.toml")?);
-    let kit = SplKit::builtin(profile.clone());
+    let kit = SplKit { vision_mode: vision, ..SplKit::builtin(profile.clone()) };
     let params = SplMatchParams::builtin();
     let mut m = SplMatch::new(kit.clone(), params.clone(), seed)?;
     let mut timer = SplWallTimer::default();
@@ -294,6 +305,9 @@ pub fn run_spl_match(seconds: f64, seed: u64, progress: &mut Progress) -> anyhow
         progress.update(m.time());
     }
     let wall = start.elapsed().as_secs_f64();
+    let timings = m.vision_timings();
+    let vision_ms: Vec<f64> = timings.iter().map(|t| t.vision_us / 1e3).collect();
+    let render_ms: Vec<f64> = timings.iter().map(|t| t.render_us / 1e3).collect();
     let hidden_offsets = hidden_offsets_figure(&kit, &HiddenOffsetsParams::builtin(), &params, seed)?;
     let [home, away] = m.score();
     let robots = m
@@ -324,6 +338,9 @@ pub fn run_spl_match(seconds: f64, seed: u64, progress: &mut Progress) -> anyhow
         agent_cycle_us_p99: quantile(&timer.cycle_us, 0.99),
         localizer_us_p50: quantile(&timer.localizer_us, 0.5),
         localizer_us_max: timer.localizer_us.iter().copied().fold(0.0, f64::max),
+        vision_ms_p50: touchline_sim::matches::statistics::quantile(&vision_ms, 0.5),
+        vision_ms_p99: touchline_sim::matches::statistics::quantile(&vision_ms, 0.99),
+        render_ms_p50: touchline_sim::matches::statistics::quantile(&render_ms, 0.5),
         figures: m.figures(),
         hidden_offsets,
         robots,

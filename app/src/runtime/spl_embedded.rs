@@ -274,6 +274,11 @@ impl ViewSource for SplEmbedded {
         self.station.last_hour()
     }
 
+    fn log_images(&mut self, request: Option<crate::station::image_log::ImageLogRequest>) -> Result<(), String> {
+        self.station.set_image_log(request);
+        Ok(())
+    }
+
     fn remote(&mut self, command: RemoteCommand) -> Result<(), String> {
         self.station.remote(command).map_err(|e| e.to_string())
     }

@@ -10,8 +10,11 @@
 
 use crate::matches::statistics::quantile;
 use crate::scenarios::camera_calibration_scenario::{CalibrationScenario, chessboard_views};
+use crate::sensors::camera_image::CameraImageParams;
+use crate::sensors::camera_scene::OtherRobot;
 use crate::sensors::humanoid_proprioception::{HumanoidProprioception, HumanoidSensesParams};
 use crate::sensors::humanoid_vision::{HumanoidVision, HumanoidVisionParams, VisionScene};
+use crate::sensors::image_vision::{FrameTiming, ImageVision, ImageVisionParams, VisionMode, VisionScore};
 use crate::world::humanoid_sim::{HumanoidSim, HumanoidSimError, HumanoidSimParams};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -121,6 +124,10 @@ pub struct SplKit {
     pub remote: HumanoidRemoteParams,
     pub cursor: CursorParams,
     pub slots: SlotLibrary,
+    /// Detections from the sensor model, or the vision process on rendered images.
+    pub vision_mode: VisionMode,
+    pub image_vision: ImageVisionParams,
+    pub camera_image: CameraImageParams,
 }
 
 impl SplKit {
@@ -145,6 +152,9 @@ impl SplKit {
             remote: HumanoidRemoteParams::builtin(),
             cursor: CursorParams::builtin(),
             slots,
+            vision_mode: VisionMode::Detections,
+            image_vision: ImageVisionParams::builtin(),
+            camera_image: CameraImageParams::builtin(),
         }
     }
 }
@@ -246,9 +256,17 @@ impl SplRobot {
             prior,
         )?;
         let remote = HumanoidRemote::new(kit.remote.clone(), kit.cursor.clone(), kit.model.clone(), kit.slots.clone());
+        let vision = match kit.vision_mode {
+            VisionMode::Detections => HumanoidVision::new(kit.vision.clone(), 0.0),
+            VisionMode::Images => HumanoidVision::with_images(
+                kit.vision.clone(),
+                0.0,
+                ImageVision::new(&kit.profile, kit.image_vision.clone(), &kit.camera_image, kit.nominal.clone()),
+            ),
+        };
         Ok(Self {
             body,
-            vision: HumanoidVision::new(kit.vision.clone(), 0.0),
+            vision,
             agent,
             remote,
             hidden,
@@ -413,6 +431,20 @@ pub struct SplMatchFigures {
     /// The believed ball against the truth, sampled with the line errors, m.
     pub ball_err_m_median: Option<f64>,
     pub agent_errors: usize,
+    pub vision_mode: VisionMode,
+    /// With images: the vision against the renderer's truth, over every home robot's frames.
+    pub image_vision: Option<ImageVisionFigures>,
+}
+
+/// The vision on images against the renderer's truth (issue 23's figures).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ImageVisionFigures {
+    #[serde(flatten)]
+    pub score: VisionScore,
+    pub line_precision: Option<f64>,
+    pub ball_detection_rate: Option<f64>,
+    pub ball_false_positives_per_frame: Option<f64>,
+    pub line_points_per_frame: f64,
 }
 
 struct Opponent {
@@ -589,6 +621,17 @@ impl SplMatch {
         let t = self.time;
         let dt = self.params.dt;
         self.scene.ball = Some(self.ball);
+        if self.kit.vision_mode == VisionMode::Images {
+            let home = self
+                .home
+                .iter()
+                .map(|r| OtherRobot { pose: r.body.pose(), team: touchline_agent::worldstate::TeamColour::Cyan });
+            let away = self
+                .away
+                .iter()
+                .map(|o| OtherRobot { pose: o.body.pose(), team: touchline_agent::worldstate::TeamColour::Magenta });
+            self.scene.robots = home.chain(away).collect();
+        }
         for i in 0..self.home.len() {
             if let Some(until) = self.penalised_until[i]
                 && t >= until
@@ -763,7 +806,31 @@ impl SplMatch {
             vision_delay_ms_median: med(&delays),
             ball_err_m_median: med(&self.ball_errors),
             agent_errors: self.home.iter().map(|r| r.agent_errors).sum(),
+            vision_mode: self.kit.vision_mode,
+            image_vision: self.image_vision_score().map(|score| ImageVisionFigures {
+                line_precision: score.line_precision(),
+                ball_detection_rate: score.ball_detection_rate(),
+                ball_false_positives_per_frame: score.ball_false_positives_per_frame(),
+                line_points_per_frame: score.line_points as f64 / score.frames.max(1) as f64,
+                score,
+            }),
         }
+    }
+
+    /// Every home robot's image vision scored together; None without images.
+    pub fn image_vision_score(&self) -> Option<VisionScore> {
+        let mut all: Option<VisionScore> = None;
+        for r in &self.home {
+            if let Some(images) = r.vision.images() {
+                all.get_or_insert_with(VisionScore::default).add(&images.score);
+            }
+        }
+        all
+    }
+
+    /// The wall time of every rendered frame and its vision (not deterministic, so no figure).
+    pub fn vision_timings(&self) -> Vec<FrameTiming> {
+        self.home.iter().filter_map(|r| r.vision.images()).flat_map(|i| i.timings.iter().copied()).collect()
     }
 }
 

@@ -12,6 +12,8 @@
 
 use crate::scenarios::camera_calibration_scenario::Chessboard;
 use crate::sensors::camera_render::{CameraImage, GroundScene, RenderColours, render};
+use crate::sensors::camera_scene::OtherRobot;
+use crate::sensors::image_vision::ImageVision;
 use crate::world::humanoid_sim::HumanoidSim;
 use serde::{Deserialize, Serialize};
 use touchline_agent::config::{ConfigError, invalid, parse_toml};
@@ -118,17 +120,28 @@ pub struct VisionScene {
     pub lines: Vec<Point2<Field>>,
     pub posts: [Point2<Field>; 4],
     pub ball: Option<Point2<Field>>,
+    /// Every robot on the field (the cameras' images show them).
+    pub robots: Vec<OtherRobot>,
 }
 
 impl VisionScene {
     pub fn new(profile: &LeagueProfile, params: &HumanoidVisionParams) -> Self {
-        Self { lines: line_samples(profile, params.line_spacing), posts: goal_posts(profile), ball: None }
+        Self {
+            lines: line_samples(profile, params.line_spacing),
+            posts: goal_posts(profile),
+            ball: None,
+            robots: Vec::new(),
+        }
     }
 }
 
+/// Robots closer than this to the observer are the observer itself (bodies
+/// collide long before), m.
+const SELF_RADIUS: f64 = 0.01;
+
 /// One robot's vision process: when it grabs the next frame and the frames
 /// still being processed.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct HumanoidVision {
     params: HumanoidVisionParams,
     next_capture: f64,
@@ -136,11 +149,30 @@ pub struct HumanoidVision {
     pending: Vec<(f64, VisionFrame)>,
     captures: Vec<f64>,
     delays: Vec<f64>,
+    /// The vision process on rendered images, when the robot sees through it.
+    images: Option<Box<ImageVision>>,
 }
 
 impl HumanoidVision {
     pub fn new(params: HumanoidVisionParams, start: f64) -> Self {
-        Self { params, next_capture: start, pending: Vec::new(), captures: Vec::new(), delays: Vec::new() }
+        Self {
+            params,
+            next_capture: start,
+            pending: Vec::new(),
+            captures: Vec::new(),
+            delays: Vec::new(),
+            images: None,
+        }
+    }
+
+    /// The same timing, but each frame rendered and processed by `images`.
+    pub fn with_images(params: HumanoidVisionParams, start: f64, images: ImageVision) -> Self {
+        Self { images: Some(Box::new(images)), ..Self::new(params, start) }
+    }
+
+    /// The image vision, when this robot sees through it.
+    pub fn images(&self) -> Option<&ImageVision> {
+        self.images.as_deref()
     }
 
     pub fn params(&self) -> &HumanoidVisionParams {
@@ -150,11 +182,21 @@ impl HumanoidVision {
     /// Grabs a frame of both cameras if one is due at `time`, and returns
     /// the frames whose processing has finished by `time`, oldest first.
     pub fn step(&mut self, time: f64, scene: &VisionScene, body: &HumanoidSim, rng: &mut SimRng) -> Vec<VisionFrame> {
+        if let Some(images) = self.images.as_mut() {
+            images.track_head(body, time);
+        }
         if time >= self.next_capture {
             let p = &self.params;
             self.captures.push(time);
+            let me = body.pose().position;
+            let others: Vec<OtherRobot> =
+                scene.robots.iter().filter(|r| r.pose.position.distance(me) > SELF_RADIUS).copied().collect();
             for camera in CameraId::ALL {
-                if let Some(frame) = capture(p, scene, body, camera, time, rng) {
+                let frame = match self.images.as_mut() {
+                    Some(images) => images.capture(body, camera, scene.ball, &others, time, rng),
+                    None => capture(p, scene, body, camera, time, rng),
+                };
+                if let Some(frame) = frame {
                     let delay = rng.range(p.min_delay, p.max_delay);
                     self.delays.push(delay);
                     self.pending.push((time + delay, frame));

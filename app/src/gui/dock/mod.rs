@@ -26,14 +26,20 @@ pub enum Tool {
     SplCursor,
     /// Both teams as the GameController's monitor side sees them.
     LeagueMonitor,
+    /// The colours of interest (NaoCalib, §3.2.2.3).
+    ColourCalibration,
+    /// What the robot sees (NaoViewer, §3.2.2.3).
+    RobotEye,
 }
 
 impl Tool {
-    pub const ALL: [Tool; 7] = [
+    pub const ALL: [Tool; 9] = [
         Tool::Cursor,
         Tool::SplCursor,
         Tool::Puppeteer,
         Tool::CameraCalibration,
+        Tool::ColourCalibration,
+        Tool::RobotEye,
         Tool::SonarLab,
         Tool::LobAnalyzer,
         Tool::LeagueMonitor,
@@ -48,6 +54,8 @@ impl Tool {
             Tool::Puppeteer => "Joint puppeteer",
             Tool::SplCursor => "Cursor (SPL)",
             Tool::LeagueMonitor => "League monitor",
+            Tool::ColourCalibration => "Colour calibration",
+            Tool::RobotEye => "Robot's eye",
         }
     }
 
@@ -60,6 +68,8 @@ impl Tool {
             Tool::Puppeteer => "Set a humanoid's joints and stiffness, capture poses and play them (SPL)",
             Tool::SplCursor => "Drive a humanoid's walk and play its slot behaviours (SPL)",
             Tool::LeagueMonitor => "Both teams' robots and the game as the GameController tells its monitors",
+            Tool::ColourCalibration => "Paint the colours of interest on a camera image into the colour table",
+            Tool::RobotEye => "A camera image through the vision: what the robot sees, and where on the ground",
         }
     }
 }

@@ -1,6 +1,6 @@
 //! The layouts a team starts from: "Match" to watch and steer a game,
-//! "Drive" to drive one robot beside the field, "Calibrate" for a camera
-//! (and a humanoid's joints), "Replay" to go through a log.
+//! "Drive" to drive one robot beside the field, "Calibrate" for a camera,
+//! its colours (and a humanoid's joints), "Replay" to go through a log.
 
 use super::{Tab, Tool, Workspace};
 use crate::station::numeric_fields::Channel;
@@ -46,7 +46,9 @@ impl Preset {
         match self {
             Preset::Match => "The field, the team table and control, the inspector and a plot",
             Preset::Drive => "A cursor beside the field, a plot and the team under it",
-            Preset::Calibrate => "Camera calibration beside the field and the joint puppeteer",
+            Preset::Calibrate => {
+                "Camera and colour calibration beside the field, the robot's eye and the joint puppeteer"
+            }
             Preset::Replay => "The field over the log player, with the inspector and a plot",
         }
     }
@@ -78,8 +80,11 @@ impl Preset {
                 tree.split_below(field, 1.0 - BOTTOM_SHARE, vec![Tab::Plot(0), Tab::TeamTable]);
             }
             Preset::Calibrate => {
-                let [field, _] = tree.split_left(root, CALIBRATION_SHARE, vec![Tab::Tool(Tool::CameraCalibration)]);
-                tree.split_below(field, 0.5, vec![Tab::Tool(Tool::Puppeteer), Tab::Inspector]);
+                let calibration = vec![Tab::Tool(Tool::CameraCalibration), Tab::Tool(Tool::ColourCalibration)];
+                let [field, _] = tree.split_left(root, CALIBRATION_SHARE, calibration);
+                // The robot's eye under the field: what it sees beside where it is.
+                let below = vec![Tab::Tool(Tool::RobotEye), Tab::Tool(Tool::Puppeteer), Tab::Inspector];
+                tree.split_below(field, 0.5, below);
             }
             Preset::Replay => {
                 let [main, _] = tree.split_below(root, 1.0 - PLAYER_SHARE, vec![Tab::LogPlayer]);

@@ -11,9 +11,11 @@ use crate::gui::panels::plot_panel::PlotPanel;
 use crate::gui::panels::team_control_panel::TeamControlPanel;
 use crate::gui::panels::team_panel::TeamTablePanel;
 use crate::gui::tools::calibration_panel::CalibrationPanel;
+use crate::gui::tools::colour_calibration_panel::ColourCalibrationPanel;
 use crate::gui::tools::cursor_panel::CursorPanel;
 use crate::gui::tools::lob_analyzer::LobAnalyzerPanel;
 use crate::gui::tools::puppeteer_panel::PuppeteerPanel;
+use crate::gui::tools::robot_eye_panel::RobotEyePanel;
 use crate::gui::tools::sonar_lab::SonarLabPanel;
 use crate::gui::tools::spl_cursor_panel::SplCursorPanel;
 use crate::station::view::StationView;
@@ -38,6 +40,8 @@ pub struct Tabs<'a> {
     pub puppeteer: &'a mut PuppeteerPanel,
     pub spl_cursor: &'a mut SplCursorPanel,
     pub league_monitor: &'a mut LeagueMonitorPanel,
+    pub colour_calibration: &'a mut ColourCalibrationPanel,
+    pub robot_eye: &'a mut RobotEyePanel,
     /// Tabs the operator added from a leaf's "+" menu, applied after the dock is drawn.
     pub added: Vec<(NodePath, Tab)>,
     /// The numbers the next new field view and plot take.
@@ -84,6 +88,11 @@ impl TabViewer for Tabs<'_> {
                 }
             }
             Tab::Tool(tool) => {
+                if tool == Tool::RobotEye {
+                    // The viewer classifies with the table as it is being painted.
+                    let c = &self.colour_calibration;
+                    self.robot_eye.set_table(c.shared_table(), c.table_version());
+                }
                 let panel: &mut dyn Panel = match tool {
                     Tool::SonarLab => self.sonar_lab,
                     Tool::LobAnalyzer => self.lob_analyzer,
@@ -92,6 +101,8 @@ impl TabViewer for Tabs<'_> {
                     Tool::Puppeteer => self.puppeteer,
                     Tool::SplCursor => self.spl_cursor,
                     Tool::LeagueMonitor => self.league_monitor,
+                    Tool::ColourCalibration => self.colour_calibration,
+                    Tool::RobotEye => self.robot_eye,
                 };
                 panel.ui(ui, view);
                 if tool == Tool::Cursor
@@ -108,7 +119,9 @@ impl TabViewer for Tabs<'_> {
         // table and the forms scroll.
         match tab {
             Tab::Field(_) | Tab::Plot(_) | Tab::LogPlayer => [false, false],
-            Tab::Tool(Tool::SonarLab | Tool::LobAnalyzer | Tool::CameraCalibration) => [false, false],
+            Tab::Tool(
+                Tool::SonarLab | Tool::LobAnalyzer | Tool::CameraCalibration | Tool::ColourCalibration | Tool::RobotEye,
+            ) => [false, false],
             _ => [true, true],
         }
     }

@@ -14,7 +14,10 @@ mod frame_source;
 mod head_geometry;
 mod robot_feed;
 
-pub use frame_source::{CAMERA_TOPIC_PREFIX, LogFrames, SimScene, SimulatedRobot, decode_png, png_files};
+pub use frame_source::{
+    CAMERA_TOPIC_PREFIX, IMAGE_FILE_EXTENSIONS, LogFrames, SimScene, SimulatedRobot, decode_image, decode_png,
+    is_yuv_file, png_files, read_image_file,
+};
 pub use head_geometry::{HeadGeometry, HeadGeometryError};
 pub use robot_feed::RobotFeed;
 
@@ -519,9 +522,8 @@ impl CalibrationPanel {
     fn load_frame(&mut self) -> Result<CameraImage, String> {
         match self.source {
             FrameSourceKind::ImageFiles => {
-                let path = self.files.get(self.frame).ok_or("no image files open: give a PNG file or a folder")?;
-                let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-                decode_png(&bytes).map_err(|e| format!("{}: {e}", path.display()))
+                let path = self.files.get(self.frame).ok_or("no image files open: give an image file or a folder")?;
+                read_image_file(path, self.params.camera(self.camera).intrinsics.image_size)
             }
             FrameSourceKind::Log => {
                 let frame = self.frame;

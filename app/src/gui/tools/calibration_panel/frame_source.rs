@@ -4,8 +4,10 @@
 //! of the simulated robot, whose camera has hidden offsets and whose frames
 //! are rendered from its true pose ([`render`]).
 //!
-//! A log's camera frames are a foreign channel (our recorder writes none):
-//! one whose topic starts with `camera`, each message one PNG image.
+//! A log's camera frames are a foreign channel: one whose topic starts with
+//! `camera`, each message one PNG or JPEG file, or a `foxglove.CompressedImage`
+//! holding one. Image files are PNG, JPEG or raw YUYV (`.yuv`, of the
+//! camera's image size).
 
 use super::head_geometry::neck_joints;
 use std::path::{Path, PathBuf};
@@ -16,6 +18,8 @@ use touchline_agent::humanoid::camera_pose::{CameraPose, CameraPoseInput, extrac
 use touchline_agent::humanoid::projection::{CameraCalibration, CameraConfig, CameraParams, Projector};
 use touchline_agent::league::LeagueProfile;
 use touchline_agent::math::rng::SimRng;
+use touchline_agent::vision::yuv_image::YuvImage;
+use touchline_net::log::foxglove::messages::CompressedImage;
 use touchline_net::log::reader::LogReader;
 use touchline_sim::scenarios::camera_calibration_scenario::{
     CalibrationScenario, chessboard_views, hidden_calibration,
@@ -25,6 +29,9 @@ use touchline_sim::sensors::camera_render::{CameraImage, GroundScene, RenderColo
 /// A log channel of camera frames has a topic starting with this.
 pub const CAMERA_TOPIC_PREFIX: &str = "camera";
 const PNG_SIGNATURE: &[u8] = b"\x89PNG\r\n\x1a\n";
+const JPEG_SIGNATURE: &[u8] = &[0xff, 0xd8, 0xff];
+/// The extensions of image files a folder is searched for.
+pub const IMAGE_FILE_EXTENSIONS: [&str; 4] = ["png", "jpg", "jpeg", "yuv"];
 
 /// Decodes a PNG image into 8-bit RGB.
 pub fn decode_png(bytes: &[u8]) -> Result<CameraImage, String> {
@@ -36,7 +43,45 @@ pub fn decode_png(bytes: &[u8]) -> Result<CameraImage, String> {
     Ok(CameraImage { width: rgb.width(), height: rgb.height(), rgb: rgb.into_raw() })
 }
 
-/// The PNG files a path names: the file itself, or a folder's `*.png` in name order.
+/// Decodes a PNG or JPEG file's bytes, or a `foxglove.CompressedImage`
+/// message holding one, into 8-bit RGB.
+pub fn decode_image(bytes: &[u8]) -> Result<CameraImage, String> {
+    if bytes.starts_with(PNG_SIGNATURE) {
+        return decode_png(bytes);
+    }
+    if bytes.starts_with(JPEG_SIGNATURE) {
+        let img = image::load_from_memory_with_format(bytes, image::ImageFormat::Jpeg).map_err(|e| e.to_string())?;
+        let rgb = img.to_rgb8();
+        return Ok(CameraImage { width: rgb.width(), height: rgb.height(), rgb: rgb.into_raw() });
+    }
+    use prost::Message as _;
+    match CompressedImage::decode(bytes) {
+        Ok(m) if m.data.starts_with(PNG_SIGNATURE) || m.data.starts_with(JPEG_SIGNATURE) => decode_image(&m.data),
+        Ok(m) if !m.format.is_empty() => Err(format!("a {} compressed image: only PNG and JPEG are read", m.format)),
+        _ => Err("not a PNG or JPEG image, nor a foxglove.CompressedImage holding one".into()),
+    }
+}
+
+/// Whether `path` names a raw YUYV frame (`.yuv`).
+pub fn is_yuv_file(path: &Path) -> bool {
+    path.extension().is_some_and(|x| x.eq_ignore_ascii_case("yuv"))
+}
+
+/// Reads an image file: PNG or JPEG, or raw YUYV of `yuv_size` ([width, height]) converted to RGB.
+pub fn read_image_file(path: &Path, yuv_size: [u32; 2]) -> Result<CameraImage, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let img = if is_yuv_file(path) {
+        YuvImage::from_yuyv(yuv_size[0], yuv_size[1], bytes)
+            .map(|y| CameraImage { width: y.width(), height: y.height(), rgb: y.to_rgb() })
+            .map_err(|e| e.to_string())
+    } else {
+        decode_image(&bytes)
+    };
+    img.map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// The image files a path names: the file itself, or a folder's PNG, JPEG
+/// and YUV files in name order.
 pub fn png_files(path: &Path) -> Result<Vec<PathBuf>, String> {
     let meta = std::fs::metadata(path).map_err(|e| format!("{}: {e}", path.display()))?;
     if meta.is_file() {
@@ -45,11 +90,14 @@ pub fn png_files(path: &Path) -> Result<Vec<PathBuf>, String> {
     let entries = std::fs::read_dir(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut files: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x.eq_ignore_ascii_case("png")))
+        .filter(|p| {
+            let ext = p.extension().and_then(|x| x.to_str()).map(str::to_ascii_lowercase).unwrap_or_default();
+            p.is_file() && IMAGE_FILE_EXTENSIONS.contains(&ext.as_str())
+        })
         .collect();
     files.sort();
     if files.is_empty() {
-        return Err(format!("{} holds no .png files", path.display()));
+        return Err(format!("{} holds no .png, .jpg or .yuv files", path.display()));
     }
     Ok(files)
 }
@@ -60,14 +108,25 @@ pub struct LogFrames {
     channel: usize,
     pub topic: String,
     pub count: usize,
+    /// Every camera channel's topic in the log.
+    pub topics: Vec<String>,
 }
 
 impl LogFrames {
     /// Opens `path` and finds its camera channel; why not, when it has none.
     pub fn open(path: &Path) -> Result<Self, String> {
+        Self::open_preferring(path, "")
+    }
+
+    /// As [`LogFrames::open`], taking the first camera channel whose topic
+    /// contains `preferred` when there is one (`robot1/top`).
+    pub fn open_preferring(path: &Path, preferred: &str) -> Result<Self, String> {
         let reader = LogReader::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
         let foreign = reader.foreign_channels();
-        let Some(channel) = foreign.iter().position(|c| c.topic.starts_with(CAMERA_TOPIC_PREFIX)) else {
+        let is_camera = |t: &str| t.trim_start_matches('/').starts_with(CAMERA_TOPIC_PREFIX);
+        let topics: Vec<String> = foreign.iter().filter(|c| is_camera(&c.topic)).map(|c| c.topic.clone()).collect();
+        let wanted = foreign.iter().position(|c| is_camera(&c.topic) && c.topic.contains(preferred));
+        let Some(channel) = wanted.or_else(|| foreign.iter().position(|c| is_camera(&c.topic))) else {
             let others: Vec<String> = foreign.iter().map(|c| c.topic.clone()).collect();
             let also =
                 if others.is_empty() { String::new() } else { format!(" (other channels: {})", others.join(", ")) };
@@ -81,16 +140,22 @@ impl LogFrames {
         if count == 0 {
             return Err(format!("{}: channel {topic} holds no frames", path.display()));
         }
-        Ok(Self { reader, channel, topic, count })
+        Ok(Self { reader, channel, topic, count, topics })
     }
 
     pub fn frame(&mut self, i: usize) -> Result<CameraImage, String> {
+        self.frame_at(i).map(|(img, _)| img)
+    }
+
+    /// Frame `i` and its log time, ns.
+    pub fn frame_at(&mut self, i: usize) -> Result<(CameraImage, u64), String> {
         let message = self
             .reader
             .foreign_message(self.channel, i)
             .map_err(|e| e.to_string())?
             .ok_or_else(|| format!("no frame {i} in {}", self.topic))?;
-        decode_png(&message.data).map_err(|e| format!("{} frame {}: {e}", self.topic, i + 1))
+        let img = decode_image(&message.data).map_err(|e| format!("{} frame {}: {e}", self.topic, i + 1))?;
+        Ok((img, message.log_time_ns))
     }
 }
 
@@ -264,6 +329,24 @@ mod tests {
         let e = LogFrames::open(&without).err().unwrap();
         assert!(e.contains("no camera-frame channel") && e.contains("lidar/robot1"), "{e}");
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn jpeg_files_and_compressed_image_messages_decode() {
+        use prost::Message as _;
+        let mut jpeg = std::io::Cursor::new(Vec::new());
+        image::RgbImage::from_pixel(8, 6, image::Rgb([20, 200, 40]))
+            .write_to(&mut jpeg, image::ImageFormat::Jpeg)
+            .unwrap();
+        let jpeg = jpeg.into_inner();
+        let img = decode_image(&jpeg).unwrap();
+        let [r, g, b] = img.pixel(3, 3).unwrap();
+        assert!(g > 180 && r < 50 && b < 70, "{r} {g} {b}");
+        let wrapped =
+            CompressedImage { timestamp: None, data: png(4, 3, 40), format: "png".into(), frame_id: "c".into() };
+        assert_eq!(decode_image(&wrapped.encode_to_vec()).unwrap().pixel(0, 0), Some([40, 0, 215]));
+        let raw = CompressedImage { timestamp: None, data: vec![1, 2], format: "raw".into(), frame_id: String::new() };
+        assert!(decode_image(&raw.encode_to_vec()).unwrap_err().contains("raw"));
     }
 
     #[test]
