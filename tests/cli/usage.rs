@@ -21,7 +21,7 @@ fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
-const COMMANDS: [&str; 13] = [
+const COMMANDS: [&str; 14] = [
     "station",
     "agent",
     "monitor",
@@ -35,6 +35,7 @@ const COMMANDS: [&str; 13] = [
     "calibrate",
     "log",
     "render",
+    "vision",
 ];
 
 #[test]

@@ -15,6 +15,7 @@ pub mod load_test;
 pub mod log;
 pub mod monitor_link;
 pub mod numeric_fields;
+pub mod report;
 pub mod scrub_load;
 pub mod team_message_meter;
 pub mod view;
@@ -26,7 +27,7 @@ use crate::runtime::match_run::quantile;
 use crate::station::log::{LogSummary, StationLog};
 use crate::station::team_message_meter::TeamMessageMeter;
 use crate::station::view::{RobotEntry, StationView};
-use serde::Serialize;
+pub use report::{RobotReport, StationReport};
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
 use std::sync::Arc;
@@ -671,40 +672,6 @@ impl Station {
                 .collect(),
         }
     }
-}
-
-#[derive(Debug, Serialize)]
-pub struct RobotReport {
-    pub messages: u64,
-    /// The robot's own cycle counter in its last message.
-    pub last_cycle: u32,
-    /// Pose (x m, y m, heading rad) in its first and last message.
-    pub first_pose: [f64; 3],
-    pub last_pose: [f64; 3],
-    /// Its longest silence up to the end of listening, ms: how stale the
-    /// station's picture of it got.
-    pub max_staleness_ms: f64,
-}
-
-#[derive(Debug, Serialize)]
-pub struct StationReport {
-    pub seconds: f64,
-    pub robots_heard: Vec<RobotId>,
-    /// Shared states received.
-    pub messages: u64,
-    /// World-model details received (the robots' per-stage layers).
-    pub details: u64,
-    pub decode_errors: u64,
-    /// Commands are not authenticated yet; nothing can be rejected.
-    pub auth_rejects: u64,
-    /// Longest silence of any heard robot, up to the end of listening, ms.
-    pub max_staleness_ms: f64,
-    pub latency_ms_p50: f64,
-    pub latency_ms_p99: f64,
-    pub per_robot: BTreeMap<String, RobotReport>,
-    /// With `--log-dir` only: what was logged, and the merged file.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub log: Option<LogSummary>,
 }
 
 /// When a headless run of `seconds` ends; `None` (never) for an infinite one.

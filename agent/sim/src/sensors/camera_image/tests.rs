@@ -245,7 +245,7 @@ fn corners_are_darker_than_the_centre() {
 
 #[test]
 fn bad_parameters_are_refused() {
-    let text = include_str!("../../../../assets/sim/camera_image.toml");
+    let text = include_str!("../../../../../assets/sim/camera_image.toml");
     for (from, to, expected) in [
         ("line_cell = 0.01", "line_cell = 0.05", "line_cell"),
         ("vignetting = 0.3", "vignetting = 1.5", "vignetting"),
