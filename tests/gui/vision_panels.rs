@@ -123,6 +123,10 @@ fn a_click_and_a_lasso_paint_classes_the_classified_image_shows_and_a_table_roun
     harness.get_by_label("Open images").click();
     harness.run_steps(3);
     assert_eq!(harness.state().feed.frame_count(), 1);
+    // A new venue starts from the automatic table of its first image: the green is the field.
+    assert!(harness.state_mut().shares().unwrap().share(ColourClass::Field) > 0.5);
+    harness.get_by_label("Clear field").click();
+    harness.run_steps(2);
     assert_eq!(harness.state_mut().shares().unwrap().share(ColourClass::Field), 0.0);
 
     // A click on green (the image's centre) gives the field its colour.
@@ -174,7 +178,12 @@ fn a_click_and_a_lasso_paint_classes_the_classified_image_shows_and_a_table_roun
     let ball_share = harness.state_mut().shares().unwrap().share(ColourClass::Ball);
     let disc_share = std::f64::consts::PI * 40.0 * 40.0 / f64::from(W * H);
     assert!((ball_share - disc_share).abs() < 0.002, "{ball_share} vs {disc_share}");
-    assert_eq!(harness.state_mut().shares().unwrap().share(ColourClass::Line), 0.0, "the band is outside");
+    // The white band stays the automatic table's line, neither ball nor more.
+    let line_share = harness.state_mut().shares().unwrap().share(ColourClass::Line);
+    assert!(
+        (line_share - BAND.len() as f64 / f64::from(H)).abs() < 0.002,
+        "{line_share}: the band is outside the lasso"
+    );
 
     // The classified image is there to see, and the table saves for robot 4 and loads back.
     harness.get_by_label("Classified").click();

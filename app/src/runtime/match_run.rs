@@ -308,7 +308,9 @@ pub fn run_spl_match(
     let timings = m.vision_timings();
     let vision_ms: Vec<f64> = timings.iter().map(|t| t.vision_us / 1e3).collect();
     let render_ms: Vec<f64> = timings.iter().map(|t| t.render_us / 1e3).collect();
-    let hidden_offsets = hidden_offsets_figure(&kit, &HiddenOffsetsParams::builtin(), &params, seed)?;
+    // The calibration figure stands on detections in either mode: it measures the offsets, not the vision.
+    let detections = SplKit { vision_mode: VisionMode::Detections, ..kit.clone() };
+    let hidden_offsets = hidden_offsets_figure(&detections, &HiddenOffsetsParams::builtin(), &params, seed)?;
     let [home, away] = m.score();
     let robots = m
         .home()

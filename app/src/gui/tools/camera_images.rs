@@ -75,6 +75,10 @@ pub struct SourceSettings {
     pub sim_seed: u64,
     /// [x, y, heading]: m, m, rad.
     pub field_pose: [f64; 3],
+    /// The ball, robot frame, m.
+    pub sim_ball: [f64; 2],
+    /// The other team's robots, field poses [x, y, heading].
+    pub sim_opponents: Vec<[f64; 3]>,
     /// s.
     pub frame_period: f64,
     pub arc_segments: u32,

@@ -515,6 +515,13 @@ impl ColourCalibrationPanel {
 
     pub fn show(&mut self, ui: &mut Ui) {
         self.feed.ui(ui);
+        // A new venue starts from something that works: the automatic table of the first image.
+        if self.undo.is_empty()
+            && ColourClass::ALL.iter().all(|c| self.table.cells_of(*c) == 0)
+            && self.feed.current().is_ok()
+        {
+            self.automatic_table();
+        }
         self.refresh(ui.ctx());
         ui.horizontal(|ui| {
             ui.strong("Show:");

@@ -224,6 +224,16 @@ impl SimulatedRobot {
         self.necks[index(camera)].get(frame).copied()
     }
 
+    /// The true camera and its pose in view `frame`.
+    pub fn true_view(
+        &self,
+        model: &BodyModel,
+        camera: CameraId,
+        frame: usize,
+    ) -> Result<(Projector, CameraPose), String> {
+        Ok((Projector::new(self.truth.camera(camera)), self.true_pose(model, camera, frame)?))
+    }
+
     /// The camera's true pose in view `frame`.
     fn true_pose(&self, model: &BodyModel, camera: CameraId, frame: usize) -> Result<CameraPose, String> {
         let view = self.views(camera).get(frame).ok_or_else(|| format!("no frame {}", frame + 1))?;

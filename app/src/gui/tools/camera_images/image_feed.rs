@@ -6,20 +6,23 @@
 //! with, where known, the camera pose the robot believes it had and where
 //! it believes it stands.
 
-use crate::gui::calibration_panel::{
-    HeadGeometry, LogFrames, RobotFeed, SimScene, SimulatedRobot, png_files, read_image_file,
-};
+use crate::gui::calibration_panel::{HeadGeometry, LogFrames, RobotFeed, SimulatedRobot, png_files, read_image_file};
 use crate::station::RemoteCommand;
 use crate::station::view::StationView;
 use egui::{DragValue, Ui};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use touchline_agent::frames::Pose2;
+use touchline_agent::frames::{Point2, Pose2, Robot};
 use touchline_agent::humanoid::body_model::{BodyModel, CameraId};
 use touchline_agent::humanoid::camera_pose::CameraPose;
-use touchline_agent::humanoid::projection::CameraParams;
+use touchline_agent::humanoid::projection::{CameraParams, Projector};
 use touchline_agent::league::LeagueProfile;
+use touchline_agent::math::rng::SimRng;
 use touchline_agent::vision::yuv_image::YuvImage;
+use touchline_agent::worldstate::TeamColour;
+use touchline_sim::sensors::camera_image::{CameraImageParams, CameraRenderer, FrameRequest};
+use touchline_sim::sensors::camera_render::CameraImage;
+use touchline_sim::sensors::camera_scene::OtherRobot;
 use touchline_widgets::file_dialog::{FileDialog, FileFilter, PathField, RecentFiles};
 
 use super::{SourceSettings, yuv_from_camera_image};
@@ -29,6 +32,12 @@ pub const RECENT_VISION_IMAGES: &str = "vision-images";
 pub const RECENT_VISION_LOGS: &str = "vision-logs";
 /// Width of the source row's path fields, points.
 const SOURCE_FIELD_WIDTH: f32 = 360.0;
+
+/// A frame as its source gives it.
+enum Frame {
+    Rgb(CameraImage),
+    Yuv(YuvImage),
+}
 
 /// Where the frames come from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -78,6 +87,8 @@ pub struct ImageFeed {
     pub log_path: String,
     log: Option<LogFrames>,
     sim: Result<SimulatedRobot, String>,
+    /// The simulated robot's camera renderer, made on first use.
+    renderer: Option<CameraRenderer>,
     pub field_pose: Pose2,
     /// A robot's camera over the network.
     pub robot: RobotFeed,
@@ -117,6 +128,7 @@ impl ImageFeed {
             log_path: String::new(),
             log: None,
             sim,
+            renderer: None,
             field_pose: Pose2::new(x, y, heading),
             robot: RobotFeed::default(),
             robot_league: None,
@@ -257,6 +269,32 @@ impl ImageFeed {
         g.camera_pose(&self.params.camera(self.camera).calibration).ok()
     }
 
+    /// What the simulated robot's true camera grabs: the realistic render
+    /// (carpet, light, noise, the ball and the other team), as the match's
+    /// image vision sees it.
+    fn render_simulated(&mut self, projector: &Projector, pose: &CameraPose) -> YuvImage {
+        let league = &self.league;
+        let renderer = self.renderer.get_or_insert_with(|| CameraRenderer::new(league, &CameraImageParams::builtin()));
+        let s = &self.settings;
+        let others: Vec<OtherRobot> = s
+            .sim_opponents
+            .iter()
+            .map(|&[x, y, heading]| OtherRobot { pose: Pose2::new(x, y, heading), team: TeamColour::Magenta })
+            .collect();
+        let ball = renderer.ball_at(self.field_pose.to_field(Point2::<Robot>::new(s.sim_ball[0], s.sim_ball[1])));
+        let request = FrameRequest {
+            robot: self.field_pose,
+            projector,
+            pose,
+            ball: Some(ball),
+            others: &others,
+            head_rate: [0.0; 2],
+            time: self.frame as f64 * s.frame_period,
+        };
+        let mut rng = SimRng::seeded(s.sim_seed).fork(self.frame as u64);
+        renderer.render(&request, &mut rng).image
+    }
+
     fn load(&mut self) -> Result<FeedFrame, String> {
         let yuv_size = self.params.camera(self.camera).intrinsics.image_size;
         let standing = self.assume_standing.then(|| self.pose_from_neck([0.0, 0.0])).flatten();
@@ -265,28 +303,22 @@ impl ImageFeed {
                 let path = self.files.get(self.frame).ok_or("no image files open: give an image or a folder")?;
                 let img = read_image_file(path, yuv_size)?;
                 let name = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into());
-                (img, 0.0, standing, None, name)
+                (Frame::Rgb(img), 0.0, standing, None, name)
             }
             FeedKind::Log => {
                 let frame = self.frame;
                 let log = self.log.as_mut().ok_or("no log open: give an MCAP log with a camera channel")?;
                 let (img, t_ns) = log.frame_at(frame)?;
                 let what = format!("{} frame {}", log.topic, frame + 1);
-                (img, t_ns as f64 * 1e-9, standing, None, what)
+                (Frame::Rgb(img), t_ns as f64 * 1e-9, standing, None, what)
             }
             FeedKind::Simulator => {
                 let robot = self.sim.as_ref().map_err(Clone::clone)?;
-                let img = robot.frame(
-                    &self.model,
-                    self.camera,
-                    self.frame,
-                    SimScene::Field,
-                    &self.league,
-                    self.field_pose,
-                )?;
                 let neck = robot.neck(self.camera, self.frame).unwrap_or([0.0, 0.0]);
+                let (projector, pose) = robot.true_view(&self.model, self.camera, self.frame)?;
                 let what = format!("simulated robot, head pose {}", self.frame + 1);
-                (img, 0.0, self.pose_from_neck(neck), Some(self.field_pose), what)
+                let image = self.render_simulated(&projector, &pose);
+                (Frame::Yuv(image), 0.0, self.pose_from_neck(neck), Some(self.field_pose), what)
             }
             FeedKind::Robot => {
                 let img = self.robot.image()?;
@@ -294,10 +326,13 @@ impl ImageFeed {
                 let what = format!("robot {} image {}", latest.robot, latest.request);
                 let t = latest.capture_time;
                 let neck = latest.neck;
-                (img, t, self.pose_from_neck(neck), self.robot.pose, what)
+                (Frame::Rgb(img), t, self.pose_from_neck(neck), self.robot.pose, what)
             }
         };
-        let image = yuv_from_camera_image(&img)?;
+        let image = match img {
+            Frame::Rgb(img) => yuv_from_camera_image(&img)?,
+            Frame::Yuv(image) => image,
+        };
         // The projection is in the intrinsics' pixels: another size has no usable pose.
         let fits = [image.width(), image.height()] == yuv_size;
         self.next_id += 1;
