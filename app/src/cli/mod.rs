@@ -381,8 +381,13 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Log { action } => println!("{}", log::run(&action)?),
         Command::Calibrate(args) => println!("{}", calibrate::run(&args)?),
         Command::Vision(args) => {
+            use std::io::Write;
+            let mut out = std::io::stdout().lock();
             for line in vision::run(&args)? {
-                println!("{line}");
+                // A reader that stopped reading (`| head -1`) ends the listing, not in a panic.
+                if writeln!(out, "{line}").is_err() {
+                    break;
+                }
             }
         }
         Command::Referee { action } => referee::run(action)?,
