@@ -314,17 +314,19 @@ fn a_humanoid_process_sends_its_camera_image_on_request() {
     let times = reader.times(topic);
     assert!(times.len() as u64 >= logged, "{} of {logged} images in the file", times.len());
     let first = reader.message(topic, 0).unwrap().unwrap().decode_image().unwrap();
-    assert_eq!(first.format, "png");
+    assert_eq!(first.format, "jpeg");
     let decoded = image::load_from_memory(&first.data).unwrap();
     assert_eq!((decoded.width(), decoded.height()), (640, 480));
     for img in &images {
-        let decoded = image::load_from_memory_with_format(&img.png, image::ImageFormat::Png).unwrap().to_rgb8();
+        let decoded = image::load_from_memory_with_format(&img.png, image::ImageFormat::Jpeg).unwrap().to_rgb8();
         assert_eq!((decoded.width(), decoded.height()), (640, 480), "the NAO's resolution");
-        // The simulator's field as its camera renders it: grass in view, and nothing but grass, lines and sky.
-        let palette = touchline_sim::sensors::camera_render::RenderColours::builtin();
+        // The simulator's realistic camera: a textured, noisy picture, the carpet's green filling its lower half.
         let colours: std::collections::BTreeSet<[u8; 3]> = decoded.pixels().map(|p| p.0).collect();
-        assert!(colours.contains(&palette.grass), "{colours:?}");
-        assert!(colours.iter().all(|c| [palette.grass, palette.line, palette.sky].contains(c)), "{colours:?}");
+        assert!(colours.len() > 1000, "{} colours: not a flat rendering", colours.len());
+        let lower: Vec<[u8; 3]> =
+            decoded.enumerate_pixels().filter(|(_, y, _)| *y >= 240).map(|(_, _, p)| p.0).collect();
+        let green = lower.iter().filter(|[r, g, b]| g > r && g > b).count();
+        assert!(green * 2 > lower.len(), "{green} of {} lower pixels green", lower.len());
         assert!(img.capture_time >= 0.0 && img.neck.iter().all(|a| a.is_finite()));
     }
     eprintln!("images: {:?} bytes; agent {a}; sim {sim}", images.iter().map(|i| i.png.len()).collect::<Vec<_>>());

@@ -20,6 +20,7 @@ use touchline_agent::humanoid::camera_pose::CameraPose;
 use touchline_agent::humanoid::humanoid_io::{CameraShot, HumanoidCommand, HumanoidSensorFrame};
 use touchline_agent::humanoid::projection::{CameraConfig, Projector};
 use touchline_agent::league::LeagueProfile;
+use touchline_agent::math::rng::SimRng;
 use touchline_agent::messages::CursorApplied;
 use touchline_agent::worldstate::{RobotId, TeamColour};
 use touchline_net::codec::{CameraImageMessage, chunk_image};
@@ -28,7 +29,8 @@ use touchline_net::lola::{LOLA_PERIOD_S, LolaJointMap, LolaLinkParams, LolaServe
 use touchline_net::rtdb::HumanoidBodyLink;
 use touchline_net::team::unix_now_us;
 use touchline_sim::matches::spl_match::SplMatch;
-use touchline_sim::sensors::camera_render::{GroundScene, RenderColours, render};
+use touchline_sim::sensors::camera_image::{CameraImageParams, CameraRenderer, FrameRequest};
+use touchline_sim::sensors::camera_scene::OtherRobot;
 
 /// How the bodies reach their agents.
 #[derive(Clone, Debug, PartialEq)]
@@ -291,6 +293,9 @@ struct GrabJob {
     time: f64,
     neck: [f64; 2],
     imu: touchline_agent::humanoid::camera_pose::ImuAngles,
+    /// What else is in the world: the ball and every other robot.
+    ball: touchline_agent::frames::Point2<touchline_agent::frames::Field>,
+    others: Vec<OtherRobot>,
 }
 
 /// What home robot `i`'s camera sees now, to render; `None` while it lies down.
@@ -298,8 +303,20 @@ fn grab_job(game: &SplMatch, i: usize, shot: CameraShot) -> Option<GrabJob> {
     let r = &game.home()[i];
     let model = r.body.model();
     let joint = |name| model.joint_id(name).and_then(|j| r.body.joints().get(j)).unwrap_or(0.0);
+    let me = r.body.pose();
+    let team = |team| move |pose: touchline_agent::frames::Pose2| OtherRobot { pose, team };
+    let others = game
+        .home()
+        .iter()
+        .map(|o| o.body.pose())
+        .filter(|p| p.position.distance(me.position) > 0.0)
+        .map(team(TeamColour::Cyan))
+        .chain(game.away_poses().into_iter().map(team(TeamColour::Magenta)))
+        .collect();
     Some(GrabJob {
         robot: r.agent.id(),
+        ball: game.ball(),
+        others,
         shot,
         config: r.body.true_camera(shot.camera).clone(),
         pose: r.body.true_camera_pose(shot.camera)?,
@@ -323,13 +340,30 @@ impl Grabber {
         let (jobs, inbox) = std::sync::mpsc::channel::<GrabJob>();
         let (outbox, done) = std::sync::mpsc::channel();
         std::thread::Builder::new().name("camera".into()).spawn(move || {
-            let colours = RenderColours::builtin();
+            // The same realistic camera as `match --vision images`, at the camera's full size.
+            let mut renderer = CameraRenderer::new(&profile, &CameraImageParams::builtin());
             for job in inbox {
-                let scene = GroundScene::Field { profile: &profile, robot: job.robot_pose };
-                let image = render(&Projector::new(&job.config), &job.pose, scene, &colours);
-                let png = image::RgbImage::from_raw(image.width, image.height, image.rgb).and_then(|rgb| {
-                    let mut png = std::io::Cursor::new(Vec::new());
-                    rgb.write_to(&mut png, image::ImageFormat::Png).ok().map(|_| png.into_inner())
+                let projector = Projector::new(&job.config);
+                let request = FrameRequest {
+                    robot: job.robot_pose,
+                    projector: &projector,
+                    pose: &job.pose,
+                    ball: Some(renderer.ball_at(job.ball)),
+                    others: &job.others,
+                    head_rate: [0.0; 2],
+                    time: job.time,
+                };
+                let mut rng = SimRng::seeded(u64::from(job.shot.request)).fork(u64::from(job.robot));
+                let frame = renderer.render(&request, &mut rng);
+                let (width, height) = (frame.image.width(), frame.image.height());
+                // JPEG: a noisy frame as PNG would not fit one image's chunks.
+                let quality = renderer.params().output.jpeg_quality;
+                let png = image::RgbImage::from_raw(width, height, frame.image.to_rgb()).and_then(|rgb| {
+                    let mut jpeg = Vec::new();
+                    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, quality)
+                        .encode_image(&rgb)
+                        .ok()
+                        .map(|_| jpeg)
                 });
                 let message = png.map(|png| CameraImageMessage {
                     robot: job.robot,

@@ -22,8 +22,8 @@ use touchline_agent::worldstate::RobotId;
 
 /// Image bytes in one chunk.
 pub const MAX_CHUNK_BYTES: usize = 1200;
-/// Chunks in one image: a PNG of at most 76,800 bytes.
-pub const MAX_CHUNKS: usize = 64;
+/// Chunks in one image (the wire's count is one byte): an image file of at most 306,000 bytes.
+pub const MAX_CHUNKS: usize = 255;
 const CHUNK_FIXED_LEN: usize = 2 * U8 + U32 + F64 + 4 * F32 + 2 * U8 + U16;
 const _: () = assert!(HEADER_LEN + CHUNK_FIXED_LEN + MAX_CHUNK_BYTES <= MAX_DATAGRAM);
 const _: () = assert!(MAX_CHUNKS <= u8::MAX as usize);
@@ -64,6 +64,7 @@ pub struct CameraImageMessage {
     pub capture_time: f64,
     pub neck: [f64; 2],
     pub imu: ImuAngles,
+    /// The image file: PNG or JPEG.
     pub png: Vec<u8>,
 }
 

@@ -149,6 +149,8 @@ pub struct OutputParams {
     pub bottom_half_size: bool,
     /// Threads that share the floor pass's rows (1: the caller's only).
     pub threads: usize,
+    /// JPEG quality of the images a robot sends the station (1–100).
+    pub jpeg_quality: u8,
 }
 
 /// `assets/sim/camera_image.toml`.
@@ -265,6 +267,9 @@ impl CameraImageParams {
         let unit_error = (n[0].hypot(n[1]) - 1.0).abs();
         if unit_error.is_nan() || unit_error >= 1e-6 {
             return Err("shadows.band_normal must be a unit vector".into());
+        }
+        if !(1..=100).contains(&self.output.jpeg_quality) {
+            return Err("output.jpeg_quality must be 1 to 100".into());
         }
         if self.output.threads == 0 || self.output.threads > 16 {
             return Err("output.threads must be 1 to 16".into());

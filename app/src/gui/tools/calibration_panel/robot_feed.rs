@@ -5,7 +5,7 @@
 //! frame period, and its newest image comes with the head's joints and the
 //! torso's angles at capture, which are group (a) of the panel.
 
-use super::decode_png;
+use super::decode_image;
 use crate::station::RemoteCommand;
 use crate::station::view::StationView;
 use std::time::{Duration, Instant};
@@ -86,7 +86,7 @@ impl RobotFeed {
             });
         };
         if self.decoded.as_ref().is_none_or(|(request, _)| *request != latest.request) {
-            self.decoded = Some((latest.request, decode_png(&latest.png)));
+            self.decoded = Some((latest.request, decode_image(&latest.png)));
         }
         self.decoded.as_ref().map(|(_, img)| img.clone()).unwrap_or_else(|| Err("no image".into()))
     }
