@@ -126,6 +126,9 @@ fn with_camera(dir: &Path) -> PathBuf {
             let mut png = std::io::Cursor::new(Vec::new());
             img.write_to(&mut png, image::ImageFormat::Png).unwrap();
             w.write_foreign(cam, t + 5, t + 5, png.get_ref()).unwrap();
+            // And the station's own: robot 1's top camera, logged on request.
+            let camera = touchline_agent::humanoid::body_model::CameraId::Top;
+            w.write(&LogRecord::image(1, camera, png.get_ref(), t + 6, t + 6).unwrap()).unwrap();
         }
     }
     w.finish().unwrap();
@@ -217,6 +220,9 @@ fn python_decodes_every_message_of_the_foxglove_copy() {
     let images = &py["topics"]["/foxglove/camera/robot1"];
     assert_eq!(images["schema"], "foxglove.CompressedImage", "{py}");
     assert_eq!((images["messages"].as_u64(), images["frame"].as_str()), (Some(10), Some("camera_robot1")), "{py}");
+    let own = &py["topics"]["/foxglove/robot/1/camera/top"];
+    assert_eq!(own["schema"], "foxglove.CompressedImage", "{py}");
+    assert_eq!((own["messages"].as_u64(), own["frame"].as_str()), (Some(10), Some("robot_1_camera_top")), "{py}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -321,6 +321,11 @@ fn write_copy(
                     _ => not_drawn += 1,
                 }
             }
+            // A station's own camera images are Foxglove's messages already.
+            Some(Topic::Image(..)) => match <super::messages::CompressedImage as prost::Message>::decode(&m.data[..]) {
+                Ok(image) => channels.write(&mut w, camera_topic(topic), COMPRESSED_IMAGE, &image, times)?,
+                Err(_) => not_drawn += 1,
+            },
             Some(_) => {}
             None if is_camera_topic(topic) => match compressed_image(topic, &m.data, m.log_time) {
                 Some(image) => channels.write(&mut w, camera_topic(topic), COMPRESSED_IMAGE, &image, times)?,
