@@ -672,6 +672,7 @@ mod tests {
         p.undo();
         assert!(!p.can_undo());
         assert_eq!(p.cell_counts(), [0; 5]);
+        std::fs::remove_dir_all(p.tables_dir.parent().unwrap()).ok();
     }
 
     #[test]
