@@ -948,6 +948,12 @@ pub fn save_camera_params(path: &Path, params: &CameraParams) -> Result<(), Stri
     params.validate().map_err(|e| format!("not saved: {e}"))?;
     let body = toml::to_string(params).map_err(|e| format!("cannot write the config: {e}"))?;
     let text = format!("{SAVED_HEADER}{body}");
+    write_through_temporary(path, &text)
+}
+
+/// Writes `text` to `path` through a temporary file beside it, so that a
+/// failed write leaves the old file as it was.
+pub fn write_through_temporary(path: &Path, text: &str) -> Result<(), String> {
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = PathBuf::from(tmp);

@@ -90,14 +90,7 @@ pub fn save_table(path: &Path, table: &ColourTable, note: &str) -> Result<(), St
     }
     let header = "# A colour table (thesis §3.2.2.3), written by the colour calibration panel.\n";
     let text = format!("{header}{}", table.to_toml(note));
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, text).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("cannot write {}: {e}", path.display())
-    })
+    crate::gui::calibration_panel::write_through_temporary(path, &text)
 }
 
 /// The classified image of one frame with one table version.
@@ -517,8 +510,8 @@ impl ColourCalibrationPanel {
         self.feed.ui(ui);
         // A new venue starts from something that works: the automatic table of the first image.
         if self.undo.is_empty()
-            && ColourClass::ALL.iter().all(|c| self.table.cells_of(*c) == 0)
             && self.feed.current().is_ok()
+            && ColourClass::ALL.iter().all(|c| self.table.cells_of(*c) == 0)
         {
             self.automatic_table();
         }

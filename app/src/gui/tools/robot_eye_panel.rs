@@ -107,6 +107,8 @@ pub struct RobotEyePanel {
     pub feed: ImageFeed,
     vision: Vision,
     table: Arc<ColourTable>,
+    /// Whether the calibration table knows the field at all (counted once a table).
+    table_calibrated: bool,
     table_version: u64,
     /// The automatic table of the frame it was made from.
     auto: Option<(u64, Arc<ColourTable>)>,
@@ -135,6 +137,7 @@ impl RobotEyePanel {
             feed: ImageFeed::new(params.source.clone()),
             vision: Vision::new(),
             table: Arc::new(ColourTable::empty()),
+            table_calibrated: false,
             table_version: 0,
             auto: None,
             table_choice: TableChoice::Calibration,
@@ -159,6 +162,7 @@ impl RobotEyePanel {
     /// The colour calibration panel's table, handed on every frame.
     pub fn set_table(&mut self, table: Arc<ColourTable>, version: u64) {
         if version != self.table_version || !Arc::ptr_eq(&table, &self.table) {
+            self.table_calibrated = table.cells_of(ColourClass::Field) > 0;
             self.table = table;
             self.table_version = version;
         }
@@ -185,9 +189,8 @@ impl RobotEyePanel {
     /// The table the current frame is classified with, and its key.
     fn table_for(&mut self, frame: &FeedFrame) -> (Arc<ColourTable>, u64) {
         // An empty calibration table (nothing calibrated yet) would see nothing: the automatic one stands in.
-        let calibrated = self.table.cells_of(ColourClass::Field) > 0;
         match self.table_choice {
-            TableChoice::Calibration if calibrated => (self.table.clone(), self.table_version << 1),
+            TableChoice::Calibration if self.table_calibrated => (self.table.clone(), self.table_version << 1),
             TableChoice::Calibration | TableChoice::Automatic => {
                 if self.auto.as_ref().is_none_or(|(id, _)| *id != frame.id) {
                     self.auto = Some((frame.id, Arc::new(automatic_table(&frame.image).0)));
@@ -244,7 +247,7 @@ impl RobotEyePanel {
             ui.selectable_value(&mut self.table_choice, TableChoice::Calibration, "Colour calibration's")
                 .on_hover_text("The table of the Colour calibration panel, as it is painted");
             ui.selectable_value(&mut self.table_choice, TableChoice::Automatic, "Automatic");
-            if self.table_choice == TableChoice::Calibration && self.table.cells_of(ColourClass::Field) == 0 {
+            if self.table_choice == TableChoice::Calibration && !self.table_calibrated {
                 ui.weak("(nothing calibrated yet: automatic)");
             }
             ui.separator();
